@@ -1,0 +1,54 @@
+# texkit::core - pure C11, libc/libm only.
+add_library(texkit_core
+  core/status.c core/ctx.c core/image.c core/color.c core/convert.c
+  core/mesh.c)
+target_include_directories(texkit_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(texkit_core PRIVATE core)
+target_link_libraries(texkit_core PRIVATE m)
+set_target_properties(texkit_core PROPERTIES EXPORT_NAME core LINKER_LANGUAGE C
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+add_library(texkit::core ALIAS texkit_core)
+
+# texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
+set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c)
+if(TEXKIT_WITH_OIIO)
+  list(APPEND io_sources io/image_oiio.cpp)
+endif()
+if(TEXKIT_WITH_OCIO)
+  list(APPEND io_sources io/color_ocio.cpp)
+endif()
+if(TEXKIT_WITH_OPENMESH)
+  list(APPEND io_sources io/mesh_openmesh.cpp)
+endif()
+add_library(texkit_io ${io_sources})
+target_include_directories(texkit_io PRIVATE core io)
+target_link_libraries(texkit_io PUBLIC texkit_core)
+target_compile_definitions(texkit_io PRIVATE
+  TK_HAVE_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>
+  TK_HAVE_OCIO=$<BOOL:${TEXKIT_WITH_OCIO}>
+  TK_HAVE_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>)
+if(TEXKIT_WITH_OIIO)
+  target_link_libraries(texkit_io PRIVATE PkgConfig::OIIO)
+endif()
+if(TEXKIT_WITH_OCIO)
+  target_link_libraries(texkit_io PRIVATE PkgConfig::OCIO)
+endif()
+if(TEXKIT_WITH_OPENMESH)
+  target_link_libraries(texkit_io PRIVATE OpenMeshCore)
+endif()
+set_target_properties(texkit_io PROPERTIES EXPORT_NAME io
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+add_library(texkit::io ALIAS texkit_io)
+
+# texkit::texkit - everything.
+add_library(texkit INTERFACE)
+target_link_libraries(texkit INTERFACE texkit_core texkit_io)
+set_target_properties(texkit PROPERTIES EXPORT_NAME texkit)
+add_library(texkit::texkit ALIAS texkit)
+
+install(TARGETS texkit_core texkit_io texkit EXPORT texkitTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

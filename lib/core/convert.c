@@ -1,0 +1,223 @@
+/* tk_image_convert: any format, channel layout, alpha mode and colour space
+ * to any other, one row at a time through float32.
+ *
+ * Per pixel: decode storage -> unpremultiply (if needed) -> to linear light
+ * (if a colour change or a luminance needs it) -> primaries matrix -> channel
+ * layout -> back to the destination encoding -> premultiply -> encode. */
+#include "texkit/image.h"
+
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+typedef struct plan {
+  int src_nc, dst_nc;       /* colour (non-alpha) channels */
+  int src_has_a, dst_has_a;
+  int unpremul, premul;
+  int to_linear, from_linear; /* sRGB curve on the colour channels */
+  int matrix;                 /* apply m */
+  int data_grey;              /* RGB -> grey takes channel 0 (data maps) */
+  double m[9];
+  float luma[3];
+} plan;
+
+static void decode_row(const tk_image *img, const void *row, float *out) {
+  size_t n = (size_t)img->width * (size_t)img->channels;
+  switch (img->format) {
+  case TK_FORMAT_U8: {
+    const uint8_t *p = row;
+    for (size_t i = 0; i < n; i++) out[i] = (float)p[i] * (1.0f / 255.0f);
+    break;
+  }
+  case TK_FORMAT_U16: {
+    const uint16_t *p = row;
+    for (size_t i = 0; i < n; i++) out[i] = (float)p[i] * (1.0f / 65535.0f);
+    break;
+  }
+  case TK_FORMAT_F16: {
+    const uint16_t *p = row;
+    for (size_t i = 0; i < n; i++) out[i] = tk_half_to_float(p[i]);
+    break;
+  }
+  default:
+    memcpy(out, row, n * sizeof(float));
+    break;
+  }
+}
+
+static inline float clamp01(float v) { return v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; }
+
+static void encode_row(const tk_image *img, const float *in, void *row) {
+  size_t n = (size_t)img->width * (size_t)img->channels;
+  switch (img->format) {
+  case TK_FORMAT_U8: {
+    uint8_t *p = row;
+    for (size_t i = 0; i < n; i++) p[i] = (uint8_t)(clamp01(in[i]) * 255.0f + 0.5f);
+    break;
+  }
+  case TK_FORMAT_U16: {
+    uint16_t *p = row;
+    for (size_t i = 0; i < n; i++) p[i] = (uint16_t)(clamp01(in[i]) * 65535.0f + 0.5f);
+    break;
+  }
+  case TK_FORMAT_F16: {
+    uint16_t *p = row;
+    for (size_t i = 0; i < n; i++) p[i] = tk_float_to_half(in[i]);
+    break;
+  }
+  default:
+    memcpy(row, in, n * sizeof(float));
+    break;
+  }
+}
+
+static int is_colour(tk_colorspace cs) {
+  return cs == TK_COLOR_SRGB || cs == TK_COLOR_LINEAR || cs == TK_COLOR_ACESCG;
+}
+
+static tk_status make_plan(const tk_ctx *ctx, const tk_image *src,
+                           const tk_image *dst, plan *p) {
+  memset(p, 0, sizeof *p);
+  p->src_has_a = src->alpha != TK_ALPHA_NONE;
+  p->dst_has_a = dst->alpha != TK_ALPHA_NONE;
+  p->src_nc = src->channels - p->src_has_a;
+  p->dst_nc = dst->channels - p->dst_has_a;
+  tk_colorspace s = src->colorspace, d = dst->colorspace;
+  int change = s != TK_COLOR_UNKNOWN && d != TK_COLOR_UNKNOWN && s != d;
+  if (change && (!is_colour(s) || !is_colour(d)))
+    return tk__fail(ctx, TK_ERR_COLOR,
+                    "cannot convert %s values to %s: data maps are not colour",
+                    tk_colorspace_name(s), tk_colorspace_name(d));
+  tk_colorspace work = s == TK_COLOR_UNKNOWN ? d : s; /* space of the values */
+  int grey = p->src_nc >= 3 && p->dst_nc == 1;
+  p->data_grey = grey && !is_colour(work);
+  int linear_needed = change || (grey && !p->data_grey);
+  if (linear_needed && s == TK_COLOR_SRGB) p->to_linear = 1;
+  tk_colorspace lin_s = s == TK_COLOR_ACESCG ? TK_COLOR_ACESCG : TK_COLOR_LINEAR;
+  tk_colorspace lin_d = d == TK_COLOR_ACESCG ? TK_COLOR_ACESCG : TK_COLOR_LINEAR;
+  if (change && lin_s != lin_d) {
+    p->matrix = 1;
+    tk_color_matrix(lin_s, lin_d, p->m);
+  }
+  tk_colorspace out_space = change ? d : work;
+  if (linear_needed && out_space == TK_COLOR_SRGB) p->from_linear = 1;
+  /* luminance weights (the Y row of RGB->XYZ) of the space grey is made in */
+  static const float y709[3] = {0.2126f, 0.7152f, 0.0722f};
+  static const float yap1[3] = {0.2722287f, 0.6740818f, 0.0536895f};
+  memcpy(p->luma, (change ? lin_d : lin_s) == TK_COLOR_ACESCG ? yap1 : y709,
+         sizeof p->luma);
+  int colour_op = p->to_linear || p->matrix || p->from_linear || grey;
+  p->unpremul = src->alpha == TK_ALPHA_PREMULTIPLIED &&
+                (dst->alpha != TK_ALPHA_PREMULTIPLIED || colour_op);
+  p->premul = dst->alpha == TK_ALPHA_PREMULTIPLIED &&
+              (src->alpha != TK_ALPHA_PREMULTIPLIED || colour_op);
+  return TK_OK;
+}
+
+static void convert_pixel(const plan *p, const float *in, float *out) {
+  float c[4] = {0, 0, 0, 0};
+  float a = p->src_has_a ? in[p->src_nc] : 1.0f;
+  for (int i = 0; i < p->src_nc; i++) c[i] = in[i];
+  if (p->unpremul) {
+    float inv = a != 0.0f ? 1.0f / a : 0.0f;
+    for (int i = 0; i < p->src_nc; i++) c[i] *= inv;
+  }
+  int rgb = p->src_nc >= 3;
+  int ncol = rgb ? 3 : p->src_nc; /* channels the colour operations touch */
+  if (p->src_nc == 1) ncol = 1;
+  if (p->to_linear)
+    for (int i = 0; i < ncol; i++) c[i] = tk_srgb_to_linear(c[i]);
+  if (p->matrix && rgb) {
+    double r = c[0], g = c[1], b = c[2];
+    for (int i = 0; i < 3; i++)
+      c[i] = (float)(p->m[i * 3] * r + p->m[i * 3 + 1] * g + p->m[i * 3 + 2] * b);
+  }
+  /* channel layout */
+  if (p->dst_nc == 1 && rgb) {
+    c[0] = p->data_grey ? c[0] : p->luma[0] * c[0] + p->luma[1] * c[1] + p->luma[2] * c[2];
+    ncol = 1;
+  } else if (p->dst_nc >= 3 && p->src_nc == 1) {
+    c[1] = c[2] = c[0];
+    ncol = 3;
+  }
+  if (p->from_linear)
+    for (int i = 0; i < ncol; i++) c[i] = tk_linear_to_srgb(c[i]);
+  if (p->premul)
+    for (int i = 0; i < p->dst_nc; i++) c[i] *= a;
+  for (int i = 0; i < p->dst_nc; i++) out[i] = c[i];
+  if (p->dst_has_a) out[p->dst_nc] = a;
+}
+
+tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst) {
+  ctx = tk__ctx(ctx);
+  if (tk_image_validate(src) || tk_image_validate(dst))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "convert: invalid image view");
+  if (src->width != dst->width || src->height != dst->height)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG,
+                    "convert: sizes differ (%dx%d to %dx%d)", src->width,
+                    src->height, dst->width, dst->height);
+  plan p;
+  tk_status st = make_plan(ctx, src, dst, &p);
+  if (st) return st;
+  int same_layout = src->channels == dst->channels && !p.unpremul && !p.premul &&
+                    !p.to_linear && !p.from_linear && !p.matrix &&
+                    p.src_has_a == p.dst_has_a;
+  size_t w = (size_t)src->width;
+  float *in = tk_alloc(ctx, w * 4 * sizeof(float) * 2);
+  if (!in) return TK_ERR_NO_MEMORY;
+  float *out = in + w * 4;
+  float lut[256];
+  /* u8 sRGB codes decode through a table (not for premultiplied codes, which
+   * must be unpremultiplied before the curve) */
+  int use_lut = p.to_linear && !p.unpremul && src->format == TK_FORMAT_U8;
+  if (use_lut)
+    for (int i = 0; i < 256; i++) lut[i] = tk_srgb_to_linear((float)i / 255.0f);
+  for (int32_t y = 0; y < src->height; y++) {
+    const void *srow = tk_image_row(src, y);
+    void *drow = tk_image_row(dst, y);
+    if (same_layout && src->format == dst->format) {
+      memcpy(drow, srow, tk_image_row_bytes(src));
+      continue;
+    }
+    decode_row(src, srow, in);
+    if (same_layout) {
+      encode_row(dst, in, drow);
+      continue;
+    }
+    plan pp = p;
+    if (use_lut) { /* decode the colour channels through the table instead */
+      const uint8_t *b = srow;
+      int nc = p.src_nc >= 3 ? 3 : p.src_nc;
+      for (size_t x = 0; x < w; x++)
+        for (int i = 0; i < nc; i++) {
+          size_t k = x * (size_t)src->channels + (size_t)i;
+          in[k] = lut[b[k]];
+        }
+      pp.to_linear = 0;
+    }
+    for (size_t x = 0; x < w; x++)
+      convert_pixel(&pp, in + x * (size_t)src->channels,
+                    out + x * (size_t)dst->channels);
+    encode_row(dst, out, drow);
+  }
+  tk_free(ctx, in);
+  return TK_OK;
+}
+
+tk_status tk_image_convert_new(const tk_ctx *ctx, const tk_image *src,
+                               tk_format format, int32_t channels,
+                               tk_colorspace colorspace, tk_alpha alpha,
+                               tk_image *out) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  if (tk_image_validate(src))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "convert: invalid image view");
+  tk_status st = tk_image_alloc(ctx, out, src->width, src->height, channels, format);
+  if (st) return st;
+  out->colorspace = colorspace;
+  out->alpha = alpha;
+  st = tk_image_convert(ctx, src, out);
+  if (st) tk_image_free(ctx, out);
+  return st;
+}

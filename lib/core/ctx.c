@@ -1,0 +1,107 @@
+/* The context: defaults, allocation through it, logging, progress. */
+#include "internal.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TK_DEFAULT_MAX_DIMENSION 65536
+#define TK_DEFAULT_MAX_BYTES (UINT64_C(4) << 30)
+
+static void default_log(void *user, tk_log_level level, const char *message) {
+  (void)user;
+  fprintf(stderr, "texkit: %s%s\n", level == TK_LOG_WARNING ? "warning: " : "",
+          message);
+}
+
+static const tk_ctx default_ctx = {
+    .log = default_log,
+    .log_level = TK_LOG_WARNING,
+    .max_dimension = TK_DEFAULT_MAX_DIMENSION,
+    .max_bytes = TK_DEFAULT_MAX_BYTES,
+};
+
+void tk_ctx_init(tk_ctx *ctx) {
+  if (ctx) *ctx = default_ctx;
+}
+
+const tk_ctx *tk__ctx(const tk_ctx *ctx) { return ctx ? ctx : &default_ctx; }
+
+void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt,
+              va_list ap) {
+  ctx = tk__ctx(ctx);
+  if (!ctx->log || level > ctx->log_level) return;
+  char buf[1024];
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  ctx->log(ctx->user, level, buf);
+}
+
+void tk_log(const tk_ctx *ctx, tk_log_level level, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  tk__vlog(ctx, level, fmt, ap);
+  va_end(ap);
+}
+
+tk_status tk__fail(const tk_ctx *ctx, tk_status status, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  tk__vlog(ctx, TK_LOG_ERROR, fmt, ap);
+  va_end(ap);
+  return status;
+}
+
+tk_status tk__progress(const tk_ctx *ctx, double fraction) {
+  ctx = tk__ctx(ctx);
+  if (ctx->progress && ctx->progress(ctx->user, fraction))
+    return tk__fail(ctx, TK_ERR_CANCELLED, "cancelled");
+  return TK_OK;
+}
+
+void *tk_alloc(const tk_ctx *ctx, size_t size) {
+  ctx = tk__ctx(ctx);
+  if (size == 0) size = 1;
+  if ((uint64_t)size > ctx->max_bytes) {
+    tk_log(ctx, TK_LOG_ERROR, "a buffer of %zu bytes is over the limit of %llu",
+           size, (unsigned long long)ctx->max_bytes);
+    return NULL;
+  }
+  void *p;
+  if (ctx->alloc) {
+    p = ctx->alloc(ctx->user, size);
+  } else {
+    size_t rounded = (size + 63) & ~(size_t)63;
+    p = rounded >= size ? aligned_alloc(64, rounded) : NULL;
+  }
+  if (!p) tk_log(ctx, TK_LOG_ERROR, "out of memory allocating %zu bytes", size);
+  return p;
+}
+
+void *tk_calloc(const tk_ctx *ctx, size_t count, size_t size) {
+  int overflow = 0;
+  uint64_t total = tk__mul_u64(count, size, &overflow);
+  if (overflow || total > SIZE_MAX) {
+    tk_log(ctx, TK_LOG_ERROR, "allocation of %zu x %zu bytes overflows", count,
+           size);
+    return NULL;
+  }
+  void *p = tk_alloc(ctx, (size_t)total);
+  if (p) memset(p, 0, (size_t)total);
+  return p;
+}
+
+void tk_free(const tk_ctx *ctx, void *ptr) {
+  if (!ptr) return;
+  ctx = tk__ctx(ctx);
+  if (ctx->free)
+    ctx->free(ctx->user, ptr);
+  else
+    free(ptr);
+}
+
+char *tk__strdup(const tk_ctx *ctx, const char *s) {
+  size_t n = strlen(s) + 1;
+  char *d = tk_alloc(ctx, n);
+  if (d) memcpy(d, s, n);
+  return d;
+}

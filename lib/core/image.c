@@ -1,0 +1,161 @@
+/* Image views: sizes, limits, allocation, validation, colour-space names. */
+#include "texkit/image.h"
+
+#include "internal.h"
+
+#include <ctype.h>
+#include <string.h>
+
+size_t tk_format_size(tk_format format) {
+  switch (format) {
+  case TK_FORMAT_U8: return 1;
+  case TK_FORMAT_U16: return 2;
+  case TK_FORMAT_F16: return 2;
+  case TK_FORMAT_F32: return 4;
+  default: return 0;
+  }
+}
+
+const char *tk_format_name(tk_format format) {
+  switch (format) {
+  case TK_FORMAT_U8: return "u8";
+  case TK_FORMAT_U16: return "u16";
+  case TK_FORMAT_F16: return "f16";
+  case TK_FORMAT_F32: return "f32";
+  default: return "?";
+  }
+}
+
+const char *tk_colorspace_name(tk_colorspace cs) {
+  switch (cs) {
+  case TK_COLOR_DATA: return "data";
+  case TK_COLOR_SRGB: return "sRGB";
+  case TK_COLOR_LINEAR: return "linear";
+  case TK_COLOR_ACESCG: return "ACEScg";
+  default: return "unknown";
+  }
+}
+
+/* Compares ignoring case and the separators ' ', '-', '_', '.', '(' and ')',
+ * so "Utility - sRGB - Texture" matches "utilitysrgbtexture". */
+static int name_is(const char *name, const char *key) {
+  for (;;) {
+    while (*name && strchr(" -_.()", *name)) name++;
+    if (!*name) return !*key;
+    if (tolower((unsigned char)*name) != *key) return 0;
+    name++;
+    key++;
+  }
+}
+
+tk_status tk_colorspace_parse(const char *name, tk_colorspace *out) {
+  static const struct {
+    const char *key;
+    tk_colorspace cs;
+  } names[] = {
+      {"data", TK_COLOR_DATA},           {"raw", TK_COLOR_DATA},
+      {"noncolor", TK_COLOR_DATA},       {"utilityraw", TK_COLOR_DATA},
+      {"srgb", TK_COLOR_SRGB},           {"srgbtexture", TK_COLOR_SRGB},
+      {"utilitysrgbtexture", TK_COLOR_SRGB},
+      {"srgbrec709", TK_COLOR_SRGB},     {"linear", TK_COLOR_LINEAR},
+      {"linearrec709srgb", TK_COLOR_LINEAR},
+      {"linsrgb", TK_COLOR_LINEAR},      {"linrec709", TK_COLOR_LINEAR},
+      {"srgblinear", TK_COLOR_LINEAR},   {"scenelinear", TK_COLOR_LINEAR},
+      {"utilitylinearsrgb", TK_COLOR_LINEAR},
+      {"utilitylinearrec709", TK_COLOR_LINEAR},
+      {"acescg", TK_COLOR_ACESCG},       {"acesacescg", TK_COLOR_ACESCG},
+      {"linap1", TK_COLOR_ACESCG},       {"unknown", TK_COLOR_UNKNOWN},
+  };
+  if (!name || !out) return TK_ERR_INVALID_ARG;
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    if (name_is(name, names[i].key)) {
+      *out = names[i].cs;
+      return TK_OK;
+    }
+  }
+  return TK_ERR_UNSUPPORTED;
+}
+
+tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width, int64_t height,
+                              int channels, tk_format format, size_t *bytes) {
+  ctx = tk__ctx(ctx);
+  if (width <= 0 || height <= 0)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "image size %lldx%lld is empty",
+                    (long long)width, (long long)height);
+  if (channels < 1 || channels > 4)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG,
+                    "%d channels; texkit images have 1 to 4", channels);
+  size_t vsize = tk_format_size(format);
+  if (!vsize)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "unknown pixel format %d",
+                    (int)format);
+  if (width > ctx->max_dimension || height > ctx->max_dimension)
+    return tk__fail(ctx, TK_ERR_TOO_LARGE,
+                    "image size %lldx%lld is over the limit of %d pixels a side",
+                    (long long)width, (long long)height, (int)ctx->max_dimension);
+  int overflow = 0;
+  uint64_t total = tk__mul_u64((uint64_t)width, (uint64_t)height, &overflow);
+  total = tk__mul_u64(total, (uint64_t)channels * vsize, &overflow);
+  if (overflow || total > ctx->max_bytes || total > SIZE_MAX)
+    return tk__fail(ctx, TK_ERR_TOO_LARGE,
+                    "image %lldx%lld x %d %s needs %.1f GiB, over the limit of "
+                    "%.1f GiB",
+                    (long long)width, (long long)height, channels,
+                    tk_format_name(format),
+                    (double)width * (double)height * channels * vsize /
+                        1073741824.0,
+                    (double)ctx->max_bytes / 1073741824.0);
+  if (bytes) *bytes = (size_t)total;
+  return TK_OK;
+}
+
+tk_status tk_image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width,
+                         int32_t height, int32_t channels, tk_format format) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  size_t bytes;
+  tk_status st = tk_image_check_size(ctx, width, height, channels, format, &bytes);
+  if (st) return st;
+  void *data = tk_calloc(ctx, 1, bytes);
+  if (!data) return TK_ERR_NO_MEMORY;
+  out->data = data;
+  out->width = width;
+  out->height = height;
+  out->channels = channels;
+  out->format = format;
+  out->colorspace = TK_COLOR_UNKNOWN;
+  out->alpha = (channels == 2 || channels == 4) ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+  out->stride = 0;
+  return TK_OK;
+}
+
+void tk_image_free(const tk_ctx *ctx, tk_image *image) {
+  if (!image) return;
+  tk_free(ctx, image->data);
+  memset(image, 0, sizeof *image);
+}
+
+size_t tk_image_row_bytes(const tk_image *image) {
+  return (size_t)image->width * (size_t)image->channels *
+         tk_format_size(image->format);
+}
+
+size_t tk_image_stride(const tk_image *image) {
+  return image->stride ? image->stride : tk_image_row_bytes(image);
+}
+
+tk_status tk_image_validate(const tk_image *image) {
+  if (!image || !image->data || image->width <= 0 || image->height <= 0 ||
+      image->channels < 1 || image->channels > 4 ||
+      !tk_format_size(image->format))
+    return TK_ERR_INVALID_ARG;
+  if (image->stride && image->stride < tk_image_row_bytes(image))
+    return TK_ERR_INVALID_ARG;
+  if (image->alpha != TK_ALPHA_NONE && image->channels != 2 &&
+      image->channels != 4)
+    return TK_ERR_INVALID_ARG;
+  if ((unsigned)image->alpha > TK_ALPHA_PREMULTIPLIED ||
+      (unsigned)image->colorspace > TK_COLOR_ACESCG)
+    return TK_ERR_INVALID_ARG;
+  return TK_OK;
+}

@@ -1,0 +1,48 @@
+/* Internal helpers shared between the files of the library (tk__ names).
+ * Not installed. */
+#ifndef TEXKIT_INTERNAL_H
+#define TEXKIT_INTERNAL_H
+
+#include "texkit/base.h"
+
+#include <stdarg.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Internals are shared by texkit_core and texkit_io, two libraries, so they
+ * are exported too; their tk__ names and this unpublished header mark them
+ * as not part of the API. */
+#define TK_INTERNAL TK_API
+
+/* The context to use: ctx itself, or the defaults when ctx is NULL. */
+TK_INTERNAL const tk_ctx *tk__ctx(const tk_ctx *ctx);
+
+/* Logs and returns status, so that error paths read
+ * `return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated", path);` */
+TK_INTERNAL tk_status tk__fail(const tk_ctx *ctx, tk_status status, const char *fmt, ...)
+    TK_PRINTF(3, 4);
+TK_INTERNAL void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt,
+              va_list ap);
+
+/* TK_ERR_CANCELLED (logged) when the progress callback asks to stop. */
+TK_INTERNAL tk_status tk__progress(const tk_ctx *ctx, double fraction);
+
+/* A copy of s through the context's allocator, or NULL. */
+TK_INTERNAL char *tk__strdup(const tk_ctx *ctx, const char *s);
+
+/* a * b, or 0 with *overflow set when the product does not fit. */
+static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {
+  uint64_t r;
+  if (__builtin_mul_overflow(a, b, &r)) {
+    *overflow = 1;
+    return 0;
+  }
+  return r;
+}
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,264 @@
+/* Meshes: freeing, validation, triangulation by ear clipping, bounds. */
+#include "texkit/mesh.h"
+
+#include "internal.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+static void material_free(const tk_ctx *ctx, tk_material *m) {
+  char **maps[] = {&m->name, &m->map_diffuse, &m->map_specular, &m->map_ambient,
+                   &m->map_shininess, &m->map_opacity, &m->map_bump,
+                   &m->map_normal, &m->map_displacement, &m->map_reflection};
+  for (size_t i = 0; i < sizeof maps / sizeof maps[0]; i++) tk_free(ctx, *maps[i]);
+}
+
+void tk_mesh_free(const tk_ctx *ctx, tk_mesh *mesh) {
+  if (!mesh) return;
+  tk_free(ctx, mesh->positions);
+  tk_free(ctx, mesh->face_start);
+  tk_free(ctx, mesh->corner_vertex);
+  tk_free(ctx, mesh->corner_uv);
+  tk_free(ctx, mesh->corner_normal);
+  tk_free(ctx, mesh->face_material);
+  tk_free(ctx, mesh->face_polygon);
+  for (int32_t i = 0; i < mesh->num_materials; i++)
+    material_free(ctx, &mesh->materials[i]);
+  tk_free(ctx, mesh->materials);
+  tk_free(ctx, mesh->mtllib);
+  memset(mesh, 0, sizeof *mesh);
+}
+
+void tk_adjacency_free(const tk_ctx *ctx, tk_adjacency *adj) {
+  if (!adj) return;
+  tk_free(ctx, adj->edge_face);
+  tk_free(ctx, adj->edge_feature);
+  memset(adj, 0, sizeof *adj);
+}
+
+tk_status tk_mesh_validate(const tk_ctx *ctx, const tk_mesh *m) {
+  if (!m || m->num_vertices < 0 || m->num_faces < 0 || m->num_corners < 0 ||
+      (m->num_faces && (!m->face_start || !m->corner_vertex)) ||
+      (m->num_vertices && !m->positions))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mesh: arrays missing");
+  if (m->num_faces && (m->face_start[0] != 0 || m->face_start[m->num_faces] != m->num_corners))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mesh: face offsets do not span the corners");
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    if (m->face_start[f + 1] - m->face_start[f] < 3)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "mesh: face %d has fewer than 3 corners", f);
+    if (m->face_material && (m->face_material[f] < -1 || m->face_material[f] >= m->num_materials))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "mesh: face %d names material %d of %d", f,
+                      m->face_material[f], m->num_materials);
+  }
+  for (int32_t c = 0; c < m->num_corners; c++)
+    if (m->corner_vertex[c] < 0 || m->corner_vertex[c] >= m->num_vertices)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "mesh: corner %d names vertex %d of %d", c,
+                      m->corner_vertex[c], m->num_vertices);
+  return TK_OK;
+}
+
+void tk_mesh_bounds(const tk_mesh *m, float lo[3], float hi[3]) {
+  for (int k = 0; k < 3; k++) {
+    lo[k] = FLT_MAX;
+    hi[k] = -FLT_MAX;
+  }
+  for (int32_t v = 0; v < m->num_vertices; v++)
+    for (int k = 0; k < 3; k++) {
+      float p = m->positions[3 * v + k];
+      if (p < lo[k]) lo[k] = p;
+      if (p > hi[k]) hi[k] = p;
+    }
+}
+
+/* Deep copy of the materials and mtllib of `from` into `to`. */
+static tk_status copy_materials(const tk_ctx *ctx, const tk_mesh *from, tk_mesh *to) {
+  if (from->mtllib && !(to->mtllib = tk__strdup(ctx, from->mtllib))) return TK_ERR_NO_MEMORY;
+  if (!from->num_materials) return TK_OK;
+  to->materials = tk_calloc(ctx, (size_t)from->num_materials, sizeof(tk_material));
+  if (!to->materials) return TK_ERR_NO_MEMORY;
+  to->num_materials = from->num_materials;
+  for (int32_t i = 0; i < from->num_materials; i++) {
+    const tk_material *a = &from->materials[i];
+    tk_material *b = &to->materials[i];
+    *b = *a;
+    char **dst[] = {&b->name, &b->map_diffuse, &b->map_specular, &b->map_ambient,
+                    &b->map_shininess, &b->map_opacity, &b->map_bump,
+                    &b->map_normal, &b->map_displacement, &b->map_reflection};
+    for (size_t k = 0; k < sizeof dst / sizeof dst[0]; k++) *dst[k] = NULL;
+    char *const src[] = {a->name, a->map_diffuse, a->map_specular, a->map_ambient,
+                         a->map_shininess, a->map_opacity, a->map_bump,
+                         a->map_normal, a->map_displacement, a->map_reflection};
+    for (size_t k = 0; k < sizeof dst / sizeof dst[0]; k++)
+      if (src[k] && !(*dst[k] = tk__strdup(ctx, src[k]))) return TK_ERR_NO_MEMORY;
+  }
+  return TK_OK;
+}
+
+/* ---- ear clipping ----------------------------------------------------- */
+
+static double cross2(const double *a, const double *b, const double *c) {
+  return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/* p strictly inside, or on an edge of, triangle abc (counter-clockwise), and
+ * not one of its corners. */
+static int in_triangle(const double *p, const double *a, const double *b, const double *c) {
+  if ((p[0] == a[0] && p[1] == a[1]) || (p[0] == b[0] && p[1] == b[1]) ||
+      (p[0] == c[0] && p[1] == c[1]))
+    return 0;
+  return cross2(a, b, p) >= 0 && cross2(b, c, p) >= 0 && cross2(c, a, p) >= 0;
+}
+
+/* Writes n-2 triangles (corner indices local to the polygon) to tri. pts are
+ * the polygon's corners projected to its plane, counter-clockwise. idx is
+ * scratch for n ints. */
+static void ear_clip(int n, const double *pts, int *idx, int32_t *tri) {
+  for (int i = 0; i < n; i++) idx[i] = i;
+  int m = n, out = 0, misses = 0, i = 0;
+  while (m > 3) {
+    int a = idx[(i + m - 1) % m], b = idx[i % m], c = idx[(i + 1) % m];
+    int ear = cross2(&pts[2 * a], &pts[2 * b], &pts[2 * c]) > 0;
+    for (int j = 0; ear && j < m; j++) {
+      int q = idx[j];
+      if (q != a && q != b && q != c && in_triangle(&pts[2 * q], &pts[2 * a], &pts[2 * b], &pts[2 * c]))
+        ear = 0;
+    }
+    if (ear || misses > m) { /* no ear after a full turn: degenerate, cut anyway */
+      tri[out++] = a;
+      tri[out++] = b;
+      tri[out++] = c;
+      memmove(&idx[i % m], &idx[i % m + 1], (size_t)(m - i % m - 1) * sizeof(int));
+      m--;
+      misses = 0;
+      i = i % m;
+    } else {
+      misses++;
+      i = (i + 1) % m;
+    }
+  }
+  tri[out++] = idx[0];
+  tri[out++] = idx[1];
+  tri[out++] = idx[2];
+}
+
+/* Projects a polygon onto the plane of its Newell normal, as seen from the
+ * front, so that a counter-clockwise polygon stays counter-clockwise. */
+static void project_polygon(const tk_mesh *m, int32_t first, int n, double *pts) {
+  double nx = 0, ny = 0, nz = 0;
+  for (int i = 0; i < n; i++) {
+    const float *p = &m->positions[3 * m->corner_vertex[first + i]];
+    const float *q = &m->positions[3 * m->corner_vertex[first + (i + 1) % n]];
+    nx += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
+    ny += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
+    nz += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
+  }
+  int axis = fabs(nx) > fabs(ny) ? (fabs(nx) > fabs(nz) ? 0 : 2) : (fabs(ny) > fabs(nz) ? 1 : 2);
+  double sign = (axis == 0 ? nx : axis == 1 ? ny : nz) < 0 ? -1.0 : 1.0;
+  int u = (axis + 1) % 3, v = (axis + 2) % 3;
+  for (int i = 0; i < n; i++) {
+    const float *p = &m->positions[3 * m->corner_vertex[first + i]];
+    pts[2 * i] = p[u];
+    pts[2 * i + 1] = sign * p[v];
+  }
+}
+
+tk_status tk_mesh_triangulate(const tk_ctx *ctx, const tk_mesh *in, tk_mesh *out) {
+  tk_status st = tk_mesh_validate(ctx, in);
+  if (st) return st;
+  int64_t tris = 0;
+  int maxn = 3;
+  for (int32_t f = 0; f < in->num_faces; f++) {
+    int n = in->face_start[f + 1] - in->face_start[f];
+    tris += n - 2;
+    if (n > maxn) maxn = n;
+  }
+  if (tris * 3 > INT32_MAX)
+    return tk__fail(ctx, TK_ERR_TOO_LARGE, "mesh: %lld triangles are too many", (long long)tris);
+  tk_mesh t = *in; /* vertices and materials are moved over below */
+  int32_t nt = (int32_t)tris, nc = nt * 3;
+  t.num_faces = nt;
+  t.num_corners = nc;
+  t.face_start = tk_alloc(ctx, sizeof(int32_t) * ((size_t)nt + 1));
+  t.corner_vertex = tk_alloc(ctx, sizeof(int32_t) * (size_t)nc + 1);
+  t.face_polygon = tk_alloc(ctx, sizeof(int32_t) * (size_t)nt + 1);
+  t.corner_uv = in->corner_uv ? tk_alloc(ctx, sizeof(float) * 2 * (size_t)nc + 1) : NULL;
+  t.corner_normal = in->corner_normal ? tk_alloc(ctx, sizeof(float) * 3 * (size_t)nc + 1) : NULL;
+  t.face_material = in->face_material ? tk_alloc(ctx, sizeof(int32_t) * (size_t)nt + 1) : NULL;
+  double *pts = tk_alloc(ctx, sizeof(double) * 2 * (size_t)maxn);
+  int *idx = tk_alloc(ctx, sizeof(int) * (size_t)maxn);
+  int32_t *local = tk_alloc(ctx, sizeof(int32_t) * 3 * (size_t)maxn);
+  if (!t.face_start || !t.corner_vertex || !t.face_polygon || (in->corner_uv && !t.corner_uv) ||
+      (in->corner_normal && !t.corner_normal) || (in->face_material && !t.face_material) ||
+      !pts || !idx || !local) {
+    st = TK_ERR_NO_MEMORY;
+    goto done;
+  }
+  int32_t tf = 0;
+  for (int32_t f = 0; f < in->num_faces; f++) {
+    int32_t first = in->face_start[f];
+    int n = in->face_start[f + 1] - first;
+    if (n == 3) {
+      local[0] = 0, local[1] = 1, local[2] = 2;
+    } else {
+      project_polygon(in, first, n, pts);
+      ear_clip(n, pts, idx, local);
+    }
+    for (int k = 0; k < n - 2; k++, tf++) {
+      t.face_start[tf] = tf * 3;
+      t.face_polygon[tf] = in->face_polygon ? in->face_polygon[f] : f;
+      if (t.face_material) t.face_material[tf] = in->face_material[f];
+      for (int j = 0; j < 3; j++) {
+        int32_t src = first + local[3 * k + j], dst = tf * 3 + j;
+        t.corner_vertex[dst] = in->corner_vertex[src];
+        if (t.corner_uv) memcpy(&t.corner_uv[2 * dst], &in->corner_uv[2 * src], 2 * sizeof(float));
+        if (t.corner_normal)
+          memcpy(&t.corner_normal[3 * dst], &in->corner_normal[3 * src], 3 * sizeof(float));
+      }
+    }
+  }
+  t.face_start[nt] = nc;
+  t.num_polygons = in->num_polygons ? in->num_polygons : in->num_faces;
+done:
+  tk_free(ctx, pts);
+  tk_free(ctx, idx);
+  tk_free(ctx, local);
+  if (st) {
+    tk_free(ctx, t.face_start);
+    tk_free(ctx, t.corner_vertex);
+    tk_free(ctx, t.face_polygon);
+    tk_free(ctx, t.corner_uv);
+    tk_free(ctx, t.corner_normal);
+    tk_free(ctx, t.face_material);
+    return st;
+  }
+  /* t shares positions, materials and mtllib with in. Hand them over: copy
+   * them when in stays alive, move them when in is out. */
+  if (in == out) {
+    tk_free(ctx, out->face_start);
+    tk_free(ctx, out->corner_vertex);
+    tk_free(ctx, out->face_polygon);
+    tk_free(ctx, out->corner_uv);
+    tk_free(ctx, out->corner_normal);
+    tk_free(ctx, out->face_material);
+    *out = t;
+    return TK_OK;
+  }
+  t.positions = NULL;
+  t.materials = NULL;
+  t.num_materials = 0;
+  t.mtllib = NULL;
+  size_t pbytes = sizeof(float) * 3 * (size_t)in->num_vertices;
+  t.positions = tk_alloc(ctx, pbytes);
+  if (!t.positions) {
+    tk_mesh_free(ctx, &t);
+    return TK_ERR_NO_MEMORY;
+  }
+  memcpy(t.positions, in->positions, pbytes);
+  if (copy_materials(ctx, in, &t)) {
+    tk_mesh_free(ctx, &t);
+    return TK_ERR_NO_MEMORY;
+  }
+  *out = t;
+  return TK_OK;
+}

@@ -1,0 +1,117 @@
+/* texkit/base.h - statuses, the context, memory and logging.
+ *
+ * ERRORS
+ *   Every fallible function returns a tk_status; TK_OK is 0 and results go
+ *   through out-parameters. The detail of a failure ("wood.png: truncated
+ *   after row 12") goes to ctx->log on the failing thread before the call
+ *   returns. Status values never change between versions.
+ *
+ * THE CONTEXT
+ *   A tk_ctx is a plain struct the caller owns and fills with tk_ctx_init().
+ *   Every call takes one; NULL means the defaults: malloc/free, errors and
+ *   warnings printed to stderr as "texkit: message", no progress, all cores,
+ *   and the default size limits. texkit keeps no global state and starts no
+ *   threads outside a call.
+ *
+ * LIMITS
+ *   Sizes are checked against ctx->max_dimension and ctx->max_bytes before
+ *   anything is allocated, so a file header claiming 100000 x 100000 pixels
+ *   is refused with TK_ERR_TOO_LARGE instead of exhausting memory.
+ */
+#ifndef TEXKIT_BASE_H
+#define TEXKIT_BASE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__)
+#define TK_API __attribute__((visibility("default")))
+#define TK_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#define TK_API
+#define TK_PRINTF(f, a)
+#endif
+
+#define TK_VERSION_MAJOR 0
+#define TK_VERSION_MINOR 1
+#define TK_VERSION_PATCH 0
+
+/* "0.1.0": the version of the library actually linked. */
+TK_API const char *tk_version(void);
+
+/* The statuses: name, value (never changes), text. */
+#define TK_STATUS_LIST(X)                                                      \
+  X(TK_OK, 0, "ok")                                                            \
+  X(TK_ERR_INVALID_ARG, 1, "invalid argument")                                 \
+  X(TK_ERR_NO_MEMORY, 2, "out of memory")                                      \
+  X(TK_ERR_TOO_LARGE, 3, "size over the limits")                               \
+  X(TK_ERR_UNSUPPORTED, 4, "unsupported format or feature")                    \
+  X(TK_ERR_NOT_FOUND, 5, "file not found")                                     \
+  X(TK_ERR_IO, 6, "read or write failed")                                      \
+  X(TK_ERR_BAD_FILE, 7, "file is corrupt, truncated or not of its type")       \
+  X(TK_ERR_COLOR, 8, "colour conversion failed")                               \
+  X(TK_ERR_CANCELLED, 9, "cancelled")                                          \
+  X(TK_ERR_NO_BRIDGE, 10, "texkit was built without the library this needs")   \
+  X(TK_ERR_INTERNAL, 11, "internal error")
+
+typedef enum tk_status {
+#define TK_STATUS_ENUM_(name, value, text) name = value,
+  TK_STATUS_LIST(TK_STATUS_ENUM_)
+#undef TK_STATUS_ENUM_
+} tk_status;
+
+/* A short English sentence for a status ("file not found"); never NULL. */
+TK_API const char *tk_status_str(tk_status status);
+/* The status's identifier ("TK_ERR_NOT_FOUND"); never NULL. */
+TK_API const char *tk_status_name(tk_status status);
+
+typedef enum tk_log_level {
+  TK_LOG_ERROR = 0,
+  TK_LOG_WARNING = 1,
+  TK_LOG_INFO = 2,
+  TK_LOG_DEBUG = 3
+} tk_log_level;
+
+/* Returns memory aligned to at least 16 bytes, or NULL. */
+typedef void *(*tk_alloc_fn)(void *user, size_t size);
+/* Frees memory from tk_alloc_fn; ptr may be NULL. */
+typedef void (*tk_free_fn)(void *user, void *ptr);
+/* One message, without a trailing newline. Called on the calling thread. */
+typedef void (*tk_log_fn)(void *user, tk_log_level level, const char *message);
+/* Work done so far, 0..1. Return non-zero to cancel: the call then stops
+ * soon, frees what it made and returns TK_ERR_CANCELLED. */
+typedef int (*tk_progress_fn)(void *user, double fraction);
+
+typedef struct tk_ctx {
+  tk_alloc_fn alloc;        /* NULL: malloc (64-byte aligned) */
+  tk_free_fn free;          /* NULL: free; set both or neither */
+  tk_log_fn log;            /* NULL: errors and warnings to stderr */
+  tk_log_level log_level;   /* messages above this level are not formatted */
+  tk_progress_fn progress;  /* NULL: none */
+  void *user;               /* passed to every callback above */
+  int threads;              /* worker threads inside a call; 0: all cores */
+  int32_t max_dimension;    /* widest image axis, pixels (default 65536) */
+  uint64_t max_bytes;       /* largest single buffer, bytes (default 4 GiB) */
+} tk_ctx;
+
+/* Fills ctx with the defaults described above. */
+TK_API void tk_ctx_init(tk_ctx *ctx);
+
+/* Memory through the context's allocator, refused (NULL, with a log line)
+ * above ctx->max_bytes. tk_free accepts NULL. */
+TK_API void *tk_alloc(const tk_ctx *ctx, size_t size);
+TK_API void *tk_calloc(const tk_ctx *ctx, size_t count, size_t size);
+TK_API void tk_free(const tk_ctx *ctx, void *ptr);
+
+/* Formats a message and passes it to ctx->log when level <= ctx->log_level. */
+TK_API void tk_log(const tk_ctx *ctx, tk_log_level level, const char *fmt, ...)
+    TK_PRINTF(3, 4);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

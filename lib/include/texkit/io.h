@@ -1,0 +1,110 @@
+/* texkit/io.h - the edges: image files, colour spaces, mesh files.
+ *
+ * WRITING
+ *   Every writer writes to a temporary file in the destination's folder and
+ *   renames it over the destination only when everything succeeded, so an
+ *   existing file is never half-overwritten and a failed write leaves
+ *   nothing behind. Inputs are opened read-only.
+ *
+ * MESSAGES
+ *   Failures log one line that starts with the file's name:
+ *   "big.png: image 100000x100000 x 3 u8 needs 27.9 GiB, over the limit".
+ */
+#ifndef TEXKIT_IO_H
+#define TEXKIT_IO_H
+
+#include "image.h"
+#include "mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Which optional bridges this build has (TK_ERR_NO_BRIDGE otherwise). */
+TK_API int tk_io_has_images(void);   /* OpenImageIO */
+TK_API int tk_io_has_ocio(void);     /* OpenColorIO */
+TK_API int tk_io_has_openmesh(void); /* OpenMesh */
+
+/* ---- images (OpenImageIO) ---------------------------------------------- */
+
+/* Reads the first subimage's top mip level of any format OpenImageIO reads
+ * (PNG, JPEG, TIFF, EXR, HDR, TGA, PNM, DDS, ...), keeping bit depth (u8,
+ * u16, f16, f32; other types become f32), channel count (files with more
+ * than 4 channels keep the first 4, with a warning), alpha (straight for
+ * PNG, TGA and unassociated TIFF; premultiplied for EXR) and the
+ * colour-space tag the file carries (UNKNOWN when it carries none).
+ * The size is checked against the limits before any pixel is allocated.
+ * *out is allocated; the caller frees it with tk_image_free(). */
+TK_API tk_status tk_image_read(const tk_ctx *ctx, const char *path, tk_image *out);
+
+/* Reads only the header: size, channels, format, colour space and alpha of
+ * *info (info->data stays NULL). */
+TK_API tk_status tk_image_read_info(const tk_ctx *ctx, const char *path,
+                                    tk_image *info);
+
+typedef struct tk_write_opts {
+  tk_format format;  /* storage in the file; NONE: the image's own, or the
+                        nearest the file format holds */
+  int quality;       /* JPEG quality 1..100; 0: 95 */
+  const char *compression; /* OpenImageIO compression name; NULL: default
+                              (zip for EXR and TIFF) */
+} tk_write_opts;
+
+TK_API void tk_write_opts_init(tk_write_opts *opts);
+
+/* Writes the image in the format of the path's extension (PNG, TIFF, EXR,
+ * HDR, and the others OpenImageIO writes), through a temporary file renamed
+ * on success. Straight-alpha images written to a format that stores
+ * premultiplied alpha (EXR) are premultiplied on the way. The colour-space
+ * tag is written as metadata. opts may be NULL. Borrows image. */
+TK_API tk_status tk_image_write(const tk_ctx *ctx, const char *path,
+                                const tk_image *image, const tk_write_opts *opts);
+
+/* ---- colour (OpenColorIO) ---------------------------------------------- */
+
+/* Converts the colour channels of a float32 image in place from colour space
+ * `from` to `to` (alpha untouched). Names are looked up in the OpenColorIO
+ * config named by $OCIO when it is set; otherwise in texkit's built-in spaces
+ * (sRGB texture, linear Rec.709/sRGB, ACEScg, raw), which need no config
+ * file and accept the aliases of tk_colorspace_parse(). TK_ERR_COLOR names an
+ * unknown space. */
+TK_API tk_status tk_color_convert(const tk_ctx *ctx, tk_image *image,
+                                  const char *from, const char *to);
+
+/* Where tk_color_convert() looks names up: the $OCIO path, or "built-in". */
+TK_API const char *tk_color_config_name(void);
+
+/* ---- meshes ------------------------------------------------------------ */
+
+typedef struct tk_mesh_read_opts {
+  int triangulate;     /* 1: every face a triangle (default 1) */
+  int read_materials;  /* 1: read the OBJ's MTL files (default 1) */
+} tk_mesh_read_opts;
+
+TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);
+
+/* Reads OBJ (texkit's own reader: polygons, per-corner u-v and normals,
+ * materials from MTL, negative indices, UTF-8/UTF-16 text) or OFF, PLY and
+ * STL (through OpenMesh), chosen by the extension. opts may be NULL.
+ * *out is allocated; the caller frees it with tk_mesh_free(). */
+TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
+                              const tk_mesh_read_opts *opts, tk_mesh *out);
+
+/* Writes OBJ with `vt` and `vn` per corner (equal values shared), `usemtl`
+ * for material changes and `mtllib` naming mesh->mtllib's file name, through
+ * a temporary file renamed on success. Borrows mesh. */
+TK_API tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path,
+                                   const tk_mesh *mesh);
+
+/* Face adjacency and feature edges from OpenMesh's half-edge structure (see
+ * tk_adjacency in mesh.h). feature_angle in degrees. Faces that would make
+ * an edge non-manifold are attached by duplicating their vertices, as
+ * OpenMesh's readers do, and their edges are reported as non-manifold.
+ * *out is allocated; free it with tk_adjacency_free(). */
+TK_API tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh,
+                                   double feature_angle, tk_adjacency *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

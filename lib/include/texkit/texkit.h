@@ -1,0 +1,16 @@
+/* texkit.h - textures for 3D assets. Includes every public header.
+ *
+ *   base.h   statuses, the context, memory, logging
+ *   image.h  image views, formats, conversions, the sRGB curve
+ *   mesh.h   polygon meshes, materials, triangulation, adjacency
+ *   io.h     image and mesh files, colour spaces (texkit::io)
+ *
+ * The conventions (texture space, mip sizes, colour, cube-face order) are
+ * written out in each header and in ARCHITECTURE.md. */
+#ifndef TEXKIT_H
+#define TEXKIT_H
+#include "base.h"
+#include "image.h"
+#include "mesh.h"
+#include "io.h"
+#endif

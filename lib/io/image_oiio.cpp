@@ -1,0 +1,267 @@
+// Image files through OpenImageIO. C++ stays in this file; every entry point
+// catches every exception and returns a status.
+#include "internal_io.h"
+#include "texkit/io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cstring>
+#include <new>
+#include <string>
+
+using namespace OIIO;
+
+namespace {
+
+bool to_tk_format(TypeDesc t, tk_format *f) {
+  switch (t.basetype) {
+  case TypeDesc::UINT8: *f = TK_FORMAT_U8; return true;
+  case TypeDesc::UINT16: *f = TK_FORMAT_U16; return true;
+  case TypeDesc::HALF: *f = TK_FORMAT_F16; return true;
+  default: *f = TK_FORMAT_F32; return t.basetype == TypeDesc::FLOAT;
+  }
+}
+
+TypeDesc to_typedesc(tk_format f) {
+  switch (f) {
+  case TK_FORMAT_U8: return TypeDesc::UINT8;
+  case TK_FORMAT_U16: return TypeDesc::UINT16;
+  case TK_FORMAT_F16: return TypeDesc::HALF;
+  default: return TypeDesc::FLOAT;
+  }
+}
+
+// OpenImageIO's messages often start with the file name or end in a newline;
+// keep one clean line.
+std::string clean(std::string msg, const char *path) {
+  while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
+  size_t nl = msg.find('\n');
+  if (nl != std::string::npos) msg = msg.substr(0, nl);
+  std::string p = path;
+  for (const std::string &prefix : {p + ": ", "\"" + p + "\": "})
+    if (msg.compare(0, prefix.size(), prefix) == 0) msg = msg.substr(prefix.size());
+  if (msg.empty()) msg = "unreadable";
+  return msg;
+}
+
+struct progress_bridge {
+  const tk_ctx *ctx;
+};
+
+bool oiio_progress(void *opaque, float done) {
+  auto *p = static_cast<progress_bridge *>(opaque);
+  const tk_ctx *ctx = tk__ctx(p->ctx);
+  return ctx->progress && ctx->progress(ctx->user, done) != 0;
+}
+
+// Fills the header part of a view from the file's spec. Logs and returns a
+// status for what texkit cannot hold.
+tk_status spec_to_view(const tk_ctx *ctx, const char *path, const ImageSpec &spec,
+                       tk_image *v) {
+  std::memset(v, 0, sizeof *v);
+  if (spec.depth > 1)
+    return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: volume images (depth %d) are not supported",
+                    path, spec.depth);
+  int nch = spec.nchannels;
+  if (nch < 1) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: no channels", path);
+  if (nch > 4) {
+    tk_log(ctx, TK_LOG_WARNING, "%s: %d channels; reading the first 4", path, nch);
+    nch = 4;
+  }
+  if (!to_tk_format(spec.format, &v->format))
+    tk_log(ctx, TK_LOG_INFO, "%s: %s values read as f32", path, spec.format.c_str());
+  size_t bytes;
+  tk_status s = tk_image_check_size(ctx, spec.width, spec.height, nch, v->format, &bytes);
+  if (s) {
+    // tk_image_check_size logged the reason without the file's name; say it
+    tk_log(ctx, TK_LOG_ERROR, "%s: refused before reading (%dx%d, %d channels)", path,
+           spec.width, spec.height, spec.nchannels);
+    return s;
+  }
+  v->width = spec.width;
+  v->height = spec.height;
+  v->channels = nch;
+  if (spec.alpha_channel >= 0 && spec.alpha_channel < nch) {
+    if (spec.alpha_channel == nch - 1)
+      v->alpha = spec.get_int_attribute("oiio:UnassociatedAlpha", 0) ? TK_ALPHA_STRAIGHT
+                                                                     : TK_ALPHA_PREMULTIPLIED;
+    else
+      tk_log(ctx, TK_LOG_WARNING, "%s: alpha is channel %d, not the last; read as colour", path,
+             spec.alpha_channel);
+  }
+  std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+  tk_colorspace tag = TK_COLOR_UNKNOWN;
+  if (!cs.empty() && tk_colorspace_parse(cs.c_str(), &tag) != TK_OK) tag = TK_COLOR_UNKNOWN;
+  v->colorspace = tag;
+  return TK_OK;
+}
+
+// Opens for reading, asking readers to keep unassociated alpha as stored.
+std::unique_ptr<ImageInput> open_input(const tk_ctx *ctx, const char *path, tk_status *s) {
+  *s = tk__check_readable(ctx, path);
+  if (*s) return nullptr;
+  ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = ImageInput::open(path, &config);
+  if (!in) {
+    std::string err = clean(OIIO::geterror(), path);
+    *s = tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, err.c_str());
+  }
+  return in;
+}
+
+tk_status read_impl(const tk_ctx *ctx, const char *path, tk_image *out, bool pixels) {
+  tk_status s;
+  auto in = open_input(ctx, path, &s);
+  if (!in) return s;
+  tk_image v;
+  s = spec_to_view(ctx, path, in->spec(), &v);
+  if (s || !pixels) {
+    in->close();
+    *out = v;
+    out->data = nullptr;
+    return s;
+  }
+  tk_image img;
+  s = tk_image_alloc(ctx, &img, v.width, v.height, v.channels, v.format);
+  if (s) return s;
+  img.alpha = v.alpha;
+  img.colorspace = v.colorspace;
+  const tk_ctx *c = tk__ctx(ctx);
+  in->threads(c->threads);
+  progress_bridge pb{ctx};
+  bool ok = in->read_image(0, 0, 0, v.channels, to_typedesc(v.format), img.data, AutoStride,
+                           (stride_t)tk_image_stride(&img), AutoStride,
+                           c->progress ? oiio_progress : nullptr, &pb);
+  if (!ok) {
+    std::string err = clean(in->geterror(), path);
+    in->close();
+    tk_image_free(ctx, &img);
+    if (c->progress && err.find("abort") != std::string::npos)
+      return tk__fail(ctx, TK_ERR_CANCELLED, "%s: cancelled", path);
+    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, err.c_str());
+  }
+  in->close();
+  *out = img;
+  return TK_OK;
+}
+
+bool is_ext(const char *ext, std::initializer_list<const char *> list) {
+  for (const char *e : list)
+    if (std::strcmp(ext, e) == 0) return true;
+  return false;
+}
+
+tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
+                     const tk_write_opts *opts) {
+  if (tk_image_validate(image))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: invalid image view", path);
+  tk_write_opts defaults;
+  tk_write_opts_init(&defaults);
+  if (!opts) opts = &defaults;
+  auto out = ImageOutput::create(path);
+  if (!out) {
+    OIIO::geterror();
+    char ext[16];
+    tk__extension(path, ext, sizeof ext);
+    return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: no image format writes '.%s' files", path, ext);
+  }
+  char ext[16];
+  tk__extension(path, ext, sizeof ext);
+  // Reshape what the format cannot hold: EXR stores premultiplied alpha; HDR
+  // and JPEG hold no alpha; HDR holds RGB only.
+  tk_image conv = {};
+  const tk_image *img = image;
+  int channels = image->channels;
+  tk_alpha alpha = image->alpha;
+  tk_format format = image->format;
+  bool exr = is_ext(ext, {"exr", "sxr", "mxr"});
+  bool hdr = is_ext(ext, {"hdr", "rgbe"});
+  if (hdr || (alpha != TK_ALPHA_NONE && !out->supports("alpha"))) {
+    if (alpha != TK_ALPHA_NONE)
+      tk_log(ctx, TK_LOG_WARNING, "%s: this format holds no alpha; alpha dropped", path);
+    channels -= alpha != TK_ALPHA_NONE;
+    alpha = TK_ALPHA_NONE;
+  }
+  if (hdr) {
+    channels = 3;
+    format = TK_FORMAT_F32;
+  }
+  if (exr && alpha == TK_ALPHA_STRAIGHT) alpha = TK_ALPHA_PREMULTIPLIED;
+  if (exr && (format == TK_FORMAT_U8 || format == TK_FORMAT_U16)) format = TK_FORMAT_F16;
+  if (exr && alpha == TK_ALPHA_PREMULTIPLIED && image->alpha == TK_ALPHA_STRAIGHT &&
+      format == TK_FORMAT_F16)
+    format = TK_FORMAT_F32; // premultiply at full precision; stored as half below
+  if (channels != image->channels || alpha != image->alpha || format != image->format) {
+    tk_status s = tk_image_convert_new(ctx, image, format, channels, image->colorspace, alpha, &conv);
+    if (s) return s;
+    img = &conv;
+  }
+  tk_format file_format = opts->format ? opts->format : img->format;
+  if (exr && image->format != TK_FORMAT_F32 && !opts->format) file_format = TK_FORMAT_F16;
+  ImageSpec spec(img->width, img->height, img->channels, to_typedesc(file_format));
+  if (img->alpha != TK_ALPHA_NONE) spec.alpha_channel = img->channels - 1;
+  if (img->alpha == TK_ALPHA_STRAIGHT) spec.attribute("oiio:UnassociatedAlpha", 1);
+  static const char *cs_names[] = {nullptr, "Raw", "sRGB", "Linear", "ACEScg"};
+  if (img->colorspace != TK_COLOR_UNKNOWN) spec.attribute("oiio:ColorSpace", cs_names[img->colorspace]);
+  if (opts->compression)
+    spec.attribute("compression", opts->compression);
+  else if (exr || is_ext(ext, {"tif", "tiff", "tx"}))
+    spec.attribute("compression", "zip");
+  if (is_ext(ext, {"jpg", "jpeg"})) spec.attribute("Compression", "jpeg:" + std::to_string(opts->quality ? opts->quality : 95));
+  char *tmp = nullptr;
+  tk_status s = tk__tmp_create(ctx, path, &tmp);
+  if (s) {
+    tk_image_free(ctx, &conv);
+    return s;
+  }
+  bool ok = out->open(tmp, spec) &&
+            out->write_image(to_typedesc(img->format), img->data, AutoStride,
+                             (stride_t)tk_image_stride(img));
+  ok = out->close() && ok;
+  tk_image_free(ctx, &conv);
+  if (!ok) {
+    std::string err = clean(out->geterror(), tmp);
+    tk__tmp_discard(ctx, tmp);
+    return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, err.c_str());
+  }
+  return tk__tmp_commit(ctx, tmp, path);
+}
+
+template <class F> tk_status guarded(const tk_ctx *ctx, const char *path, F &&f) {
+  try {
+    return f();
+  } catch (const std::bad_alloc &) {
+    return tk__fail(ctx, TK_ERR_NO_MEMORY, "%s: out of memory", path);
+  } catch (const std::exception &e) {
+    return tk__fail(ctx, TK_ERR_INTERNAL, "%s: %s", path, e.what());
+  } catch (...) {
+    return tk__fail(ctx, TK_ERR_INTERNAL, "%s: unexpected error in OpenImageIO", path);
+  }
+}
+
+} // namespace
+
+extern "C" {
+
+int tk_io_has_images(void) { return 1; }
+
+tk_status tk_image_read(const tk_ctx *ctx, const char *path, tk_image *out) {
+  if (!path || !out) return TK_ERR_INVALID_ARG;
+  std::memset(out, 0, sizeof *out);
+  return guarded(ctx, path, [&] { return read_impl(ctx, path, out, true); });
+}
+
+tk_status tk_image_read_info(const tk_ctx *ctx, const char *path, tk_image *info) {
+  if (!path || !info) return TK_ERR_INVALID_ARG;
+  std::memset(info, 0, sizeof *info);
+  return guarded(ctx, path, [&] { return read_impl(ctx, path, info, false); });
+}
+
+tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image,
+                         const tk_write_opts *opts) {
+  if (!path || !image) return TK_ERR_INVALID_ARG;
+  return guarded(ctx, path, [&] { return write_impl(ctx, path, image, opts); });
+}
+
+} // extern "C"

@@ -1,0 +1,281 @@
+// OFF, PLY and STL files, and face adjacency, through OpenMesh's half-edge
+// mesh. C++ stays in this file; every entry point catches every exception.
+#include "openmesh_bridge.h"
+#include "texkit/io.h"
+
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Mesh = OpenMesh::PolyMesh_ArrayKernelT<>;
+
+// OpenMesh reports to its own streams; texkit reports through ctx->log.
+void quiet_openmesh() {
+  static bool done = [] {
+    omerr().disable();
+    omlog().disable();
+    omout().disable();
+    return true;
+  }();
+  (void)done;
+}
+
+// Refuses a header that claims more elements than the file can hold, before
+// OpenMesh reserves memory for them.
+tk_status precheck(const tk_ctx *ctx, const char *path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  long long size = (long long)in.tellg();
+  in.seekg(0);
+  if (size <= 0) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: empty file", path);
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  long long nv = 0, nf = 0;
+  std::string line;
+  if (!std::strcmp(ext, "off")) {
+    std::getline(in, line);
+    if (line.find("OFF") == std::string::npos)
+      return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: no OFF header", path);
+    bool binary = line.find("BINARY") != std::string::npos;
+    while (std::getline(in, line)) {
+      size_t b = line.find_first_not_of(" \t\r");
+      if (b == std::string::npos || line[b] == '#') continue;
+      std::istringstream ss(line);
+      if (!(ss >> nv >> nf) || nv < 0 || nf < 0)
+        return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: bad OFF counts line '%s'", path, line.c_str());
+      break;
+    }
+    (void)binary;
+    // every vertex needs at least "0 0 0\n", every face "3 0 0 0\n" (ASCII);
+    // binary needs 12 and 16 bytes
+    long long need = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
+    if (need > size)
+      return tk__fail(ctx, TK_ERR_BAD_FILE,
+                      "%s: header claims %lld vertices and %lld faces, more than its %lld bytes hold",
+                      path, nv, nf, size);
+  } else if (!std::strcmp(ext, "ply")) {
+    std::getline(in, line);
+    if (line.compare(0, 3, "ply") != 0) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: no PLY header", path);
+    while (std::getline(in, line) && line.compare(0, 10, "end_header") != 0) {
+      std::istringstream ss(line);
+      std::string a, b;
+      long long n = 0;
+      if (ss >> a >> b >> n && a == "element") {
+        if (n < 0) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: negative element count", path);
+        if (b == "vertex") nv = n;
+        if (b == "face") nf = n;
+      }
+    }
+    if (nv * 3 + nf * 4 > size)
+      return tk__fail(ctx, TK_ERR_BAD_FILE,
+                      "%s: header claims %lld vertices and %lld faces, more than its %lld bytes hold",
+                      path, nv, nf, size);
+  } else if (!std::strcmp(ext, "stl")) {
+    char head[84] = {0};
+    in.read(head, 84);
+    bool ascii = std::strncmp(head, "solid", 5) == 0;
+    if (!ascii || size >= 84) {
+      uint32_t n;
+      std::memcpy(&n, head + 80, 4);
+      if (!ascii && 84 + 50ll * n > size)
+        return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: binary STL claims %u triangles in %lld bytes",
+                        path, n, size);
+      nf = ascii ? size / 64 : n;
+    }
+  }
+  const tk_ctx *c = tk__ctx(ctx);
+  if ((unsigned long long)(nv * 24 + nf * 64) > c->max_bytes || nv > INT32_MAX || nf > INT32_MAX)
+    return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s: %lld vertices and %lld faces are over the limits",
+                    path, nv, nf);
+  return TK_OK;
+}
+
+template <class T> T *alloc_n(const tk_ctx *ctx, size_t n) {
+  return static_cast<T *>(tk_alloc(ctx, sizeof(T) * (n ? n : 1)));
+}
+
+tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
+  quiet_openmesh();
+  tk_status st = precheck(ctx, path);
+  if (st) return st;
+  Mesh mesh;
+  mesh.request_vertex_normals();
+  mesh.request_vertex_texcoords2D();
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal | OpenMesh::IO::Options::VertexTexCoord;
+  if (!OpenMesh::IO::read_mesh(mesh, path, opt))
+    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: OpenMesh cannot read it (corrupt or truncated?)", path);
+  size_t nv = mesh.n_vertices(), nf = mesh.n_faces(), nc = 0;
+  for (auto f : mesh.faces()) nc += mesh.valence(f);
+  if (nv > INT32_MAX || nf > INT32_MAX || nc > INT32_MAX)
+    return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s: too many elements", path);
+  std::memset(out, 0, sizeof *out);
+  out->num_vertices = (int32_t)nv;
+  out->num_faces = (int32_t)nf;
+  out->num_corners = (int32_t)nc;
+  out->num_polygons = (int32_t)nf;
+  out->positions = alloc_n<float>(ctx, 3 * nv);
+  out->face_start = alloc_n<int32_t>(ctx, nf + 1);
+  out->face_polygon = alloc_n<int32_t>(ctx, nf);
+  out->corner_vertex = alloc_n<int32_t>(ctx, nc);
+  bool normals = opt.check(OpenMesh::IO::Options::VertexNormal);
+  bool uvs = opt.check(OpenMesh::IO::Options::VertexTexCoord);
+  if (normals) out->corner_normal = alloc_n<float>(ctx, 3 * nc);
+  if (uvs) out->corner_uv = alloc_n<float>(ctx, 2 * nc);
+  if (!out->positions || !out->face_start || !out->face_polygon || !out->corner_vertex ||
+      (normals && !out->corner_normal) || (uvs && !out->corner_uv)) {
+    tk_mesh_free(ctx, out);
+    return TK_ERR_NO_MEMORY;
+  }
+  for (auto v : mesh.vertices()) {
+    const auto &p = mesh.point(v);
+    for (int k = 0; k < 3; k++) out->positions[3 * v.idx() + k] = p[k];
+  }
+  int32_t c = 0;
+  for (auto f : mesh.faces()) {
+    out->face_start[f.idx()] = c;
+    out->face_polygon[f.idx()] = f.idx();
+    for (auto v : mesh.fv_range(f)) {
+      out->corner_vertex[c] = v.idx();
+      if (normals) {
+        const auto &n = mesh.normal(v);
+        for (int k = 0; k < 3; k++) out->corner_normal[3 * c + k] = n[k];
+      }
+      if (uvs) {
+        const auto &t = mesh.texcoord2D(v);
+        out->corner_uv[2 * c] = t[0];
+        out->corner_uv[2 * c + 1] = t[1];
+      }
+      c++;
+    }
+  }
+  out->face_start[nf] = c;
+  return TK_OK;
+}
+
+void face_normal(const tk_mesh *m, int32_t f, double n[3]) {
+  n[0] = n[1] = n[2] = 0;
+  int32_t a = m->face_start[f], b = m->face_start[f + 1];
+  for (int32_t c = a; c < b; c++) {
+    const float *p = &m->positions[3 * m->corner_vertex[c]];
+    const float *q = &m->positions[3 * m->corner_vertex[c + 1 < b ? c + 1 : a]];
+    n[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
+    n[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
+    n[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
+  }
+  double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (len > 0)
+    for (int k = 0; k < 3; k++) n[k] /= len;
+}
+
+tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_angle,
+                         tk_adjacency *out) {
+  tk_status st = tk_mesh_validate(ctx, m);
+  if (st) return st;
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> vh(m->num_vertices);
+  for (int32_t v = 0; v < m->num_vertices; v++)
+    vh[v] = mesh.add_vertex(Mesh::Point(m->positions[3 * v], m->positions[3 * v + 1], m->positions[3 * v + 2]));
+  std::vector<Mesh::FaceHandle> fh(m->num_faces);
+  std::vector<int32_t> om_to_face;
+  std::vector<char> detached(m->num_faces, 0);
+  std::vector<Mesh::VertexHandle> corners;
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    corners.clear();
+    for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) corners.push_back(vh[m->corner_vertex[c]]);
+    fh[f] = mesh.add_face(corners);
+    if (!fh[f].is_valid()) { // complex edge or vertex: attach on its own
+      for (auto &v : corners) v = mesh.add_vertex(mesh.point(v));
+      fh[f] = mesh.add_face(corners);
+      detached[f] = 1;
+    }
+    if (fh[f].is_valid()) {
+      if ((size_t)fh[f].idx() >= om_to_face.size()) om_to_face.resize(fh[f].idx() + 1, -1);
+      om_to_face[fh[f].idx()] = f;
+    }
+  }
+  std::memset(out, 0, sizeof *out);
+  out->num_corners = m->num_corners;
+  out->edge_face = alloc_n<int32_t>(ctx, m->num_corners);
+  out->edge_feature = alloc_n<uint8_t>(ctx, m->num_corners);
+  if (!out->edge_face || !out->edge_feature) {
+    tk_adjacency_free(ctx, out);
+    return TK_ERR_NO_MEMORY;
+  }
+  const double cos_limit = std::cos(feature_angle * M_PI / 180.0);
+  std::vector<double> normals(3 * (size_t)m->num_faces);
+  for (int32_t f = 0; f < m->num_faces; f++) face_normal(m, f, &normals[3 * f]);
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    int32_t a = m->face_start[f], b = m->face_start[f + 1];
+    // the face's halfedges in corner order: start at the one leaving corner a
+    Mesh::HalfedgeHandle h;
+    if (fh[f].is_valid()) {
+      h = mesh.halfedge_handle(fh[f]);
+      Mesh::VertexHandle first = detached[f] ? Mesh::VertexHandle() : vh[m->corner_vertex[a]];
+      if (first.is_valid())
+        for (int32_t k = 0; k < b - a && mesh.from_vertex_handle(h) != first; k++) h = mesh.next_halfedge_handle(h);
+    }
+    for (int32_t c = a; c < b; c++) {
+      int32_t g = -1;
+      bool nonmanifold = detached[f] || !fh[f].is_valid();
+      if (!nonmanifold) {
+        Mesh::FaceHandle o = mesh.opposite_face_handle(h);
+        if (o.is_valid() && (size_t)o.idx() < om_to_face.size()) g = om_to_face[o.idx()];
+        h = mesh.next_halfedge_handle(h);
+      }
+      out->edge_face[c] = g;
+      bool feature = g < 0;
+      if (g >= 0) {
+        const double *n1 = &normals[3 * f], *n2 = &normals[3 * g];
+        feature = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] < cos_limit;
+      }
+      out->edge_feature[c] = feature;
+      if (g < 0 || f < g) { // count each shared edge once
+        out->num_edges++;
+        if (feature) out->num_feature_edges++;
+        if (nonmanifold) out->num_nonmanifold_edges++;
+        else if (g < 0) out->num_boundary_edges++;
+      }
+    }
+  }
+  return TK_OK;
+}
+
+template <class F> tk_status guarded(const tk_ctx *ctx, const char *what, F &&f) {
+  try {
+    return f();
+  } catch (const std::bad_alloc &) {
+    return tk__fail(ctx, TK_ERR_NO_MEMORY, "%s: out of memory", what);
+  } catch (const std::exception &e) {
+    return tk__fail(ctx, TK_ERR_INTERNAL, "%s: %s", what, e.what());
+  } catch (...) {
+    return tk__fail(ctx, TK_ERR_INTERNAL, "%s: unexpected error in OpenMesh", what);
+  }
+}
+
+} // namespace
+
+extern "C" {
+
+int tk_io_has_openmesh(void) { return 1; }
+
+tk_status tk__openmesh_read(const tk_ctx *ctx, const char *path, tk_mesh *out) {
+  return guarded(ctx, path, [&] { return read_impl(ctx, path, out); });
+}
+
+tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
+                            tk_adjacency *out) {
+  if (!mesh || !out) return TK_ERR_INVALID_ARG;
+  std::memset(out, 0, sizeof *out);
+  return guarded(ctx, "adjacency", [&] { return adjacency_impl(ctx, mesh, feature_angle, out); });
+}
+
+} // extern "C"

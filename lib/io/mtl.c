@@ -1,0 +1,158 @@
+/* The MTL reader: Wavefront material libraries. */
+#include "mtl.h"
+
+#include <string.h>
+
+static void material_defaults(tk_material *m) {
+  memset(m, 0, sizeof *m);
+  for (int i = 0; i < 3; i++) {
+    m->ambient[i] = 0.0f;
+    m->diffuse[i] = 0.8f;
+    m->specular[i] = 0.0f;
+  }
+  m->opacity = 1.0f;
+  m->ior = 1.0f;
+  m->shininess = 0.0f;
+  m->illum = 2;
+  m->bump_scale = 1.0f;
+}
+
+tk_material *tk__material_new(const tk_ctx *ctx, tk__vec *mats, const char *name) {
+  tk_material *m = tk__vec_push(ctx, mats, 1);
+  if (!m) return NULL;
+  material_defaults(m);
+  if (!(m->name = tk__strdup(ctx, name))) {
+    mats->count--;
+    return NULL;
+  }
+  return m;
+}
+
+static void read_rgb(char *p, float out[3]) {
+  char *w = tk__word(&p);
+  if (!w || !strcmp(w, "spectral") || !strcmp(w, "xyz")) return;
+  float v[3];
+  if (tk__parse_float(w, &v[0]) < 0) return;
+  v[1] = v[2] = v[0]; /* one value means grey */
+  for (int i = 1; i < 3; i++) {
+    w = tk__word(&p);
+    if (!w || tk__parse_float(w, &v[i]) < 0) {
+      if (i == 1) v[1] = v[2] = v[0];
+      break;
+    }
+  }
+  memcpy(out, v, sizeof v);
+}
+
+/* Undoes tk__word's NUL after w when it wrote one (`after` is where it left
+ * the cursor). */
+static void unword(char *w, const char *after) {
+  size_t n = strlen(w);
+  if (after > w + n) w[n] = ' ';
+}
+
+/* A map line: options, then the file name (the rest; may hold spaces). */
+static tk_status read_map(const tk_ctx *ctx, const char *dir, char *p, char **dst, float *bm) {
+  static const struct {
+    const char *opt;
+    int max_args;
+  } opts[] = {{"-blendu", 1}, {"-blendv", 1}, {"-bm", 1},      {"-boost", 1}, {"-cc", 1},
+              {"-clamp", 1},  {"-imfchan", 1}, {"-mm", 2},     {"-o", 3},     {"-s", 3},
+              {"-t", 3},      {"-texres", 1},  {"-type", 1}};
+  for (;;) {
+    char *save = p;
+    while (*p == ' ' || *p == '\t') p++;
+    if (*p != '-') break;
+    char *w = tk__word(&p);
+    int args = -1;
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+      if (!strcmp(w, opts[i].opt)) args = opts[i].max_args;
+    if (args < 0) { /* not an option: a file name starting with '-' */
+      unword(w, p);
+      p = save;
+      break;
+    }
+    int is_bm = !strcmp(w, "-bm");
+    for (int a = 0; a < args; a++) {
+      char *q = p;
+      char *arg = tk__word(&q);
+      if (!arg) break;
+      float f;
+      int numeric = tk__parse_float(arg, &f) == 1;
+      /* on/off and names are single arguments; numbers may be several */
+      if (!numeric && a > 0) {
+        unword(arg, q);
+        break;
+      }
+      if (is_bm && numeric && bm) *bm = f;
+      p = q;
+      if (!numeric) break;
+    }
+  }
+  char *name = tk__rest(p);
+  if (!*name) return TK_OK;
+  tk_free(ctx, *dst);
+  *dst = tk__join_path(ctx, dir, name);
+  return *dst ? TK_OK : TK_ERR_NO_MEMORY;
+}
+
+tk_status tk__mtl_parse(const tk_ctx *ctx, const char *path, char *text, size_t size,
+                        tk__vec *mats) {
+  int owned = 0;
+  char *t = tk__text_utf8(ctx, text, &size, &owned);
+  if (!t) return TK_ERR_NO_MEMORY;
+  char *dir = tk__dirname(ctx, path);
+  if (!dir) {
+    if (owned) tk_free(ctx, t);
+    return TK_ERR_NO_MEMORY;
+  }
+  tk_status st = TK_OK;
+  tk_material *m = NULL;
+  char *p = t, *end = t + size;
+  int line_no = 0, orphans = 0;
+  char *line;
+  while (!st && (line = tk__next_line(&p, end, &line_no))) {
+    char *rest = line;
+    char *key = tk__word(&rest);
+    if (!key) continue;
+    if (!strcmp(key, "newmtl")) {
+      if (!(m = tk__material_new(ctx, mats, tk__rest(rest)))) st = TK_ERR_NO_MEMORY;
+      continue;
+    }
+    if (!m) { /* statements before any newmtl have nothing to apply to */
+      orphans++;
+      continue;
+    }
+    float f;
+    char *w;
+    if (!strcmp(key, "Ka")) read_rgb(rest, m->ambient);
+    else if (!strcmp(key, "Kd")) read_rgb(rest, m->diffuse);
+    else if (!strcmp(key, "Ks")) read_rgb(rest, m->specular);
+    else if (!strcmp(key, "Ke")) read_rgb(rest, m->emission);
+    else if (!strcmp(key, "Ns") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->shininess = f;
+    else if (!strcmp(key, "Ni") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->ior = f;
+    else if (!strcmp(key, "d") && (w = tk__word(&rest))) {
+      if (!strcmp(w, "-halo")) w = tk__word(&rest);
+      if (w && tk__parse_float(w, &f) >= 0) m->opacity = f;
+    } else if (!strcmp(key, "Tr") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->opacity = 1.0f - f;
+    else if (!strcmp(key, "illum") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->illum = (int)f;
+    else if (!strcmp(key, "map_Kd")) st = read_map(ctx, dir, rest, &m->map_diffuse, NULL);
+    else if (!strcmp(key, "map_Ks")) st = read_map(ctx, dir, rest, &m->map_specular, NULL);
+    else if (!strcmp(key, "map_Ka")) st = read_map(ctx, dir, rest, &m->map_ambient, NULL);
+    else if (!strcmp(key, "map_Ns")) st = read_map(ctx, dir, rest, &m->map_shininess, NULL);
+    else if (!strcmp(key, "map_d")) st = read_map(ctx, dir, rest, &m->map_opacity, NULL);
+    else if (!strcmp(key, "map_Bump") || !strcmp(key, "map_bump") || !strcmp(key, "bump"))
+      st = read_map(ctx, dir, rest, &m->map_bump, &m->bump_scale);
+    else if (!strcmp(key, "norm") || !strcmp(key, "map_Kn"))
+      st = read_map(ctx, dir, rest, &m->map_normal, NULL);
+    else if (!strcmp(key, "disp") || !strcmp(key, "map_disp"))
+      st = read_map(ctx, dir, rest, &m->map_displacement, NULL);
+    else if (!strcmp(key, "refl") || !strcmp(key, "map_refl"))
+      st = read_map(ctx, dir, rest, &m->map_reflection, NULL);
+  }
+  if (orphans)
+    tk_log(ctx, TK_LOG_WARNING, "%s: %d statements before the first newmtl ignored", path, orphans);
+  tk_free(ctx, dir);
+  if (owned) tk_free(ctx, t);
+  return st;
+}
