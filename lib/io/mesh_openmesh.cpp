@@ -178,6 +178,7 @@ void face_normal(const tk_mesh *m, int32_t f, double n[3]) {
 
 tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_angle,
                          tk_adjacency *out) {
+  quiet_openmesh();
   tk_status st = tk_mesh_validate(ctx, m);
   if (st) return st;
   Mesh mesh;

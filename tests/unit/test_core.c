@@ -1,0 +1,397 @@
+/* Core: statuses, context, limits, image views, conversions, sRGB, half. */
+#include "texkit/texkit.h"
+#include "tk_test.h"
+
+#include <stdint.h>
+
+static tk_ctx quiet_ctx(tk_test_log *log) {
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.log = tk_test_log_cb;
+  c.user = log;
+  return c;
+}
+
+TEST(status_text) {
+  /* every status has its own text and name; values are the documented ones */
+  CHECK_INT(TK_OK, 0);
+  CHECK_INT(TK_ERR_TOO_LARGE, 3);
+  CHECK_INT(TK_ERR_NO_BRIDGE, 10);
+  CHECK(!strcmp(tk_status_str(TK_ERR_NOT_FOUND), "file not found"));
+  CHECK(!strcmp(tk_status_name(TK_ERR_BAD_FILE), "TK_ERR_BAD_FILE"));
+  for (int a = 0; a <= TK_ERR_INTERNAL; a++)
+    for (int b = a + 1; b <= TK_ERR_INTERNAL; b++)
+      CHECK(strcmp(tk_status_str((tk_status)a), tk_status_str((tk_status)b)) != 0);
+  CHECK(!strcmp(tk_status_str((tk_status)999), "unknown status"));
+  CHECK(!strcmp(tk_version(), "0.1.0"));
+}
+
+TEST(ctx_defaults) {
+  tk_ctx c;
+  memset(&c, 0x55, sizeof c);
+  tk_ctx_init(&c);
+  CHECK(c.alloc == NULL && c.free == NULL && c.progress == NULL && c.user == NULL);
+  CHECK(c.log != NULL);
+  CHECK_INT(c.threads, 0);
+  CHECK_INT(c.max_dimension, 65536);
+  CHECK_INT(c.max_bytes, (int64_t)4 << 30);
+}
+
+typedef struct counting {
+  long allocs, frees;
+  size_t bytes;
+} counting;
+static void *count_alloc(void *user, size_t n) {
+  counting *k = user;
+  k->allocs++;
+  k->bytes += n;
+  return malloc(n);
+}
+static void count_free(void *user, void *p) {
+  counting *k = user;
+  k->frees++;
+  free(p);
+}
+
+TEST(custom_allocator) {
+  counting k = {0};
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.alloc = count_alloc;
+  c.free = count_free;
+  c.user = &k;
+  c.log = NULL;
+  tk_image img;
+  CHECK_OK(tk_image_alloc(&c, &img, 7, 5, 3, TK_FORMAT_U16));
+  CHECK_INT(k.allocs, 1);
+  CHECK_INT(k.bytes, 7 * 5 * 3 * 2);
+  tk_image out;
+  CHECK_OK(tk_image_convert_new(&c, &img, TK_FORMAT_F32, 4, TK_COLOR_UNKNOWN, TK_ALPHA_STRAIGHT, &out));
+  tk_image_free(&c, &out);
+  tk_image_free(&c, &img);
+  CHECK_INT(k.allocs, k.frees);
+  tk_image_free(&c, NULL); /* NULL is fine */
+  tk_image_free(&c, &img); /* so is a cleared view */
+  CHECK_INT(k.allocs, k.frees);
+}
+
+TEST(alloc_limit) {
+  tk_test_log log = {0};
+  tk_ctx c = quiet_ctx(&log);
+  c.max_bytes = 1000;
+  CHECK(tk_alloc(&c, 1001) == NULL);
+  CHECK(log.errors == 1 && strstr(log.text, "over the limit"));
+  void *p = tk_alloc(&c, 1000);
+  CHECK(p != NULL);
+  tk_free(&c, p);
+  CHECK(tk_calloc(&c, SIZE_MAX / 2, 4) == NULL); /* overflowing count */
+  void *a = tk_alloc(NULL, 100);
+  CHECK(((uintptr_t)a & 63) == 0); /* the default allocator aligns to 64 */
+  tk_free(NULL, a);
+}
+
+TEST(size_limits) {
+  tk_test_log log = {0};
+  tk_ctx c = quiet_ctx(&log);
+  size_t bytes = 0;
+  CHECK_OK(tk_image_check_size(&c, 640, 480, 4, TK_FORMAT_F16, &bytes));
+  CHECK_INT(bytes, 640 * 480 * 4 * 2);
+  CHECK_STATUS(tk_image_check_size(&c, 0, 10, 3, TK_FORMAT_U8, NULL), TK_ERR_INVALID_ARG);
+  CHECK_STATUS(tk_image_check_size(&c, -5, 10, 3, TK_FORMAT_U8, NULL), TK_ERR_INVALID_ARG);
+  CHECK_STATUS(tk_image_check_size(&c, 10, 10, 5, TK_FORMAT_U8, NULL), TK_ERR_INVALID_ARG);
+  CHECK_STATUS(tk_image_check_size(&c, 10, 10, 3, (tk_format)9, NULL), TK_ERR_INVALID_ARG);
+  CHECK_STATUS(tk_image_check_size(&c, 100000, 100000, 3, TK_FORMAT_U8, NULL), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "100000x100000") != NULL);
+  /* within the side limit but over the byte limit: 60000^2 x 4 x 4 = 53.6 GiB */
+  CHECK_STATUS(tk_image_check_size(&c, 60000, 60000, 4, TK_FORMAT_F32, NULL), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "GiB") != NULL);
+  /* products that overflow 64 bits are refused too */
+  c.max_dimension = INT32_MAX;
+  c.max_bytes = UINT64_MAX;
+  CHECK_STATUS(tk_image_check_size(&c, INT64_MAX / 2, INT64_MAX / 2, 4, TK_FORMAT_F32, NULL),
+               TK_ERR_TOO_LARGE);
+  /* tk_image_alloc refuses before allocating: a counting allocator sees nothing */
+  counting k = {0};
+  tk_ctx_init(&c);
+  c.alloc = count_alloc;
+  c.free = count_free;
+  c.user = &k;
+  c.log = NULL;
+  tk_image img;
+  CHECK_STATUS(tk_image_alloc(&c, &img, 70000, 10, 1, TK_FORMAT_U8), TK_ERR_TOO_LARGE);
+  CHECK_INT(k.allocs, 0);
+  CHECK(img.data == NULL);
+}
+
+TEST(views_and_strides) {
+  /* a view into a larger buffer: stride skips padding, rows are addressed by it */
+  uint8_t buf[4 * 16];
+  for (int i = 0; i < 64; i++) buf[i] = (uint8_t)i;
+  tk_image v = {buf + 1, 3, 4, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE, 16};
+  CHECK_OK(tk_image_validate(&v));
+  CHECK_INT(tk_image_row_bytes(&v), 3);
+  CHECK_INT(tk_image_stride(&v), 16);
+  CHECK_INT(((uint8_t *)tk_image_row(&v, 2))[0], 33);
+  tk_image out;
+  CHECK_OK(tk_image_convert_new(NULL, &v, TK_FORMAT_U8, 1, TK_COLOR_DATA, TK_ALPHA_NONE, &out));
+  const uint8_t *o = out.data;
+  for (int y = 0; y < 4; y++)
+    for (int x = 0; x < 3; x++) CHECK_INT(o[y * 3 + x], 1 + y * 16 + x);
+  tk_image_free(NULL, &out);
+  /* bad views */
+  tk_image bad = v;
+  bad.stride = 2;
+  CHECK_STATUS(tk_image_validate(&bad), TK_ERR_INVALID_ARG);
+  bad = v;
+  bad.alpha = TK_ALPHA_STRAIGHT; /* alpha needs 2 or 4 channels */
+  CHECK_STATUS(tk_image_validate(&bad), TK_ERR_INVALID_ARG);
+  bad = v;
+  bad.data = NULL;
+  CHECK_STATUS(tk_image_validate(&bad), TK_ERR_INVALID_ARG);
+  CHECK_STATUS(tk_image_validate(NULL), TK_ERR_INVALID_ARG);
+}
+
+static double srgb_ref(double c) { return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4); }
+static double srgb_inv_ref(double l) {
+  return l <= 0.0031308 ? l * 12.92 : 1.055 * pow(l, 1 / 2.4) - 0.055;
+}
+
+TEST(srgb_curve) {
+  CHECK_NEAR(tk_srgb_to_linear(0.5f), 0.214041, 1e-6);
+  CHECK_NEAR(tk_linear_to_srgb(0.214041f), 0.5, 1e-6);
+  /* not a 2.2 power law: they differ by 0.004 at 0.5 and by 3x near black */
+  CHECK(fabs(tk_srgb_to_linear(0.5f) - pow(0.5, 2.2)) > 0.003);
+  CHECK_NEAR(tk_srgb_to_linear(0.02f), 0.02 / 12.92, 1e-9);
+  for (int i = 0; i <= 1000; i++) {
+    double c = i / 1000.0;
+    CHECK_NEAR(tk_srgb_to_linear((float)c), srgb_ref((float)c), 2e-7);
+    CHECK_NEAR(tk_linear_to_srgb((float)c), srgb_inv_ref((float)c), 2e-7);
+  }
+  /* continuity at the break points */
+  CHECK_NEAR(tk_srgb_to_linear(0.04045f), tk_srgb_to_linear(0.0404501f), 1e-7);
+  /* odd symmetry and HDR values above 1 */
+  CHECK_NEAR(tk_srgb_to_linear(-0.5f), -0.214041, 1e-6);
+  CHECK_NEAR(tk_linear_to_srgb(4.0f), 1.055 * pow(4.0, 1 / 2.4) - 0.055, 1e-6);
+}
+
+TEST(half_float) {
+  /* every half survives half -> float -> half; NaNs stay NaN */
+  for (uint32_t h = 0; h < 65536; h++) {
+    float f = tk_half_to_float((uint16_t)h);
+    if (isnan(f)) {
+      CHECK(((h >> 10) & 0x1f) == 0x1f && (h & 0x3ff));
+      CHECK(isnan(tk_half_to_float(tk_float_to_half(f))));
+      continue;
+    }
+    if (tk_float_to_half(f) != h) {
+      CHECK_INT(tk_float_to_half(f), h);
+      break;
+    }
+  }
+  CHECK_INT(tk_float_to_half(1.0f), 0x3c00);
+  CHECK_INT(tk_float_to_half(-2.0f), 0xc000);
+  CHECK_INT(tk_float_to_half(65504.0f), 0x7bff);
+  CHECK_INT(tk_float_to_half(65519.0f), 0x7bff); /* below the halfway point */
+  CHECK_INT(tk_float_to_half(65520.0f), 0x7c00); /* halfway rounds to even: Inf */
+  CHECK_INT(tk_float_to_half(1e10f), 0x7c00);
+  CHECK_INT(tk_float_to_half(-INFINITY), 0xfc00);
+  /* ties to even: 1 + 2^-11 is halfway between 1 and 1 + 2^-10 */
+  CHECK_INT(tk_float_to_half(1.0f + 0x1p-11f), 0x3c00);
+  CHECK_INT(tk_float_to_half(1.0f + 3 * 0x1p-11f), 0x3c02);
+  CHECK_INT(tk_float_to_half(1.0f + 0x1p-11f + 0x1p-20f), 0x3c01);
+  /* subnormals: the smallest is 2^-24; half of it ties to zero */
+  CHECK_INT(tk_float_to_half(0x1p-24f), 0x0001);
+  CHECK_INT(tk_float_to_half(0x1p-25f), 0x0000);
+  CHECK_INT(tk_float_to_half(0x1.8p-24f), 0x0002);
+  CHECK_INT(tk_float_to_half(0x1p-14f - 0x1p-26f), 0x0400); /* rounds up to the smallest normal */
+  CHECK_INT(tk_float_to_half(-0.0f), 0x8000);
+  CHECK(isnan(tk_half_to_float(tk_float_to_half(NAN))));
+}
+
+/* One pixel through tk_image_convert. */
+static void convert1(const void *src, int sch, tk_format sf, tk_colorspace scs, tk_alpha sa,
+                     void *dst, int dch, tk_format df, tk_colorspace dcs, tk_alpha da) {
+  tk_image s = {(void *)src, 1, 1, sch, sf, scs, sa, 0};
+  tk_image d = {dst, 1, 1, dch, df, dcs, da, 0};
+  CHECK_OK(tk_image_convert(NULL, &s, &d));
+}
+
+TEST(convert_formats) {
+  uint8_t u8[4] = {0, 1, 128, 255};
+  uint16_t u16[4];
+  tk_image s = {u8, 4, 1, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  tk_image d = {u16, 4, 1, 1, TK_FORMAT_U16, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_image_convert(NULL, &s, &d));
+  CHECK_INT(u16[1], 257);
+  CHECK_INT(u16[2], 128 * 257);
+  CHECK_INT(u16[3], 65535);
+  /* u16 -> u8 rounds to nearest: 32896 = 128*257 -> 128, 32767 -> 127.498 -> 127 */
+  uint16_t w[4] = {32896, 32767, 65535, 0};
+  uint8_t b[4];
+  s = (tk_image){w, 4, 1, 1, TK_FORMAT_U16, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  d = (tk_image){b, 4, 1, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_image_convert(NULL, &s, &d));
+  CHECK_INT(b[0], 128);
+  CHECK_INT(b[1], 127);
+  CHECK_INT(b[2], 255);
+  /* f32 -> u8 clamps, rounds half up, NaN -> 0 */
+  float f[4] = {-1.0f, 2.0f, 0.5f / 255.0f, NAN};
+  s = (tk_image){f, 4, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_image_convert(NULL, &s, &d));
+  CHECK_INT(b[0], 0);
+  CHECK_INT(b[1], 255);
+  CHECK_INT(b[2], 1);
+  CHECK_INT(b[3], 0);
+  /* f32 -> f16 -> f32 */
+  float g[1] = {0.333333f}, back[1];
+  uint16_t h[1];
+  convert1(g, 1, TK_FORMAT_F32, TK_COLOR_DATA, 0, h, 1, TK_FORMAT_F16, TK_COLOR_DATA, 0);
+  convert1(h, 1, TK_FORMAT_F16, TK_COLOR_DATA, 0, back, 1, TK_FORMAT_F32, TK_COLOR_DATA, 0);
+  CHECK_NEAR(back[0], 0.333333, 1e-4);
+  CHECK_INT(h[0], tk_float_to_half(0.333333f));
+}
+
+TEST(convert_srgb_linear) {
+  /* every u8 sRGB code decodes by the exact curve and comes back unchanged */
+  uint8_t codes[256], again[256];
+  float lin[256];
+  for (int i = 0; i < 256; i++) codes[i] = (uint8_t)i;
+  tk_image s = {codes, 256, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+  tk_image l = {lin, 256, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
+  tk_image a = {again, 256, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_image_convert(NULL, &s, &l));
+  CHECK_OK(tk_image_convert(NULL, &l, &a));
+  for (int i = 0; i < 256; i++) {
+    CHECK_NEAR(lin[i], srgb_ref(i / 255.0), 1e-6);
+    CHECK_INT(again[i], i);
+  }
+  /* linear 0.5 is sRGB code 188 (the value a linear-light mip filter gives a
+   * black/white checkerboard), not 128 */
+  float half = 0.5f;
+  uint8_t code;
+  convert1(&half, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, 0, &code, 1, TK_FORMAT_U8, TK_COLOR_SRGB, 0);
+  CHECK_INT(code, 188);
+  /* alpha is never curved */
+  uint8_t rgba[4] = {128, 128, 128, 128};
+  float out[4];
+  convert1(rgba, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, out, 4, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  CHECK_NEAR(out[0], srgb_ref(128 / 255.0), 1e-6);
+  CHECK_NEAR(out[3], 128 / 255.0, 1e-7);
+  /* same tag on both sides: values pass untouched */
+  convert1(rgba, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, out, 4, TK_FORMAT_F32,
+           TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  CHECK_NEAR(out[0], 128 / 255.0, 1e-7);
+}
+
+TEST(convert_alpha) {
+  float px[4] = {0.8f, 0.4f, 0.2f, 0.5f}, out[4], back[4];
+  convert1(px, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT, out, 4, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED);
+  CHECK_NEAR(out[0], 0.4, 1e-7);
+  CHECK_NEAR(out[1], 0.2, 1e-7);
+  CHECK_NEAR(out[3], 0.5, 1e-7);
+  convert1(out, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, back, 4, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  CHECK_NEAR(back[0], 0.8, 1e-6);
+  /* fully transparent premultiplied pixels unpremultiply to 0, not NaN */
+  float clear[4] = {0, 0, 0, 0};
+  convert1(clear, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, back, 4, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  CHECK(back[0] == 0 && !isnan(back[0]));
+  /* premultiplied sRGB codes are unpremultiplied before the curve */
+  uint8_t pm[4] = {94, 94, 94, 128}; /* straight 0.737 sRGB at alpha 0.5 */
+  convert1(pm, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_PREMULTIPLIED, out, 4, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  CHECK_NEAR(out[0], srgb_ref((94 / 255.0) / (128 / 255.0)), 1e-6);
+  /* adding alpha makes it opaque; dropping keeps colour */
+  float rgb[3] = {0.1f, 0.2f, 0.3f};
+  convert1(rgb, 3, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, out, 4, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  CHECK(out[3] == 1.0f && out[2] == 0.3f);
+  convert1(px, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT, out, 3, TK_FORMAT_F32,
+           TK_COLOR_LINEAR, TK_ALPHA_NONE);
+  CHECK(out[0] == 0.8f && out[2] == 0.2f);
+}
+
+TEST(convert_channels) {
+  /* grey -> RGB replicates */
+  float g = 0.25f, rgb[3];
+  convert1(&g, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, 0, rgb, 3, TK_FORMAT_F32, TK_COLOR_LINEAR, 0);
+  CHECK(rgb[0] == 0.25f && rgb[1] == 0.25f && rgb[2] == 0.25f);
+  /* RGB -> grey is Rec.709 luminance in linear light, even for sRGB data */
+  uint8_t red[3] = {255, 0, 0}, grey;
+  convert1(red, 3, TK_FORMAT_U8, TK_COLOR_SRGB, 0, &grey, 1, TK_FORMAT_U8, TK_COLOR_SRGB, 0);
+  CHECK_INT(grey, (int)(srgb_inv_ref(0.2126) * 255 + 0.5)); /* 127, not 54 */
+  /* data maps take the first channel */
+  float n[3] = {0.9f, 0.1f, 0.1f}, first;
+  convert1(n, 3, TK_FORMAT_F32, TK_COLOR_DATA, 0, &first, 1, TK_FORMAT_F32, TK_COLOR_DATA, 0);
+  CHECK(first == 0.9f);
+  /* grey + alpha -> RGBA */
+  uint8_t ga[2] = {200, 100}, rgba[4];
+  convert1(ga, 2, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, rgba, 4, TK_FORMAT_U8, TK_COLOR_SRGB,
+           TK_ALPHA_STRAIGHT);
+  CHECK(rgba[0] == 200 && rgba[1] == 200 && rgba[2] == 200 && rgba[3] == 100);
+}
+
+TEST(color_matrix) {
+  double m[9], inv[9];
+  CHECK_OK(tk_color_matrix(TK_COLOR_LINEAR, TK_COLOR_ACESCG, m));
+  /* the published linear Rec.709 -> ACEScg (Bradford) matrix */
+  static const double ref[9] = {0.613097, 0.339523, 0.047379, 0.070194, 0.916354,
+                                0.013452, 0.020616, 0.109570, 0.869815};
+  for (int i = 0; i < 9; i++) CHECK_NEAR(m[i], ref[i], 2e-4);
+  /* white stays white: rows sum to 1 */
+  for (int r = 0; r < 3; r++) CHECK_NEAR(m[3 * r] + m[3 * r + 1] + m[3 * r + 2], 1.0, 1e-9);
+  CHECK_OK(tk_color_matrix(TK_COLOR_ACESCG, TK_COLOR_LINEAR, inv));
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++) {
+      double s = 0;
+      for (int k = 0; k < 3; k++) s += inv[3 * r + k] * m[3 * k + c];
+      CHECK_NEAR(s, r == c, 1e-9);
+    }
+  CHECK_STATUS(tk_color_matrix(TK_COLOR_SRGB, TK_COLOR_ACESCG, m), TK_ERR_UNSUPPORTED);
+  /* through tk_image_convert: sRGB u8 -> ACEScg f32 */
+  uint8_t px[3] = {255, 128, 0};
+  float out[3];
+  convert1(px, 3, TK_FORMAT_U8, TK_COLOR_SRGB, 0, out, 3, TK_FORMAT_F32, TK_COLOR_ACESCG, 0);
+  double l[3] = {1.0, srgb_ref(128 / 255.0), 0.0};
+  CHECK_NEAR(out[0], m[0] * l[0] + m[1] * l[1] + m[2] * l[2], 1e-6);
+  CHECK_NEAR(out[1], m[3] * l[0] + m[4] * l[1] + m[5] * l[2], 1e-6);
+}
+
+TEST(convert_refuses_data_to_colour) {
+  tk_test_log log = {0};
+  tk_ctx c = quiet_ctx(&log);
+  float a[3] = {0.5f, 0.5f, 1.0f}, b[3];
+  tk_image s = {a, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  tk_image d = {b, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+  CHECK_STATUS(tk_image_convert(&c, &s, &d), TK_ERR_COLOR);
+  CHECK(strstr(log.text, "data") != NULL);
+  d.width = 2;
+  CHECK_STATUS(tk_image_convert(&c, &s, &d), TK_ERR_INVALID_ARG);
+}
+
+TEST(colorspace_names) {
+  tk_colorspace cs;
+  struct {
+    const char *name;
+    tk_colorspace want;
+  } names[] = {{"sRGB", TK_COLOR_SRGB},        {"srgb_texture", TK_COLOR_SRGB},
+               {"Utility - sRGB - Texture", TK_COLOR_SRGB},
+               {"Linear", TK_COLOR_LINEAR},    {"lin_srgb", TK_COLOR_LINEAR},
+               {"lin_rec709", TK_COLOR_LINEAR},{"scene_linear", TK_COLOR_LINEAR},
+               {"Linear Rec.709 (sRGB)", TK_COLOR_LINEAR},
+               {"ACEScg", TK_COLOR_ACESCG},    {"ACES - ACEScg", TK_COLOR_ACESCG},
+               {"raw", TK_COLOR_DATA},         {"Non-Color", TK_COLOR_DATA}};
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    cs = TK_COLOR_UNKNOWN;
+    CHECK_OK(tk_colorspace_parse(names[i].name, &cs));
+    if (cs != names[i].want) fprintf(stderr, "  name '%s'\n", names[i].name);
+    CHECK_INT(cs, names[i].want);
+  }
+  CHECK_STATUS(tk_colorspace_parse("ARRI LogC", &cs), TK_ERR_UNSUPPORTED);
+  CHECK(!strcmp(tk_colorspace_name(TK_COLOR_ACESCG), "ACEScg"));
+}
+
+TEST_MAIN()

@@ -1,0 +1,317 @@
+/* Meshes: triangulation, the OBJ and MTL readers, the OBJ writer. */
+#define _POSIX_C_SOURCE 200809L
+#include "texkit/texkit.h"
+#include "tk_test.h"
+
+#include <stdint.h>
+#include <unistd.h>
+
+static const char *tmp_dir(void) {
+  const char *t = getenv("TK_TEST_TMP");
+  return t && *t ? t : "/tmp";
+}
+
+static char *tmp_path(const char *name) {
+  static char buf[8][1024];
+  static int k;
+  char *p = buf[k++ % 8];
+  snprintf(p, 1024, "%s/mesh-%d-%s", tmp_dir(), (int)getpid(), name);
+  return p;
+}
+
+static void write_text(const char *path, const char *text, size_t n) {
+  FILE *f = fopen(path, "wb");
+  CHECK(f != NULL);
+  if (!f) return;
+  fwrite(text, 1, n, f);
+  fclose(f);
+}
+
+static tk_status read_obj_text(const char *name, const char *text, tk_mesh *m, int triangulate,
+                               tk_test_log *log) {
+  const char *p = tmp_path(name);
+  write_text(p, text, strlen(text));
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.log = tk_test_log_cb;
+  c.user = log;
+  tk_mesh_read_opts o;
+  tk_mesh_read_opts_init(&o);
+  o.triangulate = triangulate;
+  tk_status s = tk_mesh_read(&c, p, &o, m);
+  unlink(p);
+  return s;
+}
+
+/* Signed area of triangle f in the xy plane. */
+static double tri_area_xy(const tk_mesh *m, int f) {
+  const float *a = &m->positions[3 * m->corner_vertex[3 * f]];
+  const float *b = &m->positions[3 * m->corner_vertex[3 * f + 1]];
+  const float *c = &m->positions[3 * m->corner_vertex[3 * f + 2]];
+  return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+}
+
+TEST(triangulate_concave) {
+  /* an arrow-shaped concave hexagon in z=0, counter-clockwise; a fan from
+   * corner 0 would put a triangle outside it */
+  static const char obj[] =
+      "v 0 0 0\nv 4 0 0\nv 4 4 0\nv 2 1 0\nv 0 4 0\nv 1 2 0\n"
+      "f 1 2 3 4 5 6\n";
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("arrow.obj", obj, &m, 1, &log));
+  CHECK_INT(m.num_faces, 4);
+  CHECK_INT(m.num_polygons, 1);
+  double total = 0;
+  for (int f = 0; f < m.num_faces; f++) {
+    double a = tri_area_xy(&m, f);
+    CHECK(a > 0); /* every triangle keeps the polygon's orientation */
+    total += a;
+    CHECK_INT(m.face_polygon[f], 0);
+  }
+  /* shoelace area of the hexagon: 8 */
+  CHECK_NEAR(total, 8.0, 1e-9);
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(triangulate_keeps_attributes) {
+  static const char obj[] =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+      "f 1/1/1 2/2/1 3/3/1 4/4/1\n";
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("quad.obj", obj, &m, 1, &log));
+  CHECK_INT(m.num_faces, 2);
+  CHECK(m.corner_uv && m.corner_normal);
+  for (int c = 0; c < m.num_corners; c++) {
+    const float *p = &m.positions[3 * m.corner_vertex[c]];
+    CHECK(m.corner_uv[2 * c] == p[0] && m.corner_uv[2 * c + 1] == p[1]); /* uv follows its corner */
+    CHECK(m.corner_normal[3 * c + 2] == 1.0f);
+  }
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(obj_index_forms) {
+  /* v, v/vt, v//vn, v/vt/vn and negative indices, CRLF, continuation */
+  static const char obj[] =
+      "# comment\r\nv 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nv 1 1 0 # trailing comment\r\n"
+      "vt 0.5 0.25\r\nvn 0 0 1\r\n"
+      "f 1 2 3\r\n"
+      "f 2/1 4/1 3/1\r\n"
+      "f 1//1 2//1 \\\r\n 3//1\r\n"
+      "f -4/-1/-1 -3/-1/-1 -2/-1/-1\r\n"
+      "l 1 2\r\np 3\r\ng group\r\ns off\r\no object\r\n";
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("forms.obj", obj, &m, 0, &log));
+  CHECK_INT(m.num_vertices, 4);
+  CHECK_INT(m.num_faces, 4);
+  CHECK_INT(m.corner_vertex[3], 1);
+  CHECK_INT(m.corner_vertex[4], 3);
+  CHECK_INT(m.corner_vertex[8], 2); /* the joined line's third corner */
+  CHECK_INT(m.corner_vertex[9], 0); /* -4 of 4 */
+  CHECK(m.corner_uv && m.corner_uv[2 * 3] == 0.5f && m.corner_uv[2 * 3 + 1] == 0.25f);
+  CHECK(m.corner_uv[0] == 0.0f); /* corners without vt get (0,0) */
+  CHECK(m.corner_normal && m.corner_normal[3 * 6 + 2] == 1.0f);
+  CHECK(m.face_material == NULL && m.num_materials == 0);
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(obj_bad_index) {
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_STATUS(read_obj_text("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", &m, 1, &log),
+               TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "bad.obj:4: vertex index 7 out of range (3 defined)") != NULL);
+  CHECK(m.positions == NULL && m.num_faces == 0);
+  log = (tk_test_log){0};
+  CHECK_STATUS(read_obj_text("bad2.obj", "v 0 0 x\n", &m, 1, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "bad2.obj:1: 'x' is not a number") != NULL);
+  log = (tk_test_log){0};
+  CHECK_STATUS(read_obj_text("bad3.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n", &m, 1, &log),
+               TK_ERR_BAD_FILE);
+  log = (tk_test_log){0};
+  CHECK_STATUS(read_obj_text("empty.obj", "", &m, 1, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "empty") != NULL);
+  log = (tk_test_log){0};
+  CHECK_STATUS(read_obj_text("text.obj", "hello world\nthis is not a mesh\n", &m, 1, &log),
+               TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "not an OBJ file") != NULL);
+  log = (tk_test_log){0};
+  CHECK_STATUS(read_obj_text("mesh.xyz", "v 0 0 0\n", &m, 1, &log), TK_ERR_UNSUPPORTED);
+  CHECK_STATUS(tk_mesh_read(NULL, "/nonexistent/file.obj", NULL, &m), TK_ERR_NOT_FOUND);
+}
+
+TEST(obj_utf16) {
+  /* UTF-16LE with a BOM, as some Windows exporters write */
+  static const char ascii[] = "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n";
+  char buf[256];
+  size_t n = 0;
+  buf[n++] = (char)0xff;
+  buf[n++] = (char)0xfe;
+  for (const char *p = ascii; *p; p++) {
+    buf[n++] = *p;
+    buf[n++] = 0;
+  }
+  const char *path = tmp_path("utf16.obj");
+  write_text(path, buf, n);
+  tk_mesh m;
+  CHECK_OK(tk_mesh_read(NULL, path, NULL, &m));
+  CHECK_INT(m.num_vertices, 3);
+  CHECK_INT(m.num_faces, 1);
+  CHECK(m.positions[3] == 1.0f);
+  tk_mesh_free(NULL, &m);
+  unlink(path);
+}
+
+TEST(mtl_materials) {
+  const char *mtl = tmp_path("mats.mtl");
+  static const char mtl_text[] =
+      "Kd 1 1 1\n" /* before any newmtl: ignored with a warning */
+      "newmtl Hard Shiny Plastic\n"
+      "Ka 0.1 0.2 0.3\nKd 0.5\nKs 1 1 1\nNs 96\nd 0.5\nillum 2\n"
+      "map_Kd -o 0.5 0.5 -s 2 2 1 -clamp on tex\\diffuse map.png\n"
+      "map_Bump -bm 0.25 bump.png\n"
+      "refl -type sphere /abs/env.hdr\n"
+      "newmtl \n"
+      "Tr 0.25\nmap_Kd ./plain.jpg\n";
+  write_text(mtl, mtl_text, strlen(mtl_text));
+  char obj[512];
+  snprintf(obj, sizeof obj,
+           "mtllib %s\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+           "f 1 2 3\nusemtl Hard Shiny Plastic\nf 1 2 3\nusemtl \nf 1 2 3\nusemtl missing\nf 3 2 1\n",
+           strrchr(mtl, '/') + 1);
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("mats.obj", obj, &m, 1, &log));
+  CHECK_INT(m.num_materials, 3); /* two defined, one placeholder */
+  CHECK(m.face_material != NULL);
+  CHECK_INT(m.face_material[0], -1);
+  CHECK_INT(m.face_material[1], 0);
+  CHECK_INT(m.face_material[2], 1);
+  CHECK_INT(m.face_material[3], 2);
+  const tk_material *a = &m.materials[0], *b = &m.materials[1];
+  CHECK(!strcmp(a->name, "Hard Shiny Plastic"));
+  CHECK(a->ambient[2] == 0.3f && a->diffuse[0] == 0.5f && a->diffuse[2] == 0.5f);
+  CHECK(a->shininess == 96.0f && a->opacity == 0.5f && a->illum == 2);
+  CHECK(a->map_diffuse && strstr(a->map_diffuse, "/tex/diffuse map.png"));
+  CHECK(a->bump_scale == 0.25f && a->map_bump && strstr(a->map_bump, "bump.png"));
+  CHECK(a->map_reflection && !strcmp(a->map_reflection, "/abs/env.hdr"));
+  CHECK(!strcmp(b->name, ""));
+  CHECK_NEAR(b->opacity, 0.75, 1e-7);
+  CHECK(b->map_diffuse && strstr(b->map_diffuse, "/plain.jpg") && !strstr(b->map_diffuse, "./"));
+  CHECK(!strcmp(m.materials[2].name, "missing") && m.materials[2].diffuse[0] == 0.8f);
+  CHECK(strstr(log.text, "'missing' is not defined") != NULL);
+  CHECK(strstr(log.text, "before the first newmtl") != NULL);
+  CHECK(m.mtllib && strstr(m.mtllib, "mats.mtl"));
+  tk_mesh_free(NULL, &m);
+  unlink(mtl);
+}
+
+TEST(obj_missing_mtl) {
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("nomtl.obj", "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n",
+                         &m, 1, &log));
+  CHECK(strstr(log.text, "nowhere.mtl cannot be read") != NULL);
+  CHECK_INT(m.num_materials, 1);
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(obj_write_round_trip) {
+  /* per-corner u-v seams and normals survive a write and a read */
+  static const char obj[] =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0.5 0.5 1\n"
+      "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\nvt 0.25 0.75\n"
+      "vn 0 0 -1\nvn 0 0.7071 0.7071\n"
+      "f 1/1/1 4/4/1 3/3/1 2/2/1\n"
+      "f 1/1/2 2/2/2 5/5/2\nf 2/2/2 3/3/2 5/6/2\nf 3/3/2 4/4/2 5/5/2\nf 4/4/2 1/1/2 5/5/2\n";
+  tk_test_log log = {0};
+  tk_mesh a, b;
+  CHECK_OK(read_obj_text("pyr.obj", obj, &a, 1, &log));
+  const char *out = tmp_path("pyr_out.obj");
+  CHECK_OK(tk_mesh_write_obj(NULL, out, &a));
+  tk_mesh_read_opts o;
+  tk_mesh_read_opts_init(&o);
+  o.triangulate = 0;
+  CHECK_OK(tk_mesh_read(NULL, out, &o, &b));
+  CHECK_INT(b.num_vertices, a.num_vertices);
+  CHECK_INT(b.num_faces, a.num_faces);
+  CHECK_INT(b.num_corners, a.num_corners);
+  CHECK(b.corner_uv && b.corner_normal);
+  if (b.num_corners == a.num_corners) {
+    CHECK(!memcmp(a.corner_vertex, b.corner_vertex, sizeof(int32_t) * (size_t)a.num_corners));
+    CHECK(!memcmp(a.corner_uv, b.corner_uv, sizeof(float) * 2 * (size_t)a.num_corners));
+    CHECK(!memcmp(a.corner_normal, b.corner_normal, sizeof(float) * 3 * (size_t)a.num_corners));
+    CHECK(!memcmp(a.positions, b.positions, sizeof(float) * 3 * (size_t)a.num_vertices));
+  }
+  /* shared values are written once: 6 distinct vt, 2 distinct vn */
+  FILE *f = fopen(out, "r");
+  char line[256];
+  int vt = 0, vn = 0;
+  while (f && fgets(line, sizeof line, f)) {
+    vt += !strncmp(line, "vt ", 3);
+    vn += !strncmp(line, "vn ", 3);
+  }
+  if (f) fclose(f);
+  CHECK_INT(vt, 6);
+  CHECK_INT(vn, 2);
+  tk_mesh_free(NULL, &a);
+  tk_mesh_free(NULL, &b);
+  unlink(out);
+}
+
+TEST(obj_write_keeps_old_file_on_failure) {
+  /* an invalid mesh is refused before anything is written; the old file stays */
+  const char *out = tmp_path("keep.obj");
+  write_text(out, "old\n", 4);
+  tk_mesh bad = {0};
+  int32_t fs[2] = {0, 3}, cv[3] = {0, 1, 9};
+  float pos[9] = {0};
+  bad.num_vertices = 3;
+  bad.positions = pos;
+  bad.num_faces = 1;
+  bad.face_start = fs;
+  bad.num_corners = 3;
+  bad.corner_vertex = cv;
+  tk_test_log log = {0};
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.log = tk_test_log_cb;
+  c.user = &log;
+  CHECK_STATUS(tk_mesh_write_obj(&c, out, &bad), TK_ERR_INVALID_ARG);
+  FILE *f = fopen(out, "r");
+  char buf[8] = {0};
+  if (f) {
+    CHECK(fgets(buf, sizeof buf, f) != NULL);
+    fclose(f);
+  }
+  CHECK(!strcmp(buf, "old\n"));
+  /* a folder that does not exist: a clear status, nothing created */
+  CHECK_STATUS(tk_mesh_write_obj(&c, "/nonexistent-dir/x.obj", &bad), TK_ERR_INVALID_ARG);
+  cv[2] = 2;
+  CHECK_STATUS(tk_mesh_write_obj(&c, "/nonexistent-dir/x.obj", &bad), TK_ERR_NOT_FOUND);
+  CHECK(strstr(log.text, "/nonexistent-dir/x.obj") != NULL);
+  unlink(out);
+}
+
+TEST(mesh_validate) {
+  int32_t fs[2] = {0, 2}, cv[2] = {0, 1};
+  float pos[6] = {0};
+  tk_mesh m = {0};
+  m.num_vertices = 2;
+  m.positions = pos;
+  m.num_faces = 1;
+  m.face_start = fs;
+  m.num_corners = 2;
+  m.corner_vertex = cv;
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.log = NULL;
+  CHECK_STATUS(tk_mesh_validate(&c, &m), TK_ERR_INVALID_ARG); /* a 2-corner face */
+  CHECK_STATUS(tk_mesh_validate(&c, NULL), TK_ERR_INVALID_ARG);
+  tk_mesh_free(NULL, NULL);
+}
+
+TEST_MAIN()

@@ -1,0 +1,60 @@
+/* Shared code of the texkit tools: options, messages, progress, exit codes.
+ *
+ * Messages: "tool: FILE: what went wrong" on stderr. Exit codes: 0 ok,
+ * 1 failure, 2 usage. Progress: a line on stderr that rewrites itself, only
+ * when stderr is a terminal and -q is not given. */
+#ifndef TEXKIT_CLI_H
+#define TEXKIT_CLI_H
+
+#include "texkit/texkit.h"
+
+#include <getopt.h>
+
+#define CLI_EXIT_OK 0
+#define CLI_EXIT_FAIL 1
+#define CLI_EXIT_USAGE 2
+
+/* getopt_long entries and short letters every tool accepts. */
+#define CLI_SHORT_OPTS "hVqvj:"
+#define CLI_LONG_OPTS                                                          \
+  {"help", no_argument, 0, 'h'}, {"version", no_argument, 0, 'V'},             \
+      {"quiet", no_argument, 0, 'q'}, {"verbose", no_argument, 0, 'v'},        \
+      {"threads", required_argument, 0, 'j'}
+
+#define CLI_COMMON_HELP                                                        \
+  "  -j, --threads N  worker threads (default: all cores)\n"                   \
+  "  -q, --quiet      no progress, no warnings\n"                              \
+  "  -v, --verbose    more detail\n"                                           \
+  "  -h, --help       this help\n"                                             \
+  "  -V, --version    the version\n"
+
+typedef struct cli {
+  const char *prog;     /* tool name for messages */
+  const char *usage;    /* the help text printed by -h */
+  int quiet, verbose, threads;
+  int tty;              /* progress shown */
+  tk_ctx ctx;           /* logs "prog: message", progress through cli */
+  const char *task;     /* what the progress line names */
+  int task_index, task_count;
+  double last_shown;    /* seconds, to redraw at most 10 times a second */
+  int line_shown;
+} cli;
+
+void cli_init(cli *c, const char *prog, const char *usage);
+/* Handles the common options; returns 1 when opt was one of them, exits on
+ * -h / -V / a bad value. */
+int cli_common(cli *c, int opt, const char *arg);
+/* After option parsing: applies -q/-v/-j to the context. */
+void cli_ready(cli *c);
+/* "prog: msg" and exit 2, with a hint to --help. */
+void cli_usage_error(cli *c, const char *fmt, ...) TK_PRINTF(2, 3);
+/* "prog: FILE: msg" (FILE may be NULL). */
+void cli_error(cli *c, const char *file, const char *fmt, ...) TK_PRINTF(3, 4);
+/* Names the current task for the progress line ("[2/7] wood.png"). */
+void cli_task(cli *c, const char *name, int index, int count);
+/* Clears the progress line. */
+void cli_done(cli *c);
+/* Parses an integer option value in [lo, hi] or exits with a usage error. */
+long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi);
+
+#endif

@@ -1,0 +1,255 @@
+/* texconv: read images and meshes, write converted copies, report what was
+ * read. The foundation's end-to-end path: file -> tk_image / tk_mesh -> file. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char usage[] =
+    "usage: texconv [options] INPUT... (-o OUTPUT | --out-dir DIR)\n"
+    "Reads images (PNG, JPEG, TIFF, EXR, HDR, TGA, PNM, DDS, ...) and meshes\n"
+    "(OBJ, OFF, PLY, STL), writes converted copies, and prints what it read.\n"
+    "\n"
+    "  -o, --output FILE     the output, for one input; its extension picks the format\n"
+    "      --out-dir DIR     write DIR/NAME.TYPE for every input\n"
+    "  -t, --type EXT        output type with --out-dir: png, tif, exr, hdr, jpg\n"
+    "                        (images; default: png for 8/16-bit, exr for float);\n"
+    "                        meshes are always written as obj\n"
+    "      --format F        storage: u8, u16, f16, f32 (default: the input's)\n"
+    "      --colorspace CS   convert colour to CS (sRGB, linear, ACEScg, or a name\n"
+    "                        in $OCIO's config); default: keep the input's\n"
+    "      --from CS         the inputs' colour space, overriding their tags\n"
+    "      --feature-angle A dihedral angle (degrees) above which a mesh edge\n"
+    "                        counts as a feature edge in the report (default 30)\n"
+    "      --json            the report as one JSON object a line\n";
+
+typedef struct opts {
+  const char *output, *out_dir, *type, *colorspace, *from;
+  tk_format format;
+  double feature_angle;
+  int json;
+} opts;
+
+static int is_mesh(const char *path) {
+  const char *dot = strrchr(path, '.');
+  if (!dot) return 0;
+  const char *exts[] = {".obj", ".off", ".ply", ".stl", ".OBJ", ".OFF", ".PLY", ".STL"};
+  for (size_t i = 0; i < sizeof exts / sizeof exts[0]; i++)
+    if (!strcmp(dot, exts[i])) return 1;
+  return 0;
+}
+
+/* DIR/NAME.EXT from the input's base name. */
+static char *out_path(const char *dir, const char *input, const char *ext) {
+  const char *base = strrchr(input, '/');
+  base = base ? base + 1 : input;
+  const char *dot = strrchr(base, '.');
+  size_t n = dot ? (size_t)(dot - base) : strlen(base);
+  size_t len = strlen(dir) + n + strlen(ext) + 3;
+  char *p = malloc(len);
+  if (p) snprintf(p, len, "%s/%.*s.%s", dir, (int)n, base, ext);
+  return p;
+}
+
+static void json_str(const char *s) {
+  putchar('"');
+  for (; *s; s++) {
+    if (*s == '"' || *s == '\\') printf("\\%c", *s);
+    else if ((unsigned char)*s < 0x20) printf("\\u%04x", *s);
+    else putchar(*s);
+  }
+  putchar('"');
+}
+
+static int convert_image(cli *c, const opts *o, const char *in, const char *out) {
+  tk_image img;
+  if (tk_image_read(&c->ctx, in, &img)) return 1;
+  tk_colorspace cs_in = img.colorspace;
+  if (o->from && tk_colorspace_parse(o->from, &cs_in) == TK_OK) img.colorspace = cs_in;
+  if (img.colorspace == TK_COLOR_UNKNOWN && img.format != TK_FORMAT_F32 && img.format != TK_FORMAT_F16)
+    img.colorspace = TK_COLOR_SRGB; /* 8/16-bit colour is sRGB unless told */
+  tk_image work = img, tmp = {0};
+  int rc = 0;
+  const char *ext = strrchr(out, '.');
+  int float_out = ext && (!strcmp(ext, ".exr") || !strcmp(ext, ".hdr"));
+  tk_format fmt = o->format ? o->format : float_out && img.format <= TK_FORMAT_U16 ? TK_FORMAT_F16 : img.format;
+  const char *target = o->colorspace;
+  /* float files hold linear light: linearize sRGB on the way unless told */
+  if (!target && float_out && img.colorspace == TK_COLOR_SRGB) target = "linear";
+  if (target) {
+    tk_colorspace cs_out;
+    if (tk_colorspace_parse(target, &cs_out) == TK_OK && cs_out != TK_COLOR_UNKNOWN &&
+        (cs_out == TK_COLOR_DATA) == (img.colorspace == TK_COLOR_DATA)) {
+      /* one of the built-in spaces: the core converts exactly */
+      if (tk_image_convert_new(&c->ctx, &img, fmt, img.channels, cs_out, img.alpha, &tmp)) rc = 1;
+    } else {
+      /* a config's space: through OpenColorIO in float */
+      if (tk_image_convert_new(&c->ctx, &img, TK_FORMAT_F32, img.channels, TK_COLOR_UNKNOWN,
+                               img.alpha, &tmp) ||
+          tk_color_convert(&c->ctx, &tmp, o->from ? o->from : tk_colorspace_name(img.colorspace),
+                           target))
+        rc = 1;
+      tmp.colorspace = TK_COLOR_UNKNOWN;
+    }
+    work = tmp;
+  }
+  tk_write_opts wo;
+  tk_write_opts_init(&wo);
+  wo.format = fmt;
+  if (!rc && tk_image_write(&c->ctx, out, &work, &wo)) rc = 1;
+  if (!rc && !c->quiet) {
+    static const char *layout[] = {"", "grey", "grey+alpha", "RGB", "RGBA"};
+    const char *ch = img.alpha == TK_ALPHA_NONE && img.channels == 2 ? "2-channel"
+                     : img.alpha == TK_ALPHA_NONE && img.channels == 4 ? "4-channel"
+                                                                      : layout[img.channels];
+    if (o->json) {
+      printf("{\"input\":");
+      json_str(in);
+      printf(",\"kind\":\"image\",\"width\":%d,\"height\":%d,\"channels\":%d,\"format\":\"%s\","
+             "\"colorspace\":\"%s\",\"alpha\":\"%s\",\"output\":",
+             img.width, img.height, img.channels, tk_format_name(img.format),
+             tk_colorspace_name(img.colorspace),
+             img.alpha == TK_ALPHA_NONE ? "none" : img.alpha == TK_ALPHA_STRAIGHT ? "straight" : "premultiplied");
+      json_str(out);
+      printf("}\n");
+    } else {
+      printf("%s: image %dx%d %s %s %s%s -> %s\n", in, img.width, img.height, ch,
+             tk_format_name(img.format), tk_colorspace_name(img.colorspace),
+             img.alpha == TK_ALPHA_PREMULTIPLIED ? " premultiplied" : "", out);
+    }
+  }
+  tk_image_free(&c->ctx, &tmp);
+  tk_image_free(&c->ctx, &img);
+  return rc;
+}
+
+static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) {
+  tk_mesh m;
+  tk_mesh_read_opts ro;
+  tk_mesh_read_opts_init(&ro);
+  if (tk_mesh_read(&c->ctx, in, &ro, &m)) return 1;
+  int rc = 0;
+  tk_adjacency adj = {0};
+  int have_adj = tk_io_has_openmesh() && tk_mesh_adjacency(&c->ctx, &m, o->feature_angle, &adj) == TK_OK;
+  if (tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
+  if (!rc && !c->quiet) {
+    float lo[3], hi[3];
+    tk_mesh_bounds(&m, lo, hi);
+    if (o->json) {
+      printf("{\"input\":");
+      json_str(in);
+      printf(",\"kind\":\"mesh\",\"vertices\":%d,\"triangles\":%d,\"polygons\":%d,\"materials\":%d,"
+             "\"uv\":%s,\"normals\":%s",
+             m.num_vertices, m.num_faces, m.num_polygons, m.num_materials,
+             m.corner_uv ? "true" : "false", m.corner_normal ? "true" : "false");
+      if (have_adj)
+        printf(",\"edges\":%d,\"boundary_edges\":%d,\"feature_edges\":%d,\"nonmanifold_edges\":%d",
+               adj.num_edges, adj.num_boundary_edges, adj.num_feature_edges, adj.num_nonmanifold_edges);
+      printf(",\"output\":");
+      json_str(out);
+      printf("}\n");
+    } else {
+      printf("%s: mesh %d vertices, %d triangles from %d polygons, %d materials, u-v %s, normals %s",
+             in, m.num_vertices, m.num_faces, m.num_polygons, m.num_materials,
+             m.corner_uv ? "yes" : "no", m.corner_normal ? "yes" : "no");
+      if (have_adj)
+        printf(", %d edges (%d boundary, %d feature at %g deg, %d non-manifold)", adj.num_edges,
+               adj.num_boundary_edges, adj.num_feature_edges, o->feature_angle,
+               adj.num_nonmanifold_edges);
+      printf(", bounds [%g %g %g]..[%g %g %g] -> %s\n", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], out);
+    }
+  }
+  tk_adjacency_free(&c->ctx, &adj);
+  tk_mesh_free(&c->ctx, &m);
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  cli c;
+  cli_init(&c, "texconv", usage);
+  opts o = {.feature_angle = 30.0};
+  enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE };
+  static const struct option longopts[] = {
+      CLI_LONG_OPTS,
+      {"output", required_argument, 0, 'o'},
+      {"out-dir", required_argument, 0, OPT_OUT_DIR},
+      {"type", required_argument, 0, 't'},
+      {"format", required_argument, 0, OPT_FORMAT},
+      {"colorspace", required_argument, 0, OPT_CS},
+      {"from", required_argument, 0, OPT_FROM},
+      {"feature-angle", required_argument, 0, OPT_ANGLE},
+      {"json", no_argument, 0, OPT_JSON},
+      {0, 0, 0, 0}};
+  int opt;
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
+    if (cli_common(&c, opt, optarg)) continue;
+    switch (opt) {
+    case 'o': o.output = optarg; break;
+    case OPT_OUT_DIR: o.out_dir = optarg; break;
+    case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
+    case OPT_FORMAT:
+      if (!strcmp(optarg, "u8")) o.format = TK_FORMAT_U8;
+      else if (!strcmp(optarg, "u16")) o.format = TK_FORMAT_U16;
+      else if (!strcmp(optarg, "f16")) o.format = TK_FORMAT_F16;
+      else if (!strcmp(optarg, "f32")) o.format = TK_FORMAT_F32;
+      else cli_usage_error(&c, "--format wants u8, u16, f16 or f32, not '%s'", optarg);
+      break;
+    case OPT_CS: o.colorspace = optarg; break;
+    case OPT_FROM: o.from = optarg; break;
+    case OPT_JSON: o.json = 1; break;
+    case OPT_ANGLE: {
+      char *end;
+      o.feature_angle = strtod(optarg, &end);
+      if (*end || end == optarg || o.feature_angle < 0 || o.feature_angle > 180)
+        cli_usage_error(&c, "--feature-angle wants degrees from 0 to 180, not '%s'", optarg);
+      break;
+    }
+    }
+  }
+  cli_ready(&c);
+  int n = argc - optind;
+  if (n < 1) cli_usage_error(&c, "no input");
+  if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
+  if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if (o.output && !strcmp(o.output, argv[optind]))
+    cli_usage_error(&c, "the output would overwrite the input %s", argv[optind]);
+  if (o.out_dir) {
+    struct stat st;
+    if (stat(o.out_dir, &st) != 0 && mkdir(o.out_dir, 0777) != 0) {
+      cli_error(&c, o.out_dir, "cannot create the folder");
+      return CLI_EXIT_FAIL;
+    }
+  }
+  int failed = 0;
+  for (int i = 0; i < n; i++) {
+    const char *in = argv[optind + i];
+    int mesh = is_mesh(in);
+    char *out = NULL;
+    if (o.output) {
+      out = strdup(o.output);
+    } else {
+      const char *ext = mesh ? "obj" : o.type;
+      tk_image info;
+      if (!ext) {
+        ext = "png";
+        tk_ctx quiet = c.ctx;
+        quiet.log = NULL;
+        if (tk_image_read_info(&quiet, in, &info) == TK_OK &&
+            (info.format == TK_FORMAT_F16 || info.format == TK_FORMAT_F32))
+          ext = "exr";
+      }
+      out = out_path(o.out_dir, in, ext);
+    }
+    if (!out) return CLI_EXIT_FAIL;
+    cli_task(&c, in, i + 1, n);
+    int rc = mesh ? convert_mesh(&c, &o, in, out) : convert_image(&c, &o, in, out);
+    cli_done(&c);
+    failed += rc;
+    free(out);
+  }
+  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
+  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+}
