@@ -60,8 +60,8 @@ tk_status tk_mesh_validate(const tk_ctx *ctx, const tk_mesh *m) {
 
 void tk_mesh_bounds(const tk_mesh *m, float lo[3], float hi[3]) {
   for (int k = 0; k < 3; k++) {
-    lo[k] = FLT_MAX;
-    hi[k] = -FLT_MAX;
+    lo[k] = m->num_vertices ? FLT_MAX : 0.0f;
+    hi[k] = m->num_vertices ? -FLT_MAX : 0.0f;
   }
   for (int32_t v = 0; v < m->num_vertices; v++)
     for (int k = 0; k < 3; k++) {

@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cstring>
 #include <new>
 #include <string>
@@ -42,16 +43,6 @@ std::string clean(std::string msg, const char *path) {
     if (msg.compare(0, prefix.size(), prefix) == 0) msg = msg.substr(prefix.size());
   if (msg.empty()) msg = "unreadable";
   return msg;
-}
-
-struct progress_bridge {
-  const tk_ctx *ctx;
-};
-
-bool oiio_progress(void *opaque, float done) {
-  auto *p = static_cast<progress_bridge *>(opaque);
-  const tk_ctx *ctx = tk__ctx(p->ctx);
-  return ctx->progress && ctx->progress(ctx->user, done) != 0;
 }
 
 // Fills the header part of a view from the file's spec. Logs and returns a
@@ -129,17 +120,29 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_image *out, bool pix
   img.colorspace = v.colorspace;
   const tk_ctx *c = tk__ctx(ctx);
   in->threads(c->threads);
-  progress_bridge pb{ctx};
-  bool ok = in->read_image(0, 0, 0, v.channels, to_typedesc(v.format), img.data, AutoStride,
-                           (stride_t)tk_image_stride(&img), AutoStride,
-                           c->progress ? oiio_progress : nullptr, &pb);
-  if (!ok) {
-    std::string err = clean(in->geterror(), path);
-    in->close();
-    tk_image_free(ctx, &img);
-    if (c->progress && err.find("abort") != std::string::npos)
-      return tk__fail(ctx, TK_ERR_CANCELLED, "%s: cancelled", path);
-    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, err.c_str());
+  // In bands of rows, so that progress shows and a cancel is honoured
+  // between bands; a band is large enough (>= 64 rows, ~1/16 of the image)
+  // for the decoders' own threading to pay.
+  const ImageSpec &spec = in->spec();
+  int band = std::max(64, (v.height + 15) / 16);
+  if (spec.tile_height > 0) band = (band + spec.tile_height - 1) / spec.tile_height * spec.tile_height;
+  const size_t stride = tk_image_stride(&img);
+  for (int y0 = 0; y0 < v.height; y0 += band) {
+    int y1 = std::min(v.height, y0 + band);
+    bool ok = in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, v.channels,
+                                 to_typedesc(v.format), static_cast<char *>(img.data) + (size_t)y0 * stride,
+                                 AutoStride, (stride_t)stride);
+    if (!ok) {
+      std::string err = clean(in->geterror(), path);
+      in->close();
+      tk_image_free(ctx, &img);
+      return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, err.c_str());
+    }
+    if (tk__progress(ctx, (double)y1 / v.height)) {
+      in->close();
+      tk_image_free(ctx, &img);
+      return TK_ERR_CANCELLED;
+    }
   }
   in->close();
   *out = img;
@@ -187,6 +190,10 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
     channels = 3;
     format = TK_FORMAT_F32;
   }
+  // libjpeg ends the process (exit) on larger images: refuse them here
+  if (is_ext(ext, {"jpg", "jpeg", "jpe"}) && (image->width > 65500 || image->height > 65500))
+    return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: JPEG holds at most 65500 pixels a side, not %dx%d",
+                    path, image->width, image->height);
   if (exr && alpha == TK_ALPHA_STRAIGHT) alpha = TK_ALPHA_PREMULTIPLIED;
   if (exr && (format == TK_FORMAT_U8 || format == TK_FORMAT_U16)) format = TK_FORMAT_F16;
   if (exr && alpha == TK_ALPHA_PREMULTIPLIED && image->alpha == TK_ALPHA_STRAIGHT &&
@@ -215,14 +222,27 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
     tk_image_free(ctx, &conv);
     return s;
   }
-  bool ok = out->open(tmp, spec) &&
-            out->write_image(to_typedesc(img->format), img->data, AutoStride,
-                             (stride_t)tk_image_stride(img));
+  // In bands of rows, with progress and cancel between them (formats that
+  // cannot take scanlines one band at a time get the whole image at once).
+  bool ok = out->open(tmp, spec);
+  bool cancelled = false;
+  const size_t stride = tk_image_stride(img);
+  const bool bands = ok && !out->supports("tiles") && spec.tile_width == 0;
+  const int band = bands ? std::max(64, (img->height + 15) / 16) : img->height;
+  for (int y0 = 0; ok && y0 < img->height; y0 += band) {
+    int y1 = std::min(img->height, y0 + band);
+    const char *rows = static_cast<const char *>(img->data) + (size_t)y0 * stride;
+    ok = bands ? out->write_scanlines(y0, y1, 0, to_typedesc(img->format), rows, AutoStride,
+                                      (stride_t)stride)
+               : out->write_image(to_typedesc(img->format), rows, AutoStride, (stride_t)stride);
+    if (ok && tk__progress(ctx, (double)y1 / img->height)) cancelled = true, ok = false;
+  }
   ok = out->close() && ok;
   tk_image_free(ctx, &conv);
   if (!ok) {
-    std::string err = clean(out->geterror(), tmp);
+    std::string err = cancelled ? "" : clean(out->geterror(), tmp);
     tk__tmp_discard(ctx, tmp);
+    if (cancelled) return TK_ERR_CANCELLED;
     return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, err.c_str());
   }
   return tk__tmp_commit(ctx, tmp, path);

@@ -31,7 +31,10 @@ void quiet_openmesh() {
 
 // Refuses a header that claims more elements than the file can hold, before
 // OpenMesh reserves memory for them.
-tk_status precheck(const tk_ctx *ctx, const char *path) {
+tk_status precheck(const tk_ctx *ctx, const char *path, long long *declared_vertices,
+                   bool *ascii_off) {
+  *declared_vertices = -1;
+  *ascii_off = false;
   std::ifstream in(path, std::ios::binary);
   in.seekg(0, std::ios::end);
   long long size = (long long)in.tellg();
@@ -54,7 +57,7 @@ tk_status precheck(const tk_ctx *ctx, const char *path) {
         return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: bad OFF counts line '%s'", path, line.c_str());
       break;
     }
-    (void)binary;
+    *ascii_off = !binary;
     // every vertex needs at least "0 0 0\n", every face "3 0 0 0\n" (ASCII);
     // binary needs 12 and 16 bytes
     long long need = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
@@ -92,6 +95,7 @@ tk_status precheck(const tk_ctx *ctx, const char *path) {
       nf = ascii ? size / 64 : n;
     }
   }
+  if (std::strcmp(ext, "stl")) *declared_vertices = nv;
   const tk_ctx *c = tk__ctx(ctx);
   if ((unsigned long long)(nv * 24 + nf * 64) > c->max_bytes || nv > INT32_MAX || nf > INT32_MAX)
     return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s: %lld vertices and %lld faces are over the limits",
@@ -105,14 +109,37 @@ template <class T> T *alloc_n(const tk_ctx *ctx, size_t n) {
 
 tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   quiet_openmesh();
-  tk_status st = precheck(ctx, path);
+  long long declared;
+  bool ascii_off;
+  tk_status st = precheck(ctx, path, &declared, &ascii_off);
   if (st) return st;
   Mesh mesh;
   mesh.request_vertex_normals();
   mesh.request_vertex_texcoords2D();
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal | OpenMesh::IO::Options::VertexTexCoord;
-  if (!OpenMesh::IO::read_mesh(mesh, path, opt))
+  bool ok;
+  if (ascii_off) {
+    // OpenMesh's OFF reader stops at '#' comments (legal in OFF); give it
+    // the text without them
+    std::ifstream in(path, std::ios::binary);
+    std::string text, line;
+    while (std::getline(in, line)) {
+      size_t hash = line.find('#');
+      if (hash != std::string::npos) line.erase(hash);
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      text += line;
+      text += '\n';
+    }
+    std::istringstream ss(text);
+    ok = OpenMesh::IO::read_mesh(mesh, ss, "OFF", opt);
+  } else {
+    ok = OpenMesh::IO::read_mesh(mesh, path, opt);
+  }
+  if (!ok)
     return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: OpenMesh cannot read it (corrupt or truncated?)", path);
+  if (declared >= 0 && (long long)mesh.n_vertices() != declared)
+    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: the header declares %lld vertices but %zu were read",
+                    path, declared, mesh.n_vertices());
   size_t nv = mesh.n_vertices(), nf = mesh.n_faces(), nc = 0;
   for (auto f : mesh.faces()) nc += mesh.valence(f);
   if (nv > INT32_MAX || nf > INT32_MAX || nc > INT32_MAX)

@@ -77,7 +77,7 @@ TK_API tk_status tk_mesh_validate(const tk_ctx *ctx, const tk_mesh *mesh);
 TK_API tk_status tk_mesh_triangulate(const tk_ctx *ctx, const tk_mesh *in,
                                      tk_mesh *out);
 
-/* Smallest and largest position in each axis. */
+/* Smallest and largest position in each axis (zeros for no vertices). */
 TK_API void tk_mesh_bounds(const tk_mesh *mesh, float lo[3], float hi[3]);
 
 /* Face adjacency: for each corner c of face f, the edge from corner c to the

@@ -1,0 +1,587 @@
+/* Files: image round trips per format, bad files, atomic writes, colour
+ * through OpenColorIO, mesh formats and adjacency through OpenMesh. */
+#define _POSIX_C_SOURCE 200809L
+#include "texkit/texkit.h"
+#include "tk_test.h"
+
+#include <dirent.h>
+#include <stdint.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const char *tmp_dir(void) {
+  const char *t = getenv("TK_TEST_TMP");
+  return t && *t ? t : "/tmp";
+}
+
+/* A fresh folder per case, so leftover temporary files can be counted. */
+static const char *case_dir(const char *name) {
+  static char d[1024];
+  snprintf(d, sizeof d, "%s/io-%d-%s", tmp_dir(), (int)getpid(), name);
+  mkdir(d, 0777);
+  return d;
+}
+
+static char *in_dir(const char *dir, const char *name) {
+  static char buf[8][1024];
+  static int k;
+  char *p = buf[k++ % 8];
+  snprintf(p, 1024, "%s/%s", dir, name);
+  return p;
+}
+
+static int count_files(const char *dir, const char *needle) {
+  DIR *d = opendir(dir);
+  int n = 0;
+  struct dirent *e;
+  while (d && (e = readdir(d)))
+    if (e->d_name[0] != '.' || (needle && strstr(e->d_name, needle))) n += !needle || strstr(e->d_name, needle) != NULL;
+  if (d) closedir(d);
+  return n;
+}
+
+static void write_bytes(const char *path, const void *data, size_t n) {
+  FILE *f = fopen(path, "wb");
+  CHECK(f != NULL);
+  if (!f) return;
+  fwrite(data, 1, n, f);
+  fclose(f);
+}
+
+static tk_ctx logging_ctx(tk_test_log *log) {
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.log = tk_test_log_cb;
+  c.user = log;
+  return c;
+}
+
+/* A test pattern: smooth ramps plus a per-pixel hash, every channel distinct. */
+static void fill_pattern(tk_image *img) {
+  for (int y = 0; y < img->height; y++)
+    for (int x = 0; x < img->width; x++)
+      for (int c = 0; c < img->channels; c++) {
+        double v = (double)((x * 7 + y * 13 + c * 29) % 256) / 255.0;
+        size_t i = ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels + (size_t)c;
+        switch (img->format) {
+        case TK_FORMAT_U8: ((uint8_t *)img->data)[i] = (uint8_t)(v * 255 + 0.5); break;
+        case TK_FORMAT_U16: ((uint16_t *)img->data)[i] = (uint16_t)(v * 65535 + 0.5); break;
+        case TK_FORMAT_F16: ((uint16_t *)img->data)[i] = tk_float_to_half((float)(v * 4 - 1)); break;
+        default: ((float *)img->data)[i] = (float)(v * 4 - 1); break;
+        }
+      }
+}
+
+static size_t image_bytes(const tk_image *img) {
+  return tk_image_row_bytes(img) * (size_t)img->height;
+}
+
+/* Writes img to dir/name, reads it back, and checks it is identical. */
+static void round_trip_exact(const char *dir, const char *name, int channels, tk_format fmt,
+                             tk_colorspace cs, tk_alpha alpha) {
+  tk_image a, b;
+  CHECK_OK(tk_image_alloc(NULL, &a, 37, 23, channels, fmt));
+  a.colorspace = cs;
+  a.alpha = alpha;
+  fill_pattern(&a);
+  const char *p = in_dir(dir, name);
+  CHECK_OK(tk_image_write(NULL, p, &a, NULL));
+  CHECK_OK(tk_image_read(NULL, p, &b));
+  if (b.data) {
+    /* TIFF stores half as float: compare values when only the storage grew */
+    tk_image wide = {0};
+    if (b.format == TK_FORMAT_F32 && a.format == TK_FORMAT_F16 && !strstr(name, ".exr")) {
+      CHECK_OK(tk_image_convert_new(NULL, &a, TK_FORMAT_F32, a.channels, a.colorspace, a.alpha, &wide));
+      tk_image_free(NULL, &a);
+      a = wide;
+    }
+    int same = b.width == a.width && b.height == a.height && b.channels == a.channels &&
+               b.format == a.format && !memcmp(a.data, b.data, image_bytes(&a));
+    if (!same)
+      fprintf(stderr, "  %s: read back %dx%d x%d %s\n", name, b.width, b.height, b.channels,
+              tk_format_name(b.format));
+    CHECK(same);
+    CHECK_INT(b.alpha, alpha);
+    if (cs != TK_COLOR_UNKNOWN) CHECK_INT(b.colorspace, cs);
+  }
+  tk_image_free(NULL, &a);
+  tk_image_free(NULL, &b);
+}
+
+TEST(png_round_trip) {
+  const char *d = case_dir("png");
+  round_trip_exact(d, "rgba8.png", 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  round_trip_exact(d, "rgb16.png", 3, TK_FORMAT_U16, TK_COLOR_SRGB, TK_ALPHA_NONE);
+  round_trip_exact(d, "grey8.png", 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE);
+  round_trip_exact(d, "greyalpha16.png", 2, TK_FORMAT_U16, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  CHECK_INT(count_files(d, ".tmp-"), 0);
+}
+
+TEST(tiff_round_trip) {
+  const char *d = case_dir("tiff");
+  round_trip_exact(d, "rgba8.tif", 4, TK_FORMAT_U8, TK_COLOR_UNKNOWN, TK_ALPHA_STRAIGHT);
+  round_trip_exact(d, "rgb16.tif", 3, TK_FORMAT_U16, TK_COLOR_UNKNOWN, TK_ALPHA_NONE);
+  round_trip_exact(d, "rgbf.tif", 3, TK_FORMAT_F32, TK_COLOR_UNKNOWN, TK_ALPHA_NONE);
+  round_trip_exact(d, "greyh.tif", 1, TK_FORMAT_F16, TK_COLOR_UNKNOWN, TK_ALPHA_NONE);
+}
+
+TEST(exr_round_trip) {
+  const char *d = case_dir("exr");
+  round_trip_exact(d, "rgbf.exr", 3, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
+  round_trip_exact(d, "rgbah.exr", 4, TK_FORMAT_F16, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED);
+  round_trip_exact(d, "greyf.exr", 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
+  /* straight alpha is premultiplied on the way into EXR */
+  float px[8] = {0.8f, 0.4f, 0.2f, 0.5f, 1.0f, 1.0f, 1.0f, 0.0f};
+  tk_image s = {px, 2, 1, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT, 0}, r;
+  const char *p = in_dir(d, "straight.exr");
+  CHECK_OK(tk_image_write(NULL, p, &s, NULL));
+  CHECK_OK(tk_image_read(NULL, p, &r));
+  if (r.data) {
+    CHECK_INT(r.alpha, TK_ALPHA_PREMULTIPLIED);
+    CHECK_INT(r.format, TK_FORMAT_F32);
+    const float *q = r.data;
+    CHECK_NEAR(q[0], 0.4, 1e-7);
+    CHECK_NEAR(q[3], 0.5, 1e-7);
+    CHECK(q[4] == 0.0f && q[7] == 0.0f);
+  }
+  tk_image_free(NULL, &r);
+  /* 8-bit sRGB data in EXR: stored as half, values kept */
+  uint8_t b8[3] = {0, 128, 255};
+  tk_image g = {b8, 3, 1, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  p = in_dir(d, "u8.exr");
+  CHECK_OK(tk_image_write(NULL, p, &g, NULL));
+  CHECK_OK(tk_image_read(NULL, p, &r));
+  if (r.data) {
+    CHECK_INT(r.format, TK_FORMAT_F16);
+    CHECK_NEAR(tk_half_to_float(((uint16_t *)r.data)[1]), 128 / 255.0, 1e-3);
+  }
+  tk_image_free(NULL, &r);
+}
+
+TEST(hdr_and_jpeg) {
+  const char *d = case_dir("lossy");
+  tk_image a, b;
+  CHECK_OK(tk_image_alloc(NULL, &a, 64, 32, 3, TK_FORMAT_F32));
+  a.colorspace = TK_COLOR_LINEAR;
+  float *f = a.data;
+  for (int i = 0; i < 64 * 32 * 3; i++) f[i] = (float)(0.01 + (i % 97) * 0.37);
+  const char *p = in_dir(d, "ramp.hdr");
+  CHECK_OK(tk_image_write(NULL, p, &a, NULL));
+  CHECK_OK(tk_image_read(NULL, p, &b));
+  if (b.data) {
+    CHECK_INT(b.channels, 3);
+    const float *g = b.data;
+    double worst = 0;
+    for (int i = 0; i < 64 * 32 * 3; i++) {
+      /* RGBE shares one exponent per pixel: the error is relative to the
+       * pixel's largest channel, about 2^-8 of it */
+      const float *px = &f[i / 3 * 3];
+      double big = fmax(px[0], fmax(px[1], px[2]));
+      double e = fabs(g[i] - f[i]) / big;
+      if (e > worst) worst = e;
+    }
+    if (worst >= 1.0 / 128) fprintf(stderr, "  HDR worst error %g of the pixel's largest channel\n", worst);
+    CHECK(worst < 1.0 / 128);
+  }
+  tk_image_free(NULL, &b);
+  tk_image_free(NULL, &a);
+  /* JPEG: lossy but close on a smooth image; PSNR > 35 dB */
+  CHECK_OK(tk_image_alloc(NULL, &a, 64, 64, 3, TK_FORMAT_U8));
+  uint8_t *u = a.data;
+  for (int y = 0; y < 64; y++)
+    for (int x = 0; x < 64; x++)
+      for (int c = 0; c < 3; c++) u[(y * 64 + x) * 3 + c] = (uint8_t)(x * 2 + y + c * 20);
+  p = in_dir(d, "smooth.jpg");
+  CHECK_OK(tk_image_write(NULL, p, &a, NULL));
+  CHECK_OK(tk_image_read(NULL, p, &b));
+  if (b.data) {
+    double se = 0;
+    for (int i = 0; i < 64 * 64 * 3; i++) {
+      double e = (double)((uint8_t *)b.data)[i] - u[i];
+      se += e * e;
+    }
+    double psnr = 10 * log10(255.0 * 255.0 / (se / (64 * 64 * 3) + 1e-12));
+    if (psnr <= 35) fprintf(stderr, "  JPEG PSNR %.1f dB\n", psnr);
+    CHECK(psnr > 35);
+  }
+  tk_image_free(NULL, &b);
+  tk_image_free(NULL, &a);
+}
+
+/* ---- bad files ---------------------------------------------------------- */
+
+static uint32_t crc32_bytes(const uint8_t *p, size_t n) {
+  uint32_t c = 0xffffffffu;
+  for (size_t i = 0; i < n; i++) {
+    c ^= p[i];
+    for (int k = 0; k < 8; k++) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+static void put_be32(uint8_t *p, uint32_t v) {
+  p[0] = (uint8_t)(v >> 24), p[1] = (uint8_t)(v >> 16), p[2] = (uint8_t)(v >> 8), p[3] = (uint8_t)v;
+}
+
+/* A PNG signature, a valid IHDR claiming w x h, a tiny IDAT and IEND: all a
+ * decoder sees before it allocates the pixels. */
+static size_t png_header(uint8_t *buf, uint32_t w, uint32_t h, uint8_t depth, uint8_t type) {
+  static const uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  memcpy(buf, sig, 8);
+  put_be32(buf + 8, 13);
+  memcpy(buf + 12, "IHDR", 4);
+  put_be32(buf + 16, w);
+  put_be32(buf + 20, h);
+  buf[24] = depth, buf[25] = type, buf[26] = 0, buf[27] = 0, buf[28] = 0;
+  put_be32(buf + 29, crc32_bytes(buf + 12, 17));
+  size_t n = 33;
+  static const uint8_t zlib_stub[8] = {0x78, 0x9c, 0x63, 0, 0, 0, 1, 0};
+  put_be32(buf + n, sizeof zlib_stub);
+  memcpy(buf + n + 4, "IDAT", 4);
+  memcpy(buf + n + 8, zlib_stub, sizeof zlib_stub);
+  put_be32(buf + n + 8 + sizeof zlib_stub, crc32_bytes(buf + n + 4, 4 + sizeof zlib_stub));
+  n += 12 + sizeof zlib_stub;
+  put_be32(buf + n, 0);
+  memcpy(buf + n + 4, "IEND", 4);
+  put_be32(buf + n + 8, crc32_bytes(buf + n + 4, 4));
+  return n + 12;
+}
+
+static void expect_bad(const char *path, tk_status want, const char *words) {
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  tk_image img;
+  memset(&img, 0x5a, sizeof img);
+  tk_status s = tk_image_read(&c, path, &img);
+  if (s != want) fprintf(stderr, "  %s: %s (%s)\n", path, tk_status_name(s), log.text);
+  CHECK_INT(s, want);
+  CHECK(img.data == NULL);
+  CHECK(log.errors >= 1);
+  CHECK(strstr(log.text, path) != NULL); /* the message names the file */
+  if (words && !strstr(log.text, words)) {
+    fprintf(stderr, "  %s: message lacks '%s': %s", path, words, log.text);
+    CHECK(0);
+  }
+}
+
+TEST(bad_image_files) {
+  const char *d = case_dir("bad");
+  uint8_t buf[4096];
+  /* empty */
+  const char *empty = in_dir(d, "empty.png");
+  write_bytes(empty, "", 0);
+  expect_bad(empty, TK_ERR_BAD_FILE, NULL);
+  /* not an image at all */
+  const char *text = in_dir(d, "text.png");
+  write_bytes(text, "this is not a picture\n", 22);
+  expect_bad(text, TK_ERR_BAD_FILE, NULL);
+  /* a header claiming 100000 x 100000 RGB: refused before allocating */
+  const char *huge = in_dir(d, "huge.png");
+  write_bytes(huge, buf, png_header(buf, 100000, 100000, 8, 2));
+  expect_bad(huge, TK_ERR_TOO_LARGE, "100000x100000");
+  /* within the side limit, but 32 GiB of 16-bit RGBA */
+  const char *big = in_dir(d, "big.png");
+  write_bytes(big, buf, png_header(buf, 65536, 65536, 16, 6));
+  expect_bad(big, TK_ERR_TOO_LARGE, "GiB");
+  /* truncated: the first half of a real PNG */
+  tk_image a;
+  CHECK_OK(tk_image_alloc(NULL, &a, 200, 100, 3, TK_FORMAT_U8));
+  fill_pattern(&a);
+  const char *good = in_dir(d, "good.png");
+  CHECK_OK(tk_image_write(NULL, good, &a, NULL));
+  tk_image_free(NULL, &a);
+  FILE *f = fopen(good, "rb");
+  size_t n = f ? fread(buf, 1, sizeof buf, f) : 0;
+  if (f) fclose(f);
+  CHECK(n > 200);
+  const char *trunc = in_dir(d, "truncated.png");
+  write_bytes(trunc, buf, n / 2);
+  expect_bad(trunc, TK_ERR_BAD_FILE, NULL);
+  /* missing, and a folder */
+  expect_bad(in_dir(d, "missing.png"), TK_ERR_NOT_FOUND, "No such file");
+  expect_bad(d, TK_ERR_IO, "folder");
+  /* a PNG named .jpg is read by its content */
+  const char *wrong = in_dir(d, "really_png.jpg");
+  rename(good, wrong);
+  tk_image r;
+  CHECK_OK(tk_image_read(NULL, wrong, &r));
+  CHECK_INT(r.width, 200);
+  tk_image_free(NULL, &r);
+  /* the readers never touch their input */
+  struct stat st;
+  CHECK(stat(trunc, &st) == 0 && (size_t)st.st_size == n / 2);
+}
+
+static int cancel_at_once(void *user, double f) {
+  (void)user, (void)f;
+  return 1;
+}
+
+TEST(write_is_atomic) {
+  const char *d = case_dir("atomic");
+  const char *p = in_dir(d, "keep.png");
+  write_bytes(p, "old content", 11);
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  /* an extension nothing writes: refused, the old file untouched */
+  tk_image a;
+  CHECK_OK(tk_image_alloc(NULL, &a, 4, 4, 3, TK_FORMAT_U8));
+  CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.nosuchformat"), &a, NULL), TK_ERR_UNSUPPORTED);
+  CHECK(strstr(log.text, "x.nosuchformat") != NULL);
+  tk_image_free(NULL, &a);
+  /* a write stopped inside the writer (cancelled after its first band):
+   * the temporary file is removed and the old destination kept */
+  CHECK_OK(tk_image_alloc(NULL, &a, 300, 400, 3, TK_FORMAT_U8));
+  const char *jp = in_dir(d, "stopped.png");
+  write_bytes(jp, "old png!", 8);
+  c.progress = cancel_at_once;
+  CHECK_STATUS(tk_image_write(&c, jp, &a, NULL), TK_ERR_CANCELLED);
+  c.progress = NULL;
+  tk_image_free(NULL, &a);
+  /* libjpeg would end the process on JPEGs over 65500 pixels: refused first */
+  CHECK_OK(tk_image_alloc(NULL, &a, 65536, 1, 1, TK_FORMAT_U8));
+  CHECK_STATUS(tk_image_write(&c, in_dir(d, "wide.jpg"), &a, NULL), TK_ERR_UNSUPPORTED);
+  CHECK(strstr(log.text, "65500") != NULL);
+  tk_image_free(NULL, &a);
+  struct stat st;
+  CHECK(stat(jp, &st) == 0 && st.st_size == 8);
+  CHECK(stat(p, &st) == 0 && st.st_size == 11);
+  CHECK_INT(count_files(d, ".tmp-"), 0);
+  /* a folder that does not exist */
+  CHECK_OK(tk_image_alloc(NULL, &a, 4, 4, 3, TK_FORMAT_U8));
+  CHECK_STATUS(tk_image_write(&c, "/nonexistent-dir/a.png", &a, NULL), TK_ERR_NOT_FOUND);
+  /* a successful overwrite replaces the file whole */
+  CHECK_OK(tk_image_write(&c, p, &a, NULL));
+  tk_image r;
+  CHECK_OK(tk_image_read(&c, p, &r));
+  CHECK_INT(r.width, 4);
+  tk_image_free(NULL, &r);
+  tk_image_free(NULL, &a);
+  CHECK_INT(count_files(d, ".tmp-"), 0);
+}
+
+TEST(read_info) {
+  const char *d = case_dir("info");
+  tk_image a, i;
+  CHECK_OK(tk_image_alloc(NULL, &a, 9, 7, 2, TK_FORMAT_U16));
+  a.colorspace = TK_COLOR_SRGB;
+  const char *p = in_dir(d, "ga.png");
+  CHECK_OK(tk_image_write(NULL, p, &a, NULL));
+  CHECK_OK(tk_image_read_info(NULL, p, &i));
+  CHECK(i.data == NULL && i.width == 9 && i.height == 7 && i.channels == 2);
+  CHECK(i.format == TK_FORMAT_U16 && i.alpha == TK_ALPHA_STRAIGHT && i.colorspace == TK_COLOR_SRGB);
+  tk_image_free(NULL, &a);
+}
+
+TEST(read_cancel) {
+  const char *d = case_dir("cancel");
+  tk_image a, r;
+  CHECK_OK(tk_image_alloc(NULL, &a, 256, 256, 3, TK_FORMAT_F32));
+  const char *p = in_dir(d, "c.exr");
+  CHECK_OK(tk_image_write(NULL, p, &a, NULL));
+  tk_image_free(NULL, &a);
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  c.progress = cancel_at_once;
+  CHECK_STATUS(tk_image_read(&c, p, &r), TK_ERR_CANCELLED);
+  CHECK(r.data == NULL);
+}
+
+/* ---- colour ------------------------------------------------------------- */
+
+TEST(ocio_builtin) {
+  if (!tk_io_has_ocio()) return;
+  unsetenv("OCIO");
+  CHECK(!strcmp(tk_color_config_name(), "built-in"));
+  float px[4 * 11];
+  for (int i = 0; i <= 10; i++) px[4 * i] = px[4 * i + 1] = px[4 * i + 2] = (float)i / 10, px[4 * i + 3] = 0.5f;
+  tk_image img = {px, 11, 1, 4, TK_FORMAT_F32, TK_COLOR_UNKNOWN, TK_ALPHA_STRAIGHT, 0};
+  CHECK_OK(tk_color_convert(NULL, &img, "sRGB", "linear"));
+  CHECK_NEAR(px[4 * 5], 0.214041, 1e-5);
+  for (int i = 0; i <= 10; i++) {
+    CHECK_NEAR(px[4 * i], tk_srgb_to_linear((float)i / 10), 2e-6);
+    CHECK(px[4 * i + 3] == 0.5f); /* alpha untouched */
+  }
+  CHECK_OK(tk_color_convert(NULL, &img, "lin_srgb", "srgb_texture"));
+  for (int i = 0; i <= 10; i++) CHECK_NEAR(px[4 * i], (float)i / 10, 2e-6);
+  /* linear -> ACEScg agrees with the core's matrix */
+  float rgb[3] = {1.0f, 0.5f, 0.25f};
+  tk_image one = {rgb, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_UNKNOWN, TK_ALPHA_NONE, 0};
+  double m[9];
+  tk_color_matrix(TK_COLOR_LINEAR, TK_COLOR_ACESCG, m);
+  CHECK_OK(tk_color_convert(NULL, &one, "Linear Rec.709 (sRGB)", "ACEScg"));
+  CHECK_NEAR(rgb[0], m[0] + 0.5 * m[1] + 0.25 * m[2], 1e-5);
+  CHECK_NEAR(rgb[2], m[6] + 0.5 * m[7] + 0.25 * m[8], 1e-5);
+  /* grey images go through RGB */
+  float g[2] = {0.5f, 1.0f};
+  tk_image grey = {g, 2, 1, 1, TK_FORMAT_F32, TK_COLOR_UNKNOWN, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_color_convert(NULL, &grey, "sRGB", "linear"));
+  CHECK_NEAR(g[0], 0.214041, 1e-5);
+  /* unknown names and raw data are refused with a message */
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  CHECK_STATUS(tk_color_convert(&c, &one, "ARRI LogC", "linear"), TK_ERR_COLOR);
+  CHECK(strstr(log.text, "ARRI LogC") && strstr(log.text, "$OCIO"));
+  CHECK_STATUS(tk_color_convert(&c, &one, "raw", "sRGB"), TK_ERR_COLOR);
+}
+
+TEST(ocio_env_config) {
+  if (!tk_io_has_ocio()) return;
+  const char *d = case_dir("ocio");
+  const char *cfg = in_dir(d, "config.ocio");
+  static const char text[] =
+      "ocio_profile_version: 2\n"
+      "roles:\n  default: lin\n  scene_linear: lin\n  texture_paint: g22\n"
+      "displays:\n  sRGB:\n    - !<View> {name: Raw, colorspace: lin}\n"
+      "colorspaces:\n"
+      "  - !<ColorSpace>\n    name: lin\n    family: ''\n    bitdepth: 32f\n    isdata: false\n"
+      "  - !<ColorSpace>\n    name: g22\n    bitdepth: 32f\n"
+      "    to_reference: !<ExponentTransform> {value: [2.2, 2.2, 2.2, 1]}\n";
+  write_bytes(cfg, text, sizeof text - 1);
+  setenv("OCIO", cfg, 1);
+  CHECK(!strcmp(tk_color_config_name(), cfg));
+  float px[3] = {0.5f, 0.25f, 1.0f};
+  tk_image img = {px, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_UNKNOWN, TK_ALPHA_NONE, 0};
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  CHECK_OK(tk_color_convert(&c, &img, "g22", "lin"));
+  CHECK_NEAR(px[0], pow(0.5, 2.2), 1e-5);
+  CHECK_NEAR(px[1], pow(0.25, 2.2), 1e-5);
+  /* roles resolve */
+  CHECK_OK(tk_color_convert(&c, &img, "scene_linear", "texture_paint"));
+  CHECK_NEAR(px[0], 0.5, 1e-5);
+  /* a name the config lacks: the config's path and the name in the message */
+  CHECK_STATUS(tk_color_convert(&c, &img, "ACEScg", "lin"), TK_ERR_COLOR);
+  CHECK(strstr(log.text, "config.ocio") && strstr(log.text, "ACEScg"));
+  /* a config that cannot be read */
+  setenv("OCIO", in_dir(d, "missing.ocio"), 1);
+  log = (tk_test_log){0};
+  CHECK_STATUS(tk_color_convert(&c, &img, "g22", "lin"), TK_ERR_COLOR);
+  CHECK(strstr(log.text, "missing.ocio") != NULL);
+  unsetenv("OCIO");
+}
+
+/* ---- meshes through OpenMesh ------------------------------------------- */
+
+static const char cube_off[] =
+    "OFF\n# a unit cube of quads; comments are legal in OFF\n8 6 12  # counts\n"
+    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+    "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n";
+
+TEST(openmesh_formats) {
+  if (!tk_io_has_openmesh()) return;
+  const char *d = case_dir("om");
+  const char *off = in_dir(d, "cube.off");
+  write_bytes(off, cube_off, sizeof cube_off - 1);
+  tk_mesh m;
+  CHECK_OK(tk_mesh_read(NULL, off, NULL, &m));
+  CHECK_INT(m.num_vertices, 8);
+  CHECK_INT(m.num_faces, 12);
+  CHECK_INT(m.num_polygons, 6);
+  tk_adjacency adj;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &adj));
+  CHECK_INT(adj.num_edges, 18);
+  CHECK_INT(adj.num_boundary_edges, 0);
+  CHECK_INT(adj.num_feature_edges, 12); /* the cube's edges, not the 6 diagonals */
+  CHECK_INT(adj.num_nonmanifold_edges, 0);
+  /* adjacency is symmetric: g across c's edge has f across one of its own */
+  for (int f = 0; f < m.num_faces; f++)
+    for (int c = m.face_start[f]; c < m.face_start[f + 1]; c++) {
+      int g = adj.edge_face[c], back = 0;
+      CHECK(g >= 0 && g != f);
+      if (g < 0) continue;
+      for (int k = m.face_start[g]; k < m.face_start[g + 1]; k++) back |= adj.edge_face[k] == f;
+      CHECK(back);
+    }
+  tk_adjacency_free(NULL, &adj);
+  /* every feature angle above 90 degrees: no features on a closed cube */
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 91.0, &adj));
+  CHECK_INT(adj.num_feature_edges, 0);
+  tk_adjacency_free(NULL, &adj);
+  tk_mesh_free(NULL, &m);
+
+  /* PLY (ASCII) tetrahedron */
+  static const char ply[] =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
+  const char *pp = in_dir(d, "tet.ply");
+  write_bytes(pp, ply, sizeof ply - 1);
+  CHECK_OK(tk_mesh_read(NULL, pp, NULL, &m));
+  CHECK_INT(m.num_vertices, 4);
+  CHECK_INT(m.num_faces, 4);
+  tk_mesh_free(NULL, &m);
+
+  /* binary STL of the same tetrahedron: shared corners are merged */
+  uint8_t stl[84 + 4 * 50] = {0};
+  uint32_t n = 4;
+  memcpy(stl + 80, &n, 4);
+  static const float tri[4][9] = {{0, 0, 0, 0, 1, 0, 1, 0, 0}, {0, 0, 0, 1, 0, 0, 0, 0, 1},
+                                  {1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0, 0, 0, 1, 0, 1, 0}};
+  for (int t = 0; t < 4; t++) memcpy(stl + 84 + t * 50 + 12, tri[t], 36);
+  const char *sp = in_dir(d, "tet.stl");
+  write_bytes(sp, stl, sizeof stl);
+  CHECK_OK(tk_mesh_read(NULL, sp, NULL, &m));
+  CHECK_INT(m.num_faces, 4);
+  CHECK_INT(m.num_vertices, 4);
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &adj));
+  CHECK_INT(adj.num_edges, 6);
+  CHECK_INT(adj.num_boundary_edges, 0);
+  tk_adjacency_free(NULL, &adj);
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(adjacency_boundary_and_nonmanifold) {
+  if (!tk_io_has_openmesh()) return;
+  /* three triangles on one edge (a "book" of three pages) and an open quad */
+  float pos[] = {0, 0, 0, 1, 0, 0, 0.5f, 1, 0, 0.5f, -1, 0, 0.5f, 0, 1};
+  int32_t fs[] = {0, 3, 6, 9}, cv[] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
+  tk_mesh m = {0};
+  m.num_vertices = 5;
+  m.positions = pos;
+  m.num_faces = 3;
+  m.face_start = fs;
+  m.num_corners = 9;
+  m.corner_vertex = cv;
+  tk_adjacency adj;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &adj));
+  CHECK(adj.num_nonmanifold_edges >= 1);
+  CHECK_INT(adj.edge_feature[6], 1); /* the third page's shared edge */
+  tk_adjacency_free(NULL, &adj);
+  m.num_faces = 1; /* one triangle: three boundary edges */
+  m.num_corners = 3;
+  fs[1] = 3;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &adj));
+  CHECK_INT(adj.num_boundary_edges, 3);
+  CHECK_INT(adj.num_feature_edges, 3);
+  tk_adjacency_free(NULL, &adj);
+}
+
+TEST(bad_mesh_files) {
+  const char *d = case_dir("badmesh");
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  tk_mesh m;
+  if (tk_io_has_openmesh()) {
+    const char *claims = in_dir(d, "claims.off");
+    write_bytes(claims, "OFF\n1000000000 1000000000 0\n0 0 0\n", 34);
+    CHECK_STATUS(tk_mesh_read(&c, claims, NULL, &m), TK_ERR_BAD_FILE);
+    CHECK(strstr(log.text, "claims.off") && strstr(log.text, "1000000000"));
+    const char *trunc = in_dir(d, "truncated.off");
+    write_bytes(trunc, cube_off, 60);
+    CHECK(tk_mesh_read(&c, trunc, NULL, &m) != TK_OK);
+    CHECK(m.positions == NULL);
+    const char *empty = in_dir(d, "empty.stl");
+    write_bytes(empty, "", 0);
+    CHECK_STATUS(tk_mesh_read(&c, empty, NULL, &m), TK_ERR_BAD_FILE);
+    const char *stl = in_dir(d, "short.stl");
+    uint8_t head[84] = {0};
+    head[80] = 0xff, head[81] = 0xff, head[82] = 0xff, head[83] = 0x0f;
+    write_bytes(stl, head, sizeof head);
+    CHECK_STATUS(tk_mesh_read(&c, stl, NULL, &m), TK_ERR_BAD_FILE);
+  } else {
+    CHECK_STATUS(tk_mesh_read(&c, "x.off", NULL, &m), TK_ERR_NOT_FOUND);
+  }
+}
+
+TEST_MAIN()
