@@ -49,6 +49,9 @@ add_subdirectory(lib)
 if(TEXKIT_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
+if(TEXKIT_WITH_OIIO)
+  add_subdirectory(data)
+endif()
 if(TEXKIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -69,5 +72,8 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/texkitConfigVersion
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/texkitConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/texkitConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/texkit)
+# relocatable: the prefix is found from where the .pc file is
+file(RELATIVE_PATH TEXKIT_PC_TO_PREFIX "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig" "${CMAKE_INSTALL_PREFIX}")
+string(REGEX REPLACE "/$" "" TEXKIT_PC_TO_PREFIX "${TEXKIT_PC_TO_PREFIX}")
 configure_file(cmake/texkit.pc.in ${CMAKE_CURRENT_BINARY_DIR}/texkit.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/texkit.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -18,3 +18,30 @@ tk_unit_test(test_core texkit::core)
 tk_unit_test(test_mesh texkit::texkit)
 tk_unit_test(test_io texkit::texkit)
 tk_unit_test(test_shared texkit::texkit)
+
+# the parsers we wrote, replayed over real files (libFuzzer builds: scripts/fuzz.sh)
+foreach(target obj mtl)
+  add_executable(fuzz_${target}_replay fuzz/fuzz_${target}.c fuzz/driver.c)
+  target_link_libraries(fuzz_${target}_replay PRIVATE texkit::texkit)
+  target_include_directories(fuzz_${target}_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/core)
+endforeach()
+file(GLOB shared_obj ${TEXKIT_SHARED_DATA}/obj/*.obj)
+file(GLOB shared_mtl ${TEXKIT_SHARED_DATA}/obj/*.mtl)
+add_test(NAME fuzz.obj_replay COMMAND fuzz_obj_replay ${shared_obj} ${PROJECT_SOURCE_DIR}/data/cube.obj)
+add_test(NAME fuzz.mtl_replay COMMAND fuzz_mtl_replay ${shared_mtl} ${PROJECT_SOURCE_DIR}/data/cube.mtl)
+
+# the tools, run as users run them
+if(TEXKIT_BUILD_TOOLS AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
+  add_test(NAME cli.texconv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texconv.sh
+           $<TARGET_FILE:texconv> ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+endif()
+
+# the core is pure C, whatever else is built
+add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
+
+# an outside project links the installed texkit::texkit (not under sanitizers:
+# the outside build does not know their flags)
+if(NOT TEXKIT_SANITIZE)
+  add_test(NAME consumer.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh
+           ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+endif()

@@ -135,7 +135,8 @@ tk_status tk__mtl_parse(const tk_ctx *ctx, const char *path, char *text, size_t 
       if (!strcmp(w, "-halo")) w = tk__word(&rest);
       if (w && tk__parse_float(w, &f) >= 0) m->opacity = f;
     } else if (!strcmp(key, "Tr") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->opacity = 1.0f - f;
-    else if (!strcmp(key, "illum") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->illum = (int)f;
+    else if (!strcmp(key, "illum") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0)
+      m->illum = f >= 0 && f <= 100 ? (int)f : 0; /* models are 0..10 */
     else if (!strcmp(key, "map_Kd")) st = read_map(ctx, dir, rest, &m->map_diffuse, NULL);
     else if (!strcmp(key, "map_Ks")) st = read_map(ctx, dir, rest, &m->map_specular, NULL);
     else if (!strcmp(key, "map_Ka")) st = read_map(ctx, dir, rest, &m->map_ambient, NULL);

@@ -8,6 +8,7 @@
 #include "mtl.h"
 #include "texkit/io.h"
 
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,7 +62,7 @@ static tk_status read_floats(obj_state *s, char *p, int n, int min, tk__vec *dst
 /* OBJ index (1-based, or negative from the end) to 0-based; -2 when bad. */
 static int32_t resolve(long idx, size_t count) {
   if (idx > 0 && (size_t)idx <= count) return (int32_t)(idx - 1);
-  if (idx < 0 && (size_t)(-idx) <= count) return (int32_t)((long)count + idx);
+  if (idx < 0 && count <= (size_t)LONG_MAX && idx >= -(long)count) return (int32_t)((long)count + idx);
   return -2;
 }
 

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# texconv run as a user runs it: exit codes, messages, what is written and
+# what is not. usage: texconv.sh TEXCONV SHARED_DATA TMP
+set -u
+tool=$1 data=$2 tmp=$3/cli-texconv.$$
+rm -rf "$tmp"; mkdir -p "$tmp"
+fails=0 passes=0
+ok()   { passes=$((passes + 1)); }
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+# expect CODE -- command...: runs, keeps stdout/stderr in $out/$err
+expect() {
+  local want=$1; shift; shift
+  "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+  local got=$?
+  out=$(cat "$tmp/out"); err=$(cat "$tmp/err")
+  if [ "$got" -ne "$want" ]; then fail "exit $got, wanted $want: $* (stderr: $err)"; else ok; fi
+}
+has() { case "$1" in *"$2"*) ok ;; *) fail "'$2' not in: $1" ;; esac; }
+lacks() { case "$1" in *"$2"*) fail "'$2' unexpectedly in: $1" ;; *) ok ;; esac; }
+
+# help and version go to stdout, exit 0
+expect 0 -- "$tool" --help;  has "$out" "usage: texconv"; has "$out" "--out-dir"; [ -z "$err" ] && ok || fail "help wrote to stderr"
+expect 0 -- "$tool" -h;      has "$out" "usage: texconv"
+expect 0 -- "$tool" --version; has "$out" "texconv (texkit) 0.1.0"
+# usage errors: exit 2, a hint, nothing on stdout
+expect 2 -- "$tool";                 has "$err" "no input"; has "$err" "Try 'texconv --help'"
+expect 2 -- "$tool" --bogus x.png;   has "$err" "Try 'texconv --help'"
+expect 2 -- "$tool" a.png b.png -o c.png; has "$err" "-o takes one input"
+expect 2 -- "$tool" a.png;           has "$err" "either -o OUTPUT or --out-dir"
+expect 2 -- "$tool" -j x a.png -o b.png; has "$err" "-j wants a whole number"
+expect 2 -- "$tool" --format u9 a.png -o b.png; has "$err" "--format wants"
+expect 2 -- "$tool" "$tmp/same.png" -o "$tmp/same.png"; has "$err" "would overwrite the input"
+
+# a good image: converted, reported, tagged
+expect 0 -- "$tool" "$data/obj/SpiderTex.jpg" -o "$tmp/spider.png"
+has "$out" "SpiderTex.jpg: image 249x250 RGB u8 sRGB -> $tmp/spider.png"; [ -s "$tmp/spider.png" ] && ok || fail "no output"
+# to EXR: linear half by default
+expect 0 -- "$tool" "$data/obj/SpiderTex.jpg" -o "$tmp/spider.exr"
+expect 0 -- "$tool" --json "$tmp/spider.exr" -o "$tmp/spider2.tif"
+has "$out" '"format":"f16"'; has "$out" '"colorspace":"linear"'
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["width"]==249 and d["kind"]=="image"' "$out" && ok || fail "--json is not JSON: $out"
+# a mesh: counts and an OBJ copy
+expect 0 -- "$tool" "$data/mesh/rotor.off" -o "$tmp/rotor.obj"
+has "$out" "600 vertices, 1200 triangles"; grep -q '^f ' "$tmp/rotor.obj" && ok || fail "rotor.obj has no faces"
+# quiet: nothing on stdout or stderr
+expect 0 -- "$tool" -q "$data/obj/box_longline.obj" -o "$tmp/box.obj"; [ -z "$out$err" ] && ok || fail "-q printed: $out$err"
+# not a terminal: no progress line (no carriage returns)
+expect 0 -- "$tool" "$data/photo/RainDrops.jpg" -o "$tmp/rain.tif"; lacks "$err" $'\r'
+
+# bad inputs: "texconv: FILE: problem", exit 1, nothing written
+expect 1 -- "$tool" "$tmp/missing.png" -o "$tmp/m.png"; has "$err" "texconv: $tmp/missing.png: No such file"
+[ -e "$tmp/m.png" ] && fail "output written for a missing input" || ok
+: > "$tmp/empty.png"
+expect 1 -- "$tool" "$tmp/empty.png" -o "$tmp/e.png"; has "$err" "texconv: $tmp/empty.png:"
+[ -e "$tmp/e.png" ] && fail "output written for an empty input" || ok
+head -c 3000 "$tmp/spider.png" > "$tmp/trunc.png"
+cp "$tmp/trunc.png" "$tmp/trunc.before"
+echo "old" > "$tmp/t.png"
+expect 1 -- "$tool" "$tmp/trunc.png" -o "$tmp/t.png"; has "$err" "texconv: $tmp/trunc.png:"
+[ "$(cat "$tmp/t.png")" = "old" ] && ok || fail "existing output changed by a failed run"
+cmp -s "$tmp/trunc.png" "$tmp/trunc.before" && ok || fail "input modified"
+printf 'v 0 0 0\nf 1 2 3\n' > "$tmp/badidx.obj"
+expect 1 -- "$tool" "$tmp/badidx.obj" -o "$tmp/bi.obj"; has "$err" "badidx.obj:2: vertex index 2 out of range"
+[ -e "$tmp/bi.obj" ] && fail "output written for a bad mesh" || ok
+# a batch with one bad file: the rest are done, exit 1, a summary
+expect 1 -- "$tool" --out-dir "$tmp/batch" "$data/obj/SpiderTex.jpg" "$tmp/missing.png" "$data/mesh/knot.off"
+[ -s "$tmp/batch/SpiderTex.png" ] && [ -s "$tmp/batch/knot.obj" ] && ok || fail "batch did not convert the good inputs"
+has "$err" "1 of 3 inputs failed"
+ls -a "$tmp" "$tmp/batch" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
+
+rm -rf "$tmp"
+echo "texconv cli: $passes passed, $fails failed"
+[ "$fails" -eq 0 ]

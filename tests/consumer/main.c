@@ -1,0 +1,19 @@
+/* Links the installed library and uses the core and io. */
+#include <texkit/texkit.h>
+
+#include <stdio.h>
+#include <string.h>
+
+int main(void) {
+  tk_image img;
+  if (tk_image_alloc(NULL, &img, 4, 4, 4, TK_FORMAT_U8) != TK_OK) return 1;
+  tk_image lin;
+  img.colorspace = TK_COLOR_SRGB;
+  if (tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT, &lin)) return 1;
+  tk_mesh_read_opts o;
+  tk_mesh_read_opts_init(&o);
+  printf("texkit %s linked: %s, images %d\n", tk_version(), tk_status_str(TK_OK), tk_io_has_images());
+  tk_image_free(NULL, &lin);
+  tk_image_free(NULL, &img);
+  return strcmp(tk_version(), "0.1.0") != 0;
+}
