@@ -8,12 +8,18 @@ function(tk_unit_test exe)
   foreach(line IN LISTS lines)
     string(REGEX REPLACE "^TEST\\(([a-z0-9_]+)\\).*" "\\1" name "${line}")
     add_test(NAME ${exe}.${name} COMMAND ${exe} ${name})
-    set_tests_properties(${exe}.${name} PROPERTIES
-      ENVIRONMENT "TK_SHARED_DATA=${TEXKIT_SHARED_DATA};TK_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    set_tests_properties(${exe}.${name} PROPERTIES SKIP_RETURN_CODE 77
+      ENVIRONMENT "TK_SHARED_DATA=${TEXKIT_SHARED_DATA};TK_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;${TK_SANITIZER_ENV}")
   endforeach()
 endfunction()
 
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+# under the sanitizers: stop at the first UB report, full stacks for leaks,
+# and the suppressions for leaks inside the wrapped libraries
+set(TK_SANITIZER_ENV
+  "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
+  "ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1"
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 tk_unit_test(test_core texkit::core)
 tk_unit_test(test_mesh texkit::texkit)
 tk_unit_test(test_io texkit::texkit)
@@ -31,9 +37,14 @@ add_test(NAME fuzz.obj_replay COMMAND fuzz_obj_replay ${shared_obj} ${PROJECT_SO
 add_test(NAME fuzz.mtl_replay COMMAND fuzz_mtl_replay ${shared_mtl} ${PROJECT_SOURCE_DIR}/data/cube.mtl)
 
 # the tools, run as users run them
-if(TEXKIT_BUILD_TOOLS AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
+if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
   add_test(NAME cli.texconv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texconv.sh
            $<TARGET_FILE:texconv> ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+endif()
+
+set_tests_properties(fuzz.obj_replay fuzz.mtl_replay PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
+  set_tests_properties(cli.texconv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
 # the core is pure C, whatever else is built

@@ -17,8 +17,13 @@ tk_status tk_color_convert(const tk_ctx *ctx, tk_image *image, const char *from,
   if (env && *env)
     return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s ($OCIO): texkit was built without OpenColorIO", env);
   tk_colorspace a, b;
-  if (tk_colorspace_parse(from, &a) || tk_colorspace_parse(to, &b) || !a || !b)
-    return tk__fail(ctx, TK_ERR_COLOR, "colour space '%s' or '%s' is not built in", from, to);
+  const char *names[2] = {from, to};
+  tk_colorspace *cs[2] = {&a, &b};
+  for (int i = 0; i < 2; i++)
+    if (tk_colorspace_parse(names[i], cs[i]) || *cs[i] == TK_COLOR_UNKNOWN)
+      return tk__fail(ctx, TK_ERR_COLOR,
+                      "colour space '%s' is not built in (sRGB, linear, ACEScg, raw), and this "
+                      "texkit has no OpenColorIO to read a $OCIO config", names[i]);
   if (image->format != TK_FORMAT_F32)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "colour: a float32 image is expected");
   tk_image src = *image, dst = *image;

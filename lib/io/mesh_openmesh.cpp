@@ -221,7 +221,10 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
     for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) corners.push_back(vh[m->corner_vertex[c]]);
     fh[f] = mesh.add_face(corners);
     if (!fh[f].is_valid()) { // complex edge or vertex: attach on its own
-      for (auto &v : corners) v = mesh.add_vertex(mesh.point(v));
+      for (auto &v : corners) {
+        const Mesh::Point p = mesh.point(v); // a copy: add_vertex may reallocate the points
+        v = mesh.add_vertex(p);
+      }
       fh[f] = mesh.add_face(corners);
       detached[f] = 1;
     }

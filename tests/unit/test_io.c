@@ -109,6 +109,7 @@ static void round_trip_exact(const char *dir, const char *name, int channels, tk
 }
 
 TEST(png_round_trip) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("png");
   round_trip_exact(d, "rgba8.png", 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
   round_trip_exact(d, "rgb16.png", 3, TK_FORMAT_U16, TK_COLOR_SRGB, TK_ALPHA_NONE);
@@ -118,6 +119,7 @@ TEST(png_round_trip) {
 }
 
 TEST(tiff_round_trip) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("tiff");
   round_trip_exact(d, "rgba8.tif", 4, TK_FORMAT_U8, TK_COLOR_UNKNOWN, TK_ALPHA_STRAIGHT);
   round_trip_exact(d, "rgb16.tif", 3, TK_FORMAT_U16, TK_COLOR_UNKNOWN, TK_ALPHA_NONE);
@@ -126,6 +128,7 @@ TEST(tiff_round_trip) {
 }
 
 TEST(exr_round_trip) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("exr");
   round_trip_exact(d, "rgbf.exr", 3, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
   round_trip_exact(d, "rgbah.exr", 4, TK_FORMAT_F16, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED);
@@ -159,6 +162,7 @@ TEST(exr_round_trip) {
 }
 
 TEST(hdr_and_jpeg) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("lossy");
   tk_image a, b;
   CHECK_OK(tk_image_alloc(NULL, &a, 64, 32, 3, TK_FORMAT_F32));
@@ -265,6 +269,7 @@ static void expect_bad(const char *path, tk_status want, const char *words) {
 }
 
 TEST(bad_image_files) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("bad");
   uint8_t buf[4096];
   /* empty */
@@ -318,6 +323,7 @@ static int cancel_at_once(void *user, double f) {
 }
 
 TEST(write_is_atomic) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("atomic");
   const char *p = in_dir(d, "keep.png");
   write_bytes(p, "old content", 11);
@@ -361,6 +367,7 @@ TEST(write_is_atomic) {
 }
 
 TEST(read_info) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("info");
   tk_image a, i;
   CHECK_OK(tk_image_alloc(NULL, &a, 9, 7, 2, TK_FORMAT_U16));
@@ -374,6 +381,7 @@ TEST(read_info) {
 }
 
 TEST(read_cancel) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("cancel");
   tk_image a, r;
   CHECK_OK(tk_image_alloc(NULL, &a, 256, 256, 3, TK_FORMAT_F32));
@@ -390,7 +398,7 @@ TEST(read_cancel) {
 /* ---- colour ------------------------------------------------------------- */
 
 TEST(ocio_builtin) {
-  if (!tk_io_has_ocio()) return;
+  /* the built-in spaces work with or without OpenColorIO */
   unsetenv("OCIO");
   CHECK(!strcmp(tk_color_config_name(), "built-in"));
   float px[4 * 11];
@@ -422,11 +430,12 @@ TEST(ocio_builtin) {
   tk_ctx c = logging_ctx(&log);
   CHECK_STATUS(tk_color_convert(&c, &one, "ARRI LogC", "linear"), TK_ERR_COLOR);
   CHECK(strstr(log.text, "ARRI LogC") && strstr(log.text, "$OCIO"));
+  CHECK(strstr(log.text, "not built in") != NULL);
   CHECK_STATUS(tk_color_convert(&c, &one, "raw", "sRGB"), TK_ERR_COLOR);
 }
 
 TEST(ocio_env_config) {
-  if (!tk_io_has_ocio()) return;
+  SKIP_UNLESS(tk_io_has_ocio(), "built without OpenColorIO");
   const char *d = case_dir("ocio");
   const char *cfg = in_dir(d, "config.ocio");
   static const char text[] =
@@ -469,7 +478,7 @@ static const char cube_off[] =
     "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n";
 
 TEST(openmesh_formats) {
-  if (!tk_io_has_openmesh()) return;
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh");
   const char *d = case_dir("om");
   const char *off = in_dir(d, "cube.off");
   write_bytes(off, cube_off, sizeof cube_off - 1);
@@ -532,7 +541,7 @@ TEST(openmesh_formats) {
 }
 
 TEST(adjacency_boundary_and_nonmanifold) {
-  if (!tk_io_has_openmesh()) return;
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh");
   /* three triangles on one edge (a "book" of three pages) and an open quad */
   float pos[] = {0, 0, 0, 1, 0, 0, 0.5f, 1, 0, 0.5f, -1, 0, 0.5f, 0, 1};
   int32_t fs[] = {0, 3, 6, 9}, cv[] = {0, 1, 2, 1, 0, 3, 0, 1, 4};
@@ -579,8 +588,39 @@ TEST(bad_mesh_files) {
     head[80] = 0xff, head[81] = 0xff, head[82] = 0xff, head[83] = 0x0f;
     write_bytes(stl, head, sizeof head);
     CHECK_STATUS(tk_mesh_read(&c, stl, NULL, &m), TK_ERR_BAD_FILE);
-  } else {
-    CHECK_STATUS(tk_mesh_read(&c, "x.off", NULL, &m), TK_ERR_NOT_FOUND);
+  }
+}
+
+TEST(bridges_off_say_so) {
+  /* a build without a bridge answers TK_ERR_NO_BRIDGE with a message, and
+   * says which bridges it has */
+  SKIP_UNLESS(!tk_io_has_images() || !tk_io_has_openmesh(), "every bridge is built");
+  const char *d = case_dir("nobridge");
+  tk_test_log log = {0};
+  tk_ctx c = logging_ctx(&log);
+  if (!tk_io_has_images()) {
+    tk_image img;
+    CHECK_STATUS(tk_image_read(&c, "any.png", &img), TK_ERR_NO_BRIDGE);
+    CHECK(img.data == NULL);
+    CHECK_OK(tk_image_alloc(NULL, &img, 2, 2, 3, TK_FORMAT_U8));
+    CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.png"), &img, NULL), TK_ERR_NO_BRIDGE);
+    CHECK_INT(count_files(d, NULL), 0);
+    tk_image_free(NULL, &img);
+    CHECK(strstr(log.text, "without OpenImageIO") != NULL);
+  }
+  if (!tk_io_has_openmesh()) {
+    const char *off = in_dir(d, "cube.off");
+    write_bytes(off, cube_off, sizeof cube_off - 1);
+    tk_mesh m;
+    CHECK_STATUS(tk_mesh_read(&c, off, NULL, &m), TK_ERR_NO_BRIDGE);
+    CHECK(strstr(log.text, "without OpenMesh") != NULL);
+    tk_adjacency adj;
+    float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    int32_t fs[2] = {0, 3}, cv[3] = {0, 1, 2};
+    tk_mesh tri = {0};
+    tri.num_vertices = 3, tri.positions = pos, tri.num_faces = 1, tri.face_start = fs;
+    tri.num_corners = 3, tri.corner_vertex = cv;
+    CHECK_STATUS(tk_mesh_adjacency(&c, &tri, 30, &adj), TK_ERR_NO_BRIDGE);
   }
 }
 

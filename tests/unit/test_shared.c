@@ -95,6 +95,7 @@ static void image_round_trip(const char *file, const char *ext) {
 }
 
 static void images_in(const char *sub, const char *exts, const char *out_ext, int want) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   char **files;
   int n = list_files(sub, exts, &files);
   CHECK(n >= want);
@@ -151,7 +152,7 @@ static void mesh_round_trip(const char *file) {
 }
 
 TEST(meshes_off) {
-  if (!tk_io_has_openmesh()) return;
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh");
   char **files;
   int n = list_files("mesh", "off", &files);
   CHECK(n >= 5);

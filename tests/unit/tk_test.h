@@ -17,6 +17,7 @@ typedef struct tk_test_case {
 } tk_test_case;
 
 static int tk_test_failures;
+static int tk_test_skipped; /* set by SKIP_UNLESS in the running case */
 static tk_test_case tk_test_cases[256];
 static size_t tk_test_count;
 
@@ -70,15 +71,30 @@ static size_t tk_test_count;
 
 #define CHECK_OK(call) CHECK_STATUS(call, TK_OK)
 
+/* Skips the rest of a case that cannot apply to this build (exit code 77,
+ * which CTest reports as skipped, never as passed). */
+#define SKIP_UNLESS(cond, why)                                                 \
+  do {                                                                         \
+    if (!(cond)) {                                                             \
+      fprintf(stderr, "skipped: %s\n", why);                                   \
+      tk_test_skipped = 1;                                                     \
+      return;                                                                  \
+    }                                                                          \
+  } while (0)
+
 static int tk_test_main(int argc, char **argv, const tk_test_case *cases, size_t n) {
-  int ran = 0;
+  int ran = 0, skipped = 0;
   for (size_t i = 0; i < n; i++) {
     if (argc > 1 && strcmp(argv[1], cases[i].name) != 0) continue;
     int before = tk_test_failures;
+    tk_test_skipped = 0;
     cases[i].fn();
     ran++;
-    fprintf(stderr, "%s: %s\n", cases[i].name, tk_test_failures == before ? "ok" : "FAILED");
+    skipped += tk_test_skipped;
+    fprintf(stderr, "%s: %s\n", cases[i].name,
+            tk_test_failures != before ? "FAILED" : tk_test_skipped ? "skipped" : "ok");
   }
+  if (!tk_test_failures && ran && skipped == ran) return 77;
   if (!ran) {
     fprintf(stderr, "no test case named '%s'\n", argc > 1 ? argv[1] : "");
     return 2;
