@@ -95,6 +95,10 @@ static tk_status copy_materials(const tk_ctx *ctx, const tk_mesh *from, tk_mesh 
   return TK_OK;
 }
 
+/* Polygons with more corners than this are cut as a fan: ear clipping costs
+ * O(n^2) and more, and such polygons come from scanners or broken files. */
+#define TK_EAR_CLIP_MAX 4096
+
 /* ---- ear clipping ----------------------------------------------------- */
 
 static double cross2(const double *a, const double *b, const double *c) {
@@ -124,7 +128,15 @@ static void ear_clip(int n, const double *pts, int *idx, int32_t *tri) {
       if (q != a && q != b && q != c && in_triangle(&pts[2 * q], &pts[2 * a], &pts[2 * b], &pts[2 * c]))
         ear = 0;
     }
-    if (ear || misses > m) { /* no ear after a full turn: degenerate, cut anyway */
+    if (misses > m) { /* a full turn without an ear: the rest is degenerate */
+      for (int k = 1; k + 1 < m; k++) {
+        tri[out++] = idx[0];
+        tri[out++] = idx[k];
+        tri[out++] = idx[k + 1];
+      }
+      return;
+    }
+    if (ear) {
       tri[out++] = a;
       tri[out++] = b;
       tri[out++] = c;
@@ -200,6 +212,8 @@ tk_status tk_mesh_triangulate(const tk_ctx *ctx, const tk_mesh *in, tk_mesh *out
     int n = in->face_start[f + 1] - first;
     if (n == 3) {
       local[0] = 0, local[1] = 1, local[2] = 2;
+    } else if (n > TK_EAR_CLIP_MAX) { /* clipping is quadratic: fan huge polygons */
+      for (int k = 0; k < n - 2; k++) local[3 * k] = 0, local[3 * k + 1] = k + 1, local[3 * k + 2] = k + 2;
     } else {
       project_polygon(in, first, n, pts);
       ear_clip(n, pts, idx, local);

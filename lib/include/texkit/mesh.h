@@ -70,8 +70,8 @@ TK_API void tk_mesh_free(const tk_ctx *ctx, tk_mesh *mesh);
 TK_API tk_status tk_mesh_validate(const tk_ctx *ctx, const tk_mesh *mesh);
 
 /* Replaces every polygon by triangles (ear clipping in the polygon's own
- * plane, so concave polygons are cut correctly; a fan where a polygon is too
- * degenerate to clip). Corner attributes follow their corners; face_material
+ * plane, so concave polygons are cut correctly; a fan for what is left of a
+ * polygon too degenerate to clip, and for polygons of over 4096 corners). Corner attributes follow their corners; face_material
  * and face_polygon are kept. Borrows in, allocates *out (freed by the caller
  * with tk_mesh_free); in and out may be the same mesh. */
 TK_API tk_status tk_mesh_triangulate(const tk_ctx *ctx, const tk_mesh *in,

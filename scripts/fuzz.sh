@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Builds the parsers' libFuzzer targets with clang (ASan+UBSan) and runs each
+# for SECONDS, starting from the real OBJ/MTL files. usage: fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-60}
+shared=${TK_SHARED_DATA:-$(cd .. && pwd)/shared/data}
+out=build-fuzz
+mkdir -p "$out"
+flags="-g -O1 -std=c11 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib/include -Ilib/core -Ilib/io"
+srcs="lib/core/*.c lib/io/file.c lib/io/text.c lib/io/obj.c lib/io/mtl.c"
+for t in obj mtl; do
+  # the parsers need no bridge: compile them alone, with stand-ins for the rest
+  clang $flags -DTK_HAVE_OIIO=0 -DTK_HAVE_OCIO=0 -DTK_HAVE_OPENMESH=0 $srcs lib/io/mesh_io.c \
+        tests/fuzz/fuzz_$t.c -lm -o "$out/fuzz_$t"
+  corpus="$out/corpus_$t"
+  mkdir -p "$corpus"
+  cp "$shared"/obj/*."$t" data/*."$t" "$corpus"/ 2>/dev/null || true
+  "$out/fuzz_$t" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 "$corpus"
+done
+echo "fuzz: no crash in ${secs}s per target"
