@@ -49,4 +49,6 @@ fi
 
 echo
 printf '%s\n' "${results[@]}"
+passed=$(printf '%s\n' "${results[@]}" | grep -c ': passed$')
+echo "test.sh: $passed passed, $(( ${#results[@]} - passed )) failed"
 exit $status

@@ -326,11 +326,82 @@ static tk_status share_tuples(const tk_ctx *ctx, const float *vals, size_t n, in
   return TK_OK;
 }
 
+/* The path of `target` as seen from folder `from_dir`: relative when both
+ * resolve (realpath), else target as given. Caller frees. */
+static char *relative_path(const tk_ctx *ctx, const char *target, const char *from_dir) {
+  char *t = realpath(target, NULL), *d = realpath(*from_dir ? from_dir : ".", NULL);
+  char *out = NULL;
+  if (t && d) {
+    size_t common = 0, i = 0;
+    for (; t[i] && d[i] && t[i] == d[i]; i++)
+      if (t[i] == '/') common = i + 1;
+    if (!d[i] && t[i] == '/') common = i + 1; /* d is a prefix folder of t */
+    int ups = 0;
+    for (const char *p = d + (common ? common - 1 : 0); *p; p++) ups += *p == '/' && p[1];
+    if (d[common ? common - 1 : 0] == 0) ups = 0;
+    size_t n = (size_t)ups * 3 + strlen(t + common) + 1;
+    out = tk_alloc(ctx, n);
+    if (out) {
+      out[0] = 0;
+      for (int k = 0; k < ups; k++) strcat(out, "../");
+      strcat(out, t + common);
+    }
+  }
+  free(t);
+  free(d);
+  return out ? out : tk__strdup(ctx, target);
+}
+
+static void write_map(const tk_ctx *ctx, FILE *f, const char *key, const char *path, const char *dir) {
+  if (!path) return;
+  char *rel = relative_path(ctx, path, dir);
+  fprintf(f, "%s %s\n", key, rel ? rel : path);
+  tk_free(ctx, rel);
+}
+
+/* Writes the mesh's materials as MTL to `tmp`, texture paths relative to dir. */
+static tk_status write_mtl(const tk_ctx *ctx, const char *tmp, const char *dir, const tk_mesh *m) {
+  FILE *f = fopen(tmp, "w");
+  if (!f) return TK_ERR_IO;
+  fprintf(f, "# written by texkit %s\n", tk_version());
+  for (int32_t i = 0; i < m->num_materials; i++) {
+    const tk_material *t = &m->materials[i];
+    fprintf(f, "\nnewmtl %s\n", t->name);
+    fprintf(f, "Ka %.9g %.9g %.9g\nKd %.9g %.9g %.9g\nKs %.9g %.9g %.9g\n", t->ambient[0], t->ambient[1],
+            t->ambient[2], t->diffuse[0], t->diffuse[1], t->diffuse[2], t->specular[0], t->specular[1],
+            t->specular[2]);
+    if (t->emission[0] || t->emission[1] || t->emission[2])
+      fprintf(f, "Ke %.9g %.9g %.9g\n", t->emission[0], t->emission[1], t->emission[2]);
+    fprintf(f, "Ns %.9g\nNi %.9g\nd %.9g\nillum %d\n", t->shininess, t->ior, t->opacity, t->illum);
+    write_map(ctx, f, "map_Kd", t->map_diffuse, dir);
+    write_map(ctx, f, "map_Ks", t->map_specular, dir);
+    write_map(ctx, f, "map_Ka", t->map_ambient, dir);
+    write_map(ctx, f, "map_Ns", t->map_shininess, dir);
+    write_map(ctx, f, "map_d", t->map_opacity, dir);
+    if (t->map_bump) {
+      if (t->bump_scale != 1.0f) {
+        char *rel = relative_path(ctx, t->map_bump, dir);
+        fprintf(f, "map_Bump -bm %.9g %s\n", t->bump_scale, rel ? rel : t->map_bump);
+        tk_free(ctx, rel);
+      } else {
+        write_map(ctx, f, "map_Bump", t->map_bump, dir);
+      }
+    }
+    write_map(ctx, f, "norm", t->map_normal, dir);
+    write_map(ctx, f, "disp", t->map_displacement, dir);
+    write_map(ctx, f, "refl", t->map_reflection, dir);
+  }
+  int bad = ferror(f);
+  bad |= fclose(f) != 0;
+  return bad ? TK_ERR_IO : TK_OK;
+}
+
 tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path, const tk_mesh *m) {
   if (!path || !m) return TK_ERR_INVALID_ARG;
   tk_status st = tk_mesh_validate(ctx, m);
   if (st) return st;
   size_t nc = (size_t)m->num_corners;
+  char *mtl_path = NULL;
   int32_t *uv_id = NULL, *uv_first = NULL, *n_id = NULL, *n_first = NULL, nuv = 0, nn = 0;
   if (m->corner_uv) {
     uv_id = tk_alloc(ctx, sizeof(int32_t) * (nc + 1));
@@ -346,18 +417,33 @@ tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path, const tk_mesh *
         (st = share_tuples(ctx, m->corner_normal, nc, 3, n_id, n_first, &nn)))
       goto done;
   }
-  char *tmp = NULL;
+  char *tmp = NULL, *mtl_tmp = NULL, *dir = NULL;
+  if (!(dir = tk__dirname(ctx, path)) || !(mtl_path = tk_alloc(ctx, strlen(path) + 5))) {
+    st = TK_ERR_NO_MEMORY;
+    goto done;
+  }
+  /* the materials go to NAME.mtl beside NAME.obj */
+  strcpy(mtl_path, path);
+  char *dot = strrchr(mtl_path, '.');
+  if (dot && !strchr(dot, '/')) *dot = 0;
+  strcat(mtl_path, ".mtl");
+  if (m->num_materials) {
+    if ((st = tk__tmp_create(ctx, mtl_path, &mtl_tmp))) goto done;
+    if (write_mtl(ctx, mtl_tmp, dir, m)) {
+      st = tk__fail(ctx, TK_ERR_IO, "%s: write failed (disk full?)", mtl_path);
+      goto done;
+    }
+  }
   if ((st = tk__tmp_create(ctx, path, &tmp))) goto done;
   FILE *f = fopen(tmp, "w");
   if (!f) {
-    tk__tmp_discard(ctx, tmp);
     st = tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
     goto done;
   }
   fprintf(f, "# written by texkit %s\n", tk_version());
-  if (m->mtllib) {
-    const char *base = strrchr(m->mtllib, '/');
-    fprintf(f, "mtllib %s\n", base ? base + 1 : m->mtllib);
+  if (m->num_materials) {
+    const char *base = strrchr(mtl_path, '/');
+    fprintf(f, "mtllib %s\n", base ? base + 1 : mtl_path);
   }
   for (int32_t v = 0; v < m->num_vertices; v++)
     fprintf(f, "v %.9g %.9g %.9g\n", m->positions[3 * v], m->positions[3 * v + 1],
@@ -387,12 +473,21 @@ tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path, const tk_mesh *
   int bad = ferror(f);
   bad |= fclose(f) != 0;
   if (bad) {
-    tk__tmp_discard(ctx, tmp);
     st = tk__fail(ctx, TK_ERR_IO, "%s: write failed (disk full?)", path);
     goto done;
   }
+  if (mtl_tmp) {
+    st = tk__tmp_commit(ctx, mtl_tmp, mtl_path);
+    mtl_tmp = NULL;
+    if (st) goto done;
+  }
   st = tk__tmp_commit(ctx, tmp, path);
+  tmp = NULL;
 done:
+  tk__tmp_discard(ctx, tmp);
+  tk__tmp_discard(ctx, mtl_tmp);
+  tk_free(ctx, dir);
+  tk_free(ctx, mtl_path);
   tk_free(ctx, uv_id);
   tk_free(ctx, uv_first);
   tk_free(ctx, n_id);

@@ -1,9 +1,10 @@
 /* Meshes: triangulation, the OBJ and MTL readers, the OBJ writer. */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700
 #include "texkit/texkit.h"
 #include "tk_test.h"
 
 #include <stdint.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static const char *tmp_dir(void) {
@@ -294,6 +295,46 @@ TEST(obj_write_keeps_old_file_on_failure) {
   CHECK_STATUS(tk_mesh_write_obj(&c, "/nonexistent-dir/x.obj", &bad), TK_ERR_NOT_FOUND);
   CHECK(strstr(log.text, "/nonexistent-dir/x.obj") != NULL);
   unlink(out);
+}
+
+TEST(obj_write_materials_follow) {
+  /* a copy written to another folder gets its MTL, and its texture paths
+   * still reach the same files */
+  char dir_a[1024], dir_b[1024], p[1200];
+  snprintf(dir_a, sizeof dir_a, "%s/mat-a-%d", tmp_dir(), (int)getpid());
+  snprintf(dir_b, sizeof dir_b, "%s/mat-b-%d/deeper", tmp_dir(), (int)getpid());
+  char parent[1100];
+  snprintf(parent, sizeof parent, "%s/mat-b-%d", tmp_dir(), (int)getpid());
+  mkdir(dir_a, 0777);
+  mkdir(parent, 0777);
+  mkdir(dir_b, 0777);
+  snprintf(p, sizeof p, "%s/tex.png", dir_a);
+  write_text(p, "png", 3);
+  snprintf(p, sizeof p, "%s/m.mtl", dir_a);
+  static const char mtl[] = "newmtl wood\nKd 0.5 0.25 1\nNs 20\nmap_Kd tex.png\nmap_Bump -bm 2 tex.png\n";
+  write_text(p, mtl, sizeof mtl - 1);
+  snprintf(p, sizeof p, "%s/m.obj", dir_a);
+  static const char obj[] = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n";
+  write_text(p, obj, sizeof obj - 1);
+  tk_mesh a, b;
+  CHECK_OK(tk_mesh_read(NULL, p, NULL, &a));
+  snprintf(p, sizeof p, "%s/copy.obj", dir_b);
+  CHECK_OK(tk_mesh_write_obj(NULL, p, &a));
+  CHECK_OK(tk_mesh_read(NULL, p, NULL, &b));
+  CHECK_INT(b.num_materials, 1);
+  if (b.num_materials == 1 && a.num_materials == 1) {
+    const tk_material *x = &a.materials[0], *y = &b.materials[0];
+    CHECK(!strcmp(y->name, "wood") && y->diffuse[1] == 0.25f && y->shininess == 20.0f);
+    CHECK(y->bump_scale == 2.0f);
+    char *rx = realpath(x->map_diffuse, NULL), *ry = y->map_diffuse ? realpath(y->map_diffuse, NULL) : NULL;
+    CHECK(rx && ry && !strcmp(rx, ry));
+    CHECK(y->map_diffuse && strstr(y->map_diffuse, "../../mat-a-") != NULL); /* relative */
+    free(rx);
+    free(ry);
+  }
+  CHECK(b.mtllib && strstr(b.mtllib, "copy.mtl"));
+  tk_mesh_free(NULL, &a);
+  tk_mesh_free(NULL, &b);
 }
 
 TEST(mesh_validate) {

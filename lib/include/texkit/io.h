@@ -90,9 +90,11 @@ TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);
 TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
                               const tk_mesh_read_opts *opts, tk_mesh *out);
 
-/* Writes OBJ with `vt` and `vn` per corner (equal values shared), `usemtl`
- * for material changes and `mtllib` naming mesh->mtllib's file name, through
- * a temporary file renamed on success. Borrows mesh. */
+/* Writes OBJ with `vt` and `vn` per corner (equal values shared) and
+ * `usemtl` for material changes. A mesh with materials also gets NAME.mtl
+ * beside NAME.obj (named by `mtllib`), its texture paths made relative to
+ * that folder, so the copy still finds its textures. Both go through
+ * temporary files renamed only when both are complete. Borrows mesh. */
 TK_API tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path,
                                    const tk_mesh *mesh);
 
