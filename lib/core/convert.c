@@ -149,6 +149,60 @@ static void convert_pixel(const plan *p, const float *in, float *out) {
   if (p->dst_has_a) out[p->dst_nc] = a;
 }
 
+/* 8-bit sources whose conversion is per value (curves and storage only: no
+ * matrix, no alpha arithmetic, same channel layout) run as one table lookup
+ * per value: 256 entries per channel, already in the destination's storage. */
+typedef struct u8_table {
+  int channels;
+  size_t vsize;
+  union {
+    uint8_t b[4][256];
+    uint16_t h[4][256];
+    float f[4][256];
+  } t;
+} u8_table;
+
+static int u8_table_applies(const tk_image *src, const tk_image *dst, const plan *p) {
+  return src->format == TK_FORMAT_U8 && src->channels == dst->channels &&
+         p->src_has_a == p->dst_has_a && !p->unpremul && !p->premul && !p->matrix;
+}
+
+static void u8_table_build(const tk_image *dst, const plan *p, u8_table *t) {
+  t->channels = dst->channels;
+  t->vsize = tk_format_size(dst->format);
+  int ncurve = p->src_nc >= 3 ? 3 : p->src_nc; /* colour channels the curves touch */
+  for (int c = 0; c < dst->channels; c++)
+    for (int v = 0; v < 256; v++) {
+      float x = (float)v * (1.0f / 255.0f);
+      if (c < ncurve && p->to_linear) x = tk_srgb_to_linear(x);
+      if (c < ncurve && p->from_linear) x = tk_linear_to_srgb(x);
+      switch (dst->format) {
+      case TK_FORMAT_U8: t->t.b[c][v] = (uint8_t)(clamp01(x) * 255.0f + 0.5f); break;
+      case TK_FORMAT_U16: t->t.h[c][v] = (uint16_t)(clamp01(x) * 65535.0f + 0.5f); break;
+      case TK_FORMAT_F16: t->t.h[c][v] = tk_float_to_half(x); break;
+      default: t->t.f[c][v] = x; break;
+      }
+    }
+}
+
+static void u8_table_row(const u8_table *t, const uint8_t *in, void *out, size_t width) {
+  const int nc = t->channels;
+  const size_t n = width * (size_t)nc;
+  if (t->vsize == 4) {
+    float *o = out;
+    for (size_t i = 0; i < n; i += (size_t)nc)
+      for (int c = 0; c < nc; c++) o[i + c] = t->t.f[c][in[i + c]];
+  } else if (t->vsize == 2) {
+    uint16_t *o = out;
+    for (size_t i = 0; i < n; i += (size_t)nc)
+      for (int c = 0; c < nc; c++) o[i + c] = t->t.h[c][in[i + c]];
+  } else {
+    uint8_t *o = out;
+    for (size_t i = 0; i < n; i += (size_t)nc)
+      for (int c = 0; c < nc; c++) o[i + c] = t->t.b[c][in[i + c]];
+  }
+}
+
 tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst) {
   ctx = tk__ctx(ctx);
   if (tk_image_validate(src) || tk_image_validate(dst))
@@ -164,6 +218,13 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
                     !p.to_linear && !p.from_linear && !p.matrix &&
                     p.src_has_a == p.dst_has_a;
   size_t w = (size_t)src->width;
+  if (u8_table_applies(src, dst, &p) && !(same_layout && dst->format == TK_FORMAT_U8)) {
+    u8_table t;
+    u8_table_build(dst, &p, &t);
+    for (int32_t y = 0; y < src->height; y++)
+      u8_table_row(&t, tk_image_row(src, y), tk_image_row(dst, y), w);
+    return TK_OK;
+  }
   float *in = tk_alloc(ctx, w * 4 * sizeof(float) * 2);
   if (!in) return TK_ERR_NO_MEMORY;
   float *out = in + w * 4;
@@ -213,7 +274,8 @@ tk_status tk_image_convert_new(const tk_ctx *ctx, const tk_image *src,
   memset(out, 0, sizeof *out);
   if (tk_image_validate(src))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "convert: invalid image view");
-  tk_status st = tk_image_alloc(ctx, out, src->width, src->height, channels, format);
+  /* every byte is written by the conversion: no need to zero it first */
+  tk_status st = tk__image_alloc(ctx, out, src->width, src->height, channels, format, 0);
   if (st) return st;
   out->colorspace = colorspace;
   out->alpha = alpha;

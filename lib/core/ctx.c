@@ -1,9 +1,18 @@
 /* The context: defaults, allocation through it, logging, progress. */
+#define _DEFAULT_SOURCE /* madvise */
 #include "internal.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+/* Buffers this large are aligned to 2 MiB and asked to use huge pages:
+ * a fresh 256 MiB image otherwise costs 65536 page faults on first touch. */
+#define TK_HUGE_ALLOC (UINT64_C(4) << 20)
+#define TK_HUGE_ALIGN ((size_t)2 << 20)
 
 #define TK_DEFAULT_MAX_DIMENSION 65536
 #define TK_DEFAULT_MAX_BYTES (UINT64_C(4) << 30)
@@ -69,6 +78,12 @@ void *tk_alloc(const tk_ctx *ctx, size_t size) {
   void *p;
   if (ctx->alloc) {
     p = ctx->alloc(ctx->user, size);
+  } else if (size >= TK_HUGE_ALLOC) {
+    size_t rounded = (size + TK_HUGE_ALIGN - 1) & ~(TK_HUGE_ALIGN - 1);
+    p = rounded >= size ? aligned_alloc(TK_HUGE_ALIGN, rounded) : NULL;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (p) madvise(p, rounded, MADV_HUGEPAGE); /* advice only: failure is harmless */
+#endif
   } else {
     size_t rounded = (size + 63) & ~(size_t)63;
     p = rounded >= size ? aligned_alloc(64, rounded) : NULL;

@@ -4,6 +4,7 @@
 #define TEXKIT_INTERNAL_H
 
 #include "texkit/base.h"
+#include "texkit/image.h"
 
 #include <stdarg.h>
 
@@ -31,6 +32,11 @@ TK_INTERNAL tk_status tk__progress(const tk_ctx *ctx, double fraction);
 
 /* A copy of s through the context's allocator, or NULL. */
 TK_INTERNAL char *tk__strdup(const tk_ctx *ctx, const char *s);
+
+/* tk_image_alloc, leaving the pixels uninitialized unless zeroed: for
+ * callers that overwrite every byte. */
+TK_INTERNAL tk_status tk__image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width,
+                                      int32_t height, int32_t channels, tk_format format, int zeroed);
 
 /* a * b, or 0 with *overflow set when the product does not fit. */
 static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {

@@ -1,0 +1,36 @@
+/* Image I/O and conversion throughput, in process, beside a memcpy of the
+ * same bytes. usage: bench_io IMAGE... */
+#include "bench_util.h"
+#include "texkit/texkit.h"
+
+int main(int argc, char **argv) {
+  tk_ctx ctx;
+  tk_ctx_init(&ctx);
+  printf("%-28s %-22s %9s %9s %9s\n", "input", "step", "ms", "MP/s", "x memcpy");
+  for (int i = 1; i < argc; i++) {
+    const char *name = strrchr(argv[i], '/') ? strrchr(argv[i], '/') + 1 : argv[i];
+    tk_image img = {0}, lin = {0};
+    double t;
+    BENCH_BEST(3, t, { tk_image_free(&ctx, &img); if (tk_image_read(&ctx, argv[i], &img)) return 1; });
+    double mp = (double)img.width * img.height / 1e6;
+    size_t bytes = tk_image_row_bytes(&img) * (size_t)img.height;
+    double floor = bench_memcpy_floor(bytes);
+    printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "read (decode)", t * 1e3, mp / t, t / floor);
+    if (img.colorspace == TK_COLOR_UNKNOWN) img.colorspace = TK_COLOR_SRGB;
+    BENCH_BEST(3, t, { tk_image_free(&ctx, &lin);
+      tk_image_convert_new(&ctx, &img, TK_FORMAT_F32, img.channels, TK_COLOR_LINEAR, img.alpha, &lin); });
+    double floor_f = bench_memcpy_floor(tk_image_row_bytes(&lin) * (size_t)lin.height);
+    printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "convert (new buffer)", t * 1e3, mp / t, t / floor_f);
+    BENCH_BEST(3, t, tk_image_convert(&ctx, &img, &lin));
+    printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "convert (into buffer)", t * 1e3, mp / t, t / floor_f);
+    BENCH_BEST(1, t, tk_image_write(&ctx, "/tmp/bench_io_out.exr", &lin, NULL));
+    printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "write EXR (half, zip)", t * 1e3, mp / t, t / floor_f);
+    BENCH_BEST(1, t, tk_image_write(&ctx, "/tmp/bench_io_out.png", &img, NULL));
+    printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "write PNG", t * 1e3, mp / t, t / floor);
+    tk_image_free(&ctx, &lin);
+    tk_image_free(&ctx, &img);
+  }
+  remove("/tmp/bench_io_out.exr");
+  remove("/tmp/bench_io_out.png");
+  return 0;
+}
