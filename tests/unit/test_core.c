@@ -4,14 +4,6 @@
 
 #include <stdint.h>
 
-static tk_ctx quiet_ctx(tk_test_log *log) {
-  tk_ctx c;
-  tk_ctx_init(&c);
-  c.log = tk_test_log_cb;
-  c.user = log;
-  return c;
-}
-
 TEST(status_text) {
   /* every status has its own text and name; values are the documented ones */
   CHECK_INT(TK_OK, 0);
@@ -77,7 +69,7 @@ TEST(custom_allocator) {
 
 TEST(alloc_limit) {
   tk_test_log log = {0};
-  tk_ctx c = quiet_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   c.max_bytes = 1000;
   CHECK(tk_alloc(&c, 1001) == NULL);
   CHECK(log.errors == 1 && strstr(log.text, "over the limit"));
@@ -92,7 +84,7 @@ TEST(alloc_limit) {
 
 TEST(size_limits) {
   tk_test_log log = {0};
-  tk_ctx c = quiet_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   size_t bytes = 0;
   CHECK_OK(tk_image_check_size(&c, 640, 480, 4, TK_FORMAT_F16, &bytes));
   CHECK_INT(bytes, 640 * 480 * 4 * 2);
@@ -362,7 +354,7 @@ TEST(color_matrix) {
 
 TEST(convert_refuses_data_to_colour) {
   tk_test_log log = {0};
-  tk_ctx c = quiet_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   float a[3] = {0.5f, 0.5f, 1.0f}, b[3];
   tk_image s = {a, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
   tk_image d = {b, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};

@@ -40,22 +40,6 @@ static int count_files(const char *dir, const char *needle) {
   return n;
 }
 
-static void write_bytes(const char *path, const void *data, size_t n) {
-  FILE *f = fopen(path, "wb");
-  CHECK(f != NULL);
-  if (!f) return;
-  fwrite(data, 1, n, f);
-  fclose(f);
-}
-
-static tk_ctx logging_ctx(tk_test_log *log) {
-  tk_ctx c;
-  tk_ctx_init(&c);
-  c.log = tk_test_log_cb;
-  c.user = log;
-  return c;
-}
-
 /* A test pattern: smooth ramps plus a per-pixel hash, every channel distinct. */
 static void fill_pattern(tk_image *img) {
   for (int y = 0; y < img->height; y++)
@@ -253,7 +237,7 @@ static size_t png_header(uint8_t *buf, uint32_t w, uint32_t h, uint8_t depth, ui
 
 static void expect_bad(const char *path, tk_status want, const char *words) {
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   tk_image img;
   memset(&img, 0x5a, sizeof img);
   tk_status s = tk_image_read(&c, path, &img);
@@ -274,19 +258,19 @@ TEST(bad_image_files) {
   uint8_t buf[4096];
   /* empty */
   const char *empty = in_dir(d, "empty.png");
-  write_bytes(empty, "", 0);
+  tk_test_write(empty, "", 0);
   expect_bad(empty, TK_ERR_BAD_FILE, NULL);
   /* not an image at all */
   const char *text = in_dir(d, "text.png");
-  write_bytes(text, "this is not a picture\n", 22);
+  tk_test_write(text, "this is not a picture\n", 22);
   expect_bad(text, TK_ERR_BAD_FILE, NULL);
   /* a header claiming 100000 x 100000 RGB: refused before allocating */
   const char *huge = in_dir(d, "huge.png");
-  write_bytes(huge, buf, png_header(buf, 100000, 100000, 8, 2));
+  tk_test_write(huge, buf, png_header(buf, 100000, 100000, 8, 2));
   expect_bad(huge, TK_ERR_TOO_LARGE, "100000x100000");
   /* within the side limit, but 32 GiB of 16-bit RGBA */
   const char *big = in_dir(d, "big.png");
-  write_bytes(big, buf, png_header(buf, 65536, 65536, 16, 6));
+  tk_test_write(big, buf, png_header(buf, 65536, 65536, 16, 6));
   expect_bad(big, TK_ERR_TOO_LARGE, "GiB");
   /* truncated: the first half of a real PNG */
   tk_image a;
@@ -300,7 +284,7 @@ TEST(bad_image_files) {
   if (f) fclose(f);
   CHECK(n > 200);
   const char *trunc = in_dir(d, "truncated.png");
-  write_bytes(trunc, buf, n / 2);
+  tk_test_write(trunc, buf, n / 2);
   expect_bad(trunc, TK_ERR_BAD_FILE, NULL);
   /* missing, and a folder */
   expect_bad(in_dir(d, "missing.png"), TK_ERR_NOT_FOUND, "No such file");
@@ -326,9 +310,9 @@ TEST(write_is_atomic) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("atomic");
   const char *p = in_dir(d, "keep.png");
-  write_bytes(p, "old content", 11);
+  tk_test_write(p, "old content", 11);
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   /* an extension nothing writes: refused, the old file untouched */
   tk_image a;
   CHECK_OK(tk_image_alloc(NULL, &a, 4, 4, 3, TK_FORMAT_U8));
@@ -339,7 +323,7 @@ TEST(write_is_atomic) {
    * the temporary file is removed and the old destination kept */
   CHECK_OK(tk_image_alloc(NULL, &a, 300, 400, 3, TK_FORMAT_U8));
   const char *jp = in_dir(d, "stopped.png");
-  write_bytes(jp, "old png!", 8);
+  tk_test_write(jp, "old png!", 8);
   c.progress = cancel_at_once;
   CHECK_STATUS(tk_image_write(&c, jp, &a, NULL), TK_ERR_CANCELLED);
   c.progress = NULL;
@@ -389,7 +373,7 @@ TEST(read_cancel) {
   CHECK_OK(tk_image_write(NULL, p, &a, NULL));
   tk_image_free(NULL, &a);
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   c.progress = cancel_at_once;
   CHECK_STATUS(tk_image_read(&c, p, &r), TK_ERR_CANCELLED);
   CHECK(r.data == NULL);
@@ -427,7 +411,7 @@ TEST(ocio_builtin) {
   CHECK_NEAR(g[0], 0.214041, 1e-5);
   /* unknown names and raw data are refused with a message */
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   CHECK_STATUS(tk_color_convert(&c, &one, "ARRI LogC", "linear"), TK_ERR_COLOR);
   CHECK(strstr(log.text, "ARRI LogC") && strstr(log.text, "$OCIO"));
   CHECK(strstr(log.text, "not built in") != NULL);
@@ -446,13 +430,13 @@ TEST(ocio_env_config) {
       "  - !<ColorSpace>\n    name: lin\n    family: ''\n    bitdepth: 32f\n    isdata: false\n"
       "  - !<ColorSpace>\n    name: g22\n    bitdepth: 32f\n"
       "    to_reference: !<ExponentTransform> {value: [2.2, 2.2, 2.2, 1]}\n";
-  write_bytes(cfg, text, sizeof text - 1);
+  tk_test_write(cfg, text, sizeof text - 1);
   setenv("OCIO", cfg, 1);
   CHECK(!strcmp(tk_color_config_name(), cfg));
   float px[3] = {0.5f, 0.25f, 1.0f};
   tk_image img = {px, 1, 1, 3, TK_FORMAT_F32, TK_COLOR_UNKNOWN, TK_ALPHA_NONE, 0};
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   CHECK_OK(tk_color_convert(&c, &img, "g22", "lin"));
   CHECK_NEAR(px[0], pow(0.5, 2.2), 1e-5);
   CHECK_NEAR(px[1], pow(0.25, 2.2), 1e-5);
@@ -481,7 +465,7 @@ TEST(openmesh_formats) {
   SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh");
   const char *d = case_dir("om");
   const char *off = in_dir(d, "cube.off");
-  write_bytes(off, cube_off, sizeof cube_off - 1);
+  tk_test_write(off, cube_off, sizeof cube_off - 1);
   tk_mesh m;
   CHECK_OK(tk_mesh_read(NULL, off, NULL, &m));
   CHECK_INT(m.num_vertices, 8);
@@ -515,7 +499,7 @@ TEST(openmesh_formats) {
       "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
       "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n";
   const char *pp = in_dir(d, "tet.ply");
-  write_bytes(pp, ply, sizeof ply - 1);
+  tk_test_write(pp, ply, sizeof ply - 1);
   CHECK_OK(tk_mesh_read(NULL, pp, NULL, &m));
   CHECK_INT(m.num_vertices, 4);
   CHECK_INT(m.num_faces, 4);
@@ -529,7 +513,7 @@ TEST(openmesh_formats) {
                                   {1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0, 0, 0, 1, 0, 1, 0}};
   for (int t = 0; t < 4; t++) memcpy(stl + 84 + t * 50 + 12, tri[t], 36);
   const char *sp = in_dir(d, "tet.stl");
-  write_bytes(sp, stl, sizeof stl);
+  tk_test_write(sp, stl, sizeof stl);
   CHECK_OK(tk_mesh_read(NULL, sp, NULL, &m));
   CHECK_INT(m.num_faces, 4);
   CHECK_INT(m.num_vertices, 4);
@@ -569,24 +553,24 @@ TEST(adjacency_boundary_and_nonmanifold) {
 TEST(bad_mesh_files) {
   const char *d = case_dir("badmesh");
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   tk_mesh m;
   if (tk_io_has_openmesh()) {
     const char *claims = in_dir(d, "claims.off");
-    write_bytes(claims, "OFF\n1000000000 1000000000 0\n0 0 0\n", 34);
+    tk_test_write(claims, "OFF\n1000000000 1000000000 0\n0 0 0\n", 34);
     CHECK_STATUS(tk_mesh_read(&c, claims, NULL, &m), TK_ERR_BAD_FILE);
     CHECK(strstr(log.text, "claims.off") && strstr(log.text, "1000000000"));
     const char *trunc = in_dir(d, "truncated.off");
-    write_bytes(trunc, cube_off, 60);
+    tk_test_write(trunc, cube_off, 60);
     CHECK(tk_mesh_read(&c, trunc, NULL, &m) != TK_OK);
     CHECK(m.positions == NULL);
     const char *empty = in_dir(d, "empty.stl");
-    write_bytes(empty, "", 0);
+    tk_test_write(empty, "", 0);
     CHECK_STATUS(tk_mesh_read(&c, empty, NULL, &m), TK_ERR_BAD_FILE);
     const char *stl = in_dir(d, "short.stl");
     uint8_t head[84] = {0};
     head[80] = 0xff, head[81] = 0xff, head[82] = 0xff, head[83] = 0x0f;
-    write_bytes(stl, head, sizeof head);
+    tk_test_write(stl, head, sizeof head);
     CHECK_STATUS(tk_mesh_read(&c, stl, NULL, &m), TK_ERR_BAD_FILE);
   }
 }
@@ -597,7 +581,7 @@ TEST(bridges_off_say_so) {
   SKIP_UNLESS(!tk_io_has_images() || !tk_io_has_openmesh(), "every bridge is built");
   const char *d = case_dir("nobridge");
   tk_test_log log = {0};
-  tk_ctx c = logging_ctx(&log);
+  tk_ctx c = tk_test_ctx(&log);
   if (!tk_io_has_images()) {
     tk_image img;
     CHECK_STATUS(tk_image_read(&c, "any.png", &img), TK_ERR_NO_BRIDGE);
@@ -610,7 +594,7 @@ TEST(bridges_off_say_so) {
   }
   if (!tk_io_has_openmesh()) {
     const char *off = in_dir(d, "cube.off");
-    write_bytes(off, cube_off, sizeof cube_off - 1);
+    tk_test_write(off, cube_off, sizeof cube_off - 1);
     tk_mesh m;
     CHECK_STATUS(tk_mesh_read(&c, off, NULL, &m), TK_ERR_NO_BRIDGE);
     CHECK(strstr(log.text, "without OpenMesh") != NULL);

@@ -20,22 +20,11 @@ static char *tmp_path(const char *name) {
   return p;
 }
 
-static void write_text(const char *path, const char *text, size_t n) {
-  FILE *f = fopen(path, "wb");
-  CHECK(f != NULL);
-  if (!f) return;
-  fwrite(text, 1, n, f);
-  fclose(f);
-}
-
 static tk_status read_obj_text(const char *name, const char *text, tk_mesh *m, int triangulate,
                                tk_test_log *log) {
   const char *p = tmp_path(name);
-  write_text(p, text, strlen(text));
-  tk_ctx c;
-  tk_ctx_init(&c);
-  c.log = tk_test_log_cb;
-  c.user = log;
+  tk_test_write(p, text, strlen(text));
+  tk_ctx c = tk_test_ctx(log);
   tk_mesh_read_opts o;
   tk_mesh_read_opts_init(&o);
   o.triangulate = triangulate;
@@ -156,7 +145,7 @@ TEST(obj_utf16) {
     buf[n++] = 0;
   }
   const char *path = tmp_path("utf16.obj");
-  write_text(path, buf, n);
+  tk_test_write(path, buf, n);
   tk_mesh m;
   CHECK_OK(tk_mesh_read(NULL, path, NULL, &m));
   CHECK_INT(m.num_vertices, 3);
@@ -177,7 +166,7 @@ TEST(mtl_materials) {
       "refl -type sphere /abs/env.hdr\n"
       "newmtl \n"
       "Tr 0.25\nmap_Kd ./plain.jpg\n";
-  write_text(mtl, mtl_text, strlen(mtl_text));
+  tk_test_write(mtl, mtl_text, strlen(mtl_text));
   char obj[512];
   snprintf(obj, sizeof obj,
            "mtllib %s\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
@@ -266,7 +255,7 @@ TEST(obj_write_round_trip) {
 TEST(obj_write_keeps_old_file_on_failure) {
   /* an invalid mesh is refused before anything is written; the old file stays */
   const char *out = tmp_path("keep.obj");
-  write_text(out, "old\n", 4);
+  tk_test_write(out, "old\n", 4);
   tk_mesh bad = {0};
   int32_t fs[2] = {0, 3}, cv[3] = {0, 1, 9};
   float pos[9] = {0};
@@ -277,10 +266,7 @@ TEST(obj_write_keeps_old_file_on_failure) {
   bad.num_corners = 3;
   bad.corner_vertex = cv;
   tk_test_log log = {0};
-  tk_ctx c;
-  tk_ctx_init(&c);
-  c.log = tk_test_log_cb;
-  c.user = &log;
+  tk_ctx c = tk_test_ctx(&log);
   CHECK_STATUS(tk_mesh_write_obj(&c, out, &bad), TK_ERR_INVALID_ARG);
   FILE *f = fopen(out, "r");
   char buf[8] = {0};
@@ -309,13 +295,13 @@ TEST(obj_write_materials_follow) {
   mkdir(parent, 0777);
   mkdir(dir_b, 0777);
   snprintf(p, sizeof p, "%s/tex.png", dir_a);
-  write_text(p, "png", 3);
+  tk_test_write(p, "png", 3);
   snprintf(p, sizeof p, "%s/m.mtl", dir_a);
   static const char mtl[] = "newmtl wood\nKd 0.5 0.25 1\nNs 20\nmap_Kd tex.png\nmap_Bump -bm 2 tex.png\n";
-  write_text(p, mtl, sizeof mtl - 1);
+  tk_test_write(p, mtl, sizeof mtl - 1);
   snprintf(p, sizeof p, "%s/m.obj", dir_a);
   static const char obj[] = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl wood\nf 1 2 3\n";
-  write_text(p, obj, sizeof obj - 1);
+  tk_test_write(p, obj, sizeof obj - 1);
   tk_mesh a, b;
   CHECK_OK(tk_mesh_read(NULL, p, NULL, &a));
   snprintf(p, sizeof p, "%s/copy.obj", dir_b);

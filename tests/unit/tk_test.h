@@ -121,4 +121,22 @@ static void tk_test_log_cb(void *user, tk_log_level level, const char *msg) {
   snprintf(l->text + n, sizeof l->text - n, "%s\n", msg);
 }
 
+/* A context whose log lines go to *log. */
+static tk_ctx tk_test_ctx(tk_test_log *log) {
+  tk_ctx c;
+  tk_ctx_init(&c);
+  c.log = tk_test_log_cb;
+  c.user = log;
+  return c;
+}
+
+/* Writes n bytes to path (a test fixture); a CHECK fails when it cannot. */
+static void tk_test_write(const char *path, const void *data, size_t n) {
+  FILE *f = fopen(path, "wb");
+  CHECK(f != NULL);
+  if (!f) return;
+  fwrite(data, 1, n, f);
+  fclose(f);
+}
+
 #endif
