@@ -1,12 +1,18 @@
 # texkit::core - pure C11, libc/libm only.
 add_library(texkit_core
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
-  core/mesh.c)
+  core/mesh.c
+  mip/filter.c mip/mip.c
+  texture/texture.c)
 target_include_directories(texkit_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(texkit_core PRIVATE core)
 target_link_libraries(texkit_core PRIVATE m)
+find_package(OpenMP COMPONENTS C)
+if(OpenMP_C_FOUND)
+  target_link_libraries(texkit_core PRIVATE OpenMP::OpenMP_C)
+endif()
 set_target_properties(texkit_core PROPERTIES EXPORT_NAME core LINKER_LANGUAGE C
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(texkit::core ALIAS texkit_core)

@@ -56,3 +56,4 @@ if(NOT TEXKIT_SANITIZE)
   add_test(NAME consumer.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh
            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 endif()
+tk_unit_test(test_mip texkit::core)

@@ -3,6 +3,8 @@
  *   base.h   statuses, the context, memory, logging
  *   image.h  image views, formats, conversions, the sRGB curve
  *   mesh.h   polygon meshes, materials, triangulation, adjacency
+ *   texture.h  the sampler: wrap modes, nearest / bilinear / trilinear
+ *   mip.h    mip chains: filters, linear light, alpha, normal maps
  *   io.h     image and mesh files, colour spaces (texkit::io)
  *
  * The conventions (texture space, mip sizes, colour, cube-face order) are
@@ -12,5 +14,7 @@
 #include "base.h"
 #include "image.h"
 #include "mesh.h"
+#include "texture.h"
+#include "mip.h"
 #include "io.h"
 #endif

@@ -1,0 +1,121 @@
+/* texkit/mip.h - mip chains.
+ *
+ * SIZES
+ *   Level k is max(1, floor(w / 2^k)) x max(1, floor(h / 2^k)), down to 1x1,
+ *   as OpenGL defines it. Odd sizes are filtered exactly: the footprint of an
+ *   output texel covers w/w' source texels (2.5 for 5 -> 2), no row or column
+ *   is dropped, and an axis that is already 1 is not filtered.
+ *
+ * FILTERS
+ *   Separable and polyphase: every output texel has its own weights, so odd
+ *   ratios are exact. BOX integrates the source over the output texel's
+ *   footprint (the 2x2 average for even sizes); TRIANGLE (radius 1),
+ *   MITCHELL (B = C = 1/3, radius 2), LANCZOS3 (radius 3) and KAISER (a sinc
+ *   windowed by Kaiser, alpha 4, radius 3) are sampled at the source texel
+ *   centres, in units of output texels; MIN and MAX take the extreme value
+ *   of the box footprint. Taps outside the image follow the wrap mode, so a
+ *   tileable texture stays tileable at every level.
+ *
+ * COLOUR AND ALPHA
+ *   sRGB colour is filtered in linear light (the exact curve) and encoded
+ *   back; data maps (TK_COLOR_DATA, or opts.data) are filtered as stored
+ *   values. With alpha, colour is weighted by alpha (filtered premultiplied,
+ *   then un-premultiplied for straight-alpha outputs), so the colour of fully
+ *   transparent texels never bleeds. Premultiplied inputs stay premultiplied.
+ *   Kernels with negative lobes are clamped: alpha to [0, 1], colour to >= 0
+ *   (not for data maps).
+ *
+ * NORMAL MAPS
+ *   opts.normal_map: xyz = value * 2 - 1 is filtered, renormalized at every
+ *   level and encoded back (* 0.5 + 0.5); a fourth channel is filtered as
+ *   data.
+ *
+ * DETERMINISM
+ *   The same input and options give the same bytes on any thread count.
+ */
+#ifndef TEXKIT_MIP_H
+#define TEXKIT_MIP_H
+
+#include "image.h"
+#include "texture.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TK_MAX_LEVELS 32
+
+typedef enum tk_mip_filter {
+  TK_MIP_BOX = 0,
+  TK_MIP_TRIANGLE = 1,
+  TK_MIP_KAISER = 2,
+  TK_MIP_LANCZOS3 = 3,
+  TK_MIP_MITCHELL = 4,
+  TK_MIP_MIN = 5,
+  TK_MIP_MAX = 6
+} tk_mip_filter;
+
+typedef struct tk_mip_opts {
+  tk_mip_filter filter;     /* default BOX */
+  tk_wrap wrap_s, wrap_t;   /* horizontal, vertical; default CLAMP */
+  tk_colorspace colorspace; /* the input's space; UNKNOWN: its tag, else sRGB
+                               for 8/16-bit and linear for float */
+  int data;                 /* 1: values are data, never colour-converted */
+  int normal_map;           /* 1: tangent-space normal map (implies data) */
+  float alpha_coverage;     /* > 0: keep the fraction of texels with alpha
+                               above this threshold at every level */
+  int max_levels;           /* 0: the whole chain */
+  int min_size;             /* smallest side a level may have (default 1) */
+  int from_level0;          /* 1: each level filtered from level 0 (slower,
+                               no accumulated blur); 0: from the level above */
+  int fix_nonfinite;        /* 1 (default): NaN and Inf texels become 0 */
+} tk_mip_opts;
+
+TK_API void tk_mip_opts_init(tk_mip_opts *opts);
+
+/* What tk_mip_build learnt about the image. */
+typedef struct tk_mip_info {
+  int64_t nonfinite;   /* NaN or Inf values found (and fixed when asked) */
+  int constant;        /* every texel equal */
+  int opaque;          /* no alpha, or every alpha 1 */
+  int monochrome;      /* R == G == B everywhere (3+ channels) */
+  float average[4];    /* mean of the colour (linear light for colour maps,
+                          straight) and alpha; from the 1x1 level */
+  float coverage;      /* level 0's alpha coverage at opts.alpha_coverage */
+} tk_mip_info;
+
+typedef struct tk_mip_chain {
+  int32_t num_levels;
+  tk_image levels[TK_MAX_LEVELS]; /* each in the input's format, channels,
+                                     colour-space tag and alpha mode */
+  tk_mip_info info;
+} tk_mip_chain;
+
+/* Number of levels of a w x h chain down to 1x1 (or min_size). */
+TK_API int32_t tk_mip_level_count(int32_t width, int32_t height, int32_t min_size);
+/* Size of level k. */
+TK_API void tk_mip_level_size(int32_t width, int32_t height, int32_t level, int32_t *w,
+                              int32_t *h);
+
+/* Builds the chain of src (borrowed; level 0 is a copy of it). opts may be
+ * NULL. *out is allocated; free it with tk_mip_chain_free. Reports progress
+ * and honours cancel through ctx. */
+TK_API tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *opts,
+                              tk_mip_chain *out);
+
+TK_API void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain);
+
+/* The piece that makes one level: filters src (float32, premultiplied if it
+ * has alpha, in the space it is to be filtered in) into dst (float32, same
+ * channels, the size of the next level), with the given filter and wraps. */
+TK_API tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src, tk_image *dst,
+                                   tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t);
+
+/* "box", "triangle", ...; tk_mip_filter_parse is its inverse. */
+TK_API const char *tk_mip_filter_name(tk_mip_filter f);
+TK_API tk_status tk_mip_filter_parse(const char *name, tk_mip_filter *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

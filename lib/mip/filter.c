@@ -1,0 +1,107 @@
+/* Filter kernels and the per-axis polyphase weight tables. */
+#include "filter.h"
+
+#include "internal.h"
+
+#include <math.h>
+#include <string.h>
+
+static const double PI = 3.14159265358979323846;
+
+static double sinc(double x) {
+  if (fabs(x) < 1e-9) return 1.0;
+  return sin(PI * x) / (PI * x);
+}
+
+/* Modified Bessel function of the first kind, order 0 (series). */
+static double bessel_i0(double x) {
+  double sum = 1.0, term = 1.0, q = x * x / 4.0;
+  for (int k = 1; k < 50 && term > 1e-16 * sum; k++) {
+    term *= q / ((double)k * k);
+    sum += term;
+  }
+  return sum;
+}
+
+static double radius_of(tk_mip_filter f) {
+  switch (f) {
+  case TK_MIP_TRIANGLE: return 1.0;
+  case TK_MIP_MITCHELL: return 2.0;
+  case TK_MIP_LANCZOS3: return 3.0;
+  case TK_MIP_KAISER: return 3.0;
+  default: return 0.5; /* box, min, max: the footprint */
+  }
+}
+
+/* The kernel at x (in output texels). */
+static double kernel(tk_mip_filter f, double x) {
+  double a = fabs(x);
+  switch (f) {
+  case TK_MIP_TRIANGLE: return a < 1 ? 1 - a : 0;
+  case TK_MIP_MITCHELL: { /* B = C = 1/3 */
+    const double B = 1.0 / 3.0, C = 1.0 / 3.0;
+    if (a < 1)
+      return ((12 - 9 * B - 6 * C) * a * a * a + (-18 + 12 * B + 6 * C) * a * a + (6 - 2 * B)) / 6;
+    if (a < 2)
+      return ((-B - 6 * C) * a * a * a + (6 * B + 30 * C) * a * a + (-12 * B - 48 * C) * a +
+              (8 * B + 24 * C)) / 6;
+    return 0;
+  }
+  case TK_MIP_LANCZOS3: return a < 3 ? sinc(a) * sinc(a / 3) : 0;
+  case TK_MIP_KAISER: {
+    const double alpha = 4.0, r = 3.0;
+    if (a >= r) return 0;
+    double t = a / r;
+    return sinc(a) * bessel_i0(alpha * sqrt(1 - t * t)) / bessel_i0(alpha);
+  }
+  default: return a <= 0.5 ? 1 : 0;
+  }
+}
+
+void tk__axis_free(const tk_ctx *ctx, tk__axis *a) {
+  tk_free(ctx, a->index);
+  tk_free(ctx, a->weight);
+  memset(a, 0, sizeof *a);
+}
+
+tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst,
+                        tk_mip_filter filter, tk_wrap wrap) {
+  memset(a, 0, sizeof *a);
+  double scale = (double)src / dst; /* source texels per output texel, >= 1 */
+  double support = radius_of(filter) * scale;
+  int taps = (int)ceil(2 * support) + 2;
+  a->src = src, a->dst = dst, a->taps = taps;
+  a->index = tk_alloc(ctx, sizeof(int32_t) * (size_t)dst * (size_t)taps);
+  a->weight = tk_alloc(ctx, sizeof(float) * (size_t)dst * (size_t)taps);
+  if (!a->index || !a->weight) {
+    tk__axis_free(ctx, a);
+    return TK_ERR_NO_MEMORY;
+  }
+  int footprint = filter == TK_MIP_BOX || filter == TK_MIP_MIN || filter == TK_MIP_MAX;
+  for (int32_t i = 0; i < dst; i++) {
+    double lo = i * scale, hi = (i + 1) * scale; /* footprint in source coordinates */
+    double centre = (lo + hi) / 2;
+    int64_t first = (int64_t)floor(centre - support);
+    int32_t *idx = &a->index[(size_t)i * (size_t)taps];
+    float *wt = &a->weight[(size_t)i * (size_t)taps];
+    double sum = 0;
+    for (int t = 0; t < taps; t++) {
+      int64_t j = first + t;
+      double v;
+      if (footprint) { /* the overlap of texel [j, j+1] with [lo, hi] */
+        double o = fmin(hi, (double)j + 1) - fmax(lo, (double)j);
+        v = o > 1e-12 ? o : 0;
+      } else {
+        v = kernel(filter, ((double)j + 0.5 - centre) / scale);
+      }
+      wt[t] = (float)v;
+      sum += v;
+      idx[t] = tk_wrap_index(wrap, j, src);
+    }
+    for (int t = 0; t < taps; t++) {
+      if (filter == TK_MIP_MIN || filter == TK_MIP_MAX) wt[t] = wt[t] > 0 ? 1.0f : 0.0f;
+      else wt[t] = (float)(wt[t] / sum);
+    }
+  }
+  return TK_OK;
+}

@@ -1,0 +1,20 @@
+/* Per-axis resampling weights for the mip filters. Internal. */
+#ifndef TEXKIT_MIP_FILTER_H
+#define TEXKIT_MIP_FILTER_H
+
+#include "texkit/mip.h"
+
+/* For each of `dst` outputs along an axis of `src` texels: `taps` source
+ * indices (already wrapped) and weights that sum to 1 (min/max: 1 for each
+ * texel of the footprint, 0 for unused slots). */
+typedef struct tk__axis {
+  int32_t src, dst, taps;
+  int32_t *index; /* dst * taps */
+  float *weight;  /* dst * taps */
+} tk__axis;
+
+tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst,
+                        tk_mip_filter filter, tk_wrap wrap);
+void tk__axis_free(const tk_ctx *ctx, tk__axis *a);
+
+#endif

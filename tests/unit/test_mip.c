@@ -1,0 +1,532 @@
+/* Mip chains and the sampler: analytic cases with hand-computed results. */
+#include "texkit/texkit.h"
+#include "tk_test.h"
+
+#include <stdint.h>
+
+static tk_image make(int w, int h, int ch, tk_format f, tk_colorspace cs, tk_alpha a) {
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, f));
+  img.colorspace = cs;
+  img.alpha = a;
+  return img;
+}
+
+static const uint8_t *u8px(const tk_image *img, int x, int y) {
+  return (const uint8_t *)tk_image_row(img, y) + (size_t)x * img->channels;
+}
+static float *fpx(const tk_image *img, int x, int y) {
+  return (float *)tk_image_row(img, y) + (size_t)x * img->channels;
+}
+
+TEST(checkerboard_linear_light) {
+  /* a 1-texel black/white checkerboard: level 1 is 188 in sRGB (0.5 linear),
+   * not the 128 of filtering sRGB code values */
+  tk_image img = make(16, 16, 3, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE);
+  for (int y = 0; y < 16; y++)
+    for (int x = 0; x < 16; x++) memset((uint8_t *)tk_image_row(&img, y) + x * 3, ((x + y) & 1) ? 255 : 0, 3);
+  for (int f = TK_MIP_BOX; f <= TK_MIP_MITCHELL; f++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = (tk_mip_filter)f;
+    o.wrap_s = o.wrap_t = TK_WRAP_REPEAT; /* no edge effects for the wide kernels */
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+    CHECK_INT(c.num_levels, 5);
+    const tk_image *l1 = &c.levels[1];
+    CHECK_INT(l1->width, 8);
+    for (int y = 0; y < 8; y++)
+      for (int x = 0; x < 8; x++)
+        if (u8px(l1, x, y)[0] != 188) {
+          fprintf(stderr, "  %s: level 1 (%d,%d) = %d\n", tk_mip_filter_name(o.filter), x, y, u8px(l1, x, y)[0]);
+          CHECK(0);
+          x = y = 8;
+        }
+    CHECK_INT(u8px(&c.levels[4], 0, 0)[1], 188);
+    CHECK_INT(c.levels[1].colorspace, TK_COLOR_SRGB);
+    tk_mip_chain_free(NULL, &c);
+  }
+  /* as data the code values are averaged: 127.5 -> 128 */
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.data = 1;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+  CHECK_INT(u8px(&c.levels[1], 3, 3)[0], 128);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+TEST(alpha_does_not_bleed) {
+  /* opaque red beside fully transparent green: (255, 0, 0, 128), no green */
+  tk_image img = make(8, 8, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  for (int y = 0; y < 8; y++)
+    for (int x = 0; x < 8; x++) {
+      uint8_t *p = (uint8_t *)tk_image_row(&img, y) + x * 4;
+      if ((x + y) & 1) p[0] = 0, p[1] = 255, p[2] = 0, p[3] = 0;
+      else p[0] = 255, p[1] = 0, p[2] = 0, p[3] = 255;
+    }
+  for (int f = TK_MIP_BOX; f <= TK_MIP_MITCHELL; f++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = (tk_mip_filter)f;
+    o.wrap_s = o.wrap_t = TK_WRAP_REPEAT;
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+    const uint8_t *p = u8px(&c.levels[1], 2, 1);
+    if (p[0] != 255 || p[1] != 0 || p[2] != 0 || p[3] != 128)
+      fprintf(stderr, "  %s: (%d,%d,%d,%d)\n", tk_mip_filter_name(o.filter), p[0], p[1], p[2], p[3]);
+    CHECK(p[0] == 255 && p[1] == 0 && p[2] == 0 && p[3] == 128);
+    CHECK_INT(c.levels[1].alpha, TK_ALPHA_STRAIGHT);
+    tk_mip_chain_free(NULL, &c);
+  }
+  tk_image_free(NULL, &img);
+}
+
+TEST(premultiplied_stays_premultiplied) {
+  tk_image img = make(2, 2, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED);
+  float v[16] = {0.5f, 0, 0, 0.5f, 0, 0, 0, 0, 0, 0, 0, 0, 0.25f, 0.25f, 0, 1};
+  memcpy(img.data, v, sizeof v);
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  const float *p = fpx(&c.levels[1], 0, 0);
+  CHECK_INT(c.levels[1].alpha, TK_ALPHA_PREMULTIPLIED);
+  CHECK_NEAR(p[0], 0.75 / 4, 1e-6);
+  CHECK_NEAR(p[1], 0.25 / 4, 1e-6);
+  CHECK_NEAR(p[3], 1.5 / 4, 1e-6);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+TEST(odd_sizes) {
+  /* 1023 x 517: every level max(1, floor(size / 2^k)), nothing dropped */
+  static const int want[10][2] = {{1023, 517}, {511, 258}, {255, 129}, {127, 64}, {63, 32},
+                                  {31, 16},    {15, 8},    {7, 4},     {3, 2},    {1, 1}};
+  CHECK_INT(tk_mip_level_count(1023, 517, 1), 10);
+  tk_image img = make(1023, 517, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  double sum0 = 0;
+  for (int y = 0; y < 517; y++)
+    for (int x = 0; x < 1023; x++) sum0 += *fpx(&img, x, y) = (float)((x * 31 + y * 17) % 101) / 100;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  CHECK_INT(c.num_levels, 10);
+  double mean0 = sum0 / (1023.0 * 517.0);
+  for (int k = 0; k < c.num_levels && k < 10; k++) {
+    CHECK_INT(c.levels[k].width, want[k][0]);
+    CHECK_INT(c.levels[k].height, want[k][1]);
+    /* the box filter integrates exactly: every level keeps the mean */
+    double s = 0;
+    for (int y = 0; y < c.levels[k].height; y++)
+      for (int x = 0; x < c.levels[k].width; x++) s += *fpx(&c.levels[k], x, y);
+    CHECK_NEAR(s / ((double)c.levels[k].width * c.levels[k].height), mean0, 1e-5);
+  }
+  CHECK_NEAR(c.info.average[0], mean0, 1e-6);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+  /* 5 -> 2 by hand: footprints of 2.5 texels */
+  float row[5] = {0, 1, 2, 3, 4};
+  tk_image r = {row, 5, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_mip_build(NULL, &r, NULL, &c));
+  CHECK_INT(c.levels[1].width, 2);
+  CHECK_NEAR(*fpx(&c.levels[1], 0, 0), (0 + 1 + 0.5 * 2) / 2.5, 1e-6);
+  CHECK_NEAR(*fpx(&c.levels[1], 1, 0), (0.5 * 2 + 3 + 4) / 2.5, 1e-6);
+  CHECK_INT(c.levels[1].height, 1); /* an axis of 1 stays 1 */
+  tk_mip_chain_free(NULL, &c);
+  /* limits on the chain */
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.min_size = 4;
+  CHECK_INT(tk_mip_level_count(64, 16, 4), 3); /* 64x16, 32x8, 16x4 */
+  o.max_levels = 2;
+  tk_image sq = make(64, 64, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE);
+  CHECK_OK(tk_mip_build(NULL, &sq, &o, &c));
+  CHECK_INT(c.num_levels, 2);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &sq);
+}
+
+TEST(filter_weights) {
+  /* an impulse through the triangle filter, 2:1: the classic [1 3 3 1] / 8 */
+  float row[8] = {0, 0, 0, 1, 0, 0, 0, 0};
+  tk_image r = {row, 8, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  float out[4];
+  tk_image d = {out, 4, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_TRIANGLE, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_NEAR(out[0], 0.0, 1e-7);
+  CHECK_NEAR(out[1], 3.0 / 8, 1e-7);
+  CHECK_NEAR(out[2], 1.0 / 8, 1e-7);
+  CHECK_NEAR(out[3], 0.0, 1e-7);
+  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_NEAR(out[1], 0.5, 1e-7);
+  CHECK_NEAR(out[2], 0.0, 1e-7);
+  /* Lanczos-3 at 2:1: the centre taps sinc(1/4) sinc(1/12), normalized */
+  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_LANCZOS3, TK_WRAP_REPEAT, TK_WRAP_REPEAT));
+  double k[12], s = 0;
+  for (int t = 0; t < 12; t++) {
+    double x = (t - 5.5) / 2, a = 3.14159265358979323846 * x;
+    k[t] = fabs(x) < 1e-9 ? 1 : (sin(a) / a) * (sin(a / 3) / (a / 3));
+    s += k[t];
+  }
+  CHECK_NEAR(out[1], k[5] / s, 1e-6); /* texel 3 is the left centre tap of output 1 */
+  CHECK(out[0] < 0 || out[2] < 0 || out[3] < 0); /* negative lobes exist in raw downsampling */
+  /* min and max over the footprint */
+  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_MAX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK(out[0] == 0 && out[1] == 1 && out[2] == 0);
+  row[2] = 0.5f;
+  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_MIN, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK(out[1] == 0.5f);
+  /* every filter keeps a constant image constant (weights sum to 1) */
+  float flat[7 * 5];
+  for (int i = 0; i < 35; i++) flat[i] = 0.625f;
+  tk_image f = {flat, 7, 5, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  float small[3 * 2];
+  tk_image g = {small, 3, 2, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  for (int ft = 0; ft <= TK_MIP_MAX; ft++) {
+    CHECK_OK(tk_mip_downsample(NULL, &f, &g, (tk_mip_filter)ft, TK_WRAP_MIRROR, TK_WRAP_CLAMP));
+    for (int i = 0; i < 6; i++) CHECK_NEAR(small[i], 0.625, 1e-6);
+  }
+}
+
+/* img rolled by (dx, dy) texels, periodically */
+static tk_image rolled(const tk_image *src, int dx, int dy) {
+  tk_image r = make(src->width, src->height, src->channels, TK_FORMAT_F32, src->colorspace, src->alpha);
+  for (int y = 0; y < src->height; y++)
+    for (int x = 0; x < src->width; x++)
+      memcpy(fpx(&r, (x + dx) % src->width, (y + dy) % src->height), fpx(src, x, y), sizeof(float) * src->channels);
+  return r;
+}
+
+static double max_diff_rolled(const tk_image *a, const tk_image *b, int dx, int dy) {
+  double m = 0;
+  for (int y = 0; y < a->height; y++)
+    for (int x = 0; x < a->width; x++)
+      for (int c = 0; c < a->channels; c++) {
+        double d = fabs(fpx(a, x, y)[c] - fpx(b, (x + dx) % b->width, (y + dy) % b->height)[c]);
+        if (d > m) m = d;
+      }
+  return m;
+}
+
+TEST(tileable_stays_tileable) {
+  /* with repeat, filtering commutes with a circular shift: the chain of the
+   * image shifted by 8 texels is the chain shifted by 8 / 2^k. An edge seam
+   * (clamp) breaks that. */
+  tk_image img = make(64, 32, 3, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
+  for (int y = 0; y < 32; y++)
+    for (int x = 0; x < 64; x++)
+      for (int c = 0; c < 3; c++) fpx(&img, x, y)[c] = (float)((x * 7 + y * 13 + c * 5) % 23) / 23;
+  tk_image sh = rolled(&img, 8, 8);
+  for (int filter = TK_MIP_BOX; filter <= TK_MIP_MITCHELL; filter++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = (tk_mip_filter)filter;
+    o.wrap_s = o.wrap_t = TK_WRAP_REPEAT;
+    tk_mip_chain a, b;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &a));
+    CHECK_OK(tk_mip_build(NULL, &sh, &o, &b));
+    for (int k = 1; k <= 3; k++) {
+      double d = max_diff_rolled(&a.levels[k], &b.levels[k], 8 >> k, 8 >> k);
+      if (d > 1e-5) fprintf(stderr, "  %s level %d differs by %g\n", tk_mip_filter_name(o.filter), k, d);
+      CHECK(d <= 1e-5);
+    }
+    tk_mip_chain_free(NULL, &a);
+    tk_mip_chain_free(NULL, &b);
+    if (filter == TK_MIP_LANCZOS3) { /* the same with clamp does not commute */
+      o.wrap_s = o.wrap_t = TK_WRAP_CLAMP;
+      CHECK_OK(tk_mip_build(NULL, &img, &o, &a));
+      CHECK_OK(tk_mip_build(NULL, &sh, &o, &b));
+      CHECK(max_diff_rolled(&a.levels[2], &b.levels[2], 2, 2) > 1e-3);
+      tk_mip_chain_free(NULL, &a);
+      tk_mip_chain_free(NULL, &b);
+    }
+  }
+  tk_image_free(NULL, &sh);
+  tk_image_free(NULL, &img);
+}
+
+TEST(normal_map_unit_length) {
+  /* normals of a bumpy surface, 8-bit encoded: every level decodes to unit
+   * length within the 8-bit quantization; filtering without normal-map mode
+   * shortens them */
+  tk_image img = make(64, 64, 3, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE);
+  for (int y = 0; y < 64; y++)
+    for (int x = 0; x < 64; x++) {
+      double gx = 1.5 * sin(x * 0.9), gy = 1.5 * cos(y * 1.3);
+      double l = sqrt(gx * gx + gy * gy + 1);
+      uint8_t *p = (uint8_t *)tk_image_row(&img, y) + x * 3;
+      p[0] = (uint8_t)((-gx / l * 0.5 + 0.5) * 255 + 0.5);
+      p[1] = (uint8_t)((-gy / l * 0.5 + 0.5) * 255 + 0.5);
+      p[2] = (uint8_t)((1 / l * 0.5 + 0.5) * 255 + 0.5);
+    }
+  for (int mode = 0; mode < 2; mode++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.normal_map = mode;
+    o.data = 1;
+    o.filter = TK_MIP_KAISER;
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+    double worst = 0;
+    for (int k = 1; k < c.num_levels; k++)
+      for (int y = 0; y < c.levels[k].height; y++)
+        for (int x = 0; x < c.levels[k].width; x++) {
+          const uint8_t *p = u8px(&c.levels[k], x, y);
+          double n[3], l = 0;
+          for (int i = 0; i < 3; i++) n[i] = p[i] / 127.5 - 1, l += n[i] * n[i];
+          if (fabs(sqrt(l) - 1) > worst) worst = fabs(sqrt(l) - 1);
+        }
+    if (mode) {
+      if (worst > 0.012) fprintf(stderr, "  normal map: length off by %g\n", worst);
+      CHECK(worst <= 0.012);
+    } else {
+      CHECK(worst > 0.1); /* plain filtering shortens the normals */
+    }
+    tk_mip_chain_free(NULL, &c);
+  }
+  tk_image_free(NULL, &img);
+  /* a normal map needs three channels */
+  tk_image grey = make(4, 4, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE);
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.normal_map = 1;
+  tk_mip_chain c;
+  tk_ctx q;
+  tk_ctx_init(&q);
+  q.log = NULL;
+  CHECK_STATUS(tk_mip_build(&q, &grey, &o, &c), TK_ERR_INVALID_ARG);
+  tk_image_free(NULL, &grey);
+}
+
+static double coverage_u8(const tk_image *l, int thr) {
+  int64_t n = 0;
+  for (int y = 0; y < l->height; y++)
+    for (int x = 0; x < l->width; x++) n += u8px(l, x, y)[3] > thr;
+  return (double)n / ((double)l->width * l->height);
+}
+
+TEST(alpha_coverage) {
+  /* foliage-like cut-out: thin blades whose coverage shrinks as they blur;
+   * with alpha_coverage every level down to 16x16 keeps level 0's coverage
+   * within 1% */
+  tk_image img = make(256, 256, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  for (int y = 0; y < 256; y++)
+    for (int x = 0; x < 256; x++) {
+      uint8_t *p = (uint8_t *)tk_image_row(&img, y) + x * 4;
+      double blade = fabs(sin(x * 0.31 + 3 * sin(y * 0.05)));
+      p[0] = 40, p[1] = 160, p[2] = 30;
+      p[3] = blade > 0.8 ? 255 : (uint8_t)(blade * 120);
+    }
+  int thr = 127;
+  double c0 = coverage_u8(&img, thr);
+  for (int keep = 0; keep < 2; keep++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.alpha_coverage = keep ? (thr + 0.5f) / 255.0f : 0;
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+    double worst = 0;
+    for (int k = 1; k < c.num_levels && c.levels[k].width >= 16; k++) {
+      double d = fabs(coverage_u8(&c.levels[k], thr) - c0);
+      if (d > worst) worst = d;
+    }
+    if (keep) {
+      if (worst > 0.01) fprintf(stderr, "  coverage off by %.3f (level 0 %.3f)\n", worst, c0);
+      CHECK(worst <= 0.01);
+      CHECK_NEAR(c.info.coverage, c0, 0.002);
+    } else {
+      CHECK(worst > 0.05); /* without it, the blades fade */
+    }
+    tk_mip_chain_free(NULL, &c);
+  }
+  tk_image_free(NULL, &img);
+}
+
+TEST(nonfinite_and_info) {
+  tk_image img = make(4, 4, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
+  for (int i = 0; i < 64; i++) ((float *)img.data)[i] = 0.5f;
+  ((float *)img.data)[5] = NAN;
+  ((float *)img.data)[9] = INFINITY;
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  tk_mip_chain ch;
+  CHECK_OK(tk_mip_build(&c, &img, NULL, &ch));
+  CHECK_INT(ch.info.nonfinite, 2);
+  CHECK(strstr(log.text, "2 NaN or infinite") != NULL);
+  for (int k = 1; k < ch.num_levels; k++)
+    for (int i = 0; i < ch.levels[k].width * ch.levels[k].height * 4; i++)
+      CHECK(isfinite(((float *)ch.levels[k].data)[i]));
+  CHECK(!ch.info.constant);
+  tk_mip_chain_free(NULL, &ch);
+  /* constant, opaque, monochrome; the average */
+  for (int i = 0; i < 16; i++) {
+    float *p = (float *)img.data + i * 4;
+    p[0] = p[1] = p[2] = 0.25f, p[3] = 1.0f;
+  }
+  CHECK_OK(tk_mip_build(&c, &img, NULL, &ch));
+  CHECK(ch.info.constant && ch.info.monochrome);
+  CHECK_NEAR(ch.info.average[0], 0.25, 1e-7);
+  tk_mip_chain_free(NULL, &ch);
+  tk_image_free(NULL, &img);
+  tk_image ga = make(2, 1, 2, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  uint8_t *g = ga.data;
+  g[0] = 255, g[1] = 255, g[2] = 0, g[3] = 0;
+  CHECK_OK(tk_mip_build(&c, &ga, NULL, &ch));
+  CHECK(!ch.info.opaque);
+  CHECK_NEAR(ch.info.average[3], 0.5, 1e-6);
+  CHECK_NEAR(ch.info.average[0], 1.0, 1e-6); /* alpha-weighted: the transparent texel counts nothing */
+  CHECK_NEAR(ch.info.average[2], 1.0, 1e-6);
+  tk_mip_chain_free(NULL, &ch);
+  tk_image_free(NULL, &ga);
+}
+
+TEST(same_bytes_any_thread_count) {
+  tk_image img = make(301, 203, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  uint8_t *p = img.data;
+  for (int i = 0; i < 301 * 203 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
+  tk_mip_chain a, b;
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.filter = TK_MIP_LANCZOS3;
+  tk_ctx one, two;
+  tk_ctx_init(&one);
+  tk_ctx_init(&two);
+  one.threads = 1;
+  two.threads = 2;
+  CHECK_OK(tk_mip_build(&one, &img, &o, &a));
+  CHECK_OK(tk_mip_build(&two, &img, &o, &b));
+  CHECK_INT(a.num_levels, b.num_levels);
+  for (int k = 0; k < a.num_levels; k++)
+    CHECK(!memcmp(a.levels[k].data, b.levels[k].data, tk_image_row_bytes(&a.levels[k]) * a.levels[k].height));
+  tk_mip_chain_free(NULL, &a);
+  tk_mip_chain_free(NULL, &b);
+  tk_image_free(NULL, &img);
+}
+
+/* ---- the sampler ------------------------------------------------------ */
+
+/* A texture of `levels` levels from 4x4 down; level k holds value k*100 +
+ * i + 10*j at texel (i, j from the bottom) in channel 0. */
+static tk_texture test_texture(int levels, tk_wrap ws, tk_wrap wt) {
+  tk_texture t;
+  memset(&t, 0, sizeof t);
+  t.wrap_s = ws, t.wrap_t = wt;
+  for (int k = 0; k < levels; k++) {
+    int n = 4 >> k;
+    t.levels[k] = make(n, n, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) *fpx(&t.levels[k], i, n - 1 - j) = (float)(k * 100 + i + 10 * j);
+    t.num_levels = k + 1;
+  }
+  return t;
+}
+
+TEST(sampler_nearest_bilinear_wrap) {
+  tk_texture t = test_texture(1, TK_WRAP_CLAMP, TK_WRAP_CLAMP);
+  float out[4];
+  /* texel centres are at (i + 0.5) / size; v counts from the bottom */
+  for (int j = 0; j < 4; j++)
+    for (int i = 0; i < 4; i++) {
+      tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, (i + 0.5f) / 4, (j + 0.5f) / 4, 0, out);
+      CHECK(out[0] == i + 10 * j);
+      tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, (i + 0.5f) / 4, (j + 0.5f) / 4, 0, out);
+      CHECK_NEAR(out[0], i + 10 * j, 1e-5);
+    }
+  CHECK(out[1] == out[0] && out[3] == 1.0f); /* grey replicated, opaque */
+  /* bilinear halfway between texels 1 and 2, a quarter up from row 0 to 1 */
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.5f, (0.5f + 0.25f) / 4, 0, out);
+  CHECK_NEAR(out[0], 1.5 + 10 * 0.25, 1e-5);
+  /* clamp: outside the edge is the edge */
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.3f, 1.7f, 0, out);
+  CHECK(out[0] == 0 + 30);
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.0f, 0.125f, 0, out);
+  CHECK_NEAR(out[0], 0, 1e-6);
+  /* repeat: u = -1/8 is texel 3; bilinear at u = 0 blends texels 3 and 0 */
+  t.wrap_s = TK_WRAP_REPEAT;
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.125f, 0.125f, 0, out);
+  CHECK(out[0] == 3);
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.0f, 0.125f, 0, out);
+  CHECK_NEAR(out[0], 1.5, 1e-6);
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, 1.375f, 0.125f, 0, out);
+  CHECK(out[0] == 1);
+  /* mirror: u = -1/8 is texel 0, u = 1 + 1/8 is texel 3, u = -5/8 is texel 2 */
+  t.wrap_s = TK_WRAP_MIRROR;
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.125f, 0.125f, 0, out);
+  CHECK(out[0] == 0);
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, 1.125f, 0.125f, 0, out);
+  CHECK(out[0] == 3);
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.625f, 0.125f, 0, out);
+  CHECK(out[0] == 2);
+  CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, -1, 4), 0);
+  CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, 4, 4), 3);
+  CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, 9, 4), 1);
+  CHECK_INT(tk_wrap_index(TK_WRAP_REPEAT, -5, 4), 3);
+  tk_texture_free(NULL, &t);
+}
+
+TEST(sampler_lod_and_levels) {
+  tk_texture t = test_texture(3, TK_WRAP_CLAMP, TK_WRAP_CLAMP);
+  /* lambda = log2 of the larger texel-per-pixel scale */
+  CHECK_NEAR(tk_texture_lod(&t, 1.0f, 0, 0, 1.0f), 2.0, 1e-6);   /* 4 texels a pixel */
+  CHECK_NEAR(tk_texture_lod(&t, 0.25f, 0, 0, 0.25f), 0.0, 1e-6); /* 1:1 */
+  CHECK_NEAR(tk_texture_lod(&t, 0.5f, 0, 0, 0.125f), 1.0, 1e-6); /* anisotropic: the larger */
+  CHECK_NEAR(tk_texture_lod(&t, 0.3f, 0.4f, 0, 0), log2(2.0), 1e-6); /* |(1.2, 1.6)| = 2 */
+  float out[4];
+  float u = 0.6f, v = 0.6f; /* inside texel (0,0) of level 2, (1,1) of level 1, (2,2) of 0 */
+  /* NEAREST_MIPMAP_NEAREST: level ceil(lambda + 0.5) - 1 */
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_NEAREST, u, v, 1.4f, out);
+  CHECK(out[0] == 111);
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_NEAREST, u, v, 1.6f, out);
+  CHECK(out[0] == 200);
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_NEAREST, u, v, 9.0f, out);
+  CHECK(out[0] == 200); /* clamped to the last level */
+  /* NEAREST_MIPMAP_LINEAR: levels 1 and 2 blended 3:1 at lambda 1.25 */
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_LINEAR, TK_SAMPLE_NEAREST, u, v, 1.25f, out);
+  CHECK_NEAR(out[0], 0.75 * 111 + 0.25 * 200, 1e-4);
+  /* trilinear: bilinear in each level, then blended */
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_LINEAR, TK_SAMPLE_LINEAR, 0.5f, 0.5f, 0.5f, out);
+  float l0[4], l1[4];
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.5f, 0.5f, 0, l0);
+  CHECK_NEAR(l0[0], 1.5 + 15, 1e-5);
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_NEAREST, TK_SAMPLE_LINEAR, 0.5f, 0.5f, 1.0f, l1);
+  CHECK_NEAR(l1[0], 100 + 0.5 + 5, 1e-5);
+  CHECK_NEAR(out[0], 0.5 * l0[0] + 0.5 * l1[0], 1e-4);
+  /* magnification: lambda <= 0 uses level 0 with the mag filter; with a
+   * LINEAR mag and NEAREST_MIPMAP_* min the switch point is 0.5 */
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_LINEAR, TK_SAMPLE_NEAREST, u, v, -1.0f, out);
+  CHECK(out[0] == 22);
+  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_LINEAR, (2 + 0.5f) / 4, (2 + 0.5f) / 4, 0.4f, out);
+  CHECK_NEAR(out[0], 22, 1e-5);
+  tk_texture_free(NULL, &t);
+}
+
+TEST(texture_from_chain) {
+  /* an sRGB chain becomes linear, premultiplied float levels */
+  tk_image img = make(4, 4, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  uint8_t *p = img.data;
+  for (int i = 0; i < 16; i++) p[4 * i] = 188, p[4 * i + 1] = 0, p[4 * i + 2] = 0, p[4 * i + 3] = 128;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  tk_texture t;
+  CHECK_OK(tk_texture_from_chain(NULL, &c, TK_WRAP_REPEAT, TK_WRAP_REPEAT, &t));
+  CHECK_INT(t.num_levels, 3);
+  float out[4];
+  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_LINEAR, TK_SAMPLE_LINEAR, 0.3f, 0.7f, 1.5f, out);
+  CHECK_NEAR(out[3], 128 / 255.0, 1e-6);
+  CHECK_NEAR(out[0], tk_srgb_to_linear(188 / 255.0f) * (128 / 255.0), 1e-5);
+  tk_texture_free(NULL, &t);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+TEST(names) {
+  tk_mip_filter f;
+  CHECK_OK(tk_mip_filter_parse("lanczos3", &f));
+  CHECK_INT(f, TK_MIP_LANCZOS3);
+  CHECK_STATUS(tk_mip_filter_parse("gaussian", &f), TK_ERR_UNSUPPORTED);
+  tk_wrap w;
+  CHECK_OK(tk_wrap_parse("periodic", &w));
+  CHECK_INT(w, TK_WRAP_REPEAT);
+  CHECK(!strcmp(tk_wrap_name(TK_WRAP_MIRROR), "mirror"));
+}
+
+TEST_MAIN()
