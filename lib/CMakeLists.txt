@@ -18,7 +18,8 @@ set_target_properties(texkit_core PROPERTIES EXPORT_NAME core LINKER_LANGUAGE C
 add_library(texkit::core ALIAS texkit_core)
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
-set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c)
+set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c
+  io/mip_io.c io/dds.c)
 if(TEXKIT_WITH_OIIO)
   list(APPEND io_sources io/image_oiio.cpp)
 endif()

@@ -3,12 +3,15 @@
 #include "internal_io.h"
 #include "texkit/io.h"
 
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cstring>
 #include <new>
 #include <string>
+#include <vector>
 
 using namespace OIIO;
 
@@ -101,14 +104,17 @@ std::unique_ptr<ImageInput> open_input(const tk_ctx *ctx, const char *path, tk_s
   return in;
 }
 
-tk_status read_impl(const tk_ctx *ctx, const char *path, tk_image *out, bool pixels) {
+// Reads MIP level `level` of the first subimage of an open file.
+tk_status read_level(const tk_ctx *ctx, const char *path, ImageInput *in, int level, tk_image *out,
+                     bool pixels) {
   tk_status s;
-  auto in = open_input(ctx, path, &s);
-  if (!in) return s;
+  if (level > 0 && !in->seek_subimage(0, level)) {
+    (void)in->geterror();
+    return TK_ERR_NOT_FOUND;
+  }
   tk_image v;
   s = spec_to_view(ctx, path, in->spec(), &v);
   if (s || !pixels) {
-    in->close();
     *out = v;
     out->data = nullptr;
     return s;
@@ -129,23 +135,53 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_image *out, bool pix
   const size_t stride = tk_image_stride(&img);
   for (int y0 = 0; y0 < v.height; y0 += band) {
     int y1 = std::min(v.height, y0 + band);
-    bool ok = in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, v.channels,
-                                 to_typedesc(v.format), static_cast<char *>(img.data) + (size_t)y0 * stride,
-                                 AutoStride, (stride_t)stride);
+    char *dst = static_cast<char *>(img.data) + (size_t)y0 * stride;
+    // tiled files are read by tiles (OpenImageIO 2.4's scanline emulation
+    // divides by zero on some of them); bands are whole rows of tiles
+    bool ok = spec.tile_width > 0
+                  ? in->read_tiles(0, level, spec.x, spec.x + v.width, spec.y + y0, spec.y + y1, spec.z,
+                                   spec.z + std::max(1, spec.depth), 0, v.channels, to_typedesc(v.format),
+                                   dst, AutoStride, (stride_t)stride, AutoStride)
+                  : in->read_scanlines(0, level, spec.y + y0, spec.y + y1, 0, 0, v.channels,
+                                       to_typedesc(v.format), dst, AutoStride, (stride_t)stride);
     if (!ok) {
       std::string err = clean(in->geterror(), path);
-      in->close();
       tk_image_free(ctx, &img);
       return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, err.c_str());
     }
     if (tk__progress(ctx, (double)y1 / v.height)) {
-      in->close();
       tk_image_free(ctx, &img);
       return TK_ERR_CANCELLED;
     }
   }
-  in->close();
   *out = img;
+  return TK_OK;
+}
+
+tk_status read_impl(const tk_ctx *ctx, const char *path, tk_image *out, bool pixels) {
+  tk_status s;
+  auto in = open_input(ctx, path, &s);
+  if (!in) return s;
+  s = read_level(ctx, path, in.get(), 0, out, pixels);
+  in->close();
+  return s;
+}
+
+tk_status read_mip_impl(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
+  tk_status s;
+  auto in = open_input(ctx, path, &s);
+  if (!in) return s;
+  for (int k = 0; k < TK_MAX_LEVELS; k++) {
+    s = read_level(ctx, path, in.get(), k, &out->levels[k], true);
+    if (s == TK_ERR_NOT_FOUND && k > 0) break;
+    if (s) {
+      in->close();
+      tk_mip_chain_free(ctx, out);
+      return s;
+    }
+    out->num_levels = k + 1;
+  }
+  in->close();
   return TK_OK;
 }
 
@@ -155,32 +191,23 @@ bool is_ext(const char *ext, std::initializer_list<const char *> list) {
   return false;
 }
 
-tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
-                     const tk_write_opts *opts) {
-  if (tk_image_validate(image))
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: invalid image view", path);
-  tk_write_opts defaults;
-  tk_write_opts_init(&defaults);
-  if (!opts) opts = &defaults;
-  auto out = ImageOutput::create(path);
-  if (!out) {
-    OIIO::geterror();
-    char ext[16];
-    tk__extension(path, ext, sizeof ext);
-    return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: no image format writes '.%s' files", path, ext);
-  }
-  char ext[16];
-  tk__extension(path, ext, sizeof ext);
-  // Reshape what the format cannot hold: EXR stores premultiplied alpha; HDR
-  // and JPEG hold no alpha; HDR holds RGB only.
+// What a format can hold: EXR stores premultiplied alpha and no 8/16-bit
+// integers; HDR and JPEG hold no alpha; HDR holds RGB float only. `prep`
+// points at the image or at a converted copy it owns.
+struct prepared {
   tk_image conv = {};
-  const tk_image *img = image;
+  const tk_image *img = nullptr;
+  tk_format file_format = TK_FORMAT_NONE;
+};
+
+tk_status prepare(const tk_ctx *ctx, const char *path, const char *ext, const tk_image *image,
+                  tk_format want, bool has_alpha_support, prepared *p) {
   int channels = image->channels;
   tk_alpha alpha = image->alpha;
   tk_format format = image->format;
   bool exr = is_ext(ext, {"exr", "sxr", "mxr"});
   bool hdr = is_ext(ext, {"hdr", "rgbe"});
-  if (hdr || (alpha != TK_ALPHA_NONE && !out->supports("alpha"))) {
+  if (hdr || (alpha != TK_ALPHA_NONE && !has_alpha_support)) {
     if (alpha != TK_ALPHA_NONE)
       tk_log(ctx, TK_LOG_WARNING, "%s: this format holds no alpha; alpha dropped", path);
     channels -= alpha != TK_ALPHA_NONE;
@@ -199,46 +226,54 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
   if (exr && alpha == TK_ALPHA_PREMULTIPLIED && image->alpha == TK_ALPHA_STRAIGHT &&
       format == TK_FORMAT_F16)
     format = TK_FORMAT_F32; // premultiply at full precision; stored as half below
+  p->img = image;
   if (channels != image->channels || alpha != image->alpha || format != image->format) {
-    tk_status s = tk_image_convert_new(ctx, image, format, channels, image->colorspace, alpha, &conv);
+    tk_status s = tk_image_convert_new(ctx, image, format, channels, image->colorspace, alpha, &p->conv);
     if (s) return s;
-    img = &conv;
+    p->img = &p->conv;
   }
-  tk_format file_format = opts->format ? opts->format : img->format;
-  if (exr && image->format != TK_FORMAT_F32 && !opts->format) file_format = TK_FORMAT_F16;
+  p->file_format = want ? want : p->img->format;
+  if (exr && image->format != TK_FORMAT_F32 && !want) p->file_format = TK_FORMAT_F16;
+  if (exr && (p->file_format == TK_FORMAT_U8 || p->file_format == TK_FORMAT_U16))
+    p->file_format = TK_FORMAT_F16;
+  return TK_OK;
+}
+
+ImageSpec make_spec(const tk_image *img, tk_format file_format, const char *ext,
+                    const char *compression, int quality) {
   ImageSpec spec(img->width, img->height, img->channels, to_typedesc(file_format));
   if (img->alpha != TK_ALPHA_NONE) spec.alpha_channel = img->channels - 1;
   if (img->alpha == TK_ALPHA_STRAIGHT) spec.attribute("oiio:UnassociatedAlpha", 1);
   static const char *cs_names[] = {nullptr, "Raw", "sRGB", "Linear", "ACEScg"};
   if (img->colorspace != TK_COLOR_UNKNOWN) spec.attribute("oiio:ColorSpace", cs_names[img->colorspace]);
-  if (opts->compression)
-    spec.attribute("compression", opts->compression);
-  else if (exr || is_ext(ext, {"tif", "tiff", "tx"}))
+  if (compression)
+    spec.attribute("compression", compression);
+  else if (is_ext(ext, {"exr", "sxr", "mxr", "tif", "tiff", "tx"}))
     spec.attribute("compression", "zip");
-  if (is_ext(ext, {"jpg", "jpeg"})) spec.attribute("Compression", "jpeg:" + std::to_string(opts->quality ? opts->quality : 95));
-  char *tmp = nullptr;
-  tk_status s = tk__tmp_create(ctx, path, &tmp);
-  if (s) {
-    tk_image_free(ctx, &conv);
-    return s;
-  }
-  // In bands of rows, with progress and cancel between them (formats that
-  // cannot take scanlines one band at a time get the whole image at once).
-  bool ok = out->open(tmp, spec);
-  bool cancelled = false;
+  if (is_ext(ext, {"jpg", "jpeg"})) spec.attribute("Compression", "jpeg:" + std::to_string(quality ? quality : 95));
+  return spec;
+}
+
+// Writes rows in bands with progress between them (whole images for tiled
+// outputs). Returns false on failure; *cancelled says whether it was asked.
+bool write_rows(const tk_ctx *ctx, ImageOutput *out, const ImageSpec &spec, const tk_image *img,
+                double done0, double share, bool *cancelled) {
   const size_t stride = tk_image_stride(img);
-  const bool bands = ok && !out->supports("tiles") && spec.tile_width == 0;
+  const bool bands = spec.tile_width == 0;
   const int band = bands ? std::max(64, (img->height + 15) / 16) : img->height;
+  bool ok = true;
   for (int y0 = 0; ok && y0 < img->height; y0 += band) {
     int y1 = std::min(img->height, y0 + band);
     const char *rows = static_cast<const char *>(img->data) + (size_t)y0 * stride;
-    ok = bands ? out->write_scanlines(y0, y1, 0, to_typedesc(img->format), rows, AutoStride,
-                                      (stride_t)stride)
+    ok = bands ? out->write_scanlines(y0, y1, 0, to_typedesc(img->format), rows, AutoStride, (stride_t)stride)
                : out->write_image(to_typedesc(img->format), rows, AutoStride, (stride_t)stride);
-    if (ok && tk__progress(ctx, (double)y1 / img->height)) cancelled = true, ok = false;
+    if (ok && tk__progress(ctx, done0 + share * y1 / img->height)) *cancelled = true, ok = false;
   }
+  return ok;
+}
+
+tk_status finish(const tk_ctx *ctx, const char *path, ImageOutput *out, bool ok, bool cancelled, char *tmp) {
   ok = out->close() && ok;
-  tk_image_free(ctx, &conv);
   if (!ok) {
     std::string err = cancelled ? "" : clean(out->geterror(), tmp);
     tk__tmp_discard(ctx, tmp);
@@ -246,6 +281,105 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
     return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, err.c_str());
   }
   return tk__tmp_commit(ctx, tmp, path);
+}
+
+tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
+                     const tk_write_opts *opts) {
+  if (tk_image_validate(image))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: invalid image view", path);
+  tk_write_opts defaults;
+  tk_write_opts_init(&defaults);
+  if (!opts) opts = &defaults;
+  char ext[16];
+  tk__extension(path, ext, sizeof ext);
+  auto out = ImageOutput::create(path);
+  if (!out) {
+    OIIO::geterror();
+    return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: no image format writes '.%s' files", path, ext);
+  }
+  prepared p;
+  tk_status s = prepare(ctx, path, ext, image, opts->format, out->supports("alpha"), &p);
+  if (s) return s;
+  ImageSpec spec = make_spec(p.img, p.file_format, ext, opts->compression, opts->quality);
+  char *tmp = nullptr;
+  if ((s = tk__tmp_create(ctx, path, &tmp))) {
+    tk_image_free(ctx, &p.conv);
+    return s;
+  }
+  bool cancelled = false;
+  bool ok = out->open(tmp, spec) && write_rows(ctx, out.get(), spec, p.img, 0, 1, &cancelled);
+  tk_image_free(ctx, &p.conv);
+  return finish(ctx, path, out.get(), ok, cancelled, tmp);
+}
+
+tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                         const tk_mip_write_opts *opts) {
+  char ext[16];
+  tk__extension(path, ext, sizeof ext);
+  // .tx is TIFF (OpenImageIO reads it so, but registers no writer for it)
+  auto out = ImageOutput::create(is_ext(ext, {"tx"}) ? "tiff" : path);
+  // TIFF takes the levels as reduced-resolution subimages, which its reader
+  // presents as MIP levels of a texture (as maketx writes them)
+  const bool as_subimages = out && !out->supports("mipmap") && out->supports("multiimage");
+  if (!out || (!out->supports("mipmap") && !as_subimages) || !out->supports("tiles")) {
+    OIIO::geterror();
+    return tk__fail(ctx, TK_ERR_UNSUPPORTED,
+                    "%s: mip-mapped files are .tx, .tif, .tiff, .exr or .dds, not '.%s'", path, ext);
+  }
+  static const char *wrap_oiio[] = {"clamp", "periodic", "mirror"};
+  std::string wraps = std::string(wrap_oiio[opts->wrap_s]) + "," + wrap_oiio[opts->wrap_t];
+  const tk_mip_info &info = chain->info;
+  char avg[128];
+  std::snprintf(avg, sizeof avg, "%.6g,%.6g,%.6g,%.6g", info.average[0], info.average[1], info.average[2],
+                info.average[3]);
+  std::vector<prepared> preps(chain->num_levels);
+  tk_status s = TK_OK;
+  for (int k = 0; k < chain->num_levels && !s; k++)
+    s = prepare(ctx, path, ext, &chain->levels[k], opts->format, true, &preps[k]);
+  std::string hash;
+  if (!s) { // SHA-1 of level 0's pixels, as maketx records it
+    const tk_image *l0 = preps[0].img;
+    ImageSpec hs(l0->width, l0->height, l0->channels, to_typedesc(l0->format));
+    ImageBuf buf(hs, l0->data);
+    hash = ImageBufAlgo::computePixelHashSHA1(buf);
+  }
+  char *tmp = nullptr;
+  if (!s) s = tk__tmp_create(ctx, path, &tmp);
+  bool ok = !s, cancelled = false;
+  int tile = opts->tile_size > 0 ? opts->tile_size : 64;
+  for (int k = 0; ok && k < chain->num_levels; k++) {
+    ImageSpec spec = make_spec(preps[k].img, preps[k].file_format, ext, opts->compression, 0);
+    spec.tile_width = spec.tile_height = tile;
+    spec.attribute("textureformat", "Plain Texture");
+    spec.attribute("wrapmodes", wraps);
+    spec.attribute("oiio:AverageColor", avg);
+    spec.attribute("oiio:SHA-1", hash);
+    spec.attribute("ImageDescription", "oiio:SHA-1=" + hash + " oiio:AverageColor=" + avg);
+    if (opts->options) spec.attribute("texkit:options", opts->options);
+    spec.attribute("Software", std::string("texkit ") + tk_version());
+    ok = out->open(tmp, spec, k == 0 ? ImageOutput::Create
+                              : as_subimages ? ImageOutput::AppendSubimage : ImageOutput::AppendMIPLevel) &&
+         write_rows(ctx, out.get(), spec, preps[k].img, (double)k / chain->num_levels,
+                    1.0 / chain->num_levels, &cancelled);
+  }
+  for (auto &p : preps) tk_image_free(ctx, &p.conv);
+  if (s) return s;
+  return finish(ctx, path, out.get(), ok, cancelled, tmp);
+}
+
+tk_status attribute_impl(const tk_ctx *ctx, const char *path, const char *name, char *buf, size_t size) {
+  tk_status s;
+  auto in = open_input(ctx, path, &s);
+  if (!in) return s;
+  const ParamValue *p = in->spec().find_attribute(name);
+  std::string v = p ? std::string(in->spec().get_string_attribute(name)) : std::string();
+  in->close();
+  if (!p) return TK_ERR_NOT_FOUND;
+  if (size) {
+    std::strncpy(buf, v.c_str(), size - 1);
+    buf[size - 1] = 0;
+  }
+  return TK_OK;
 }
 
 template <class F> tk_status guarded(const tk_ctx *ctx, const char *path, F &&f) {
@@ -282,6 +416,23 @@ tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *im
                          const tk_write_opts *opts) {
   if (!path || !image) return TK_ERR_INVALID_ARG;
   return guarded(ctx, path, [&] { return write_impl(ctx, path, image, opts); });
+}
+
+tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                             const tk_mip_write_opts *opts) {
+  return guarded(ctx, path, [&] { return write_mip_impl(ctx, path, chain, opts); });
+}
+
+tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
+  if (!path || !out) return TK_ERR_INVALID_ARG;
+  std::memset(out, 0, sizeof *out);
+  return guarded(ctx, path, [&] { return read_mip_impl(ctx, path, out); });
+}
+
+tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, const char *name, char *buf,
+                                  size_t size) {
+  if (!path || !name || (!buf && size)) return TK_ERR_INVALID_ARG;
+  return guarded(ctx, path, [&] { return attribute_impl(ctx, path, name, buf, size); });
 }
 
 } // extern "C"

@@ -15,6 +15,7 @@
 
 #include "image.h"
 #include "mesh.h"
+#include "mip.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -59,6 +60,39 @@ TK_API void tk_write_opts_init(tk_write_opts *opts);
  * tag is written as metadata. opts may be NULL. Borrows image. */
 TK_API tk_status tk_image_write(const tk_ctx *ctx, const char *path,
                                 const tk_image *image, const tk_write_opts *opts);
+
+/* A string attribute of the file's header ("wrapmodes", "oiio:SHA-1", ...),
+ * copied into buf (NUL-terminated, cut to size). TK_ERR_NOT_FOUND when the
+ * file has no such attribute. */
+TK_API tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, const char *name,
+                                         char *buf, size_t size);
+
+/* ---- mip-mapped files --------------------------------------------------- */
+
+typedef struct tk_mip_write_opts {
+  tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes */
+  tk_format format;        /* storage; NONE: the chain's (EXR: half for 8/16-bit) */
+  const char *compression; /* NULL: zip (EXR, TIFF) */
+  int tile_size;           /* 0: 64 */
+  const char *options;     /* recorded as "texkit:options" (up-to-date checks) */
+} tk_mip_write_opts;
+
+TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
+
+/* Writes every level of the chain as one mip-mapped file, chosen by the
+ * extension: .tx, .tif, .tiff and .exr are tiled and mip-mapped as
+ * OpenImageIO's texture system reads them (with "textureformat",
+ * "wrapmodes", "oiio:AverageColor", "oiio:SHA-1" of level 0's pixels and
+ * the colour-space tag); .dds is uncompressed 8-bit with a mip count
+ * (L8, LA8 or RGBA8; other formats are converted). Through a temporary file
+ * renamed on success. Borrows chain. */
+TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                              const tk_mip_write_opts *opts);
+
+/* Reads every MIP level of a file (a .tx, a mip-mapped EXR, a DDS with
+ * mips; a plain image gives one level). *out is allocated; free it with
+ * tk_mip_chain_free. */
+TK_API tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out);
 
 /* ---- colour (OpenColorIO) ---------------------------------------------- */
 

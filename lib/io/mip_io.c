@@ -1,0 +1,47 @@
+/* Mip-mapped files: the writer chosen by extension, and the stand-ins when
+ * texkit is built without OpenImageIO. */
+#include "internal_io.h"
+#include "texkit/io.h"
+
+#include <string.h>
+
+tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain);
+tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                             const tk_mip_write_opts *opts);
+
+void tk_mip_write_opts_init(tk_mip_write_opts *o) {
+  if (o) memset(o, 0, sizeof *o);
+}
+
+tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                       const tk_mip_write_opts *opts) {
+  if (!path || !chain || chain->num_levels < 1 || chain->num_levels > TK_MAX_LEVELS)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: empty mip chain", path ? path : "mip");
+  for (int32_t k = 0; k < chain->num_levels; k++)
+    if (tk_image_validate(&chain->levels[k]))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: level %d is not a valid image", path, k);
+  tk_mip_write_opts defaults;
+  tk_mip_write_opts_init(&defaults);
+  if (!opts) opts = &defaults;
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain);
+#if TK_HAVE_OIIO
+  return tk__mip_write_oiio(ctx, path, chain, opts);
+#else
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO", path);
+#endif
+}
+
+#if !TK_HAVE_OIIO
+tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
+  if (out) memset(out, 0, sizeof *out);
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO", path ? path : "mip");
+}
+tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, const char *name, char *buf,
+                                  size_t size) {
+  (void)name;
+  if (buf && size) buf[0] = 0;
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO", path ? path : "image");
+}
+#endif

@@ -1,0 +1,184 @@
+/* Mip-mapped files: every level written is read back by OpenImageIO with
+ * its size and values, and the texture metadata is there. */
+#define _POSIX_C_SOURCE 200809L
+#include "texkit/texkit.h"
+#include "tk_test.h"
+
+#include <stdint.h>
+#include <unistd.h>
+
+static const char *tmp_file(const char *name) {
+  static char p[1024];
+  const char *t = getenv("TK_TEST_TMP");
+  snprintf(p, sizeof p, "%s/mipio-%d-%s", t && *t ? t : "/tmp", (int)getpid(), name);
+  return p;
+}
+
+static void chain_of(int w, int h, int ch, tk_alpha a, tk_mip_chain *c) {
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, TK_FORMAT_U8));
+  img.colorspace = TK_COLOR_SRGB;
+  img.alpha = a;
+  uint8_t *p = img.data;
+  for (int i = 0; i < w * h * ch; i++) p[i] = (uint8_t)((i * 37 + i / (w * ch) * 11) & 0xff);
+  if (a != TK_ALPHA_NONE)
+    for (int i = 0; i < w * h; i++) p[i * ch + ch - 1] = (uint8_t)(i % 7 ? 255 : 40);
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  CHECK_OK(tk_mip_build(NULL, &img, &o, c));
+  tk_image_free(NULL, &img);
+}
+
+static int same_pixels(const tk_image *a, const tk_image *b) {
+  if (a->width != b->width || a->height != b->height || a->channels != b->channels || a->format != b->format)
+    return 0;
+  for (int y = 0; y < a->height; y++)
+    if (memcmp(tk_image_row(a, y), tk_image_row(b, y), tk_image_row_bytes(a))) return 0;
+  return 1;
+}
+
+TEST(tx_every_level) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  tk_mip_chain c, r;
+  chain_of(77, 45, 4, TK_ALPHA_STRAIGHT, &c);
+  const char *p = tmp_file("a.tx");
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.wrap_s = TK_WRAP_REPEAT;
+  wo.wrap_t = TK_WRAP_MIRROR;
+  wo.options = "opts-1";
+  CHECK_OK(tk_mip_write(NULL, p, &c, &wo));
+  CHECK_OK(tk_mip_read(NULL, p, &r));
+  CHECK_INT(r.num_levels, c.num_levels);
+  CHECK_INT(r.num_levels, 7); /* 77x45 ... 1x1 */
+  for (int k = 0; k < r.num_levels && k < c.num_levels; k++) {
+    if (!same_pixels(&c.levels[k], &r.levels[k])) fprintf(stderr, "  level %d differs\n", k);
+    CHECK(same_pixels(&c.levels[k], &r.levels[k]));
+    CHECK_INT(r.levels[k].alpha, TK_ALPHA_STRAIGHT);
+  }
+  char buf[256];
+  CHECK_OK(tk_image_read_attribute(NULL, p, "wrapmodes", buf, sizeof buf));
+  CHECK(!strcmp(buf, "periodic,mirror"));
+  CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", buf, sizeof buf));
+  CHECK(!strcmp(buf, "Plain Texture"));
+  CHECK_OK(tk_image_read_attribute(NULL, p, "ImageDescription", buf, sizeof buf));
+  CHECK(strstr(buf, "oiio:SHA-1=") && strlen(strstr(buf, "=") + 1) >= 40);
+  CHECK_OK(tk_image_read_attribute(NULL, p, "oiio:AverageColor", buf, sizeof buf));
+  float avg[4];
+  CHECK(sscanf(buf, "%f,%f,%f,%f", &avg[0], &avg[1], &avg[2], &avg[3]) == 4);
+  CHECK_NEAR(avg[3], c.info.average[3], 1e-5);
+  CHECK_STATUS(tk_image_read_attribute(NULL, p, "no-such-thing", buf, sizeof buf), TK_ERR_NOT_FOUND);
+  /* the hash follows the pixels */
+  char h1[256], h2[256];
+  tk_image_read_attribute(NULL, p, "ImageDescription", h1, sizeof h1);
+  ((uint8_t *)c.levels[0].data)[5] ^= 1;
+  CHECK_OK(tk_mip_write(NULL, p, &c, &wo));
+  tk_image_read_attribute(NULL, p, "ImageDescription", h2, sizeof h2);
+  CHECK(strcmp(h1, h2) != 0);
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+  tk_mip_chain_free(NULL, &r);
+}
+
+TEST(exr_every_level) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  /* a linear float chain: EXR keeps every level, premultiplied, in float */
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 33, 20, 4, TK_FORMAT_F32));
+  img.colorspace = TK_COLOR_LINEAR;
+  img.alpha = TK_ALPHA_STRAIGHT;
+  float *f = img.data;
+  for (int i = 0; i < 33 * 20; i++) f[4 * i] = (float)(i % 9) / 4, f[4 * i + 1] = 0.5f, f[4 * i + 2] = 2, f[4 * i + 3] = (i % 3) ? 1.0f : 0.5f;
+  tk_mip_chain c, r;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  const char *p = tmp_file("b.exr");
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  CHECK_OK(tk_mip_read(NULL, p, &r));
+  CHECK_INT(r.num_levels, c.num_levels);
+  for (int k = 0; k < r.num_levels && k < c.num_levels; k++) {
+    const tk_image *a = &c.levels[k], *b = &r.levels[k];
+    CHECK_INT(b->width, a->width);
+    CHECK_INT(b->format, TK_FORMAT_F32);
+    CHECK_INT(b->alpha, TK_ALPHA_PREMULTIPLIED);
+    if (b->width != a->width || b->height != a->height) continue;
+    /* value = straight colour x alpha, to half precision */
+    double worst = 0;
+    for (int i = 0; i < a->width * a->height; i++) {
+      const float *s = (const float *)a->data + 4 * i;
+      const float *h = (const float *)b->data + 4 * i;
+      for (int ch = 0; ch < 3; ch++) {
+        double e = fabs(h[ch] - s[ch] * s[3]);
+        if (e > worst) worst = e;
+      }
+    }
+    CHECK(worst < 1e-6);
+  }
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+  tk_mip_chain_free(NULL, &r);
+  tk_image_free(NULL, &img);
+}
+
+TEST(dds_layout) {
+  /* our own writer: the header fields by hand, then OpenImageIO's reader */
+  tk_mip_chain c;
+  chain_of(16, 8, 4, TK_ALPHA_STRAIGHT, &c);
+  const char *p = tmp_file("c.dds");
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  FILE *f = fopen(p, "rb");
+  uint8_t h[128];
+  CHECK(f && fread(h, 1, 128, f) == 128);
+  long size = 0;
+  if (f) {
+    fseek(f, 0, SEEK_END);
+    size = ftell(f);
+    fclose(f);
+  }
+  CHECK(!memcmp(h, "DDS ", 4));
+  uint32_t v;
+  memcpy(&v, h + 12, 4);
+  CHECK_INT(v, 8);   /* height */
+  memcpy(&v, h + 16, 4);
+  CHECK_INT(v, 16);  /* width */
+  memcpy(&v, h + 28, 4);
+  CHECK_INT(v, 5);   /* 16x8 8x4 4x2 2x1 1x1 */
+  memcpy(&v, h + 88, 4);
+  CHECK_INT(v, 32);  /* bits per pixel */
+  memcpy(&v, h + 104, 4);
+  CHECK_INT(v, 0xff000000u); /* alpha mask */
+  CHECK_INT(size, 128 + 4 * (16 * 8 + 8 * 4 + 4 * 2 + 2 * 1 + 1));
+  if (tk_io_has_images()) {
+    tk_mip_chain r;
+    CHECK_OK(tk_mip_read(NULL, p, &r));
+    CHECK_INT(r.num_levels, 5);
+    for (int k = 0; k < r.num_levels && k < 5; k++) {
+      CHECK_INT(r.levels[k].width, c.levels[k].width);
+      /* straight RGBA8 as stored */
+      const uint8_t *a = c.levels[k].data, *b = r.levels[k].data;
+      int n = c.levels[k].width * c.levels[k].height * 4, same = r.levels[k].channels == 4;
+      for (int i = 0; same && i < n; i++) same = a[i] == b[i];
+      if (!same) fprintf(stderr, "  dds level %d differs\n", k);
+      CHECK(same);
+    }
+    tk_mip_chain_free(NULL, &r);
+  }
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+}
+
+TEST(bad_mip_outputs) {
+  tk_mip_chain c;
+  chain_of(8, 8, 3, TK_ALPHA_NONE, &c);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  if (tk_io_has_images()) {
+    CHECK_STATUS(tk_mip_write(&ctx, tmp_file("x.png"), &c, NULL), TK_ERR_UNSUPPORTED);
+    CHECK(strstr(log.text, "x.png") && strstr(log.text, ".tx"));
+  }
+  tk_mip_chain empty = {0};
+  CHECK_STATUS(tk_mip_write(&ctx, tmp_file("y.tx"), &empty, NULL), TK_ERR_INVALID_ARG);
+  CHECK(access(tmp_file("y.tx"), F_OK) != 0);
+  tk_mip_chain_free(NULL, &c);
+}
+
+TEST_MAIN()

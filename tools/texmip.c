@@ -1,0 +1,290 @@
+/* texmip: mip chains for textures, written as mip-mapped TIFF/.tx, EXR or
+ * DDS files, or as one file per level. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char usage[] =
+    "usage: texmip [options] INPUT... (-o OUTPUT | --out-dir DIR)\n"
+    "Builds the mip chain of each input, filtered in linear light for sRGB colour,\n"
+    "weighted by alpha, exact for odd sizes, and writes it as one mip-mapped file\n"
+    "(.tx, .tif, .exr: tiled, as OpenImageIO's texture system reads them; .dds:\n"
+    "uncompressed 8-bit), or one file per level when OUTPUT holds %d (wood_%d.png).\n"
+    "\n"
+    "  -o, --output FILE        the output, for one input\n"
+    "      --out-dir DIR        write DIR/NAME.EXT for every input (EXT from -t)\n"
+    "  -t, --type EXT           output type with --out-dir: tx (default), tif, exr, dds\n"
+    "      --separate           with --out-dir: DIR/NAME_LEVEL.EXT, one file per level\n"
+    "      --filter F           box (default), triangle, kaiser, lanczos3, mitchell, min, max\n"
+    "      --wrap W             clamp (default), repeat, mirror: used by the filter and\n"
+    "                           recorded in the file; --swrap / --twrap per axis\n"
+    "      --colorspace CS      the input's colour space (default: its tag, else sRGB for\n"
+    "                           8/16-bit, linear for float)\n"
+    "      --data               values are data (heights, masks): no colour conversion\n"
+    "      --normal-map         tangent-space normals: renormalized at every level\n"
+    "      --alpha-coverage T   keep the fraction of texels with alpha above T (0..1)\n"
+    "      --levels N           at most N levels; --min-size S: no side below S\n"
+    "      --from-level0        filter every level from level 0 (no accumulated blur)\n"
+    "      --format F           storage: u8, u16, f16, f32 (default: the input's)\n"
+    "      --contact-sheet FILE a picture of every level side by side\n"
+    "  -u, --update             skip outputs newer than their input, made with the same options\n"
+    "      --json               one JSON object a line per input\n";
+
+typedef struct opts {
+  const char *output, *out_dir, *type, *sheet;
+  int separate, update, json;
+  tk_mip_opts mip;
+  tk_format format;
+  char signature[512]; /* the options that change the output, for -u */
+} opts;
+
+static int has_pattern(const char *s) { return strstr(s, "%d") != NULL; }
+
+static char *out_path(const char *dir, const char *input, const char *suffix) {
+  const char *base = strrchr(input, '/');
+  base = base ? base + 1 : input;
+  const char *dot = strrchr(base, '.');
+  size_t n = dot ? (size_t)(dot - base) : strlen(base);
+  size_t len = strlen(dir) + n + strlen(suffix) + 3;
+  char *p = malloc(len);
+  if (p) snprintf(p, len, "%s/%.*s%s", dir, (int)n, base, suffix);
+  return p;
+}
+
+static char *level_path(const char *pattern, int k) {
+  size_t len = strlen(pattern) + 16;
+  char *p = malloc(len);
+  const char *at = strstr(pattern, "%d");
+  if (p) snprintf(p, len, "%.*s%d%s", (int)(at - pattern), pattern, k, at + 2);
+  return p;
+}
+
+/* Levels side by side, over a grey checker where alpha is below 1. */
+static int contact_sheet(cli *c, const tk_mip_chain *ch, const char *path) {
+  int gap = 4, w = gap, h = ch->levels[0].height + 2 * gap;
+  for (int k = 0; k < ch->num_levels; k++) w += ch->levels[k].width + gap;
+  tk_image sheet;
+  if (tk_image_alloc(&c->ctx, &sheet, w, h, 3, TK_FORMAT_U8)) return 1;
+  sheet.colorspace = TK_COLOR_SRGB;
+  memset(sheet.data, 48, tk_image_row_bytes(&sheet) * (size_t)h);
+  int x0 = gap, rc = 0;
+  for (int k = 0; k < ch->num_levels && !rc; k++) {
+    tk_image view = ch->levels[k], rgba;
+    if (view.colorspace == TK_COLOR_DATA) view.colorspace = TK_COLOR_UNKNOWN; /* shown as stored */
+    if (tk_image_convert_new(&c->ctx, &view, TK_FORMAT_F32, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &rgba)) {
+      rc = 1;
+      break;
+    }
+    for (int y = 0; y < rgba.height; y++)
+      for (int x = 0; x < rgba.width; x++) {
+        const float *p = (const float *)tk_image_row(&rgba, y) + 4 * x;
+        float bg = (((x / 8) + (y / 8)) & 1) ? 0.6f : 0.4f;
+        uint8_t *q = (uint8_t *)tk_image_row(&sheet, gap + y) + 3 * (x0 + x);
+        for (int i = 0; i < 3; i++) {
+          float v = p[i] * p[3] + bg * (1 - p[3]);
+          q[i] = (uint8_t)(v <= 0 ? 0 : v >= 1 ? 255 : v * 255 + 0.5f);
+        }
+      }
+    x0 += rgba.width + gap;
+    tk_image_free(&c->ctx, &rgba);
+  }
+  if (!rc && tk_image_write(&c->ctx, path, &sheet, NULL)) rc = 1;
+  tk_image_free(&c->ctx, &sheet);
+  return rc;
+}
+
+static int up_to_date(cli *c, const opts *o, const char *in, const char *out) {
+  struct stat si, so;
+  if (stat(in, &si) || stat(out, &so) || so.st_mtime < si.st_mtime) return 0;
+  char sig[512];
+  tk_ctx quiet = c->ctx;
+  quiet.log = NULL;
+  if (tk_image_read_attribute(&quiet, out, "texkit:options", sig, sizeof sig)) return 0;
+  return !strcmp(sig, o->signature);
+}
+
+static int run_one(cli *c, const opts *o, const char *in, const char *out) {
+  if (o->update && !has_pattern(out) && up_to_date(c, o, in, out)) {
+    if (o->json) printf("{\"input\":\"%s\",\"output\":\"%s\",\"skipped\":\"up to date\"}\n", in, out);
+    else if (!c->quiet) printf("%s: up to date (%s)\n", in, out);
+    return 0;
+  }
+  tk_image img;
+  if (tk_image_read(&c->ctx, in, &img)) return 1;
+  tk_mip_opts mo = o->mip;
+  tk_format want = o->format;
+  const char *ext = strrchr(out, '.');
+  /* EXR holds linear light in half or float: 8/16-bit colour goes to half */
+  if (!want && ext && !strcmp(ext, ".exr") && img.format <= TK_FORMAT_U16) want = TK_FORMAT_F16;
+  if (want && want != img.format) { /* store the chain as asked */
+    tk_image conv;
+    tk_colorspace cs = mo.colorspace ? mo.colorspace : img.colorspace;
+    if (cs == TK_COLOR_UNKNOWN) cs = img.format <= TK_FORMAT_U16 ? TK_COLOR_SRGB : TK_COLOR_LINEAR;
+    if (mo.data || mo.normal_map) cs = TK_COLOR_DATA;
+    img.colorspace = cs;
+    /* float storage holds linear light; 8/16-bit colour holds sRGB */
+    tk_colorspace to = cs == TK_COLOR_DATA ? cs
+                       : want >= TK_FORMAT_F16 ? (cs == TK_COLOR_SRGB ? TK_COLOR_LINEAR : cs)
+                                                    : (cs == TK_COLOR_LINEAR ? TK_COLOR_SRGB : cs);
+    if (tk_image_convert_new(&c->ctx, &img, want, img.channels, to, img.alpha, &conv)) {
+      tk_image_free(&c->ctx, &img);
+      return 1;
+    }
+    tk_image_free(&c->ctx, &img);
+    img = conv;
+    mo.colorspace = TK_COLOR_UNKNOWN;
+  }
+  tk_mip_chain ch;
+  int rc = tk_mip_build(&c->ctx, &img, &mo, &ch) != TK_OK;
+  tk_image_free(&c->ctx, &img);
+  if (rc) return 1;
+  if (has_pattern(out)) {
+    for (int k = 0; k < ch.num_levels && !rc; k++) {
+      char *p = level_path(out, k);
+      rc = !p || tk_image_write(&c->ctx, p, &ch.levels[k], NULL) != TK_OK;
+      free(p);
+    }
+  } else {
+    tk_mip_write_opts wo;
+    tk_mip_write_opts_init(&wo);
+    wo.wrap_s = mo.wrap_s;
+    wo.wrap_t = mo.wrap_t;
+    wo.options = o->signature;
+    rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
+  }
+  if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
+  if (!rc && !c->quiet) {
+    const tk_image *l0 = &ch.levels[0];
+    const tk_mip_info *i = &ch.info;
+    if (o->json)
+      printf("{\"input\":\"%s\",\"output\":\"%s\",\"width\":%d,\"height\":%d,\"channels\":%d,"
+             "\"format\":\"%s\",\"colorspace\":\"%s\",\"levels\":%d,\"filter\":\"%s\",\"constant\":%s,"
+             "\"opaque\":%s,\"monochrome\":%s,\"nonfinite\":%lld,\"average\":[%g,%g,%g,%g]}\n",
+             in, out, l0->width, l0->height, l0->channels, tk_format_name(l0->format),
+             tk_colorspace_name(l0->colorspace), ch.num_levels, tk_mip_filter_name(mo.filter),
+             i->constant ? "true" : "false", i->opaque ? "true" : "false", i->monochrome ? "true" : "false",
+             (long long)i->nonfinite, i->average[0], i->average[1], i->average[2], i->average[3]);
+    else
+      printf("%s: %dx%d %s %s, %d levels (%s%s%s) -> %s\n", in, l0->width, l0->height,
+             tk_format_name(l0->format), tk_colorspace_name(l0->colorspace), ch.num_levels,
+             tk_mip_filter_name(mo.filter), i->constant ? ", constant" : "", i->opaque ? ", opaque" : "", out);
+  }
+  tk_mip_chain_free(&c->ctx, &ch);
+  return rc;
+}
+
+static tk_wrap parse_wrap(cli *c, const char *opt, const char *v) {
+  tk_wrap w;
+  if (tk_wrap_parse(v, &w)) cli_usage_error(c, "%s wants clamp, repeat or mirror, not '%s'", opt, v);
+  return w;
+}
+
+int main(int argc, char **argv) {
+  cli c;
+  cli_init(&c, "texmip", usage);
+  opts o;
+  memset(&o, 0, sizeof o);
+  tk_mip_opts_init(&o.mip);
+  enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
+         O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON };
+  static const struct option longopts[] = {
+      CLI_LONG_OPTS,
+      {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
+      {"type", required_argument, 0, 't'}, {"separate", no_argument, 0, O_SEP},
+      {"filter", required_argument, 0, O_FILTER}, {"wrap", required_argument, 0, O_WRAP},
+      {"swrap", required_argument, 0, O_SWRAP}, {"twrap", required_argument, 0, O_TWRAP},
+      {"colorspace", required_argument, 0, O_CS}, {"data", no_argument, 0, O_DATA},
+      {"normal-map", no_argument, 0, O_NORMAL}, {"alpha-coverage", required_argument, 0, O_COV},
+      {"levels", required_argument, 0, O_LEVELS}, {"min-size", required_argument, 0, O_MIN},
+      {"from-level0", no_argument, 0, O_L0}, {"format", required_argument, 0, O_FORMAT},
+      {"contact-sheet", required_argument, 0, O_SHEET}, {"update", no_argument, 0, 'u'},
+      {"json", no_argument, 0, O_JSON}, {0, 0, 0, 0}};
+  int opt;
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:u", longopts, NULL)) != -1) {
+    if (cli_common(&c, opt, optarg)) continue;
+    switch (opt) {
+    case 'o': o.output = optarg; break;
+    case O_OUT_DIR: o.out_dir = optarg; break;
+    case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
+    case O_SEP: o.separate = 1; break;
+    case O_FILTER:
+      if (tk_mip_filter_parse(optarg, &o.mip.filter))
+        cli_usage_error(&c, "--filter wants box, triangle, kaiser, lanczos3, mitchell, min or max, not '%s'", optarg);
+      break;
+    case O_WRAP: o.mip.wrap_s = o.mip.wrap_t = parse_wrap(&c, "--wrap", optarg); break;
+    case O_SWRAP: o.mip.wrap_s = parse_wrap(&c, "--swrap", optarg); break;
+    case O_TWRAP: o.mip.wrap_t = parse_wrap(&c, "--twrap", optarg); break;
+    case O_CS:
+      if (tk_colorspace_parse(optarg, &o.mip.colorspace))
+        cli_usage_error(&c, "--colorspace: '%s' is not sRGB, linear, ACEScg or data", optarg);
+      break;
+    case O_DATA: o.mip.data = 1; break;
+    case O_NORMAL: o.mip.normal_map = 1; break;
+    case O_COV: {
+      char *end;
+      double t = strtod(optarg, &end);
+      if (*end || end == optarg || !(t > 0 && t < 1))
+        cli_usage_error(&c, "--alpha-coverage wants a threshold between 0 and 1, not '%s'", optarg);
+      o.mip.alpha_coverage = (float)t;
+      break;
+    }
+    case O_LEVELS: o.mip.max_levels = (int)cli_int(&c, "--levels", optarg, 1, TK_MAX_LEVELS); break;
+    case O_MIN: o.mip.min_size = (int)cli_int(&c, "--min-size", optarg, 1, 65536); break;
+    case O_L0: o.mip.from_level0 = 1; break;
+    case O_FORMAT:
+      if (!strcmp(optarg, "u8")) o.format = TK_FORMAT_U8;
+      else if (!strcmp(optarg, "u16")) o.format = TK_FORMAT_U16;
+      else if (!strcmp(optarg, "f16")) o.format = TK_FORMAT_F16;
+      else if (!strcmp(optarg, "f32")) o.format = TK_FORMAT_F32;
+      else cli_usage_error(&c, "--format wants u8, u16, f16 or f32, not '%s'", optarg);
+      break;
+    case O_SHEET: o.sheet = optarg; break;
+    case 'u': o.update = 1; break;
+    case O_JSON: o.json = 1; break;
+    }
+  }
+  cli_ready(&c);
+  int n = argc - optind;
+  if (n < 1) cli_usage_error(&c, "no input");
+  if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
+  if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if (o.sheet && n > 1) cli_usage_error(&c, "--contact-sheet takes one input");
+  if (o.separate && !o.out_dir) cli_usage_error(&c, "--separate goes with --out-dir; with -o, put %%d in the name");
+  const char *type = o.type ? o.type : "tx";
+  snprintf(o.signature, sizeof o.signature,
+           "texkit %s filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s",
+           tk_version(), tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
+           tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
+           o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format));
+  if (o.out_dir) {
+    struct stat st;
+    if (stat(o.out_dir, &st) != 0 && mkdir(o.out_dir, 0777) != 0) {
+      cli_error(&c, o.out_dir, "cannot create the folder");
+      return CLI_EXIT_FAIL;
+    }
+  }
+  int failed = 0;
+  for (int i = 0; i < n; i++) {
+    const char *in = argv[optind + i];
+    char suffix[32];
+    snprintf(suffix, sizeof suffix, o.separate ? "_%%d.%s" : ".%s", type);
+    char *out = o.output ? strdup(o.output) : out_path(o.out_dir, in, suffix);
+    if (!out) return CLI_EXIT_FAIL;
+    if (!strcmp(out, in)) {
+      cli_error(&c, in, "the output would overwrite the input");
+      failed++;
+      free(out);
+      continue;
+    }
+    cli_task(&c, in, i + 1, n);
+    failed += run_one(&c, &o, in, out);
+    cli_done(&c);
+    free(out);
+  }
+  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
+  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+}
