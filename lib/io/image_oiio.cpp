@@ -354,7 +354,7 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
     spec.attribute("wrapmodes", wraps);
     spec.attribute("oiio:AverageColor", avg);
     spec.attribute("oiio:SHA-1", hash);
-    spec.attribute("ImageDescription", "oiio:SHA-1=" + hash + " oiio:AverageColor=" + avg);
+    spec.attribute("ImageDescription", "SHA-1=" + hash + " oiio:AverageColor=" + avg);
     if (opts->options) spec.attribute("texkit:options", opts->options);
     spec.attribute("Software", std::string("texkit ") + tk_version());
     ok = out->open(tmp, spec, k == 0 ? ImageOutput::Create

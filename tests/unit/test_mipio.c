@@ -14,6 +14,23 @@ static const char *tmp_file(const char *name) {
   return p;
 }
 
+/* Finds "SHA-1=" and 40 hex digits in a file's bytes. */
+static int file_sha1(const char *path, char out[41]) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return 0;
+  static char buf[1 << 20];
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = 0;
+  for (size_t i = 0; i + 46 <= n; i++)
+    if (!memcmp(buf + i, "SHA-1=", 6) && strspn(buf + i + 6, "0123456789ABCDEF") >= 40) {
+      memcpy(out, buf + i + 6, 40);
+      out[40] = 0;
+      return 1;
+    }
+  return 0;
+}
+
 static void chain_of(int w, int h, int ch, tk_alpha a, tk_mip_chain *c) {
   tk_image img;
   CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, TK_FORMAT_U8));
@@ -61,19 +78,19 @@ TEST(tx_every_level) {
   CHECK(!strcmp(buf, "periodic,mirror"));
   CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", buf, sizeof buf));
   CHECK(!strcmp(buf, "Plain Texture"));
-  CHECK_OK(tk_image_read_attribute(NULL, p, "ImageDescription", buf, sizeof buf));
-  CHECK(strstr(buf, "oiio:SHA-1=") && strlen(strstr(buf, "=") + 1) >= 40);
+  /* the SHA-1 of level 0's pixels in the TIFF description, as maketx writes
+   * it ("SHA-1=<40 hex digits>"; OpenImageIO's reader consumes the field) */
+  char h1[41], h2[41];
+  CHECK(file_sha1(p, h1));
   CHECK_OK(tk_image_read_attribute(NULL, p, "oiio:AverageColor", buf, sizeof buf));
   float avg[4];
   CHECK(sscanf(buf, "%f,%f,%f,%f", &avg[0], &avg[1], &avg[2], &avg[3]) == 4);
   CHECK_NEAR(avg[3], c.info.average[3], 1e-5);
   CHECK_STATUS(tk_image_read_attribute(NULL, p, "no-such-thing", buf, sizeof buf), TK_ERR_NOT_FOUND);
   /* the hash follows the pixels */
-  char h1[256], h2[256];
-  tk_image_read_attribute(NULL, p, "ImageDescription", h1, sizeof h1);
   ((uint8_t *)c.levels[0].data)[5] ^= 1;
   CHECK_OK(tk_mip_write(NULL, p, &c, &wo));
-  tk_image_read_attribute(NULL, p, "ImageDescription", h2, sizeof h2);
+  CHECK(file_sha1(p, h2));
   CHECK(strcmp(h1, h2) != 0);
   unlink(p);
   tk_mip_chain_free(NULL, &c);
