@@ -72,6 +72,39 @@ static void encode_row(const tk_image *img, const float *in, void *row) {
   }
 }
 
+/* Linear light to 8-bit sRGB without pow: code k covers the linear values
+ * from T(k - 1/2) to T(k + 1/2), T the sRGB decode, so the code is the number
+ * of the 255 thresholds T(k + 1/2) at or below x (a binary search). */
+typedef struct srgb8_encoder {
+  float t[256];        /* t[k] = T((k + 0.5) / 255) for k < 255; t[255] = +inf */
+  uint8_t bucket[4097]; /* the code of x = i / 4096 */
+} srgb8_encoder;
+
+static void srgb8_encoder_init(srgb8_encoder *e) {
+  for (int k = 0; k < 255; k++) {
+    double c = (k + 0.5) / 255.0;
+    e->t[k] = (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
+  }
+  e->t[255] = INFINITY;
+  unsigned k = 0;
+  for (int i = 0; i <= 4096; i++) {
+    float x = (float)i / 4096.0f;
+    while (x >= e->t[k]) k++;
+    e->bucket[i] = (uint8_t)k;
+  }
+}
+
+/* The bucket gives the code at its lower edge; codes only grow with x, so
+ * stepping over the thresholds below x (one or two near black, mostly none)
+ * gives the exact code. */
+static inline uint8_t srgb8_encode(const srgb8_encoder *e, float x) {
+  if (!(x > 0.0f)) return 0; /* and NaN */
+  if (x >= 1.0f) return 255;
+  unsigned k = e->bucket[(int)(x * 4096.0f)];
+  while (x >= e->t[k]) k++;
+  return (uint8_t)k;
+}
+
 static int is_colour(tk_colorspace cs) {
   return cs == TK_COLOR_SRGB || cs == TK_COLOR_LINEAR || cs == TK_COLOR_ACESCG;
 }
@@ -228,6 +261,22 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
   float *in = tk_alloc(ctx, w * 4 * sizeof(float) * 2);
   if (!in) return TK_ERR_NO_MEMORY;
   float *out = in + w * 4;
+  srgb8_encoder *encoder = NULL;
+  const srgb8_encoder *enc = NULL;
+  /* the common output of filtering: same layout, float, at most an
+   * unpremultiply before the curve */
+  const int fast_to_srgb8 = src->format == TK_FORMAT_F32 && src->channels == dst->channels &&
+                            p.src_has_a == p.dst_has_a && !p.to_linear && !p.matrix && !p.premul &&
+                            p.dst_nc != 2 && p.src_nc == p.dst_nc;
+  if (p.from_linear && dst->format == TK_FORMAT_U8) {
+    encoder = tk_alloc(ctx, sizeof *encoder);
+    if (!encoder) {
+      tk_free(ctx, in);
+      return TK_ERR_NO_MEMORY;
+    }
+    srgb8_encoder_init(encoder);
+    enc = encoder;
+  }
   float lut[256];
   /* u8 sRGB codes decode through a table (not for premultiplied codes, which
    * must be unpremultiplied before the curve) */
@@ -257,12 +306,36 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
         }
       pp.to_linear = 0;
     }
+    if (enc && fast_to_srgb8) { /* float linear (premultiplied) -> 8-bit sRGB straight */
+      const float *f = srow;
+      uint8_t *b = drow;
+      const int dc = dst->channels, ncol = p.dst_nc, ha = p.dst_has_a;
+      for (size_t x = 0; x < w; x++, f += dc, b += dc) {
+        float a = ha ? f[ncol] : 1.0f, inv = p.unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
+        for (int c = 0; c < ncol; c++) b[c] = srgb8_encode(enc, f[c] * inv);
+        if (ha) b[ncol] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
+      }
+      continue;
+    }
+    if (enc) pp.from_linear = 0; /* the encoder applies the curve exactly */
     for (size_t x = 0; x < w; x++)
       convert_pixel(&pp, in + x * (size_t)src->channels,
                     out + x * (size_t)dst->channels);
-    encode_row(dst, out, drow);
+    if (enc) { /* colour channels through the sRGB encoder, the rest quantized */
+      uint8_t *b = drow;
+      const int dc = dst->channels, ncurve = p.dst_nc >= 3 ? 3 : p.dst_nc;
+      for (size_t x = 0; x < w; x++)
+        for (int c = 0; c < dc; c++) {
+          float v = out[x * (size_t)dc + (size_t)c];
+          b[x * (size_t)dc + (size_t)c] =
+              c < ncurve ? srgb8_encode(enc, v) : (uint8_t)(clamp01(v) * 255.0f + 0.5f);
+        }
+    } else {
+      encode_row(dst, out, drow);
+    }
   }
   tk_free(ctx, in);
+  tk_free(ctx, encoder);
   return TK_OK;
 }
 

@@ -257,33 +257,106 @@ static tk_status to_output(const tk_ctx *ctx, const tk_image *lvl, const work *w
   return s;
 }
 
-static void analyse(const tk_image *w0, const work *w, tk_mip_info *info) {
-  int nc = w->nc;
-  const float *first = px(w0, 0, 0);
+/* One pass over the working copy: non-finite values (fixed when asked),
+ * constant / opaque / monochrome, and the sums for the average. */
+static void analyse(const tk_image *w0, const work *w, int fix, tk_mip_info *info, double sum[4]) {
+  const int nc = w->nc;
+  float first[4];
+  memcpy(first, px(w0, 0, 0), sizeof(float) * (size_t)nc);
   int constant = 1, opaque = 1, mono = nc - w->has_alpha >= 3;
-  for (int32_t y = 0; y < w0->height; y++)
-    for (int32_t x = 0; x < w0->width; x++) {
-      const float *p = px(w0, x, y);
-      for (int c = 0; c < nc && constant; c++) constant &= p[c] == first[c];
-      if (w->has_alpha && p[nc - 1] < 1) opaque = 0;
+  int64_t bad = 0;
+  double s[4] = {0, 0, 0, 0};
+  for (int32_t y = 0; y < w0->height; y++) {
+    float *p = tk_image_row(w0, y);
+    double rs[4] = {0, 0, 0, 0}; /* per row, then added: keeps the sum accurate */
+    for (int32_t x = 0; x < w0->width; x++, p += nc) {
+      for (int c = 0; c < nc; c++) {
+        if (!isfinite(p[c])) {
+          bad++;
+          if (fix) p[c] = 0;
+        }
+        rs[c] += p[c];
+      }
+      if (constant)
+        for (int c = 0; c < nc; c++) constant &= p[c] == first[c];
+      if (opaque && w->has_alpha && p[nc - 1] < 1) opaque = 0;
       if (mono && (p[0] != p[1] || p[1] != p[2])) mono = 0;
     }
+    for (int c = 0; c < nc; c++) s[c] += rs[c];
+  }
+  info->nonfinite = bad;
   info->constant = constant;
   info->opaque = opaque;
   info->monochrome = mono;
+  memcpy(sum, s, sizeof s);
 }
 
-static int64_t fix_nonfinite(const tk_image *img, int fix) {
+/* Level 1 of an 8-bit image by the 2x2 box, straight from the bytes (both
+ * sides even, so no tap leaves the image and the wrap does not matter):
+ * decode through a table, premultiply, average. Also does level 0's analysis
+ * on the bytes. Returns 0 when it does not apply. */
+static int box_level1_u8(const tk_image *src, const work *w, tk_image *l1, tk_mip_info *info,
+                         double sum[4], int threads) {
+  const int nc = w->nc, ncol = nc - w->has_alpha;
+  float lut[256], alut[256];
+  for (int i = 0; i < 256; i++) {
+    alut[i] = (float)i * (1.0f / 255.0f);
+    lut[i] = w->space == TK_COLOR_LINEAR && !w->data ? tk_srgb_to_linear(alut[i]) : alut[i];
+  }
+  int32_t ow = l1->width, oh = l1->height;
+  int constant = 1, opaque = 1, mono = ncol >= 3;
+  const uint8_t *first = tk_image_row(src, 0);
+  double s[4] = {0, 0, 0, 0};
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1) \
+    reduction(&& : constant, opaque, mono) reduction(+ : s[:4])
+#endif
+  for (int32_t y = 0; y < oh; y++) {
+    const uint8_t *r0 = tk_image_row(src, 2 * y), *r1 = tk_image_row(src, 2 * y + 1);
+    float *d = tk_image_row(l1, y);
+    double rs[4] = {0, 0, 0, 0};
+    int row_const = 1, row_opaque = 1, row_mono = mono;
+    for (int32_t x = 0; x < ow; x++) {
+      const uint8_t *q[4] = {r0 + (size_t)(2 * x) * nc, r0 + (size_t)(2 * x + 1) * nc,
+                             r1 + (size_t)(2 * x) * nc, r1 + (size_t)(2 * x + 1) * nc};
+      float acc[4] = {0, 0, 0, 0};
+      for (int t = 0; t < 4; t++) {
+        const uint8_t *p = q[t];
+        float a = w->has_alpha ? alut[p[ncol]] : 1.0f;
+        for (int c = 0; c < ncol; c++) acc[c] += w->premul ? lut[p[c]] * a : lut[p[c]];
+        if (w->has_alpha) {
+          acc[ncol] += a;
+          row_opaque &= p[ncol] == 255;
+        }
+        if (row_const) row_const = !memcmp(p, first, (size_t)nc);
+        if (row_mono) row_mono = p[0] == p[1] && p[1] == p[2];
+      }
+      for (int c = 0; c < nc; c++) {
+        d[(size_t)x * nc + c] = acc[c] * 0.25f;
+        rs[c] += acc[c];
+      }
+    }
+    for (int c = 0; c < nc; c++) s[c] += rs[c];
+    constant = constant && row_const;
+    opaque = opaque && row_opaque;
+    mono = mono && row_mono;
+  }
+  info->nonfinite = 0;
+  info->constant = constant;
+  info->opaque = opaque;
+  info->monochrome = mono;
+  memcpy(sum, s, sizeof s);
+  return 1;
+}
+
+/* Fraction of texels of an 8-bit image whose alpha is above thr. */
+static double coverage_u8(const tk_image *img, float thr) {
   int64_t n = 0;
   for (int32_t y = 0; y < img->height; y++) {
-    float *r = tk_image_row(img, y);
-    for (size_t i = 0; i < (size_t)img->width * img->channels; i++)
-      if (!isfinite(r[i])) {
-        n++;
-        if (fix) r[i] = 0;
-      }
+    const uint8_t *r = tk_image_row(img, y);
+    for (int32_t x = 0; x < img->width; x++) n += r[(size_t)x * img->channels + img->channels - 1] * (1.0f / 255.0f) > thr;
   }
-  return n;
+  return (double)n / ((double)img->width * img->height);
 }
 
 void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain) {
@@ -317,7 +390,9 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   w.normal = opts->normal_map;
   w.data = cs == TK_COLOR_DATA;
   w.premul = w.has_alpha && !w.normal; /* colour weighted by alpha */
-  w.clamp = !w.data;
+  /* kernels with negative lobes can overshoot; box, triangle, min, max cannot */
+  w.clamp = !w.data && (opts->filter == TK_MIP_KAISER || opts->filter == TK_MIP_LANCZOS3 ||
+                        opts->filter == TK_MIP_MITCHELL);
   w.space = cs == TK_COLOR_SRGB ? TK_COLOR_LINEAR : cs;
   tk_image like = *src; /* the output storage: the input's, tagged */
   like.colorspace = cs;
@@ -333,27 +408,46 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     return st;
   out->levels[0].colorspace = like.colorspace;
   out->num_levels = 1;
-  /* the working copy */
-  tk_image in = *src;
-  in.colorspace = cs;
-  st = tk_image_convert_new(ctx, &in, TK_FORMAT_F32, src->channels, w.space,
-                            w.premul ? TK_ALPHA_PREMULTIPLIED : src->alpha, &w0);
-  if (st) goto fail;
-  out->info.nonfinite = fix_nonfinite(&w0, opts->fix_nonfinite);
+  double sum[4];
+  double cov0 = 0;
+  int keep_cov = opts->alpha_coverage > 0 && w.has_alpha;
+  int32_t k0 = 1; /* the first level the loop below makes */
+  /* 8-bit box chains with even sides: level 1 straight from the bytes */
+  if (opts->filter == TK_MIP_BOX && src->format == TK_FORMAT_U8 && levels > 1 && !w.normal &&
+      src->width % 2 == 0 && src->height % 2 == 0 && !opts->from_level0) {
+    tk_image l1;
+    if ((st = tk__image_alloc(ctx, &l1, src->width / 2, src->height / 2, w.nc, TK_FORMAT_F32, 0))) goto fail;
+    box_level1_u8(src, &w, &l1, &out->info, sum, use_threads(ctx, (int64_t)src->width * src->height));
+    if (keep_cov) out->info.coverage = (float)(cov0 = coverage_u8(src, opts->alpha_coverage));
+    clamp_level(&l1, &w);
+    if (keep_cov) keep_coverage(&l1, &w, opts->alpha_coverage, cov0);
+    if ((st = to_output(ctx, &l1, &w, &like, &out->levels[1]))) {
+      tk_image_free(ctx, &l1);
+      goto fail;
+    }
+    out->num_levels = 2;
+    w0 = l1; /* the level the rest is made from */
+    k0 = 2;
+  } else {
+    /* the working copy */
+    tk_image in = *src;
+    in.colorspace = cs;
+    st = tk_image_convert_new(ctx, &in, TK_FORMAT_F32, src->channels, w.space,
+                              w.premul ? TK_ALPHA_PREMULTIPLIED : src->alpha, &w0);
+    if (st) goto fail;
+    analyse(&w0, &w, opts->fix_nonfinite, &out->info, sum);
+  }
   if (out->info.nonfinite && opts->fix_nonfinite)
     tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)out->info.nonfinite);
-  analyse(&w0, &w, &out->info);
   if (w.normal)
     for (int32_t y = 0; y < w0.height; y++)
       for (int32_t x = 0; x < w0.width; x++) {
         float *p = px(&w0, x, y);
         for (int c = 0; c < 3; c++) p[c] = p[c] * 2 - 1;
       }
-  double cov0 = 0;
-  int keep_cov = opts->alpha_coverage > 0 && w.has_alpha;
-  if (keep_cov) out->info.coverage = (float)(cov0 = level_coverage(&w0, &w, opts->alpha_coverage));
+  if (keep_cov && k0 == 1) out->info.coverage = (float)(cov0 = level_coverage(&w0, &w, opts->alpha_coverage));
   prev = w0;
-  for (int32_t k = 1; k < levels; k++) {
+  for (int32_t k = k0; k < levels; k++) {
     tk_image next;
     int32_t lw, lh;
     tk_mip_level_size(src->width, src->height, k, &lw, &lh);
@@ -372,16 +466,8 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     out->num_levels = k + 1;
     if ((st = tk__progress(ctx, (double)k / (levels - 1)))) goto fail;
   }
-  /* the average: the last level is the mean of the whole image for box-like
-   * filters; compute it exactly from level 0 instead */
-  {
-    double sum[4] = {0, 0, 0, 0};
-    for (int32_t y = 0; y < w0.height; y++)
-      for (int32_t x = 0; x < w0.width; x++) {
-        const float *p = px(&w0, x, y);
-        for (int c = 0; c < w.nc; c++) sum[c] += p[c];
-      }
-    double n = (double)w0.width * w0.height;
+  { /* the average of level 0 (alpha-weighted colour, straight) */
+    double n = (double)src->width * src->height;
     int ncol = w.nc - w.has_alpha;
     double alpha_sum = w.has_alpha ? sum[w.nc - 1] : n;
     double denom = w.premul ? alpha_sum : n; /* premultiplied colour: the alpha-weighted mean */

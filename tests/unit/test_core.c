@@ -276,6 +276,29 @@ TEST(convert_srgb_linear) {
   CHECK_NEAR(out[0], 128 / 255.0, 1e-7);
 }
 
+TEST(srgb8_encoder_exact) {
+  /* float linear -> 8-bit sRGB goes through a table, not pow: it must give
+   * the correctly rounded code everywhere, except within float noise of a
+   * rounding boundary */
+  enum { N = 200001 };
+  static float lin[N];
+  static uint8_t code[N];
+  for (int i = 0; i < N; i++) lin[i] = (float)i / (N - 1) * 1.02f - 0.01f; /* a little outside [0,1] too */
+  tk_image s = {lin, N, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
+  tk_image d = {code, N, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_image_convert(NULL, &s, &d));
+  int wrong = 0;
+  for (int i = 0; i < N; i++) {
+    double x = lin[i] < 0 ? 0 : lin[i] > 1 ? 1 : lin[i];
+    double e = srgb_inv_ref(x) * 255;
+    int want = (int)floor(e + 0.5);
+    if (code[i] != want && fabs(e - floor(e) - 0.5) > 1e-4) {
+      if (!wrong++) fprintf(stderr, "  x=%.9g: code %d, exact %.6f\n", x, code[i], e);
+    }
+  }
+  CHECK_INT(wrong, 0);
+}
+
 TEST(convert_alpha) {
   float px[4] = {0.8f, 0.4f, 0.2f, 0.5f}, out[4], back[4];
   convert1(px, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT, out, 4, TK_FORMAT_F32,

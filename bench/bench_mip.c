@@ -1,0 +1,44 @@
+/* The in-memory mip chain: megapixels of level 0 per second, one core and
+ * all cores, beside a memcpy of the chain's bytes (the bandwidth floor).
+ * usage: bench_mip IMAGE [filter...] */
+#include "bench_util.h"
+#include "texkit/texkit.h"
+
+int main(int argc, char **argv) {
+  if (argc < 2) return 2;
+  tk_ctx ctx;
+  tk_ctx_init(&ctx);
+  tk_image img;
+  if (tk_image_read(&ctx, argv[1], &img)) return 1;
+  if (img.colorspace == TK_COLOR_UNKNOWN) img.colorspace = TK_COLOR_SRGB;
+  double mp = (double)img.width * img.height / 1e6;
+  /* the floor: every level's bytes read once and written once */
+  size_t bytes = 0;
+  for (int k = 0, n = tk_mip_level_count(img.width, img.height, 1); k < n; k++) {
+    int32_t w, h;
+    tk_mip_level_size(img.width, img.height, k, &w, &h);
+    bytes += (size_t)w * h * img.channels * tk_format_size(img.format);
+  }
+  double floor = bench_memcpy_floor(bytes);
+  printf("%s: %dx%d x%d %s; chain %.1f MB, memcpy floor %.1f ms\n", argv[1], img.width, img.height,
+         img.channels, tk_format_name(img.format), bytes / 1e6, floor * 1e3);
+  printf("%-10s %8s %10s %10s %10s %10s\n", "filter", "threads", "ms", "MP/s", "MP/s/core", "x floor");
+  const char *filters[] = {"box", "lanczos3", "kaiser"};
+  int nf = argc > 2 ? argc - 2 : 3;
+  for (int i = 0; i < nf; i++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    tk_mip_filter_parse(argc > 2 ? argv[2 + i] : filters[i], &o.filter);
+    for (int threads = 1; threads <= 2; threads++) {
+      ctx.threads = threads;
+      tk_mip_chain c = {0};
+      double t;
+      BENCH_BEST(3, t, { tk_mip_chain_free(&ctx, &c); tk_mip_build(&ctx, &img, &o, &c); });
+      printf("%-10s %8d %10.1f %10.1f %10.1f %10.1f\n", tk_mip_filter_name(o.filter), threads, t * 1e3, mp / t,
+             mp / t / threads, t / floor);
+      tk_mip_chain_free(&ctx, &c);
+    }
+  }
+  tk_image_free(&ctx, &img);
+  return 0;
+}
