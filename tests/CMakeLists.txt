@@ -4,6 +4,8 @@ function(tk_unit_test exe)
   add_executable(${exe} unit/${exe}.c)
   target_link_libraries(${exe} PRIVATE ${ARGN} m)
   target_include_directories(${exe} PRIVATE unit)
+  # re-read the cases whenever the source changes
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS unit/${exe}.c)
   file(STRINGS unit/${exe}.c lines REGEX "^TEST\\(")
   foreach(line IN LISTS lines)
     string(REGEX REPLACE "^TEST\\(([a-z0-9_]+)\\).*" "\\1" name "${line}")
@@ -45,6 +47,11 @@ endif()
 set_tests_properties(fuzz.obj_replay fuzz.mtl_replay PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
   set_tests_properties(cli.texconv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+if(TARGET texmip AND TEXKIT_WITH_OIIO)
+  add_test(NAME cli.texmip COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texmip.sh
+           $<TARGET_FILE:texmip> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.texmip PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
 # the core is pure C, whatever else is built

@@ -100,11 +100,12 @@ static int contact_sheet(cli *c, const tk_mip_chain *ch, const char *path) {
 static int up_to_date(cli *c, const opts *o, const char *in, const char *out) {
   struct stat si, so;
   if (stat(in, &si) || stat(out, &so) || so.st_mtime < si.st_mtime) return 0;
-  char sig[512];
+  char sig[600], want[600];
   tk_ctx quiet = c->ctx;
   quiet.log = NULL;
-  if (tk_image_read_attribute(&quiet, out, "texkit:options", sig, sizeof sig)) return 0;
-  return !strcmp(sig, o->signature);
+  if (tk_image_read_attribute(&quiet, out, "Software", sig, sizeof sig)) return 0;
+  snprintf(want, sizeof want, "texkit %s : %s", tk_version(), o->signature);
+  return !strcmp(sig, want);
 }
 
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
@@ -256,8 +257,8 @@ int main(int argc, char **argv) {
   if (o.separate && !o.out_dir) cli_usage_error(&c, "--separate goes with --out-dir; with -o, put %%d in the name");
   const char *type = o.type ? o.type : "tx";
   snprintf(o.signature, sizeof o.signature,
-           "texkit %s filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s",
-           tk_version(), tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
+           "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s",
+           tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format));
   if (o.out_dir) {

@@ -355,8 +355,9 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
     spec.attribute("oiio:AverageColor", avg);
     spec.attribute("oiio:SHA-1", hash);
     spec.attribute("ImageDescription", "SHA-1=" + hash + " oiio:AverageColor=" + avg);
-    if (opts->options) spec.attribute("texkit:options", opts->options);
-    spec.attribute("Software", std::string("texkit ") + tk_version());
+    // the options go where maketx keeps its command line, which TIFF and EXR both hold
+    spec.attribute("Software", std::string("texkit ") + tk_version() +
+                                   (opts->options ? std::string(" : ") + opts->options : std::string()));
     ok = out->open(tmp, spec, k == 0 ? ImageOutput::Create
                               : as_subimages ? ImageOutput::AppendSubimage : ImageOutput::AppendMIPLevel) &&
          write_rows(ctx, out.get(), spec, preps[k].img, (double)k / chain->num_levels,

@@ -74,7 +74,9 @@ typedef struct tk_mip_write_opts {
   tk_format format;        /* storage; NONE: the chain's (EXR: half for 8/16-bit) */
   const char *compression; /* NULL: zip (EXR, TIFF) */
   int tile_size;           /* 0: 64 */
-  const char *options;     /* recorded as "texkit:options" (up-to-date checks) */
+  const char *options;     /* recorded in "Software" as "texkit VERSION : options"
+                              (as maketx records its command line), for
+                              up-to-date checks */
 } tk_mip_write_opts;
 
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# texmip run as a user runs it. usage: texmip.sh TEXMIP DATA_DIR TMP
+# Checks what OpenImageIO's own iinfo says of the files, when it is there.
+set -u
+tool=$1 data=$2 tmp=$3/cli-texmip.$$
+rm -rf "$tmp"; mkdir -p "$tmp"
+fails=0 passes=0
+ok()   { passes=$((passes + 1)); }
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+expect() {
+  local want=$1; shift; shift
+  "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+  local got=$?
+  out=$(cat "$tmp/out"); err=$(cat "$tmp/err")
+  [ "$got" -eq "$want" ] && ok || fail "exit $got, wanted $want: $* (stderr: $err)"
+}
+has() { case "$1" in *"$2"*) ok ;; *) fail "'$2' not in: $1" ;; esac; }
+
+expect 0 -- "$tool" --help; has "$out" "usage: texmip"; has "$out" "--alpha-coverage"
+expect 0 -- "$tool" -V; has "$out" "texmip (texkit)"
+expect 2 -- "$tool";                             has "$err" "no input"
+expect 2 -- "$tool" --filter gauss a.png -o b.tx; has "$err" "--filter wants"
+expect 2 -- "$tool" --wrap tile a.png -o b.tx;    has "$err" "--wrap wants"
+expect 2 -- "$tool" --alpha-coverage 2 a.png -o b.tx; has "$err" "between 0 and 1"
+expect 2 -- "$tool" --separate a.png -o b.tx;     has "$err" "--separate goes with --out-dir"
+
+# a mip-mapped .tx that OpenImageIO reads as one texture, with every level
+expect 0 -- "$tool" --wrap repeat "$data/checker.png" -o "$tmp/checker.tx"
+has "$out" "8 levels"
+if command -v iinfo >/dev/null; then
+  info=$(iinfo -v "$tmp/checker.tx")
+  has "$info" "MIP-map levels: 128x128 64x64 32x32 16x16 8x8 4x4 2x2 1x1"
+  has "$info" 'wrapmodes: "periodic,periodic"'
+  has "$info" 'textureformat: "Plain Texture"'
+  has "$info" "tile size: 64 x 64"
+  # an odd-sized, alpha EXR
+  expect 0 -- "$tool" --filter lanczos3 "$data/cutout.png" -o "$tmp/cutout.exr"
+  info=$(iinfo -v "$tmp/cutout.exr")
+  has "$info" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
+  has "$info" "half openexr"
+  expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/cutout.dds"
+  has "$(iinfo -v "$tmp/cutout.dds")" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
+fi
+# separate level files, a contact sheet, JSON
+expect 0 -- "$tool" --data "$data/height.png" -o "$tmp/h_%d.png" --contact-sheet "$tmp/sheet.png"
+[ -s "$tmp/h_0.png" ] && [ -s "$tmp/h_7.png" ] && [ ! -e "$tmp/h_8.png" ] && ok || fail "separate levels not 0..7"
+[ -s "$tmp/sheet.png" ] && ok || fail "no contact sheet"
+expect 0 -- "$tool" --json --normal-map "$data/checker.png" -o "$tmp/n.tx"
+python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["levels"]==8 and d["colorspace"]=="data"' "$out" && ok || fail "--json: $out"
+# -u: the second run skips; other options or a newer input do not
+expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"
+expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "up to date"
+expect 0 -- "$tool" -u --filter kaiser "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "7 levels"
+# a batch into a folder
+expect 0 -- "$tool" -q --out-dir "$tmp/batch" -t dds "$data/checker.png" "$data/cutout.png"
+[ -s "$tmp/batch/checker.dds" ] && [ -s "$tmp/batch/cutout.dds" ] && ok || fail "batch outputs missing"
+
+# bad inputs: a message naming the file, exit 1, nothing written
+: > "$tmp/empty.png"
+expect 1 -- "$tool" "$tmp/empty.png" -o "$tmp/e.tx"; has "$err" "texmip: $tmp/empty.png:"
+[ -e "$tmp/e.tx" ] && fail "output written for a bad input" || ok
+expect 1 -- "$tool" --normal-map "$data/height.png" -o "$tmp/hn.tx"; has "$err" "normal map needs 3"
+[ -e "$tmp/hn.tx" ] && fail "output written for a refused input" || ok
+expect 1 -- "$tool" "$data/checker.png" -o "$tmp/x.png"; has "$err" "mip-mapped files are"
+ls -a "$tmp" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
+
+rm -rf "$tmp"
+echo "texmip cli: $passes passed, $fails failed"
+[ "$fails" -eq 0 ]
