@@ -5,17 +5,18 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 shared=${TK_SHARED_DATA:-$(cd .. && pwd)/shared/data}
-scripts/setup.sh build >/dev/null
-peers=(openimageio-tools)
+peers=(openimageio-tools libnvtt-bin libstb-dev bc)
 missing=()
 for p in "${peers[@]}"; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p"); done
 [ ${#missing[@]} -eq 0 ] || { apt-get update -qq; DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null; }
+scripts/setup.sh build >/dev/null
 data=build/bench-data
 mkdir -p "$data"
 # 4096x4096 RGBA8 PNG and RGB8, from the photos (made once)
 [ -s "$data/photo4k_rgba.png" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 4096x4096 \
     --ch R,G,B,A=1.0 -d uint8 -o "$data/photo4k_rgba.png"
 [ -s "$data/photo4k_rgb.jpg" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 4096x4096 -o "$data/photo4k_rgb.jpg"
+[ -s "$data/photo8k_rgb.png" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 8192x8192 -d uint8 -o "$data/photo8k_rgb.png"
 [ -s "$data/photo4k_rgba.exr" ] || oiiotool "$data/photo4k_rgba.png" --colorconvert sRGB linear -d float -o "$data/photo4k_rgba.exr"
 
 # best of 3 wall-clock seconds of a command
@@ -39,4 +40,37 @@ if [ "$what" = all ] || [ "$what" = io ]; then
   t_oiio=$(wall oiiotool "$data/photo4k_rgba.png" --colorconvert sRGB linear -d half -o /tmp/bench_oiio.exr)
   printf "texconv %.2f s   oiiotool %.2f s   ratio oiiotool/texconv %.2f\n" "$t_tk" "$t_oiio" "$(echo "$t_oiio / $t_tk" | bc -l)"
   rm -f /tmp/bench_tk.exr /tmp/bench_oiio.exr
+fi
+
+if [ "$what" = all ] || [ "$what" = mip ]; then
+  echo
+  echo "== mip chain in memory (4096^2 RGBA8 sRGB, alpha-weighted; MP/s of level 0)"
+  build/bench/bench_mip "$data/photo4k_rgba.png" box lanczos3 kaiser
+  [ -x build/bench/bench_stb ] && build/bench/bench_stb "$data/photo4k_rgba.png"
+  echo
+  echo "== mip chain end to end: file in -> mip-mapped file out (best of 2, s)"
+  printf "%-22s %-26s %9s %9s %9s\n" input job texmip peer "peer/ours"
+  run_pair() { # label input ours... -- peer...
+    local label=$1 input=$2; shift 2
+    local ours=() peer=()
+    while [ "$1" != "--" ]; do ours+=("$1"); shift; done; shift
+    peer=("$@")
+    local a b best=999
+    a=$(wall2 "${ours[@]}"); b=$(wall2 "${peer[@]}")
+    printf "%-22s %-26s %9.2f %9.2f %9.2f\n" "$(basename "$input")" "$label" "$a" "$b" "$(echo "$b / $a" | bc -l)"
+  }
+  wall2() { local best=999999; for _ in 1 2; do local t0 t1; t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N);
+            best=$(echo "$t1 - $t0" | bc -l | awk -v b="$best" '{print ($1 < b) ? $1 : b}'); done; echo "$best"; }
+  for f in photo4k_rgba.png photo8k_rgb.png photo4k_rgba.exr; do
+    in="$data/$f"
+    run_pair "box -> .tx vs maketx" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.tx -- maketx --filter box "$in" -o /tmp/b_mk.tx
+    run_pair "lanczos3 -> .tx vs maketx" "$in" build/tools/texmip -q --filter lanczos3 "$in" -o /tmp/b_tk.tx -- maketx --filter lanczos3 "$in" -o /tmp/b_mk.tx
+    case "$f" in *.png)
+      run_pair "box -> .dds vs nvcompress" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.dds -- nvcompress -rgb -nocuda "$in" /tmp/b_nv.dds ;;
+    esac
+  done
+  echo
+  echo "decode alone (the floor for end to end):"
+  build/bench/bench_io "$data/photo4k_rgba.png" "$data/photo8k_rgb.png" "$data/photo4k_rgba.exr" 2>/dev/null | grep -E "input|read"
+  rm -f /tmp/b_tk.tx /tmp/b_mk.tx /tmp/b_tk.dds /tmp/b_nv.dds
 fi

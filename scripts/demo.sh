@@ -15,5 +15,14 @@ bin=build/tools
 "$bin/texconv" -q --out-dir "$out/converted" -t exr data/checker.png data/cutout.png
 "$bin/texconv" --json --out-dir "$out/converted" data/*.png data/*.exr data/*.obj > "$out/report.json"
 
+# 2. mip chains: a mip-mapped .tx per image, level files and a contact sheet
+"$bin/texmip" --out-dir "$out/mip" --wrap repeat data/checker.png | tee -a "$out/report.txt"
+"$bin/texmip" --out-dir "$out/mip" -t exr --alpha-coverage 0.5 data/cutout.png | tee -a "$out/report.txt"
+"$bin/texmip" --data --wrap repeat data/height.png -o "$out/mip/height.tx" | tee -a "$out/report.txt"
+"$bin/texmip" -q data/cutout.png -o "$out/mip/cutout.dds"
+"$bin/texmip" -q --filter lanczos3 data/checker.png -o "$out/mip/checker_level%d.png" \
+    --contact-sheet "$out/mip/checker_levels.png"
+"$bin/texmip" -q data/cutout.png -o "$out/mip/cutout.tx" --contact-sheet "$out/mip/cutout_levels.png"
+
 echo
 echo "demo: wrote $(find "$out" -type f | wc -l) files to $out (report: $out/report.txt)"

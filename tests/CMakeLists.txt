@@ -65,3 +65,12 @@ if(NOT TEXKIT_SANITIZE)
 endif()
 tk_unit_test(test_mip texkit::core)
 tk_unit_test(test_mipio texkit::texkit)
+
+# OpenImageIO's texture system reads our mip-mapped files (C++: its API is)
+if(TEXKIT_WITH_OIIO)
+  add_executable(test_oiio_texture unit/test_oiio_texture.cpp)
+  target_link_libraries(test_oiio_texture PRIVATE texkit::texkit PkgConfig::OIIO)
+  add_test(NAME oiio.texture_system COMMAND test_oiio_texture)
+  set_tests_properties(oiio.texture_system PROPERTIES
+    ENVIRONMENT "TK_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;${TK_SANITIZER_ENV}")
+endif()

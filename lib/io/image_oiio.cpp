@@ -329,9 +329,16 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
   static const char *wrap_oiio[] = {"clamp", "periodic", "mirror"};
   std::string wraps = std::string(wrap_oiio[opts->wrap_s]) + "," + wrap_oiio[opts->wrap_t];
   const tk_mip_info &info = chain->info;
-  char avg[128];
-  std::snprintf(avg, sizeof avg, "%.6g,%.6g,%.6g,%.6g", info.average[0], info.average[1], info.average[2],
-                info.average[3]);
+  // one value per channel, as maketx writes it (grey: its value; alpha last)
+  const tk_image &l0c = chain->levels[0];
+  const int ncol = l0c.channels - (l0c.alpha != TK_ALPHA_NONE);
+  std::string avg;
+  for (int c = 0; c < l0c.channels; c++) {
+    float v = c < ncol ? info.average[ncol == 1 ? 0 : c] : info.average[3];
+    char num[32];
+    std::snprintf(num, sizeof num, "%s%.6g", c ? "," : "", v);
+    avg += num;
+  }
   std::vector<prepared> preps(chain->num_levels);
   tk_status s = TK_OK;
   for (int k = 0; k < chain->num_levels && !s; k++)
@@ -354,7 +361,7 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
     spec.attribute("wrapmodes", wraps);
     spec.attribute("oiio:AverageColor", avg);
     spec.attribute("oiio:SHA-1", hash);
-    spec.attribute("ImageDescription", "SHA-1=" + hash + " oiio:AverageColor=" + avg);
+    spec.attribute("ImageDescription", "oiio:SHA-1=" + hash + " oiio:AverageColor=" + avg);
     // the options go where maketx keeps its command line, which TIFF and EXR both hold
     spec.attribute("Software", std::string("texkit ") + tk_version() +
                                    (opts->options ? std::string(" : ") + opts->options : std::string()));

@@ -79,13 +79,14 @@ TEST(tx_every_level) {
   CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", buf, sizeof buf));
   CHECK(!strcmp(buf, "Plain Texture"));
   /* the SHA-1 of level 0's pixels in the TIFF description, as maketx writes
-   * it ("SHA-1=<40 hex digits>"; OpenImageIO's reader consumes the field) */
+   * it ("oiio:SHA-1=<40 hex digits>"; OpenImageIO's reader consumes the field) */
   char h1[41], h2[41];
   CHECK(file_sha1(p, h1));
   CHECK_OK(tk_image_read_attribute(NULL, p, "oiio:AverageColor", buf, sizeof buf));
-  float avg[4];
-  CHECK(sscanf(buf, "%f,%f,%f,%f", &avg[0], &avg[1], &avg[2], &avg[3]) == 4);
+  float avg[5];
+  CHECK(sscanf(buf, "%f,%f,%f,%f,%f", &avg[0], &avg[1], &avg[2], &avg[3], &avg[4]) == 4); /* RGBA: 4 */
   CHECK_NEAR(avg[3], c.info.average[3], 1e-5);
+  CHECK_NEAR(avg[0], c.info.average[0], 1e-5);
   CHECK_STATUS(tk_image_read_attribute(NULL, p, "no-such-thing", buf, sizeof buf), TK_ERR_NOT_FOUND);
   /* the hash follows the pixels */
   ((uint8_t *)c.levels[0].data)[5] ^= 1;

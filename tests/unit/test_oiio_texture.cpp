@@ -1,0 +1,88 @@
+// OpenImageIO's texture system reads texmip's files as one mip-mapped
+// texture: every level's texels as we made them, the texture format and our
+// wrap modes. C++ because that API is C++.
+#include "texkit/texkit.h"
+
+#include <OpenImageIO/texture.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+using namespace OIIO;
+
+static int failures = 0;
+#define EXPECT(cond)                                                           \
+  do {                                                                         \
+    if (!(cond)) {                                                             \
+      std::fprintf(stderr, "%s:%d: EXPECT(%s) failed\n", __FILE__, __LINE__, #cond); \
+      failures++;                                                              \
+    }                                                                          \
+  } while (0)
+
+static int check_file(const char *path, const tk_mip_chain &c, const char *wraps) {
+  TextureSystem *ts = TextureSystem::create(false);
+  ustring name(path);
+  int nlevels = 0;
+  // the levels the texture system sees, and their texels
+  for (int k = 0; k < c.num_levels; k++) {
+    const tk_image &l = c.levels[k];
+    std::vector<unsigned char> texels((size_t)l.width * l.height * l.channels);
+    TextureOpt opt;
+    bool ok = ts->get_texels(name, opt, k, 0, l.width, 0, l.height, 0, 1, 0, l.channels, TypeDesc::UINT8,
+                             texels.data());
+    EXPECT(ok);
+    if (!ok) {
+      std::fprintf(stderr, "  %s level %d: %s\n", path, k, ts->geterror().c_str());
+      break;
+    }
+    nlevels++;
+    bool same = true;
+    for (int y = 0; y < l.height && same; y++)
+      same = !std::memcmp(texels.data() + (size_t)y * l.width * l.channels, tk_image_row(&l, y),
+                          (size_t)l.width * l.channels);
+    if (!same) std::fprintf(stderr, "  %s level %d: texels differ\n", path, k);
+    EXPECT(same);
+  }
+  EXPECT(nlevels == c.num_levels);
+  ustring fmt;
+  EXPECT(ts->get_texture_info(name, 0, ustring("textureformat"), TypeDesc::STRING, &fmt) &&
+         fmt == "Plain Texture");
+  ustring w;
+  EXPECT(ts->get_texture_info(name, 0, ustring("wrapmodes"), TypeDesc::STRING, &w) && w == wraps);
+  TextureSystem::destroy(ts);
+  return 0;
+}
+
+int main() {
+  // a 90x60 RGBA image with straight alpha: 7 levels down to 1x1
+  tk_image img;
+  if (tk_image_alloc(nullptr, &img, 90, 60, 4, TK_FORMAT_U8)) return 1;
+  img.colorspace = TK_COLOR_SRGB;
+  img.alpha = TK_ALPHA_STRAIGHT;
+  auto *p = static_cast<unsigned char *>(img.data);
+  for (int i = 0; i < 90 * 60; i++)
+    for (int c = 0; c < 4; c++) p[4 * i + c] = (unsigned char)(c == 3 ? 255 : (i * (7 + c * 5)) & 0xff);
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.filter = TK_MIP_LANCZOS3;
+  o.wrap_s = TK_WRAP_REPEAT;
+  tk_mip_chain c;
+  if (tk_mip_build(nullptr, &img, &o, &c)) return 1;
+  const char *t = std::getenv("TK_TEST_TMP");
+  std::string path = std::string(t && *t ? t : "/tmp") + "/oiio-texture-" + std::to_string(getpid()) + ".tx";
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.wrap_s = TK_WRAP_REPEAT;
+  wo.wrap_t = TK_WRAP_CLAMP;
+  EXPECT(tk_mip_write(nullptr, path.c_str(), &c, &wo) == TK_OK);
+  check_file(path.c_str(), c, "periodic,clamp");
+  unlink(path.c_str());
+  tk_mip_chain_free(nullptr, &c);
+  tk_image_free(nullptr, &img);
+  std::fprintf(stderr, "oiio texture system: %s\n", failures ? "FAILED" : "ok");
+  return failures ? 1 : 0;
+}
