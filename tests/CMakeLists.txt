@@ -71,6 +71,9 @@ if(TEXKIT_WITH_OIIO)
   add_executable(test_oiio_texture unit/test_oiio_texture.cpp)
   target_link_libraries(test_oiio_texture PRIVATE texkit::texkit PkgConfig::OIIO)
   add_test(NAME oiio.texture_system COMMAND test_oiio_texture)
+  # OpenImageIO 2.4 deletes its TextureSystemImpl through the base class with
+  # a sized delete (ASan: new-delete-type-mismatch inside TextureSystem::destroy);
+  # that one check is off for this test only
   set_tests_properties(oiio.texture_system PROPERTIES
-    ENVIRONMENT "TK_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;${TK_SANITIZER_ENV}")
+    ENVIRONMENT "TK_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1;ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1:new_delete_type_mismatch=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()

@@ -304,7 +304,10 @@ static int box_level1_u8(const tk_image *src, const work *w, tk_image *l1, tk_mi
     lut[i] = w->space == TK_COLOR_LINEAR && !w->data ? tk_srgb_to_linear(alut[i]) : alut[i];
   }
   int32_t ow = l1->width, oh = l1->height;
-  int constant = 1, opaque = 1, mono = ncol >= 3;
+  /* can_mono is read inside the parallel loop; mono is its reduction, whose
+   * private copies start at 1 whatever it held before */
+  const int can_mono = ncol >= 3;
+  int constant = 1, opaque = 1, mono = can_mono;
   const uint8_t *first = tk_image_row(src, 0);
   double s[4] = {0, 0, 0, 0};
 #ifdef _OPENMP
@@ -315,7 +318,7 @@ static int box_level1_u8(const tk_image *src, const work *w, tk_image *l1, tk_mi
     const uint8_t *r0 = tk_image_row(src, 2 * y), *r1 = tk_image_row(src, 2 * y + 1);
     float *d = tk_image_row(l1, y);
     double rs[4] = {0, 0, 0, 0};
-    int row_const = 1, row_opaque = 1, row_mono = mono;
+    int row_const = 1, row_opaque = 1, row_mono = can_mono;
     for (int32_t x = 0; x < ow; x++) {
       const uint8_t *q[4] = {r0 + (size_t)(2 * x) * nc, r0 + (size_t)(2 * x + 1) * nc,
                              r1 + (size_t)(2 * x) * nc, r1 + (size_t)(2 * x + 1) * nc};
