@@ -263,6 +263,17 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
   float *out = in + w * 4;
   srgb8_encoder *encoder = NULL;
   const srgb8_encoder *enc = NULL;
+  /* the common input of filtering: 8-bit with alpha to float premultiplied,
+   * through the curve or not */
+  const int u8_premul = src->format == TK_FORMAT_U8 && dst->format == TK_FORMAT_F32 &&
+                        src->channels == dst->channels && p.src_has_a && p.dst_has_a && p.premul &&
+                        !p.unpremul && !p.matrix && !p.from_linear;
+  float clut[256], alut[256];
+  if (u8_premul)
+    for (int i = 0; i < 256; i++) {
+      alut[i] = (float)i * (1.0f / 255.0f);
+      clut[i] = p.to_linear ? tk_srgb_to_linear(alut[i]) : alut[i];
+    }
   /* the common output of filtering: same layout, float, at most an
    * unpremultiply before the curve */
   const int fast_to_srgb8 = src->format == TK_FORMAT_F32 && src->channels == dst->channels &&
@@ -290,6 +301,28 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
       memcpy(drow, srow, tk_image_row_bytes(src));
       continue;
     }
+    if (enc && fast_to_srgb8) { /* float linear (premultiplied) -> 8-bit sRGB straight */
+      const float *f = srow;
+      uint8_t *b = drow;
+      const int dc = dst->channels, ncol = p.dst_nc, ha = p.dst_has_a;
+      for (size_t x = 0; x < w; x++, f += dc, b += dc) {
+        float a = ha ? f[ncol] : 1.0f, inv = p.unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
+        for (int c = 0; c < ncol; c++) b[c] = srgb8_encode(enc, f[c] * inv);
+        if (ha) b[ncol] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
+      }
+      continue;
+    }
+    if (u8_premul) { /* 8-bit -> float (linear) premultiplied: tables, one multiply */
+      const uint8_t *b = srow;
+      float *f = drow;
+      const int sc = src->channels, ncol = p.src_nc;
+      for (size_t x = 0; x < w; x++, b += sc, f += sc) {
+        float a = alut[b[ncol]];
+        for (int c = 0; c < ncol; c++) f[c] = clut[b[c]] * a;
+        f[ncol] = a;
+      }
+      continue;
+    }
     decode_row(src, srow, in);
     if (same_layout) {
       encode_row(dst, in, drow);
@@ -305,17 +338,6 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
           in[k] = lut[b[k]];
         }
       pp.to_linear = 0;
-    }
-    if (enc && fast_to_srgb8) { /* float linear (premultiplied) -> 8-bit sRGB straight */
-      const float *f = srow;
-      uint8_t *b = drow;
-      const int dc = dst->channels, ncol = p.dst_nc, ha = p.dst_has_a;
-      for (size_t x = 0; x < w; x++, f += dc, b += dc) {
-        float a = ha ? f[ncol] : 1.0f, inv = p.unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
-        for (int c = 0; c < ncol; c++) b[c] = srgb8_encode(enc, f[c] * inv);
-        if (ha) b[ncol] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
-      }
-      continue;
     }
     if (enc) pp.from_linear = 0; /* the encoder applies the curve exactly */
     for (size_t x = 0; x < w; x++)

@@ -56,9 +56,40 @@ static int use_threads(const tk_ctx *ctx, int64_t work) {
   return t;                   /* 0: the OpenMP default (all cores) */
 }
 
+/* The weighted sum of one output row, for a channel count known when
+ * compiled (the channels of a texel then sit in one vector register). */
+#define TK_PASS_H_ROW(NC)                                                      \
+  static void pass_h_row_##NC(const float *s, float *d, const tk__axis *ax) {  \
+    const int taps = ax->taps;                                                 \
+    for (int32_t x = 0; x < ax->dst; x++) {                                    \
+      const int32_t *idx = &ax->index[(size_t)x * taps];                       \
+      const float *w = &ax->weight[(size_t)x * taps];                          \
+      float acc[NC] = {0};                                                     \
+      for (int t = 0; t < taps; t++) {                                         \
+        const float *p = s + (size_t)idx[t] * NC;                              \
+        const float wt = w[t];                                                 \
+        for (int c = 0; c < NC; c++) acc[c] += wt * p[c];                      \
+      }                                                                        \
+      for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];             \
+    }                                                                          \
+  }
+TK_PASS_H_ROW(1)
+TK_PASS_H_ROW(2)
+TK_PASS_H_ROW(3)
+TK_PASS_H_ROW(4)
+
 static void pass_h(const float *src, size_t sstride, float *dst, size_t dstride, int32_t rows,
                    int nc, const tk__axis *ax, int minmax, int threads) {
   const int taps = ax->taps;
+  if (!minmax) {
+    void (*row)(const float *, float *, const tk__axis *) =
+        nc == 1 ? pass_h_row_1 : nc == 2 ? pass_h_row_2 : nc == 3 ? pass_h_row_3 : pass_h_row_4;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1)
+#endif
+    for (int32_t y = 0; y < rows; y++) row(src + (size_t)y * sstride, dst + (size_t)y * dstride, ax);
+    return;
+  }
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1)
 #endif
