@@ -1,5 +1,5 @@
 /* Image I/O and conversion throughput, in process, beside a memcpy of the
- * same bytes. usage: bench_io IMAGE... */
+ * same bytes. usage: bench_io [--read-only] IMAGE... */
 #include "bench_util.h"
 #include "texkit/texkit.h"
 
@@ -7,7 +7,8 @@ int main(int argc, char **argv) {
   tk_ctx ctx;
   tk_ctx_init(&ctx);
   printf("%-28s %-22s %9s %9s %9s\n", "input", "step", "ms", "MP/s", "x memcpy");
-  for (int i = 1; i < argc; i++) {
+  int read_only = argc > 1 && !strcmp(argv[1], "--read-only");
+  for (int i = 1 + read_only; i < argc; i++) {
     const char *name = strrchr(argv[i], '/') ? strrchr(argv[i], '/') + 1 : argv[i];
     tk_image img = {0}, lin = {0};
     double t;
@@ -16,6 +17,10 @@ int main(int argc, char **argv) {
     size_t bytes = tk_image_row_bytes(&img) * (size_t)img.height;
     double floor = bench_memcpy_floor(bytes);
     printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "read (decode)", t * 1e3, mp / t, t / floor);
+    if (read_only) {
+      tk_image_free(&ctx, &img);
+      continue;
+    }
     if (img.colorspace == TK_COLOR_UNKNOWN) img.colorspace = TK_COLOR_SRGB;
     BENCH_BEST(3, t, { tk_image_free(&ctx, &lin);
       tk_image_convert_new(&ctx, &img, TK_FORMAT_F32, img.channels, TK_COLOR_LINEAR, img.alpha, &lin); });

@@ -71,6 +71,6 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
   done
   echo
   echo "decode alone (the floor for end to end):"
-  build/bench/bench_io "$data/photo4k_rgba.png" "$data/photo8k_rgb.png" "$data/photo4k_rgba.exr" 2>/dev/null | grep -E "input|read"
+  build/bench/bench_io --read-only "$data/photo4k_rgba.png" "$data/photo8k_rgb.png" "$data/photo4k_rgba.exr"
   rm -f /tmp/b_tk.tx /tmp/b_mk.tx /tmp/b_tk.dds /tmp/b_nv.dds
 fi

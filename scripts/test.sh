@@ -34,7 +34,7 @@ run() { # name build-dir cmake-args...
 mkdir -p build build-asan build-core
 run "normal build" build
 run "sanitizers (ASan+UBSan)" build-asan -DTEXKIT_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug
-run "bridges off (pure core)" build-core -DTEXKIT_WITH_OIIO=OFF -DTEXKIT_WITH_OCIO=OFF -DTEXKIT_WITH_OPENMESH=OFF
+run "bridges off (pure core)" build-core -DTEXKIT_WITH_OIIO=OFF -DTEXKIT_WITH_OCIO=OFF -DTEXKIT_WITH_OPENMESH=OFF -DTEXKIT_WITH_OPENEXR=OFF
 
 if command -v clang >/dev/null && [ -z "${TK_NO_FUZZ:-}" ]; then
   echo "== libFuzzer (OBJ and MTL readers, ${TK_FUZZ_SECONDS:-20} s each)"

@@ -426,6 +426,18 @@ tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *im
   return guarded(ctx, path, [&] { return write_impl(ctx, path, image, opts); });
 }
 
+// The SHA-1 of an image's pixels as maketx computes it (for the EXR writer).
+tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]) {
+  out[0] = 0;
+  return guarded(ctx, "sha-1", [&] {
+    ImageSpec hs(img->width, img->height, img->channels, to_typedesc(img->format));
+    ImageBuf buf(hs, img->data);
+    std::string h = ImageBufAlgo::computePixelHashSHA1(buf);
+    std::snprintf(out, 41, "%s", h.c_str());
+    return TK_OK;
+  });
+}
+
 tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                              const tk_mip_write_opts *opts) {
   return guarded(ctx, path, [&] { return write_mip_impl(ctx, path, chain, opts); });

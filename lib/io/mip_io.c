@@ -6,6 +6,8 @@
 #include <string.h>
 
 tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain);
+tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                        const tk_mip_write_opts *opts);
 tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                              const tk_mip_write_opts *opts);
 
@@ -26,6 +28,9 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   char ext[8];
   tk__extension(path, ext, sizeof ext);
   if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain);
+#if TK_HAVE_OPENEXR
+  if (!strcmp(ext, "exr")) return tk__exr_write(ctx, path, chain, opts);
+#endif
 #if TK_HAVE_OIIO
   return tk__mip_write_oiio(ctx, path, chain, opts);
 #else

@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/texture.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -81,6 +82,48 @@ int main() {
   EXPECT(tk_mip_write(nullptr, path.c_str(), &c, &wo) == TK_OK);
   check_file(path.c_str(), c, "periodic,clamp");
   unlink(path.c_str());
+  tk_mip_chain_free(nullptr, &c);
+  tk_image_free(nullptr, &img);
+
+  // a float, premultiplied chain as EXR (OpenEXR's C API): the texture
+  // system's texels of every level match ours to half precision
+  if (tk_image_alloc(nullptr, &img, 70, 50, 4, TK_FORMAT_F32)) return 1;
+  img.colorspace = TK_COLOR_LINEAR;
+  img.alpha = TK_ALPHA_PREMULTIPLIED;
+  auto *f = static_cast<float *>(img.data);
+  for (int i = 0; i < 70 * 50; i++) {
+    float a = (i % 5) / 4.0f;
+    for (int ch = 0; ch < 3; ch++) f[4 * i + ch] = a * (float)((i * (3 + ch)) % 17) / 4;
+    f[4 * i + 3] = a;
+  }
+  if (tk_mip_build(nullptr, &img, &o, &c)) return 1;
+  std::string exr = std::string(t && *t ? t : "/tmp") + "/oiio-texture-" + std::to_string(getpid()) + ".exr";
+  wo.wrap_t = TK_WRAP_MIRROR;
+  EXPECT(tk_mip_write(nullptr, exr.c_str(), &c, &wo) == TK_OK);
+  TextureSystem *ts = TextureSystem::create(false);
+  ustring name(exr);
+  for (int k = 0; k < c.num_levels; k++) {
+    const tk_image &l = c.levels[k];
+    std::vector<float> texels((size_t)l.width * l.height * 4);
+    TextureOpt opt;
+    bool ok = ts->get_texels(name, opt, k, 0, l.width, 0, l.height, 0, 1, 0, 4, TypeDesc::FLOAT, texels.data());
+    EXPECT(ok);
+    if (!ok) break;
+    double worst = 0;
+    for (int y = 0; y < l.height; y++) {
+      const float *row = static_cast<const float *>(tk_image_row(&l, y));
+      for (int i = 0; i < l.width * 4; i++) {
+        double e = std::abs(texels[(size_t)y * l.width * 4 + i] - row[i]) / (1.0 + std::abs(row[i]));
+        if (e > worst) worst = e;
+      }
+    }
+    if (worst > 1e-3) std::fprintf(stderr, "  exr level %d off by %g\n", k, worst);
+    EXPECT(worst <= 1e-3);
+  }
+  ustring w;
+  EXPECT(ts->get_texture_info(name, 0, ustring("wrapmodes"), TypeDesc::STRING, &w) && w == "periodic,mirror");
+  TextureSystem::destroy(ts);
+  unlink(exr.c_str());
   tk_mip_chain_free(nullptr, &c);
   tk_image_free(nullptr, &img);
   std::fprintf(stderr, "oiio texture system: %s\n", failures ? "FAILED" : "ok");

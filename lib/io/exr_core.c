@@ -1,0 +1,146 @@
+/* Mip-mapped, tiled OpenEXR through OpenEXR's C API (OpenEXRCore): one tiled
+ * part with MIPMAP_LEVELS / ROUND_DOWN (the level sizes of mip.h), every
+ * tile encoded by the core's pipeline, the texture metadata OpenImageIO's
+ * texture system reads. Written to a temporary file renamed on success. */
+#include "internal_io.h"
+#include "texkit/io.h"
+
+#include <openexr.h>
+
+#include <stdio.h>
+#include <string.h>
+
+tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]); /* image_oiio.cpp */
+
+typedef struct exr_log {
+  const tk_ctx *ctx;
+  const char *path;
+} exr_log;
+
+static void on_error(exr_const_context_t c, exr_result_t code, const char *msg) {
+  exr_log *l = NULL;
+  exr_get_user_data(c, (void **)&l);
+  if (l) tk_log(l->ctx, TK_LOG_ERROR, "%s: OpenEXR: %s (%s)", l->path, msg, exr_get_default_error_message(code));
+}
+
+/* The index of channel `name` in our interleaved layout. */
+static int channel_offset(const char *name, int channels, int has_alpha) {
+  int ncol = channels - has_alpha;
+  if (!strcmp(name, "A")) return has_alpha ? channels - 1 : -1;
+  if (ncol == 1) return !strcmp(name, "Y") ? 0 : -1;
+  static const char *rgb[3] = {"R", "G", "B"};
+  for (int c = 0; c < ncol && c < 3; c++)
+    if (!strcmp(name, rgb[c])) return c;
+  return -1;
+}
+
+tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                        const tk_mip_write_opts *opts) {
+  const tk_image *l0 = &chain->levels[0];
+  const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE, ncol = nc - has_alpha;
+  tk_format fmt = opts->format ? opts->format : l0->format == TK_FORMAT_F32 ? TK_FORMAT_F32 : TK_FORMAT_F16;
+  if (fmt != TK_FORMAT_F32) fmt = TK_FORMAT_F16; /* EXR holds half and float */
+  const exr_pixel_type_t ptype = fmt == TK_FORMAT_F32 ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
+  const int elem = fmt == TK_FORMAT_F32 ? 4 : 2;
+  const int tile = opts->tile_size > 0 ? opts->tile_size : 64;
+  char *tmp = NULL;
+  tk_status st = tk__tmp_create(ctx, path, &tmp);
+  if (st) return st;
+  exr_log log = {ctx, path};
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.error_handler_fn = on_error;
+  init.user_data = &log;
+  exr_context_t ex = NULL;
+  exr_result_t r = exr_start_write(&ex, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+  int part = 0;
+  if (!r) r = exr_add_part(ex, "", EXR_STORAGE_TILED, &part);
+  if (!r) r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
+                                                   opts->compression && !strcmp(opts->compression, "none")
+                                                       ? EXR_COMPRESSION_NONE : EXR_COMPRESSION_ZIP);
+  if (!r) r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile, EXR_TILE_MIPMAP_LEVELS,
+                                      EXR_TILE_ROUND_DOWN);
+  static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
+  static const char *data2[2] = {"R", "G"}; /* two data channels without alpha */
+  for (int c = 0; c < nc && !r; c++) {
+    const char *name = nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
+    r = exr_add_channel(ex, part, name, ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
+  }
+  /* the metadata, as OpenImageIO and maketx name it */
+  static const char *wrap[] = {"clamp", "periodic", "mirror"};
+  char wraps[32], avg[160] = "", sha[41] = "", desc[256], software[600];
+  snprintf(wraps, sizeof wraps, "%s,%s", wrap[opts->wrap_s], wrap[opts->wrap_t]);
+  for (int c = 0; c < nc; c++) {
+    float v = c < ncol ? chain->info.average[ncol == 1 ? 0 : c] : chain->info.average[3];
+    size_t n = strlen(avg);
+    snprintf(avg + n, sizeof avg - n, "%s%.6g", c ? "," : "", v);
+  }
+  static const char *cs_names[] = {NULL, "Raw", "sRGB", "Linear", "ACEScg"};
+  tk_image first = {0};
+  if (!r) { /* level 0 as stored: premultiplied half or float */
+    st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE,
+                              &first);
+#if TK_HAVE_OIIO
+    if (!st) tk__pixels_sha1(ctx, &first, sha);
+#endif
+  }
+  snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
+  snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",
+           opts->options ? opts->options : "");
+  if (!r && !st) {
+    r = exr_attr_set_string(ex, part, "textureformat", "Plain Texture");
+    if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", wraps);
+    if (!r) r = exr_attr_set_string(ex, part, "oiio:AverageColor", avg);
+    if (!r && *sha) r = exr_attr_set_string(ex, part, "oiio:SHA-1", sha);
+    if (!r) r = exr_attr_set_string(ex, part, "comments", desc);
+    if (!r) r = exr_attr_set_string(ex, part, "Software", software);
+    if (!r && l0->colorspace != TK_COLOR_UNKNOWN)
+      r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
+  }
+  if (!r && !st) r = exr_write_header(ex);
+  /* every tile of every level */
+  for (int32_t k = 0; k < chain->num_levels && !r && !st; k++) {
+    tk_image lvl = {0};
+    const tk_image *src = &first;
+    if (k > 0) {
+      const tk_image *l = &chain->levels[k];
+      st = tk_image_convert_new(ctx, l, fmt, nc, l->colorspace, has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE,
+                                &lvl);
+      src = &lvl;
+    }
+    const size_t stride = tk_image_stride(src);
+    int tx_count = (src->width + tile - 1) / tile, ty_count = (src->height + tile - 1) / tile;
+    for (int ty = 0; ty < ty_count && !r && !st; ty++)
+      for (int tx = 0; tx < tx_count && !r; tx++) {
+        exr_chunk_info_t ci;
+        r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
+        if (r) break;
+        exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+        r = exr_encoding_initialize(ex, part, &ci, &enc);
+        if (r) break;
+        const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * tile) * stride + (size_t)(tx * tile) * nc * elem;
+        for (int c = 0; c < enc.channel_count; c++) {
+          int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
+          if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
+          enc.channels[c].encode_from_ptr = base + (size_t)(off < 0 ? 0 : off) * elem;
+          enc.channels[c].user_pixel_stride = nc * elem;
+          enc.channels[c].user_line_stride = (int32_t)stride;
+          enc.channels[c].user_bytes_per_element = (int16_t)elem;
+          enc.channels[c].user_data_type = (uint16_t)ptype;
+        }
+        r = exr_encoding_choose_default_routines(ex, part, &enc);
+        if (!r) r = exr_encoding_run(ex, part, &enc);
+        exr_encoding_destroy(ex, &enc);
+      }
+    tk_image_free(ctx, &lvl);
+    if (!r && !st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
+  }
+  tk_image_free(ctx, &first);
+  exr_result_t fr = ex ? exr_finish(&ex) : EXR_ERR_SUCCESS;
+  if (r || fr || st) {
+    tk__tmp_discard(ctx, tmp);
+    if (st) return st;
+    return tk__fail(ctx, TK_ERR_IO, "%s: OpenEXR could not write it (%s)", path,
+                    exr_get_default_error_message(r ? r : fr));
+  }
+  return tk__tmp_commit(ctx, tmp, path);
+}
