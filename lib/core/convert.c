@@ -10,6 +10,9 @@
 
 #include <math.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 typedef struct plan {
   int src_nc, dst_nc;       /* colour (non-alpha) channels */
@@ -251,16 +254,27 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
                     !p.to_linear && !p.from_linear && !p.matrix &&
                     p.src_has_a == p.dst_has_a;
   size_t w = (size_t)src->width;
+  /* rows are independent: large images are split across threads, each row
+   * computed alone, so the bytes do not depend on the thread count */
+  int nthreads = 1;
+#ifdef _OPENMP
+  if ((uint64_t)src->height * w * (size_t)src->channels >= ((uint64_t)1 << 20)) {
+    nthreads = ctx->threads > 0 ? ctx->threads : omp_get_max_threads();
+    if (nthreads > src->height) nthreads = src->height;
+  }
+#endif
   if (u8_table_applies(src, dst, &p) && !(same_layout && dst->format == TK_FORMAT_U8)) {
     u8_table t;
     u8_table_build(dst, &p, &t);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
+#endif
     for (int32_t y = 0; y < src->height; y++)
       u8_table_row(&t, tk_image_row(src, y), tk_image_row(dst, y), w);
     return TK_OK;
   }
-  float *in = tk_alloc(ctx, w * 4 * sizeof(float) * 2);
-  if (!in) return TK_ERR_NO_MEMORY;
-  float *out = in + w * 4;
+  float *scratch = tk_alloc(ctx, w * 8 * sizeof(float) * (size_t)nthreads);
+  if (!scratch) return TK_ERR_NO_MEMORY;
   srgb8_encoder *encoder = NULL;
   const srgb8_encoder *enc = NULL;
   /* the common input of filtering: 8-bit with alpha to float premultiplied,
@@ -282,7 +296,7 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
   if (p.from_linear && dst->format == TK_FORMAT_U8) {
     encoder = tk_alloc(ctx, sizeof *encoder);
     if (!encoder) {
-      tk_free(ctx, in);
+      tk_free(ctx, scratch);
       return TK_ERR_NO_MEMORY;
     }
     srgb8_encoder_init(encoder);
@@ -294,7 +308,16 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
   int use_lut = p.to_linear && !p.unpremul && src->format == TK_FORMAT_U8;
   if (use_lut)
     for (int i = 0; i < 256; i++) lut[i] = tk_srgb_to_linear((float)i / 255.0f);
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
+#endif
   for (int32_t y = 0; y < src->height; y++) {
+#ifdef _OPENMP
+    float *in = scratch + (size_t)omp_get_thread_num() * w * 8;
+#else
+    float *in = scratch;
+#endif
+    float *out = in + w * 4;
     const void *srow = tk_image_row(src, y);
     void *drow = tk_image_row(dst, y);
     if (same_layout && src->format == dst->format) {
@@ -356,7 +379,7 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
       encode_row(dst, out, drow);
     }
   }
-  tk_free(ctx, in);
+  tk_free(ctx, scratch);
   tk_free(ctx, encoder);
   return TK_OK;
 }

@@ -399,6 +399,22 @@ TEST(same_bytes_any_thread_count) {
     CHECK(!memcmp(a.levels[k].data, b.levels[k].data, tk_image_row_bytes(&a.levels[k]) * a.levels[k].height));
   tk_mip_chain_free(NULL, &a);
   tk_mip_chain_free(NULL, &b);
+  /* conversions split rows across threads: the same bytes too */
+  tk_image big = make(1024, 1100, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT), f1, f2;
+  p = big.data;
+  for (int i = 0; i < 1024 * 1100 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
+  CHECK_OK(tk_image_convert_new(&one, &big, TK_FORMAT_F32, 4, TK_COLOR_ACESCG, TK_ALPHA_PREMULTIPLIED, &f1));
+  CHECK_OK(tk_image_convert_new(&two, &big, TK_FORMAT_F32, 4, TK_COLOR_ACESCG, TK_ALPHA_PREMULTIPLIED, &f2));
+  CHECK(!memcmp(f1.data, f2.data, 1024 * 1100 * 16));
+  tk_image_free(NULL, &f2);
+  CHECK_OK(tk_image_convert_new(&two, &f1, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &f2));
+  tk_image back;
+  CHECK_OK(tk_image_convert_new(&one, &f1, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &back));
+  CHECK(!memcmp(back.data, f2.data, 1024 * 1100 * 4));
+  tk_image_free(NULL, &back);
+  tk_image_free(NULL, &f1);
+  tk_image_free(NULL, &f2);
+  tk_image_free(NULL, &big);
   tk_image_free(NULL, &img);
 }
 
