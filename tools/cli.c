@@ -35,11 +35,13 @@ static int progress_cb(void *user, double fraction) {
   double t = now();
   if (t - c->last_shown < 0.1 && fraction < 1.0) return 0;
   c->last_shown = t;
+  const char *ph = c->phase ? c->phase : "";
   if (c->task_count > 1)
-    fprintf(stderr, "\r\033[K%s: [%d/%d] %s %3d%%", c->prog, c->task_index, c->task_count,
-            c->task ? c->task : "", (int)(fraction * 100.0));
+    fprintf(stderr, "\r\033[K%s: [%d/%d] %s %s%s%3d%%", c->prog, c->task_index, c->task_count,
+            c->task ? c->task : "", ph, *ph ? " " : "", (int)(fraction * 100.0));
   else
-    fprintf(stderr, "\r\033[K%s: %s %3d%%", c->prog, c->task ? c->task : "", (int)(fraction * 100.0));
+    fprintf(stderr, "\r\033[K%s: %s %s%s%3d%%", c->prog, c->task ? c->task : "", ph, *ph ? " " : "",
+            (int)(fraction * 100.0));
   c->line_shown = 1;
   return 0;
 }
@@ -119,4 +121,12 @@ void cli_task(cli *c, const char *name, int index, int count) {
   if (c->tty) progress_cb(c, 0.0);
 }
 
-void cli_done(cli *c) { clear_line(c); }
+void cli_phase(cli *c, const char *phase) {
+  c->phase = phase;
+  c->last_shown = 0;
+}
+
+void cli_done(cli *c) {
+  clear_line(c);
+  c->phase = NULL;
+}

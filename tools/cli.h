@@ -35,6 +35,7 @@ typedef struct cli {
   int tty;              /* progress shown */
   tk_ctx ctx;           /* logs "prog: message", progress through cli */
   const char *task;     /* what the progress line names */
+  const char *phase;    /* and what is happening to it ("reading"), or NULL */
   int task_index, task_count;
   double last_shown;    /* seconds, to redraw at most 10 times a second */
   int line_shown;
@@ -52,6 +53,8 @@ void cli_usage_error(cli *c, const char *fmt, ...) TK_PRINTF(2, 3);
 void cli_error(cli *c, const char *file, const char *fmt, ...) TK_PRINTF(3, 4);
 /* Names the current task for the progress line ("[2/7] wood.png"). */
 void cli_task(cli *c, const char *name, int index, int count);
+/* Names the step of the current task ("reading", "filtering", "writing"). */
+void cli_phase(cli *c, const char *phase);
 /* Clears the progress line. */
 void cli_done(cli *c);
 /* Parses an integer option value in [lo, hi] or exits with a usage error. */

@@ -115,6 +115,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     return 0;
   }
   tk_image img;
+  cli_phase(c, "reading");
   if (tk_image_read(&c->ctx, in, &img)) return 1;
   tk_mip_opts mo = o->mip;
   tk_format want = o->format;
@@ -140,9 +141,11 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     mo.colorspace = TK_COLOR_UNKNOWN;
   }
   tk_mip_chain ch;
+  cli_phase(c, "filtering");
   int rc = tk_mip_build(&c->ctx, &img, &mo, &ch) != TK_OK;
   tk_image_free(&c->ctx, &img);
   if (rc) return 1;
+  cli_phase(c, "writing");
   if (has_pattern(out)) {
     for (int k = 0; k < ch.num_levels && !rc; k++) {
       char *p = level_path(out, k);
