@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -129,4 +130,30 @@ void cli_phase(cli *c, const char *phase) {
 void cli_done(cli *c) {
   clear_line(c);
   c->phase = NULL;
+}
+
+tk_format cli_format(cli *c, const char *opt, const char *arg) {
+  static const char *names[] = {"u8", "u16", "f16", "f32"};
+  for (int i = 0; i < 4; i++)
+    if (!strcmp(arg, names[i])) return (tk_format)(TK_FORMAT_U8 + i);
+  cli_usage_error(c, "%s wants u8, u16, f16 or f32, not '%s'", opt, arg);
+  return TK_FORMAT_NONE;
+}
+
+char *cli_out_path(const char *dir, const char *input, const char *suffix) {
+  const char *base = strrchr(input, '/');
+  base = base ? base + 1 : input;
+  const char *dot = strrchr(base, '.');
+  size_t n = dot ? (size_t)(dot - base) : strlen(base);
+  size_t len = strlen(dir) + n + strlen(suffix) + 3;
+  char *p = malloc(len);
+  if (p) snprintf(p, len, "%s/%.*s%s", dir, (int)n, base, suffix);
+  return p;
+}
+
+int cli_make_dir(cli *c, const char *dir) {
+  struct stat st;
+  if (stat(dir, &st) == 0 || mkdir(dir, 0777) == 0) return 0;
+  cli_error(c, dir, "cannot create the folder: %s", strerror(errno));
+  return 1;
 }

@@ -57,6 +57,13 @@ void cli_task(cli *c, const char *name, int index, int count);
 void cli_phase(cli *c, const char *phase);
 /* Clears the progress line. */
 void cli_done(cli *c);
+/* Parses u8, u16, f16 or f32 for option opt, or exits with a usage error. */
+tk_format cli_format(cli *c, const char *opt, const char *arg);
+/* DIR/BASE + suffix, BASE the input's file name without its extension
+ * ("out/wood" + ".tx"); malloc'd, NULL when out of memory. */
+char *cli_out_path(const char *dir, const char *input, const char *suffix);
+/* Makes the output folder when it does not exist; 1 on failure (said). */
+int cli_make_dir(cli *c, const char *dir);
 /* Parses an integer option value in [lo, hi] or exits with a usage error. */
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi);
 

@@ -42,18 +42,6 @@ static int is_mesh(const char *path) {
   return 0;
 }
 
-/* DIR/NAME.EXT from the input's base name. */
-static char *out_path(const char *dir, const char *input, const char *ext) {
-  const char *base = strrchr(input, '/');
-  base = base ? base + 1 : input;
-  const char *dot = strrchr(base, '.');
-  size_t n = dot ? (size_t)(dot - base) : strlen(base);
-  size_t len = strlen(dir) + n + strlen(ext) + 3;
-  char *p = malloc(len);
-  if (p) snprintf(p, len, "%s/%.*s.%s", dir, (int)n, base, ext);
-  return p;
-}
-
 static void json_str(const char *s) {
   putchar('"');
   for (; *s; s++) {
@@ -190,13 +178,7 @@ int main(int argc, char **argv) {
     case 'o': o.output = optarg; break;
     case OPT_OUT_DIR: o.out_dir = optarg; break;
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
-    case OPT_FORMAT:
-      if (!strcmp(optarg, "u8")) o.format = TK_FORMAT_U8;
-      else if (!strcmp(optarg, "u16")) o.format = TK_FORMAT_U16;
-      else if (!strcmp(optarg, "f16")) o.format = TK_FORMAT_F16;
-      else if (!strcmp(optarg, "f32")) o.format = TK_FORMAT_F32;
-      else cli_usage_error(&c, "--format wants u8, u16, f16 or f32, not '%s'", optarg);
-      break;
+    case OPT_FORMAT: o.format = cli_format(&c, "--format", optarg); break;
     case OPT_CS: o.colorspace = optarg; break;
     case OPT_FROM: o.from = optarg; break;
     case OPT_JSON: o.json = 1; break;
@@ -216,13 +198,7 @@ int main(int argc, char **argv) {
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.output && !strcmp(o.output, argv[optind]))
     cli_usage_error(&c, "the output would overwrite the input %s", argv[optind]);
-  if (o.out_dir) {
-    struct stat st;
-    if (stat(o.out_dir, &st) != 0 && mkdir(o.out_dir, 0777) != 0) {
-      cli_error(&c, o.out_dir, "cannot create the folder");
-      return CLI_EXIT_FAIL;
-    }
-  }
+  if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
   for (int i = 0; i < n; i++) {
     const char *in = argv[optind + i];
@@ -241,7 +217,9 @@ int main(int argc, char **argv) {
             (info.format == TK_FORMAT_F16 || info.format == TK_FORMAT_F32))
           ext = "exr";
       }
-      out = out_path(o.out_dir, in, ext);
+      char suffix[16];
+      snprintf(suffix, sizeof suffix, ".%s", ext);
+      out = cli_out_path(o.out_dir, in, suffix);
     }
     if (!out) return CLI_EXIT_FAIL;
     cli_task(&c, in, i + 1, n);

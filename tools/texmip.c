@@ -44,17 +44,6 @@ typedef struct opts {
 
 static int has_pattern(const char *s) { return strstr(s, "%d") != NULL; }
 
-static char *out_path(const char *dir, const char *input, const char *suffix) {
-  const char *base = strrchr(input, '/');
-  base = base ? base + 1 : input;
-  const char *dot = strrchr(base, '.');
-  size_t n = dot ? (size_t)(dot - base) : strlen(base);
-  size_t len = strlen(dir) + n + strlen(suffix) + 3;
-  char *p = malloc(len);
-  if (p) snprintf(p, len, "%s/%.*s%s", dir, (int)n, base, suffix);
-  return p;
-}
-
 static char *level_path(const char *pattern, int k) {
   size_t len = strlen(pattern) + 16;
   char *p = malloc(len);
@@ -239,13 +228,7 @@ int main(int argc, char **argv) {
     case O_LEVELS: o.mip.max_levels = (int)cli_int(&c, "--levels", optarg, 1, TK_MAX_LEVELS); break;
     case O_MIN: o.mip.min_size = (int)cli_int(&c, "--min-size", optarg, 1, 65536); break;
     case O_L0: o.mip.from_level0 = 1; break;
-    case O_FORMAT:
-      if (!strcmp(optarg, "u8")) o.format = TK_FORMAT_U8;
-      else if (!strcmp(optarg, "u16")) o.format = TK_FORMAT_U16;
-      else if (!strcmp(optarg, "f16")) o.format = TK_FORMAT_F16;
-      else if (!strcmp(optarg, "f32")) o.format = TK_FORMAT_F32;
-      else cli_usage_error(&c, "--format wants u8, u16, f16 or f32, not '%s'", optarg);
-      break;
+    case O_FORMAT: o.format = cli_format(&c, "--format", optarg); break;
     case O_SHEET: o.sheet = optarg; break;
     case 'u': o.update = 1; break;
     case O_JSON: o.json = 1; break;
@@ -264,19 +247,13 @@ int main(int argc, char **argv) {
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format));
-  if (o.out_dir) {
-    struct stat st;
-    if (stat(o.out_dir, &st) != 0 && mkdir(o.out_dir, 0777) != 0) {
-      cli_error(&c, o.out_dir, "cannot create the folder");
-      return CLI_EXIT_FAIL;
-    }
-  }
+  if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
   for (int i = 0; i < n; i++) {
     const char *in = argv[optind + i];
     char suffix[32];
     snprintf(suffix, sizeof suffix, o.separate ? "_%%d.%s" : ".%s", type);
-    char *out = o.output ? strdup(o.output) : out_path(o.out_dir, in, suffix);
+    char *out = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, suffix);
     if (!out) return CLI_EXIT_FAIL;
     if (!strcmp(out, in)) {
       cli_error(&c, in, "the output would overwrite the input");

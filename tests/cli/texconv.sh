@@ -4,19 +4,7 @@
 set -u
 tool=$1 data=$2 tmp=$3/cli-texconv.$$
 rm -rf "$tmp"; mkdir -p "$tmp"
-fails=0 passes=0
-ok()   { passes=$((passes + 1)); }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-# expect CODE -- command...: runs, keeps stdout/stderr in $out/$err
-expect() {
-  local want=$1; shift; shift
-  "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-  local got=$?
-  out=$(cat "$tmp/out"); err=$(cat "$tmp/err")
-  if [ "$got" -ne "$want" ]; then fail "exit $got, wanted $want: $* (stderr: $err)"; else ok; fi
-}
-has() { case "$1" in *"$2"*) ok ;; *) fail "'$2' not in: $1" ;; esac; }
-lacks() { case "$1" in *"$2"*) fail "'$2' unexpectedly in: $1" ;; *) ok ;; esac; }
+. "$(dirname "$0")/lib.sh"
 
 # help and version go to stdout, exit 0
 expect 0 -- "$tool" --help;  has "$out" "usage: texconv"; has "$out" "--out-dir"; [ -z "$err" ] && ok || fail "help wrote to stderr"
@@ -68,6 +56,4 @@ expect 1 -- "$tool" --out-dir "$tmp/batch" "$data/obj/SpiderTex.jpg" "$tmp/missi
 has "$err" "1 of 3 inputs failed"
 ls -a "$tmp" "$tmp/batch" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
 
-rm -rf "$tmp"
-echo "texconv cli: $passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish "texconv cli"

@@ -4,17 +4,7 @@
 set -u
 tool=$1 data=$2 tmp=$3/cli-texmip.$$
 rm -rf "$tmp"; mkdir -p "$tmp"
-fails=0 passes=0
-ok()   { passes=$((passes + 1)); }
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-expect() {
-  local want=$1; shift; shift
-  "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
-  local got=$?
-  out=$(cat "$tmp/out"); err=$(cat "$tmp/err")
-  [ "$got" -eq "$want" ] && ok || fail "exit $got, wanted $want: $* (stderr: $err)"
-}
-has() { case "$1" in *"$2"*) ok ;; *) fail "'$2' not in: $1" ;; esac; }
+. "$(dirname "$0")/lib.sh"
 
 expect 0 -- "$tool" --help; has "$out" "usage: texmip"; has "$out" "--alpha-coverage"
 expect 0 -- "$tool" -V; has "$out" "texmip (texkit)"
@@ -64,6 +54,4 @@ expect 1 -- "$tool" --normal-map "$data/height.png" -o "$tmp/hn.tx"; has "$err" 
 expect 1 -- "$tool" "$data/checker.png" -o "$tmp/x.png"; has "$err" "mip-mapped files are"
 ls -a "$tmp" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
 
-rm -rf "$tmp"
-echo "texmip cli: $passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish "texmip cli"
