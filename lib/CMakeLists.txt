@@ -51,6 +51,9 @@ if(TEXKIT_WITH_OPENMESH)
 endif()
 if(TEXKIT_WITH_OPENEXR)
   target_link_libraries(texkit_io PRIVATE OpenEXR::OpenEXRCore)
+  if(OpenMP_C_FOUND)
+    target_link_libraries(texkit_io PRIVATE OpenMP::OpenMP_C) # tiles compressed in parallel
+  endif()
 endif()
 set_target_properties(texkit_io PROPERTIES EXPORT_NAME io
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

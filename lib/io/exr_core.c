@@ -9,6 +9,9 @@
 
 #include <stdio.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]); /* image_oiio.cpp */
 
@@ -21,6 +24,24 @@ static void on_error(exr_const_context_t c, exr_result_t code, const char *msg) 
   exr_log *l = NULL;
   exr_get_user_data(c, (void **)&l);
   if (l) tk_log(l->ctx, TK_LOG_ERROR, "%s: OpenEXR: %s (%s)", l->path, msg, exr_get_default_error_message(code));
+}
+
+/* One compressed tile, kept until it is written in order. */
+typedef struct tile_job {
+  const tk_ctx *ctx;
+  void *data;
+  uint64_t size;
+  exr_result_t r;
+} tile_job;
+
+/* The pipeline's last step, in place of writing: keep the compressed bytes. */
+static exr_result_t keep_chunk(exr_encode_pipeline_t *enc) {
+  tile_job *j = enc->encoding_user_data;
+  j->data = tk_alloc(j->ctx, enc->compressed_bytes ? enc->compressed_bytes : 1);
+  if (!j->data) return EXR_ERR_OUT_OF_MEMORY;
+  memcpy(j->data, enc->compressed_buffer, enc->compressed_bytes);
+  j->size = enc->compressed_bytes;
+  return EXR_ERR_SUCCESS;
 }
 
 /* The index of channel `name` in our interleaved layout. */
@@ -109,14 +130,29 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
     }
     const size_t stride = tk_image_stride(src);
     int tx_count = (src->width + tile - 1) / tile, ty_count = (src->height + tile - 1) / tile;
-    for (int ty = 0; ty < ty_count && !r && !st; ty++)
-      for (int tx = 0; tx < tx_count && !r; tx++) {
+    tile_job *jobs = tk_calloc(ctx, (size_t)tx_count, sizeof(tile_job));
+    if (!jobs) st = TK_ERR_NO_MEMORY;
+    int nthreads = 1;
+#ifdef _OPENMP
+    nthreads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();
+    if (nthreads > tx_count) nthreads = tx_count;
+#endif
+    /* a row of tiles at a time: compressed in parallel (a pipeline per
+     * thread, as OpenEXRCore allows), then written in order, so the bytes do
+     * not depend on the thread count */
+    for (int ty = 0; ty < ty_count && !r && !st; ty++) {
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic) num_threads(nthreads) if (nthreads > 1)
+#endif
+      for (int tx = 0; tx < tx_count; tx++) {
+        tile_job *j = &jobs[tx];
+        j->ctx = ctx;
         exr_chunk_info_t ci;
-        r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
-        if (r) break;
+        j->r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
+        if (j->r) continue;
         exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
-        r = exr_encoding_initialize(ex, part, &ci, &enc);
-        if (r) break;
+        j->r = exr_encoding_initialize(ex, part, &ci, &enc);
+        if (j->r) continue;
         const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * tile) * stride + (size_t)(tx * tile) * nc * elem;
         for (int c = 0; c < enc.channel_count; c++) {
           int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
@@ -127,10 +163,25 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
           enc.channels[c].user_bytes_per_element = (int16_t)elem;
           enc.channels[c].user_data_type = (uint16_t)ptype;
         }
-        r = exr_encoding_choose_default_routines(ex, part, &enc);
-        if (!r) r = exr_encoding_run(ex, part, &enc);
+        j->r = exr_encoding_choose_default_routines(ex, part, &enc);
+        if (!j->r) {
+          /* no waiting for the chunk order here: the bytes are kept, and
+           * written in order below, where the order is checked */
+          enc.encoding_user_data = j;
+          enc.yield_until_ready_fn = NULL;
+          enc.write_fn = keep_chunk;
+          j->r = exr_encoding_run(ex, part, &enc);
+        }
         exr_encoding_destroy(ex, &enc);
       }
+      for (int tx = 0; tx < tx_count; tx++) {
+        if (!r) r = jobs[tx].r;
+        if (!r) r = exr_write_tile_chunk(ex, part, tx, ty, k, k, jobs[tx].data, jobs[tx].size);
+        tk_free(ctx, jobs[tx].data);
+        memset(&jobs[tx], 0, sizeof jobs[tx]);
+      }
+    }
+    tk_free(ctx, jobs);
     tk_image_free(ctx, &lvl);
     if (!r && !st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
   }
