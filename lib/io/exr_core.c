@@ -34,13 +34,20 @@ typedef struct tile_job {
   exr_result_t r;
 } tile_job;
 
-/* The pipeline's last step, in place of writing: keep the compressed bytes. */
+/* The pipeline's last step, in place of writing: keep the chunk's bytes.
+ * A chunk that does not compress is stored raw (EXR's rule: a chunk as large
+ * as its unpacked data is uncompressed), and then the codecs only set
+ * compressed_bytes = packed_bytes, leaving compressed_buffer unfilled: the
+ * bytes to keep are the packed ones. */
 static exr_result_t keep_chunk(exr_encode_pipeline_t *enc) {
   tile_job *j = enc->encoding_user_data;
-  j->data = tk_alloc(j->ctx, enc->compressed_bytes ? enc->compressed_bytes : 1);
+  const int raw = enc->compressed_bytes >= enc->packed_bytes || !enc->compressed_buffer;
+  const void *from = raw ? enc->packed_buffer : enc->compressed_buffer;
+  const uint64_t n = raw ? enc->packed_bytes : enc->compressed_bytes;
+  j->data = tk_alloc(j->ctx, n ? n : 1);
   if (!j->data) return EXR_ERR_OUT_OF_MEMORY;
-  memcpy(j->data, enc->compressed_buffer, enc->compressed_bytes);
-  j->size = enc->compressed_bytes;
+  memcpy(j->data, from, n);
+  j->size = n;
   return EXR_ERR_SUCCESS;
 }
 
@@ -150,6 +157,12 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
         exr_chunk_info_t ci;
         j->r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
         if (j->r) continue;
+        /* OpenEXRCore 3.1 gives edge tiles of MIP levels >= 1 the full tile
+         * size (a 150-wide level's third tile comes back 64 wide, not 22),
+         * and would encode pixels from beyond the level: clip them here */
+        ci.width = tile < src->width - tx * tile ? tile : src->width - tx * tile;
+        ci.height = tile < src->height - ty * tile ? tile : src->height - ty * tile;
+        ci.unpacked_size = (uint64_t)ci.width * (uint64_t)ci.height * (uint64_t)nc * (uint64_t)elem;
         exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
         j->r = exr_encoding_initialize(ex, part, &ci, &enc);
         if (j->r) continue;

@@ -137,6 +137,82 @@ TEST(exr_every_level) {
   tk_image_free(NULL, &img);
 }
 
+static long file_bytes(const char *path, unsigned char **data) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return -1;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  *data = malloc((size_t)n + 1);
+  if (fread(*data, 1, (size_t)n, f) != (size_t)n) n = -1;
+  fclose(f);
+  return n;
+}
+
+TEST(exr_edge_tiles_of_every_level) {
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  /* 300x200: levels 1 and 2 have several 64x64 tiles and partial edge
+   * tiles (OpenEXRCore 3.1 sizes those wrongly; we clip them) */
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 300, 200, 4, TK_FORMAT_F32));
+  img.colorspace = TK_COLOR_LINEAR;
+  img.alpha = TK_ALPHA_PREMULTIPLIED;
+  float *f = img.data;
+  for (int i = 0; i < 300 * 200; i++) {
+    for (int c = 0; c < 3; c++) f[4 * i + c] = (float)((i * 7 + c) % 97) / 97;
+    f[4 * i + 3] = 1;
+  }
+  tk_mip_chain c, r;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  const char *p = tmp_file("edges.exr");
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  CHECK_OK(tk_mip_read(NULL, p, &r));
+  CHECK_INT(r.num_levels, c.num_levels);
+  for (int k = 0; k < c.num_levels && k < r.num_levels; k++) {
+    const tk_image *a = &c.levels[k], *b = &r.levels[k];
+    CHECK(b->format == TK_FORMAT_F32 && b->width == a->width && b->height == a->height);
+    if (b->format != TK_FORMAT_F32 || b->width != a->width || b->height != a->height) continue;
+    int same = !memcmp(a->data, b->data, (size_t)a->width * a->height * 16);
+    if (!same) fprintf(stderr, "  level %d (%dx%d) differs after the EXR round trip\n", k, a->width, a->height);
+    CHECK(same);
+  }
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+  tk_mip_chain_free(NULL, &r);
+  tk_image_free(NULL, &img);
+}
+
+TEST(exr_same_bytes_any_thread_count) {
+  /* tiles are compressed in parallel and written in order */
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 300, 200, 4, TK_FORMAT_F32));
+  img.colorspace = TK_COLOR_LINEAR;
+  float *f = img.data;
+  for (int i = 0; i < 300 * 200 * 4; i++) f[i] = (float)((i * 2654435761u) >> 20) / 4096.0f;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  tk_ctx one, two;
+  tk_ctx_init(&one);
+  tk_ctx_init(&two);
+  one.threads = 1;
+  two.threads = 2;
+  char a[1024], b[1024];
+  snprintf(a, sizeof a, "%s", tmp_file("t1.exr"));
+  snprintf(b, sizeof b, "%s", tmp_file("t2.exr"));
+  CHECK_OK(tk_mip_write(&one, a, &c, NULL));
+  CHECK_OK(tk_mip_write(&two, b, &c, NULL));
+  unsigned char *da = NULL, *db = NULL;
+  long na = file_bytes(a, &da), nb = file_bytes(b, &db);
+  CHECK(na > 1000 && na == nb);
+  CHECK(na == nb && da && db && !memcmp(da, db, (size_t)na));
+  free(da);
+  free(db);
+  unlink(a);
+  unlink(b);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
 TEST(dds_layout) {
   /* our own writer: the header fields by hand, then OpenImageIO's reader */
   tk_mip_chain c;
