@@ -199,7 +199,14 @@ TEST(exr_same_bytes_any_thread_count) {
   char a[1024], b[1024];
   snprintf(a, sizeof a, "%s", tmp_file("t1.exr"));
   snprintf(b, sizeof b, "%s", tmp_file("t2.exr"));
-  CHECK_OK(tk_mip_write(&one, a, &c, NULL));
+  one.log = NULL;
+  tk_status s1 = tk_mip_write(&one, a, &c, NULL);
+  if (s1 == TK_ERR_NO_BRIDGE) { /* built without OpenEXR and OpenImageIO */
+    tk_mip_chain_free(NULL, &c);
+    tk_image_free(NULL, &img);
+    SKIP_UNLESS(0, "built without an EXR writer");
+  }
+  CHECK_INT(s1, TK_OK);
   CHECK_OK(tk_mip_write(&two, b, &c, NULL));
   unsigned char *da = NULL, *db = NULL;
   long na = file_bytes(a, &da), nb = file_bytes(b, &db);
