@@ -25,9 +25,8 @@ typedef struct plan {
   float luma[3];
 } plan;
 
-static void decode_row(const tk_image *img, const void *row, float *out) {
-  size_t n = (size_t)img->width * (size_t)img->channels;
-  switch (img->format) {
+static void decode_row(tk_format format, const void *row, float *out, size_t n) {
+  switch (format) {
   case TK_FORMAT_U8: {
     const uint8_t *p = row;
     for (size_t i = 0; i < n; i++) out[i] = (float)p[i] * (1.0f / 255.0f);
@@ -51,9 +50,8 @@ static void decode_row(const tk_image *img, const void *row, float *out) {
 
 static inline float clamp01(float v) { return v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; }
 
-static void encode_row(const tk_image *img, const float *in, void *row) {
-  size_t n = (size_t)img->width * (size_t)img->channels;
-  switch (img->format) {
+static void encode_row(tk_format format, const float *in, void *row, size_t n) {
+  switch (format) {
   case TK_FORMAT_U8: {
     uint8_t *p = row;
     for (size_t i = 0; i < n; i++) p[i] = (uint8_t)(clamp01(in[i]) * 255.0f + 0.5f);
@@ -239,6 +237,139 @@ static void u8_table_row(const u8_table *t, const uint8_t *in, void *out, size_t
   }
 }
 
+/* A conversion prepared once (plan, tables, encoder) and run a row at a
+ * time. */
+enum { ROW_COPY, ROW_TABLE, ROW_U8_PREMUL, ROW_TO_SRGB8, ROW_GENERIC };
+
+struct tk__conv {
+  plan p;
+  int kind;
+  tk_format sfmt, dfmt;
+  int sc, dc; /* channels */
+  size_t row_bytes_per_texel;
+  int use_lut, has_enc;
+  u8_table table;
+  float clut[256], alut[256], lut[256];
+  srgb8_encoder enc;
+};
+
+tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *dst, tk__conv **out) {
+  *out = NULL;
+  plan p;
+  tk_status st = make_plan(ctx, src, dst, &p);
+  if (st) return st;
+  tk__conv *c = tk_alloc(ctx, sizeof *c);
+  if (!c) return TK_ERR_NO_MEMORY;
+  memset(c, 0, sizeof *c);
+  c->p = p;
+  c->sfmt = src->format, c->dfmt = dst->format;
+  c->sc = src->channels, c->dc = dst->channels;
+  c->row_bytes_per_texel = (size_t)src->channels * tk_format_size(src->format);
+  int same_layout = src->channels == dst->channels && !p.unpremul && !p.premul && !p.to_linear &&
+                    !p.from_linear && !p.matrix && p.src_has_a == p.dst_has_a;
+  /* the common input of filtering: 8-bit with alpha to float premultiplied,
+   * through the curve or not */
+  const int u8_premul = src->format == TK_FORMAT_U8 && dst->format == TK_FORMAT_F32 &&
+                        src->channels == dst->channels && p.src_has_a && p.dst_has_a && p.premul &&
+                        !p.unpremul && !p.matrix && !p.from_linear;
+  /* the common output of filtering: same layout, float, at most an
+   * unpremultiply before the curve */
+  const int fast_to_srgb8 = src->format == TK_FORMAT_F32 && src->channels == dst->channels &&
+                            p.src_has_a == p.dst_has_a && !p.to_linear && !p.matrix && !p.premul &&
+                            p.dst_nc != 2 && p.src_nc == p.dst_nc;
+  if (same_layout && src->format == dst->format) c->kind = ROW_COPY;
+  else if (u8_table_applies(src, dst, &p) && !(same_layout && dst->format == TK_FORMAT_U8)) {
+    c->kind = ROW_TABLE;
+    u8_table_build(dst, &p, &c->table);
+  } else if (u8_premul) {
+    c->kind = ROW_U8_PREMUL;
+    for (int i = 0; i < 256; i++) {
+      c->alut[i] = (float)i * (1.0f / 255.0f);
+      c->clut[i] = p.to_linear ? tk_srgb_to_linear(c->alut[i]) : c->alut[i];
+    }
+  } else {
+    c->kind = ROW_GENERIC;
+    if (p.from_linear && dst->format == TK_FORMAT_U8) {
+      srgb8_encoder_init(&c->enc);
+      c->has_enc = 1;
+      if (fast_to_srgb8) c->kind = ROW_TO_SRGB8;
+    }
+    /* u8 sRGB codes decode through a table (not for premultiplied codes, which
+     * must be unpremultiplied before the curve) */
+    c->use_lut = p.to_linear && !p.unpremul && src->format == TK_FORMAT_U8;
+    if (c->use_lut)
+      for (int i = 0; i < 256; i++) c->lut[i] = tk_srgb_to_linear((float)i / 255.0f);
+  }
+  *out = c;
+  return TK_OK;
+}
+
+void tk__conv_free(const tk_ctx *ctx, tk__conv *c) { tk_free(ctx, c); }
+
+void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch) {
+  const plan *pl = &c->p;
+  switch (c->kind) {
+  case ROW_COPY: memcpy(drow, srow, w * c->row_bytes_per_texel); return;
+  case ROW_TABLE: u8_table_row(&c->table, srow, drow, w); return;
+  case ROW_U8_PREMUL: { /* 8-bit -> float (linear) premultiplied: tables, one multiply */
+    const uint8_t *b = srow;
+    float *f = drow;
+    const int sc = c->sc, ncol = pl->src_nc;
+    for (size_t x = 0; x < w; x++, b += sc, f += sc) {
+      float a = c->alut[b[ncol]];
+      for (int k = 0; k < ncol; k++) f[k] = c->clut[b[k]] * a;
+      f[ncol] = a;
+    }
+    return;
+  }
+  case ROW_TO_SRGB8: { /* float linear (premultiplied) -> 8-bit sRGB straight */
+    const float *f = srow;
+    uint8_t *b = drow;
+    const int dc = c->dc, ncol = pl->dst_nc, ha = pl->dst_has_a;
+    for (size_t x = 0; x < w; x++, f += dc, b += dc) {
+      float a = ha ? f[ncol] : 1.0f, inv = pl->unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
+      for (int k = 0; k < ncol; k++) b[k] = srgb8_encode(&c->enc, f[k] * inv);
+      if (ha) b[ncol] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
+    }
+    return;
+  }
+  default: break;
+  }
+  float *in = scratch, *out = scratch + w * 4;
+  decode_row(c->sfmt, srow, in, w * (size_t)c->sc);
+  int same_layout = c->sc == c->dc && !pl->unpremul && !pl->premul && !pl->to_linear &&
+                    !pl->from_linear && !pl->matrix && pl->src_has_a == pl->dst_has_a;
+  if (same_layout) {
+    encode_row(c->dfmt, in, drow, w * (size_t)c->dc);
+    return;
+  }
+  plan pp = *pl;
+  if (c->use_lut) { /* decode the colour channels through the table instead */
+    const uint8_t *b = srow;
+    int nc = pl->src_nc >= 3 ? 3 : pl->src_nc;
+    for (size_t x = 0; x < w; x++)
+      for (int i = 0; i < nc; i++) {
+        size_t k = x * (size_t)c->sc + (size_t)i;
+        in[k] = c->lut[b[k]];
+      }
+    pp.to_linear = 0;
+  }
+  if (c->has_enc) pp.from_linear = 0; /* the encoder applies the curve exactly */
+  for (size_t x = 0; x < w; x++) convert_pixel(&pp, in + x * (size_t)c->sc, out + x * (size_t)c->dc);
+  if (c->has_enc) { /* colour channels through the sRGB encoder, the rest quantized */
+    uint8_t *b = drow;
+    const int dc = c->dc, ncurve = pl->dst_nc >= 3 ? 3 : pl->dst_nc;
+    for (size_t x = 0; x < w; x++)
+      for (int k = 0; k < dc; k++) {
+        float v = out[x * (size_t)dc + (size_t)k];
+        b[x * (size_t)dc + (size_t)k] =
+            k < ncurve ? srgb8_encode(&c->enc, v) : (uint8_t)(clamp01(v) * 255.0f + 0.5f);
+      }
+  } else {
+    encode_row(c->dfmt, out, drow, w * (size_t)c->dc);
+  }
+}
+
 tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst) {
   ctx = tk__ctx(ctx);
   if (tk_image_validate(src) || tk_image_validate(dst))
@@ -247,12 +378,9 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
     return tk__fail(ctx, TK_ERR_INVALID_ARG,
                     "convert: sizes differ (%dx%d to %dx%d)", src->width,
                     src->height, dst->width, dst->height);
-  plan p;
-  tk_status st = make_plan(ctx, src, dst, &p);
+  tk__conv *c;
+  tk_status st = tk__conv_new(ctx, src, dst, &c);
   if (st) return st;
-  int same_layout = src->channels == dst->channels && !p.unpremul && !p.premul &&
-                    !p.to_linear && !p.from_linear && !p.matrix &&
-                    p.src_has_a == p.dst_has_a;
   size_t w = (size_t)src->width;
   /* rows are independent: large images are split across threads, each row
    * computed alone, so the bytes do not depend on the thread count */
@@ -263,124 +391,24 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
     if (nthreads > src->height) nthreads = src->height;
   }
 #endif
-  if (u8_table_applies(src, dst, &p) && !(same_layout && dst->format == TK_FORMAT_U8)) {
-    u8_table t;
-    u8_table_build(dst, &p, &t);
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
-#endif
-    for (int32_t y = 0; y < src->height; y++)
-      u8_table_row(&t, tk_image_row(src, y), tk_image_row(dst, y), w);
-    return TK_OK;
+  float *scratch = NULL;
+  if (c->kind == ROW_GENERIC && !(scratch = tk_alloc(ctx, w * 8 * sizeof(float) * (size_t)nthreads))) {
+    tk__conv_free(ctx, c);
+    return TK_ERR_NO_MEMORY;
   }
-  float *scratch = tk_alloc(ctx, w * 8 * sizeof(float) * (size_t)nthreads);
-  if (!scratch) return TK_ERR_NO_MEMORY;
-  srgb8_encoder *encoder = NULL;
-  const srgb8_encoder *enc = NULL;
-  /* the common input of filtering: 8-bit with alpha to float premultiplied,
-   * through the curve or not */
-  const int u8_premul = src->format == TK_FORMAT_U8 && dst->format == TK_FORMAT_F32 &&
-                        src->channels == dst->channels && p.src_has_a && p.dst_has_a && p.premul &&
-                        !p.unpremul && !p.matrix && !p.from_linear;
-  float clut[256], alut[256];
-  if (u8_premul)
-    for (int i = 0; i < 256; i++) {
-      alut[i] = (float)i * (1.0f / 255.0f);
-      clut[i] = p.to_linear ? tk_srgb_to_linear(alut[i]) : alut[i];
-    }
-  /* the common output of filtering: same layout, float, at most an
-   * unpremultiply before the curve */
-  const int fast_to_srgb8 = src->format == TK_FORMAT_F32 && src->channels == dst->channels &&
-                            p.src_has_a == p.dst_has_a && !p.to_linear && !p.matrix && !p.premul &&
-                            p.dst_nc != 2 && p.src_nc == p.dst_nc;
-  if (p.from_linear && dst->format == TK_FORMAT_U8) {
-    encoder = tk_alloc(ctx, sizeof *encoder);
-    if (!encoder) {
-      tk_free(ctx, scratch);
-      return TK_ERR_NO_MEMORY;
-    }
-    srgb8_encoder_init(encoder);
-    enc = encoder;
-  }
-  float lut[256];
-  /* u8 sRGB codes decode through a table (not for premultiplied codes, which
-   * must be unpremultiplied before the curve) */
-  int use_lut = p.to_linear && !p.unpremul && src->format == TK_FORMAT_U8;
-  if (use_lut)
-    for (int i = 0; i < 256; i++) lut[i] = tk_srgb_to_linear((float)i / 255.0f);
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) num_threads(nthreads) if (nthreads > 1)
 #endif
   for (int32_t y = 0; y < src->height; y++) {
 #ifdef _OPENMP
-    float *in = scratch + (size_t)omp_get_thread_num() * w * 8;
+    float *sc = scratch ? scratch + (size_t)omp_get_thread_num() * w * 8 : NULL;
 #else
-    float *in = scratch;
+    float *sc = scratch;
 #endif
-    float *out = in + w * 4;
-    const void *srow = tk_image_row(src, y);
-    void *drow = tk_image_row(dst, y);
-    if (same_layout && src->format == dst->format) {
-      memcpy(drow, srow, tk_image_row_bytes(src));
-      continue;
-    }
-    if (enc && fast_to_srgb8) { /* float linear (premultiplied) -> 8-bit sRGB straight */
-      const float *f = srow;
-      uint8_t *b = drow;
-      const int dc = dst->channels, ncol = p.dst_nc, ha = p.dst_has_a;
-      for (size_t x = 0; x < w; x++, f += dc, b += dc) {
-        float a = ha ? f[ncol] : 1.0f, inv = p.unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
-        for (int c = 0; c < ncol; c++) b[c] = srgb8_encode(enc, f[c] * inv);
-        if (ha) b[ncol] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
-      }
-      continue;
-    }
-    if (u8_premul) { /* 8-bit -> float (linear) premultiplied: tables, one multiply */
-      const uint8_t *b = srow;
-      float *f = drow;
-      const int sc = src->channels, ncol = p.src_nc;
-      for (size_t x = 0; x < w; x++, b += sc, f += sc) {
-        float a = alut[b[ncol]];
-        for (int c = 0; c < ncol; c++) f[c] = clut[b[c]] * a;
-        f[ncol] = a;
-      }
-      continue;
-    }
-    decode_row(src, srow, in);
-    if (same_layout) {
-      encode_row(dst, in, drow);
-      continue;
-    }
-    plan pp = p;
-    if (use_lut) { /* decode the colour channels through the table instead */
-      const uint8_t *b = srow;
-      int nc = p.src_nc >= 3 ? 3 : p.src_nc;
-      for (size_t x = 0; x < w; x++)
-        for (int i = 0; i < nc; i++) {
-          size_t k = x * (size_t)src->channels + (size_t)i;
-          in[k] = lut[b[k]];
-        }
-      pp.to_linear = 0;
-    }
-    if (enc) pp.from_linear = 0; /* the encoder applies the curve exactly */
-    for (size_t x = 0; x < w; x++)
-      convert_pixel(&pp, in + x * (size_t)src->channels,
-                    out + x * (size_t)dst->channels);
-    if (enc) { /* colour channels through the sRGB encoder, the rest quantized */
-      uint8_t *b = drow;
-      const int dc = dst->channels, ncurve = p.dst_nc >= 3 ? 3 : p.dst_nc;
-      for (size_t x = 0; x < w; x++)
-        for (int c = 0; c < dc; c++) {
-          float v = out[x * (size_t)dc + (size_t)c];
-          b[x * (size_t)dc + (size_t)c] =
-              c < ncurve ? srgb8_encode(enc, v) : (uint8_t)(clamp01(v) * 255.0f + 0.5f);
-        }
-    } else {
-      encode_row(dst, out, drow);
-    }
+    tk__conv_row(c, tk_image_row(src, y), tk_image_row(dst, y), w, sc);
   }
   tk_free(ctx, scratch);
-  tk_free(ctx, encoder);
+  tk__conv_free(ctx, c);
   return TK_OK;
 }
 

@@ -38,6 +38,17 @@ TK_INTERNAL char *tk__strdup(const tk_ctx *ctx, const char *s);
 TK_INTERNAL tk_status tk__image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width,
                                       int32_t height, int32_t channels, tk_format format, int zeroed);
 
+/* A conversion from src's storage, layout, alpha mode and colour space to
+ * dst's (sizes are ignored), prepared once and run a row of `width` texels
+ * at a time: what tk_image_convert does to every row. scratch holds
+ * width * 8 floats (any thread's own). */
+typedef struct tk__conv tk__conv;
+TK_INTERNAL tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *dst,
+                                   tk__conv **out);
+TK_INTERNAL void tk__conv_row(const tk__conv *c, const void *src_row, void *dst_row, size_t width,
+                              float *scratch);
+TK_INTERNAL void tk__conv_free(const tk_ctx *ctx, tk__conv *c);
+
 /* a * b, or 0 with *overflow set when the product does not fit. */
 static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {
   uint64_t r;
