@@ -29,7 +29,8 @@ int main(int argc, char **argv) {
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     tk_mip_filter_parse(argc > 2 ? argv[2 + i] : filters[i], &o.filter);
-    for (int threads = 1; threads <= 2; threads++) {
+    const char *only = getenv("TK_BENCH_THREADS"); /* one thread count only */
+    for (int threads = only ? atoi(only) : 1; threads <= (only ? atoi(only) : 2); threads++) {
       ctx.threads = threads;
       tk_mip_chain c = {0};
       double t;

@@ -73,13 +73,28 @@ static void encode_row(tk_format format, const float *in, void *row, size_t n) {
   }
 }
 
-/* Linear light to 8-bit sRGB without pow: code k covers the linear values
- * from T(k - 1/2) to T(k + 1/2), T the sRGB decode, so the code is the number
- * of the 255 thresholds T(k + 1/2) at or below x (a binary search). */
+/* Linear light to 8-bit sRGB without pow, exact: code k covers the linear
+ * values from T(k - 1/2) to T(k + 1/2), T the sRGB decode, so the code is the
+ * number of the 255 thresholds t[k] = T((k + 1/2) / 255) at or below x.
+ * x is clamped to [2^-13, 1) (every x below 2^-13 is code 0, every x from
+ * t[254] up is 255), and the top bits of its float representation (exponent
+ * and 8 bits of mantissa: 256 buckets per octave) pick a bucket; a bucket
+ * never holds more than one threshold (checked when the tables are made), so
+ * the code is the bucket's code plus one comparison. No branch: the loop
+ * over a row is vectorized. */
+#define SRGB8_LO_BITS 0x39000000u /* 2^-13 */
+#define SRGB8_BUCKETS (13 * 256)
 typedef struct srgb8_encoder {
-  float t[256];        /* t[k] = T((k + 0.5) / 255) for k < 255; t[255] = +inf */
-  uint8_t bucket[4097]; /* the code of x = i / 4096 */
+  float t[256]; /* t[255] = +inf */
+  uint8_t bucket[SRGB8_BUCKETS];
+  int exact; /* the one-comparison property holds (always, in practice) */
 } srgb8_encoder;
+
+static inline float bits_float(uint32_t u) {
+  float f;
+  memcpy(&f, &u, sizeof f);
+  return f;
+}
 
 static void srgb8_encoder_init(srgb8_encoder *e) {
   for (int k = 0; k < 255; k++) {
@@ -87,22 +102,26 @@ static void srgb8_encoder_init(srgb8_encoder *e) {
     e->t[k] = (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
   }
   e->t[255] = INFINITY;
+  e->exact = 1;
   unsigned k = 0;
-  for (int i = 0; i <= 4096; i++) {
-    float x = (float)i / 4096.0f;
-    while (x >= e->t[k]) k++;
+  for (uint32_t i = 0; i < SRGB8_BUCKETS; i++) {
+    float lo = bits_float(SRGB8_LO_BITS + (i << 15)), top = bits_float(SRGB8_LO_BITS + (i << 15) + 0x7fff);
+    while (lo >= e->t[k]) k++;
     e->bucket[i] = (uint8_t)k;
+    unsigned kt = k;
+    while (top >= e->t[kt]) kt++;
+    if (kt > k + 1) e->exact = 0;
   }
 }
 
-/* The bucket gives the code at its lower edge; codes only grow with x, so
- * stepping over the thresholds below x (one or two near black, mostly none)
- * gives the exact code. */
 static inline uint8_t srgb8_encode(const srgb8_encoder *e, float x) {
-  if (!(x > 0.0f)) return 0; /* and NaN */
-  if (x >= 1.0f) return 255;
-  unsigned k = e->bucket[(int)(x * 4096.0f)];
-  while (x >= e->t[k]) k++;
+  const float lo = bits_float(SRGB8_LO_BITS), hi = bits_float(0x3f7fffffu); /* just below 1 */
+  x = x > lo ? x : lo; /* and NaN */
+  x = x < hi ? x : hi;
+  uint32_t u;
+  memcpy(&u, &x, sizeof u);
+  unsigned k = e->bucket[(u - SRGB8_LO_BITS) >> 15];
+  k += x >= e->t[k];
   return (uint8_t)k;
 }
 
@@ -291,7 +310,7 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
     c->kind = ROW_GENERIC;
     if (p.from_linear && dst->format == TK_FORMAT_U8) {
       srgb8_encoder_init(&c->enc);
-      c->has_enc = 1;
+      c->has_enc = c->enc.exact; /* else tk_linear_to_srgb and rounding */
       if (fast_to_srgb8) c->kind = ROW_TO_SRGB8;
     }
     /* u8 sRGB codes decode through a table (not for premultiplied codes, which
@@ -315,6 +334,13 @@ void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, flo
     const uint8_t *b = srow;
     float *f = drow;
     const int sc = c->sc, ncol = pl->src_nc;
+    if (sc == 4) { /* RGBA, unrolled */
+      for (size_t x = 0; x < w; x++, b += 4, f += 4) {
+        const float a = c->alut[b[3]];
+        f[0] = c->clut[b[0]] * a, f[1] = c->clut[b[1]] * a, f[2] = c->clut[b[2]] * a, f[3] = a;
+      }
+      return;
+    }
     for (size_t x = 0; x < w; x++, b += sc, f += sc) {
       float a = c->alut[b[ncol]];
       for (int k = 0; k < ncol; k++) f[k] = c->clut[b[k]] * a;
@@ -323,9 +349,20 @@ void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, flo
     return;
   }
   case ROW_TO_SRGB8: { /* float linear (premultiplied) -> 8-bit sRGB straight */
+    if (!c->enc.exact) break;
     const float *f = srow;
     uint8_t *b = drow;
     const int dc = c->dc, ncol = pl->dst_nc, ha = pl->dst_has_a;
+    if (dc == 4 && ha && pl->unpremul) { /* premultiplied RGBA, unrolled */
+      for (size_t x = 0; x < w; x++, f += 4, b += 4) {
+        const float a = f[3], inv = a != 0.0f ? 1.0f / a : 0.0f;
+        b[0] = srgb8_encode(&c->enc, f[0] * inv);
+        b[1] = srgb8_encode(&c->enc, f[1] * inv);
+        b[2] = srgb8_encode(&c->enc, f[2] * inv);
+        b[3] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
+      }
+      return;
+    }
     for (size_t x = 0; x < w; x++, f += dc, b += dc) {
       float a = ha ? f[ncol] : 1.0f, inv = pl->unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
       for (int k = 0; k < ncol; k++) b[k] = srgb8_encode(&c->enc, f[k] * inv);

@@ -2,6 +2,7 @@
 #define _DEFAULT_SOURCE /* madvise */
 #include "internal.h"
 
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -119,4 +120,19 @@ char *tk__strdup(const tk_ctx *ctx, const char *s) {
   char *d = tk_alloc(ctx, n);
   if (d) memcpy(d, s, n);
   return d;
+}
+
+int tk__simd_avx2(void) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  static _Atomic int state = -1; /* -1: not asked yet */
+  int s = atomic_load_explicit(&state, memory_order_relaxed);
+  if (s < 0) {
+    const char *e = getenv("TK_SIMD");
+    s = !(e && !strcmp(e, "0")) && __builtin_cpu_supports("avx2");
+    atomic_store_explicit(&state, s, memory_order_relaxed);
+  }
+  return s;
+#else
+  return 0;
+#endif
 }

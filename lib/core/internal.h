@@ -20,6 +20,9 @@ extern "C" {
 /* The context to use: ctx itself, or the defaults when ctx is NULL. */
 TK_INTERNAL const tk_ctx *tk__ctx(const tk_ctx *ctx);
 
+/* 1 when the AVX2 copies of the pixel loops run (see simd.h). */
+TK_INTERNAL int tk__simd_avx2(void);
+
 /* Logs and returns status, so that error paths read
  * `return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated", path);` */
 TK_INTERNAL tk_status tk__fail(const tk_ctx *ctx, tk_status status, const char *fmt, ...)

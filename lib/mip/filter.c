@@ -61,6 +61,7 @@ static double kernel(tk_mip_filter f, double x) {
 void tk__axis_free(const tk_ctx *ctx, tk__axis *a) {
   tk_free(ctx, a->index);
   tk_free(ctx, a->weight);
+  tk_free(ctx, a->first);
   memset(a, 0, sizeof *a);
 }
 
@@ -69,21 +70,28 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
   memset(a, 0, sizeof *a);
   double scale = (double)src / dst; /* source texels per output texel, >= 1 */
   double support = radius_of(filter) * scale;
-  int taps = (int)ceil(2 * support) + 2;
+  int taps = src == dst ? 1 : (int)ceil(2 * support) + 2;
   a->src = src, a->dst = dst, a->taps = taps;
   a->index = tk_alloc(ctx, sizeof(int32_t) * (size_t)dst * (size_t)taps);
   a->weight = tk_alloc(ctx, sizeof(float) * (size_t)dst * (size_t)taps);
-  if (!a->index || !a->weight) {
+  a->first = tk_alloc(ctx, sizeof(int32_t) * (size_t)dst);
+  if (!a->index || !a->weight || !a->first) {
     tk__axis_free(ctx, a);
     return TK_ERR_NO_MEMORY;
   }
   int footprint = filter == TK_MIP_BOX || filter == TK_MIP_MIN || filter == TK_MIP_MAX;
+  int lead = taps, trail = taps; /* zero taps at the ends, fewest over all outputs */
   for (int32_t i = 0; i < dst; i++) {
+    int32_t *idx = &a->index[(size_t)i * (size_t)taps];
+    float *wt = &a->weight[(size_t)i * (size_t)taps];
+    if (src == dst) { /* the identity */
+      a->first[i] = i, idx[0] = i, wt[0] = 1;
+      continue;
+    }
     double lo = i * scale, hi = (i + 1) * scale; /* footprint in source coordinates */
     double centre = (lo + hi) / 2;
     int64_t first = (int64_t)floor(centre - support);
-    int32_t *idx = &a->index[(size_t)i * (size_t)taps];
-    float *wt = &a->weight[(size_t)i * (size_t)taps];
+    a->first[i] = (int32_t)first;
     double sum = 0;
     for (int t = 0; t < taps; t++) {
       int64_t j = first + t;
@@ -102,6 +110,28 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
       if (filter == TK_MIP_MIN || filter == TK_MIP_MAX) wt[t] = wt[t] > 0 ? 1.0f : 0.0f;
       else wt[t] = (float)(wt[t] / sum);
     }
+    int l = 0, r = 0;
+    while (l < taps && wt[l] == 0) l++;
+    while (r < taps - l && wt[taps - 1 - r] == 0) r++;
+    if (l < lead) lead = l;
+    if (r < trail) trail = r;
   }
+  if (lead + trail >= taps) lead = 0, trail = 0; /* all zero: keep the table */
+  if (lead + trail > 0) { /* pack the taps every output uses */
+    int nt = taps - lead - trail;
+    for (int32_t i = 0; i < dst; i++) {
+      memmove(&a->index[(size_t)i * nt], &a->index[(size_t)i * taps + lead], sizeof(int32_t) * nt);
+      memmove(&a->weight[(size_t)i * nt], &a->weight[(size_t)i * taps + lead], sizeof(float) * nt);
+      a->first[i] += lead;
+    }
+    a->taps = taps = nt;
+  }
+  a->lo = dst, a->hi = dst;
+  for (int32_t i = 0; i < dst; i++)
+    if (a->first[i] >= 0 && a->first[i] + taps <= src) {
+      if (a->lo == dst) a->lo = i;
+      a->hi = i + 1;
+    }
+  if (a->lo == dst) a->lo = a->hi = 0;
   return TK_OK;
 }

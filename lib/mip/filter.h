@@ -6,11 +6,16 @@
 
 /* For each of `dst` outputs along an axis of `src` texels: `taps` source
  * indices (already wrapped) and weights that sum to 1 (min/max: 1 for each
- * texel of the footprint, 0 for unused slots). */
+ * texel of the footprint, 0 for unused slots). Taps whose weight is 0 for
+ * every output are left out; an axis that keeps its size has one tap. */
 typedef struct tk__axis {
   int32_t src, dst, taps;
   int32_t *index; /* dst * taps */
   float *weight;  /* dst * taps */
+  int32_t *first; /* dst: the unwrapped index of the first tap; the taps of
+                     output i are first[i] + t before wrapping */
+  int32_t lo, hi; /* outputs lo..hi-1 read first[i] .. first[i] + taps - 1
+                     inside the source, so need no index table */
 } tk__axis;
 
 tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst,

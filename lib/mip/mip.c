@@ -3,9 +3,13 @@
  * storage. */
 #include "filter.h"
 #include "internal.h"
+#include "simd.h"
 
 #include <math.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 void tk_mip_opts_init(tk_mip_opts *o) {
   if (!o) return;
@@ -50,105 +54,364 @@ void tk_mip_level_size(int32_t w, int32_t h, int32_t level, int32_t *ow, int32_t
 
 /* ---- one level -------------------------------------------------------- */
 
-static int use_threads(const tk_ctx *ctx, int64_t work) {
+/* What the first pass over level 0 learns, a row at a time (summed in row
+ * order at the end, so the totals do not depend on the thread count). */
+typedef struct row_stats {
+  double sum[4];
+  int64_t bad, covered;
+  uint8_t constant, opaque, mono, done;
+} row_stats;
+
+typedef struct work {
+  int nc, has_alpha, premul, normal, data, clamp;
+  tk_colorspace space; /* of the working values */
+} work;
+
+/* One level made from another, streaming: each output row gathers the source
+ * rows of its vertical window (decoded once into a ring when the source is
+ * not yet in the working form), filters them vertically into one row, then
+ * horizontally into the destination row, which is post-processed and encoded
+ * to the output's storage while it is still in cache. Threads take bands of
+ * output rows; every row is computed by the same arithmetic whichever thread
+ * makes it, so the bytes do not depend on the thread count. */
+typedef struct level_job {
+  const tk_image *src;    /* the level filtered */
+  const tk__conv *decode; /* src storage -> working float; NULL: src is the
+                             working float, its rows are read in place */
+  int normal_decode;      /* xyz = v * 2 - 1 after decoding */
+  int fix;                /* NaN/Inf -> 0 after decoding */
+  row_stats *stats;       /* level 0's analysis (src->height rows), or NULL */
+  float first_texel[4];   /* for the constant test */
+  float cov_thr;          /* > 0: count alpha above it in stats */
+  const tk__axis *ax, *ay;
+  int minmax;
+  tk_image *dst;          /* working float */
+  const work *w;          /* post-processing (clamp, renormalize), or NULL */
+  const tk__conv *encode; /* working float -> output storage, or NULL */
+  tk_image *out;
+} level_job;
+
+static int thread_count(const tk_ctx *ctx, int64_t work) {
   int t = tk__ctx(ctx)->threads;
   if (work < 65536) return 1; /* not worth waking threads */
-  return t;                   /* 0: the OpenMP default (all cores) */
+#ifdef _OPENMP
+  if (t <= 0) t = omp_get_max_threads();
+#endif
+  return t < 1 ? 1 : t;
 }
 
-/* The weighted sum of one output row, for a channel count known when
- * compiled (the channels of a texel then sit in one vector register). */
-#define TK_PASS_H_ROW(NC)                                                      \
-  static void pass_h_row_##NC(const float *s, float *d, const tk__axis *ax) {  \
+/* The horizontal pass of one row, for a channel count known when compiled.
+ * Outputs lo..hi-1 read their taps contiguously; the others through the
+ * (wrapped) index table. Every output is 0 + w[0] p[0] + w[1] p[1] + ...
+ * in tap order, whichever path makes it. */
+#define TK_HROW(NC)                                                            \
+  TK_INLINE void hrow_##NC##_body(const float *s, float *d, const tk__axis *ax) { \
     const int taps = ax->taps;                                                 \
-    for (int32_t x = 0; x < ax->dst; x++) {                                    \
-      const int32_t *idx = &ax->index[(size_t)x * taps];                       \
-      const float *w = &ax->weight[(size_t)x * taps];                          \
-      float acc[NC] = {0};                                                     \
-      for (int t = 0; t < taps; t++) {                                         \
-        const float *p = s + (size_t)idx[t] * NC;                              \
-        const float wt = w[t];                                                 \
-        for (int c = 0; c < NC; c++) acc[c] += wt * p[c];                      \
+    int32_t x = 0;                                                             \
+    for (int pass = 0; pass < 3; pass++) {                                     \
+      int32_t end = pass == 0 ? ax->lo : pass == 1 ? ax->hi : ax->dst;         \
+      if (pass == 1) {                                                         \
+        for (; x < end; x++) {                                                 \
+          const float *p = s + (size_t)ax->first[x] * NC;                      \
+          const float *w = &ax->weight[(size_t)x * taps];                      \
+          float acc[NC] = {0};                                                 \
+          for (int t = 0; t < taps; t++)                                       \
+            for (int c = 0; c < NC; c++) acc[c] += w[t] * p[(size_t)t * NC + c]; \
+          for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];         \
+        }                                                                      \
+      } else {                                                                 \
+        for (; x < end; x++) {                                                 \
+          const int32_t *idx = &ax->index[(size_t)x * taps];                   \
+          const float *w = &ax->weight[(size_t)x * taps];                      \
+          float acc[NC] = {0};                                                 \
+          for (int t = 0; t < taps; t++)                                       \
+            for (int c = 0; c < NC; c++) acc[c] += w[t] * s[(size_t)idx[t] * NC + c]; \
+          for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];         \
+        }                                                                      \
       }                                                                        \
-      for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];             \
     }                                                                          \
-  }
-TK_PASS_H_ROW(1)
-TK_PASS_H_ROW(2)
-TK_PASS_H_ROW(3)
-TK_PASS_H_ROW(4)
+  }                                                                            \
+  TK_SIMD_VOID(hrow_##NC, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
+TK_HROW(1)
+TK_HROW(2)
+TK_HROW(3)
 
-static void pass_h(const float *src, size_t sstride, float *dst, size_t dstride, int32_t rows,
-                   int nc, const tk__axis *ax, int minmax, int threads) {
+/* RGBA: two outputs per 8-float vector in the contiguous part. */
+TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
   const int taps = ax->taps;
-  if (!minmax) {
-    void (*row)(const float *, float *, const tk__axis *) =
-        nc == 1 ? pass_h_row_1 : nc == 2 ? pass_h_row_2 : nc == 3 ? pass_h_row_3 : pass_h_row_4;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1)
-#endif
-    for (int32_t y = 0; y < rows; y++) row(src + (size_t)y * sstride, dst + (size_t)y * dstride, ax);
-    return;
-  }
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1)
-#endif
-  for (int32_t y = 0; y < rows; y++) {
-    const float *s = src + (size_t)y * sstride;
-    float *d = dst + (size_t)y * dstride;
-    for (int32_t x = 0; x < ax->dst; x++) {
+  int32_t x = 0;
+  for (int pass = 0; pass < 3; pass++) {
+    int32_t end = pass == 0 ? ax->lo : pass == 1 ? ax->hi : ax->dst;
+    if (pass == 1)
+      for (; x + 2 <= end; x += 2) {
+        const float *p0 = s + (size_t)ax->first[x] * 4, *p1 = s + (size_t)ax->first[x + 1] * 4;
+        const float *w0 = &ax->weight[(size_t)x * taps], *w1 = w0 + taps;
+        tk_v8f acc = {0, 0, 0, 0, 0, 0, 0, 0};
+        for (int t = 0; t < taps; t++) {
+          tk_v4f a = *(const tk_v4f *)(p0 + 4 * t), b = *(const tk_v4f *)(p1 + 4 * t);
+          tk_v8f v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
+          tk_v8f wv = {w0[t], w0[t], w0[t], w0[t], w1[t], w1[t], w1[t], w1[t]};
+          acc += wv * v;
+        }
+        *(tk_v8f *)(d + (size_t)x * 4) = acc;
+      }
+    for (; x < end; x++) {
       const int32_t *idx = &ax->index[(size_t)x * taps];
       const float *w = &ax->weight[(size_t)x * taps];
       float acc[4] = {0, 0, 0, 0};
-      if (minmax) {
-        int first = 1;
-        for (int t = 0; t < taps; t++) {
-          if (w[t] == 0) continue;
-          const float *p = s + (size_t)idx[t] * nc;
-          for (int c = 0; c < nc; c++)
-            acc[c] = first ? p[c] : minmax < 0 ? fminf(acc[c], p[c]) : fmaxf(acc[c], p[c]);
-          first = 0;
-        }
-      } else {
-        for (int t = 0; t < taps; t++) {
-          const float *p = s + (size_t)idx[t] * nc;
-          for (int c = 0; c < nc; c++) acc[c] += w[t] * p[c];
-        }
-      }
-      for (int c = 0; c < nc; c++) d[(size_t)x * nc + c] = acc[c];
+      for (int t = 0; t < taps; t++)
+        for (int c = 0; c < 4; c++) acc[c] += w[t] * s[(size_t)idx[t] * 4 + c];
+      for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
     }
   }
-  (void)threads;
 }
+TK_SIMD_VOID(hrow_4, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
 
-static void pass_v(const float *src, size_t sstride, float *dst, size_t dstride, size_t row_values,
-                   const tk__axis *ax, int minmax, int threads) {
+static void hrow_minmax(const float *s, float *d, const tk__axis *ax, int nc, int minmax) {
   const int taps = ax->taps;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1)
-#endif
-  for (int32_t y = 0; y < ax->dst; y++) {
-    const int32_t *idx = &ax->index[(size_t)y * taps];
-    const float *w = &ax->weight[(size_t)y * taps];
-    float *d = dst + (size_t)y * dstride;
+  for (int32_t x = 0; x < ax->dst; x++) {
+    const int32_t *idx = &ax->index[(size_t)x * taps];
+    const float *w = &ax->weight[(size_t)x * taps];
+    float acc[4] = {0, 0, 0, 0};
     int first = 1;
     for (int t = 0; t < taps; t++) {
       if (w[t] == 0) continue;
-      const float *s = src + (size_t)idx[t] * sstride;
-      const float wt = w[t];
-      if (minmax) {
-        for (size_t i = 0; i < row_values; i++)
-          d[i] = first ? s[i] : minmax < 0 ? fminf(d[i], s[i]) : fmaxf(d[i], s[i]);
-      } else if (first) {
-        for (size_t i = 0; i < row_values; i++) d[i] = wt * s[i];
-      } else {
-        for (size_t i = 0; i < row_values; i++) d[i] += wt * s[i];
-      }
+      const float *p = s + (size_t)idx[t] * nc;
+      for (int c = 0; c < nc; c++)
+        acc[c] = first ? p[c] : minmax < 0 ? fminf(acc[c], p[c]) : fmaxf(acc[c], p[c]);
       first = 0;
     }
-    if (first) memset(d, 0, row_values * sizeof(float));
+    for (int c = 0; c < nc; c++) d[(size_t)x * nc + c] = acc[c];
   }
-  (void)threads;
+}
+
+/* The vertical pass: d = 0 + w[0] rows[0] + w[1] rows[1] + ..., n values,
+ * 16 at a time in registers. The caller leaves out taps of weight 0. */
+TK_INLINE void vsum_body(const float *const *rows, const float *w, int taps, size_t n, float *d) {
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    tk_v8f a0 = {0, 0, 0, 0, 0, 0, 0, 0}, a1 = a0;
+    for (int t = 0; t < taps; t++) {
+      const float *r = rows[t] + i;
+      const float wt = w[t];
+      a0 += wt * *(const tk_v8f *)r;
+      a1 += wt * *(const tk_v8f *)(r + 8);
+    }
+    *(tk_v8f *)(d + i) = a0;
+    *(tk_v8f *)(d + i + 8) = a1;
+  }
+  for (; i < n; i++) {
+    float a = 0;
+    for (int t = 0; t < taps; t++) a += w[t] * rows[t][i];
+    d[i] = a;
+  }
+}
+TK_SIMD_VOID(vsum, (const float *const *rows, const float *w, int taps, size_t n, float *d),
+             (rows, w, taps, n, d))
+
+static void vrow(const float *const *rows, const float *w, int taps, size_t n, float *d, int minmax) {
+  if (!taps) {
+    memset(d, 0, n * sizeof(float));
+  } else if (!minmax) {
+    vsum(rows, w, taps, n, d);
+  } else {
+    for (size_t i = 0; i < n; i++) {
+      float v = rows[0][i];
+      for (int t = 1; t < taps; t++) v = minmax < 0 ? fminf(v, rows[t][i]) : fmaxf(v, rows[t][i]);
+      d[i] = v;
+    }
+  }
+}
+
+/* Renormalizes the xyz of n texels; a zero vector becomes +Z. */
+static void renormalize_row(float *p, int32_t n, int nc) {
+  for (int32_t x = 0; x < n; x++, p += nc) {
+    double l = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
+    if (l > 1e-12) p[0] = (float)(p[0] / l), p[1] = (float)(p[1] / l), p[2] = (float)(p[2] / l);
+    else p[0] = 0, p[1] = 0, p[2] = 1;
+  }
+}
+
+/* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
+static void clamp_row(float *p, int32_t n, const work *w) {
+  const int nc = w->nc, ncol = nc - w->has_alpha;
+  for (int32_t x = 0; x < n; x++, p += nc) {
+    if (w->has_alpha) p[ncol] = p[ncol] < 0 ? 0 : p[ncol] > 1 ? 1 : p[ncol];
+    for (int c = 0; c < ncol; c++)
+      if (p[c] < 0) p[c] = 0;
+  }
+}
+
+/* Post-processing and encoding of one finished working row. tmp: the row's
+ * values plus width * 8 floats of conversion scratch. */
+static void finish_row(const level_job *j, int32_t y, float *tmp) {
+  float *row = tk_image_row(j->dst, y);
+  const int32_t n = j->dst->width;
+  if (j->w && j->w->clamp) clamp_row(row, n, j->w);
+  if (j->w && j->w->normal) renormalize_row(row, n, j->w->nc);
+  if (!j->encode) return;
+  const float *from = row;
+  const size_t nv = (size_t)n * (size_t)j->dst->channels;
+  if (j->w && j->w->normal) { /* back to n * 0.5 + 0.5 */
+    for (size_t i = 0; i < nv; i++) tmp[i] = row[i];
+    for (int32_t x = 0; x < n; x++)
+      for (int c = 0; c < 3; c++) tmp[(size_t)x * j->dst->channels + c] = tmp[(size_t)x * j->dst->channels + c] * 0.5f + 0.5f;
+    from = tmp;
+  }
+  tk__conv_row(j->encode, from, tk_image_row(j->out, y), (size_t)n, tmp + nv);
+}
+
+/* A row's statistics, for a channel count known when compiled. The sums
+ * run in four interleaved sets of double accumulators (a fixed order, so the
+ * result does not depend on SIMD); the flags compare bit patterns in a loop
+ * of their own ("constant" means bitwise equal texels). */
+#define TK_ROW_STATS(NC)                                                       \
+  TK_INLINE void row_stats_##NC##_body(const float *q, int32_t n, int has_a, const float *first, float thr, \
+                             row_stats *st) {                                  \
+    const int ncol = NC - has_a;                                               \
+    double s0[NC] = {0}, s1[NC] = {0}, s2[NC] = {0}, s3[NC] = {0};             \
+    int32_t x = 0;                                                             \
+    for (; x + 4 <= n; x += 4) {                                               \
+      const float *p = q + (size_t)x * NC;                                     \
+      for (int c = 0; c < NC; c++) {                                           \
+        s0[c] += p[c], s1[c] += p[NC + c];                                     \
+        s2[c] += p[2 * NC + c], s3[c] += p[3 * NC + c];                        \
+      }                                                                        \
+    }                                                                          \
+    for (; x < n; x++)                                                         \
+      for (int c = 0; c < NC; c++) s0[c] += q[(size_t)x * NC + c];             \
+    for (int c = 0; c < NC; c++) st->sum[c] = (s0[c] + s1[c]) + (s2[c] + s3[c]); \
+    uint32_t f[NC], differ = 0, notmono = 0, below = 0;                        \
+    memcpy(f, first, sizeof f);                                                \
+    const uint32_t *u = (const uint32_t *)(const void *)q;                     \
+    for (x = 0; x < n; x++, u += NC) {                                         \
+      for (int c = 0; c < NC; c++) differ |= u[c] ^ f[c];                      \
+      if (has_a) below |= (uint32_t)((int32_t)u[ncol] < 0x3f800000); /* alpha < 1 */ \
+      if (NC >= 3) notmono |= (u[0] ^ u[1]) | (u[1] ^ u[2]);                   \
+    }                                                                          \
+    int64_t covered = 0;                                                       \
+    if (has_a && thr < 1)                                                      \
+      for (x = 0; x < n; x++) covered += q[(size_t)x * NC + ncol] > thr;       \
+    st->covered = covered;                                                     \
+    st->constant = !differ, st->opaque = !below, st->mono = ncol >= 3 && !notmono; \
+  }                                                                            \
+  TK_SIMD_VOID(row_stats_##NC, (const float *q, int32_t n, int has_a, const float *first, float thr, \
+                                row_stats *st), (q, n, has_a, first, thr, st))
+TK_ROW_STATS(1)
+TK_ROW_STATS(2)
+TK_ROW_STATS(3)
+TK_ROW_STATS(4)
+
+/* After decoding: the fix of non-finite values (float storage only), the
+ * row's statistics when this thread owns it (of the values as stored), then
+ * the normal-map mapping when asked. */
+static void after_decode(const level_job *j, float *p, int32_t r, int own, int map_normals) {
+  const int nc = j->src->channels;
+  const int32_t n = j->src->width;
+  const size_t nv = (size_t)n * (size_t)nc;
+  const int can_be_bad = j->src->format == TK_FORMAT_F32 || j->src->format == TK_FORMAT_F16;
+  int64_t bad = 0;
+  if (can_be_bad && (j->fix || (j->stats && own)))
+    for (size_t i = 0; i < nv; i++)
+      if (!isfinite(p[i])) {
+        bad++;
+        if (j->fix) p[i] = 0;
+      }
+  if (j->stats && own) {
+    row_stats *st = &j->stats[r];
+    void (*f)(const float *, int32_t, int, const float *, float, row_stats *) =
+        nc == 1 ? row_stats_1 : nc == 2 ? row_stats_2 : nc == 3 ? row_stats_3 : row_stats_4;
+    f(p, n, j->w->has_alpha, j->first_texel, j->cov_thr, st);
+    st->bad = bad;
+    st->done = 1;
+  }
+  if (map_normals && j->normal_decode)
+    for (int32_t x = 0; x < n; x++)
+      for (int c = 0; c < 3; c++) p[(size_t)x * nc + c] = p[(size_t)x * nc + c] * 2 - 1;
+}
+
+static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
+  const int nc = j->src->channels;
+  const tk__axis *ax = j->ax, *ay = j->ay;
+  const int32_t sw = j->src->width, sh = j->src->height, dh = j->dst->height;
+  const size_t srow_n = (size_t)sw * nc, drow_n = (size_t)j->dst->width * nc;
+  const int ring = ay->taps;
+  const int hfilter = ax->src != ax->dst;
+  int failed = 0;
+  if (threads > dh) threads = dh;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads) if (threads > 1)
+#endif
+  {
+    int tid = 0, nt = 1;
+#ifdef _OPENMP
+    tid = omp_get_thread_num(), nt = omp_get_num_threads();
+#endif
+    const int32_t y0 = (int32_t)((int64_t)dh * tid / nt), y1 = (int32_t)((int64_t)dh * (tid + 1) / nt);
+    /* the source rows whose statistics this thread records */
+    const int32_t own0 = (int32_t)((int64_t)y0 * sh / dh), own1 = (int32_t)((int64_t)y1 * sh / dh);
+    /* per thread: the ring of decoded rows, the vertical result, scratch */
+    size_t need = (j->decode ? (size_t)ring * srow_n : 0) + (hfilter ? srow_n : 0) + drow_n +
+                  (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
+    float *mem = tk_alloc(ctx, need * sizeof(float));
+    const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)ring * 2);
+    int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);
+    float *wused = tk_alloc(ctx, sizeof(float) * (size_t)ring);
+    if (!mem || !rows || !tag || !wused) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+      failed = 1;
+    } else {
+      float *ringbuf = mem, *vtmp = ringbuf + (j->decode ? (size_t)ring * srow_n : 0);
+      float *scratch = vtmp + (hfilter ? srow_n : 0);
+      for (int i = 0; i < ring; i++) tag[i] = -1;
+      for (int32_t y = y0; y < y1; y++) {
+        const int32_t *idx = &ay->index[(size_t)y * ring];
+        const float *wt = &ay->weight[(size_t)y * ring];
+        for (int t = 0; t < ring; t++) {
+          int32_t r = idx[t];
+          if (!j->decode) {
+            rows[t] = tk_image_row(j->src, r);
+            continue;
+          }
+          int64_t u = (int64_t)ay->first[y] + t;
+          int slot = (int)(((u % ring) + ring) % ring);
+          float *buf = ringbuf + (size_t)slot * srow_n;
+          if (tag[slot] != r) {
+            tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
+            after_decode(j, buf, r, r >= own0 && r < own1, 1);
+            tag[slot] = r;
+          }
+          rows[t] = buf;
+        }
+        int used = 0; /* the taps of nonzero weight */
+        for (int t = 0; t < ring; t++)
+          if (wt[t] != 0) rows[used] = rows[t], wused[used++] = wt[t];
+        float *drow = tk_image_row(j->dst, y);
+        if (!hfilter) {
+          vrow(rows, wused, used, drow_n, drow, j->minmax);
+        } else {
+          const float *hs = rows[0];
+          if (ay->src != ay->dst) {
+            vrow(rows, wused, used, srow_n, vtmp, j->minmax);
+            hs = vtmp;
+          }
+          if (j->minmax) hrow_minmax(hs, drow, ax, nc, j->minmax);
+          else if (nc == 1) hrow_1(hs, drow, ax);
+          else if (nc == 2) hrow_2(hs, drow, ax);
+          else if (nc == 3) hrow_3(hs, drow, ax);
+          else hrow_4(hs, drow, ax);
+        }
+        finish_row(j, y, scratch);
+      }
+    }
+    tk_free(ctx, mem);
+    tk_free(ctx, rows);
+    tk_free(ctx, tag);
+    tk_free(ctx, wused);
+  }
+  return failed ? TK_ERR_NO_MEMORY : TK_OK;
 }
 
 tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src, tk_image *dst,
@@ -157,37 +420,15 @@ tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src, tk_image *ds
       dst->format != TK_FORMAT_F32 || src->channels != dst->channels ||
       dst->width > src->width || dst->height > src->height || (unsigned)filter > TK_MIP_MAX)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: downsample needs float32 images of the same channels, dst no larger");
-  const int nc = src->channels;
-  const int minmax = filter == TK_MIP_MIN ? -1 : filter == TK_MIP_MAX ? 1 : 0;
-  const size_t sstride = tk_image_stride(src) / sizeof(float);
-  const size_t dstride = tk_image_stride(dst) / sizeof(float);
   tk__axis ax = {0}, ay = {0};
-  tk_status st = TK_OK;
-  float *tmp = NULL;
-  size_t tstride = (size_t)dst->width * nc;
-  int threads = use_threads(ctx, (int64_t)src->width * src->height);
-  const float *hsrc = src->data;
-  size_t hstride = sstride;
-  if (dst->width != src->width) { /* horizontal pass into tmp (dst->width x src->height) */
-    if ((st = tk__axis_make(ctx, &ax, src->width, dst->width, filter, wrap_s))) goto done;
-    tmp = tk_alloc(ctx, sizeof(float) * tstride * (size_t)src->height);
-    if (!tmp) {
-      st = TK_ERR_NO_MEMORY;
-      goto done;
-    }
-    pass_h(src->data, sstride, tmp, tstride, src->height, nc, &ax, minmax, threads);
-    hsrc = tmp;
-    hstride = tstride;
+  tk_status st;
+  if (!(st = tk__axis_make(ctx, &ax, src->width, dst->width, filter, wrap_s)) &&
+      !(st = tk__axis_make(ctx, &ay, src->height, dst->height, filter, wrap_t))) {
+    level_job j = {0};
+    j.src = src, j.dst = dst, j.ax = &ax, j.ay = &ay;
+    j.minmax = filter == TK_MIP_MIN ? -1 : filter == TK_MIP_MAX ? 1 : 0;
+    st = run_level(ctx, &j, thread_count(ctx, (int64_t)src->width * src->height));
   }
-  if (dst->height != src->height) {
-    if ((st = tk__axis_make(ctx, &ay, src->height, dst->height, filter, wrap_t))) goto done;
-    pass_v(hsrc, hstride, dst->data, dstride, tstride, &ay, minmax, threads);
-  } else {
-    for (int32_t y = 0; y < dst->height; y++)
-      memcpy((float *)dst->data + (size_t)y * dstride, hsrc + (size_t)y * hstride, tstride * sizeof(float));
-  }
-done:
-  tk_free(ctx, tmp);
   tk__axis_free(ctx, &ax);
   tk__axis_free(ctx, &ay);
   return st;
@@ -195,36 +436,8 @@ done:
 
 /* ---- the chain -------------------------------------------------------- */
 
-typedef struct work {
-  int nc, has_alpha, premul, normal, data, clamp;
-  tk_colorspace space; /* of the working values */
-} work;
-
 static float *px(const tk_image *img, int32_t x, int32_t y) {
   return (float *)tk_image_row(img, y) + (size_t)x * img->channels;
-}
-
-/* Renormalizes xyz; a zero vector becomes +Z. */
-static void renormalize(const tk_image *img) {
-  for (int32_t y = 0; y < img->height; y++)
-    for (int32_t x = 0; x < img->width; x++) {
-      float *p = px(img, x, y);
-      double l = sqrt((double)p[0] * p[0] + (double)p[1] * p[1] + (double)p[2] * p[2]);
-      if (l > 1e-12) p[0] = (float)(p[0] / l), p[1] = (float)(p[1] / l), p[2] = (float)(p[2] / l);
-      else p[0] = 0, p[1] = 0, p[2] = 1;
-    }
-}
-
-static void clamp_level(const tk_image *img, const work *w) {
-  if (!w->clamp) return;
-  int nc = w->nc - w->has_alpha;
-  for (int32_t y = 0; y < img->height; y++)
-    for (int32_t x = 0; x < img->width; x++) {
-      float *p = px(img, x, y);
-      if (w->has_alpha) p[nc] = p[nc] < 0 ? 0 : p[nc] > 1 ? 1 : p[nc];
-      for (int c = 0; c < nc; c++)
-        if (p[c] < 0) p[c] = 0;
-    }
 }
 
 /* Fraction of texels whose (straight) alpha times scale is above thr. */
@@ -259,143 +472,25 @@ static void keep_coverage(const tk_image *img, const work *w, float thr, double 
     }
 }
 
-/* The straight-alpha coverage of a working level (premultiplied alpha is
- * still the alpha). */
-static double level_coverage(const tk_image *img, const work *w, float thr) {
-  return coverage(img, w->nc - 1, 1, thr);
-}
-
-/* Converts a working level to the output's storage. */
-static tk_status to_output(const tk_ctx *ctx, const tk_image *lvl, const work *w, const tk_image *like,
-                           tk_image *out) {
-  tk_image view = *lvl, enc = {0};
-  view.colorspace = w->space;
-  view.alpha = !w->has_alpha ? TK_ALPHA_NONE : w->premul ? TK_ALPHA_PREMULTIPLIED : like->alpha;
-  if (w->normal) { /* back to n * 0.5 + 0.5 */
-    tk_status s = tk_image_convert_new(ctx, &view, TK_FORMAT_F32, view.channels, view.colorspace,
-                                       view.alpha, &enc);
-    if (s) return s;
-    for (int32_t y = 0; y < enc.height; y++)
-      for (int32_t x = 0; x < enc.width; x++) {
-        float *p = px(&enc, x, y);
-        for (int c = 0; c < 3; c++) p[c] = p[c] * 0.5f + 0.5f;
-      }
-    view = enc;
-  }
-  tk_status s = tk_image_convert_new(ctx, &view, like->format, like->channels, like->colorspace,
-                                     like->alpha, out);
-  tk_image_free(ctx, &enc);
-  return s;
-}
-
-/* One pass over the working copy: non-finite values (fixed when asked),
- * constant / opaque / monochrome, and the sums for the average. */
-static void analyse(const tk_image *w0, const work *w, int fix, tk_mip_info *info, double sum[4]) {
-  const int nc = w->nc;
-  float first[4];
-  memcpy(first, px(w0, 0, 0), sizeof(float) * (size_t)nc);
-  int constant = 1, opaque = 1, mono = nc - w->has_alpha >= 3;
-  int64_t bad = 0;
-  double s[4] = {0, 0, 0, 0};
-  for (int32_t y = 0; y < w0->height; y++) {
-    float *p = tk_image_row(w0, y);
-    double rs[4] = {0, 0, 0, 0}; /* per row, then added: keeps the sum accurate */
-    for (int32_t x = 0; x < w0->width; x++, p += nc) {
-      for (int c = 0; c < nc; c++) {
-        if (!isfinite(p[c])) {
-          bad++;
-          if (fix) p[c] = 0;
-        }
-        rs[c] += p[c];
-      }
-      if (constant)
-        for (int c = 0; c < nc; c++) constant &= p[c] == first[c];
-      if (opaque && w->has_alpha && p[nc - 1] < 1) opaque = 0;
-      if (mono && (p[0] != p[1] || p[1] != p[2])) mono = 0;
-    }
-    for (int c = 0; c < nc; c++) s[c] += rs[c];
-  }
-  info->nonfinite = bad;
-  info->constant = constant;
-  info->opaque = opaque;
-  info->monochrome = mono;
-  memcpy(sum, s, sizeof s);
-}
-
-/* Level 1 of an 8-bit image by the 2x2 box, straight from the bytes (both
- * sides even, so no tap leaves the image and the wrap does not matter):
- * decode through a table, premultiply, average. Also does level 0's analysis
- * on the bytes. Returns 0 when it does not apply. */
-static int box_level1_u8(const tk_image *src, const work *w, tk_image *l1, tk_mip_info *info,
-                         double sum[4], int threads) {
-  const int nc = w->nc, ncol = nc - w->has_alpha;
-  float lut[256], alut[256];
-  for (int i = 0; i < 256; i++) {
-    alut[i] = (float)i * (1.0f / 255.0f);
-    lut[i] = w->space == TK_COLOR_LINEAR && !w->data ? tk_srgb_to_linear(alut[i]) : alut[i];
-  }
-  int32_t ow = l1->width, oh = l1->height;
-  /* can_mono is read inside the parallel loop; mono is its reduction, whose
-   * private copies start at 1 whatever it held before */
-  const int can_mono = ncol >= 3;
-  int constant = 1, opaque = 1, mono = can_mono;
-  const uint8_t *first = tk_image_row(src, 0);
-  double s[4] = {0, 0, 0, 0};
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads != 1) \
-    reduction(&& : constant, opaque, mono) reduction(+ : s[:4])
-#endif
-  for (int32_t y = 0; y < oh; y++) {
-    const uint8_t *r0 = tk_image_row(src, 2 * y), *r1 = tk_image_row(src, 2 * y + 1);
-    float *d = tk_image_row(l1, y);
-    double rs[4] = {0, 0, 0, 0};
-    int row_const = 1, row_opaque = 1, row_mono = can_mono;
-    for (int32_t x = 0; x < ow; x++) {
-      const uint8_t *q[4] = {r0 + (size_t)(2 * x) * nc, r0 + (size_t)(2 * x + 1) * nc,
-                             r1 + (size_t)(2 * x) * nc, r1 + (size_t)(2 * x + 1) * nc};
-      float acc[4] = {0, 0, 0, 0};
-      for (int t = 0; t < 4; t++) {
-        const uint8_t *p = q[t];
-        float a = w->has_alpha ? alut[p[ncol]] : 1.0f;
-        for (int c = 0; c < ncol; c++) acc[c] += w->premul ? lut[p[c]] * a : lut[p[c]];
-        if (w->has_alpha) {
-          acc[ncol] += a;
-          row_opaque &= p[ncol] == 255;
-        }
-        if (row_const) row_const = !memcmp(p, first, (size_t)nc);
-        if (row_mono) row_mono = p[0] == p[1] && p[1] == p[2];
-      }
-      for (int c = 0; c < nc; c++) {
-        d[(size_t)x * nc + c] = acc[c] * 0.25f;
-        rs[c] += acc[c];
-      }
-    }
-    for (int c = 0; c < nc; c++) s[c] += rs[c];
-    constant = constant && row_const;
-    opaque = opaque && row_opaque;
-    mono = mono && row_mono;
-  }
-  info->nonfinite = 0;
-  info->constant = constant;
-  info->opaque = opaque;
-  info->monochrome = mono;
-  memcpy(sum, s, sizeof s);
-  return 1;
-}
-
-/* Fraction of texels of an 8-bit image whose alpha is above thr. */
-static double coverage_u8(const tk_image *img, float thr) {
-  int64_t n = 0;
-  for (int32_t y = 0; y < img->height; y++) {
-    const uint8_t *r = tk_image_row(img, y);
-    for (int32_t x = 0; x < img->width; x++) n += r[(size_t)x * img->channels + img->channels - 1] * (1.0f / 255.0f) > thr;
-  }
-  return (double)n / ((double)img->width * img->height);
+/* Encodes a whole working level (when it could not be done row by row). */
+static tk_status encode_level(const tk_ctx *ctx, const level_job *j) {
+  const size_t n = (size_t)j->dst->width * ((size_t)j->dst->channels + 8);
+  float *tmp = tk_alloc(ctx, n * sizeof(float));
+  if (!tmp) return TK_ERR_NO_MEMORY;
+  level_job e = *j;
+  e.w = NULL; /* clamped and renormalized already */
+  work plain = *j->w;
+  plain.clamp = 0;
+  if (j->w->normal) e.w = &plain; /* keeps the * 0.5 + 0.5 mapping */
+  for (int32_t y = 0; y < j->dst->height; y++) finish_row(&e, y, tmp);
+  tk_free(ctx, tmp);
+  return TK_OK;
 }
 
 void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain) {
   if (!chain) return;
-  for (int32_t i = 0; i < chain->num_levels; i++) tk_image_free(ctx, &chain->levels[i]);
+  for (int32_t i = chain->level0_borrowed ? 1 : 0; i < chain->num_levels; i++)
+    tk_image_free(ctx, &chain->levels[i]);
   memset(chain, 0, sizeof *chain);
 }
 
@@ -431,76 +526,135 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   tk_image like = *src; /* the output storage: the input's, tagged */
   like.colorspace = cs;
   if (w.normal) like.colorspace = TK_COLOR_DATA;
+  tk_image in = *src; /* the input, as the space it is read in */
+  in.colorspace = cs;
+  tk_image working = *src; /* the form filtered: float, linear, premultiplied */
+  working.format = TK_FORMAT_F32;
+  working.colorspace = w.space;
+  working.alpha = !w.has_alpha ? TK_ALPHA_NONE : w.premul ? TK_ALPHA_PREMULTIPLIED : src->alpha;
+  tk_image stored = working; /* what the encoder reads */
+  stored.alpha = !w.has_alpha ? TK_ALPHA_NONE : w.premul ? TK_ALPHA_PREMULTIPLIED : like.alpha;
 
   int32_t levels = tk_mip_level_count(src->width, src->height, opts->min_size);
   if (opts->max_levels > 0 && opts->max_levels < levels) levels = opts->max_levels;
+  const int keep_cov = opts->alpha_coverage > 0 && w.has_alpha;
+  const int minmax = opts->filter == TK_MIP_MIN ? -1 : opts->filter == TK_MIP_MAX ? 1 : 0;
   tk_status st;
-  tk_image w0 = {0}, prev = {0};
+  tk__conv *decode = NULL, *encode = NULL;
+  row_stats *stats = NULL;
+  tk_image prev = {0};
+  float *row0 = NULL;
   /* level 0: the input itself */
-  if ((st = tk_image_convert_new(ctx, src, src->format, src->channels, src->colorspace, src->alpha,
-                                 &out->levels[0])))
+  if (opts->borrow_level0) {
+    out->levels[0] = *src;
+    out->level0_borrowed = 1;
+  } else if ((st = tk_image_convert_new(ctx, src, src->format, src->channels, src->colorspace, src->alpha,
+                                        &out->levels[0]))) {
     return st;
+  }
   out->levels[0].colorspace = like.colorspace;
   out->num_levels = 1;
-  double sum[4];
-  double cov0 = 0;
-  int keep_cov = opts->alpha_coverage > 0 && w.has_alpha;
-  int32_t k0 = 1; /* the first level the loop below makes */
-  /* 8-bit box chains with even sides: level 1 straight from the bytes */
-  if (opts->filter == TK_MIP_BOX && src->format == TK_FORMAT_U8 && levels > 1 && !w.normal &&
-      src->width % 2 == 0 && src->height % 2 == 0 && !opts->from_level0) {
-    tk_image l1;
-    if ((st = tk__image_alloc(ctx, &l1, src->width / 2, src->height / 2, w.nc, TK_FORMAT_F32, 0))) goto fail;
-    box_level1_u8(src, &w, &l1, &out->info, sum, use_threads(ctx, (int64_t)src->width * src->height));
-    if (keep_cov) out->info.coverage = (float)(cov0 = coverage_u8(src, opts->alpha_coverage));
-    clamp_level(&l1, &w);
-    if (keep_cov) keep_coverage(&l1, &w, opts->alpha_coverage, cov0);
-    if ((st = to_output(ctx, &l1, &w, &like, &out->levels[1]))) {
-      tk_image_free(ctx, &l1);
-      goto fail;
-    }
-    out->num_levels = 2;
-    w0 = l1; /* the level the rest is made from */
-    k0 = 2;
-  } else {
-    /* the working copy */
-    tk_image in = *src;
-    in.colorspace = cs;
-    st = tk_image_convert_new(ctx, &in, TK_FORMAT_F32, src->channels, w.space,
-                              w.premul ? TK_ALPHA_PREMULTIPLIED : src->alpha, &w0);
-    if (st) goto fail;
-    analyse(&w0, &w, opts->fix_nonfinite, &out->info, sum);
+  if ((st = tk__conv_new(ctx, &in, &working, &decode)) || (st = tk__conv_new(ctx, &stored, &like, &encode)))
+    goto fail;
+  stats = tk_alloc(ctx, sizeof *stats * (size_t)src->height);
+  row0 = tk_alloc(ctx, sizeof(float) * (size_t)src->width * (src->channels + 8));
+  if (!stats || !row0) {
+    st = TK_ERR_NO_MEMORY;
+    goto fail;
   }
-  if (out->info.nonfinite && opts->fix_nonfinite)
-    tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)out->info.nonfinite);
-  if (w.normal)
-    for (int32_t y = 0; y < w0.height; y++)
-      for (int32_t x = 0; x < w0.width; x++) {
-        float *p = px(&w0, x, y);
-        for (int c = 0; c < 3; c++) p[c] = p[c] * 2 - 1;
-      }
-  if (keep_cov && k0 == 1) out->info.coverage = (float)(cov0 = level_coverage(&w0, &w, opts->alpha_coverage));
-  prev = w0;
-  for (int32_t k = k0; k < levels; k++) {
+  memset(stats, 0, sizeof *stats * (size_t)src->height);
+  level_job j0 = {0}; /* what every level made from the input shares */
+  j0.src = src, j0.decode = decode, j0.normal_decode = w.normal, j0.fix = opts->fix_nonfinite;
+  j0.cov_thr = keep_cov ? opts->alpha_coverage : 2.0f;
+  j0.minmax = minmax, j0.w = &w;
+  /* the first texel, for the constant test */
+  tk__conv_row(decode, tk_image_row(src, 0), row0, (size_t)src->width, row0 + (size_t)src->width * src->channels);
+  after_decode(&j0, row0, 0, 0, 0);
+  memcpy(j0.first_texel, row0, sizeof(float) * (size_t)src->channels);
+  j0.stats = stats;
+  for (int32_t k = 1; k < levels; k++) {
     tk_image next;
     int32_t lw, lh;
     tk_mip_level_size(src->width, src->height, k, &lw, &lh);
     if ((st = tk__image_alloc(ctx, &next, lw, lh, w.nc, TK_FORMAT_F32, 0))) goto fail;
-    const tk_image *from = opts->from_level0 ? &w0 : &prev;
-    st = tk_mip_downsample(ctx, from, &next, opts->filter, opts->wrap_s, opts->wrap_t);
-    if (!st) {
-      clamp_level(&next, &w);
-      if (w.normal) renormalize(&next);
-      if (keep_cov) keep_coverage(&next, &w, opts->alpha_coverage, cov0);
-      st = to_output(ctx, &next, &w, &like, &out->levels[k]);
+    next.colorspace = working.colorspace, next.alpha = working.alpha;
+    if ((st = tk__image_alloc(ctx, &out->levels[k], lw, lh, like.channels, like.format, 0))) {
+      tk_image_free(ctx, &next);
+      goto fail;
     }
-    if (prev.data != w0.data) tk_image_free(ctx, &prev);
-    prev = next;
-    if (st) goto fail;
+    out->levels[k].colorspace = like.colorspace, out->levels[k].alpha = like.alpha;
     out->num_levels = k + 1;
+    level_job j = j0;
+    if (k > 1 && !opts->from_level0) { /* from the working level above, in place */
+      j.src = &prev, j.decode = NULL, j.normal_decode = 0, j.fix = 0, j.stats = NULL;
+    } else if (k > 1) {
+      j.stats = NULL;
+    }
+    j.dst = &next, j.out = &out->levels[k];
+    j.encode = keep_cov ? NULL : encode;
+    tk__axis ax, ay;
+    if ((st = tk__axis_make(ctx, &ax, j.src->width, lw, opts->filter, opts->wrap_s))) goto fail_next;
+    if ((st = tk__axis_make(ctx, &ay, j.src->height, lh, opts->filter, opts->wrap_t))) {
+      tk__axis_free(ctx, &ax);
+      goto fail_next;
+    }
+    j.ax = &ax, j.ay = &ay;
+    st = run_level(ctx, &j, thread_count(ctx, (int64_t)j.src->width * j.src->height));
+    tk__axis_free(ctx, &ax);
+    tk__axis_free(ctx, &ay);
+    if (st) goto fail_next;
+    if (k == 1) { /* rows no thread owned (none expected): analysed here */
+      for (int32_t r = 0; r < src->height; r++)
+        if (!stats[r].done) {
+          tk__conv_row(decode, tk_image_row(src, r), row0, (size_t)src->width,
+                       row0 + (size_t)src->width * src->channels);
+          after_decode(&j0, row0, r, 1, 0);
+        }
+      if (keep_cov) {
+        int64_t n = 0;
+        for (int32_t r = 0; r < src->height; r++) n += stats[r].covered;
+        out->info.coverage = (float)((double)n / ((double)src->width * src->height));
+      }
+    }
+    if (keep_cov) {
+      keep_coverage(&next, &w, opts->alpha_coverage, out->info.coverage);
+      j.encode = encode;
+      if ((st = encode_level(ctx, &j))) goto fail_next;
+    }
+    tk_image_free(ctx, &prev);
+    prev = next;
     if ((st = tk__progress(ctx, (double)k / (levels - 1)))) goto fail;
+    continue;
+  fail_next:
+    tk_image_free(ctx, &next);
+    goto fail;
   }
-  { /* the average of level 0 (alpha-weighted colour, straight) */
+  if (levels == 1) /* no level made: analyse level 0 alone */
+    for (int32_t r = 0; r < src->height; r++) {
+      tk__conv_row(decode, tk_image_row(src, r), row0, (size_t)src->width,
+                   row0 + (size_t)src->width * src->channels);
+      after_decode(&j0, row0, r, 1, 0);
+    }
+  { /* what level 0 holds, in row order */
+    double sum[4] = {0, 0, 0, 0};
+    int constant = 1, opaque = 1, mono = w.nc - w.has_alpha >= 3;
+    int64_t bad = 0;
+    for (int32_t r = 0; r < src->height; r++) {
+      for (int c = 0; c < 4; c++) sum[c] += stats[r].sum[c];
+      bad += stats[r].bad;
+      constant &= stats[r].constant, opaque &= stats[r].opaque, mono &= stats[r].mono;
+    }
+    if (keep_cov && levels == 1) {
+      int64_t n = 0;
+      for (int32_t r = 0; r < src->height; r++) n += stats[r].covered;
+      out->info.coverage = (float)((double)n / ((double)src->width * src->height));
+    }
+    out->info.nonfinite = bad;
+    out->info.constant = constant;
+    out->info.opaque = opaque;
+    out->info.monochrome = mono;
+    if (bad && opts->fix_nonfinite) tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)bad);
+    /* the average of level 0 (alpha-weighted colour, straight) */
     double n = (double)src->width * src->height;
     int ncol = w.nc - w.has_alpha;
     double alpha_sum = w.has_alpha ? sum[w.nc - 1] : n;
@@ -511,12 +665,18 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     }
     out->info.average[3] = (float)(alpha_sum / n);
   }
-  if (prev.data != w0.data) tk_image_free(ctx, &prev);
-  tk_image_free(ctx, &w0);
+  tk_image_free(ctx, &prev);
+  tk_free(ctx, stats);
+  tk_free(ctx, row0);
+  tk__conv_free(ctx, decode);
+  tk__conv_free(ctx, encode);
   return TK_OK;
 fail:
-  if (prev.data != w0.data) tk_image_free(ctx, &prev);
-  tk_image_free(ctx, &w0);
+  tk_image_free(ctx, &prev);
+  tk_free(ctx, stats);
+  tk_free(ctx, row0);
+  tk__conv_free(ctx, decode);
+  tk__conv_free(ctx, encode);
   tk_mip_chain_free(ctx, out);
   return st;
 }

@@ -297,6 +297,21 @@ TEST(srgb8_encoder_exact) {
     }
   }
   CHECK_INT(wrong, 0);
+  /* on both sides of every rounding threshold T((k + 1/2) / 255), as floats:
+   * the encoder is monotone and steps exactly there */
+  static float edge[510];
+  static uint8_t ecode[510];
+  for (int k = 0; k < 255; k++) {
+    float t = (float)srgb_ref((k + 0.5) / 255.0);
+    edge[2 * k] = nextafterf(t, 0), edge[2 * k + 1] = t;
+  }
+  tk_image es = {edge, 510, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
+  tk_image ed = {ecode, 510, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_image_convert(NULL, &es, &ed));
+  for (int k = 0; k < 255; k++) {
+    CHECK_INT(ecode[2 * k], k);
+    CHECK_INT(ecode[2 * k + 1], k + 1);
+  }
 }
 
 TEST(convert_alpha) {

@@ -69,6 +69,8 @@ typedef struct tk_mip_opts {
   int from_level0;          /* 1: each level filtered from level 0 (slower,
                                no accumulated blur); 0: from the level above */
   int fix_nonfinite;        /* 1 (default): NaN and Inf texels become 0 */
+  int borrow_level0;        /* 1: levels[0] is src itself (not copied, not
+                               freed), which must outlive the chain */
 } tk_mip_opts;
 
 TK_API void tk_mip_opts_init(tk_mip_opts *opts);
@@ -89,6 +91,7 @@ typedef struct tk_mip_chain {
   tk_image levels[TK_MAX_LEVELS]; /* each in the input's format, channels,
                                      colour-space tag and alpha mode */
   tk_mip_info info;
+  int level0_borrowed; /* levels[0] is the caller's (opts.borrow_level0) */
 } tk_mip_chain;
 
 /* Number of levels of a w x h chain down to 1x1 (or min_size). */
