@@ -7,6 +7,7 @@
 #include "texkit/image.h"
 
 #include "internal.h"
+#include "simd.h"
 
 #include <math.h>
 #include <string.h>
@@ -82,14 +83,6 @@ static void encode_row(tk_format format, const float *in, void *row, size_t n) {
  * never holds more than one threshold (checked when the tables are made), so
  * the code is the bucket's code plus one comparison. No branch: the loop
  * over a row is vectorized. */
-#define SRGB8_LO_BITS 0x39000000u /* 2^-13 */
-#define SRGB8_BUCKETS (13 * 256)
-typedef struct srgb8_encoder {
-  float t[256]; /* t[255] = +inf */
-  uint8_t bucket[SRGB8_BUCKETS];
-  int exact; /* the one-comparison property holds (always, in practice) */
-} srgb8_encoder;
-
 static inline float bits_float(uint32_t u) {
   float f;
   memcpy(&f, &u, sizeof f);
@@ -102,6 +95,7 @@ static void srgb8_encoder_init(srgb8_encoder *e) {
     e->t[k] = (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
   }
   e->t[255] = INFINITY;
+  memset(e->pad, 0, sizeof e->pad);
   e->exact = 1;
   unsigned k = 0;
   for (uint32_t i = 0; i < SRGB8_BUCKETS; i++) {
@@ -267,6 +261,7 @@ struct tk__conv {
   int sc, dc; /* channels */
   size_t row_bytes_per_texel;
   int use_lut, has_enc;
+  int table_uniform; /* every channel's table is the same */
   u8_table table;
   float clut[256], alut[256], lut[256];
   srgb8_encoder enc;
@@ -300,6 +295,9 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
   else if (u8_table_applies(src, dst, &p) && !(same_layout && dst->format == TK_FORMAT_U8)) {
     c->kind = ROW_TABLE;
     u8_table_build(dst, &p, &c->table);
+    c->table_uniform = 1;
+    for (int k = 1; k < dst->channels; k++)
+      if (memcmp(c->table.t.f[k], c->table.t.f[0], sizeof c->table.t.f[0])) c->table_uniform = 0;
   } else if (u8_premul) {
     c->kind = ROW_U8_PREMUL;
     for (int i = 0; i < 256; i++) {
@@ -325,7 +323,7 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
 
 void tk__conv_free(const tk_ctx *ctx, tk__conv *c) { tk_free(ctx, c); }
 
-void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch) {
+TK_INLINE void conv_row_body(const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch) {
   const plan *pl = &c->p;
   switch (c->kind) {
   case ROW_COPY: memcpy(drow, srow, w * c->row_bytes_per_texel); return;
@@ -405,6 +403,34 @@ void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, flo
   } else {
     encode_row(c->dfmt, out, drow, w * (size_t)c->dc);
   }
+}
+
+TK_SIMD_VOID(conv_row, (const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch),
+             (c, srow, drow, w, scratch))
+
+void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch) {
+  if (tk__simd_avx2()) { /* the hand-written loops, where one applies */
+    const plan *pl = &c->p;
+    if (c->kind == ROW_U8_PREMUL && c->sc == 4) {
+      tk__avx2_u8_premul_rgba(srow, drow, w, c->clut, c->alut);
+      return;
+    }
+    if (c->kind == ROW_TABLE && c->table_uniform && c->table.vsize == 4) {
+      tk__avx2_u8_lut(srow, drow, w * (size_t)c->sc, c->table.t.f[0]);
+      return;
+    }
+    if (c->kind == ROW_TO_SRGB8 && c->enc.exact) {
+      if (c->dc == 4 && pl->dst_has_a && pl->unpremul) {
+        tk__avx2_srgb8_rgba_unpremul(srow, drow, w, &c->enc);
+        return;
+      }
+      if (!pl->dst_has_a && !pl->unpremul) {
+        tk__avx2_srgb8(srow, drow, w * (size_t)c->dc, &c->enc);
+        return;
+      }
+    }
+  }
+  conv_row(c, srow, drow, w, scratch);
 }
 
 tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst) {

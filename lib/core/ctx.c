@@ -122,17 +122,32 @@ char *tk__strdup(const tk_ctx *ctx, const char *s) {
   return d;
 }
 
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+static _Atomic int simd_state = -1; /* -1: not asked yet */
+#endif
+
 int tk__simd_avx2(void) {
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  static _Atomic int state = -1; /* -1: not asked yet */
-  int s = atomic_load_explicit(&state, memory_order_relaxed);
+  int s = atomic_load_explicit(&simd_state, memory_order_relaxed);
   if (s < 0) {
     const char *e = getenv("TK_SIMD");
-    s = !(e && !strcmp(e, "0")) && __builtin_cpu_supports("avx2");
-    atomic_store_explicit(&state, s, memory_order_relaxed);
+    s = !(e && !strcmp(e, "0")) && __builtin_cpu_supports("avx2") && tk__have_avx2_kernels();
+    atomic_store_explicit(&simd_state, s, memory_order_relaxed);
   }
   return s;
 #else
+  return 0;
+#endif
+}
+
+int tk__simd_set(int on) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  int was = tk__simd_avx2();
+  atomic_store_explicit(&simd_state, on && __builtin_cpu_supports("avx2") && tk__have_avx2_kernels(),
+                        memory_order_relaxed);
+  return was;
+#else
+  (void)on;
   return 0;
 #endif
 }

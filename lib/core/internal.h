@@ -22,6 +22,11 @@ TK_INTERNAL const tk_ctx *tk__ctx(const tk_ctx *ctx);
 
 /* 1 when the AVX2 copies of the pixel loops run (see simd.h). */
 TK_INTERNAL int tk__simd_avx2(void);
+/* Turns the AVX2 copies on (when the processor has AVX2) or off; returns
+ * the previous state. For tests that compare both. */
+TK_INTERNAL int tk__simd_set(int on);
+/* 1 when simd_avx2.c was compiled with AVX2. */
+TK_INTERNAL int tk__have_avx2_kernels(void);
 
 /* Logs and returns status, so that error paths read
  * `return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated", path);` */

@@ -10,6 +10,8 @@
 
 #include "internal.h"
 
+#include <stdint.h>
+
 
 #define TK_INLINE static inline __attribute__((always_inline))
 
@@ -29,6 +31,28 @@ typedef float tk_v4f __attribute__((vector_size(16), aligned(4)));
 #else
 #define TK_SIMD_VOID(name, params, args)                                       \
   static void name params { name##_body args; }
+
 #endif
+
+/* The exact linear -> 8-bit sRGB encoder's tables (convert.c). */
+#define SRGB8_LO_BITS 0x39000000u /* 2^-13 */
+#define SRGB8_BUCKETS (13 * 256)
+typedef struct srgb8_encoder {
+  float t[256]; /* t[k] = T((k + 1/2) / 255); t[255] = +inf */
+  uint8_t bucket[SRGB8_BUCKETS];
+  uint8_t pad[4]; /* a 4-byte gather of the last bucket stays inside */
+  int exact;      /* the one-comparison property holds (always, in practice) */
+} srgb8_encoder;
+
+/* Hand-written AVX2 loops (simd_avx2.c), for conversions the compiler does
+ * not vectorize (table lookups are gathers). Same results as the scalar
+ * loops they replace; call only when tk__simd_avx2(). n: texels for the RGBA
+ * kernels, values for the flat ones. */
+TK_INTERNAL void tk__avx2_u8_premul_rgba(const uint8_t *in, float *out, size_t n, const float *clut,
+                                         const float *alut);
+TK_INTERNAL void tk__avx2_u8_lut(const uint8_t *in, float *out, size_t n, const float *lut);
+TK_INTERNAL void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n,
+                                              const srgb8_encoder *e);
+TK_INTERNAL void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
 
 #endif

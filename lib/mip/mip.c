@@ -487,6 +487,24 @@ static tk_status encode_level(const tk_ctx *ctx, const level_job *j) {
   return TK_OK;
 }
 
+/* Which operand's NaN a vector instruction passes on may differ from the
+ * scalar one: kept NaNs are rewritten to the one quiet NaN, so the bytes do
+ * not depend on SIMD. */
+static void canonical_nans(const tk_image *img) {
+  size_t n = (size_t)img->width * (size_t)img->channels;
+  for (int32_t y = 0; y < img->height; y++) {
+    if (img->format == TK_FORMAT_F32) {
+      float *p = tk_image_row(img, y);
+      for (size_t i = 0; i < n; i++)
+        if (isnan(p[i])) p[i] = NAN;
+    } else if (img->format == TK_FORMAT_F16) {
+      uint16_t *p = tk_image_row(img, y);
+      for (size_t i = 0; i < n; i++)
+        if ((p[i] & 0x7c00) == 0x7c00 && (p[i] & 0x3ff)) p[i] = 0x7e00;
+    }
+  }
+}
+
 void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain) {
   if (!chain) return;
   for (int32_t i = chain->level0_borrowed ? 1 : 0; i < chain->num_levels; i++)
@@ -654,6 +672,8 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     out->info.opaque = opaque;
     out->info.monochrome = mono;
     if (bad && opts->fix_nonfinite) tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)bad);
+    if (bad && !opts->fix_nonfinite) /* NaNs kept: one bit pattern for all */
+      for (int32_t k = 1; k < out->num_levels; k++) canonical_nans(&out->levels[k]);
     /* the average of level 0 (alpha-weighted colour, straight) */
     double n = (double)src->width * src->height;
     int ncol = w.nc - w.has_alpha;
@@ -664,6 +684,8 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
       out->info.average[c] = from < ncol && denom > 0 ? (float)(sum[from] / denom) : 0.0f;
     }
     out->info.average[3] = (float)(alpha_sum / n);
+    for (int c = 0; c < 4; c++)
+      if (isnan(out->info.average[c])) out->info.average[c] = NAN;
   }
   tk_image_free(ctx, &prev);
   tk_free(ctx, stats);

@@ -1,6 +1,7 @@
 /* Mip chains and the sampler: analytic cases with hand-computed results. */
 #include "texkit/texkit.h"
 #include "tk_test.h"
+#include "internal.h"
 
 #include <stdint.h>
 
@@ -416,6 +417,75 @@ TEST(same_bytes_any_thread_count) {
   tk_image_free(NULL, &f2);
   tk_image_free(NULL, &big);
   tk_image_free(NULL, &img);
+}
+
+/* Every chain and conversion gives the same bytes with the AVX2 loops and
+ * without: formats, channel counts, alpha, odd sizes, every filter and wrap,
+ * and float inputs with NaN, infinities, negatives and values above 1. */
+static int same_chains(const tk_image *img, const tk_mip_opts *o) {
+  tk_mip_chain a, b;
+  int was = tk__simd_set(1);
+  tk_status s1 = tk_mip_build(NULL, img, o, &a);
+  tk__simd_set(0);
+  tk_status s2 = tk_mip_build(NULL, img, o, &b);
+  tk__simd_set(was);
+  if (s1 || s2) return 0;
+  int same = a.num_levels == b.num_levels && !memcmp(&a.info, &b.info, sizeof a.info);
+  for (int k = 0; same && k < a.num_levels; k++)
+    same = !memcmp(a.levels[k].data, b.levels[k].data, tk_image_row_bytes(&a.levels[k]) * a.levels[k].height);
+  tk_mip_chain_free(NULL, &a);
+  tk_mip_chain_free(NULL, &b);
+  return same;
+}
+
+TEST(same_bytes_with_and_without_simd) {
+  int was = tk__simd_set(1);
+  int have = tk__simd_avx2();
+  tk__simd_set(was);
+  SKIP_UNLESS(have, "this processor or build has no AVX2 loops");
+  const int nc_list[] = {1, 3, 4};
+  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F16, TK_FORMAT_F32};
+  for (int fi = 0; fi < 4; fi++)
+    for (int ci = 0; ci < 3; ci++) {
+      int nc = nc_list[ci];
+      tk_alpha al = nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+      tk_image img = make(157, 66, nc, formats[fi], formats[fi] <= TK_FORMAT_U16 ? TK_COLOR_SRGB : TK_COLOR_LINEAR, al);
+      size_t n = (size_t)157 * 66 * nc;
+      for (size_t i = 0; i < n; i++) {
+        uint32_t h = (uint32_t)(i * 2654435761u);
+        float v = (float)(h >> 8) / 16777216.0f * 1.4f - 0.2f; /* a little outside [0, 1] */
+        if (h % 97 == 0) v = NAN;
+        if (h % 89 == 0) v = INFINITY;
+        if (h % 83 == 0) v = 0.0f; /* transparent texels */
+        switch (formats[fi]) {
+        case TK_FORMAT_U8: ((uint8_t *)img.data)[i] = (uint8_t)(h >> 24); break;
+        case TK_FORMAT_U16: ((uint16_t *)img.data)[i] = (uint16_t)(h >> 16); break;
+        case TK_FORMAT_F16: ((uint16_t *)img.data)[i] = tk_float_to_half(v); break;
+        default: ((float *)img.data)[i] = v; break;
+        }
+      }
+      for (int f = 0; f <= TK_MIP_MAX; f++) {
+        tk_mip_opts o;
+        tk_mip_opts_init(&o);
+        o.filter = (tk_mip_filter)f;
+        o.wrap_s = (tk_wrap)(f % 3), o.wrap_t = (tk_wrap)((f + 1) % 3);
+        o.fix_nonfinite = f % 2;
+        if (!same_chains(&img, &o)) {
+          fprintf(stderr, "  %s, %d channels, %s: SIMD and scalar differ\n", tk_format_name(formats[fi]), nc,
+                  tk_mip_filter_name(o.filter));
+          CHECK(0);
+        }
+      }
+      if (nc >= 3) { /* normal maps and alpha coverage */
+        tk_mip_opts o;
+        tk_mip_opts_init(&o);
+        o.normal_map = 1;
+        CHECK(same_chains(&img, &o));
+        o.normal_map = 0, o.alpha_coverage = 0.5f, o.filter = TK_MIP_KAISER;
+        CHECK(same_chains(&img, &o));
+      }
+      tk_image_free(NULL, &img);
+    }
 }
 
 /* ---- the sampler ------------------------------------------------------ */
