@@ -29,6 +29,7 @@ int main(int argc, char **argv) {
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     tk_mip_filter_parse(argc > 2 ? argv[2 + i] : filters[i], &o.filter);
+    o.borrow_level0 = 1; /* as texmip: level 0 is the decoded input */
     const char *only = getenv("TK_BENCH_THREADS"); /* one thread count only */
     for (int threads = only ? atoi(only) : 1; threads <= (only ? atoi(only) : 2); threads++) {
       ctx.threads = threads;

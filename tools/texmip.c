@@ -131,9 +131,12 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   }
   tk_mip_chain ch;
   cli_phase(c, "filtering");
+  mo.borrow_level0 = 1; /* level 0 is img itself, freed after writing */
   int rc = tk_mip_build(&c->ctx, &img, &mo, &ch) != TK_OK;
-  tk_image_free(&c->ctx, &img);
-  if (rc) return 1;
+  if (rc) {
+    tk_image_free(&c->ctx, &img);
+    return 1;
+  }
   cli_phase(c, "writing");
   if (has_pattern(out)) {
     for (int k = 0; k < ch.num_levels && !rc; k++) {
@@ -167,6 +170,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
              tk_mip_filter_name(mo.filter), i->constant ? ", constant" : "", i->opaque ? ", opaque" : "", out);
   }
   tk_mip_chain_free(&c->ctx, &ch);
+  tk_image_free(&c->ctx, &img);
   return rc;
 }
 
