@@ -28,7 +28,7 @@ add_library(texkit::core ALIAS texkit_core)
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c
-  io/mip_io.c io/dds.c)
+  io/mip_io.c io/dds.c io/tiff_write.c)
 if(TEXKIT_WITH_OIIO)
   list(APPEND io_sources io/image_oiio.cpp)
 endif()
@@ -60,9 +60,12 @@ if(TEXKIT_WITH_OPENMESH)
 endif()
 if(TEXKIT_WITH_OPENEXR)
   target_link_libraries(texkit_io PRIVATE OpenEXR::OpenEXRCore)
-  if(OpenMP_C_FOUND)
-    target_link_libraries(texkit_io PRIVATE OpenMP::OpenMP_C) # tiles compressed in parallel
-  endif()
+endif()
+# the TIFF writer's deflate
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+target_link_libraries(texkit_io PRIVATE PkgConfig::DEFLATE)
+if(OpenMP_C_FOUND)
+  target_link_libraries(texkit_io PRIVATE OpenMP::OpenMP_C) # tiles compressed in parallel
 endif()
 set_target_properties(texkit_io PROPERTIES EXPORT_NAME io
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -8,6 +8,8 @@
 tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain);
 tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                         const tk_mip_write_opts *opts);
+tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                         const tk_mip_write_opts *opts);
 tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                              const tk_mip_write_opts *opts);
 
@@ -31,6 +33,11 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
 #if TK_HAVE_OPENEXR
   if (!strcmp(ext, "exr")) return tk__exr_write(ctx, path, chain, opts);
 #endif
+  /* TIFF with deflate or nothing: our own writer (parallel compression);
+   * other compressions through OpenImageIO */
+  if ((!strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff")) &&
+      (!opts->compression || !strcmp(opts->compression, "zip") || !strcmp(opts->compression, "none")))
+    return tk__tiff_write(ctx, path, chain, opts);
 #if TK_HAVE_OIIO
   return tk__mip_write_oiio(ctx, path, chain, opts);
 #else

@@ -220,6 +220,56 @@ TEST(exr_same_bytes_any_thread_count) {
   tk_image_free(NULL, &img);
 }
 
+TEST(tx_formats_channels_and_threads) {
+  /* our TIFF writer: 8/16-bit and float (through the two predictors), 1 to
+   * 4 channels, odd sizes (edge tiles), every level read back by
+   * OpenImageIO with the same values; the same bytes on 1 and 2 threads */
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32};
+  for (int fi = 0; fi < 3; fi++)
+    for (int nc = 1; nc <= 4; nc++) {
+      tk_image img;
+      CHECK_OK(tk_image_alloc(NULL, &img, 131, 70, nc, formats[fi]));
+      img.colorspace = formats[fi] == TK_FORMAT_F32 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
+      img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+      size_t n = (size_t)131 * 70 * nc;
+      for (size_t i = 0; i < n; i++) {
+        uint32_t h = (uint32_t)(i * 2654435761u) ^ (uint32_t)(i / 131);
+        if (formats[fi] == TK_FORMAT_U8) ((uint8_t *)img.data)[i] = (uint8_t)(i % 131 + (h >> 28));
+        else if (formats[fi] == TK_FORMAT_U16) ((uint16_t *)img.data)[i] = (uint16_t)(i * 97 + (h >> 24));
+        else ((float *)img.data)[i] = (float)(h >> 8) / 16777216.0f * 3.0f - 0.5f;
+      }
+      tk_mip_chain c, r;
+      CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+      tk_ctx one, two;
+      tk_ctx_init(&one);
+      tk_ctx_init(&two);
+      one.threads = 1, two.threads = 2;
+      char a[1024], b[1024];
+      snprintf(a, sizeof a, "%s", tmp_file("f1.tx"));
+      snprintf(b, sizeof b, "%s", tmp_file("f2.tif"));
+      CHECK_OK(tk_mip_write(&one, a, &c, NULL));
+      CHECK_OK(tk_mip_write(&two, b, &c, NULL));
+      unsigned char *da = NULL, *db = NULL;
+      long na = file_bytes(a, &da), nb = file_bytes(b, &db);
+      CHECK(na > 100 && na == nb && !memcmp(da, db, (size_t)na));
+      free(da);
+      free(db);
+      CHECK_OK(tk_mip_read(NULL, a, &r));
+      CHECK_INT(r.num_levels, c.num_levels);
+      for (int k = 0; k < r.num_levels && k < c.num_levels; k++)
+        if (!same_pixels(&c.levels[k], &r.levels[k])) {
+          fprintf(stderr, "  %s x%d level %d differs\n", tk_format_name(formats[fi]), nc, k);
+          CHECK(0);
+        }
+      unlink(a);
+      unlink(b);
+      tk_mip_chain_free(NULL, &c);
+      tk_mip_chain_free(NULL, &r);
+      tk_image_free(NULL, &img);
+    }
+}
+
 TEST(dds_layout) {
   /* our own writer: the header fields by hand, then OpenImageIO's reader */
   tk_mip_chain c;
