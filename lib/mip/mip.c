@@ -261,15 +261,24 @@ static void finish_row(const level_job *j, int32_t y, float *tmp) {
   tk__conv_row(j->encode, from, tk_image_row(j->out, y), (size_t)n, tmp + nv);
 }
 
-/* A row's statistics, for a channel count known when compiled. The sums
- * run in four interleaved sets of double accumulators (a fixed order, so the
- * result does not depend on SIMD); the flags compare bit patterns in a loop
- * of their own ("constant" means bitwise equal texels). */
+/* A row's statistics, gathered over one or more pieces of the row (in
+ * order, every piece but the last a multiple of 4 texels): the sums in four
+ * interleaved sets of double accumulators (texel x goes to set x mod 4, a
+ * fixed order, so the result depends neither on SIMD nor on the pieces);
+ * the flags compare bit patterns ("constant" means bitwise equal texels). */
+typedef struct stats_acc {
+  double s[4][4]; /* [set][channel] */
+  uint32_t differ, notmono, below;
+  int64_t covered, bad;
+} stats_acc;
+
 #define TK_ROW_STATS(NC)                                                       \
-  TK_INLINE void row_stats_##NC##_body(const float *q, int32_t n, int has_a, const float *first, float thr, \
-                             row_stats *st) {                                  \
+  TK_INLINE void stats_add_##NC##_body(const float *q, int32_t n, int has_a, const float *first, float thr, \
+                                       stats_acc *acc) {                       \
     const int ncol = NC - has_a;                                               \
-    double s0[NC] = {0}, s1[NC] = {0}, s2[NC] = {0}, s3[NC] = {0};             \
+    double s0[NC], s1[NC], s2[NC], s3[NC];                                     \
+    for (int c = 0; c < NC; c++)                                               \
+      s0[c] = acc->s[0][c], s1[c] = acc->s[1][c], s2[c] = acc->s[2][c], s3[c] = acc->s[3][c]; \
     int32_t x = 0;                                                             \
     for (; x + 4 <= n; x += 4) {                                               \
       const float *p = q + (size_t)x * NC;                                     \
@@ -280,7 +289,8 @@ static void finish_row(const level_job *j, int32_t y, float *tmp) {
     }                                                                          \
     for (; x < n; x++)                                                         \
       for (int c = 0; c < NC; c++) s0[c] += q[(size_t)x * NC + c];             \
-    for (int c = 0; c < NC; c++) st->sum[c] = (s0[c] + s1[c]) + (s2[c] + s3[c]); \
+    for (int c = 0; c < NC; c++)                                               \
+      acc->s[0][c] = s0[c], acc->s[1][c] = s1[c], acc->s[2][c] = s2[c], acc->s[3][c] = s3[c]; \
     uint32_t f[NC], differ = 0, notmono = 0, below = 0;                        \
     memcpy(f, first, sizeof f);                                                \
     const uint32_t *u = (const uint32_t *)(const void *)q;                     \
@@ -289,45 +299,140 @@ static void finish_row(const level_job *j, int32_t y, float *tmp) {
       if (has_a) below |= (uint32_t)((int32_t)u[ncol] < 0x3f800000); /* alpha < 1 */ \
       if (NC >= 3) notmono |= (u[0] ^ u[1]) | (u[1] ^ u[2]);                   \
     }                                                                          \
-    int64_t covered = 0;                                                       \
+    acc->differ |= differ, acc->notmono |= notmono, acc->below |= below;       \
     if (has_a && thr < 1)                                                      \
-      for (x = 0; x < n; x++) covered += q[(size_t)x * NC + ncol] > thr;       \
-    st->covered = covered;                                                     \
-    st->constant = !differ, st->opaque = !below, st->mono = ncol >= 3 && !notmono; \
+      for (x = 0; x < n; x++) acc->covered += q[(size_t)x * NC + ncol] > thr;  \
   }                                                                            \
-  TK_SIMD_VOID(row_stats_##NC, (const float *q, int32_t n, int has_a, const float *first, float thr, \
-                                row_stats *st), (q, n, has_a, first, thr, st))
+  TK_SIMD_VOID(stats_add_##NC, (const float *q, int32_t n, int has_a, const float *first, float thr, \
+                                stats_acc *acc), (q, n, has_a, first, thr, acc))
 TK_ROW_STATS(1)
 TK_ROW_STATS(2)
 TK_ROW_STATS(3)
 TK_ROW_STATS(4)
 
-/* After decoding: the fix of non-finite values (float storage only), the
- * row's statistics when this thread owns it (of the values as stored), then
- * the normal-map mapping when asked. */
-static void after_decode(const level_job *j, float *p, int32_t r, int own, int map_normals) {
+static void stats_add(const level_job *j, const float *p, int32_t n, stats_acc *acc) {
   const int nc = j->src->channels;
-  const int32_t n = j->src->width;
-  const size_t nv = (size_t)n * (size_t)nc;
+  void (*f)(const float *, int32_t, int, const float *, float, stats_acc *) =
+      nc == 1 ? stats_add_1 : nc == 2 ? stats_add_2 : nc == 3 ? stats_add_3 : stats_add_4;
+  f(p, n, j->w->has_alpha, j->first_texel, j->cov_thr, acc);
+}
+
+static void stats_finish(const level_job *j, const stats_acc *acc, row_stats *st) {
+  const int nc = j->src->channels, ncol = nc - j->w->has_alpha;
+  for (int c = 0; c < nc; c++) st->sum[c] = (acc->s[0][c] + acc->s[1][c]) + (acc->s[2][c] + acc->s[3][c]);
+  st->covered = acc->covered, st->bad = acc->bad;
+  st->constant = !acc->differ, st->opaque = !acc->below, st->mono = ncol >= 3 && !acc->notmono;
+  st->done = 1;
+}
+
+/* After decoding n texels: non-finite values counted (float storage only)
+ * and fixed when asked. */
+static int64_t fix_values(const level_job *j, float *p, size_t nv, int count) {
   const int can_be_bad = j->src->format == TK_FORMAT_F32 || j->src->format == TK_FORMAT_F16;
   int64_t bad = 0;
-  if (can_be_bad && (j->fix || (j->stats && own)))
+  if (can_be_bad && (j->fix || count))
     for (size_t i = 0; i < nv; i++)
       if (!isfinite(p[i])) {
         bad++;
         if (j->fix) p[i] = 0;
       }
-  if (j->stats && own) {
-    row_stats *st = &j->stats[r];
-    void (*f)(const float *, int32_t, int, const float *, float, row_stats *) =
-        nc == 1 ? row_stats_1 : nc == 2 ? row_stats_2 : nc == 3 ? row_stats_3 : row_stats_4;
-    f(p, n, j->w->has_alpha, j->first_texel, j->cov_thr, st);
-    st->bad = bad;
-    st->done = 1;
-  }
-  if (map_normals && j->normal_decode)
+  return bad;
+}
+
+static void map_normals(const level_job *j, float *p, int32_t n) {
+  const int nc = j->src->channels;
+  if (j->normal_decode)
     for (int32_t x = 0; x < n; x++)
       for (int c = 0; c < 3; c++) p[(size_t)x * nc + c] = p[(size_t)x * nc + c] * 2 - 1;
+}
+
+/* After decoding a whole row: the fix, the row's statistics when this
+ * thread owns it (of the values as stored), then the normal-map mapping
+ * when asked. */
+static void after_decode(const level_job *j, float *p, int32_t r, int own, int mapping) {
+  const int32_t n = j->src->width;
+  const int stats = j->stats && own;
+  int64_t bad = fix_values(j, p, (size_t)n * j->src->channels, stats);
+  if (stats) {
+    stats_acc acc;
+    memset(&acc, 0, sizeof acc);
+    stats_add(j, p, n, &acc);
+    acc.bad = bad;
+    stats_finish(j, &acc, &j->stats[r]);
+  }
+  if (mapping) map_normals(j, p, n);
+}
+
+/* The horizontal 2:1 box of n output texels of 4 channels: 0 + w p[2x] +
+ * w p[2x+1], as hrow_4 computes it. */
+TK_INLINE void hbox2_4_body(const float *s, float *d, int32_t n, float w0, float w1) {
+  int32_t x = 0;
+  for (; x + 2 <= n; x += 2) {
+    tk_v8f a = *(const tk_v8f *)(s + (size_t)x * 8), b = *(const tk_v8f *)(s + (size_t)x * 8 + 8);
+    tk_v8f lo = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11);
+    tk_v8f hi = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15);
+    tk_v8f acc = {0, 0, 0, 0, 0, 0, 0, 0};
+    acc += w0 * lo;
+    acc += w1 * hi;
+    *(tk_v8f *)(d + (size_t)x * 4) = acc;
+  }
+  for (; x < n; x++)
+    for (int c = 0; c < 4; c++) {
+      float acc = 0;
+      acc += w0 * s[(size_t)x * 8 + c];
+      acc += w1 * s[(size_t)x * 8 + 4 + c];
+      d[(size_t)x * 4 + c] = acc;
+    }
+}
+TK_SIMD_VOID(hbox2_4, (const float *s, float *d, int32_t n, float w0, float w1), (s, d, n, w0, w1))
+
+/* Whether an axis is the 2:1 box of an even size: output i reads 2i and
+ * 2i + 1 with weights 1/2. */
+static int is_box2(const tk__axis *a) {
+  if (a->taps != 2 || a->src != 2 * a->dst) return 0;
+  for (int32_t i = 0; i < a->dst; i++)
+    if (a->first[i] != 2 * i || a->weight[2 * i] != 0.5f || a->weight[2 * i + 1] != 0.5f) return 0;
+  return 1;
+}
+
+/* The 2:1 box in both axes from a decoded source, fused: the two source
+ * rows of an output row are decoded, analysed and filtered a piece at a
+ * time, so everything stays in the first-level cache. The same arithmetic
+ * as the general path (decode, vsum, hrow_4), so the same bytes. */
+static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, int32_t own1, float *mem) {
+  enum { PIECE = 256 }; /* source texels */
+  const int nc = 4;
+  const int32_t sw = j->src->width;
+  float *d0 = mem, *d1 = d0 + PIECE * nc, *v = d1 + PIECE * nc, *scratch = v + PIECE * nc;
+  const size_t texel_bytes = (size_t)nc * tk_format_size(j->src->format);
+  const float w[2] = {0.5f, 0.5f};
+  for (int32_t y = y0; y < y1; y++) {
+    const int32_t r[2] = {2 * y, 2 * y + 1};
+    int own[2];
+    stats_acc acc[2];
+    for (int i = 0; i < 2; i++) {
+      own[i] = j->stats && r[i] >= own0 && r[i] < own1;
+      memset(&acc[i], 0, sizeof acc[i]);
+    }
+    float *drow = tk_image_row(j->dst, y);
+    for (int32_t x0 = 0; x0 < sw; x0 += PIECE) {
+      const int32_t m = sw - x0 < PIECE ? sw - x0 : PIECE;
+      float *d[2] = {d0, d1};
+      for (int i = 0; i < 2; i++) {
+        tk__conv_row(j->decode, (const uint8_t *)tk_image_row(j->src, r[i]) + (size_t)x0 * texel_bytes, d[i],
+                     (size_t)m, scratch);
+        acc[i].bad += fix_values(j, d[i], (size_t)m * nc, own[i]);
+        if (own[i]) stats_add(j, d[i], m, &acc[i]);
+        map_normals(j, d[i], m);
+      }
+      const float *rows[2] = {d0, d1};
+      vsum(rows, w, 2, (size_t)m * nc, v);
+      hbox2_4(v, drow + (size_t)(x0 / 2) * nc, m / 2, 0.5f, 0.5f);
+    }
+    for (int i = 0; i < 2; i++)
+      if (own[i]) stats_finish(j, &acc[i], &j->stats[r[i]]);
+    finish_row(j, y, scratch);
+  }
 }
 
 static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
@@ -337,6 +442,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
   const size_t srow_n = (size_t)sw * nc, drow_n = (size_t)j->dst->width * nc;
   const int ring = ay->taps;
   const int hfilter = ax->src != ax->dst;
+  const int box2 = j->decode && nc == 4 && !j->minmax && is_box2(ax) && is_box2(ay);
   int failed = 0;
   if (threads > dh) threads = dh;
 #ifdef _OPENMP
@@ -353,6 +459,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     /* per thread: the ring of decoded rows, the vertical result, scratch */
     size_t need = (j->decode ? (size_t)ring * srow_n : 0) + (hfilter ? srow_n : 0) + drow_n +
                   (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
+    if (need < 256 * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8) need = 256 * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8;
     float *mem = tk_alloc(ctx, need * sizeof(float));
     const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)ring * 2);
     int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);
@@ -366,7 +473,8 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
       float *ringbuf = mem, *vtmp = ringbuf + (j->decode ? (size_t)ring * srow_n : 0);
       float *scratch = vtmp + (hfilter ? srow_n : 0);
       for (int i = 0; i < ring; i++) tag[i] = -1;
-      for (int32_t y = y0; y < y1; y++) {
+      if (box2) box2_rows(j, y0, y1, own0, own1, mem);
+      for (int32_t y = box2 ? y1 : y0; y < y1; y++) {
         const int32_t *idx = &ay->index[(size_t)y * ring];
         const float *wt = &ay->weight[(size_t)y * ring];
         for (int t = 0; t < ring; t++) {

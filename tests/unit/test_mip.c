@@ -438,6 +438,29 @@ static int same_chains(const tk_image *img, const tk_mip_opts *o) {
   return same;
 }
 
+TEST(fused_box_matches_general_path) {
+  /* even-sized 4-channel chains take a fused 2:1 box path from the bytes;
+   * it must give the bytes of the general one: the image in the working
+   * form (float, linear, premultiplied), tk_mip_downsample, encoded back */
+  tk_image img = make(64, 38, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  uint8_t *p = img.data;
+  for (int i = 0; i < 64 * 38 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
+  tk_mip_chain ch;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &ch));
+  tk_image work, half, enc;
+  CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &work));
+  CHECK_OK(tk_image_alloc(NULL, &half, 32, 19, 4, TK_FORMAT_F32));
+  half.colorspace = TK_COLOR_LINEAR, half.alpha = TK_ALPHA_PREMULTIPLIED;
+  CHECK_OK(tk_mip_downsample(NULL, &work, &half, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_OK(tk_image_convert_new(NULL, &half, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &enc));
+  CHECK(!memcmp(enc.data, ch.levels[1].data, 32 * 19 * 4));
+  tk_image_free(NULL, &enc);
+  tk_image_free(NULL, &half);
+  tk_image_free(NULL, &work);
+  tk_mip_chain_free(NULL, &ch);
+  tk_image_free(NULL, &img);
+}
+
 TEST(same_bytes_with_and_without_simd) {
   int was = tk__simd_set(1);
   int have = tk__simd_avx2();
