@@ -19,6 +19,8 @@
  * processors without 256-bit vectors). */
 typedef float tk_v8f __attribute__((vector_size(32), aligned(4)));
 typedef float tk_v4f __attribute__((vector_size(16), aligned(4)));
+typedef uint32_t tk_v8u __attribute__((vector_size(32), aligned(4)));
+typedef int32_t tk_v8i __attribute__((vector_size(32), aligned(4)));
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #define TK_SIMD_VOID(name, params, args)                                       \

@@ -89,6 +89,9 @@ typedef struct level_job {
   const work *w;          /* post-processing (clamp, renormalize), or NULL */
   const tk__conv *encode; /* working float -> output storage, or NULL */
   tk_image *out;
+  tk_image *dst2, *out2;  /* the fused 2:1 box only: the next level too,
+                             made from pairs of dst's rows, which are then
+                             never stored (dst holds only the size) */
 } level_job;
 
 static int thread_count(const tk_ctx *ctx, int64_t work) {
@@ -233,32 +236,55 @@ static void renormalize_row(float *p, int32_t n, int nc) {
 }
 
 /* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
-static void clamp_row(float *p, int32_t n, const work *w) {
-  const int nc = w->nc, ncol = nc - w->has_alpha;
-  for (int32_t x = 0; x < n; x++, p += nc) {
-    if (w->has_alpha) p[ncol] = p[ncol] < 0 ? 0 : p[ncol] > 1 ? 1 : p[ncol];
-    for (int c = 0; c < ncol; c++)
-      if (p[c] < 0) p[c] = 0;
+/* Every value through a per-channel [lo, hi] (NaN kept), the channel
+ * pattern repeating every nc values: written as a flat loop over values so
+ * that it is vectorized. */
+TK_INLINE void clamp_values_body(float *p, size_t nv, int nc, const float *lo, const float *hi) {
+  size_t i = 0;
+  if (nc == 4) { /* the common case, pattern known */
+    for (; i + 4 <= nv; i += 4)
+      for (int c = 0; c < 4; c++) {
+        float v = p[i + c];
+        v = v < lo[c] ? lo[c] : v;
+        p[i + c] = v > hi[c] ? hi[c] : v;
+      }
   }
+  for (; i < nv; i++) {
+    float v = p[i];
+    int c = (int)(i % (size_t)nc);
+    v = v < lo[c] ? lo[c] : v;
+    p[i] = v > hi[c] ? hi[c] : v;
+  }
+}
+TK_SIMD_VOID(clamp_values, (float *p, size_t nv, int nc, const float *lo, const float *hi), (p, nv, nc, lo, hi))
+
+/* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
+static void clamp_row(float *p, int32_t n, const work *w) {
+  float lo[4] = {0, 0, 0, 0}, hi[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  if (w->has_alpha) hi[w->nc - 1] = 1;
+  clamp_values(p, (size_t)n * w->nc, w->nc, lo, hi);
 }
 
 /* Post-processing and encoding of one finished working row. tmp: the row's
  * values plus width * 8 floats of conversion scratch. */
-static void finish_row(const level_job *j, int32_t y, float *tmp) {
-  float *row = tk_image_row(j->dst, y);
-  const int32_t n = j->dst->width;
+static void finish_row_at(const level_job *j, float *row, int32_t n, void *out_row, float *tmp) {
   if (j->w && j->w->clamp) clamp_row(row, n, j->w);
   if (j->w && j->w->normal) renormalize_row(row, n, j->w->nc);
   if (!j->encode) return;
   const float *from = row;
-  const size_t nv = (size_t)n * (size_t)j->dst->channels;
+  const int nc = j->dst->channels;
+  const size_t nv = (size_t)n * (size_t)nc;
   if (j->w && j->w->normal) { /* back to n * 0.5 + 0.5 */
     for (size_t i = 0; i < nv; i++) tmp[i] = row[i];
     for (int32_t x = 0; x < n; x++)
-      for (int c = 0; c < 3; c++) tmp[(size_t)x * j->dst->channels + c] = tmp[(size_t)x * j->dst->channels + c] * 0.5f + 0.5f;
+      for (int c = 0; c < 3; c++) tmp[(size_t)x * nc + c] = tmp[(size_t)x * nc + c] * 0.5f + 0.5f;
     from = tmp;
   }
-  tk__conv_row(j->encode, from, tk_image_row(j->out, y), (size_t)n, tmp + nv);
+  tk__conv_row(j->encode, from, out_row, (size_t)n, tmp + nv);
+}
+
+static void finish_row(const level_job *j, int32_t y, float *tmp) {
+  finish_row_at(j, tk_image_row(j->dst, y), j->dst->width, j->out ? tk_image_row(j->out, y) : NULL, tmp);
 }
 
 /* A row's statistics, gathered over one or more pieces of the row (in
@@ -294,7 +320,23 @@ typedef struct stats_acc {
     uint32_t f[NC], differ = 0, notmono = 0, below = 0;                        \
     memcpy(f, first, sizeof f);                                                \
     const uint32_t *u = (const uint32_t *)(const void *)q;                     \
-    for (x = 0; x < n; x++, u += NC) {                                         \
+    x = 0;                                                                     \
+    if (NC == 4) { /* two texels per 8-lane vector */                          \
+      const tk_v8u fv = {f[0], f[1], f[2], f[3 % NC], f[0], f[1], f[2], f[3 % NC]}; \
+      const tk_v8u am = {0, 0, 0, has_a ? ~0u : 0, 0, 0, 0, has_a ? ~0u : 0};  \
+      const tk_v8u mm = {~0u, ~0u, 0, 0, ~0u, ~0u, 0, 0};                      \
+      const tk_v8i one = {0x3f800000, 0x3f800000, 0x3f800000, 0x3f800000,      \
+                          0x3f800000, 0x3f800000, 0x3f800000, 0x3f800000};     \
+      tk_v8u d = {0}, b = {0}, m = {0};                                        \
+      for (; x + 2 <= n; x += 2, u += 8) {                                     \
+        tk_v8u v = *(const tk_v8u *)u;                                         \
+        d |= v ^ fv;                                                           \
+        b |= (tk_v8u)((tk_v8i)v < one) & am;                                   \
+        m |= (v ^ __builtin_shufflevector(v, v, 1, 2, 3, 3, 5, 6, 7, 7)) & mm; \
+      }                                                                        \
+      for (int k = 0; k < 8; k++) differ |= d[k], below |= b[k], notmono |= m[k]; \
+    }                                                                          \
+    for (; x < n; x++, u += NC) {                                              \
       for (int c = 0; c < NC; c++) differ |= u[c] ^ f[c];                      \
       if (has_a) below |= (uint32_t)((int32_t)u[ncol] < 0x3f800000); /* alpha < 1 */ \
       if (NC >= 3) notmono |= (u[0] ^ u[1]) | (u[1] ^ u[2]);                   \
@@ -402,8 +444,10 @@ static int is_box2(const tk__axis *a) {
 static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, int32_t own1, float *mem) {
   enum { PIECE = 256 }; /* source texels */
   const int nc = 4;
-  const int32_t sw = j->src->width;
-  float *d0 = mem, *d1 = d0 + PIECE * nc, *v = d1 + PIECE * nc, *scratch = v + PIECE * nc;
+  const int32_t sw = j->src->width, w1 = j->dst->width;
+  float *d0 = mem, *d1 = d0 + PIECE * nc, *v = d1 + PIECE * nc;
+  float *l1[2] = {v + PIECE * nc, v + PIECE * nc + (size_t)w1 * nc}; /* fused: the pair of level rows */
+  float *v1 = l1[1] + (size_t)w1 * nc, *scratch = j->dst2 ? v1 + (size_t)w1 * nc : l1[0];
   const size_t texel_bytes = (size_t)nc * tk_format_size(j->src->format);
   const float w[2] = {0.5f, 0.5f};
   for (int32_t y = y0; y < y1; y++) {
@@ -414,7 +458,7 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
       own[i] = j->stats && r[i] >= own0 && r[i] < own1;
       memset(&acc[i], 0, sizeof acc[i]);
     }
-    float *drow = tk_image_row(j->dst, y);
+    float *drow = j->dst2 ? l1[y & 1] : tk_image_row(j->dst, y);
     for (int32_t x0 = 0; x0 < sw; x0 += PIECE) {
       const int32_t m = sw - x0 < PIECE ? sw - x0 : PIECE;
       float *d[2] = {d0, d1};
@@ -431,7 +475,22 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
     }
     for (int i = 0; i < 2; i++)
       if (own[i]) stats_finish(j, &acc[i], &j->stats[r[i]]);
-    finish_row(j, y, scratch);
+    if (!j->dst2) {
+      finish_row(j, y, scratch);
+      continue;
+    }
+    /* fused: the level's row finished from the buffer, and every second
+     * row the next level's row from the pair (as the general path makes it
+     * from the stored level: vsum, then hrow_4's arithmetic) */
+    finish_row_at(j, drow, w1, tk_image_row(j->out, y), scratch);
+    if (y & 1) {
+      const float *pair[2] = {l1[0], l1[1]};
+      const int32_t z = y / 2;
+      vsum(pair, w, 2, (size_t)w1 * nc, v1);
+      float *row2 = tk_image_row(j->dst2, z);
+      hbox2_4(v1, row2, j->dst2->width, 0.5f, 0.5f);
+      finish_row_at(j, row2, j->dst2->width, tk_image_row(j->out2, z), scratch);
+    }
   }
 }
 
@@ -444,7 +503,10 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
   const int hfilter = ax->src != ax->dst;
   const int box2 = j->decode && nc == 4 && !j->minmax && is_box2(ax) && is_box2(ay);
   int failed = 0;
-  if (threads > dh) threads = dh;
+  if (j->dst2 && !box2) return TK_ERR_INTERNAL; /* the caller checks the conditions */
+  const int fused = box2 && j->dst2; /* bands of the second level's rows */
+  const int32_t bands_of = fused ? j->dst2->height : dh;
+  if (threads > bands_of) threads = bands_of;
 #ifdef _OPENMP
 #pragma omp parallel num_threads(threads) if (threads > 1)
 #endif
@@ -453,13 +515,15 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
 #ifdef _OPENMP
     tid = omp_get_thread_num(), nt = omp_get_num_threads();
 #endif
-    const int32_t y0 = (int32_t)((int64_t)dh * tid / nt), y1 = (int32_t)((int64_t)dh * (tid + 1) / nt);
+    int32_t y0 = (int32_t)((int64_t)bands_of * tid / nt), y1 = (int32_t)((int64_t)bands_of * (tid + 1) / nt);
+    if (fused) y0 *= 2, y1 *= 2;
     /* the source rows whose statistics this thread records */
     const int32_t own0 = (int32_t)((int64_t)y0 * sh / dh), own1 = (int32_t)((int64_t)y1 * sh / dh);
     /* per thread: the ring of decoded rows, the vertical result, scratch */
     size_t need = (j->decode ? (size_t)ring * srow_n : 0) + (hfilter ? srow_n : 0) + drow_n +
                   (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
-    if (need < 256 * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8) need = 256 * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8;
+    const size_t box2_need = 256 * 4 * 3 + (size_t)j->dst->width * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8;
+    if (need < box2_need) need = box2_need;
     float *mem = tk_alloc(ctx, need * sizeof(float));
     const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)ring * 2);
     int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);
@@ -699,17 +763,35 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   memcpy(j0.first_texel, row0, sizeof(float) * (size_t)src->channels);
   j0.stats = stats;
   for (int32_t k = 1; k < levels; k++) {
-    tk_image next;
+    tk_image next, next2 = {0};
     int32_t lw, lh;
     tk_mip_level_size(src->width, src->height, k, &lw, &lh);
-    if ((st = tk__image_alloc(ctx, &next, lw, lh, w.nc, TK_FORMAT_F32, 0))) goto fail;
+    /* the 2:1 box from the bytes, levels 1 and 2 fused: level 1 is never
+     * stored in float (a quarter of level 0's texels, four times its bytes) */
+    const int fuse = k == 1 && levels > 2 && opts->filter == TK_MIP_BOX && !keep_cov && !opts->from_level0 &&
+                     w.nc == 4 && src->width % 4 == 0 && src->height % 4 == 0;
+    if (fuse) {
+      memset(&next, 0, sizeof next);
+      next.width = lw, next.height = lh, next.channels = w.nc, next.format = TK_FORMAT_F32;
+      if ((st = tk__image_alloc(ctx, &next2, lw / 2, lh / 2, w.nc, TK_FORMAT_F32, 0))) goto fail;
+      next2.colorspace = working.colorspace, next2.alpha = working.alpha;
+      if ((st = tk__image_alloc(ctx, &out->levels[2], lw / 2, lh / 2, like.channels, like.format, 0))) {
+        tk_image_free(ctx, &next2);
+        goto fail;
+      }
+      out->levels[2].colorspace = like.colorspace, out->levels[2].alpha = like.alpha;
+    } else if ((st = tk__image_alloc(ctx, &next, lw, lh, w.nc, TK_FORMAT_F32, 0))) {
+      goto fail;
+    }
     next.colorspace = working.colorspace, next.alpha = working.alpha;
     if ((st = tk__image_alloc(ctx, &out->levels[k], lw, lh, like.channels, like.format, 0))) {
       tk_image_free(ctx, &next);
+      tk_image_free(ctx, &next2);
+      if (fuse) tk_image_free(ctx, &out->levels[2]);
       goto fail;
     }
     out->levels[k].colorspace = like.colorspace, out->levels[k].alpha = like.alpha;
-    out->num_levels = k + 1;
+    out->num_levels = fuse ? k + 2 : k + 1;
     level_job j = j0;
     if (k > 1 && !opts->from_level0) { /* from the working level above, in place */
       j.src = &prev, j.decode = NULL, j.normal_decode = 0, j.fix = 0, j.stats = NULL;
@@ -717,6 +799,7 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
       j.stats = NULL;
     }
     j.dst = &next, j.out = &out->levels[k];
+    if (fuse) j.dst2 = &next2, j.out2 = &out->levels[2];
     j.encode = keep_cov ? NULL : encode;
     tk__axis ax, ay;
     if ((st = tk__axis_make(ctx, &ax, j.src->width, lw, opts->filter, opts->wrap_s))) goto fail_next;
@@ -749,10 +832,12 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     }
     tk_image_free(ctx, &prev);
     prev = next;
+    if (fuse) prev = next2, k++; /* level 2 made too */
     if ((st = tk__progress(ctx, (double)k / (levels - 1)))) goto fail;
     continue;
   fail_next:
     tk_image_free(ctx, &next);
+    tk_image_free(ctx, &next2);
     goto fail;
   }
   if (levels == 1) /* no level made: analyse level 0 alone */
