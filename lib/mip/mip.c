@@ -428,6 +428,22 @@ TK_INLINE void hbox2_4_body(const float *s, float *d, int32_t n, float w0, float
 }
 TK_SIMD_VOID(hbox2_4, (const float *s, float *d, int32_t n, float w0, float w1), (s, d, n, w0, w1))
 
+/* The same for 1 to 3 channels: hrow_NC's arithmetic on contiguous taps. */
+static void hbox2_n(const float *s, float *d, int32_t n, int nc, float w0, float w1) {
+  for (int32_t x = 0; x < n; x++)
+    for (int c = 0; c < nc; c++) {
+      float acc = 0;
+      acc += w0 * s[(size_t)(2 * x) * nc + c];
+      acc += w1 * s[(size_t)(2 * x + 1) * nc + c];
+      d[(size_t)x * nc + c] = acc;
+    }
+}
+
+static void hbox2(const float *s, float *d, int32_t n, int nc) {
+  if (nc == 4) hbox2_4(s, d, n, 0.5f, 0.5f);
+  else hbox2_n(s, d, n, nc, 0.5f, 0.5f);
+}
+
 /* Whether an axis is the 2:1 box of an even size: output i reads 2i and
  * 2i + 1 with weights 1/2. */
 static int is_box2(const tk__axis *a) {
@@ -443,7 +459,7 @@ static int is_box2(const tk__axis *a) {
  * as the general path (decode, vsum, hrow_4), so the same bytes. */
 static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, int32_t own1, float *mem) {
   enum { PIECE = 256 }; /* source texels */
-  const int nc = 4;
+  const int nc = j->src->channels;
   const int32_t sw = j->src->width, w1 = j->dst->width;
   float *d0 = mem, *d1 = d0 + PIECE * nc, *v = d1 + PIECE * nc;
   float *l1[2] = {v + PIECE * nc, v + PIECE * nc + (size_t)w1 * nc}; /* fused: the pair of level rows */
@@ -471,7 +487,7 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
       }
       const float *rows[2] = {d0, d1};
       vsum(rows, w, 2, (size_t)m * nc, v);
-      hbox2_4(v, drow + (size_t)(x0 / 2) * nc, m / 2, 0.5f, 0.5f);
+      hbox2(v, drow + (size_t)(x0 / 2) * nc, m / 2, nc);
     }
     for (int i = 0; i < 2; i++)
       if (own[i]) stats_finish(j, &acc[i], &j->stats[r[i]]);
@@ -488,7 +504,7 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
       const int32_t z = y / 2;
       vsum(pair, w, 2, (size_t)w1 * nc, v1);
       float *row2 = tk_image_row(j->dst2, z);
-      hbox2_4(v1, row2, j->dst2->width, 0.5f, 0.5f);
+      hbox2(v1, row2, j->dst2->width, nc);
       finish_row_at(j, row2, j->dst2->width, tk_image_row(j->out2, z), scratch);
     }
   }
@@ -501,7 +517,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
   const size_t srow_n = (size_t)sw * nc, drow_n = (size_t)j->dst->width * nc;
   const int ring = ay->taps;
   const int hfilter = ax->src != ax->dst;
-  const int box2 = j->decode && nc == 4 && !j->minmax && is_box2(ax) && is_box2(ay);
+  const int box2 = j->decode && !j->minmax && is_box2(ax) && is_box2(ay);
   int failed = 0;
   if (j->dst2 && !box2) return TK_ERR_INTERNAL; /* the caller checks the conditions */
   const int fused = box2 && j->dst2; /* bands of the second level's rows */
@@ -769,7 +785,7 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     /* the 2:1 box from the bytes, levels 1 and 2 fused: level 1 is never
      * stored in float (a quarter of level 0's texels, four times its bytes) */
     const int fuse = k == 1 && levels > 2 && opts->filter == TK_MIP_BOX && !keep_cov && !opts->from_level0 &&
-                     w.nc == 4 && src->width % 4 == 0 && src->height % 4 == 0;
+                     src->width % 4 == 0 && src->height % 4 == 0;
     if (fuse) {
       memset(&next, 0, sizeof next);
       next.width = lw, next.height = lh, next.channels = w.nc, next.format = TK_FORMAT_F32;

@@ -439,7 +439,7 @@ static int same_chains(const tk_image *img, const tk_mip_opts *o) {
 }
 
 TEST(fused_box_matches_general_path) {
-  /* even-sized 4-channel chains take a fused 2:1 box path from the bytes;
+  /* even-sized chains take a fused 2:1 box path from the bytes;
    * it must give the bytes of the general one: the image in the working
    * form (float, linear, premultiplied), tk_mip_downsample, encoded back */
   tk_image img = make(64, 38, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
@@ -455,31 +455,38 @@ TEST(fused_box_matches_general_path) {
   CHECK_OK(tk_image_convert_new(NULL, &half, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &enc));
   CHECK(!memcmp(enc.data, ch.levels[1].data, 32 * 19 * 4));
   tk_image_free(NULL, &enc);
-  /* levels 1 and 2 are made together when the sides divide by 4 */
-  tk_image img2 = make(64, 40, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
-  memcpy(img2.data, img.data, 64 * 38 * 4);
-  memset((uint8_t *)img2.data + 64 * 38 * 4, 200, 64 * 2 * 4);
-  tk_mip_chain ch2;
-  CHECK_OK(tk_mip_build(NULL, &img2, NULL, &ch2));
-  tk_image w0, w1, w2, e1, e2;
-  CHECK_OK(tk_image_convert_new(NULL, &img2, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &w0));
-  CHECK_OK(tk_image_alloc(NULL, &w1, 32, 20, 4, TK_FORMAT_F32));
-  CHECK_OK(tk_image_alloc(NULL, &w2, 16, 10, 4, TK_FORMAT_F32));
-  w1.colorspace = w2.colorspace = TK_COLOR_LINEAR, w1.alpha = w2.alpha = TK_ALPHA_PREMULTIPLIED;
-  CHECK_OK(tk_mip_downsample(NULL, &w0, &w1, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
-  CHECK_OK(tk_mip_downsample(NULL, &w1, &w2, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
-  CHECK_OK(tk_image_convert_new(NULL, &w1, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &e1));
-  CHECK_OK(tk_image_convert_new(NULL, &w2, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &e2));
-  CHECK(!memcmp(e1.data, ch2.levels[1].data, 32 * 20 * 4));
-  CHECK(!memcmp(e2.data, ch2.levels[2].data, 16 * 10 * 4));
-  CHECK_INT(ch2.num_levels, 7);
-  tk_image_free(NULL, &e1);
-  tk_image_free(NULL, &e2);
-  tk_image_free(NULL, &w0);
-  tk_image_free(NULL, &w1);
-  tk_image_free(NULL, &w2);
-  tk_image_free(NULL, &img2);
-  tk_mip_chain_free(NULL, &ch2);
+  /* levels 1 and 2 are made together when the sides divide by 4, for
+   * every channel count */
+  for (int nc = 1; nc <= 4; nc++) {
+    tk_image img2 = make(64, 40, nc, TK_FORMAT_U8, TK_COLOR_SRGB, nc % 2 ? TK_ALPHA_NONE : TK_ALPHA_STRAIGHT);
+    uint8_t *q = img2.data;
+    for (int i = 0; i < 64 * 40 * nc; i++) q[i] = (uint8_t)((i * 2654435761u) >> 24);
+    tk_mip_chain ch2;
+    CHECK_OK(tk_mip_build(NULL, &img2, NULL, &ch2));
+    tk_alpha wa = img2.alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
+    tk_image w0, w1, w2, e1, e2;
+    CHECK_OK(tk_image_convert_new(NULL, &img2, TK_FORMAT_F32, nc, TK_COLOR_LINEAR, wa, &w0));
+    CHECK_OK(tk_image_alloc(NULL, &w1, 32, 20, nc, TK_FORMAT_F32));
+    CHECK_OK(tk_image_alloc(NULL, &w2, 16, 10, nc, TK_FORMAT_F32));
+    w1.colorspace = w2.colorspace = TK_COLOR_LINEAR, w1.alpha = w2.alpha = wa;
+    CHECK_OK(tk_mip_downsample(NULL, &w0, &w1, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+    CHECK_OK(tk_mip_downsample(NULL, &w1, &w2, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+    CHECK_OK(tk_image_convert_new(NULL, &w1, TK_FORMAT_U8, nc, TK_COLOR_SRGB, img2.alpha, &e1));
+    CHECK_OK(tk_image_convert_new(NULL, &w2, TK_FORMAT_U8, nc, TK_COLOR_SRGB, img2.alpha, &e2));
+    if (memcmp(e1.data, ch2.levels[1].data, (size_t)32 * 20 * nc) ||
+        memcmp(e2.data, ch2.levels[2].data, (size_t)16 * 10 * nc)) {
+      fprintf(stderr, "  %d channels: the fused levels differ\n", nc);
+      CHECK(0);
+    }
+    CHECK_INT(ch2.num_levels, 7);
+    tk_image_free(NULL, &e1);
+    tk_image_free(NULL, &e2);
+    tk_image_free(NULL, &w0);
+    tk_image_free(NULL, &w1);
+    tk_image_free(NULL, &w2);
+    tk_image_free(NULL, &img2);
+    tk_mip_chain_free(NULL, &ch2);
+  }
   tk_image_free(NULL, &half);
   tk_image_free(NULL, &work);
   tk_mip_chain_free(NULL, &ch);
