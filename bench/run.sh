@@ -44,9 +44,14 @@ fi
 
 if [ "$what" = all ] || [ "$what" = mip ]; then
   echo
-  echo "== mip chain in memory (4096^2 RGBA8 sRGB, alpha-weighted; MP/s of level 0)"
+  echo "== mip chain in memory (MP/s of level 0; the floor: a memcpy of every level's bytes)"
+  echo "-- 4096^2 RGBA8 sRGB, alpha-weighted"
   build/bench/bench_mip "$data/photo4k_rgba.png" box lanczos3 kaiser
   [ -x build/bench/bench_stb ] && build/bench/bench_stb "$data/photo4k_rgba.png"
+  echo "-- 8192^2 RGB8 sRGB"
+  build/bench/bench_mip "$data/photo8k_rgb.png" box lanczos3
+  echo "-- 4096^2 RGBA float, linear"
+  build/bench/bench_mip "$data/photo4k_rgba.exr" box lanczos3
   echo
   echo "== mip chain end to end: file in -> mip-mapped file out (best of 2, s)"
   printf "%-22s %-26s %9s %9s %9s\n" input job texmip peer "peer/ours"
@@ -65,6 +70,7 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
     in="$data/$f"
     run_pair "box -> .tx vs maketx" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.tx -- maketx --filter box "$in" -o /tmp/b_mk.tx
     run_pair "lanczos3 -> .tx vs maketx" "$in" build/tools/texmip -q --filter lanczos3 "$in" -o /tmp/b_tk.tx -- maketx --filter lanczos3 "$in" -o /tmp/b_mk.tx
+    run_pair "box -> .exr vs maketx" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.exr -- maketx --filter box "$in" -o /tmp/b_mk.exr
     case "$f" in *.png)
       run_pair "box -> .dds vs nvcompress" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.dds -- nvcompress -rgb -nocuda "$in" /tmp/b_nv.dds ;;
     esac
@@ -72,5 +78,7 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
   echo
   echo "decode alone (the floor for end to end):"
   build/bench/bench_io --read-only "$data/photo4k_rgba.png" "$data/photo8k_rgb.png" "$data/photo4k_rgba.exr"
-  rm -f /tmp/b_tk.tx /tmp/b_mk.tx /tmp/b_tk.dds /tmp/b_nv.dds
+  echo "startup alone (a tool linking OpenImageIO loads ~260 libraries):"
+  printf "texmip -V %.2f s   maketx --help %.2f s\n" "$(wall build/tools/texmip -V)" "$(wall maketx --help)"
+  rm -f /tmp/b_tk.tx /tmp/b_mk.tx /tmp/b_tk.dds /tmp/b_nv.dds /tmp/b_tk.exr /tmp/b_mk.exr
 fi

@@ -5,6 +5,7 @@
 #include "internal_io.h"
 #include "texkit/io.h"
 
+#include <libdeflate.h>
 #include <openexr.h>
 
 #include <stdio.h>
@@ -32,7 +33,51 @@ typedef struct tile_job {
   void *data;
   uint64_t size;
   exr_result_t r;
+  struct zip_state *zip; /* the thread's, for our ZIP compressor */
 } tile_job;
+
+/* EXR's ZIP compression done here, with libdeflate (about twice zlib's
+ * speed at the same level; OpenEXRCore 3.1 uses zlib): the bytes split into
+ * even and odd positions, each byte replaced by its difference from the one
+ * before plus 128, then a zlib stream. A thread's compressor and buffers. */
+typedef struct zip_state {
+  struct libdeflate_compressor *c;
+  uint8_t *tmp, *out;
+  size_t cap;
+} zip_state;
+
+static exr_result_t zip_compress(exr_encode_pipeline_t *enc) {
+  tile_job *j = enc->encoding_user_data;
+  zip_state *z = j->zip;
+  const size_t n = enc->packed_bytes;
+  const size_t bound = libdeflate_zlib_compress_bound(z->c, n);
+  if (z->cap < n || z->cap < bound) {
+    size_t cap = n > bound ? n : bound;
+    uint8_t *t = tk_alloc(j->ctx, cap), *o = tk_alloc(j->ctx, cap);
+    if (!t || !o) {
+      tk_free(j->ctx, t);
+      tk_free(j->ctx, o);
+      return EXR_ERR_OUT_OF_MEMORY;
+    }
+    tk_free(j->ctx, z->tmp);
+    tk_free(j->ctx, z->out);
+    z->tmp = t, z->out = o, z->cap = cap;
+  }
+  const uint8_t *src = enc->packed_buffer;
+  uint8_t *even = z->tmp, *odd = z->tmp + (n + 1) / 2;
+  for (size_t i = 0; i + 1 < n; i += 2) *even++ = src[i], *odd++ = src[i + 1];
+  if (n & 1) *even = src[n - 1];
+  for (size_t i = n - 1; i > 0; i--) z->tmp[i] = (uint8_t)(z->tmp[i] - z->tmp[i - 1] + 128);
+  size_t m = n ? libdeflate_zlib_compress(z->c, z->tmp, n, z->out, z->cap) : 0;
+  if (!m || m >= n) { /* stored raw, as EXR does when compression does not pay */
+    enc->compressed_bytes = n;
+    return EXR_ERR_SUCCESS;
+  }
+  enc->compressed_buffer = z->out; /* ours: taken back before the pipeline is destroyed */
+  enc->compressed_bytes = m;
+  enc->compressed_alloc_size = z->cap;
+  return EXR_ERR_SUCCESS;
+}
 
 /* The pipeline's last step, in place of writing: keep the chunk's bytes.
  * A chunk that does not compress is stored raw (EXR's rule: a chunk as large
@@ -125,6 +170,16 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
       r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
   }
   if (!r && !st) r = exr_write_header(ex);
+  /* a ZIP compressor per thread */
+  const int zip = !(opts->compression && !strcmp(opts->compression, "none"));
+  int max_threads = 1;
+#ifdef _OPENMP
+  max_threads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();
+#endif
+  zip_state *zips = tk_calloc(ctx, (size_t)max_threads, sizeof(zip_state));
+  if (!zips) st = TK_ERR_NO_MEMORY;
+  for (int i = 0; zip && !st && i < max_threads; i++)
+    if (!(zips[i].c = libdeflate_alloc_compressor(6))) st = TK_ERR_NO_MEMORY;
   /* every tile of every level */
   for (int32_t k = 0; k < chain->num_levels && !r && !st; k++) {
     tk_image lvl = {0};
@@ -141,7 +196,7 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
     if (!jobs) st = TK_ERR_NO_MEMORY;
     int nthreads = 1;
 #ifdef _OPENMP
-    nthreads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();
+    nthreads = max_threads;
     if (nthreads > tx_count) nthreads = tx_count;
 #endif
     /* a row of tiles at a time: compressed in parallel (a pipeline per
@@ -177,6 +232,14 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
           enc.channels[c].user_data_type = (uint16_t)ptype;
         }
         j->r = exr_encoding_choose_default_routines(ex, part, &enc);
+        if (!j->r && zip && enc.compress_fn) { /* ZIP through libdeflate */
+          int me = 0;
+#ifdef _OPENMP
+          me = omp_get_thread_num();
+#endif
+          j->zip = &zips[me];
+          enc.compress_fn = zip_compress;
+        }
         if (!j->r) {
           /* no waiting for the chunk order here: the bytes are kept, and
            * written in order below, where the order is checked */
@@ -185,6 +248,7 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
           enc.write_fn = keep_chunk;
           j->r = exr_encoding_run(ex, part, &enc);
         }
+        if (j->zip && enc.compressed_buffer == j->zip->out) enc.compressed_buffer = NULL, enc.compressed_alloc_size = 0;
         exr_encoding_destroy(ex, &enc);
       }
       for (int tx = 0; tx < tx_count; tx++) {
@@ -198,6 +262,12 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
     tk_image_free(ctx, &lvl);
     if (!r && !st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
   }
+  for (int i = 0; zips && i < max_threads; i++) {
+    if (zips[i].c) libdeflate_free_compressor(zips[i].c);
+    tk_free(ctx, zips[i].tmp);
+    tk_free(ctx, zips[i].out);
+  }
+  tk_free(ctx, zips);
   tk_image_free(ctx, &first);
   exr_result_t fr = ex ? exr_finish(&ex) : EXR_ERR_SUCCESS;
   if (r || fr || st) {
