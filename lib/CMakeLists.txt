@@ -10,7 +10,7 @@ target_include_directories(texkit_core PUBLIC
 target_include_directories(texkit_core PRIVATE core)
 target_link_libraries(texkit_core PRIVATE m)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(core/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(core/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mf16c")
 endif()
 # the pixel loops are written to be vectorized: -O3 (GCC's -O2 vectorizes only
 # loops that need no alias checks); -ffp-contract=off keeps the bytes equal

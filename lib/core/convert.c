@@ -40,7 +40,9 @@ static void decode_row(tk_format format, const void *row, float *out, size_t n) 
   }
   case TK_FORMAT_F16: {
     const uint16_t *p = row;
-    for (size_t i = 0; i < n; i++) out[i] = tk_half_to_float(p[i]);
+    if (tk__simd_avx2()) tk__avx2_f16_to_f32(p, out, n);
+    else
+      for (size_t i = 0; i < n; i++) out[i] = tk_half_to_float(p[i]);
     break;
   }
   default:
@@ -65,7 +67,9 @@ static void encode_row(tk_format format, const float *in, void *row, size_t n) {
   }
   case TK_FORMAT_F16: {
     uint16_t *p = row;
-    for (size_t i = 0; i < n; i++) p[i] = tk_float_to_half(in[i]);
+    if (tk__simd_avx2()) tk__avx2_f32_to_f16(in, p, n);
+    else
+      for (size_t i = 0; i < n; i++) p[i] = tk_float_to_half(in[i]);
     break;
   }
   default:

@@ -131,7 +131,8 @@ int tk__simd_avx2(void) {
   int s = atomic_load_explicit(&simd_state, memory_order_relaxed);
   if (s < 0) {
     const char *e = getenv("TK_SIMD");
-    s = !(e && !strcmp(e, "0")) && __builtin_cpu_supports("avx2") && tk__have_avx2_kernels();
+    s = !(e && !strcmp(e, "0")) && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c") &&
+        tk__have_avx2_kernels();
     atomic_store_explicit(&simd_state, s, memory_order_relaxed);
   }
   return s;
@@ -143,7 +144,8 @@ int tk__simd_avx2(void) {
 int tk__simd_set(int on) {
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
   int was = tk__simd_avx2();
-  atomic_store_explicit(&simd_state, on && __builtin_cpu_supports("avx2") && tk__have_avx2_kernels(),
+  atomic_store_explicit(&simd_state,
+                        on && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c") && tk__have_avx2_kernels(),
                         memory_order_relaxed);
   return was;
 #else

@@ -56,5 +56,7 @@ TK_INTERNAL void tk__avx2_u8_lut(const uint8_t *in, float *out, size_t n, const 
 TK_INTERNAL void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n,
                                               const srgb8_encoder *e);
 TK_INTERNAL void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
+TK_INTERNAL void tk__avx2_f32_to_f16(const float *in, uint16_t *out, size_t n);
+TK_INTERNAL void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n);
 
 #endif

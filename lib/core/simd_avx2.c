@@ -4,6 +4,7 @@
  * so the bytes are the same. Compiled with -mavx2 (no FMA) on x86; elsewhere
  * the stand-ins below are never called. */
 #include "simd.h"
+#include "texkit/image.h"
 
 #if defined(__AVX2__)
 #include <immintrin.h>
@@ -115,6 +116,21 @@ void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder
   for (; i < n; i++) out[i] = encode1(e, in[i]);
 }
 
+/* float <-> half with F16C: round to nearest even, NaNs kept quiet with
+ * their top payload bits, as tk_float_to_half does. */
+void tk__avx2_f32_to_f16(const float *in, uint16_t *out, size_t n) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm_storeu_si128((__m128i *)(out + i), _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
+  for (; i < n; i++) out[i] = tk_float_to_half(in[i]);
+}
+
+void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(out + i, _mm256_cvtph_ps(_mm_loadu_si128((const __m128i *)(in + i))));
+  for (; i < n; i++) out[i] = tk_half_to_float(in[i]);
+}
+
 #else /* not x86: never called (tk__simd_avx2() is 0) */
 
 int tk__have_avx2_kernels(void) { return 0; }
@@ -131,4 +147,6 @@ void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const
 void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e) {
   (void)in, (void)out, (void)n, (void)e;
 }
+void tk__avx2_f32_to_f16(const float *in, uint16_t *out, size_t n) { (void)in, (void)out, (void)n; }
+void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n) { (void)in, (void)out, (void)n; }
 #endif

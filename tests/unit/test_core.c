@@ -1,6 +1,7 @@
 /* Core: statuses, context, limits, image views, conversions, sRGB, half. */
 #include "texkit/texkit.h"
 #include "tk_test.h"
+#include "simd.h"
 
 #include <stdint.h>
 
@@ -422,6 +423,37 @@ TEST(colorspace_names) {
   }
   CHECK_STATUS(tk_colorspace_parse("ARRI LogC", &cs), TK_ERR_UNSUPPORTED);
   CHECK(!strcmp(tk_colorspace_name(TK_COLOR_ACESCG), "ACEScg"));
+}
+
+TEST(half_simd_matches_scalar) {
+  /* the F16C loops against tk_float_to_half / tk_half_to_float: every half,
+   * and every 61st float bit pattern (all exponents, NaNs, infinities,
+   * subnormals, ties) */
+  SKIP_UNLESS(tk__simd_avx2(), "no AVX2/F16C loops on this processor or build");
+  static uint16_t h[65536];
+  static float f[65536];
+  for (int i = 0; i < 65536; i++) h[i] = (uint16_t)i;
+  tk__avx2_f16_to_f32(h, f, 65536);
+  int wrong = 0;
+  for (int i = 0; i < 65536; i++) {
+    float r = tk_half_to_float(h[i]);
+    if (memcmp(&r, &f[i], 4) && !wrong++) fprintf(stderr, "  half %04x: %a, not %a\n", i, f[i], r);
+  }
+  CHECK_INT(wrong, 0);
+  enum { N = 4096 };
+  static float in[N];
+  static uint16_t out[N];
+  for (uint64_t base = 0; base < (1ull << 32); base += (uint64_t)N * 61) {
+    for (int i = 0; i < N; i++) {
+      uint32_t b = (uint32_t)(base + (uint64_t)i * 61);
+      memcpy(&in[i], &b, 4);
+    }
+    tk__avx2_f32_to_f16(in, out, N);
+    for (int i = 0; i < N; i++)
+      if (out[i] != tk_float_to_half(in[i]) && !wrong++)
+        fprintf(stderr, "  float %a: %04x, not %04x\n", in[i], out[i], tk_float_to_half(in[i]));
+  }
+  CHECK_INT(wrong, 0);
 }
 
 TEST_MAIN()
