@@ -114,6 +114,21 @@ void cli_ready(cli *c) {
   if (c->tty) c->ctx.progress = progress_cb;
 }
 
+void cli_worker_init(cli *w, const cli *c, int threads) {
+  *w = *c;
+  w->tty = 0; /* workers show no progress line; the main one counts */
+  w->line_shown = 0;
+  w->ctx.progress = NULL;
+  w->ctx.user = w;
+  w->ctx.threads = threads;
+}
+
+void cli_count(cli *c, int done, int total) {
+  if (!c->tty) return;
+  fprintf(stderr, "\r\033[K%s: %d of %d done", c->prog, done, total);
+  c->line_shown = 1;
+}
+
 void cli_task(cli *c, const char *name, int index, int count) {
   c->task = name;
   c->task_index = index;

@@ -22,7 +22,7 @@
       {"threads", required_argument, 0, 'j'}
 
 #define CLI_COMMON_HELP                                                        \
-  "  -j, --threads N  worker threads (default: all cores)\n"                   \
+  "  -j, --threads N  threads (default: all cores); several inputs run that many at a time\n"                   \
   "  -q, --quiet      no progress, no warnings\n"                              \
   "  -v, --verbose    more detail\n"                                           \
   "  -h, --help       this help\n"                                             \
@@ -42,6 +42,11 @@ typedef struct cli {
 } cli;
 
 void cli_init(cli *c, const char *prog, const char *usage);
+/* A copy of c for a thread working on one file among several: its own
+ * context (logs as c does, no progress line), `threads` threads. */
+void cli_worker_init(cli *w, const cli *c, int threads);
+/* On a terminal: "prog: 3 of 10 done" (call with the count held). */
+void cli_count(cli *c, int done, int total);
 /* Handles the common options; returns 1 when opt was one of them, exits on
  * -h / -V / a bad value. */
 int cli_common(cli *c, int opt, const char *arg);

@@ -2,6 +2,9 @@
  * DDS files, or as one file per level. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -253,6 +256,43 @@ int main(int argc, char **argv) {
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format));
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
+  /* several inputs: as many at a time as there are threads (reading and
+   * writing a file is mostly one thread's work), the threads shared out */
+  int total = c.threads;
+#ifdef _OPENMP
+  if (total <= 0) total = omp_get_num_procs();
+#endif
+  const int jobs = n > 1 && total > 1 ? (n < total ? n : total) : 1;
+  if (jobs > 1) {
+    const int per = total / jobs > 1 ? total / jobs : 1;
+    int done = 0;
+#ifdef _OPENMP
+    if (per > 1) omp_set_max_active_levels(2);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs) reduction(+ : failed)
+#endif
+    for (int i = 0; i < n; i++) {
+      const char *in = argv[optind + i];
+      cli w;
+      cli_worker_init(&w, &c, per);
+      char suffix[32];
+      snprintf(suffix, sizeof suffix, o.separate ? "_%%d.%s" : ".%s", type);
+      char *out = cli_out_path(o.out_dir, in, suffix);
+      if (!out || !strcmp(out, in)) {
+        cli_error(&w, in, "%s", out ? "the output would overwrite the input" : "out of memory");
+        failed++;
+      } else {
+        failed += run_one(&w, &o, in, out);
+      }
+      free(out);
+#ifdef _OPENMP
+#pragma omp critical(texmip_count)
+#endif
+      cli_count(&c, ++done, n);
+    }
+    cli_done(&c);
+    if (failed) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
+    return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+  }
   for (int i = 0; i < n; i++) {
     const char *in = argv[optind + i];
     char suffix[32];

@@ -44,6 +44,14 @@ expect 0 -- "$tool" -u --filter kaiser "$data/cutout.png" -o "$tmp/u.tx"; has "$
 # a batch into a folder
 expect 0 -- "$tool" -q --out-dir "$tmp/batch" -t dds "$data/checker.png" "$data/cutout.png"
 [ -s "$tmp/batch/checker.dds" ] && [ -s "$tmp/batch/cutout.dds" ] && ok || fail "batch outputs missing"
+# several inputs run two at a time (-j 2): the same files as one at a time,
+# and a bad input among them fails alone
+: > "$tmp/bad.png"
+expect 1 -- "$tool" -q -j 2 --out-dir "$tmp/par" "$data/checker.png" "$tmp/bad.png" "$data/cutout.png" "$data/height.png"
+has "$err" "$tmp/bad.png:"; has "$err" "1 of 4 inputs failed"
+expect 0 -- "$tool" -q -j 1 --out-dir "$tmp/seq" "$data/checker.png" "$data/cutout.png" "$data/height.png"
+for f in checker cutout height; do cmp -s "$tmp/par/$f.tx" "$tmp/seq/$f.tx" && ok || fail "$f.tx differs run 2 at a time"; done
+[ -e "$tmp/par/bad.tx" ] && fail "output written for the bad input" || ok
 
 # bad inputs: a message naming the file, exit 1, nothing written
 : > "$tmp/empty.png"
