@@ -327,6 +327,8 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
 
 void tk__conv_free(const tk_ctx *ctx, tk__conv *c) { tk_free(ctx, c); }
 
+int tk__conv_is_copy(const tk__conv *c) { return c->kind == ROW_COPY; }
+
 TK_INLINE void conv_row_body(const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch) {
   const plan *pl = &c->p;
   switch (c->kind) {

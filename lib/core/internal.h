@@ -56,6 +56,8 @@ TK_INTERNAL tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const
 TK_INTERNAL void tk__conv_row(const tk__conv *c, const void *src_row, void *dst_row, size_t width,
                               float *scratch);
 TK_INTERNAL void tk__conv_free(const tk_ctx *ctx, tk__conv *c);
+/* 1 when the conversion copies the bytes unchanged. */
+TK_INTERNAL int tk__conv_is_copy(const tk__conv *c);
 
 /* a * b, or 0 with *overflow set when the product does not fit. */
 static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {

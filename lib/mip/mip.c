@@ -367,17 +367,25 @@ static void stats_finish(const level_job *j, const stats_acc *acc, row_stats *st
   st->done = 1;
 }
 
+/* Non-finite values among nv floats (bit patterns, so it is vectorized). */
+TK_INLINE void count_nonfinite_body(const float *p, size_t nv, int64_t *out) {
+  const uint32_t *u = (const uint32_t *)(const void *)p;
+  int64_t bad = 0;
+  for (size_t i = 0; i < nv; i++) bad += (u[i] & 0x7f800000u) == 0x7f800000u;
+  *out = bad;
+}
+TK_SIMD_VOID(count_nonfinite, (const float *p, size_t nv, int64_t *out), (p, nv, out))
+
 /* After decoding n texels: non-finite values counted (float storage only)
  * and fixed when asked. */
 static int64_t fix_values(const level_job *j, float *p, size_t nv, int count) {
   const int can_be_bad = j->src->format == TK_FORMAT_F32 || j->src->format == TK_FORMAT_F16;
   int64_t bad = 0;
-  if (can_be_bad && (j->fix || count))
+  if (!can_be_bad || !(j->fix || count)) return 0;
+  count_nonfinite(p, nv, &bad);
+  if (bad && j->fix)
     for (size_t i = 0; i < nv; i++)
-      if (!isfinite(p[i])) {
-        bad++;
-        if (j->fix) p[i] = 0;
-      }
+      if (!isfinite(p[i])) p[i] = 0;
   return bad;
 }
 
@@ -466,6 +474,7 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
   float *v1 = l1[1] + (size_t)w1 * nc, *scratch = j->dst2 ? v1 + (size_t)w1 * nc : l1[0];
   const size_t texel_bytes = (size_t)nc * tk_format_size(j->src->format);
   const float w[2] = {0.5f, 0.5f};
+  const int copy = tk__conv_is_copy(j->decode) && !j->normal_decode && j->src->format == TK_FORMAT_F32;
   for (int32_t y = y0; y < y1; y++) {
     const int32_t r[2] = {2 * y, 2 * y + 1};
     int own[2];
@@ -478,14 +487,24 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
     for (int32_t x0 = 0; x0 < sw; x0 += PIECE) {
       const int32_t m = sw - x0 < PIECE ? sw - x0 : PIECE;
       float *d[2] = {d0, d1};
+      const float *rows[2];
       for (int i = 0; i < 2; i++) {
-        tk__conv_row(j->decode, (const uint8_t *)tk_image_row(j->src, r[i]) + (size_t)x0 * texel_bytes, d[i],
-                     (size_t)m, scratch);
+        const void *from = (const uint8_t *)tk_image_row(j->src, r[i]) + (size_t)x0 * texel_bytes;
+        rows[i] = d[i];
+        if (copy) { /* float already in the working form: read in place unless it needs fixing */
+          int64_t bad = 0;
+          count_nonfinite(from, (size_t)m * nc, &bad);
+          if (!bad) {
+            if (own[i]) stats_add(j, from, m, &acc[i]);
+            rows[i] = from;
+            continue;
+          }
+        }
+        tk__conv_row(j->decode, from, d[i], (size_t)m, scratch);
         acc[i].bad += fix_values(j, d[i], (size_t)m * nc, own[i]);
         if (own[i]) stats_add(j, d[i], m, &acc[i]);
         map_normals(j, d[i], m);
       }
-      const float *rows[2] = {d0, d1};
       vsum(rows, w, 2, (size_t)m * nc, v);
       hbox2(v, drow + (size_t)(x0 / 2) * nc, m / 2, nc);
     }
@@ -518,6 +537,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
   const int ring = ay->taps;
   const int hfilter = ax->src != ax->dst;
   const int box2 = j->decode && !j->minmax && is_box2(ax) && is_box2(ay);
+  const int copy = j->decode && tk__conv_is_copy(j->decode) && !j->normal_decode && j->src->format == TK_FORMAT_F32;
   int failed = 0;
   if (j->dst2 && !box2) return TK_ERR_INTERNAL; /* the caller checks the conditions */
   const int fused = box2 && j->dst2; /* bands of the second level's rows */
@@ -544,7 +564,8 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)ring * 2);
     int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);
     float *wused = tk_alloc(ctx, sizeof(float) * (size_t)ring);
-    if (!mem || !rows || !tag || !wused) {
+    const float **ptr = tk_alloc(ctx, sizeof(float *) * (size_t)ring); /* what each slot holds */
+    if (!mem || !rows || !tag || !wused || !ptr) {
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif
@@ -567,11 +588,27 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
           int slot = (int)(((u % ring) + ring) % ring);
           float *buf = ringbuf + (size_t)slot * srow_n;
           if (tag[slot] != r) {
-            tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
-            after_decode(j, buf, r, r >= own0 && r < own1, 1);
+            const float *in_place = NULL;
+            if (copy) { /* float in the working form: read in place unless it needs fixing */
+              int64_t bad = 0;
+              count_nonfinite(tk_image_row(j->src, r), srow_n, &bad);
+              if (!bad) in_place = tk_image_row(j->src, r);
+            }
+            if (in_place) {
+              if (j->stats && r >= own0 && r < own1 && !j->stats[r].done) {
+                stats_acc acc;
+                memset(&acc, 0, sizeof acc);
+                stats_add(j, in_place, sw, &acc);
+                stats_finish(j, &acc, &j->stats[r]);
+              }
+            } else {
+              tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
+              after_decode(j, buf, r, r >= own0 && r < own1, 1);
+            }
             tag[slot] = r;
+            ptr[slot] = in_place ? in_place : buf;
           }
-          rows[t] = buf;
+          rows[t] = ptr[slot];
         }
         int used = 0; /* the taps of nonzero weight */
         for (int t = 0; t < ring; t++)
@@ -598,6 +635,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     tk_free(ctx, rows);
     tk_free(ctx, tag);
     tk_free(ctx, wused);
+    tk_free(ctx, ptr);
   }
   return failed ? TK_ERR_NO_MEMORY : TK_OK;
 }
