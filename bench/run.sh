@@ -76,6 +76,17 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
     esac
   done
   echo
+  echo "== a batch: 4 x 4096^2 RGBA8 PNG -> .tx (texmip: one command; maketx: xargs -P $(nproc), as pipelines run it)"
+  mkdir -p /tmp/b_batch /tmp/b_out_tk /tmp/b_out_mk
+  for i in 1 2 3 4; do cp "$data/photo4k_rgba.png" /tmp/b_batch/p$i.png; done
+  t_tk=$(wall build/tools/texmip -q --out-dir /tmp/b_out_tk /tmp/b_batch/p1.png /tmp/b_batch/p2.png /tmp/b_batch/p3.png /tmp/b_batch/p4.png)
+  mk_batch() { printf '%s\n' /tmp/b_batch/p1.png /tmp/b_batch/p2.png /tmp/b_batch/p3.png /tmp/b_batch/p4.png |
+               xargs -P "$(nproc)" -I{} sh -c 'maketx --filter box "$1" -o /tmp/b_out_mk/$(basename "$1" .png).tx' _ {}; }
+  t_mk=$(wall mk_batch)
+  printf "texmip %.2f s   maketx %.2f s   ratio maketx/texmip %.2f   (%.1f MP/s of input)\n" "$t_tk" "$t_mk" \
+    "$(echo "$t_mk / $t_tk" | bc -l)" "$(echo "4 * 16.777216 / $t_tk" | bc -l)"
+  rm -rf /tmp/b_batch /tmp/b_out_tk /tmp/b_out_mk
+  echo
   echo "decode alone (the floor for end to end):"
   build/bench/bench_io --read-only "$data/photo4k_rgba.png" "$data/photo8k_rgb.png" "$data/photo4k_rgba.exr"
   echo "startup alone (a tool linking OpenImageIO loads ~260 libraries):"

@@ -82,9 +82,11 @@ typedef struct tk_mip_write_opts {
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
 
 /* Writes every level of the chain as one mip-mapped file, chosen by the
- * extension: .tx, .tif, .tiff (through OpenImageIO) and .exr (through
- * OpenEXR's C API; half for 8/16-bit and half chains, float for float,
- * premultiplied) are tiled and mip-mapped as OpenImageIO's texture system
+ * extension: .tx, .tif, .tiff (our tiled TIFF writer, deflate through
+ * libdeflate; half is stored as float; other compressions through
+ * OpenImageIO) and .exr (through OpenEXR's C API; half for 8/16-bit and half
+ * chains, float for float, premultiplied) are tiled and mip-mapped as
+ * OpenImageIO's texture system
  * reads them, with "textureformat", "wrapmodes", "oiio:AverageColor", the
  * SHA-1 of level 0's pixels and the colour-space tag; .dds is uncompressed
  * 8-bit with a mip count (L8, LA8 or RGBA8; other formats are converted). Through a temporary file
