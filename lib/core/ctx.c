@@ -123,7 +123,16 @@ char *tk__strdup(const tk_ctx *ctx, const char *s) {
 }
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#include <cpuid.h>
 static _Atomic int simd_state = -1; /* -1: not asked yet */
+
+/* AVX2 and F16C (CPUID leaf 1, ECX bit 29; clang's __builtin_cpu_supports
+ * does not know "f16c"), and the AVX2 loops compiled in. */
+static int simd_possible(void) {
+  unsigned a, b, c, d;
+  int f16c = __get_cpuid(1, &a, &b, &c, &d) && (c & (1u << 29));
+  return f16c && __builtin_cpu_supports("avx2") && tk__have_avx2_kernels();
+}
 #endif
 
 int tk__simd_avx2(void) {
@@ -131,8 +140,7 @@ int tk__simd_avx2(void) {
   int s = atomic_load_explicit(&simd_state, memory_order_relaxed);
   if (s < 0) {
     const char *e = getenv("TK_SIMD");
-    s = !(e && !strcmp(e, "0")) && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c") &&
-        tk__have_avx2_kernels();
+    s = !(e && !strcmp(e, "0")) && simd_possible();
     atomic_store_explicit(&simd_state, s, memory_order_relaxed);
   }
   return s;
@@ -144,9 +152,7 @@ int tk__simd_avx2(void) {
 int tk__simd_set(int on) {
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
   int was = tk__simd_avx2();
-  atomic_store_explicit(&simd_state,
-                        on && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c") && tk__have_avx2_kernels(),
-                        memory_order_relaxed);
+  atomic_store_explicit(&simd_state, on && simd_possible(), memory_order_relaxed);
   return was;
 #else
   (void)on;

@@ -212,6 +212,41 @@ TK_INLINE void vsum_body(const float *const *rows, const float *w, int taps, siz
 TK_SIMD_VOID(vsum, (const float *const *rows, const float *w, int taps, size_t n, float *d),
              (rows, w, taps, n, d))
 
+/* Two vertical sums at once (two output rows whose windows overlap): each
+ * chunk of the shared rows comes from the second-level cache once for both;
+ * every value is the same sum, in the same order, as vsum's. */
+TK_INLINE void vsum2_body(const float *const *ra, const float *wa, int na, const float *const *rb,
+                          const float *wb, int nb, size_t n, float *da, float *db) {
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    tk_v8f a0 = {0, 0, 0, 0, 0, 0, 0, 0}, a1 = a0, b0 = a0, b1 = a0;
+    for (int t = 0; t < na; t++) {
+      const float *r = ra[t] + i;
+      a0 += wa[t] * *(const tk_v8f *)r;
+      a1 += wa[t] * *(const tk_v8f *)(r + 8);
+    }
+    for (int t = 0; t < nb; t++) {
+      const float *r = rb[t] + i;
+      b0 += wb[t] * *(const tk_v8f *)r;
+      b1 += wb[t] * *(const tk_v8f *)(r + 8);
+    }
+    *(tk_v8f *)(da + i) = a0;
+    *(tk_v8f *)(da + i + 8) = a1;
+    *(tk_v8f *)(db + i) = b0;
+    *(tk_v8f *)(db + i + 8) = b1;
+  }
+  for (; i < n; i++) {
+    float a = 0, b = 0;
+    for (int t = 0; t < na; t++) a += wa[t] * ra[t][i];
+    for (int t = 0; t < nb; t++) b += wb[t] * rb[t][i];
+    da[i] = a, db[i] = b;
+  }
+}
+TK_SIMD_VOID(vsum2,
+             (const float *const *ra, const float *wa, int na, const float *const *rb, const float *wb, int nb,
+              size_t n, float *da, float *db),
+             (ra, wa, na, rb, wb, nb, n, da, db))
+
 static void vrow(const float *const *rows, const float *w, int taps, size_t n, float *d, int minmax) {
   if (!taps) {
     memset(d, 0, n * sizeof(float));
@@ -534,7 +569,13 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
   const tk__axis *ax = j->ax, *ay = j->ay;
   const int32_t sw = j->src->width, sh = j->src->height, dh = j->dst->height;
   const size_t srow_n = (size_t)sw * nc, drow_n = (size_t)j->dst->width * nc;
-  const int ring = ay->taps;
+  const int taps = ay->taps;
+  /* the ring holds the windows of two consecutive output rows */
+  int spread = 0;
+  for (int32_t y = 0; y + 1 < dh; y++)
+    if (ay->first[y + 1] - ay->first[y] > spread) spread = ay->first[y + 1] - ay->first[y];
+  if (spread > taps) spread = -1; /* windows that far apart: one row at a time */
+  const int ring = taps + (spread > 0 ? spread : 0);
   const int hfilter = ax->src != ax->dst;
   const int box2 = j->decode && !j->minmax && is_box2(ax) && is_box2(ay);
   const int copy = j->decode && tk__conv_is_copy(j->decode) && !j->normal_decode && j->src->format == TK_FORMAT_F32;
@@ -556,14 +597,14 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     /* the source rows whose statistics this thread records */
     const int32_t own0 = (int32_t)((int64_t)y0 * sh / dh), own1 = (int32_t)((int64_t)y1 * sh / dh);
     /* per thread: the ring of decoded rows, the vertical result, scratch */
-    size_t need = (j->decode ? (size_t)ring * srow_n : 0) + (hfilter ? srow_n : 0) + drow_n +
+    size_t need = (j->decode ? (size_t)ring * srow_n : 0) + (hfilter ? 2 * srow_n : 0) + drow_n +
                   (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
     const size_t box2_need = 256 * 4 * 3 + (size_t)j->dst->width * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8;
     if (need < box2_need) need = box2_need;
     float *mem = tk_alloc(ctx, need * sizeof(float));
-    const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)ring * 2);
+    const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)taps * 2);
     int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);
-    float *wused = tk_alloc(ctx, sizeof(float) * (size_t)ring);
+    float *wused = tk_alloc(ctx, sizeof(float) * (size_t)taps * 2);
     const float **ptr = tk_alloc(ctx, sizeof(float *) * (size_t)ring); /* what each slot holds */
     if (!mem || !rows || !tag || !wused || !ptr) {
 #ifdef _OPENMP
@@ -572,63 +613,81 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
       failed = 1;
     } else {
       float *ringbuf = mem, *vtmp = ringbuf + (j->decode ? (size_t)ring * srow_n : 0);
-      float *scratch = vtmp + (hfilter ? srow_n : 0);
+      float *vtmp2 = vtmp + (hfilter ? srow_n : 0), *scratch = vtmp2 + (hfilter ? srow_n : 0);
       for (int i = 0; i < ring; i++) tag[i] = -1;
       if (box2) box2_rows(j, y0, y1, own0, own1, mem);
-      for (int32_t y = box2 ? y1 : y0; y < y1; y++) {
-        const int32_t *idx = &ay->index[(size_t)y * ring];
-        const float *wt = &ay->weight[(size_t)y * ring];
-        for (int t = 0; t < ring; t++) {
-          int32_t r = idx[t];
-          if (!j->decode) {
-            rows[t] = tk_image_row(j->src, r);
-            continue;
-          }
-          int64_t u = (int64_t)ay->first[y] + t;
-          int slot = (int)(((u % ring) + ring) % ring);
-          float *buf = ringbuf + (size_t)slot * srow_n;
-          if (tag[slot] != r) {
-            const float *in_place = NULL;
-            if (copy) { /* float in the working form: read in place unless it needs fixing */
-              int64_t bad = 0;
-              count_nonfinite(tk_image_row(j->src, r), srow_n, &bad);
-              if (!bad) in_place = tk_image_row(j->src, r);
-            }
-            if (in_place) {
-              if (j->stats && r >= own0 && r < own1 && !j->stats[r].done) {
-                stats_acc acc;
-                memset(&acc, 0, sizeof acc);
-                stats_add(j, in_place, sw, &acc);
-                stats_finish(j, &acc, &j->stats[r]);
-              }
+      for (int32_t y = box2 ? y1 : y0; y < y1;) {
+        /* two output rows at a time: each vertical window read once from
+         * the ring for both (their rows overlap), the same sums per row */
+        const int pair = !j->minmax && spread >= 0 && y + 1 < y1;
+        const int nrow = pair ? 2 : 1;
+        int used[2];
+        const float **rw[2] = {rows, rows + taps};
+        float *wu[2] = {wused, wused + taps};
+        for (int k = 0; k < nrow; k++) {
+          const int32_t yy = y + k;
+          const int32_t *idx = &ay->index[(size_t)yy * taps];
+          const float *wt = &ay->weight[(size_t)yy * taps];
+          used[k] = 0;
+          for (int t = 0; t < taps; t++) {
+            if (wt[t] == 0) continue; /* the taps of nonzero weight */
+            int32_t r = idx[t];
+            const float *row;
+            if (!j->decode) {
+              row = tk_image_row(j->src, r);
             } else {
-              tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
-              after_decode(j, buf, r, r >= own0 && r < own1, 1);
+              int64_t u = (int64_t)ay->first[yy] + t;
+              int slot = (int)(((u % ring) + ring) % ring);
+              float *buf = ringbuf + (size_t)slot * srow_n;
+              if (tag[slot] != r) {
+                const float *in_place = NULL;
+                if (copy) { /* float in the working form: read in place unless it needs fixing */
+                  int64_t bad = 0;
+                  count_nonfinite(tk_image_row(j->src, r), srow_n, &bad);
+                  if (!bad) in_place = tk_image_row(j->src, r);
+                }
+                if (in_place) {
+                  if (j->stats && r >= own0 && r < own1 && !j->stats[r].done) {
+                    stats_acc acc;
+                    memset(&acc, 0, sizeof acc);
+                    stats_add(j, in_place, sw, &acc);
+                    stats_finish(j, &acc, &j->stats[r]);
+                  }
+                } else {
+                  tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
+                  after_decode(j, buf, r, r >= own0 && r < own1, 1);
+                }
+                tag[slot] = r;
+                ptr[slot] = in_place ? in_place : buf;
+              }
+              row = ptr[slot];
             }
-            tag[slot] = r;
-            ptr[slot] = in_place ? in_place : buf;
+            rw[k][used[k]] = row, wu[k][used[k]++] = wt[t];
           }
-          rows[t] = ptr[slot];
         }
-        int used = 0; /* the taps of nonzero weight */
-        for (int t = 0; t < ring; t++)
-          if (wt[t] != 0) rows[used] = rows[t], wused[used++] = wt[t];
-        float *drow = tk_image_row(j->dst, y);
-        if (!hfilter) {
-          vrow(rows, wused, used, drow_n, drow, j->minmax);
-        } else {
-          const float *hs = rows[0];
-          if (ay->src != ay->dst) {
-            vrow(rows, wused, used, srow_n, vtmp, j->minmax);
-            hs = vtmp;
+        float *drow[2] = {tk_image_row(j->dst, y), pair ? tk_image_row(j->dst, y + 1) : NULL};
+        float *vout[2] = {hfilter ? vtmp : drow[0], hfilter ? vtmp2 : drow[1]};
+        const size_t vn = hfilter ? srow_n : drow_n;
+        const int vfilter = ay->src != ay->dst;
+        if (pair && vfilter) vsum2(rw[0], wu[0], used[0], rw[1], wu[1], used[1], vn, vout[0], vout[1]);
+        for (int k = 0; k < nrow; k++) {
+          const float *hs = rw[k][0];
+          if (!hfilter) {
+            if (!(pair && vfilter)) vrow(rw[k], wu[k], used[k], drow_n, drow[k], j->minmax);
+          } else {
+            if (vfilter) {
+              if (!(pair && vfilter)) vrow(rw[k], wu[k], used[k], srow_n, vout[k], j->minmax);
+              hs = vout[k];
+            }
+            if (j->minmax) hrow_minmax(hs, drow[k], ax, nc, j->minmax);
+            else if (nc == 1) hrow_1(hs, drow[k], ax);
+            else if (nc == 2) hrow_2(hs, drow[k], ax);
+            else if (nc == 3) hrow_3(hs, drow[k], ax);
+            else hrow_4(hs, drow[k], ax);
           }
-          if (j->minmax) hrow_minmax(hs, drow, ax, nc, j->minmax);
-          else if (nc == 1) hrow_1(hs, drow, ax);
-          else if (nc == 2) hrow_2(hs, drow, ax);
-          else if (nc == 3) hrow_3(hs, drow, ax);
-          else hrow_4(hs, drow, ax);
+          finish_row(j, y + k, scratch);
         }
-        finish_row(j, y, scratch);
+        y += nrow;
       }
     }
     tk_free(ctx, mem);
