@@ -146,6 +146,21 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
   for (int pass = 0; pass < 3; pass++) {
     int32_t end = pass == 0 ? ax->lo : pass == 1 ? ax->hi : ax->dst;
     if (pass == 1)
+      for (; x + 8 <= end; x += 8) { /* four pairs: independent sums hide the latency */
+        tk_v8f acc[4] = {{0}};
+        for (int t = 0; t < taps; t++)
+          for (int k = 0; k < 4; k++) {
+            const int32_t xa = x + 2 * k;
+            tk_v4f a = *(const tk_v4f *)(s + (size_t)(ax->first[xa] + t) * 4);
+            tk_v4f b = *(const tk_v4f *)(s + (size_t)(ax->first[xa + 1] + t) * 4);
+            const float wa = ax->weight[(size_t)xa * taps + t], wb = ax->weight[(size_t)(xa + 1) * taps + t];
+            tk_v8f v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7);
+            tk_v8f wv = {wa, wa, wa, wa, wb, wb, wb, wb};
+            acc[k] += wv * v;
+          }
+        for (int k = 0; k < 4; k++) *(tk_v8f *)(d + (size_t)(x + 2 * k) * 4) = acc[k];
+      }
+    if (pass == 1)
       for (; x + 2 <= end; x += 2) {
         const float *p0 = s + (size_t)ax->first[x] * 4, *p1 = s + (size_t)ax->first[x + 1] * 4;
         const float *w0 = &ax->weight[(size_t)x * taps], *w1 = w0 + taps;
@@ -192,6 +207,17 @@ static void hrow_minmax(const float *s, float *d, const tk__axis *ax, int nc, in
  * 16 at a time in registers. The caller leaves out taps of weight 0. */
 TK_INLINE void vsum_body(const float *const *rows, const float *w, int taps, size_t n, float *d) {
   size_t i = 0;
+  /* 64 values at a time: eight independent sums hide the adds' latency
+   * (each value's own sum stays in tap order) */
+  for (; i + 64 <= n; i += 64) {
+    tk_v8f a[8] = {{0}};
+    for (int t = 0; t < taps; t++) {
+      const float *r = rows[t] + i;
+      const float wt = w[t];
+      for (int k = 0; k < 8; k++) a[k] += wt * *(const tk_v8f *)(r + 8 * k);
+    }
+    for (int k = 0; k < 8; k++) *(tk_v8f *)(d + i + 8 * k) = a[k];
+  }
   for (; i + 16 <= n; i += 16) {
     tk_v8f a0 = {0, 0, 0, 0, 0, 0, 0, 0}, a1 = a0;
     for (int t = 0; t < taps; t++) {
@@ -218,6 +244,18 @@ TK_SIMD_VOID(vsum, (const float *const *rows, const float *w, int taps, size_t n
 TK_INLINE void vsum2_body(const float *const *ra, const float *wa, int na, const float *const *rb,
                           const float *wb, int nb, size_t n, float *da, float *db) {
   size_t i = 0;
+  for (; i + 32 <= n; i += 32) { /* four independent sums per row */
+    tk_v8f a[4] = {{0}}, b[4] = {{0}};
+    for (int t = 0; t < na; t++) {
+      const float *r = ra[t] + i;
+      for (int k = 0; k < 4; k++) a[k] += wa[t] * *(const tk_v8f *)(r + 8 * k);
+    }
+    for (int t = 0; t < nb; t++) {
+      const float *r = rb[t] + i;
+      for (int k = 0; k < 4; k++) b[k] += wb[t] * *(const tk_v8f *)(r + 8 * k);
+    }
+    for (int k = 0; k < 4; k++) *(tk_v8f *)(da + i + 8 * k) = a[k], *(tk_v8f *)(db + i + 8 * k) = b[k];
+  }
   for (; i + 16 <= n; i += 16) {
     tk_v8f a0 = {0, 0, 0, 0, 0, 0, 0, 0}, a1 = a0, b0 = a0, b1 = a0;
     for (int t = 0; t < na; t++) {
@@ -597,7 +635,10 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     /* the source rows whose statistics this thread records */
     const int32_t own0 = (int32_t)((int64_t)y0 * sh / dh), own1 = (int32_t)((int64_t)y1 * sh / dh);
     /* per thread: the ring of decoded rows, the vertical result, scratch */
-    size_t need = (j->decode ? (size_t)ring * srow_n : 0) + (hfilter ? 2 * srow_n : 0) + drow_n +
+    /* ring rows 96 bytes more than a row apart: rows a power of two apart
+     * would fall in the same first-level cache sets and evict each other */
+    const size_t ring_stride = srow_n + 24;
+    size_t need = (j->decode ? (size_t)ring * ring_stride : 0) + (hfilter ? 2 * srow_n + 24 : 0) + drow_n +
                   (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
     const size_t box2_need = 256 * 4 * 3 + (size_t)j->dst->width * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8;
     if (need < box2_need) need = box2_need;
@@ -612,8 +653,8 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
 #endif
       failed = 1;
     } else {
-      float *ringbuf = mem, *vtmp = ringbuf + (j->decode ? (size_t)ring * srow_n : 0);
-      float *vtmp2 = vtmp + (hfilter ? srow_n : 0), *scratch = vtmp2 + (hfilter ? srow_n : 0);
+      float *ringbuf = mem, *vtmp = ringbuf + (j->decode ? (size_t)ring * ring_stride : 0);
+      float *vtmp2 = vtmp + (hfilter ? srow_n + 24 : 0), *scratch = vtmp2 + (hfilter ? srow_n : 0);
       for (int i = 0; i < ring; i++) tag[i] = -1;
       if (box2) box2_rows(j, y0, y1, own0, own1, mem);
       for (int32_t y = box2 ? y1 : y0; y < y1;) {
@@ -638,7 +679,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
             } else {
               int64_t u = (int64_t)ay->first[yy] + t;
               int slot = (int)(((u % ring) + ring) % ring);
-              float *buf = ringbuf + (size_t)slot * srow_n;
+              float *buf = ringbuf + (size_t)slot * ring_stride;
               if (tag[slot] != r) {
                 const float *in_place = NULL;
                 if (copy) { /* float in the working form: read in place unless it needs fixing */
