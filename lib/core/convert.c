@@ -112,16 +112,6 @@ static void srgb8_encoder_init(srgb8_encoder *e) {
   }
 }
 
-static inline uint8_t srgb8_encode(const srgb8_encoder *e, float x) {
-  const float lo = bits_float(SRGB8_LO_BITS), hi = bits_float(0x3f7fffffu); /* just below 1 */
-  x = x > lo ? x : lo; /* and NaN */
-  x = x < hi ? x : hi;
-  uint32_t u;
-  memcpy(&u, &x, sizeof u);
-  unsigned k = e->bucket[(u - SRGB8_LO_BITS) >> 15];
-  k += x >= e->t[k];
-  return (uint8_t)k;
-}
 
 static int is_colour(tk_colorspace cs) {
   return cs == TK_COLOR_SRGB || cs == TK_COLOR_LINEAR || cs == TK_COLOR_ACESCG;
@@ -360,16 +350,16 @@ TK_INLINE void conv_row_body(const tk__conv *c, const void *srow, void *drow, si
     if (dc == 4 && ha && pl->unpremul) { /* premultiplied RGBA, unrolled */
       for (size_t x = 0; x < w; x++, f += 4, b += 4) {
         const float a = f[3], inv = a != 0.0f ? 1.0f / a : 0.0f;
-        b[0] = srgb8_encode(&c->enc, f[0] * inv);
-        b[1] = srgb8_encode(&c->enc, f[1] * inv);
-        b[2] = srgb8_encode(&c->enc, f[2] * inv);
+        b[0] = tk__srgb8_encode(&c->enc, f[0] * inv);
+        b[1] = tk__srgb8_encode(&c->enc, f[1] * inv);
+        b[2] = tk__srgb8_encode(&c->enc, f[2] * inv);
         b[3] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
       }
       return;
     }
     for (size_t x = 0; x < w; x++, f += dc, b += dc) {
       float a = ha ? f[ncol] : 1.0f, inv = pl->unpremul ? (a != 0.0f ? 1.0f / a : 0.0f) : 1.0f;
-      for (int k = 0; k < ncol; k++) b[k] = srgb8_encode(&c->enc, f[k] * inv);
+      for (int k = 0; k < ncol; k++) b[k] = tk__srgb8_encode(&c->enc, f[k] * inv);
       if (ha) b[ncol] = (uint8_t)(clamp01(a) * 255.0f + 0.5f);
     }
     return;
@@ -404,7 +394,7 @@ TK_INLINE void conv_row_body(const tk__conv *c, const void *srow, void *drow, si
       for (int k = 0; k < dc; k++) {
         float v = out[x * (size_t)dc + (size_t)k];
         b[x * (size_t)dc + (size_t)k] =
-            k < ncurve ? srgb8_encode(&c->enc, v) : (uint8_t)(clamp01(v) * 255.0f + 0.5f);
+            k < ncurve ? tk__srgb8_encode(&c->enc, v) : (uint8_t)(clamp01(v) * 255.0f + 0.5f);
       }
   } else {
     encode_row(c->dfmt, out, drow, w * (size_t)c->dc);

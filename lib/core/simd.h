@@ -11,6 +11,7 @@
 #include "internal.h"
 
 #include <stdint.h>
+#include <string.h>
 
 
 #define TK_INLINE static inline __attribute__((always_inline))
@@ -45,6 +46,19 @@ typedef struct srgb8_encoder {
   uint8_t pad[4]; /* a 4-byte gather of the last bucket stays inside */
   int exact;      /* the one-comparison property holds (always, in practice) */
 } srgb8_encoder;
+
+/* The scalar encoder: x clamped to [2^-13, 1) (NaN to the bottom), the
+ * bucket of its top bits, one comparison with the rounding threshold. */
+static inline uint8_t tk__srgb8_encode(const srgb8_encoder *e, float x) {
+  const float lo = 0x1p-13f, hi = 0x1.fffffep-1f; /* SRGB8_LO_BITS; just below 1 */
+  x = x > lo ? x : lo;
+  x = x < hi ? x : hi;
+  uint32_t u;
+  memcpy(&u, &x, sizeof u);
+  unsigned k = e->bucket[(u - SRGB8_LO_BITS) >> 15];
+  k += x >= e->t[k];
+  return (uint8_t)k;
+}
 
 /* Hand-written AVX2 loops (simd_avx2.c), for conversions the compiler does
  * not vectorize (table lookups are gathers). Same results as the scalar

@@ -66,17 +66,6 @@ static inline void store8(uint8_t *out, __m256i v) {
   _mm_storel_epi64((__m128i *)out, _mm_packus_epi16(w, w));
 }
 
-static inline uint8_t encode1(const srgb8_encoder *e, float x) {
-  const float lo = 0x1p-13f, hi = 0x1.fffffep-1f;
-  x = x > lo ? x : lo;
-  x = x < hi ? x : hi;
-  uint32_t u;
-  __builtin_memcpy(&u, &x, sizeof u);
-  unsigned k = e->bucket[(u - SRGB8_LO_BITS) >> 15];
-  k += x >= e->t[k];
-  return (uint8_t)k;
-}
-
 static inline uint8_t quantize1(float a) {
   a = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f;
   return (uint8_t)(a * 255.0f + 0.5f);
@@ -104,7 +93,7 @@ void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const
     const float *f = in + x * 4;
     uint8_t *b = out + x * 4;
     const float a = f[3], inv = a != 0.0f ? 1.0f / a : 0.0f;
-    b[0] = encode1(e, f[0] * inv), b[1] = encode1(e, f[1] * inv), b[2] = encode1(e, f[2] * inv);
+    b[0] = tk__srgb8_encode(e, f[0] * inv), b[1] = tk__srgb8_encode(e, f[1] * inv), b[2] = tk__srgb8_encode(e, f[2] * inv);
     b[3] = quantize1(a);
   }
 }
@@ -113,7 +102,7 @@ void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const
 void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e) {
   size_t i = 0;
   for (; i + 8 <= n; i += 8) store8(out + i, encode8(_mm256_loadu_ps(in + i), e));
-  for (; i < n; i++) out[i] = encode1(e, in[i]);
+  for (; i < n; i++) out[i] = tk__srgb8_encode(e, in[i]);
 }
 
 /* float <-> half with F16C: round to nearest even, NaNs kept quiet with
