@@ -16,6 +16,7 @@
 #include "texkit/io.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <libdeflate.h>
 #ifdef _OPENMP
@@ -201,7 +202,9 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   char *tmp = NULL;
   tk_status st = tk__tmp_create(ctx, path, &tmp);
   if (st) return st;
-  out_file o = {fopen(tmp, "wb"), worst > 4000000000ull, 0};
+  /* TK_TIFF_BIGTIFF=1 forces BigTIFF (for the tests of that layout) */
+  const char *force_big = getenv("TK_TIFF_BIGTIFF");
+  out_file o = {fopen(tmp, "wb"), worst > 4000000000ull || (force_big && !strcmp(force_big, "1")), 0};
   if (!o.f) {
     tk__tmp_discard(ctx, tmp);
     return tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);

@@ -270,6 +270,32 @@ TEST(tx_formats_channels_and_threads) {
     }
 }
 
+TEST(tx_bigtiff_layout) {
+  /* files past 4 GB are BigTIFF (64-bit offsets); forced here on a small
+   * chain, every level must read back the same */
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  tk_mip_chain c, r;
+  chain_of(150, 70, 3, TK_ALPHA_NONE, &c);
+  const char *p = tmp_file("big.tx");
+  setenv("TK_TIFF_BIGTIFF", "1", 1);
+  tk_status s = tk_mip_write(NULL, p, &c, NULL);
+  unsetenv("TK_TIFF_BIGTIFF");
+  CHECK_OK(s);
+  unsigned char *d = NULL;
+  long n = file_bytes(p, &d);
+  CHECK(n > 16 && d[0] == 'I' && d[1] == 'I' && d[2] == 43); /* BigTIFF magic */
+  free(d);
+  CHECK_OK(tk_mip_read(NULL, p, &r));
+  CHECK_INT(r.num_levels, c.num_levels);
+  for (int k = 0; k < r.num_levels && k < c.num_levels; k++) CHECK(same_pixels(&c.levels[k], &r.levels[k]));
+  char buf[64];
+  CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", buf, sizeof buf));
+  CHECK(!strcmp(buf, "Plain Texture"));
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+  tk_mip_chain_free(NULL, &r);
+}
+
 TEST(dds_layout) {
   /* our own writer: the header fields by hand, then OpenImageIO's reader */
   tk_mip_chain c;
@@ -329,6 +355,15 @@ TEST(bad_mip_outputs) {
   tk_mip_chain empty = {0};
   CHECK_STATUS(tk_mip_write(&ctx, tmp_file("y.tx"), &empty, NULL), TK_ERR_INVALID_ARG);
   CHECK(access(tmp_file("y.tx"), F_OK) != 0);
+  /* a folder that is not there: the path named, nothing written */
+  log.text[0] = 0;
+  CHECK(tk_mip_write(&ctx, "/nonexistent-texkit-dir/z.tx", &c, NULL) != TK_OK);
+  CHECK(strstr(log.text, "/nonexistent-texkit-dir/z.tx") != NULL);
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.tile_size = 40; /* TIFF tiles are multiples of 16 */
+  CHECK_STATUS(tk_mip_write(&ctx, tmp_file("t40.tx"), &c, &wo), TK_ERR_INVALID_ARG);
+  CHECK(access(tmp_file("t40.tx"), F_OK) != 0);
   tk_mip_chain_free(NULL, &c);
 }
 
