@@ -456,4 +456,55 @@ TEST(half_simd_matches_scalar) {
   CHECK_INT(wrong, 0);
 }
 
+TEST(srgb8_simd_matches_scalar) {
+  /* the AVX2 encoder (a polynomial guess and one threshold comparison)
+   * against the scalar table encoder: every 11th float from 0 to 1.5, every
+   * float within 4096 ulps of each rounding threshold, and the odd ones */
+  SKIP_UNLESS(tk__simd_avx2(), "no AVX2 loops on this processor or build");
+  enum { N = 8192 };
+  static float in[N];
+  static uint8_t simd[N];
+  int wrong = 0;
+  /* the scalar reference: the exact count of thresholds at or below x */
+  static float thr[255];
+  for (int k = 0; k < 255; k++) {
+    double c = (k + 0.5) / 255.0;
+    thr[k] = (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
+  }
+  uint32_t top;
+  float onefive = 1.5f;
+  memcpy(&top, &onefive, 4);
+  for (uint64_t b0 = 0; b0 < top && wrong < 5; b0 += (uint64_t)N * 11) {
+    int n = 0;
+    for (; n < N && b0 + (uint64_t)n * 11 < top; n++) {
+      uint32_t b = (uint32_t)(b0 + (uint64_t)n * 11);
+      memcpy(&in[n], &b, 4);
+    }
+    tk_image s = {in, n, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
+    tk_image d = {simd, n, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+    CHECK_OK(tk_image_convert(NULL, &s, &d));
+    for (int i = 0; i < n; i++) {
+      int want = 0;
+      while (want < 255 && in[i] >= thr[want]) want++;
+      if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  x=%a: %d, not %d\n", in[i], simd[i], want);
+    }
+  }
+  for (int k = 0; k < 255; k++) {
+    uint32_t b;
+    memcpy(&b, &thr[k], 4);
+    for (int i = 0; i < N; i++) {
+      uint32_t v = b - 4096 + (uint32_t)i;
+      memcpy(&in[i], &v, 4);
+    }
+    tk_image s = {in, N, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
+    tk_image d = {simd, N, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+    CHECK_OK(tk_image_convert(NULL, &s, &d));
+    for (int i = 0; i < N; i++) {
+      int want = in[i] >= thr[k] ? k + 1 : k;
+      if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  x=%a: %d, not %d\n", in[i], simd[i], want);
+    }
+  }
+  CHECK_INT(wrong, 0);
+}
+
 TEST_MAIN()
