@@ -177,6 +177,20 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   return rc;
 }
 
+/* One input: its output's path, the overwrite check, the work. Returns 1
+ * on failure (reported). */
+static int run_input(cli *c, const opts *o, const char *in, const char *type) {
+  char suffix[32];
+  snprintf(suffix, sizeof suffix, o->separate ? "_%%d.%s" : ".%s", type);
+  char *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, suffix);
+  int failed = 1;
+  if (!out) cli_error(c, in, "out of memory");
+  else if (!strcmp(out, in)) cli_error(c, in, "the output would overwrite the input");
+  else failed = run_one(c, o, in, out);
+  free(out);
+  return failed;
+}
+
 static tk_wrap parse_wrap(cli *c, const char *opt, const char *v) {
   tk_wrap w;
   if (tk_wrap_parse(v, &w)) cli_usage_error(c, "%s wants clamp, repeat or mirror, not '%s'", opt, v);
@@ -260,56 +274,31 @@ int main(int argc, char **argv) {
    * writing a file is mostly one thread's work), the threads shared out */
   int total = c.threads;
 #ifdef _OPENMP
-  if (total <= 0) total = omp_get_num_procs();
+  if (total <= 0) total = omp_get_max_threads();
 #endif
   const int jobs = n > 1 && total > 1 ? (n < total ? n : total) : 1;
-  if (jobs > 1) {
-    const int per = total / jobs > 1 ? total / jobs : 1;
-    int done = 0;
+  const int per = jobs > 1 && total / jobs > 1 ? total / jobs : 1;
+  int done = 0;
 #ifdef _OPENMP
-    if (per > 1) omp_set_max_active_levels(2);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs) reduction(+ : failed)
+  if (jobs > 1 && per > 1) omp_set_max_active_levels(2);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs) reduction(+ : failed) if (jobs > 1)
 #endif
-    for (int i = 0; i < n; i++) {
-      const char *in = argv[optind + i];
-      cli w;
-      cli_worker_init(&w, &c, per);
-      char suffix[32];
-      snprintf(suffix, sizeof suffix, o.separate ? "_%%d.%s" : ".%s", type);
-      char *out = cli_out_path(o.out_dir, in, suffix);
-      if (!out || !strcmp(out, in)) {
-        cli_error(&w, in, "%s", out ? "the output would overwrite the input" : "out of memory");
-        failed++;
-      } else {
-        failed += run_one(&w, &o, in, out);
-      }
-      free(out);
+  for (int i = 0; i < n; i++) {
+    cli w; /* one file's state: the main one when files go one at a time */
+    cli *me = &c;
+    if (jobs > 1) cli_worker_init(me = &w, &c, per);
+    else cli_task(&c, argv[optind + i], i + 1, n);
+    failed += run_input(me, &o, argv[optind + i], type);
+    if (jobs > 1) {
 #ifdef _OPENMP
 #pragma omp critical(texmip_count)
 #endif
       cli_count(&c, ++done, n);
+    } else {
+      cli_done(&c);
     }
-    cli_done(&c);
-    if (failed) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
-    return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
   }
-  for (int i = 0; i < n; i++) {
-    const char *in = argv[optind + i];
-    char suffix[32];
-    snprintf(suffix, sizeof suffix, o.separate ? "_%%d.%s" : ".%s", type);
-    char *out = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, suffix);
-    if (!out) return CLI_EXIT_FAIL;
-    if (!strcmp(out, in)) {
-      cli_error(&c, in, "the output would overwrite the input");
-      failed++;
-      free(out);
-      continue;
-    }
-    cli_task(&c, in, i + 1, n);
-    failed += run_one(&c, &o, in, out);
-    cli_done(&c);
-    free(out);
-  }
+  if (jobs > 1) cli_done(&c);
   if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }

@@ -303,7 +303,7 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
     if (p.from_linear && dst->format == TK_FORMAT_U8) {
       srgb8_encoder_init(&c->enc);
       c->has_enc = c->enc.exact; /* else tk_linear_to_srgb and rounding */
-      if (fast_to_srgb8) c->kind = ROW_TO_SRGB8;
+      if (fast_to_srgb8 && c->has_enc) c->kind = ROW_TO_SRGB8;
     }
     /* u8 sRGB codes decode through a table (not for premultiplied codes, which
      * must be unpremultiplied before the curve) */
@@ -343,7 +343,6 @@ TK_INLINE void conv_row_body(const tk__conv *c, const void *srow, void *drow, si
     return;
   }
   case ROW_TO_SRGB8: { /* float linear (premultiplied) -> 8-bit sRGB straight */
-    if (!c->enc.exact) break;
     const float *f = srow;
     uint8_t *b = drow;
     const int dc = c->dc, ncol = pl->dst_nc, ha = pl->dst_has_a;
@@ -415,7 +414,7 @@ void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, flo
       tk__avx2_u8_lut(srow, drow, w * (size_t)c->sc, c->table.t.f[0]);
       return;
     }
-    if (c->kind == ROW_TO_SRGB8 && c->enc.exact) {
+    if (c->kind == ROW_TO_SRGB8) {
       if (c->dc == 4 && pl->dst_has_a && pl->unpremul) {
         tk__avx2_srgb8_rgba_unpremul(srow, drow, w, &c->enc);
         return;

@@ -534,12 +534,19 @@ static int is_box2(const tk__axis *a) {
   return 1;
 }
 
+enum { PIECE = 256 }; /* source texels the fused box takes at a time */
+
+/* What box2_rows needs of a thread's memory, in floats. */
+static size_t box2_floats(int32_t src_width, int32_t dst_width) {
+  const size_t wide = (size_t)(src_width > PIECE ? src_width : PIECE);
+  return (size_t)PIECE * 4 * 3 + (size_t)dst_width * 4 * 3 + wide * 8;
+}
+
 /* The 2:1 box in both axes from a decoded source, fused: the two source
  * rows of an output row are decoded, analysed and filtered a piece at a
  * time, so everything stays in the first-level cache. The same arithmetic
  * as the general path (decode, vsum, hrow_4), so the same bytes. */
 static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, int32_t own1, float *mem) {
-  enum { PIECE = 256 }; /* source texels */
   const int nc = j->src->channels;
   const int32_t sw = j->src->width, w1 = j->dst->width;
   float *d0 = mem, *d1 = d0 + PIECE * nc, *v = d1 + PIECE * nc;
@@ -640,8 +647,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     const size_t ring_stride = srow_n + 24;
     size_t need = (j->decode ? (size_t)ring * ring_stride : 0) + (hfilter ? 2 * srow_n + 24 : 0) + drow_n +
                   (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
-    const size_t box2_need = 256 * 4 * 3 + (size_t)j->dst->width * 4 * 3 + (size_t)(sw > 256 ? sw : 256) * 8;
-    if (need < box2_need) need = box2_need;
+    if (box2 && need < box2_floats(sw, j->dst->width)) need = box2_floats(sw, j->dst->width);
     float *mem = tk_alloc(ctx, need * sizeof(float));
     const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)taps * 2);
     int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);

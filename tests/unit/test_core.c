@@ -467,10 +467,7 @@ TEST(srgb8_simd_matches_scalar) {
   int wrong = 0;
   /* the scalar reference: the exact count of thresholds at or below x */
   static float thr[255];
-  for (int k = 0; k < 255; k++) {
-    double c = (k + 0.5) / 255.0;
-    thr[k] = (float)(c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4));
-  }
+  for (int k = 0; k < 255; k++) thr[k] = (float)srgb_ref((k + 0.5) / 255.0);
   uint32_t top;
   float onefive = 1.5f;
   memcpy(&top, &onefive, 4);
