@@ -1,6 +1,7 @@
 # Benchmarks (not tests): run bench/run.sh, which builds these and the peers.
 add_executable(bench_io bench_io.c)
-target_link_libraries(bench_io PRIVATE texkit::texkit)
+target_link_libraries(bench_io PRIVATE texkit::texkit m)
+target_compile_options(bench_io PRIVATE -Wno-unused-function) # stb_image's
 add_executable(bench_mip bench_mip.c)
 target_link_libraries(bench_mip PRIVATE texkit::texkit)
 if(EXISTS /usr/include/stb/stb_image_resize.h)

@@ -3,6 +3,22 @@
 #include "bench_util.h"
 #include "texkit/texkit.h"
 
+#if __has_include(<stb/stb_image.h>)
+#define STB_IMAGE_IMPLEMENTATION
+#define STBI_ONLY_PNG
+#include <stb/stb_image.h>
+#define HAVE_STB_IMAGE 1
+#endif
+
+/* texkit_io internals: the OpenImageIO reader, for PNG files side by side
+ * with ours */
+tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+
+static int is_png(const char *path) {
+  const char *dot = strrchr(path, '.');
+  return dot && !strcmp(dot, ".png");
+}
+
 int main(int argc, char **argv) {
   tk_ctx ctx;
   tk_ctx_init(&ctx);
@@ -17,6 +33,21 @@ int main(int argc, char **argv) {
     size_t bytes = tk_image_row_bytes(&img) * (size_t)img.height;
     double floor = bench_memcpy_floor(bytes);
     printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "read (decode)", t * 1e3, mp / t, t / floor);
+    if (is_png(argv[i]) && tk_io_has_images()) { /* the peers on the same file */
+      tk_image o = {0};
+      double to;
+      BENCH_BEST(3, to, { tk_image_free(&ctx, &o); tk__oiio_read(&ctx, argv[i], &o, 1); });
+      tk_image_free(&ctx, &o);
+      printf("%-28s %-22s %9.1f %9.1f %9.1f   ours %.2fx faster\n", name, "read by OpenImageIO", to * 1e3, mp / to,
+             to / floor, to / t);
+#ifdef HAVE_STB_IMAGE
+      double ts;
+      int sw, sh, sn;
+      BENCH_BEST(3, ts, stbi_image_free(stbi_load(argv[i], &sw, &sh, &sn, 0)));
+      printf("%-28s %-22s %9.1f %9.1f %9.1f   ours %.2fx faster\n", name, "read by stb_image", ts * 1e3, mp / ts,
+             ts / floor, ts / t);
+#endif
+    }
     if (read_only) {
       tk_image_free(&ctx, &img);
       continue;

@@ -28,7 +28,7 @@ add_library(texkit::core ALIAS texkit_core)
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c
-  io/mip_io.c io/dds.c io/tiff_write.c)
+  io/mip_io.c io/dds.c io/tiff_write.c io/png.c)
 if(TEXKIT_WITH_OIIO)
   list(APPEND io_sources io/image_oiio.cpp)
 endif()
@@ -43,6 +43,10 @@ if(TEXKIT_WITH_OPENMESH)
 endif()
 add_library(texkit_io ${io_sources})
 target_include_directories(texkit_io PRIVATE core io)
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG reader's row loops, as the core's
+  set_source_files_properties(io/png.c PROPERTIES COMPILE_OPTIONS
+    "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")
+endif()
 target_link_libraries(texkit_io PUBLIC texkit_core)
 target_compile_definitions(texkit_io PRIVATE
   TK_HAVE_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>
@@ -61,8 +65,8 @@ endif()
 if(TEXKIT_WITH_OPENEXR)
   target_link_libraries(texkit_io PRIVATE OpenEXR::OpenEXRCore)
 endif()
-# the TIFF writer's deflate
-pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# deflate for the TIFF writer, the EXR ZIP codec and the PNG reader
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate) # GLOBAL: the PNG fuzz target too
 target_link_libraries(texkit_io PRIVATE PkgConfig::DEFLATE)
 if(OpenMP_C_FOUND)
   target_link_libraries(texkit_io PRIVATE OpenMP::OpenMP_C) # tiles compressed in parallel

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the parsers' libFuzzer targets with clang (ASan+UBSan) and runs each
-# for SECONDS, starting from the real OBJ/MTL files. usage: fuzz.sh [SECONDS]
+# for SECONDS, starting from the real OBJ/MTL files and our PNG files. usage: fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-60}
@@ -18,4 +18,10 @@ for t in obj mtl; do
   cp "$shared"/obj/*."$t" data/*."$t" "$corpus"/ 2>/dev/null || true
   "$out/fuzz_$t" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 "$corpus"
 done
+# the PNG reader, from the project's own PNG files
+clang $flags -DTK_HAVE_OIIO=0 lib/core/*.c lib/io/file.c lib/io/png.c tests/fuzz/fuzz_png.c -ldeflate -lm \
+      -o "$out/fuzz_png"
+mkdir -p "$out/corpus_png"
+cp data/*.png "$out/corpus_png"/
+"$out/fuzz_png" -max_total_time="$secs" -max_len=262144 -rss_limit_mb=2048 "$out/corpus_png"
 echo "fuzz: no crash in ${secs}s per target"

@@ -408,16 +408,9 @@ extern "C" {
 
 int tk_io_has_images(void) { return 1; }
 
-tk_status tk_image_read(const tk_ctx *ctx, const char *path, tk_image *out) {
-  if (!path || !out) return TK_ERR_INVALID_ARG;
+tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
   std::memset(out, 0, sizeof *out);
-  return guarded(ctx, path, [&] { return read_impl(ctx, path, out, true); });
-}
-
-tk_status tk_image_read_info(const tk_ctx *ctx, const char *path, tk_image *info) {
-  if (!path || !info) return TK_ERR_INVALID_ARG;
-  std::memset(info, 0, sizeof *info);
-  return guarded(ctx, path, [&] { return read_impl(ctx, path, info, false); });
+  return guarded(ctx, path, [&] { return read_impl(ctx, path, out, pixels != 0); });
 }
 
 tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image,

@@ -28,6 +28,16 @@ TK_INTERNAL void tk__extension(const char *path, char *ext, size_t n);
 /* TK_ERR_NOT_FOUND or TK_OK (a message names the file) */
 TK_INTERNAL tk_status tk__check_readable(const tk_ctx *ctx, const char *path);
 
+/* PNG (png.c): whether the first n bytes are PNG's signature; a PNG file
+ * read (pixels 0: the header alone, as tk_image_read_info). */
+TK_INTERNAL int tk__is_png(const void *head, size_t n);
+TK_INTERNAL tk_status tk__png_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+/* A PNG file's bytes decoded (name: for messages). */
+TK_INTERNAL tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, size_t size,
+                                     tk_image *out);
+/* Any image file through OpenImageIO (image_oiio.cpp, when built with it). */
+TK_INTERNAL tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+
 #ifdef __cplusplus
 }
 #endif
