@@ -31,11 +31,12 @@ int main(int argc, char **argv) {
     tk_mip_filter_parse(argc > 2 ? argv[2 + i] : filters[i], &o.filter);
     o.borrow_level0 = 1; /* as texmip: level 0 is the decoded input */
     const char *only = getenv("TK_BENCH_THREADS"); /* one thread count only */
+    const int reps = getenv("TK_BENCH_REPS") ? atoi(getenv("TK_BENCH_REPS")) : 3; /* more for profiling */
     for (int threads = only ? atoi(only) : 1; threads <= (only ? atoi(only) : 2); threads++) {
       ctx.threads = threads;
       tk_mip_chain c = {0};
       double t;
-      BENCH_BEST(3, t, { tk_mip_chain_free(&ctx, &c); tk_mip_build(&ctx, &img, &o, &c); });
+      BENCH_BEST(reps, t, { tk_mip_chain_free(&ctx, &c); tk_mip_build(&ctx, &img, &o, &c); });
       printf("%-10s %8d %10.1f %10.1f %10.1f %10.1f\n", tk_mip_filter_name(o.filter), threads, t * 1e3, mp / t,
              mp / t / threads, t / floor);
       tk_mip_chain_free(&ctx, &c);
