@@ -33,6 +33,8 @@ static const char usage[] =
     "      --levels N           at most N levels; --min-size S: no side below S\n"
     "      --from-level0        filter every level from level 0 (no accumulated blur)\n"
     "      --format F           storage: u8, u16, f16, f32 (default: the input's)\n"
+    "      --compression C      .tx, .tif, .exr: zip (default), zip:LEVEL (1 fastest .. 12\n"
+    "                           smallest; default 4, as small as maketx's files) or none\n"
     "      --contact-sheet FILE a picture of every level side by side\n"
     "  -u, --update             skip outputs newer than their input, made with the same options\n"
     "      --json               one JSON object a line per input\n";
@@ -42,6 +44,8 @@ typedef struct opts {
   int separate, update, json;
   tk_mip_opts mip;
   tk_format format;
+  const char *compression; /* none or zip */
+  int zip_level;
   char signature[512]; /* the options that change the output, for -u */
 } opts;
 
@@ -153,6 +157,8 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     wo.wrap_s = mo.wrap_s;
     wo.wrap_t = mo.wrap_t;
     wo.options = o->signature;
+    wo.compression = o->compression;
+    wo.zip_level = o->zip_level;
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
@@ -204,7 +210,7 @@ int main(int argc, char **argv) {
   memset(&o, 0, sizeof o);
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
-         O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON };
+         O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -216,7 +222,7 @@ int main(int argc, char **argv) {
       {"levels", required_argument, 0, O_LEVELS}, {"min-size", required_argument, 0, O_MIN},
       {"from-level0", no_argument, 0, O_L0}, {"format", required_argument, 0, O_FORMAT},
       {"contact-sheet", required_argument, 0, O_SHEET}, {"update", no_argument, 0, 'u'},
-      {"json", no_argument, 0, O_JSON}, {0, 0, 0, 0}};
+      {"json", no_argument, 0, O_JSON}, {"compression", required_argument, 0, O_COMP}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:u", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -253,6 +259,16 @@ int main(int argc, char **argv) {
     case O_SHEET: o.sheet = optarg; break;
     case 'u': o.update = 1; break;
     case O_JSON: o.json = 1; break;
+    case O_COMP:
+      if (!strcmp(optarg, "none") || !strcmp(optarg, "zip")) {
+        o.compression = optarg;
+      } else if (!strncmp(optarg, "zip:", 4)) {
+        o.compression = "zip";
+        o.zip_level = (int)cli_int(&c, "--compression zip:", optarg + 4, 1, 12);
+      } else {
+        cli_usage_error(&c, "--compression wants none, zip or zip:LEVEL (1-12), not '%s'", optarg);
+      }
+      break;
     }
   }
   cli_ready(&c);
@@ -264,10 +280,12 @@ int main(int argc, char **argv) {
   if (o.separate && !o.out_dir) cli_usage_error(&c, "--separate goes with --out-dir; with -o, put %%d in the name");
   const char *type = o.type ? o.type : "tx";
   snprintf(o.signature, sizeof o.signature,
-           "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s",
+           "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
+           "compression=%s:%d",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
-           o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format));
+           o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
+           o.compression ? o.compression : "zip", o.zip_level);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
   /* several inputs: as many at a time as there are threads (reading and

@@ -179,7 +179,7 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
   zip_state *zips = tk_calloc(ctx, (size_t)max_threads, sizeof(zip_state));
   if (!zips) st = TK_ERR_NO_MEMORY;
   for (int i = 0; zip && !st && i < max_threads; i++)
-    if (!(zips[i].c = libdeflate_alloc_compressor(6))) st = TK_ERR_NO_MEMORY;
+    if (!(zips[i].c = libdeflate_alloc_compressor(tk__zip_level(opts)))) st = TK_ERR_NO_MEMORY;
   /* every tile of every level */
   for (int32_t k = 0; k < chain->num_levels && !r && !st; k++) {
     tk_image lvl = {0};

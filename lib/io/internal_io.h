@@ -28,6 +28,11 @@ TK_INTERNAL void tk__extension(const char *path, char *ext, size_t n);
 /* TK_ERR_NOT_FOUND or TK_OK (a message names the file) */
 TK_INTERNAL tk_status tk__check_readable(const tk_ctx *ctx, const char *path);
 
+/* The deflate level of a mip write: opts->zip_level clamped to 1..12, 4
+ * when not set (mip_io.c). */
+struct tk_mip_write_opts;
+TK_INTERNAL int tk__zip_level(const struct tk_mip_write_opts *opts);
+
 /* PNG (png.c): whether the first n bytes are PNG's signature; a PNG file
  * read (pixels 0: the header alone, as tk_image_read_info). */
 TK_INTERNAL int tk__is_png(const void *head, size_t n);

@@ -17,6 +17,11 @@ void tk_mip_write_opts_init(tk_mip_write_opts *o) {
   if (o) memset(o, 0, sizeof *o);
 }
 
+int tk__zip_level(const tk_mip_write_opts *opts) {
+  const int l = opts ? opts->zip_level : 0;
+  return l <= 0 ? 4 : l > 12 ? 12 : l;
+}
+
 tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                        const tk_mip_write_opts *opts) {
   if (!path || !chain || chain->num_levels < 1 || chain->num_levels > TK_MAX_LEVELS)

@@ -243,7 +243,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   struct libdeflate_compressor **zs = tk_calloc(ctx, (size_t)nthreads, sizeof *zs);
   if (!work || !zs) st = TK_ERR_NO_MEMORY;
   for (int i = 0; !st && i < nthreads; i++)
-    if (!(zs[i] = libdeflate_alloc_compressor(6))) st = TK_ERR_NO_MEMORY;
+    if (!(zs[i] = libdeflate_alloc_compressor(tk__zip_level(opts)))) st = TK_ERR_NO_MEMORY;
   for (int32_t k = 0; k < chain->num_levels && !st && !o.bad; k++) {
     const tk_image *l = &chain->levels[k];
     tk_image conv = {0};

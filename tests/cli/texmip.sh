@@ -13,6 +13,8 @@ expect 2 -- "$tool" --filter gauss a.png -o b.tx; has "$err" "--filter wants"
 expect 2 -- "$tool" --wrap tile a.png -o b.tx;    has "$err" "--wrap wants"
 expect 2 -- "$tool" --alpha-coverage 2 a.png -o b.tx; has "$err" "between 0 and 1"
 expect 2 -- "$tool" --separate a.png -o b.tx;     has "$err" "--separate goes with --out-dir"
+expect 2 -- "$tool" --compression zip:13 a.png -o b.tx; has "$err" "from 1 to 12"
+expect 2 -- "$tool" --compression lzw a.png -o b.tx; has "$err" "--compression wants"
 
 # a mip-mapped .tx that OpenImageIO reads as one texture, with every level
 expect 0 -- "$tool" --wrap repeat "$data/checker.png" -o "$tmp/checker.tx"
@@ -30,6 +32,15 @@ if command -v iinfo >/dev/null; then
   has "$info" "half openexr"
   expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/cutout.dds"
   has "$(iinfo -v "$tmp/cutout.dds")" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
+fi
+# the compression: none is larger than zip, zip:1 than zip:12; the same pixels
+expect 0 -- "$tool" --compression none "$data/height.png" -o "$tmp/c0.tx"
+expect 0 -- "$tool" --compression zip:1 "$data/height.png" -o "$tmp/c1.tx"
+expect 0 -- "$tool" --compression zip:12 "$data/height.png" -o "$tmp/c12.tx"
+s0=$(stat -c %s "$tmp/c0.tx") s1=$(stat -c %s "$tmp/c1.tx") s12=$(stat -c %s "$tmp/c12.tx")
+[ "$s0" -gt "$s1" ] && [ "$s1" -gt "$s12" ] && ok || fail "sizes none $s0, zip:1 $s1, zip:12 $s12"
+if command -v idiff >/dev/null; then
+  expect 0 -- idiff -a "$tmp/c0.tx" "$tmp/c12.tx"
 fi
 # separate level files, a contact sheet, JSON
 expect 0 -- "$tool" --data "$data/height.png" -o "$tmp/h_%d.png" --contact-sheet "$tmp/sheet.png"

@@ -270,6 +270,47 @@ TEST(tx_formats_channels_and_threads) {
     }
 }
 
+TEST(zip_level_trades_size_for_time) {
+  /* the deflate level changes the bytes, never the pixels: levels 1 and 12
+   * read back the same, 12 is smaller, the default is level 4 */
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  tk_mip_chain c;
+  chain_of(300, 200, 4, TK_ALPHA_STRAIGHT, &c);
+  const char *exts[2] = {"tx", "exr"};
+  for (int e = 0; e < 2; e++) {
+    long size[3];
+    unsigned char *bytes[3];
+    const int levels[3] = {1, 12, 4};
+    for (int i = 0; i < 4; i++) {
+      char name[32];
+      snprintf(name, sizeof name, "z%d.%s", i, exts[e]);
+      tk_mip_write_opts wo;
+      tk_mip_write_opts_init(&wo);
+      wo.zip_level = i < 3 ? levels[i] : 0;
+      const char *path = tmp_file(name);
+      CHECK_OK(tk_mip_write(NULL, path, &c, &wo));
+      unsigned char *d = NULL;
+      long n = file_bytes(path, &d);
+      if (i < 3) {
+        size[i] = n, bytes[i] = d;
+      } else { /* the default: level 4's file */
+        CHECK(n == size[2] && d && !memcmp(d, bytes[2], (size_t)n));
+        free(d);
+      }
+      tk_mip_chain r;
+      CHECK_OK(tk_mip_read(NULL, path, &r));
+      if (e == 0) /* the .tx stores the chain as it is (the .exr holds half) */
+        for (int k = 0; k < r.num_levels; k++) CHECK(same_pixels(&c.levels[k], &r.levels[k]));
+      tk_mip_chain_free(NULL, &r);
+      unlink(path);
+    }
+    fprintf(stderr, "  .%s: level 1 %ld bytes, 4 %ld, 12 %ld\n", exts[e], size[0], size[2], size[1]);
+    CHECK(size[1] < size[0]);
+    for (int i = 0; i < 3; i++) free(bytes[i]);
+  }
+  tk_mip_chain_free(NULL, &c);
+}
+
 TEST(tx_bigtiff_layout) {
   /* files past 4 GB are BigTIFF (64-bit offsets); forced here on a small
    * chain, every level must read back the same */

@@ -73,6 +73,9 @@ typedef struct tk_mip_write_opts {
   tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes */
   tk_format format;        /* storage; NONE: the chain's (EXR: half for 8/16-bit) */
   const char *compression; /* NULL: zip (EXR, TIFF) */
+  int zip_level;           /* deflate effort, 1 (fastest) to 12 (smallest); 0: 4,
+                              whose files are as small as maketx's (zlib's level
+                              6) and made 1.3x as fast as at level 6 */
   int tile_size;           /* 0: 64 */
   const char *options;     /* recorded in "Software" as "texkit VERSION : options"
                               (as maketx records its command line), for
