@@ -10,13 +10,13 @@
 #define HAVE_STB_IMAGE 1
 #endif
 
-/* texkit_io internals: the OpenImageIO reader, for PNG files side by side
- * with ours */
+/* texkit_io internals: the OpenImageIO reader, for PNG and EXR files side
+ * by side with ours */
 tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
 
-static int is_png(const char *path) {
+static int has_ext(const char *path, const char *ext) {
   const char *dot = strrchr(path, '.');
-  return dot && !strcmp(dot, ".png");
+  return dot && !strcmp(dot, ext);
 }
 
 int main(int argc, char **argv) {
@@ -33,7 +33,8 @@ int main(int argc, char **argv) {
     size_t bytes = tk_image_row_bytes(&img) * (size_t)img.height;
     double floor = bench_memcpy_floor(bytes);
     printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "read (decode)", t * 1e3, mp / t, t / floor);
-    if (is_png(argv[i]) && tk_io_has_images()) { /* the peers on the same file */
+    const int png = has_ext(argv[i], ".png");
+    if ((png || has_ext(argv[i], ".exr")) && tk_io_has_images()) { /* the peers on the same file */
       tk_image o = {0};
       double to;
       BENCH_BEST(3, to, { tk_image_free(&ctx, &o); tk__oiio_read(&ctx, argv[i], &o, 1); });
@@ -41,11 +42,13 @@ int main(int argc, char **argv) {
       printf("%-28s %-22s %9.1f %9.1f %9.1f   ours %.2fx faster\n", name, "read by OpenImageIO", to * 1e3, mp / to,
              to / floor, to / t);
 #ifdef HAVE_STB_IMAGE
-      double ts;
-      int sw, sh, sn;
-      BENCH_BEST(3, ts, stbi_image_free(stbi_load(argv[i], &sw, &sh, &sn, 0)));
-      printf("%-28s %-22s %9.1f %9.1f %9.1f   ours %.2fx faster\n", name, "read by stb_image", ts * 1e3, mp / ts,
-             ts / floor, ts / t);
+      if (png) {
+        double ts;
+        int sw, sh, sn;
+        BENCH_BEST(3, ts, stbi_image_free(stbi_load(argv[i], &sw, &sh, &sn, 0)));
+        printf("%-28s %-22s %9.1f %9.1f %9.1f   ours %.2fx faster\n", name, "read by stb_image", ts * 1e3, mp / ts,
+               ts / floor, ts / t);
+      }
 #endif
     }
     if (read_only) {

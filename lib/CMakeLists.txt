@@ -36,15 +36,15 @@ if(TEXKIT_WITH_OCIO)
   list(APPEND io_sources io/color_ocio.cpp)
 endif()
 if(TEXKIT_WITH_OPENEXR)
-  list(APPEND io_sources io/exr_core.c)
+  list(APPEND io_sources io/exr_core.c io/exr_read.c)
 endif()
 if(TEXKIT_WITH_OPENMESH)
   list(APPEND io_sources io/mesh_openmesh.cpp)
 endif()
 add_library(texkit_io ${io_sources})
 target_include_directories(texkit_io PRIVATE core io)
-if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG reader's row loops, as the core's
-  set_source_files_properties(io/png.c PROPERTIES COMPILE_OPTIONS
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR readers' loops, as the core's
+  set_source_files_properties(io/png.c io/exr_read.c PROPERTIES COMPILE_OPTIONS
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")
 endif()
 target_link_libraries(texkit_io PUBLIC texkit_core)

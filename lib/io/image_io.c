@@ -11,15 +11,33 @@ void tk_write_opts_init(tk_write_opts *opts) {
   if (opts) memset(opts, 0, sizeof *opts);
 }
 
-/* Whether the file starts with PNG's signature (0 when it cannot be read:
- * the reader that follows says why). */
-static int starts_as_png(const char *path) {
+int tk__is_exr(const void *head, size_t n) {
+  static const uint8_t magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  return n >= 4 && !memcmp(head, magic, 4);
+}
+
+#if TK_HAVE_OPENEXR
+int tk_io_has_openexr(void) { return 1; }
+#else
+int tk_io_has_openexr(void) { return 0; }
+tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels, int *fallback) {
+  (void)ctx, (void)path, (void)pixels;
+  memset(out, 0, sizeof *out);
+  *fallback = 1; /* OpenImageIO's, when it is there */
+  return TK_ERR_UNSUPPORTED;
+}
+#endif
+
+/* The kind of file by its first bytes: 'p' PNG, 'e' OpenEXR, 0 other (or
+ * unreadable: the reader that follows says why). */
+static int file_kind(const char *path) {
   uint8_t head[8];
   int fd = open(path, O_RDONLY);
   if (fd < 0) return 0;
   ssize_t n = read(fd, head, sizeof head);
   close(fd);
-  return n == (ssize_t)sizeof head && tk__is_png(head, sizeof head);
+  if (n < 0) return 0;
+  return tk__is_png(head, (size_t)n) ? 'p' : tk__is_exr(head, (size_t)n) ? 'e' : 0;
 }
 
 #if !TK_HAVE_OIIO
@@ -35,12 +53,19 @@ tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int 
 }
 #endif
 
-/* PNG files by our own reader (png.c), in every build; the others through
- * OpenImageIO. */
+/* PNG files by our own reader (png.c), in every build; OpenEXR files
+ * through OpenEXRCore (exr_read.c) when they are of the common kinds; the
+ * others through OpenImageIO. */
 static tk_status read_any(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
   if (!path || !out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
-  if (starts_as_png(path)) return tk__png_read(ctx, path, out, pixels);
+  const int kind = file_kind(path);
+  if (kind == 'p') return tk__png_read(ctx, path, out, pixels);
+  if (kind == 'e') {
+    int fallback;
+    tk_status s = tk__exr_read(ctx, path, out, pixels, &fallback);
+    if (!fallback) return s;
+  }
   return tk__oiio_read(ctx, path, out, pixels);
 }
 

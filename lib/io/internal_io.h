@@ -40,6 +40,11 @@ TK_INTERNAL tk_status tk__png_read(const tk_ctx *ctx, const char *path, tk_image
 /* A PNG file's bytes decoded (name: for messages). */
 TK_INTERNAL tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, size_t size,
                                      tk_image *out);
+/* OpenEXR: whether the first n bytes are EXR's magic number (image_io.c);
+ * a file read (exr_read.c) through OpenEXRCore, or *fallback set (and nothing logged)
+ * when it is of a kind OpenImageIO should read. */
+TK_INTERNAL int tk__is_exr(const void *head, size_t n);
+TK_INTERNAL tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels, int *fallback);
 /* Any image file through OpenImageIO (image_oiio.cpp, when built with it). */
 TK_INTERNAL tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
 

@@ -145,6 +145,128 @@ TEST(exr_round_trip) {
   tk_image_free(NULL, &r);
 }
 
+/* texkit_io internals (internal_io.h): the two EXR readers side by side */
+tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels, int *fallback);
+
+static int same_image(const tk_image *a, const tk_image *b) {
+  if (a->width != b->width || a->height != b->height || a->channels != b->channels || a->format != b->format ||
+      a->alpha != b->alpha || a->colorspace != b->colorspace)
+    return 0;
+  for (int y = 0; y < a->height; y++)
+    if (memcmp(tk_image_row(a, y), tk_image_row(b, y), tk_image_row_bytes(a))) return 0;
+  return 1;
+}
+
+/* Reads path with our EXR reader (which must take it: no fallback), on 1
+ * and 2 threads, and with OpenImageIO: the same image every time. */
+static void exr_like_oiio(const char *path, const char *what) {
+  tk_ctx one, two;
+  tk_ctx_init(&one);
+  tk_ctx_init(&two);
+  one.threads = 1, two.threads = 2;
+  tk_image a = {0}, b = {0}, ref = {0}, info = {0};
+  int fb1 = 1, fb2 = 1, fb3 = 1;
+  CHECK_OK(tk__exr_read(&one, path, &a, 1, &fb1));
+  CHECK_OK(tk__exr_read(&two, path, &b, 1, &fb2));
+  CHECK_OK(tk__exr_read(&two, path, &info, 0, &fb3));
+  CHECK_OK(tk__oiio_read(NULL, path, &ref, 1));
+  const int ok = !fb1 && !fb2 && !fb3 && same_image(&a, &ref) && same_image(&b, &ref) && !info.data &&
+                 info.width == ref.width && info.channels == ref.channels && info.format == ref.format;
+  if (!ok) fprintf(stderr, "  %s: our EXR reader differs from OpenImageIO's (fallback %d)\n", what, fb1);
+  CHECK(ok);
+  tk_image_free(NULL, &a);
+  tk_image_free(NULL, &b);
+  tk_image_free(NULL, &ref);
+}
+
+TEST(exr_reader_matches_openimageio) {
+  SKIP_UNLESS(tk_io_has_images() && tk_io_has_openexr(), "built without OpenImageIO or OpenEXR");
+  const char *d = case_dir("exrread");
+  static const char *comps[] = {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a"};
+  const tk_format fmts[2] = {TK_FORMAT_F16, TK_FORMAT_F32};
+  int files = 0;
+  for (size_t ci = 0; ci < sizeof comps / sizeof comps[0]; ci++)
+    for (int fi = 0; fi < 2; fi++)
+      for (int nc = 1; nc <= 4; nc++) {
+        /* small (one chunk) and large (many chunks, shared by the threads) */
+        const int w = nc == 3 ? 613 : 37, h = nc == 3 ? 301 : 23;
+        if (ci >= 6 && fi == 1) continue; /* B44 of float: OpenImageIO's (below) */
+        tk_image img;
+        CHECK_OK(tk_image_alloc(NULL, &img, w, h, nc, fmts[fi]));
+        img.colorspace = TK_COLOR_LINEAR;
+        img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
+        fill_pattern(&img);
+        tk_write_opts wo;
+        tk_write_opts_init(&wo);
+        wo.compression = comps[ci];
+        char name[64];
+        snprintf(name, sizeof name, "%s_%s_%d.exr", comps[ci], tk_format_name(fmts[fi]), nc);
+        const char *p = in_dir(d, name);
+        CHECK_OK(tk_image_write(NULL, p, &img, &wo));
+        exr_like_oiio(p, name);
+        tk_image_free(NULL, &img);
+        unlink(p);
+        files++;
+      }
+  /* a kind handed to OpenImageIO (B44 of float): read as it reads it */
+  {
+    tk_image f32;
+    CHECK_OK(tk_image_alloc(NULL, &f32, 40, 20, 3, TK_FORMAT_F32));
+    f32.colorspace = TK_COLOR_LINEAR;
+    fill_pattern(&f32);
+    tk_write_opts wo;
+    tk_write_opts_init(&wo);
+    wo.compression = "b44";
+    const char *p = in_dir(d, "b44f.exr");
+    CHECK_OK(tk_image_write(NULL, p, &f32, &wo));
+    tk_image ours = {0}, ref = {0};
+    int fb = 0;
+    CHECK_STATUS(tk__exr_read(NULL, p, &ours, 1, &fb), TK_ERR_UNSUPPORTED);
+    CHECK(fb == 1 && !ours.data);
+    CHECK_OK(tk_image_read(NULL, p, &ours));
+    CHECK_OK(tk__oiio_read(NULL, p, &ref, 1));
+    CHECK(same_image(&ours, &ref));
+    tk_image_free(NULL, &ours);
+    tk_image_free(NULL, &ref);
+    tk_image_free(NULL, &f32);
+  }
+  /* tiled and mip-mapped (our .exr): level 0 */
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 200, 130, 4, TK_FORMAT_U8));
+  img.colorspace = TK_COLOR_SRGB;
+  img.alpha = TK_ALPHA_STRAIGHT;
+  fill_pattern(&img);
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  const char *p = in_dir(d, "mip.exr");
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  exr_like_oiio(p, "tiled mip.exr");
+  tk_image r;
+  CHECK_OK(tk_image_read(NULL, p, &r));
+  CHECK_INT(r.width, 200);
+  tk_image_free(NULL, &r);
+  tk_mip_chain_free(NULL, &c);
+  /* truncated: refused with a message naming the file, never a crash */
+  FILE *f = fopen(p, "rb");
+  static uint8_t bytes[1 << 20];
+  size_t n = f ? fread(bytes, 1, sizeof bytes, f) : 0;
+  if (f) fclose(f);
+  const char *cut = in_dir(d, "cut.exr");
+  for (size_t k = 1; k < 4; k++) { /* within level 0 (the smaller levels follow it) */
+    tk_test_write(cut, bytes, n * k / 5);
+    tk_test_log log = {0};
+    tk_ctx ctx = tk_test_ctx(&log);
+    tk_image t = {0};
+    tk_status st = tk_image_read(&ctx, cut, &t);
+    if (st != TK_ERR_BAD_FILE || t.data || !strstr(log.text, cut))
+      fprintf(stderr, "  cut at %zu of %zu: %s, %s", n * k / 5, n, tk_status_name(st), log.text);
+    CHECK(st == TK_ERR_BAD_FILE && !t.data && strstr(log.text, cut));
+  }
+  tk_image_free(NULL, &img);
+  fprintf(stderr, "  %d scanline files and a tiled one read alike\n", files);
+}
+
 TEST(hdr_and_jpeg) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("lossy");

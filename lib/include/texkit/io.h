@@ -25,6 +25,7 @@ extern "C" {
 TK_API int tk_io_has_images(void);   /* OpenImageIO */
 TK_API int tk_io_has_ocio(void);     /* OpenColorIO */
 TK_API int tk_io_has_openmesh(void); /* OpenMesh */
+TK_API int tk_io_has_openexr(void);  /* OpenEXR's C API (mip-mapped .exr, the EXR reader) */
 
 /* ---- images (OpenImageIO) ---------------------------------------------- */
 
