@@ -28,8 +28,17 @@ add_library(texkit::core ALIAS texkit_core)
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c
-  io/mip_io.c io/dds.c io/tiff_write.c io/png.c)
-if(TEXKIT_WITH_OIIO)
+  io/mip_io.c io/dds.c io/tiff_write.c io/png.c io/sha1.c io/oiio_load.c)
+# The OpenImageIO bridge: a module loaded when a file first needs it (its
+# ~260 shared libraries cost every process 0.25 s at start), or linked in
+# for static builds and with TEXKIT_OIIO_MODULE=OFF.
+get_target_property(core_type texkit_core TYPE)
+if(TEXKIT_WITH_OIIO AND TEXKIT_OIIO_MODULE AND core_type STREQUAL "SHARED_LIBRARY")
+  set(oiio_module ON)
+else()
+  set(oiio_module OFF)
+endif()
+if(TEXKIT_WITH_OIIO AND NOT oiio_module)
   list(APPEND io_sources io/image_oiio.cpp)
 endif()
 if(TEXKIT_WITH_OCIO)
@@ -48,13 +57,23 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR readers' loops, as
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")
 endif()
 target_link_libraries(texkit_io PUBLIC texkit_core)
+set(oiio_module_name "libtexkit_oiio-${PROJECT_VERSION}.so")
 target_compile_definitions(texkit_io PRIVATE
+  TK_OIIO_MODULE=$<BOOL:${oiio_module}> TK_OIIO_MODULE_NAME="${oiio_module_name}"
   TK_HAVE_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>
   TK_HAVE_OCIO=$<BOOL:${TEXKIT_WITH_OCIO}>
   TK_HAVE_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>
   TK_HAVE_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>)
-if(TEXKIT_WITH_OIIO)
+if(TEXKIT_WITH_OIIO AND NOT oiio_module)
   target_link_libraries(texkit_io PRIVATE PkgConfig::OIIO)
+endif()
+if(oiio_module)
+  target_link_libraries(texkit_io PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
+  add_library(texkit_oiio MODULE io/image_oiio.cpp)
+  target_include_directories(texkit_oiio PRIVATE core io)
+  target_link_libraries(texkit_oiio PRIVATE texkit_io texkit_core PkgConfig::OIIO)
+  set_target_properties(texkit_oiio PROPERTIES OUTPUT_NAME "texkit_oiio-${PROJECT_VERSION}" PREFIX "lib")
+  install(TARGETS texkit_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endif()
 if(TEXKIT_WITH_OCIO)
   target_link_libraries(texkit_io PRIVATE PkgConfig::OCIO)
@@ -78,6 +97,9 @@ add_library(texkit::io ALIAS texkit_io)
 # texkit::texkit - everything.
 add_library(texkit INTERFACE)
 target_link_libraries(texkit INTERFACE texkit_core texkit_io)
+if(oiio_module)
+  add_dependencies(texkit texkit_oiio) # what links texkit gets the bridge built too
+endif()
 set_target_properties(texkit PROPERTIES EXPORT_NAME texkit)
 add_library(texkit::texkit ALIAS texkit)
 

@@ -25,6 +25,10 @@ set(TK_SANITIZER_ENV
 tk_unit_test(test_core texkit::core)
 tk_unit_test(test_mesh texkit::texkit)
 tk_unit_test(test_io texkit::texkit)
+# which bridges the build has, for the test that they answer
+target_compile_definitions(test_io PRIVATE TK_BUILT_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>
+  TK_BUILT_OCIO=$<BOOL:${TEXKIT_WITH_OCIO}> TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>
+  TK_BUILT_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>)
 tk_unit_test(test_png texkit::texkit)
 tk_unit_test(test_shared texkit::texkit)
 
@@ -67,7 +71,7 @@ add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh
 # the outside build does not know their flags)
 if(NOT TEXKIT_SANITIZE)
   add_test(NAME consumer.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh
-           ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+           ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp $<BOOL:${TEXKIT_WITH_OIIO}>)
 endif()
 tk_unit_test(test_mip texkit::core)
 tk_unit_test(test_mipio texkit::texkit)

@@ -14,7 +14,6 @@
 #include <omp.h>
 #endif
 
-tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]); /* image_oiio.cpp */
 
 typedef struct exr_log {
   const tk_ctx *ctx;
@@ -152,9 +151,7 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
   if (!r) { /* level 0 as stored: premultiplied half or float */
     st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE,
                               &first);
-#if TK_HAVE_OIIO
     if (!st) tk__pixels_sha1(ctx, &first, sha);
-#endif
   }
   snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
   snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",

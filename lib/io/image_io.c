@@ -40,19 +40,6 @@ static int file_kind(const char *path) {
   return tk__is_png(head, (size_t)n) ? 'p' : tk__is_exr(head, (size_t)n) ? 'e' : 0;
 }
 
-#if !TK_HAVE_OIIO
-static tk_status no_oiio(const tk_ctx *ctx, const char *path) {
-  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO",
-                  path ? path : "image");
-}
-int tk_io_has_images(void) { return 0; }
-tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
-  (void)pixels;
-  memset(out, 0, sizeof *out);
-  return no_oiio(ctx, path);
-}
-#endif
-
 /* PNG files by our own reader (png.c), in every build; OpenEXR files
  * through OpenEXRCore (exr_read.c) when they are of the common kinds; the
  * others through OpenImageIO. */
@@ -76,11 +63,3 @@ tk_status tk_image_read(const tk_ctx *ctx, const char *path, tk_image *out) {
 tk_status tk_image_read_info(const tk_ctx *ctx, const char *path, tk_image *info) {
   return read_any(ctx, path, info, 0);
 }
-
-#if !TK_HAVE_OIIO
-tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image,
-                         const tk_write_opts *opts) {
-  (void)image, (void)opts;
-  return no_oiio(ctx, path);
-}
-#endif

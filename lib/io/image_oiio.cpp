@@ -402,25 +402,19 @@ template <class F> tk_status guarded(const tk_ctx *ctx, const char *path, F &&f)
   }
 }
 
-} // namespace
-
-extern "C" {
-
-int tk_io_has_images(void) { return 1; }
-
-tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
+// The entry points, each guarded (every exception becomes a status).
+tk_status api_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
   std::memset(out, 0, sizeof *out);
   return guarded(ctx, path, [&] { return read_impl(ctx, path, out, pixels != 0); });
 }
 
-tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image,
-                         const tk_write_opts *opts) {
-  if (!path || !image) return TK_ERR_INVALID_ARG;
+tk_status api_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts) {
   return guarded(ctx, path, [&] { return write_impl(ctx, path, image, opts); });
 }
 
-// The SHA-1 of an image's pixels as maketx computes it (for the EXR writer).
-tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]) {
+// The SHA-1 of an image's pixels as OpenImageIO computes it (the tests hold
+// ours, sha1.c, to it).
+tk_status api_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]) {
   out[0] = 0;
   return guarded(ctx, "sha-1", [&] {
     ImageSpec hs(img->width, img->height, img->channels, to_typedesc(img->format));
@@ -431,21 +425,24 @@ tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]) 
   });
 }
 
-tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
-                             const tk_mip_write_opts *opts) {
+tk_status api_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                        const tk_mip_write_opts *opts) {
   return guarded(ctx, path, [&] { return write_mip_impl(ctx, path, chain, opts); });
 }
 
-tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
-  if (!path || !out) return TK_ERR_INVALID_ARG;
-  std::memset(out, 0, sizeof *out);
+tk_status api_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
   return guarded(ctx, path, [&] { return read_mip_impl(ctx, path, out); });
 }
 
-tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, const char *name, char *buf,
-                                  size_t size) {
-  if (!path || !name || (!buf && size)) return TK_ERR_INVALID_ARG;
+tk_status api_read_attribute(const tk_ctx *ctx, const char *path, const char *name, char *buf, size_t size) {
   return guarded(ctx, path, [&] { return attribute_impl(ctx, path, name, buf, size); });
 }
 
-} // extern "C"
+const tk__oiio_api table = {TK_OIIO_API_VERSION, api_read,     api_write,         api_mip_write,
+                            api_mip_read,        api_read_attribute, api_pixels_sha1};
+
+} // namespace
+
+// The one symbol of the bridge (oiio_load.c finds it, in the module or
+// linked in).
+extern "C" TK_API const tk__oiio_api *tk__oiio_api_get(void) { return &table; }

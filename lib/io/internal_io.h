@@ -33,6 +33,16 @@ TK_INTERNAL tk_status tk__check_readable(const tk_ctx *ctx, const char *path);
 struct tk_mip_write_opts;
 TK_INTERNAL int tk__zip_level(const struct tk_mip_write_opts *opts);
 
+/* SHA-1 (sha1.c): of n bytes, and of an image's rows as stored (the
+ * "oiio:SHA-1" of mip files), as 40 upper-case hex digits. */
+TK_INTERNAL void tk__sha1_hex(const void *data, size_t n, char out[41]);
+TK_INTERNAL tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
+/* The SHA instructions on (when the processor has them) or off; returns the
+ * previous state. For the tests, which compare both. */
+TK_INTERNAL int tk__sha1_accel(int on);
+/* OpenImageIO's computePixelHashSHA1 of the image (image_oiio.cpp; tests). */
+TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
+
 /* PNG (png.c): whether the first n bytes are PNG's signature; a PNG file
  * read (pixels 0: the header alone, as tk_image_read_info). */
 TK_INTERNAL int tk__is_png(const void *head, size_t n);
@@ -45,8 +55,29 @@ TK_INTERNAL tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const 
  * when it is of a kind OpenImageIO should read. */
 TK_INTERNAL int tk__is_exr(const void *head, size_t n);
 TK_INTERNAL tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels, int *fallback);
-/* Any image file through OpenImageIO (image_oiio.cpp, when built with it). */
+/* The OpenImageIO bridge (image_oiio.cpp): its functions in one table,
+ * which oiio_load.c gets from the bridge's module or from the bridge linked
+ * in. The version changes whenever the table does. */
+#define TK_OIIO_API_VERSION 1
+struct tk_write_opts;
+struct tk_mip_chain;
+typedef struct tk__oiio_api {
+  int version;
+  tk_status (*read)(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+  tk_status (*write)(const tk_ctx *ctx, const char *path, const tk_image *image, const struct tk_write_opts *opts);
+  tk_status (*mip_write)(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
+                         const struct tk_mip_write_opts *opts);
+  tk_status (*mip_read)(const tk_ctx *ctx, const char *path, struct tk_mip_chain *out);
+  tk_status (*read_attribute)(const tk_ctx *ctx, const char *path, const char *name, char *buf, size_t size);
+  tk_status (*pixels_sha1)(const tk_ctx *ctx, const tk_image *img, char out[41]);
+} tk__oiio_api;
+TK_INTERNAL const tk__oiio_api *tk__oiio_api_get(void);
+
+/* Any image file through OpenImageIO (TK_ERR_NO_BRIDGE when it is not
+ * there), and the other entry points of the bridge (oiio_load.c). */
 TK_INTERNAL tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+TK_INTERNAL tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
+                                         const struct tk_mip_write_opts *opts);
 
 #ifdef __cplusplus
 }

@@ -10,8 +10,6 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
                         const tk_mip_write_opts *opts);
 tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                          const tk_mip_write_opts *opts);
-tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
-                             const tk_mip_write_opts *opts);
 
 void tk_mip_write_opts_init(tk_mip_write_opts *o) {
   if (o) memset(o, 0, sizeof *o);
@@ -43,22 +41,6 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   if ((!strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff")) &&
       (!opts->compression || !strcmp(opts->compression, "zip") || !strcmp(opts->compression, "none")))
     return tk__tiff_write(ctx, path, chain, opts);
-#if TK_HAVE_OIIO
-  return tk__mip_write_oiio(ctx, path, chain, opts);
-#else
-  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO", path);
-#endif
+  return tk__mip_write_oiio(ctx, path, chain, opts); /* OpenImageIO, when it is there */
 }
 
-#if !TK_HAVE_OIIO
-tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
-  if (out) memset(out, 0, sizeof *out);
-  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO", path ? path : "mip");
-}
-tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, const char *name, char *buf,
-                                  size_t size) {
-  (void)name;
-  if (buf && size) buf[0] = 0;
-  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenImageIO", path ? path : "image");
-}
-#endif

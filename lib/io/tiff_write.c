@@ -23,7 +23,6 @@
 #include <omp.h>
 #endif
 
-tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]); /* image_oiio.cpp */
 
 enum { T_ASCII = 2, T_SHORT = 3, T_LONG = 4, T_LONG8 = 16 };
 
@@ -251,9 +250,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       if ((st = tk_image_convert_new(ctx, l, fmt, nc, l->colorspace, l->alpha, &conv))) break;
       l = &conv;
     }
-#if TK_HAVE_OIIO
     if (k == 0) tk__pixels_sha1(ctx, l, sha); /* of level 0 as stored, as maketx records it */
-#endif
     if (k == 0)
       snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
     const int tx_count = (l->width + tile - 1) / tile, ty_count = (l->height + tile - 1) / tile;

@@ -267,6 +267,63 @@ TEST(exr_reader_matches_openimageio) {
   fprintf(stderr, "  %d scanline files and a tiled one read alike\n", files);
 }
 
+void tk__sha1_hex(const void *data, size_t n, char out[41]);
+tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
+tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
+
+int tk__sha1_accel(int on);
+
+TEST(sha1_of_pixels) {
+  /* FIPS 180's examples in plain C and with the SHA instructions (when the
+   * processor has them), the two on a long buffer, then images against
+   * OpenImageIO's own hash */
+  const int had = tk__sha1_accel(1);
+  static uint8_t big[1 << 20];
+  for (size_t i = 0; i < sizeof big; i++) big[i] = (uint8_t)(i * 2654435761u >> 13);
+  char longs[2][41];
+  for (int accel = 0; accel < 2; accel++) {
+    tk__sha1_accel(accel);
+    char h[41];
+    tk__sha1_hex("abc", 3, h);
+    CHECK(!strcmp(h, "A9993E364706816ABA3E25717850C26C9CD0D89D"));
+    tk__sha1_hex("", 0, h);
+    CHECK(!strcmp(h, "DA39A3EE5E6B4B0D3255BFEF95601890AFD80709"));
+    const char *two = "abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"; /* 56 bytes: two blocks */
+    tk__sha1_hex(two, strlen(two), h);
+    CHECK(!strcmp(h, "84983E441C3BD26EBAAE4AA1F95129E5E54670F1"));
+    tk__sha1_hex(big, sizeof big - 3, longs[accel]);
+  }
+  CHECK(!strcmp(longs[0], longs[1]));
+  fprintf(stderr, "  SHA instructions %s\n", had ? "used" : "not there");
+  tk__sha1_accel(had);
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  const tk_format fmts[3] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32};
+  for (int f = 0; f < 3; f++)
+    for (int nc = 1; nc <= 4; nc += 3) {
+      tk_image img;
+      CHECK_OK(tk_image_alloc(NULL, &img, 67, 29, nc, fmts[f]));
+      fill_pattern(&img);
+      char ours[41], theirs[41];
+      CHECK_OK(tk__pixels_sha1(NULL, &img, ours));
+      CHECK_OK(tk__oiio_pixels_sha1(NULL, &img, theirs));
+      if (strcmp(ours, theirs)) fprintf(stderr, "  %s x%d: %s vs OpenImageIO %s\n", tk_format_name(fmts[f]), nc, ours, theirs);
+      CHECK(!strcmp(ours, theirs));
+      /* a view with a stride (a window of a wider image) hashes its own pixels */
+      tk_image view = img;
+      view.width = 30;
+      view.stride = tk_image_stride(&img);
+      tk_image copy;
+      CHECK_OK(tk_image_alloc(NULL, &copy, 30, 29, nc, fmts[f]));
+      for (int y = 0; y < 29; y++) memcpy(tk_image_row(&copy, y), tk_image_row(&view, y), tk_image_row_bytes(&copy));
+      char a[41], b[41];
+      CHECK_OK(tk__pixels_sha1(NULL, &view, a));
+      CHECK_OK(tk__oiio_pixels_sha1(NULL, &copy, b));
+      CHECK(!strcmp(a, b));
+      tk_image_free(NULL, &copy);
+      tk_image_free(NULL, &img);
+    }
+}
+
 TEST(hdr_and_jpeg) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("lossy");
@@ -695,6 +752,16 @@ TEST(bad_mesh_files) {
     tk_test_write(stl, head, sizeof head);
     CHECK_STATUS(tk_mesh_read(&c, stl, NULL, &m), TK_ERR_BAD_FILE);
   }
+}
+
+TEST(bridges_built_are_there) {
+  /* every bridge this build was configured with answers (the OpenImageIO
+   * one is a module loaded on first use: a missing module must fail here,
+   * not skip the tests that need it) */
+  CHECK_INT(tk_io_has_images(), TK_BUILT_OIIO);
+  CHECK_INT(tk_io_has_ocio(), TK_BUILT_OCIO);
+  CHECK_INT(tk_io_has_openmesh(), TK_BUILT_OPENMESH);
+  CHECK_INT(tk_io_has_openexr(), TK_BUILT_OPENEXR);
 }
 
 TEST(bridges_off_say_so) {
