@@ -87,9 +87,22 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
     "$(echo "$t_mk / $t_tk" | bc -l)" "$(echo "4 * 16.777216 / $t_tk" | bc -l)"
   rm -rf /tmp/b_batch /tmp/b_out_tk /tmp/b_out_mk
   echo
+  echo "== many small textures: 32 x 1024^2 RGBA8 PNG -> .tx, one process per file (xargs -P $(nproc)), as most pipelines run them"
+  mkdir -p /tmp/b_small /tmp/b_out_tk /tmp/b_out_mk
+  [ -s "$data/photo1k_rgba.png" ] || oiiotool "$data/photo4k_rgba.png" --resize 1024x1024 -o "$data/photo1k_rgba.png"
+  for i in $(seq 1 32); do cp "$data/photo1k_rgba.png" /tmp/b_small/s$i.png; done
+  per_file() { # tool
+    ls /tmp/b_small/*.png | xargs -P "$(nproc)" -I{} sh -c "$1" _ {}; }
+  t_tk=$(wall per_file 'build/tools/texmip -q "$1" -o /tmp/b_out_tk/$(basename "$1" .png).tx')
+  t_mk=$(wall per_file 'maketx --filter box "$1" -o /tmp/b_out_mk/$(basename "$1" .png).tx')
+  t_one=$(wall build/tools/texmip -q --out-dir /tmp/b_out_tk /tmp/b_small/*.png)
+  printf "texmip per file %.2f s   maketx per file %.2f s   ratio %.2f   texmip in one command %.2f s\n" \
+    "$t_tk" "$t_mk" "$(echo "$t_mk / $t_tk" | bc -l)" "$t_one"
+  rm -rf /tmp/b_small /tmp/b_out_tk /tmp/b_out_mk
+  echo
   echo "decode alone (the floor for end to end):"
   build/bench/bench_io --read-only "$data/photo4k_rgba.png" "$data/photo8k_rgb.png" "$data/photo4k_rgba.exr"
-  echo "startup alone (a tool linking OpenImageIO loads ~260 libraries):"
+  echo "startup alone (texmip loads OpenImageIO only when a file needs it; maketx links its ~260 libraries):"
   printf "texmip -V %.2f s   maketx --help %.2f s\n" "$(wall build/tools/texmip -V)" "$(wall maketx --help)"
   rm -f /tmp/b_tk.tx /tmp/b_mk.tx /tmp/b_tk.dds /tmp/b_nv.dds /tmp/b_tk.exr /tmp/b_mk.exr
 fi
