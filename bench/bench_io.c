@@ -13,6 +13,15 @@
 /* texkit_io internals: the OpenImageIO reader, for PNG and EXR files side
  * by side with ours */
 tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+tk_status tk__oiio_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts);
+
+static long file_size(const char *path) {
+  FILE *f = fopen(path, "rb");
+  long n = -1;
+  if (f && !fseek(f, 0, SEEK_END)) n = ftell(f);
+  if (f) fclose(f);
+  return n;
+}
 
 static int has_ext(const char *path, const char *ext) {
   const char *dot = strrchr(path, '.');
@@ -65,7 +74,14 @@ int main(int argc, char **argv) {
     BENCH_BEST(1, t, tk_image_write(&ctx, "/tmp/bench_io_out.exr", &lin, NULL));
     printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "write EXR (half, zip)", t * 1e3, mp / t, t / floor_f);
     BENCH_BEST(1, t, tk_image_write(&ctx, "/tmp/bench_io_out.png", &img, NULL));
-    printf("%-28s %-22s %9.1f %9.1f %9.1f\n", name, "write PNG", t * 1e3, mp / t, t / floor);
+    const long ours = file_size("/tmp/bench_io_out.png");
+    printf("%-28s %-22s %9.1f %9.1f %9.1f   %.1f MB\n", name, "write PNG", t * 1e3, mp / t, t / floor, ours / 1e6);
+    if (tk_io_has_images()) {
+      double to;
+      BENCH_BEST(1, to, tk__oiio_write(&ctx, "/tmp/bench_io_out.png", &img, NULL));
+      printf("%-28s %-22s %9.1f %9.1f %9.1f   %.1f MB; ours %.2fx faster\n", name, "write PNG by OpenImageIO",
+             to * 1e3, mp / to, to / floor, file_size("/tmp/bench_io_out.png") / 1e6, to / t);
+    }
     tk_image_free(&ctx, &lin);
     tk_image_free(&ctx, &img);
   }

@@ -2,12 +2,12 @@ find_package(OpenMP COMPONENTS C)
 add_library(texkit_cli STATIC cli.c)
 target_link_libraries(texkit_cli PUBLIC texkit::texkit)
 target_include_directories(texkit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+if(OpenMP_C_FOUND)
+  target_link_libraries(texkit_cli PUBLIC OpenMP::OpenMP_C) # cli_passive_threads; several files at a time
+endif()
 
 foreach(tool texconv texmip)
   add_executable(${tool} ${tool}.c)
   target_link_libraries(${tool} PRIVATE texkit_cli)
-  if(OpenMP_C_FOUND)
-    target_link_libraries(${tool} PRIVATE OpenMP::OpenMP_C) # several files at a time
-  endif()
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()

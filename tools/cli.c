@@ -47,6 +47,22 @@ static int progress_cb(void *user, double fraction) {
   return 0;
 }
 
+void cli_passive_threads(char **argv) {
+#if defined(_OPENMP) && defined(__linux__)
+  /* GNU OpenMP's threads spin after every parallel region unless
+   * OMP_WAIT_POLICY says otherwise, and read it only as the process starts.
+   * Pipelines run several tools at once (xargs -P, make -j); there the
+   * spinning took as much CPU as the work. So: passive, unless the user
+   * chose, set by starting over once with the variable. */
+  if (!getenv("OMP_WAIT_POLICY") && setenv("OMP_WAIT_POLICY", "passive", 1) == 0) {
+    execv("/proc/self/exe", argv);
+    /* not possible here: go on as we are */
+  }
+#else
+  (void)argv;
+#endif
+}
+
 void cli_init(cli *c, const char *prog, const char *usage) {
   memset(c, 0, sizeof *c);
   c->prog = prog;

@@ -41,6 +41,9 @@ typedef struct cli {
   int line_shown;
 } cli;
 
+/* First thing in main: makes OpenMP's idle threads sleep instead of spin
+ * (OMP_WAIT_POLICY=passive, unless set) by starting the tool over once. */
+void cli_passive_threads(char **argv);
 void cli_init(cli *c, const char *prog, const char *usage);
 /* A copy of c for a thread working on one file among several: its own
  * context (logs as c does, no progress line), `threads` threads. */

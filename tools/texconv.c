@@ -157,6 +157,7 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) 
 
 int main(int argc, char **argv) {
   cli c;
+  cli_passive_threads(argv);
   cli_init(&c, "texconv", usage);
   opts o = {.feature_angle = 30.0};
   enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE };

@@ -205,6 +205,7 @@ static tk_wrap parse_wrap(cli *c, const char *opt, const char *v) {
 
 int main(int argc, char **argv) {
   cli c;
+  cli_passive_threads(argv);
   cli_init(&c, "texmip", usage);
   opts o;
   memset(&o, 0, sizeof o);

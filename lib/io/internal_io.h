@@ -47,6 +47,10 @@ TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *im
  * read (pixels 0: the header alone, as tk_image_read_info). */
 TK_INTERNAL int tk__is_png(const void *head, size_t n);
 TK_INTERNAL tk_status tk__png_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+/* An image written as PNG: 8-bit stays 8-bit, other formats as 16-bit,
+ * alpha straight; the colour space as an sRGB / gAMA chunk and the text
+ * OpenImageIO reads. Through a temporary file renamed on success. */
+TK_INTERNAL tk_status tk__png_write(const tk_ctx *ctx, const char *path, const tk_image *image);
 /* A PNG file's bytes decoded (name: for messages). */
 TK_INTERNAL tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, size_t size,
                                      tk_image *out);
@@ -76,6 +80,8 @@ TK_INTERNAL const tk__oiio_api *tk__oiio_api_get(void);
 /* Any image file through OpenImageIO (TK_ERR_NO_BRIDGE when it is not
  * there), and the other entry points of the bridge (oiio_load.c). */
 TK_INTERNAL tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+TK_INTERNAL tk_status tk__oiio_write(const tk_ctx *ctx, const char *path, const tk_image *image,
+                                     const struct tk_write_opts *opts);
 TK_INTERNAL tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
                                          const struct tk_mip_write_opts *opts);
 

@@ -68,10 +68,19 @@ tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int 
   return a ? a->read(ctx, path, out, pixels) : no_bridge(ctx, path);
 }
 
-tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts) {
-  if (!path || !image) return TK_ERR_INVALID_ARG;
+tk_status tk__oiio_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts) {
   const tk__oiio_api *a = bridge();
   return a ? a->write(ctx, path, image, opts) : no_bridge(ctx, path);
+}
+
+/* PNG by our own writer (png.c) in every build, the others by OpenImageIO */
+tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts) {
+  if (!path || !image) return TK_ERR_INVALID_ARG;
+  if (tk_image_validate(image)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: invalid image view", path);
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  if (!strcmp(ext, "png")) return tk__png_write(ctx, path, image);
+  return tk__oiio_write(ctx, path, image, opts);
 }
 
 tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,

@@ -6,16 +6,22 @@
  * reads them: bit depths below 8 scaled to 8 bits, palettes expanded to RGB,
  * tRNS made an alpha channel, 16-bit values in native order, alpha straight;
  * the colour space from the sRGB and gAMA chunks or an "oiio:ColorSpace"
- * text. The file is only read. */
+ * text, sRGB when untagged. The file is only read.
+ * Written here too: 8 or 16 bits, every row with the filter libpng's
+ * heuristic picks (rows filtered in parallel), deflated in one call. */
 #include "internal_io.h"
 #include "texkit/io.h"
 
 #include <libdeflate.h>
 
 #include <fcntl.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 static const uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
 
@@ -114,7 +120,7 @@ static tk_status walk(const tk_ctx *ctx, const char *path, const uint8_t *buf, s
   *idat = NULL, *idat_len = 0, *owned = NULL;
   if (!tk__is_png(buf, n)) return n < 8 && !complete ? TK_ERR_NOT_FOUND : tk__fail(ctx, TK_ERR_BAD_FILE, "%s: not a PNG file", path);
   size_t at = 8, idat_chunks = 0, idat_total = 0, first_idat = 0;
-  int seen_ihdr = 0, seen_iend = 0, idat_done = 0, srgb = 0, gamma_one = 0;
+  int seen_ihdr = 0, seen_iend = 0, idat_done = 0, srgb = 0, gamma_one = 0, gamma_other = 0;
   tk_colorspace text_cs = TK_COLOR_UNKNOWN;
   while (!seen_iend) {
     if (n - at < 12) {
@@ -154,6 +160,7 @@ static tk_status walk(const tk_ctx *ctx, const char *path, const uint8_t *buf, s
       srgb = 1;
     } else if (chunk_is(type, "gAMA")) {
       gamma_one = len == 4 && be32(data) == 100000;
+      gamma_other = !gamma_one;
     } else if (chunk_is(type, "tEXt")) {
       tk_colorspace cs = text_colorspace(data, len);
       if (cs != TK_COLOR_UNKNOWN) text_cs = cs;
@@ -173,8 +180,13 @@ static tk_status walk(const tk_ctx *ctx, const char *path, const uint8_t *buf, s
   if (!idat_chunks) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: no image data (IDAT)", path);
   if (h->ctype == 3 && !h->palette_size)
     return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: palette image without a PLTE chunk", path);
-  h->colorspace = text_cs != TK_COLOR_UNKNOWN ? text_cs : srgb ? TK_COLOR_SRGB : gamma_one ? TK_COLOR_LINEAR
-                                                                                           : TK_COLOR_UNKNOWN;
+  /* untagged PNGs are sRGB (the PNG rule, and what OpenImageIO says); a
+   * gamma other than 1 is no space texkit names */
+  h->colorspace = text_cs != TK_COLOR_UNKNOWN ? text_cs
+                  : srgb                      ? TK_COLOR_SRGB
+                  : gamma_one                 ? TK_COLOR_LINEAR
+                  : gamma_other               ? TK_COLOR_UNKNOWN
+                                              : TK_COLOR_SRGB;
   const int alpha = h->ctype == 4 || h->ctype == 6 || h->has_trns;
   h->channels = (h->ctype & 2 ? 3 : 1) + alpha; /* types 2, 3, 6 are colour */
   h->format = h->depth == 16 ? TK_FORMAT_U16 : TK_FORMAT_U8;
@@ -529,4 +541,140 @@ tk_status tk__png_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
   s = tk__png_decode(ctx, path, file, size, out);
   tk_free(ctx, file);
   return s;
+}
+
+/* ---- writing ------------------------------------------------------------ */
+
+/* Each row filtered with the type that makes the smallest sum of absolute
+ * (signed) residuals, as libpng chooses; the filters read only the
+ * original bytes, so rows are filtered in parallel. */
+static int choose_and_filter(const uint8_t *cur, const uint8_t *prev, size_t n, size_t bpp, uint8_t *out,
+                             uint8_t *trial) {
+  uint64_t best_sum = UINT64_MAX;
+  int best = 0;
+  for (int type = 0; type < 5; type++) {
+    uint64_t sum = 0;
+    for (size_t i = 0; i < n; i++) {
+      const int a = i >= bpp ? cur[i - bpp] : 0, b = prev[i], c = i >= bpp ? prev[i - bpp] : 0;
+      const int pred = type == 0 ? 0 : type == 1 ? a : type == 2 ? b : type == 3 ? (a + b) >> 1 : paeth(a, b, c);
+      const uint8_t r = (uint8_t)(cur[i] - pred);
+      trial[i] = r;
+      sum += (uint64_t)abs((int)(int8_t)r);
+    }
+    if (sum < best_sum) {
+      best_sum = sum, best = type;
+      memcpy(out + 1, trial, n);
+    }
+  }
+  out[0] = (uint8_t)best;
+  return best;
+}
+
+/* Row y of img as PNG bytes (16-bit values big-endian). */
+static const uint8_t *png_row(const tk_image *img, int32_t y, uint8_t *scratch) {
+  const uint8_t *row = tk_image_row(img, y);
+  if (img->format == TK_FORMAT_U8) return row;
+  const size_t nv = (size_t)img->width * (size_t)img->channels;
+  const uint16_t *v = (const uint16_t *)(const void *)row;
+  for (size_t i = 0; i < nv; i++) scratch[2 * i] = (uint8_t)(v[i] >> 8), scratch[2 * i + 1] = (uint8_t)v[i];
+  return scratch;
+}
+
+static int put_chunk(FILE *f, const char *type, const void *data, size_t n) {
+  uint8_t head[8] = {(uint8_t)(n >> 24), (uint8_t)(n >> 16), (uint8_t)(n >> 8), (uint8_t)n};
+  memcpy(head + 4, type, 4);
+  uint32_t crc = libdeflate_crc32(0, type, 4);
+  if (n) crc = libdeflate_crc32(crc, data, n);
+  const uint8_t tail[4] = {(uint8_t)(crc >> 24), (uint8_t)(crc >> 16), (uint8_t)(crc >> 8), (uint8_t)crc};
+  return fwrite(head, 1, 8, f) == 8 && (!n || fwrite(data, 1, n, f) == n) && fwrite(tail, 1, 4, f) == 4;
+}
+
+tk_status tk__png_write(const tk_ctx *ctx, const char *path, const tk_image *image) {
+  /* what PNG holds: 8 or 16 bits (anything else as 16), straight alpha */
+  const tk_format fmt = image->format == TK_FORMAT_U8 ? TK_FORMAT_U8 : TK_FORMAT_U16;
+  const tk_alpha alpha = image->alpha == TK_ALPHA_NONE ? TK_ALPHA_NONE : TK_ALPHA_STRAIGHT;
+  tk_image conv = {0};
+  const tk_image *img = image;
+  tk_status st = TK_OK;
+  if (fmt != image->format || alpha != image->alpha) {
+    if ((st = tk_image_convert_new(ctx, image, fmt, image->channels, image->colorspace, alpha, &conv))) return st;
+    img = &conv;
+  }
+  static const uint8_t ctypes[4] = {0, 4, 2, 6};
+  const int nc = img->channels, depth = fmt == TK_FORMAT_U8 ? 8 : 16;
+  const size_t bpp = (size_t)nc * (size_t)depth / 8, n = (size_t)img->width * bpp, h = (size_t)img->height;
+  const size_t raw_n = (n + 1) * h;
+  uint8_t *raw = tk_alloc(ctx, raw_n);
+  struct libdeflate_compressor *z = libdeflate_alloc_compressor(5); /* files a little smaller than libpng's (zlib 6) */
+  const size_t bound = z ? libdeflate_zlib_compress_bound(z, raw_n) : 0;
+  uint8_t *packed = raw && z ? tk_alloc(ctx, bound) : NULL;
+  if (!packed) st = TK_ERR_NO_MEMORY;
+  int failed = 0;
+  if (!st) {
+#ifdef _OPENMP
+    const int threads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();
+#pragma omp parallel num_threads(threads) if (raw_n > (1u << 20))
+#endif
+    {
+      uint8_t *mem = malloc(4 * n + 1), *zero = mem ? mem + 3 * n : NULL;
+      if (mem) memset(zero, 0, n + 1);
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+      for (size_t y = 0; y < h; y++) {
+        if (!mem) {
+          failed = 1;
+          continue;
+        }
+        const uint8_t *cur = png_row(img, (int32_t)y, mem);
+        const uint8_t *prev = y ? png_row(img, (int32_t)y - 1, mem + n) : zero;
+        choose_and_filter(cur, prev, n, bpp, raw + y * (n + 1), mem + 2 * n);
+      }
+      free(mem);
+    }
+    if (failed) st = TK_ERR_NO_MEMORY;
+  }
+  if (!st) st = tk__progress(ctx, 0.3);
+  size_t packed_n = 0;
+  if (!st && !(packed_n = libdeflate_zlib_compress(z, raw, raw_n, packed, bound))) st = TK_ERR_INTERNAL;
+  tk_free(ctx, raw);
+  libdeflate_free_compressor(z);
+  if (!st) st = tk__progress(ctx, 0.9);
+  char *tmp = NULL;
+  if (!st) st = tk__tmp_create(ctx, path, &tmp);
+  FILE *f = !st ? fopen(tmp, "wb") : NULL;
+  if (!st && !f) st = tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
+  if (f) {
+    uint8_t ihdr[13] = {0};
+    const uint32_t w = (uint32_t)img->width, hh = (uint32_t)img->height;
+    for (int i = 0; i < 4; i++) ihdr[i] = (uint8_t)(w >> (24 - 8 * i)), ihdr[4 + i] = (uint8_t)(hh >> (24 - 8 * i));
+    ihdr[8] = (uint8_t)depth, ihdr[9] = ctypes[nc - 1];
+    int ok = fwrite(signature, 1, 8, f) == 8 && put_chunk(f, "IHDR", ihdr, 13);
+    /* the colour space: the chunk PNG has for it, and the text OpenImageIO
+     * writes and reads back */
+    static const char *names[] = {NULL, "Raw", "sRGB", "Linear", "ACEScg"};
+    if (img->colorspace == TK_COLOR_SRGB) ok = ok && put_chunk(f, "sRGB", "\0", 1);
+    if (img->colorspace == TK_COLOR_LINEAR) ok = ok && put_chunk(f, "gAMA", "\0\x01\x86\xa0", 4);
+    if (img->colorspace > TK_COLOR_UNKNOWN && img->colorspace <= TK_COLOR_ACESCG) {
+      char text[64];
+      const int len = snprintf(text, sizeof text, "oiio:ColorSpace%c%s", 0, names[img->colorspace]);
+      ok = ok && put_chunk(f, "tEXt", text, (size_t)len);
+    }
+    for (size_t at = 0; ok && at < packed_n; at += 1u << 24) { /* IDAT chunks of 16 MB */
+      const size_t m = packed_n - at < (1u << 24) ? packed_n - at : (1u << 24);
+      ok = put_chunk(f, "IDAT", packed + at, m);
+    }
+    ok = ok && put_chunk(f, "IEND", NULL, 0);
+    ok = (fclose(f) == 0) && ok;
+    if (!ok) st = tk__fail(ctx, TK_ERR_IO, "%s: write failed (disk full?)", path);
+  }
+  tk_free(ctx, packed);
+  tk_image_free(ctx, &conv);
+  if (st) {
+    tk__tmp_discard(ctx, tmp);
+    return st;
+  }
+  st = tk__tmp_commit(ctx, tmp, path);
+  if (!st) st = tk__progress(ctx, 1.0);
+  return st;
 }

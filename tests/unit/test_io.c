@@ -776,10 +776,17 @@ TEST(bridges_off_say_so) {
     CHECK_STATUS(tk_image_read(&c, "any.png", &img), TK_ERR_NO_BRIDGE);
     CHECK(img.data == NULL);
     CHECK_OK(tk_image_alloc(NULL, &img, 2, 2, 3, TK_FORMAT_U8));
-    CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.png"), &img, NULL), TK_ERR_NO_BRIDGE);
+    CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.jpg"), &img, NULL), TK_ERR_NO_BRIDGE);
     CHECK_INT(count_files(d, NULL), 0);
-    tk_image_free(NULL, &img);
     CHECK(strstr(log.text, "without OpenImageIO") != NULL);
+    /* PNG is ours: written and read without OpenImageIO */
+    fill_pattern(&img);
+    tk_image back;
+    CHECK_OK(tk_image_write(&c, in_dir(d, "x.png"), &img, NULL));
+    CHECK_OK(tk_image_read(&c, in_dir(d, "x.png"), &back));
+    CHECK(back.data && !memcmp(back.data, img.data, image_bytes(&img)));
+    tk_image_free(NULL, &back);
+    tk_image_free(NULL, &img);
   }
   if (!tk_io_has_openmesh()) {
     const char *off = in_dir(d, "cube.off");

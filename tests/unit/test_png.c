@@ -83,7 +83,7 @@ static void zlib_stored(buf *z, const uint8_t *d, size_t n) {
 }
 
 typedef struct kind {
-  int ctype, depth, interlace, trns, colour_chunk; /* 0 none, 1 sRGB, 2 gAMA 1.0 */
+  int ctype, depth, interlace, trns, colour_chunk; /* 0 none, 1 sRGB, 2 gAMA 1.0, 3 gAMA 1/2.2 */
   int bad_filter; /* > 4: written as the first row's filter type */
 } kind;
 
@@ -156,6 +156,7 @@ static buf encode(const kind *k, int w, int h, int split) {
   chunk(&f, "IHDR", ihdr, 13);
   if (k->colour_chunk == 1) chunk(&f, "sRGB", (const uint8_t *)"\0", 1);
   if (k->colour_chunk == 2) chunk(&f, "gAMA", (const uint8_t[]){0, 1, 0x86, 0xa0}, 4);
+  if (k->colour_chunk == 3) chunk(&f, "gAMA", (const uint8_t[]){0, 0, 0xb1, 0x8f}, 4); /* 1/2.2 */
   chunk(&f, "tEXt", (const uint8_t *)"Comment\0made by test_png", 24); /* skipped */
   if (k->ctype == 3) {
     uint8_t plte[18];
@@ -255,7 +256,7 @@ TEST(every_kind_as_libpng_reads_it) {
 
 TEST(colour_space_from_the_chunks) {
   static const struct { int chunk; tk_colorspace want; } cases[] = {
-      {0, TK_COLOR_UNKNOWN}, {1, TK_COLOR_SRGB}, {2, TK_COLOR_LINEAR}};
+      {0, TK_COLOR_SRGB}, {1, TK_COLOR_SRGB}, {2, TK_COLOR_LINEAR}, {3, TK_COLOR_UNKNOWN}};
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     const kind k = {6, 8, 0, 0, cases[i].chunk};
     buf f = encode(&k, 4, 4, 1);
@@ -266,6 +267,8 @@ TEST(colour_space_from_the_chunks) {
     CHECK_OK(tk_image_read(NULL, path, &img));
     CHECK_INT(img.colorspace, cases[i].want);
     CHECK_INT(img.alpha, TK_ALPHA_STRAIGHT);
+    tk_image ref = {0};
+    if (tk_io_has_images() && tk__oiio_read(NULL, path, &ref, 0) == TK_OK) CHECK_INT(ref.colorspace, cases[i].want);
     tk_image_free(NULL, &img);
     unlink(path);
   }
@@ -415,6 +418,118 @@ TEST(long_header_chunks) {
   free(f.p);
   free(g.p);
   unlink(path);
+}
+
+/* A test image: noise with smooth parts (so that every filter type wins
+ * some rows), in any format. */
+static void fill_mixed(tk_image *img, unsigned seed) {
+  for (int y = 0; y < img->height; y++)
+    for (int x = 0; x < img->width; x++)
+      for (int c = 0; c < img->channels; c++) {
+        unsigned h = (unsigned)(x * 2654435761u) ^ (unsigned)(y * 40503u) ^ (unsigned)(c * 977u) ^ seed;
+        h ^= h >> 15;
+        const double smooth = (double)(x + 2 * y + 40 * c) / (img->width + 2 * img->height + 160.0);
+        const double v = (y / 4) % 3 == 0 ? (h & 0xffff) / 65535.0 : (y / 4) % 3 == 1 ? smooth : (x % 7) / 6.0;
+        const size_t i = ((size_t)y * (size_t)img->width + (size_t)x) * (size_t)img->channels + (size_t)c;
+        switch (img->format) {
+        case TK_FORMAT_U8: ((uint8_t *)img->data)[i] = (uint8_t)(v * 255 + 0.5); break;
+        case TK_FORMAT_U16: ((uint16_t *)img->data)[i] = (uint16_t)(v * 65535 + 0.5); break;
+        case TK_FORMAT_F16: ((uint16_t *)img->data)[i] = tk_float_to_half((float)v); break;
+        default: ((float *)img->data)[i] = (float)v; break;
+        }
+      }
+}
+
+TEST(written_and_read_back) {
+  /* our writer: 8 and 16 bits, 1 to 4 channels, odd sizes; read back the
+   * same by our reader and by OpenImageIO's (libpng) */
+  const tk_format fmts[2] = {TK_FORMAT_U8, TK_FORMAT_U16};
+  static const int sizes[][2] = {{1, 1}, {37, 23}, {300, 7}};
+  int files = 0;
+  for (int fi = 0; fi < 2; fi++)
+    for (int nc = 1; nc <= 4; nc++)
+      for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
+        tk_image img, back = {0}, ref = {0};
+        CHECK_OK(tk_image_alloc(NULL, &img, sizes[si][0], sizes[si][1], nc, fmts[fi]));
+        img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+        img.colorspace = TK_COLOR_SRGB;
+        fill_mixed(&img, (unsigned)(files * 7919));
+        const char *path = tmp_path("w.png");
+        CHECK_OK(tk_image_write(NULL, path, &img, NULL));
+        CHECK_OK(tk_image_read(NULL, path, &back));
+        if (!same_image(&img, &back) || back.colorspace != TK_COLOR_SRGB) {
+          fprintf(stderr, "  %s x%d %dx%d: read back differs\n", tk_format_name(fmts[fi]), nc, sizes[si][0],
+                  sizes[si][1]);
+          CHECK(0);
+        }
+        if (tk_io_has_images()) {
+          CHECK_OK(tk__oiio_read(NULL, path, &ref, 1));
+          CHECK(same_image(&img, &ref));
+        }
+        tk_image_free(NULL, &img);
+        tk_image_free(NULL, &back);
+        tk_image_free(NULL, &ref);
+        unlink(path);
+        files++;
+      }
+  /* float and premultiplied: stored as 16-bit straight alpha, as
+   * tk_image_convert makes them */
+  tk_image f, want, back = {0};
+  CHECK_OK(tk_image_alloc(NULL, &f, 50, 20, 4, TK_FORMAT_F32));
+  f.alpha = TK_ALPHA_PREMULTIPLIED;
+  f.colorspace = TK_COLOR_DATA;
+  fill_mixed(&f, 5);
+  CHECK_OK(tk_image_convert_new(NULL, &f, TK_FORMAT_U16, 4, TK_COLOR_DATA, TK_ALPHA_STRAIGHT, &want));
+  const char *path = tmp_path("f.png");
+  CHECK_OK(tk_image_write(NULL, path, &f, NULL));
+  CHECK_OK(tk_image_read(NULL, path, &back));
+  CHECK(same_image(&want, &back));
+  CHECK_INT(back.colorspace, TK_COLOR_DATA);
+  tk_image_free(NULL, &f);
+  tk_image_free(NULL, &want);
+  tk_image_free(NULL, &back);
+  unlink(path);
+}
+
+TEST(written_colour_space_read_by_both) {
+  const tk_colorspace spaces[5] = {TK_COLOR_UNKNOWN, TK_COLOR_DATA, TK_COLOR_SRGB, TK_COLOR_LINEAR, TK_COLOR_ACESCG};
+  for (int i = 0; i < 5; i++) {
+    tk_image img, back = {0}, ref = {0};
+    CHECK_OK(tk_image_alloc(NULL, &img, 3, 3, 3, TK_FORMAT_U16));
+    img.colorspace = spaces[i];
+    const char *path = tmp_path("cs.png");
+    CHECK_OK(tk_image_write(NULL, path, &img, NULL));
+    CHECK_OK(tk_image_read(NULL, path, &back));
+    const tk_colorspace want = spaces[i] == TK_COLOR_UNKNOWN ? TK_COLOR_SRGB : spaces[i]; /* untagged: sRGB */
+    CHECK_INT(back.colorspace, want);
+    if (tk_io_has_images()) {
+      CHECK_OK(tk__oiio_read(NULL, path, &ref, 1));
+      CHECK_INT(ref.colorspace, want);
+    }
+    tk_image_free(NULL, &img);
+    tk_image_free(NULL, &back);
+    tk_image_free(NULL, &ref);
+    unlink(path);
+  }
+}
+
+TEST(write_refusals_leave_nothing) {
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 4, 4, 3, TK_FORMAT_U8));
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  CHECK_STATUS(tk_image_write(&ctx, "/nonexistent-folder/x.png", &img, NULL), TK_ERR_NOT_FOUND);
+  CHECK(strstr(log.text, "/nonexistent-folder/x.png") != NULL);
+  /* an existing file is replaced only when the new one is complete */
+  const char *path = tmp_path("keep.png");
+  tk_test_write(path, "old", 3);
+  tk_image bad = img;
+  bad.channels = 9;
+  CHECK_STATUS(tk_image_write(&ctx, path, &bad, NULL), TK_ERR_INVALID_ARG);
+  struct stat st;
+  CHECK(stat(path, &st) == 0 && st.st_size == 3);
+  unlink(path);
+  tk_image_free(NULL, &img);
 }
 
 TEST_MAIN()
