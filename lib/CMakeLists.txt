@@ -52,8 +52,8 @@ if(TEXKIT_WITH_OPENMESH)
 endif()
 add_library(texkit_io ${io_sources})
 target_include_directories(texkit_io PRIVATE core io)
-if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR readers' loops, as the core's
-  set_source_files_properties(io/png.c io/exr_read.c PROPERTIES COMPILE_OPTIONS
+if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR loops, as the core's
+  set_source_files_properties(io/png.c io/exr_read.c io/exr_core.c PROPERTIES COMPILE_OPTIONS
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")
 endif()
 target_link_libraries(texkit_io PUBLIC texkit_core)

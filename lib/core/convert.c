@@ -276,8 +276,10 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
   int same_layout = src->channels == dst->channels && !p.unpremul && !p.premul && !p.to_linear &&
                     !p.from_linear && !p.matrix && p.src_has_a == p.dst_has_a;
   /* the common input of filtering: 8-bit with alpha to float premultiplied,
-   * through the curve or not */
-  const int u8_premul = src->format == TK_FORMAT_U8 && dst->format == TK_FORMAT_F32 &&
+   * through the curve or not (and to half, as EXR stores it: the same float
+   * values, rounded) */
+  const int u8_premul = src->format == TK_FORMAT_U8 &&
+                        (dst->format == TK_FORMAT_F32 || dst->format == TK_FORMAT_F16) &&
                         src->channels == dst->channels && p.src_has_a && p.dst_has_a && p.premul &&
                         !p.unpremul && !p.matrix && !p.from_linear;
   /* the common output of filtering: same layout, float, at most an
@@ -309,7 +311,7 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
      * must be unpremultiplied before the curve) */
     c->use_lut = p.to_linear && !p.unpremul && src->format == TK_FORMAT_U8;
     if (c->use_lut)
-      for (int i = 0; i < 256; i++) c->lut[i] = tk_srgb_to_linear((float)i / 255.0f);
+      for (int i = 0; i < 256; i++) c->lut[i] = tk_srgb_to_linear((float)i * (1.0f / 255.0f)); /* as clut */
   }
   *out = c;
   return TK_OK;
@@ -326,20 +328,22 @@ TK_INLINE void conv_row_body(const tk__conv *c, const void *srow, void *drow, si
   case ROW_TABLE: u8_table_row(&c->table, srow, drow, w); return;
   case ROW_U8_PREMUL: { /* 8-bit -> float (linear) premultiplied: tables, one multiply */
     const uint8_t *b = srow;
-    float *f = drow;
+    float *f = c->dfmt == TK_FORMAT_F32 ? drow : scratch; /* half: through floats */
+    float *const f0 = f;
     const int sc = c->sc, ncol = pl->src_nc;
     if (sc == 4) { /* RGBA, unrolled */
       for (size_t x = 0; x < w; x++, b += 4, f += 4) {
         const float a = c->alut[b[3]];
         f[0] = c->clut[b[0]] * a, f[1] = c->clut[b[1]] * a, f[2] = c->clut[b[2]] * a, f[3] = a;
       }
-      return;
+    } else {
+      for (size_t x = 0; x < w; x++, b += sc, f += sc) {
+        float a = c->alut[b[ncol]];
+        for (int k = 0; k < ncol; k++) f[k] = c->clut[b[k]] * a;
+        f[ncol] = a;
+      }
     }
-    for (size_t x = 0; x < w; x++, b += sc, f += sc) {
-      float a = c->alut[b[ncol]];
-      for (int k = 0; k < ncol; k++) f[k] = c->clut[b[k]] * a;
-      f[ncol] = a;
-    }
+    if (c->dfmt == TK_FORMAT_F16) encode_row(TK_FORMAT_F16, f0, drow, w * (size_t)sc);
     return;
   }
   case ROW_TO_SRGB8: { /* float linear (premultiplied) -> 8-bit sRGB straight */
@@ -407,7 +411,12 @@ void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, flo
   if (tk__simd_avx2()) { /* the hand-written loops, where one applies */
     const plan *pl = &c->p;
     if (c->kind == ROW_U8_PREMUL && c->sc == 4) {
-      tk__avx2_u8_premul_rgba(srow, drow, w, c->clut, c->alut);
+      if (c->dfmt == TK_FORMAT_F32) {
+        tk__avx2_u8_premul_rgba(srow, drow, w, c->clut, c->alut);
+      } else {
+        tk__avx2_u8_premul_rgba(srow, scratch, w, c->clut, c->alut);
+        tk__avx2_f32_to_f16(scratch, drow, w * 4);
+      }
       return;
     }
     if (c->kind == ROW_TABLE && c->table_uniform && c->table.vsize == 4) {
@@ -450,7 +459,8 @@ tk_status tk_image_convert(const tk_ctx *ctx, const tk_image *src, tk_image *dst
   }
 #endif
   float *scratch = NULL;
-  if (c->kind == ROW_GENERIC && !(scratch = tk_alloc(ctx, w * 8 * sizeof(float) * (size_t)nthreads))) {
+  const int needs_scratch = c->kind == ROW_GENERIC || (c->kind == ROW_U8_PREMUL && c->dfmt != TK_FORMAT_F32);
+  if (needs_scratch && !(scratch = tk_alloc(ctx, w * 8 * sizeof(float) * (size_t)nthreads))) {
     tk__conv_free(ctx, c);
     return TK_ERR_NO_MEMORY;
   }

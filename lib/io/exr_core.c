@@ -45,6 +45,29 @@ typedef struct zip_state {
   size_t cap;
 } zip_state;
 
+typedef uint8_t v16b __attribute__((vector_size(16), aligned(1)));
+
+/* EXR's ZIP predictor: the even bytes of src, then the odd ones (into
+ * split), then each byte of that minus the one before plus 128 (into out;
+ * the first kept). 16 bytes at a time. */
+static void split_and_delta(const uint8_t *src, uint8_t *split, uint8_t *out, size_t n) {
+  uint8_t *even = split, *odd = split + (n + 1) / 2;
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32, even += 16, odd += 16) {
+    const v16b a = *(const v16b *)(src + i), b = *(const v16b *)(src + i + 16);
+    *(v16b *)even = __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    *(v16b *)odd = __builtin_shufflevector(a, b, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  }
+  for (; i + 1 < n; i += 2) *even++ = src[i], *odd++ = src[i + 1];
+  if (i < n) *even = src[i];
+  if (!n) return;
+  out[0] = split[0];
+  i = 1;
+  for (; i + 16 <= n; i += 16)
+    *(v16b *)(out + i) = *(const v16b *)(split + i) - *(const v16b *)(split + i - 1) + 128;
+  for (; i < n; i++) out[i] = (uint8_t)(split[i] - split[i - 1] + 128);
+}
+
 static exr_result_t zip_compress(exr_encode_pipeline_t *enc) {
   tile_job *j = enc->encoding_user_data;
   zip_state *z = j->zip;
@@ -62,11 +85,7 @@ static exr_result_t zip_compress(exr_encode_pipeline_t *enc) {
     tk_free(j->ctx, z->out);
     z->tmp = t, z->out = o, z->cap = cap;
   }
-  const uint8_t *src = enc->packed_buffer;
-  uint8_t *even = z->tmp, *odd = z->tmp + (n + 1) / 2;
-  for (size_t i = 0; i + 1 < n; i += 2) *even++ = src[i], *odd++ = src[i + 1];
-  if (n & 1) *even = src[n - 1];
-  for (size_t i = n - 1; i > 0; i--) z->tmp[i] = (uint8_t)(z->tmp[i] - z->tmp[i - 1] + 128);
+  split_and_delta(enc->packed_buffer, z->out, z->tmp, n);
   size_t m = n ? libdeflate_zlib_compress(z->c, z->tmp, n, z->out, z->cap) : 0;
   if (!m || m >= n) { /* stored raw, as EXR does when compression does not pay */
     enc->compressed_bytes = n;

@@ -425,6 +425,33 @@ TEST(colorspace_names) {
   CHECK(!strcmp(tk_colorspace_name(TK_COLOR_ACESCG), "ACEScg"));
 }
 
+TEST(u8_to_half_premultiplied_as_through_float) {
+  /* 8-bit sRGB RGBA and grey + alpha to premultiplied linear half (what EXR
+   * stores): the float conversion's values rounded to half, with and without
+   * SIMD */
+  for (int nc = 2; nc <= 4; nc += 2) {
+    tk_image src, f32, f16;
+    CHECK_OK(tk_image_alloc(NULL, &src, 256, 256, nc, TK_FORMAT_U8));
+    src.colorspace = TK_COLOR_SRGB;
+    src.alpha = TK_ALPHA_STRAIGHT;
+    uint8_t *p = src.data;
+    for (size_t i = 0; i < (size_t)256 * 256 * (size_t)nc; i++) p[i] = (uint8_t)(i % (size_t)nc == 0 ? i / 256 : i);
+    CHECK_OK(tk_image_convert_new(NULL, &src, TK_FORMAT_F32, nc, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &f32));
+    for (int simd = 0; simd < 2; simd++) {
+      const int was = tk__simd_set(simd);
+      CHECK_OK(tk_image_convert_new(NULL, &src, TK_FORMAT_F16, nc, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &f16));
+      size_t bad = 0;
+      for (size_t i = 0; i < (size_t)256 * 256 * (size_t)nc; i++)
+        bad += ((uint16_t *)f16.data)[i] != tk_float_to_half(((float *)f32.data)[i]);
+      CHECK_INT(bad, 0);
+      tk_image_free(NULL, &f16);
+      tk__simd_set(was);
+    }
+    tk_image_free(NULL, &f32);
+    tk_image_free(NULL, &src);
+  }
+}
+
 TEST(half_simd_matches_scalar) {
   /* the F16C loops against tk_float_to_half / tk_half_to_float: every half,
    * and every 61st float bit pattern (all exponents, NaNs, infinities,
