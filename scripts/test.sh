@@ -37,7 +37,7 @@ run "sanitizers (ASan+UBSan)" build-asan -DTEXKIT_SANITIZE=ON -DCMAKE_BUILD_TYPE
 run "bridges off (pure core)" build-core -DTEXKIT_WITH_OIIO=OFF -DTEXKIT_WITH_OCIO=OFF -DTEXKIT_WITH_OPENMESH=OFF -DTEXKIT_WITH_OPENEXR=OFF
 
 if command -v clang >/dev/null && [ -z "${TK_NO_FUZZ:-}" ]; then
-  echo "== libFuzzer (OBJ and MTL readers, ${TK_FUZZ_SECONDS:-20} s each)"
+  echo "== libFuzzer (OBJ, MTL and PNG readers, ${TK_FUZZ_SECONDS:-20} s each)"
   if scripts/fuzz.sh "${TK_FUZZ_SECONDS:-20}" >build-fuzz.log 2>&1; then
     results+=("fuzz: passed")
   else
