@@ -85,6 +85,7 @@ static void zlib_stored(buf *z, const uint8_t *d, size_t n) {
 typedef struct kind {
   int ctype, depth, interlace, trns, colour_chunk; /* 0 none, 1 sRGB, 2 gAMA 1.0, 3 gAMA 1/2.2 */
   int bad_filter; /* > 4: written as the first row's filter type */
+  int one_filter; /* 1 + the filter type of every row; 0: all five in turn */
 } kind;
 
 static int file_channels(int ctype) { return ctype == 0 || ctype == 3 ? 1 : ctype == 4 ? 2 : ctype == 2 ? 3 : 4; }
@@ -133,7 +134,7 @@ static buf encode(const kind *k, int w, int h, int split) {
           else if (k->depth == 8) cur[i] = (uint8_t)v;
           else cur[i * (size_t)k->depth / 8] |= (uint8_t)(v << (8 - k->depth - (int)(i * (size_t)k->depth % 8)));
         }
-      const int f = p == 0 && y == 0 && k->bad_filter ? 0 : (y + p) % 5; /* every filter type */
+      const int f = p == 0 && y == 0 && k->bad_filter ? 0 : k->one_filter ? k->one_filter - 1 : (y + p) % 5;
       put8(&raw, (unsigned)(p == 0 && y == 0 && k->bad_filter ? k->bad_filter : f));
       for (size_t i = 0; i < n; i++) {
         int a = i >= (size_t)bpp ? cur[i - bpp] : 0, b = prev[i], c = i >= (size_t)bpp ? prev[i - bpp] : 0;
@@ -207,12 +208,15 @@ TEST(every_kind_as_libpng_reads_it) {
     for (int di = 0; ds[di]; di++)
       for (int il = 0; il < 2; il++)
         for (int trns = 0; trns < (ct == 4 || ct == 6 ? 1 : 2); trns++)
-          for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
-            const kind k = {ct, ds[di], il, trns, 0};
-            const int w = sizes[si][0], h = sizes[si][1];
+          for (size_t si = 0; si < 2 * sizeof sizes / sizeof sizes[0]; si++) {
+            /* every size with the five filters in turn, then with Paeth
+             * only (consecutive Paeth rows are unfiltered in pairs) */
+            const size_t ns = sizeof sizes / sizeof sizes[0];
+            const kind k = {ct, ds[di], il, trns, 0, 0, si >= ns ? 5 : 0};
+            const int w = sizes[si % ns][0], h = sizes[si % ns][1];
             buf f = encode(&k, w, h, 1 + (int)(si % 3));
             char name[64];
-            snprintf(name, sizeof name, "t%d_d%d_i%d_k%d_%dx%d.png", ct, k.depth, il, trns, w, h);
+            snprintf(name, sizeof name, "t%d_d%d_i%d_k%d_f%d_%dx%d.png", ct, k.depth, il, trns, k.one_filter, w, h);
             const char *path = tmp_path(name);
             write_file(path, &f);
             free(f.p);
@@ -251,7 +255,7 @@ TEST(every_kind_as_libpng_reads_it) {
           }
   }
   fprintf(stderr, "  %d files, %d compared with OpenImageIO\n", files, compared);
-  CHECK(files >= 150);
+  CHECK(files >= 300);
 }
 
 TEST(colour_space_from_the_chunks) {
