@@ -28,7 +28,7 @@ add_library(texkit::core ALIAS texkit_core)
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c
-  io/mip_io.c io/dds.c io/tiff_write.c io/png.c io/sha1.c io/oiio_load.c)
+  io/mip_io.c io/dds.c io/tiff_write.c io/png.c io/sha1.c io/oiio_load.c io/attr.c)
 # The OpenImageIO bridge: a module loaded when a file first needs it (its
 # ~260 shared libraries cost every process 0.25 s at start), or linked in
 # for static builds and with TEXKIT_OIIO_MODULE=OFF.

@@ -43,6 +43,10 @@ TK_INTERNAL int tk__sha1_accel(int on);
 /* OpenImageIO's computePixelHashSHA1 of the image (image_oiio.cpp; tests). */
 TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
 
+/* A TIFF's or EXR's "Software" string without OpenImageIO (attr.c): 1 when
+ * found. */
+TK_INTERNAL int tk__read_software(const char *path, char *buf, size_t size);
+
 /* PNG (png.c): whether the first n bytes are PNG's signature; a PNG file
  * read (pixels 0: the header alone, as tk_image_read_info). */
 TK_INTERNAL int tk__is_png(const void *head, size_t n);

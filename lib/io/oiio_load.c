@@ -9,6 +9,7 @@
 #include "internal_io.h"
 #include "texkit/io.h"
 
+#include <stdio.h>
 #include <string.h>
 
 #if TK_HAVE_OIIO && TK_OIIO_MODULE
@@ -99,6 +100,11 @@ tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
 tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, const char *name, char *buf, size_t size) {
   if (!path || !name || (!buf && size)) return TK_ERR_INVALID_ARG;
   if (buf && size) buf[0] = 0;
+  char sw[4096];
+  if (!strcmp(name, "Software") && tk__read_software(path, sw, sizeof sw)) { /* TIFF and EXR: without OIIO */
+    if (size) snprintf(buf, size, "%s", sw);
+    return TK_OK;
+  }
   const tk__oiio_api *a = bridge();
   return a ? a->read_attribute(ctx, path, name, buf, size) : no_bridge(ctx, path);
 }

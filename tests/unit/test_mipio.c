@@ -311,6 +311,39 @@ TEST(zip_level_trades_size_for_time) {
   tk_mip_chain_free(NULL, &c);
 }
 
+int tk__read_software(const char *path, char *buf, size_t size);
+
+TEST(software_read_without_openimageio) {
+  /* texmip -u reads the Software string of .tx / .tif (classic and BigTIFF)
+   * and .exr outputs itself; it must be what OpenImageIO reads */
+  tk_mip_chain c;
+  chain_of(70, 40, 3, TK_ALPHA_NONE, &c);
+  const char *names[3] = {"sw.tx", "sw_big.tif", "sw.exr"};
+  for (int i = 0; i < 3; i++) {
+    if (i == 2 && !tk_io_has_openexr()) continue;
+    tk_mip_write_opts wo;
+    tk_mip_write_opts_init(&wo);
+    wo.options = "texmip filter=box a test";
+    char path[1024];
+    snprintf(path, sizeof path, "%s", tmp_file(names[i]));
+    if (i == 1) setenv("TK_TIFF_BIGTIFF", "1", 1);
+    CHECK_OK(tk_mip_write(NULL, path, &c, &wo));
+    unsetenv("TK_TIFF_BIGTIFF");
+    char ours[700], want[700];
+    snprintf(want, sizeof want, "texkit %s : texmip filter=box a test", tk_version());
+    CHECK(tk__read_software(path, ours, sizeof ours) == 1);
+    CHECK(!strcmp(ours, want));
+    char ref[700];
+    CHECK_OK(tk_image_read_attribute(NULL, path, "Software", ref, sizeof ref));
+    CHECK(!strcmp(ref, want));
+    unlink(path);
+  }
+  /* not a TIFF or EXR, and a missing file: not found (the caller asks OIIO) */
+  char buf[64];
+  CHECK(tk__read_software("/nonexistent/x.tx", buf, sizeof buf) == 0);
+  tk_mip_chain_free(NULL, &c);
+}
+
 TEST(tx_bigtiff_layout) {
   /* files past 4 GB are BigTIFF (64-bit offsets); forced here on a small
    * chain, every level must read back the same */
