@@ -125,8 +125,10 @@ static int channel_offset(const char *name, int channels, int has_alpha) {
   return -1;
 }
 
-tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
-                        const tk_mip_write_opts *opts) {
+/* The chain's levels as one tiled part; plain: one image (one level, no
+ * texture metadata), as tk_image_write writes an EXR. */
+static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                           const tk_mip_write_opts *opts, int plain) {
   const tk_image *l0 = &chain->levels[0];
   const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE, ncol = nc - has_alpha;
   tk_format fmt = opts->format ? opts->format : l0->format == TK_FORMAT_F32 ? TK_FORMAT_F32 : TK_FORMAT_F16;
@@ -148,8 +150,8 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
   if (!r) r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
                                                    opts->compression && !strcmp(opts->compression, "none")
                                                        ? EXR_COMPRESSION_NONE : EXR_COMPRESSION_ZIP);
-  if (!r) r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile, EXR_TILE_MIPMAP_LEVELS,
-                                      EXR_TILE_ROUND_DOWN);
+  if (!r) r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile,
+                                      plain ? EXR_TILE_ONE_LEVEL : EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
   static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
   static const char *data2[2] = {"R", "G"}; /* two data channels without alpha */
   for (int c = 0; c < nc && !r; c++) {
@@ -170,12 +172,16 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
   if (!r) { /* level 0 as stored: premultiplied half or float */
     st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE,
                               &first);
-    if (!st) tk__pixels_sha1(ctx, &first, sha);
+    if (!st && !plain) tk__pixels_sha1(ctx, &first, sha);
   }
   snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
   snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",
            opts->options ? opts->options : "");
-  if (!r && !st) {
+  if (!r && !st && plain) {
+    r = exr_attr_set_string(ex, part, "Software", software);
+    if (!r && l0->colorspace != TK_COLOR_UNKNOWN)
+      r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
+  } else if (!r && !st) {
     r = exr_attr_set_string(ex, part, "textureformat", "Plain Texture");
     if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", wraps);
     if (!r) r = exr_attr_set_string(ex, part, "oiio:AverageColor", avg);
@@ -293,4 +299,22 @@ tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
                     exr_get_default_error_message(r ? r : fr));
   }
   return tk__tmp_commit(ctx, tmp, path);
+}
+
+tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                        const tk_mip_write_opts *opts) {
+  return write_exr(ctx, path, chain, opts, 0);
+}
+
+tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,
+                              const tk_write_opts *wopts) {
+  tk_mip_chain one;
+  memset(&one, 0, sizeof one);
+  one.levels[0] = *image;
+  one.num_levels = 1;
+  tk_mip_write_opts o;
+  tk_mip_write_opts_init(&o);
+  o.format = wopts ? wopts->format : TK_FORMAT_NONE;
+  o.compression = wopts ? wopts->compression : NULL;
+  return write_exr(ctx, path, &one, &o, 1);
 }

@@ -43,6 +43,12 @@ TK_INTERNAL int tk__sha1_accel(int on);
 /* OpenImageIO's computePixelHashSHA1 of the image (image_oiio.cpp; tests). */
 TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
 
+/* An image as a plain (one-level, tiled) EXR through OpenEXRCore, ZIP or no
+ * compression (exr_core.c): premultiplied half, or float for float. */
+struct tk_write_opts;
+TK_INTERNAL tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,
+                                          const struct tk_write_opts *opts);
+
 /* A TIFF's or EXR's "Software" string without OpenImageIO (attr.c): 1 when
  * found. */
 TK_INTERNAL int tk__read_software(const char *path, char *buf, size_t size);

@@ -74,13 +74,21 @@ tk_status tk__oiio_write(const tk_ctx *ctx, const char *path, const tk_image *im
   return a ? a->write(ctx, path, image, opts) : no_bridge(ctx, path);
 }
 
-/* PNG by our own writer (png.c) in every build, the others by OpenImageIO */
+/* PNG by our own writer (png.c) in every build, EXR (ZIP or none) through
+ * OpenEXRCore, the others by OpenImageIO */
 tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts) {
   if (!path || !image) return TK_ERR_INVALID_ARG;
   if (tk_image_validate(image)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: invalid image view", path);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
   if (!strcmp(ext, "png")) return tk__png_write(ctx, path, image);
+#if TK_HAVE_OPENEXR
+  /* EXR with ZIP (the default) or nothing: through OpenEXRCore, tiles
+   * compressed in parallel; other compressions through OpenImageIO */
+  const char *comp = opts ? opts->compression : NULL;
+  if (!strcmp(ext, "exr") && (!comp || !strcmp(comp, "zip") || !strcmp(comp, "none")))
+    return tk__exr_write_image(ctx, path, image, opts);
+#endif
   return tk__oiio_write(ctx, path, image, opts);
 }
 

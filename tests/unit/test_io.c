@@ -132,6 +132,21 @@ TEST(exr_round_trip) {
     CHECK(q[4] == 0.0f && q[7] == 0.0f);
   }
   tk_image_free(NULL, &r);
+  /* a plain EXR (ours, through OpenEXRCore): one level, as OpenImageIO sees it */
+  {
+    tk_image img;
+    CHECK_OK(tk_image_alloc(NULL, &img, 150, 70, 3, TK_FORMAT_F32));
+    img.colorspace = TK_COLOR_LINEAR;
+    fill_pattern(&img);
+    const char *pp = in_dir(d, "plain.exr");
+    CHECK_OK(tk_image_write(NULL, pp, &img, NULL));
+    tk_mip_chain ch;
+    CHECK_OK(tk_mip_read(NULL, pp, &ch));
+    CHECK_INT(ch.num_levels, 1);
+    CHECK(ch.num_levels == 1 && !memcmp(ch.levels[0].data, img.data, image_bytes(&img)));
+    tk_mip_chain_free(NULL, &ch);
+    tk_image_free(NULL, &img);
+  }
   /* 8-bit sRGB data in EXR: stored as half, values kept */
   uint8_t b8[3] = {0, 128, 255};
   tk_image g = {b8, 3, 1, 1, TK_FORMAT_U8, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
