@@ -2,6 +2,7 @@
  * the first IFD (classic and BigTIFF, either byte order), or the EXR header
  * attribute (OpenEXRCore). texmip -u asks it of every output it may skip;
  * loading OpenImageIO for that cost 0.27 s a process. 1 when found. */
+#define _POSIX_C_SOURCE 200809L /* pread */
 #include "internal_io.h"
 
 #include <fcntl.h>
@@ -9,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 #if TK_HAVE_OPENEXR
-#include <openexr.h>
+#include "exr_common.h"
 #endif
 
 static int read_at(int fd, uint64_t at, void *buf, size_t n) {
@@ -51,10 +52,6 @@ static int tiff_software(int fd, char *buf, size_t size) {
   return 0;
 }
 
-#if TK_HAVE_OPENEXR
-static void quiet(exr_const_context_t c, exr_result_t code, const char *msg) { (void)c, (void)code, (void)msg; }
-#endif
-
 int tk__read_software(const char *path, char *buf, size_t size) {
   if (!size) return 0;
   buf[0] = 0;
@@ -66,7 +63,9 @@ int tk__read_software(const char *path, char *buf, size_t size) {
   if (got && tk__is_exr(head, 4)) {
 #if TK_HAVE_OPENEXR
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = quiet;
+    tk__exr_log quiet = {NULL, path, 1};
+    init.error_handler_fn = tk__exr_on_error;
+    init.user_data = &quiet;
     init.flags |= EXR_CONTEXT_FLAG_SILENT_HEADER_PARSE;
     exr_context_t ex = NULL;
     const char *s = NULL;

@@ -8,23 +8,14 @@
 #include <libdeflate.h>
 #include <openexr.h>
 
+#include "exr_common.h"
+
 #include <stdio.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
-
-typedef struct exr_log {
-  const tk_ctx *ctx;
-  const char *path;
-} exr_log;
-
-static void on_error(exr_const_context_t c, exr_result_t code, const char *msg) {
-  exr_log *l = NULL;
-  exr_get_user_data(c, (void **)&l);
-  if (l) tk_log(l->ctx, TK_LOG_ERROR, "%s: OpenEXR: %s (%s)", l->path, msg, exr_get_default_error_message(code));
-}
 
 /* One compressed tile, kept until it is written in order. */
 typedef struct tile_job {
@@ -45,8 +36,6 @@ typedef struct zip_state {
   size_t cap;
 } zip_state;
 
-typedef uint8_t v16b __attribute__((vector_size(16), aligned(1)));
-
 /* EXR's ZIP predictor: the even bytes of src, then the odd ones (into
  * split), then each byte of that minus the one before plus 128 (into out;
  * the first kept). 16 bytes at a time. */
@@ -54,9 +43,9 @@ static void split_and_delta(const uint8_t *src, uint8_t *split, uint8_t *out, si
   uint8_t *even = split, *odd = split + (n + 1) / 2;
   size_t i = 0;
   for (; i + 32 <= n; i += 32, even += 16, odd += 16) {
-    const v16b a = *(const v16b *)(src + i), b = *(const v16b *)(src + i + 16);
-    *(v16b *)even = __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-    *(v16b *)odd = __builtin_shufflevector(a, b, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+    const tk_v16b a = *(const tk_v16b *)(src + i), b = *(const tk_v16b *)(src + i + 16);
+    *(tk_v16b *)even = __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    *(tk_v16b *)odd = __builtin_shufflevector(a, b, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
   }
   for (; i + 1 < n; i += 2) *even++ = src[i], *odd++ = src[i + 1];
   if (i < n) *even = src[i];
@@ -64,7 +53,7 @@ static void split_and_delta(const uint8_t *src, uint8_t *split, uint8_t *out, si
   out[0] = split[0];
   i = 1;
   for (; i + 16 <= n; i += 16)
-    *(v16b *)(out + i) = *(const v16b *)(split + i) - *(const v16b *)(split + i - 1) + 128;
+    *(tk_v16b *)(out + i) = *(const tk_v16b *)(split + i) - *(const tk_v16b *)(split + i - 1) + 128;
   for (; i < n; i++) out[i] = (uint8_t)(split[i] - split[i - 1] + 128);
 }
 
@@ -136,20 +125,20 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   const exr_pixel_type_t ptype = fmt == TK_FORMAT_F32 ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
   const int elem = fmt == TK_FORMAT_F32 ? 4 : 2;
   const int tile = opts->tile_size > 0 ? opts->tile_size : 64;
+  const int zip = !tk__compression_none(opts->compression);
   char *tmp = NULL;
   tk_status st = tk__tmp_create(ctx, path, &tmp);
   if (st) return st;
-  exr_log log = {ctx, path};
+  tk__exr_log log = {ctx, path, 0};
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  init.error_handler_fn = on_error;
+  init.error_handler_fn = tk__exr_on_error;
   init.user_data = &log;
   exr_context_t ex = NULL;
   exr_result_t r = exr_start_write(&ex, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
   int part = 0;
   if (!r) r = exr_add_part(ex, "", EXR_STORAGE_TILED, &part);
   if (!r) r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
-                                                   opts->compression && !strcmp(opts->compression, "none")
-                                                       ? EXR_COMPRESSION_NONE : EXR_COMPRESSION_ZIP);
+                                                   zip ? EXR_COMPRESSION_ZIP : EXR_COMPRESSION_NONE);
   if (!r) r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile,
                                       plain ? EXR_TILE_ONE_LEVEL : EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
   static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
@@ -193,7 +182,6 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   }
   if (!r && !st) r = exr_write_header(ex);
   /* a ZIP compressor per thread */
-  const int zip = !(opts->compression && !strcmp(opts->compression, "none"));
   int max_threads = 1;
 #ifdef _OPENMP
   max_threads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();

@@ -14,25 +14,14 @@
 #include <libdeflate.h>
 #include <openexr.h>
 
+#include "exr_common.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-
-typedef struct read_log {
-  const tk_ctx *ctx;
-  const char *path;
-  int quiet; /* while deciding whether the file is ours */
-} read_log;
-
-static void on_error(exr_const_context_t c, exr_result_t code, const char *msg) {
-  read_log *l = NULL;
-  exr_get_user_data(c, (void **)&l);
-  if (l && !l->quiet)
-    tk_log(l->ctx, TK_LOG_ERROR, "%s: OpenEXR: %s (%s)", l->path, msg, exr_get_default_error_message(code));
-}
 
 /* A thread's inflater and scratch for EXR's ZIP. */
 typedef struct unzip_state {
@@ -41,25 +30,23 @@ typedef struct unzip_state {
   size_t cap;
 } unzip_state;
 
-typedef uint8_t v16b __attribute__((vector_size(16), aligned(1)));
-
 /* t[i] = t[i - 1] + t[i] - 128 over the whole buffer: a running sum of
  * bytes, 16 at a time (the sums within a vector in four doubling steps,
  * plus the last sum of the vector before). */
 static void undo_predictor(uint8_t *t, size_t n) {
   if (!n) return;
   t[0] = (uint8_t)(t[0] + 128); /* so that every byte loses 128 below */
-  const v16b zero = {0}, bias = zero + 128;
-  v16b carry = zero;
+  const tk_v16b zero = {0}, bias = zero + 128;
+  tk_v16b carry = zero;
   size_t i = 0;
   for (; i + 16 <= n; i += 16) {
-    v16b v = *(v16b *)(t + i) - bias;
+    tk_v16b v = *(tk_v16b *)(t + i) - bias;
     v += __builtin_shufflevector(zero, v, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30);
     v += __builtin_shufflevector(zero, v, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29);
     v += __builtin_shufflevector(zero, v, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27);
     v += __builtin_shufflevector(zero, v, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23);
     v += carry;
-    *(v16b *)(t + i) = v;
+    *(tk_v16b *)(t + i) = v;
     carry = __builtin_shufflevector(v, v, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15);
   }
   uint8_t run = i ? t[i - 1] : 0;
@@ -71,9 +58,9 @@ static void interleave(const uint8_t *t, uint8_t *out, size_t n) {
   const uint8_t *even = t, *odd = t + (n + 1) / 2;
   size_t i = 0;
   for (; i + 32 <= n; i += 32, even += 16, odd += 16) {
-    const v16b e = *(const v16b *)even, o = *(const v16b *)odd;
-    *(v16b *)(out + i) = __builtin_shufflevector(e, o, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
-    *(v16b *)(out + i + 16) =
+    const tk_v16b e = *(const tk_v16b *)even, o = *(const tk_v16b *)odd;
+    *(tk_v16b *)(out + i) = __builtin_shufflevector(e, o, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+    *(tk_v16b *)(out + i + 16) =
         __builtin_shufflevector(e, o, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
   }
   for (; i + 1 < n; i += 2) out[i] = *even++, out[i + 1] = *odd++;
@@ -241,9 +228,9 @@ tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
   *fallback = 0;
   tk_status st = tk__check_readable(ctx, path);
   if (st) return st;
-  read_log log = {ctx, path, 1};
+  tk__exr_log log = {ctx, path, 1}; /* quiet until the file is known to be ours */
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  init.error_handler_fn = on_error;
+  init.error_handler_fn = tk__exr_on_error;
   init.user_data = &log;
   exr_context_t ex = NULL;
   exr_layout L;

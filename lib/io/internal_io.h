@@ -28,9 +28,15 @@ TK_INTERNAL void tk__extension(const char *path, char *ext, size_t n);
 /* TK_ERR_NOT_FOUND or TK_OK (a message names the file) */
 TK_INTERNAL tk_status tk__check_readable(const tk_ctx *ctx, const char *path);
 
-/* The deflate level of a mip write: opts->zip_level clamped to 1..12, 4
- * when not set (mip_io.c). */
+struct tk_write_opts;
 struct tk_mip_write_opts;
+struct tk_mip_chain;
+
+/* Compressions (mip_io.c): "none"; and the ones our TIFF and EXR writers
+ * do themselves (NULL = zip, "zip", "none"). The deflate level of a mip
+ * write: opts->zip_level clamped to 1..12, 4 when not set. */
+TK_INTERNAL int tk__compression_none(const char *compression);
+TK_INTERNAL int tk__compression_ours(const char *compression);
 TK_INTERNAL int tk__zip_level(const struct tk_mip_write_opts *opts);
 
 /* SHA-1 (sha1.c): of n bytes, and of an image's rows as stored (the
@@ -45,7 +51,6 @@ TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *im
 
 /* An image as a plain (one-level, tiled) EXR through OpenEXRCore, ZIP or no
  * compression (exr_core.c): premultiplied half, or float for float. */
-struct tk_write_opts;
 TK_INTERNAL tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,
                                           const struct tk_write_opts *opts);
 
@@ -73,8 +78,6 @@ TK_INTERNAL tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image
  * which oiio_load.c gets from the bridge's module or from the bridge linked
  * in. The version changes whenever the table does. */
 #define TK_OIIO_API_VERSION 1
-struct tk_write_opts;
-struct tk_mip_chain;
 typedef struct tk__oiio_api {
   int version;
   tk_status (*read)(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);

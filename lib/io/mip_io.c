@@ -15,6 +15,10 @@ void tk_mip_write_opts_init(tk_mip_write_opts *o) {
   if (o) memset(o, 0, sizeof *o);
 }
 
+int tk__compression_none(const char *c) { return c && !strcmp(c, "none"); }
+
+int tk__compression_ours(const char *c) { return !c || !strcmp(c, "zip") || tk__compression_none(c); }
+
 int tk__zip_level(const tk_mip_write_opts *opts) {
   const int l = opts ? opts->zip_level : 0;
   return l <= 0 ? 4 : l > 12 ? 12 : l;
@@ -39,7 +43,7 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   /* TIFF with deflate or nothing: our own writer (parallel compression);
    * other compressions through OpenImageIO */
   if ((!strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff")) &&
-      (!opts->compression || !strcmp(opts->compression, "zip") || !strcmp(opts->compression, "none")))
+      tk__compression_ours(opts->compression))
     return tk__tiff_write(ctx, path, chain, opts);
   return tk__mip_write_oiio(ctx, path, chain, opts); /* OpenImageIO, when it is there */
 }

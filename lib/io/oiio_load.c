@@ -15,7 +15,6 @@
 #if TK_HAVE_OIIO && TK_OIIO_MODULE
 #include <dlfcn.h>
 #include <pthread.h>
-#include <stdio.h>
 
 static const tk__oiio_api *api;
 static char why[1024];
@@ -85,8 +84,7 @@ tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *im
 #if TK_HAVE_OPENEXR
   /* EXR with ZIP (the default) or nothing: through OpenEXRCore, tiles
    * compressed in parallel; other compressions through OpenImageIO */
-  const char *comp = opts ? opts->compression : NULL;
-  if (!strcmp(ext, "exr") && (!comp || !strcmp(comp, "zip") || !strcmp(comp, "none")))
+  if (!strcmp(ext, "exr") && tk__compression_ours(opts ? opts->compression : NULL))
     return tk__exr_write_image(ctx, path, image, opts);
 #endif
   return tk__oiio_write(ctx, path, image, opts);

@@ -548,7 +548,7 @@ tk_status tk__png_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
 /* Each row filtered with the type that makes the smallest sum of absolute
  * (signed) residuals, as libpng chooses; the filters read only the
  * original bytes, so rows are filtered in parallel. */
-static int choose_and_filter(const uint8_t *cur, const uint8_t *prev, size_t n, size_t bpp, uint8_t *out,
+static void choose_and_filter(const uint8_t *cur, const uint8_t *prev, size_t n, size_t bpp, uint8_t *out,
                              uint8_t *trial) {
   uint64_t best_sum = UINT64_MAX;
   int best = 0;
@@ -567,7 +567,6 @@ static int choose_and_filter(const uint8_t *cur, const uint8_t *prev, size_t n, 
     }
   }
   out[0] = (uint8_t)best;
-  return best;
 }
 
 /* Row y of img as PNG bytes (16-bit values big-endian). */

@@ -187,7 +187,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   tk_format fmt = opts->format ? opts->format : l0->format;
   if (fmt == TK_FORMAT_F16) fmt = TK_FORMAT_F32;
   const int bps = (int)tk_format_size(fmt), is_float = fmt == TK_FORMAT_F32;
-  const int compress = !(opts->compression && !strcmp(opts->compression, "none"));
+  const int compress = !tk__compression_none(opts->compression);
   const int tile = opts->tile_size > 0 ? opts->tile_size : 64;
   if (tile % 16)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: TIFF tiles are a multiple of 16 texels, not %d", path, tile);

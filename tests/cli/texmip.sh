@@ -8,6 +8,16 @@ rm -rf "$tmp"; mkdir -p "$tmp"
 
 expect 0 -- "$tool" --help; has "$out" "usage: texmip"; has "$out" "--alpha-coverage"
 expect 0 -- "$tool" -V; has "$out" "texmip (texkit)"
+# OpenMP's idle threads sleep: the tool restarts itself once with
+# OMP_WAIT_POLICY=passive (libgomp shows its settings at each start), and
+# leaves a policy the user set alone
+starts=$(env -u OMP_WAIT_POLICY OMP_DISPLAY_ENV=true "$tool" -V 2>&1 | grep -c "OPENMP DISPLAY ENVIRONMENT BEGIN")
+if [ "$starts" -gt 0 ]; then
+  shown=$(env -u OMP_WAIT_POLICY OMP_DISPLAY_ENV=true "$tool" -V 2>&1 | grep "OMP_WAIT_POLICY" | tail -1)
+  [ "$starts" -eq 2 ] && case "$shown" in *PASSIVE*) true ;; *) false ;; esac && ok || fail "passive restart: $starts starts, $shown"
+  shown=$(OMP_WAIT_POLICY=active OMP_DISPLAY_ENV=true "$tool" -V 2>&1 | grep "OMP_WAIT_POLICY")
+  case "$shown" in *ACTIVE*) ok ;; *) fail "the user's OMP_WAIT_POLICY was overridden: $shown" ;; esac
+fi
 expect 2 -- "$tool";                             has "$err" "no input"
 expect 2 -- "$tool" --filter gauss a.png -o b.tx; has "$err" "--filter wants"
 expect 2 -- "$tool" --wrap tile a.png -o b.tx;    has "$err" "--wrap wants"

@@ -1,0 +1,30 @@
+/* What the OpenEXRCore files share (exr_core.c, exr_read.c, attr.c): the
+ * context's error handler, which logs through texkit with the file's name
+ * (nothing while quiet), and a 16-byte vector for the ZIP byte loops.
+ * Internal; include after openexr.h. */
+#ifndef TEXKIT_EXR_COMMON_H
+#define TEXKIT_EXR_COMMON_H
+
+#include "internal.h"
+
+#include <openexr.h>
+#include <stdint.h>
+
+typedef struct tk__exr_log {
+  const tk_ctx *ctx;
+  const char *path;
+  int quiet; /* e.g. while deciding whether a file is one texkit reads itself */
+} tk__exr_log;
+
+/* For exr_context_initializer_t.error_handler_fn, with a tk__exr_log as the
+ * context's user data. */
+static inline void tk__exr_on_error(exr_const_context_t c, exr_result_t code, const char *msg) {
+  tk__exr_log *l = NULL;
+  exr_get_user_data(c, (void **)&l);
+  if (l && !l->quiet)
+    tk_log(l->ctx, TK_LOG_ERROR, "%s: OpenEXR: %s (%s)", l->path, msg, exr_get_default_error_message(code));
+}
+
+typedef uint8_t tk_v16b __attribute__((vector_size(16), aligned(1)));
+
+#endif
