@@ -1,7 +1,7 @@
 # texkit::core - pure C11, libc/libm only.
 add_library(texkit_core
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
-  core/mesh.c core/simd_avx2.c
+  core/mesh.c core/simd_avx2.c core/simd_avx512.c
   mip/filter.c mip/mip.c
   texture/texture.c)
 target_include_directories(texkit_core PUBLIC
@@ -11,6 +11,8 @@ target_include_directories(texkit_core PRIVATE core)
 target_link_libraries(texkit_core PRIVATE m)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(core/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mf16c")
+  set_source_files_properties(core/simd_avx512.c PROPERTIES COMPILE_OPTIONS
+    "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vbmi;-mf16c")
 endif()
 # the pixel loops are written to be vectorized: -O3 (GCC's -O2 vectorizes only
 # loops that need no alias checks); -ffp-contract=off keeps the bytes equal

@@ -100,6 +100,11 @@ static void srgb8_encoder_init(srgb8_encoder *e) {
   }
   e->t[255] = INFINITY;
   memset(e->pad, 0, sizeof e->pad);
+  float *q = e->search;
+  for (int s = 64; s >= 1; s /= 2) {
+    const int n = 128 / s;
+    for (int i = 0; i < (n < 16 ? 16 : n); i++) *q++ = i < n ? e->t[2 * s * i + s - 1] : INFINITY;
+  }
   e->exact = 1;
   unsigned k = 0;
   for (uint32_t i = 0; i < SRGB8_BUCKETS; i++) {
@@ -258,8 +263,18 @@ struct tk__conv {
   int table_uniform; /* every channel's table is the same */
   u8_table table;
   float clut[256], alut[256], lut[256];
+  uint8_t planes[4][256]; /* the byte planes of clut (ROW_U8_PREMUL) or of the
+                             uniform table (ROW_TABLE to float) */
   srgb8_encoder enc;
 };
+
+void tk__planes_make(const float table[256], uint8_t planes[4][256]) {
+  for (int i = 0; i < 256; i++) {
+    uint8_t b[4];
+    memcpy(b, &table[i], 4);
+    for (int p = 0; p < 4; p++) planes[p][i] = b[p]; /* little-endian lanes */
+  }
+}
 
 tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *dst, tk__conv **out) {
   *out = NULL;
@@ -294,12 +309,14 @@ tk_status tk__conv_new(const tk_ctx *ctx, const tk_image *src, const tk_image *d
     c->table_uniform = 1;
     for (int k = 1; k < dst->channels; k++)
       if (memcmp(c->table.t.f[k], c->table.t.f[0], sizeof c->table.t.f[0])) c->table_uniform = 0;
+    if (c->table_uniform && c->table.vsize == 4) tk__planes_make(c->table.t.f[0], c->planes);
   } else if (u8_premul) {
     c->kind = ROW_U8_PREMUL;
     for (int i = 0; i < 256; i++) {
       c->alut[i] = (float)i * (1.0f / 255.0f);
       c->clut[i] = p.to_linear ? tk_srgb_to_linear(c->alut[i]) : c->alut[i];
     }
+    tk__planes_make(c->clut, c->planes);
   } else {
     c->kind = ROW_GENERIC;
     if (p.from_linear && dst->format == TK_FORMAT_U8) {
@@ -408,28 +425,31 @@ TK_SIMD_VOID(conv_row, (const tk__conv *c, const void *srow, void *drow, size_t 
              (c, srow, drow, w, scratch))
 
 void tk__conv_row(const tk__conv *c, const void *srow, void *drow, size_t w, float *scratch) {
-  if (tk__simd_avx2()) { /* the hand-written loops, where one applies */
+  const int level = tk__simd_level();
+  if (level >= 1) { /* the hand-written loops, where one applies */
     const plan *pl = &c->p;
+    const int v512 = level >= 2; /* lookups by byte permutes, not gathers */
     if (c->kind == ROW_U8_PREMUL && c->sc == 4) {
-      if (c->dfmt == TK_FORMAT_F32) {
-        tk__avx2_u8_premul_rgba(srow, drow, w, c->clut, c->alut);
-      } else {
-        tk__avx2_u8_premul_rgba(srow, scratch, w, c->clut, c->alut);
-        tk__avx2_f32_to_f16(scratch, drow, w * 4);
-      }
+      float *to = c->dfmt == TK_FORMAT_F32 ? drow : scratch;
+      if (v512) tk__avx512_u8_premul_rgba(srow, to, w, c->planes, c->clut, c->alut);
+      else tk__avx2_u8_premul_rgba(srow, to, w, c->clut, c->alut);
+      if (c->dfmt != TK_FORMAT_F32) tk__avx2_f32_to_f16(scratch, drow, w * 4);
       return;
     }
     if (c->kind == ROW_TABLE && c->table_uniform && c->table.vsize == 4) {
-      tk__avx2_u8_lut(srow, drow, w * (size_t)c->sc, c->table.t.f[0]);
+      if (v512) tk__avx512_u8_lut(srow, drow, w * (size_t)c->sc, c->planes, c->table.t.f[0]);
+      else tk__avx2_u8_lut(srow, drow, w * (size_t)c->sc, c->table.t.f[0]);
       return;
     }
     if (c->kind == ROW_TO_SRGB8) {
       if (c->dc == 4 && pl->dst_has_a && pl->unpremul) {
-        tk__avx2_srgb8_rgba_unpremul(srow, drow, w, &c->enc);
+        if (v512) tk__avx512_srgb8_rgba_unpremul(srow, drow, w, &c->enc);
+        else tk__avx2_srgb8_rgba_unpremul(srow, drow, w, &c->enc);
         return;
       }
       if (!pl->dst_has_a && !pl->unpremul) {
-        tk__avx2_srgb8(srow, drow, w * (size_t)c->dc, &c->enc);
+        if (v512) tk__avx512_srgb8(srow, drow, w * (size_t)c->dc, &c->enc);
+        else tk__avx2_srgb8(srow, drow, w * (size_t)c->dc, &c->enc);
         return;
       }
     }

@@ -20,13 +20,19 @@ extern "C" {
 /* The context to use: ctx itself, or the defaults when ctx is NULL. */
 TK_INTERNAL const tk_ctx *tk__ctx(const tk_ctx *ctx);
 
-/* 1 when the AVX2 copies of the pixel loops run (see simd.h). */
+/* The SIMD level the pixel loops run at (see simd.h): 0 baseline, 1 AVX2
+ * (with F16C), 2 AVX2 and the AVX-512 loops (F, BW, VL, DQ, VBMI). */
+TK_INTERNAL int tk__simd_level(void);
+/* 1 when the AVX2 copies of the pixel loops run (level >= 1). */
 TK_INTERNAL int tk__simd_avx2(void);
-/* Turns the AVX2 copies on (when the processor has AVX2) or off; returns
- * the previous state. For tests that compare both. */
-TK_INTERNAL int tk__simd_set(int on);
-/* 1 when simd_avx2.c was compiled with AVX2. */
+/* 1 when the AVX-512 loops run too (level 2). */
+TK_INTERNAL int tk__simd_avx512(void);
+/* Sets the level (lowered to what the processor and build allow); returns
+ * the previous one. For tests that compare them. */
+TK_INTERNAL int tk__simd_set(int level);
+/* 1 when simd_avx2.c / simd_avx512.c were compiled with their instructions. */
 TK_INTERNAL int tk__have_avx2_kernels(void);
+TK_INTERNAL int tk__have_avx512_kernels(void);
 
 /* Logs and returns status, so that error paths read
  * `return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated", path);` */

@@ -45,6 +45,9 @@ typedef struct srgb8_encoder {
   uint8_t bucket[SRGB8_BUCKETS];
   uint8_t pad[4]; /* a 4-byte gather of the last bucket stays inside */
   int exact;      /* the one-comparison property holds (always, in practice) */
+  /* the AVX-512 encoder's binary search: for step s = 64, 32, 16, 8 (16
+   * floats each), 4 (32), 2 (64), 1 (128), entry i is t[2 s i + s - 1] */
+  float search[16 * 4 + 32 + 64 + 128];
 } srgb8_encoder;
 
 /* The scalar encoder: x clamped to [2^-13, 1) (NaN to the bottom), the
@@ -60,6 +63,19 @@ static inline uint8_t tk__srgb8_encode(const srgb8_encoder *e, float x) {
   return (uint8_t)k;
 }
 
+/* Alpha to 8 bits: clamped to [0, 1] (NaN to 0), * 255 + 0.5, truncated. */
+static inline uint8_t tk__quantize8(float a) {
+  a = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f;
+  return (uint8_t)(a * 255.0f + 0.5f);
+}
+
+/* One premultiplied linear RGBA float texel -> straight sRGB RGBA u8. */
+static inline void tk__srgb8_unpremul_texel(const srgb8_encoder *e, const float *f, uint8_t *b) {
+  const float a = f[3], inv = a != 0.0f ? 1.0f / a : 0.0f;
+  b[0] = tk__srgb8_encode(e, f[0] * inv), b[1] = tk__srgb8_encode(e, f[1] * inv);
+  b[2] = tk__srgb8_encode(e, f[2] * inv), b[3] = tk__quantize8(a);
+}
+
 /* Hand-written AVX2 loops (simd_avx2.c), for conversions the compiler does
  * not vectorize (table lookups are gathers). Same results as the scalar
  * loops they replace; call only when tk__simd_avx2(). n: texels for the RGBA
@@ -72,5 +88,22 @@ TK_INTERNAL void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, siz
 TK_INTERNAL void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
 TK_INTERNAL void tk__avx2_f32_to_f16(const float *in, uint16_t *out, size_t n);
 TK_INTERNAL void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n);
+
+/* Hand-written AVX-512 loops (simd_avx512.c): the same results again, table
+ * lookups by byte permutes of a table's four byte planes (planes[p][i] is
+ * byte p of table[i]; tk__planes_make), the encoder by binary search; call
+ * only when tk__simd_avx512(). The tables are passed too, for the tails. */
+TK_INTERNAL void tk__planes_make(const float table[256], uint8_t planes[4][256]);
+TK_INTERNAL void tk__avx512_u8_premul_rgba(const uint8_t *in, float *out, size_t n,
+                                           const uint8_t cplanes[4][256], const float *clut,
+                                           const float *alut);
+TK_INTERNAL void tk__avx512_u8_lut(const uint8_t *in, float *out, size_t n, const uint8_t planes[4][256],
+                                   const float *lut);
+TK_INTERNAL void tk__avx512_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n,
+                                                const srgb8_encoder *e);
+TK_INTERNAL void tk__avx512_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
+/* mip.c's statistics of a row of RGBA floats (its stats_add_4). */
+TK_INTERNAL void tk__avx512_stats_rgba(const float *q, size_t n, int has_a, const float first[4],
+                                       double s[4][4], uint32_t *differ, uint32_t *notmono, uint32_t *below);
 
 #endif

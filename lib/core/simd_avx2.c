@@ -66,11 +66,6 @@ static inline void store8(uint8_t *out, __m256i v) {
   _mm_storel_epi64((__m128i *)out, _mm_packus_epi16(w, w));
 }
 
-static inline uint8_t quantize1(float a) {
-  a = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f;
-  return (uint8_t)(a * 255.0f + 0.5f);
-}
-
 /* Premultiplied linear RGBA float -> straight sRGB RGBA u8. */
 void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e) {
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
@@ -89,13 +84,7 @@ void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const
     code = _mm256_blend_epi32(code, aq, 0x88);
     store8(out + x * 4, code);
   }
-  for (; x < n; x++) {
-    const float *f = in + x * 4;
-    uint8_t *b = out + x * 4;
-    const float a = f[3], inv = a != 0.0f ? 1.0f / a : 0.0f;
-    b[0] = tk__srgb8_encode(e, f[0] * inv), b[1] = tk__srgb8_encode(e, f[1] * inv), b[2] = tk__srgb8_encode(e, f[2] * inv);
-    b[3] = quantize1(a);
-  }
+  for (; x < n; x++) tk__srgb8_unpremul_texel(e, in + x * 4, out + x * 4);
 }
 
 /* Linear float -> sRGB u8, every value a colour. */

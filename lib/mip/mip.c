@@ -427,6 +427,13 @@ TK_ROW_STATS(4)
 
 static void stats_add(const level_job *j, const float *p, int32_t n, stats_acc *acc) {
   const int nc = j->src->channels;
+  if (nc == 4 && tk__simd_avx512()) {
+    tk__avx512_stats_rgba(p, (size_t)n, j->w->has_alpha, j->first_texel, acc->s, &acc->differ, &acc->notmono,
+                          &acc->below);
+    if (j->w->has_alpha && j->cov_thr < 1)
+      for (int32_t x = 0; x < n; x++) acc->covered += p[(size_t)x * 4 + 3] > j->cov_thr;
+    return;
+  }
   void (*f)(const float *, int32_t, int, const float *, float, stats_acc *) =
       nc == 1 ? stats_add_1 : nc == 2 ? stats_add_2 : nc == 3 ? stats_add_3 : stats_add_4;
   f(p, n, j->w->has_alpha, j->first_texel, j->cov_thr, acc);

@@ -437,7 +437,7 @@ TEST(u8_to_half_premultiplied_as_through_float) {
     uint8_t *p = src.data;
     for (size_t i = 0; i < (size_t)256 * 256 * (size_t)nc; i++) p[i] = (uint8_t)(i % (size_t)nc == 0 ? i / 256 : i);
     CHECK_OK(tk_image_convert_new(NULL, &src, TK_FORMAT_F32, nc, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &f32));
-    for (int simd = 0; simd < 2; simd++) {
+    for (int simd = 0; simd <= 2; simd++) {
       const int was = tk__simd_set(simd);
       CHECK_OK(tk_image_convert_new(NULL, &src, TK_FORMAT_F16, nc, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &f16));
       size_t bad = 0;
@@ -483,16 +483,14 @@ TEST(half_simd_matches_scalar) {
   CHECK_INT(wrong, 0);
 }
 
-TEST(srgb8_simd_matches_scalar) {
-  /* the AVX2 encoder (a polynomial guess and one threshold comparison)
-   * against the scalar table encoder: every 11th float from 0 to 1.5, every
-   * float within 4096 ulps of each rounding threshold, and the odd ones */
-  SKIP_UNLESS(tk__simd_avx2(), "no AVX2 loops on this processor or build");
+/* The sRGB encoder at one SIMD level against the exact count of thresholds. */
+static int srgb8_wrong_at(int level) {
   enum { N = 8192 };
   static float in[N];
   static uint8_t simd[N];
   int wrong = 0;
-  /* the scalar reference: the exact count of thresholds at or below x */
+  const int was = tk__simd_set(level);
+  /* the reference: the exact count of thresholds at or below x */
   static float thr[255];
   for (int k = 0; k < 255; k++) thr[k] = (float)srgb_ref((k + 0.5) / 255.0);
   uint32_t top;
@@ -506,11 +504,11 @@ TEST(srgb8_simd_matches_scalar) {
     }
     tk_image s = {in, n, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
     tk_image d = {simd, n, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
-    CHECK_OK(tk_image_convert(NULL, &s, &d));
+    if (tk_image_convert(NULL, &s, &d)) wrong++;
     for (int i = 0; i < n; i++) {
       int want = 0;
       while (want < 255 && in[i] >= thr[want]) want++;
-      if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  x=%a: %d, not %d\n", in[i], simd[i], want);
+      if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  level %d, x=%a: %d, not %d\n", level, in[i], simd[i], want);
     }
   }
   for (int k = 0; k < 255; k++) {
@@ -520,15 +518,67 @@ TEST(srgb8_simd_matches_scalar) {
       uint32_t v = b - 4096 + (uint32_t)i;
       memcpy(&in[i], &v, 4);
     }
+    in[7] = NAN, in[8] = -INFINITY, in[9] = INFINITY, in[10] = -0.0f, in[11] = 0x1p-149f; /* the odd ones */
     tk_image s = {in, N, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
     tk_image d = {simd, N, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
-    CHECK_OK(tk_image_convert(NULL, &s, &d));
+    if (tk_image_convert(NULL, &s, &d)) wrong++;
     for (int i = 0; i < N; i++) {
       int want = in[i] >= thr[k] ? k + 1 : k;
-      if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  x=%a: %d, not %d\n", in[i], simd[i], want);
+      if (i >= 7 && i <= 11) want = i == 9 ? 255 : 0;
+      if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  level %d, x=%a: %d, not %d\n", level, in[i], simd[i], want);
     }
   }
-  CHECK_INT(wrong, 0);
+  tk__simd_set(was);
+  return wrong;
+}
+
+TEST(srgb8_simd_matches_scalar) {
+  /* the encoders (the scalar table, AVX2's gathers, AVX-512's binary search)
+   * against the exact threshold count: every 11th float from 0 to 1.5, every
+   * float within 4096 ulps of each rounding threshold, and the odd ones */
+  int was = tk__simd_set(2), top = tk__simd_level();
+  tk__simd_set(was);
+  for (int level = 0; level <= top; level++) CHECK_INT(srgb8_wrong_at(level), 0);
+}
+
+TEST(table_lookups_same_at_every_simd_level) {
+  /* 8-bit codes through tables (RGBA to premultiplied float, and one table
+   * for every value), with every code in every channel and row lengths that
+   * leave every tail: the bytes of the baseline loops at every level */
+  int was = tk__simd_set(2), top = tk__simd_level();
+  tk__simd_set(was);
+  enum { W = 300 };
+  tk_image src;
+  CHECK_OK(tk_image_alloc(NULL, &src, W, 64, 4, TK_FORMAT_U8));
+  uint8_t *p = src.data;
+  for (size_t i = 0; i < (size_t)W * 64 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24 ^ i);
+  for (int kind = 0; kind < 3; kind++) {
+    const int nc = kind == 0 ? 4 : kind == 1 ? 3 : 1;
+    for (int w = 1; w <= W; w += w < 70 ? 1 : 77) {
+      tk_image s = src;
+      s.width = w, s.channels = nc;
+      s.stride = (size_t)W * 4;
+      s.colorspace = kind == 2 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
+      s.alpha = nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+      tk_image ref, got;
+      const tk_alpha da = nc == 4 ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
+      tk__simd_set(0);
+      CHECK_OK(tk_image_convert_new(NULL, &s, TK_FORMAT_F32, nc, TK_COLOR_LINEAR, da, &ref));
+      for (int level = 1; level <= top; level++) {
+        tk__simd_set(level);
+        CHECK_OK(tk_image_convert_new(NULL, &s, TK_FORMAT_F32, nc, TK_COLOR_LINEAR, da, &got));
+        size_t bad = 0;
+        for (int32_t y = 0; y < s.height; y++)
+          bad += memcmp(tk_image_row(&ref, y), tk_image_row(&got, y), (size_t)w * nc * 4) != 0;
+        if (bad) fprintf(stderr, "  level %d, %d channels, width %d: %zu rows differ\n", level, nc, w, bad);
+        CHECK_INT(bad, 0);
+        tk_image_free(NULL, &got);
+      }
+      tk_image_free(NULL, &ref);
+    }
+  }
+  tk__simd_set(was);
+  tk_image_free(NULL, &src);
 }
 
 TEST_MAIN()

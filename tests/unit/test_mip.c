@@ -422,9 +422,9 @@ TEST(same_bytes_any_thread_count) {
 /* Every chain and conversion gives the same bytes with the AVX2 loops and
  * without: formats, channel counts, alpha, odd sizes, every filter and wrap,
  * and float inputs with NaN, infinities, negatives and values above 1. */
-static int same_chains(const tk_image *img, const tk_mip_opts *o) {
+static int same_chains_at(const tk_image *img, const tk_mip_opts *o, int level) {
   tk_mip_chain a, b;
-  int was = tk__simd_set(1);
+  int was = tk__simd_set(level);
   tk_status s1 = tk_mip_build(NULL, img, o, &a);
   tk__simd_set(0);
   tk_status s2 = tk_mip_build(NULL, img, o, &b);
@@ -435,6 +435,15 @@ static int same_chains(const tk_image *img, const tk_mip_opts *o) {
     same = !memcmp(a.levels[k].data, b.levels[k].data, tk_image_row_bytes(&a.levels[k]) * a.levels[k].height);
   tk_mip_chain_free(NULL, &a);
   tk_mip_chain_free(NULL, &b);
+  if (!same) fprintf(stderr, "  SIMD level %d differs from the baseline\n", level);
+  return same;
+}
+
+/* AVX2, and AVX-512 where the processor has it, each against the baseline. */
+static int same_chains(const tk_image *img, const tk_mip_opts *o) {
+  int was = tk__simd_set(2), top = tk__simd_level(), same = 1;
+  tk__simd_set(was);
+  for (int level = 1; level <= top; level++) same &= same_chains_at(img, o, level);
   return same;
 }
 
