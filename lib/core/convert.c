@@ -100,11 +100,8 @@ static void srgb8_encoder_init(srgb8_encoder *e) {
   }
   e->t[255] = INFINITY;
   memset(e->pad, 0, sizeof e->pad);
-  float *q = e->search;
-  for (int s = 64; s >= 1; s /= 2) {
-    const int n = 128 / s;
-    for (int i = 0; i < (n < 16 ? 16 : n); i++) *q++ = i < n ? e->t[2 * s * i + s - 1] : INFINITY;
-  }
+  tk__planes_make(e->t, e->tplanes);
+  for (int i = 0; i < 16; i++) e->octave[i] = i < 13 ? (float)(255 * 1.055 * pow(2, (i - 13) / 2.4)) : 0;
   e->exact = 1;
   unsigned k = 0;
   for (uint32_t i = 0; i < SRGB8_BUCKETS; i++) {

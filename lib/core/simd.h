@@ -45,9 +45,10 @@ typedef struct srgb8_encoder {
   uint8_t bucket[SRGB8_BUCKETS];
   uint8_t pad[4]; /* a 4-byte gather of the last bucket stays inside */
   int exact;      /* the one-comparison property holds (always, in practice) */
-  /* the AVX-512 encoder's binary search: for step s = 64, 32, 16, 8 (16
-   * floats each), 4 (32), 2 (64), 1 (128), entry i is t[2 s i + s - 1] */
-  float search[16 * 4 + 32 + 64 + 128];
+  /* the AVX-512 encoder's: the byte planes of t, and 255 * 1.055 *
+   * 2^(e / 2.4) for the octaves e = -13..-1 */
+  uint8_t tplanes[4][256];
+  float octave[16];
 } srgb8_encoder;
 
 /* The scalar encoder: x clamped to [2^-13, 1) (NaN to the bottom), the
@@ -91,7 +92,8 @@ TK_INTERNAL void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n);
 
 /* Hand-written AVX-512 loops (simd_avx512.c): the same results again, table
  * lookups by byte permutes of a table's four byte planes (planes[p][i] is
- * byte p of table[i]; tk__planes_make), the encoder by binary search; call
+ * byte p of table[i]; tk__planes_make), the encoder by a guess and the
+ * threshold of the guess; call
  * only when tk__simd_avx512(). The tables are passed too, for the tails. */
 TK_INTERNAL void tk__planes_make(const float table[256], uint8_t planes[4][256]);
 TK_INTERNAL void tk__avx512_u8_premul_rgba(const uint8_t *in, float *out, size_t n,

@@ -4,8 +4,8 @@
  * about a cycle a lane; a byte permute of two registers looks up 64 bytes of a
  * 128-entry table in one instruction, so a table of 256 floats is kept as
  * four byte planes (tk__planes_make) and looked up 64 codes at a time. The
- * encoder's thresholds are found by a branch-free binary search whose tables
- * fit in registers. Each loop does, value for value, the IEEE operations of
+ * encoder guesses the code from the float's octave and a quadratic, and one
+ * threshold, looked up the same way, finishes it. Each loop does, value for value, the IEEE operations of
  * the scalar loop it stands in for (convert.c), so the bytes are the same.
  * Compiled with the AVX-512 flags on x86; elsewhere never called. */
 #include "simd.h"
@@ -94,95 +94,118 @@ void tk__avx512_u8_lut(const uint8_t *in, float *out, size_t n, const uint8_t pl
   for (; i < n; i++) out[i] = lut[in[i]];
 }
 
-/* The encoder's search tables in registers. */
-typedef struct search_reg {
-  __m512 top, l64, l32, l16, l8, l4[2], l2[4], l1[8];
-} search_reg;
+/* The encoder: a guess and one comparison. Below 0.0031308 the code is
+ * 255 * 12.92 x; above, 255 (1.055 x^(1/2.4) - 0.055), where x^(1/2.4) is
+ * 2^(e/2.4) (a table of the 13 octaves) times a quadratic in the mantissa
+ * (within 0.17 codes, checked for every float in the unit test). So
+ * c = floor of the guess is the code or one below it, and the code is
+ * c + (x >= t[c]) - t looked up by byte planes, 64 values at a time. */
+typedef struct encoder_reg {
+  __m512 octave;
+  planes_reg t;
+} encoder_reg;
 
-static inline void search_load(const srgb8_encoder *e, search_reg *r) {
-  const float *s = e->search;
-  r->top = _mm512_set1_ps(e->t[127]);
-  r->l64 = _mm512_loadu_ps(s), r->l32 = _mm512_loadu_ps(s + 16);
-  r->l16 = _mm512_loadu_ps(s + 32), r->l8 = _mm512_loadu_ps(s + 48);
-  for (int k = 0; k < 2; k++) r->l4[k] = _mm512_loadu_ps(s + 64 + 16 * k);
-  for (int k = 0; k < 4; k++) r->l2[k] = _mm512_loadu_ps(s + 96 + 16 * k);
-  for (int k = 0; k < 8; k++) r->l1[k] = _mm512_loadu_ps(s + 160 + 16 * k);
+static inline void encoder_load(const srgb8_encoder *e, encoder_reg *r) {
+  r->octave = _mm512_loadu_ps(e->octave);
+  planes_load(e->tplanes, &r->t);
 }
 
-/* One step: pos += s where x >= the step's threshold for pos. */
-static inline __m512i step(__m512i pos, __m512 x, __m512 t, int s) {
-  const __mmask16 ge = _mm512_cmp_ps_mask(x, t, _CMP_GE_OQ);
-  return _mm512_mask_add_epi32(pos, ge, pos, _mm512_set1_epi32(s));
+/* The guess of 16 values already clamped to [2^-13, 1): 0..254. */
+static inline __m512i guess16(__m512 x, const encoder_reg *r) {
+  const __m512i u = _mm512_castps_si512(x);
+  const __m512 scale = _mm512_permutexvar_ps(_mm512_sub_epi32(_mm512_srli_epi32(u, 23), _mm512_set1_epi32(114)),
+                                             r->octave);
+  const __m512 m = _mm512_castsi512_ps(
+      _mm512_ternarylogic_epi32(u, _mm512_set1_epi32(0x007fffff), _mm512_set1_epi32(0x3f800000), 0xea)); /* u & a | b */
+  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(-0.0665239159f), m, _mm512_set1_ps(0.53288701f));
+  p = _mm512_fmadd_ps(p, m, _mm512_set1_ps(0.534483809f));
+  __m512 g = _mm512_fmsub_ps(scale, p, _mm512_set1_ps(255.0f * 0.055f));
+  const __mmask16 low = _mm512_cmp_ps_mask(x, _mm512_set1_ps(0.0031308f), _CMP_LT_OQ);
+  g = _mm512_mask_mul_ps(g, low, x, _mm512_set1_ps(255.0f * 12.92f));
+  return _mm512_min_epi32(_mm512_cvttps_epi32(g), _mm512_set1_epi32(254));
 }
 
-/* The code of 16 values: x clamped to [2^-13, 1) as the scalar encoder does
- * (NaN to the bottom), then the number of thresholds t[0..254] at or below
- * x by binary search, which is the scalar encoder's bucket-and-comparison
- * result (exact tables). */
-static inline __m512i encode16(__m512 x, const search_reg *r) {
+static inline __m512 clamp_code_range(__m512 x) {
   const __m512 lo = _mm512_castsi512_ps(_mm512_set1_epi32((int)SRGB8_LO_BITS));
   const __m512 hi = _mm512_castsi512_ps(_mm512_set1_epi32(0x3f7fffff));
-  x = _mm512_max_ps(x, lo); /* NaN -> lo, as x > lo ? x : lo */
-  x = _mm512_min_ps(x, hi);
-  __m512i pos = step(_mm512_setzero_si512(), x, r->top, 128);
-  pos = step(pos, x, _mm512_permutexvar_ps(_mm512_srli_epi32(pos, 7), r->l64), 64);
-  pos = step(pos, x, _mm512_permutexvar_ps(_mm512_srli_epi32(pos, 6), r->l32), 32);
-  pos = step(pos, x, _mm512_permutexvar_ps(_mm512_srli_epi32(pos, 5), r->l16), 16);
-  pos = step(pos, x, _mm512_permutexvar_ps(_mm512_srli_epi32(pos, 4), r->l8), 8);
-  __m512i i = _mm512_srli_epi32(pos, 3); /* 0..31 */
-  pos = step(pos, x, _mm512_permutex2var_ps(r->l4[0], i, r->l4[1]), 4);
-  i = _mm512_srli_epi32(pos, 2); /* 0..63 */
-  const __mmask16 b5 = _mm512_test_epi32_mask(i, _mm512_set1_epi32(32));
-  __m512 t = _mm512_mask_blend_ps(b5, _mm512_permutex2var_ps(r->l2[0], i, r->l2[1]),
-                                  _mm512_permutex2var_ps(r->l2[2], i, r->l2[3]));
-  pos = step(pos, x, t, 2);
-  i = _mm512_srli_epi32(pos, 1); /* 0..127 */
-  const __mmask16 c5 = _mm512_test_epi32_mask(i, _mm512_set1_epi32(32));
-  const __mmask16 c6 = _mm512_test_epi32_mask(i, _mm512_set1_epi32(64));
-  __m512 t0 = _mm512_mask_blend_ps(c5, _mm512_permutex2var_ps(r->l1[0], i, r->l1[1]),
-                                   _mm512_permutex2var_ps(r->l1[2], i, r->l1[3]));
-  __m512 t1 = _mm512_mask_blend_ps(c5, _mm512_permutex2var_ps(r->l1[4], i, r->l1[5]),
-                                   _mm512_permutex2var_ps(r->l1[6], i, r->l1[7]));
-  return step(pos, x, _mm512_mask_blend_ps(c6, t0, t1), 1);
+  return _mm512_min_ps(_mm512_max_ps(x, lo), hi); /* NaN -> lo, as x > lo ? x : lo */
 }
 
-/* Premultiplied linear RGBA float -> straight sRGB RGBA u8. */
+/* The codes of 64 values (four registers in order) as 64 bytes in order. */
+static inline __m512i encode64(const __m512 in[4], const encoder_reg *r) {
+  __m512 x[4];
+  __m512i c[4];
+  for (int k = 0; k < 4; k++) x[k] = clamp_code_range(in[k]), c[k] = guess16(x[k], r);
+  /* the low bytes of the four: bytes 0-15 of c[0], 16-31 of c[1], ... */
+  const __m512i low_bytes = _mm512_set_epi8(
+      124, 120, 116, 112, 108, 104, 100, 96, 92, 88, 84, 80, 76, 72, 68, 64,
+      60, 56, 52, 48, 44, 40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0,
+      124, 120, 116, 112, 108, 104, 100, 96, 92, 88, 84, 80, 76, 72, 68, 64,
+      60, 56, 52, 48, 44, 40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0);
+  const __m512i c01 = _mm512_permutex2var_epi8(c[0], low_bytes, c[1]);
+  const __m512i c23 = _mm512_permutex2var_epi8(c[2], low_bytes, c[3]);
+  const __m512i codes = _mm512_shuffle_i64x2(c01, c23, 0x44);
+  __m512i t[4];
+  lookup64(codes, &r->t, t);
+  const __mmask16 ge0 = _mm512_cmp_ps_mask(x[0], _mm512_castsi512_ps(t[0]), _CMP_GE_OQ);
+  const __mmask16 ge1 = _mm512_cmp_ps_mask(x[1], _mm512_castsi512_ps(t[1]), _CMP_GE_OQ);
+  const __mmask16 ge2 = _mm512_cmp_ps_mask(x[2], _mm512_castsi512_ps(t[2]), _CMP_GE_OQ);
+  const __mmask16 ge3 = _mm512_cmp_ps_mask(x[3], _mm512_castsi512_ps(t[3]), _CMP_GE_OQ);
+  const __mmask64 ge = _kunpackd_mask64(_kunpackw_mask32(ge3, ge2), _kunpackw_mask32(ge1, ge0));
+  return _mm512_mask_add_epi8(codes, ge, codes, _mm512_set1_epi8(1));
+}
+
+/* Premultiplied linear RGBA float -> straight sRGB RGBA u8, 16 texels a step:
+ * one division for the 16 alphas. */
 void tk__avx512_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e) {
-  search_reg r;
-  search_load(e, &r);
+  encoder_reg r;
+  encoder_load(e, &r);
   const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
   const __m512 c255 = _mm512_set1_ps(255.0f), half = _mm512_set1_ps(0.5f);
+  const __m512i alphas = _mm512_set_epi32(31, 27, 23, 19, 15, 11, 7, 3, 31, 27, 23, 19, 15, 11, 7, 3);
   size_t x = 0;
-  for (; x + 4 <= n; x += 4) {
-    const __m512 v = _mm512_loadu_ps(in + x * 4);
-    const __m512 a = _mm512_permute_ps(v, 0xff);
+  for (; x + 16 <= n; x += 16) {
+    __m512 v[4];
+    for (int k = 0; k < 4; k++) v[k] = _mm512_loadu_ps(in + x * 4 + 16 * k);
+    const __m512 a = _mm512_shuffle_f32x4(_mm512_permutex2var_ps(v[0], alphas, v[1]),
+                                          _mm512_permutex2var_ps(v[2], alphas, v[3]), 0x44);
     /* 1 / a, and 0 where a == 0 (a NaN stays NaN, as a != 0 ? 1 / a : 0) */
     const __m512 inv = _mm512_maskz_div_ps(_mm512_cmp_ps_mask(a, zero, _CMP_NEQ_UQ), one, a);
-    __m512i code = encode16(_mm512_mul_ps(v, inv), &r);
-    /* alpha: clamped to [0, 1] (NaN -> 0), * 255 + 0.5, truncated */
-    __m512 ac = _mm512_min_ps(_mm512_max_ps(v, zero), one);
-    ac = _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(v, v, _CMP_ORD_Q), ac);
+    for (int k = 0; k < 4; k++) {
+      const __m512i spread = _mm512_set_epi32(4 * k + 3, 4 * k + 3, 4 * k + 3, 4 * k + 3, 4 * k + 2, 4 * k + 2,
+                                              4 * k + 2, 4 * k + 2, 4 * k + 1, 4 * k + 1, 4 * k + 1, 4 * k + 1,
+                                              4 * k, 4 * k, 4 * k, 4 * k);
+      v[k] = _mm512_mul_ps(v[k], _mm512_permutexvar_ps(spread, inv));
+    }
+    __m512i codes = encode64(v, &r);
+    /* alpha: clamped to [0, 1] (NaN -> 0), * 255 + 0.5, truncated, into byte 3 of each texel */
+    const __m512 ac = _mm512_min_ps(_mm512_max_ps(a, zero), one);
     const __m512i aq = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_mul_ps(ac, c255), half));
-    code = _mm512_mask_mov_epi32(code, 0x8888, aq);
-    _mm_storeu_si128((__m128i *)(void *)(out + x * 4), _mm512_cvtepi32_epi8(code));
+    codes = _mm512_mask_blend_epi8(0x8888888888888888ull, codes, _mm512_slli_epi32(aq, 24));
+    _mm512_storeu_si512((void *)(out + x * 4), codes);
   }
   for (; x < n; x++) tk__srgb8_unpremul_texel(e, in + x * 4, out + x * 4);
 }
 
 /* Linear float -> sRGB u8, every value a colour. */
 void tk__avx512_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e) {
-  search_reg r;
-  search_load(e, &r);
+  encoder_reg r;
+  encoder_load(e, &r);
   size_t i = 0;
-  for (; i + 16 <= n; i += 16)
-    _mm_storeu_si128((__m128i *)(void *)(out + i), _mm512_cvtepi32_epi8(encode16(_mm512_loadu_ps(in + i), &r)));
+  for (; i + 64 <= n; i += 64) {
+    __m512 v[4];
+    for (int k = 0; k < 4; k++) v[k] = _mm512_loadu_ps(in + i + 16 * k);
+    _mm512_storeu_si512((void *)(out + i), encode64(v, &r));
+  }
   for (; i < n; i++) out[i] = tk__srgb8_encode(e, in[i]);
 }
 
 /* A row's statistics over n RGBA float texels, as mip.c's stats_add_4 body
- * gathers them: texel x's values added to the double sums of set x mod 4 (a
- * tail of n mod 4 texels to set 0), in order; the bits that differ from the
- * first texel, those of R ^ G and G ^ B, and whether an alpha is below 1. */
+ * gathers them: each block of 16 texels adds to set j the float sum
+ * (t[j] + t[4 + j]) + (t[8 + j] + t[12 + j]) of its texels j mod 4, a tail to
+ * set 0; the bits that differ from the first texel, those of R ^ G and G ^ B
+ * (only until both are known to be nonzero: what is kept is whether they
+ * are), and whether an alpha is below 1. */
 void tk__avx512_stats_rgba(const float *q, size_t n, int has_a, const float first[4], double s[4][4],
                            uint32_t *differ, uint32_t *notmono, uint32_t *below) {
   __m512d s01 = _mm512_loadu_pd(s[0]), s23 = _mm512_loadu_pd(s[2]);
@@ -191,16 +214,23 @@ void tk__avx512_stats_rgba(const float *q, size_t n, int has_a, const float firs
   const __m512i one = _mm512_set1_epi32(0x3f800000);
   const __mmask16 am = has_a ? 0x8888 : 0;
   __m512i d = _mm512_setzero_si512(), m = d, amin = one;
+  int known = *differ && *notmono;
   size_t x = 0;
-  for (; x + 4 <= n; x += 4) {
-    const __m512 v = _mm512_loadu_ps(q + x * 4);
-    s01 = _mm512_add_pd(s01, _mm512_cvtps_pd(_mm512_castps512_ps256(v)));
-    s23 = _mm512_add_pd(s23, _mm512_cvtps_pd(_mm512_extractf32x8_ps(v, 1)));
-    const __m512i u = _mm512_castps_si512(v);
-    d = _mm512_ternarylogic_epi32(d, u, fv, 0xf6); /* d | (u ^ fv) */
-    const __m512i r = _mm512_xor_si512(u, _mm512_shuffle_epi32(u, (_MM_PERM_ENUM)0xf9)); /* lanes 1, 2, 3, 3 */
-    m = _mm512_ternarylogic_epi32(m, r, mm, 0xf8); /* m | (r & mm) */
-    amin = _mm512_mask_min_epi32(amin, am, amin, u);
+  for (; x + 16 <= n; x += 16) {
+    __m512 v[4];
+    for (int k = 0; k < 4; k++) v[k] = _mm512_loadu_ps(q + x * 4 + 16 * k);
+    const __m512 t = _mm512_add_ps(_mm512_add_ps(v[0], v[1]), _mm512_add_ps(v[2], v[3]));
+    s01 = _mm512_add_pd(s01, _mm512_cvtps_pd(_mm512_castps512_ps256(t)));
+    s23 = _mm512_add_pd(s23, _mm512_cvtps_pd(_mm512_extractf32x8_ps(t, 1)));
+    for (int k = 0; k < 4; k++) amin = _mm512_mask_min_epi32(amin, am, amin, _mm512_castps_si512(v[k]));
+    if (known) continue;
+    for (int k = 0; k < 4; k++) {
+      const __m512i u = _mm512_castps_si512(v[k]);
+      d = _mm512_ternarylogic_epi32(d, u, fv, 0xf6); /* d | (u ^ fv) */
+      const __m512i r = _mm512_xor_si512(u, _mm512_shuffle_epi32(u, (_MM_PERM_ENUM)0xf9)); /* lanes 1, 2, 3, 3 */
+      m = _mm512_ternarylogic_epi32(m, r, mm, 0xf8); /* m | (r & mm) */
+    }
+    if (x % 256 == 240) known = _mm512_test_epi32_mask(d, d) && _mm512_test_epi32_mask(m, m);
   }
   _mm512_storeu_pd(s[0], s01);
   _mm512_storeu_pd(s[2], s23);

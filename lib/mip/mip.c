@@ -361,9 +361,11 @@ static void finish_row(const level_job *j, int32_t y, float *tmp) {
 }
 
 /* A row's statistics, gathered over one or more pieces of the row (in
- * order, every piece but the last a multiple of 4 texels): the sums in four
- * interleaved sets of double accumulators (texel x goes to set x mod 4, a
- * fixed order, so the result depends neither on SIMD nor on the pieces);
+ * order, every piece but the last a multiple of 16 texels): the sums in four
+ * sets of double accumulators; each block of 16 texels adds to set j the
+ * float sum (t[j] + t[4 + j]) + (t[8 + j] + t[12 + j]) of its texels j mod 4,
+ * and the texels of a piece's tail go to set 0 (a fixed order, so the result
+ * depends neither on SIMD nor on the pieces);
  * the flags compare bit patterns ("constant" means bitwise equal texels). */
 typedef struct stats_acc {
   double s[4][4]; /* [set][channel] */
@@ -375,21 +377,20 @@ typedef struct stats_acc {
   TK_INLINE void stats_add_##NC##_body(const float *q, int32_t n, int has_a, const float *first, float thr, \
                                        stats_acc *acc) {                       \
     const int ncol = NC - has_a;                                               \
-    double s0[NC], s1[NC], s2[NC], s3[NC];                                     \
-    for (int c = 0; c < NC; c++)                                               \
-      s0[c] = acc->s[0][c], s1[c] = acc->s[1][c], s2[c] = acc->s[2][c], s3[c] = acc->s[3][c]; \
+    double s[4][NC];                                                           \
+    for (int k = 0; k < 4; k++)                                                \
+      for (int c = 0; c < NC; c++) s[k][c] = acc->s[k][c];                     \
     int32_t x = 0;                                                             \
-    for (; x + 4 <= n; x += 4) {                                               \
+    for (; x + 16 <= n; x += 16) {                                             \
       const float *p = q + (size_t)x * NC;                                     \
-      for (int c = 0; c < NC; c++) {                                           \
-        s0[c] += p[c], s1[c] += p[NC + c];                                     \
-        s2[c] += p[2 * NC + c], s3[c] += p[3 * NC + c];                        \
-      }                                                                        \
+      for (int k = 0; k < 4; k++)                                              \
+        for (int c = 0; c < NC; c++)                                           \
+          s[k][c] += (p[k * NC + c] + p[(4 + k) * NC + c]) + (p[(8 + k) * NC + c] + p[(12 + k) * NC + c]); \
     }                                                                          \
     for (; x < n; x++)                                                         \
-      for (int c = 0; c < NC; c++) s0[c] += q[(size_t)x * NC + c];             \
-    for (int c = 0; c < NC; c++)                                               \
-      acc->s[0][c] = s0[c], acc->s[1][c] = s1[c], acc->s[2][c] = s2[c], acc->s[3][c] = s3[c]; \
+      for (int c = 0; c < NC; c++) s[0][c] += q[(size_t)x * NC + c];           \
+    for (int k = 0; k < 4; k++)                                                \
+      for (int c = 0; c < NC; c++) acc->s[k][c] = s[k][c];                     \
     uint32_t f[NC], differ = 0, notmono = 0, below = 0;                        \
     memcpy(f, first, sizeof f);                                                \
     const uint32_t *u = (const uint32_t *)(const void *)q;                     \
