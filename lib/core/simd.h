@@ -22,17 +22,31 @@ typedef float tk_v8f __attribute__((vector_size(32), aligned(4)));
 typedef float tk_v4f __attribute__((vector_size(16), aligned(4)));
 typedef uint32_t tk_v8u __attribute__((vector_size(32), aligned(4)));
 typedef int32_t tk_v8i __attribute__((vector_size(32), aligned(4)));
+typedef float tk_v16f __attribute__((vector_size(64), aligned(4)));
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#define TK_SIMD_VOID(name, params, args)                                       \
+#define TK_SIMD_TARGET_AVX512 "avx512f,avx512bw,avx512vl,avx512dq,prefer-vector-width=512"
+/* Three copies of name##_body: baseline, AVX2, and AVX-512 (level 2; the
+ * compiler's own vectorization at 16 floats, the explicit 8-float vectors
+ * as they are), and the function that calls the one the processor runs. */
+#define TK_SIMD_VOID(name, params, args) TK_SIMD_VOID3(name, name, params, args)
+/* The same with the AVX-512 copy made from a body of its own,
+ * `wide##_body`, written for 16-float vectors; it must do the same
+ * operations on every value as name##_body. */
+#define TK_SIMD_VOID3(name, wide, params, args)                                \
   static void name##_plain params { name##_body args; }                        \
   __attribute__((target("avx2"))) static void name##_avx2 params { name##_body args; } \
+  __attribute__((target(TK_SIMD_TARGET_AVX512))) static void name##_avx512 params { wide##_body args; } \
   static void name params {                                                    \
-    if (tk__simd_avx2()) name##_avx2 args;                                     \
+    const int level = tk__simd_level();                                        \
+    if (level >= 2) name##_avx512 args;                                        \
+    else if (level) name##_avx2 args;                                          \
     else name##_plain args;                                                    \
   }
 #else
 #define TK_SIMD_VOID(name, params, args)                                       \
+  static void name params { name##_body args; }
+#define TK_SIMD_VOID3(name, wide, params, args)                                \
   static void name params { name##_body args; }
 
 #endif

@@ -133,5 +133,9 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
       a->hi = i + 1;
     }
   if (a->lo == dst) a->lo = a->hi = 0;
+  a->uniform2 = a->hi > a->lo;
+  for (int32_t i = a->lo; i < a->hi && a->uniform2; i++)
+    a->uniform2 = a->first[i] == a->first[a->lo] + 2 * (i - a->lo) &&
+                  !memcmp(&a->weight[(size_t)i * taps], &a->weight[(size_t)a->lo * taps], sizeof(float) * taps);
   return TK_OK;
 }

@@ -16,6 +16,8 @@ typedef struct tk__axis {
                      output i are first[i] + t before wrapping */
   int32_t lo, hi; /* outputs lo..hi-1 read first[i] .. first[i] + taps - 1
                      inside the source, so need no index table */
+  int uniform2;    /* outputs lo..hi-1 read first[lo] + 2 (i - lo) onwards with
+                      the weights of output lo, bit for bit (2:1, any kernel) */
 } tk__axis;
 
 tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst,

@@ -139,6 +139,19 @@ TK_HROW(1)
 TK_HROW(2)
 TK_HROW(3)
 
+/* Outputs x0..x1-1 through the index table, as hrow_4 makes them. */
+TK_INLINE void hrow_4_indexed(const float *s, float *d, const tk__axis *ax, int32_t x0, int32_t x1) {
+  const int taps = ax->taps;
+  for (int32_t x = x0; x < x1; x++) {
+    const int32_t *idx = &ax->index[(size_t)x * taps];
+    const float *w = &ax->weight[(size_t)x * taps];
+    float acc[4] = {0, 0, 0, 0};
+    for (int t = 0; t < taps; t++)
+      for (int c = 0; c < 4; c++) acc[c] += w[t] * s[(size_t)idx[t] * 4 + c];
+    for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
+  }
+}
+
 /* RGBA: two outputs per 8-float vector in the contiguous part. */
 TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
   const int taps = ax->taps;
@@ -173,17 +186,51 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
         }
         *(tk_v8f *)(d + (size_t)x * 4) = acc;
       }
-    for (; x < end; x++) {
-      const int32_t *idx = &ax->index[(size_t)x * taps];
-      const float *w = &ax->weight[(size_t)x * taps];
-      float acc[4] = {0, 0, 0, 0};
-      for (int t = 0; t < taps; t++)
-        for (int c = 0; c < 4; c++) acc[c] += w[t] * s[(size_t)idx[t] * 4 + c];
-      for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
-    }
+    hrow_4_indexed(s, d, ax, x, end);
+    x = end;
   }
 }
-TK_SIMD_VOID(hrow_4, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
+
+/* AVX-512: when the inside outputs share their weights and step by two
+ * texels (2:1), four outputs per 16-float vector, the taps' texels picked
+ * from two loads; the same sums in the same order as hrow_4's. */
+TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
+  if (!ax->uniform2) {
+    hrow_4_body(s, d, ax);
+    return;
+  }
+  const int taps = ax->taps;
+  const int32_t lo = ax->lo, hi = ax->hi;
+  hrow_4_indexed(s, d, ax, 0, lo);
+  hrow_4_indexed(s, d, ax, hi, ax->dst);
+  const float *w = &ax->weight[(size_t)lo * taps];
+  const float *base = s + (size_t)ax->first[lo] * 4; /* output x reads base + 8 (x - lo) + 4 t */
+  int32_t x = lo;
+  for (; x + 16 <= hi; x += 16) {
+    tk_v16f acc[4] = {{0}};
+    const float *p = base + (size_t)(x - lo) * 8;
+    for (int t = 0; t < taps; t++) {
+      const float wt = w[t];
+      for (int k = 0; k < 4; k++) {
+        /* outputs x + 4k .. x + 4k + 3: texels 0, 2, 4, 6 from q (texels 0-3
+         * and 3-6 loaded, nothing past the last texel read) */
+        const float *q = p + 4 * t + 32 * k;
+        const tk_v16f a = *(const tk_v16f *)q, b = *(const tk_v16f *)(q + 12);
+        const tk_v16f v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 20, 21, 22, 23, 28, 29, 30, 31);
+        acc[k] += wt * v;
+      }
+    }
+    for (int k = 0; k < 4; k++) *(tk_v16f *)(d + (size_t)(x + 4 * k) * 4) = acc[k];
+  }
+  for (; x < hi; x++) {
+    const float *p = base + (size_t)(x - lo) * 8;
+    float acc[4] = {0, 0, 0, 0};
+    for (int t = 0; t < taps; t++)
+      for (int c = 0; c < 4; c++) acc[c] += w[t] * p[4 * t + c];
+    for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
+  }
+}
+TK_SIMD_VOID3(hrow_4, hrow_4_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
 
 static void hrow_minmax(const float *s, float *d, const tk__axis *ax, int nc, int minmax) {
   const int taps = ax->taps;
@@ -235,8 +282,32 @@ TK_INLINE void vsum_body(const float *const *rows, const float *w, int taps, siz
     d[i] = a;
   }
 }
-TK_SIMD_VOID(vsum, (const float *const *rows, const float *w, int taps, size_t n, float *d),
-             (rows, w, taps, n, d))
+
+/* vsum for AVX-512: 16-float vectors, eight sums at a time. */
+TK_INLINE void vsum_wide_body(const float *const *rows, const float *w, int taps, size_t n, float *d) {
+  size_t i = 0;
+  for (; i + 128 <= n; i += 128) {
+    tk_v16f a[8] = {{0}};
+    for (int t = 0; t < taps; t++) {
+      const float *r = rows[t] + i;
+      const float wt = w[t];
+      for (int k = 0; k < 8; k++) a[k] += wt * *(const tk_v16f *)(r + 16 * k);
+    }
+    for (int k = 0; k < 8; k++) *(tk_v16f *)(d + i + 16 * k) = a[k];
+  }
+  for (; i + 16 <= n; i += 16) {
+    tk_v16f a = {0};
+    for (int t = 0; t < taps; t++) a += w[t] * *(const tk_v16f *)(rows[t] + i);
+    *(tk_v16f *)(d + i) = a;
+  }
+  for (; i < n; i++) {
+    float a = 0;
+    for (int t = 0; t < taps; t++) a += w[t] * rows[t][i];
+    d[i] = a;
+  }
+}
+TK_SIMD_VOID3(vsum, vsum_wide, (const float *const *rows, const float *w, int taps, size_t n, float *d),
+              (rows, w, taps, n, d))
 
 /* Two vertical sums at once (two output rows whose windows overlap): each
  * chunk of the shared rows comes from the second-level cache once for both;
@@ -280,10 +351,40 @@ TK_INLINE void vsum2_body(const float *const *ra, const float *wa, int na, const
     da[i] = a, db[i] = b;
   }
 }
-TK_SIMD_VOID(vsum2,
-             (const float *const *ra, const float *wa, int na, const float *const *rb, const float *wb, int nb,
-              size_t n, float *da, float *db),
-             (ra, wa, na, rb, wb, nb, n, da, db))
+
+/* vsum2 for AVX-512: 16-float vectors, four sums per row at a time. */
+TK_INLINE void vsum2_wide_body(const float *const *ra, const float *wa, int na, const float *const *rb,
+                               const float *wb, int nb, size_t n, float *da, float *db) {
+  size_t i = 0;
+  for (; i + 64 <= n; i += 64) {
+    tk_v16f a[4] = {{0}}, b[4] = {{0}};
+    for (int t = 0; t < na; t++) {
+      const float *r = ra[t] + i;
+      for (int k = 0; k < 4; k++) a[k] += wa[t] * *(const tk_v16f *)(r + 16 * k);
+    }
+    for (int t = 0; t < nb; t++) {
+      const float *r = rb[t] + i;
+      for (int k = 0; k < 4; k++) b[k] += wb[t] * *(const tk_v16f *)(r + 16 * k);
+    }
+    for (int k = 0; k < 4; k++) *(tk_v16f *)(da + i + 16 * k) = a[k], *(tk_v16f *)(db + i + 16 * k) = b[k];
+  }
+  for (; i + 16 <= n; i += 16) {
+    tk_v16f a = {0}, b = {0};
+    for (int t = 0; t < na; t++) a += wa[t] * *(const tk_v16f *)(ra[t] + i);
+    for (int t = 0; t < nb; t++) b += wb[t] * *(const tk_v16f *)(rb[t] + i);
+    *(tk_v16f *)(da + i) = a, *(tk_v16f *)(db + i) = b;
+  }
+  for (; i < n; i++) {
+    float a = 0, b = 0;
+    for (int t = 0; t < na; t++) a += wa[t] * ra[t][i];
+    for (int t = 0; t < nb; t++) b += wb[t] * rb[t][i];
+    da[i] = a, db[i] = b;
+  }
+}
+TK_SIMD_VOID3(vsum2, vsum2_wide,
+              (const float *const *ra, const float *wa, int na, const float *const *rb, const float *wb, int nb,
+               size_t n, float *da, float *db),
+              (ra, wa, na, rb, wb, nb, n, da, db))
 
 static void vrow(const float *const *rows, const float *w, int taps, size_t n, float *d, int minmax) {
   if (!taps) {

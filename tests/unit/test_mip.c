@@ -509,12 +509,16 @@ TEST(same_bytes_with_and_without_simd) {
   SKIP_UNLESS(have, "this processor or build has no AVX2 loops");
   const int nc_list[] = {1, 3, 4};
   const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F16, TK_FORMAT_F32};
+  /* an odd width (polyphase rows) and an even one (2:1 rows, the wide
+   * horizontal pass) */
+  const int32_t widths[2] = {157, 264};
+  for (int si = 0; si < 2; si++)
   for (int fi = 0; fi < 4; fi++)
     for (int ci = 0; ci < 3; ci++) {
       int nc = nc_list[ci];
       tk_alpha al = nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
-      tk_image img = make(157, 66, nc, formats[fi], formats[fi] <= TK_FORMAT_U16 ? TK_COLOR_SRGB : TK_COLOR_LINEAR, al);
-      size_t n = (size_t)157 * 66 * nc;
+      tk_image img = make(widths[si], 66, nc, formats[fi], formats[fi] <= TK_FORMAT_U16 ? TK_COLOR_SRGB : TK_COLOR_LINEAR, al);
+      size_t n = (size_t)widths[si] * 66 * nc;
       for (size_t i = 0; i < n; i++) {
         uint32_t h = (uint32_t)(i * 2654435761u);
         float v = (float)(h >> 8) / 16777216.0f * 1.4f - 0.2f; /* a little outside [0, 1] */
