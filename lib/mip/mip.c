@@ -107,7 +107,7 @@ static int thread_count(const tk_ctx *ctx, int64_t work) {
  * Outputs lo..hi-1 read their taps contiguously; the others through the
  * (wrapped) index table. Every output is 0 + w[0] p[0] + w[1] p[1] + ...
  * in tap order, whichever path makes it. */
-#define TK_HROW(NC)                                                            \
+#define TK_HROW_BODY(NC)                                                       \
   TK_INLINE void hrow_##NC##_body(const float *s, float *d, const tk__axis *ax) { \
     const int taps = ax->taps;                                                 \
     int32_t x = 0;                                                             \
@@ -133,11 +133,13 @@ static int thread_count(const tk_ctx *ctx, int64_t work) {
         }                                                                      \
       }                                                                        \
     }                                                                          \
-  }                                                                            \
+  }
+#define TK_HROW(NC)                                                            \
+  TK_HROW_BODY(NC)                                                             \
   TK_SIMD_VOID(hrow_##NC, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
 TK_HROW(1)
 TK_HROW(2)
-TK_HROW(3)
+TK_HROW_BODY(3)
 
 /* Outputs x0..x1-1 through the index table, as hrow_4 makes them. */
 TK_INLINE void hrow_4_indexed(const float *s, float *d, const tk__axis *ax, int32_t x0, int32_t x1) {
@@ -191,6 +193,35 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
   }
 }
 
+/* n outputs of 4 channels that share their weights w and step by two
+ * texels: output j = 0 + w[0] p[8j] + w[1] p[8j + 4] + ... (per channel),
+ * four outputs per 16-float vector, the taps' texels picked from two loads
+ * (nothing past the last texel read). */
+TK_INLINE void hrow_4_uniform(const float *p, const float *w, int taps, float *d, int32_t n) {
+  int32_t x = 0;
+  for (; x + 16 <= n; x += 16) {
+    tk_v16f acc[4] = {{0}};
+    const float *px = p + (size_t)x * 8;
+    for (int t = 0; t < taps; t++) {
+      const float wt = w[t];
+      for (int k = 0; k < 4; k++) { /* outputs x + 4k ..: texels 0, 2, 4, 6 of q */
+        const float *q = px + 4 * t + 32 * k;
+        const tk_v16f a = *(const tk_v16f *)q, b = *(const tk_v16f *)(q + 12);
+        const tk_v16f v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 20, 21, 22, 23, 28, 29, 30, 31);
+        acc[k] += wt * v;
+      }
+    }
+    for (int k = 0; k < 4; k++) *(tk_v16f *)(d + (size_t)(x + 4 * k) * 4) = acc[k];
+  }
+  for (; x < n; x++) {
+    const float *q = p + (size_t)x * 8;
+    float acc[4] = {0, 0, 0, 0};
+    for (int t = 0; t < taps; t++)
+      for (int c = 0; c < 4; c++) acc[c] += w[t] * q[4 * t + c];
+    for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
+  }
+}
+
 /* AVX-512: when the inside outputs share their weights and step by two
  * texels (2:1), four outputs per 16-float vector, the taps' texels picked
  * from two loads; the same sums in the same order as hrow_4's. */
@@ -203,34 +234,48 @@ TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
   const int32_t lo = ax->lo, hi = ax->hi;
   hrow_4_indexed(s, d, ax, 0, lo);
   hrow_4_indexed(s, d, ax, hi, ax->dst);
-  const float *w = &ax->weight[(size_t)lo * taps];
-  const float *base = s + (size_t)ax->first[lo] * 4; /* output x reads base + 8 (x - lo) + 4 t */
-  int32_t x = lo;
-  for (; x + 16 <= hi; x += 16) {
-    tk_v16f acc[4] = {{0}};
-    const float *p = base + (size_t)(x - lo) * 8;
-    for (int t = 0; t < taps; t++) {
-      const float wt = w[t];
-      for (int k = 0; k < 4; k++) {
-        /* outputs x + 4k .. x + 4k + 3: texels 0, 2, 4, 6 from q (texels 0-3
-         * and 3-6 loaded, nothing past the last texel read) */
-        const float *q = p + 4 * t + 32 * k;
-        const tk_v16f a = *(const tk_v16f *)q, b = *(const tk_v16f *)(q + 12);
-        const tk_v16f v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 20, 21, 22, 23, 28, 29, 30, 31);
-        acc[k] += wt * v;
-      }
-    }
-    for (int k = 0; k < 4; k++) *(tk_v16f *)(d + (size_t)(x + 4 * k) * 4) = acc[k];
-  }
-  for (; x < hi; x++) {
-    const float *p = base + (size_t)(x - lo) * 8;
-    float acc[4] = {0, 0, 0, 0};
-    for (int t = 0; t < taps; t++)
-      for (int c = 0; c < 4; c++) acc[c] += w[t] * p[4 * t + c];
-    for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
-  }
+  hrow_4_uniform(s + (size_t)ax->first[lo] * 4, &ax->weight[(size_t)lo * taps], taps, d + (size_t)lo * 4, hi - lo);
 }
 TK_SIMD_VOID3(hrow_4, hrow_4_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
+
+/* RGB on AVX-512, when the inside outputs share their weights: pieces of
+ * the row widened to four channels (the fourth 0), hrow_4_uniform, and the
+ * three channels kept; the same sums as hrow_3's. */
+TK_INLINE void hrow_3_wide_body(const float *s, float *d, const tk__axis *ax) {
+  enum { OUT = 128 }; /* outputs a piece */
+  const int taps = ax->taps;
+  if (!ax->uniform2 || taps > 64) {
+    hrow_3_body(s, d, ax);
+    return;
+  }
+  const int32_t lo = ax->lo, hi = ax->hi;
+  tk__axis edges = *ax; /* the outputs outside lo..hi through hrow_3's index-table passes */
+  edges.lo = edges.hi = 0;
+  const int32_t dst = ax->dst;
+  edges.dst = lo;
+  hrow_3_body(s, d, &edges);
+  float wide[(2 * OUT + 64) * 4], out[OUT * 4];
+  const float *w = &ax->weight[(size_t)lo * taps];
+  for (int32_t x0 = lo; x0 < hi; x0 += OUT) {
+    const int32_t m = hi - x0 < OUT ? hi - x0 : OUT;
+    const float *src = s + (size_t)(ax->first[lo] + 2 * (x0 - lo)) * 3;
+    const int32_t texels = 2 * (m - 1) + taps; /* read by the piece */
+    for (int32_t i = 0; i < texels; i++)
+      wide[4 * i] = src[3 * i], wide[4 * i + 1] = src[3 * i + 1], wide[4 * i + 2] = src[3 * i + 2], wide[4 * i + 3] = 0;
+    hrow_4_uniform(wide, w, taps, out, m);
+    float *dx = d + (size_t)x0 * 3;
+    for (int32_t i = 0; i < m; i++) dx[3 * i] = out[4 * i], dx[3 * i + 1] = out[4 * i + 1], dx[3 * i + 2] = out[4 * i + 2];
+  }
+  for (int32_t x = hi; x < dst; x++) { /* the right edge, as hrow_3's last pass */
+    const int32_t *idx = &ax->index[(size_t)x * taps];
+    const float *wx = &ax->weight[(size_t)x * taps];
+    float acc[3] = {0, 0, 0};
+    for (int t = 0; t < taps; t++)
+      for (int c = 0; c < 3; c++) acc[c] += wx[t] * s[(size_t)idx[t] * 3 + c];
+    for (int c = 0; c < 3; c++) d[(size_t)x * 3 + c] = acc[c];
+  }
+}
+TK_SIMD_VOID3(hrow_3, hrow_3_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
 
 static void hrow_minmax(const float *s, float *d, const tk__axis *ax, int nc, int minmax) {
   const int taps = ax->taps;
@@ -415,9 +460,27 @@ static void renormalize_row(float *p, int32_t n, int nc) {
  * that it is vectorized. */
 TK_INLINE void clamp_values_body(float *p, size_t nv, int nc, const float *lo, const float *hi) {
   size_t i = 0;
+  int same = 1; /* one bound for every channel (no alpha): a flat loop */
+  for (int c = 1; c < nc; c++) same &= lo[c] == lo[0] && hi[c] == hi[0];
+  if (same) {
+    const float l = lo[0], h = hi[0];
+    for (; i < nv; i++) {
+      float v = p[i];
+      v = v < l ? l : v;
+      p[i] = v > h ? h : v;
+    }
+    return;
+  }
   if (nc == 4) { /* the common case, pattern known */
     for (; i + 4 <= nv; i += 4)
       for (int c = 0; c < 4; c++) {
+        float v = p[i + c];
+        v = v < lo[c] ? lo[c] : v;
+        p[i + c] = v > hi[c] ? hi[c] : v;
+      }
+  } else if (nc == 2) {
+    for (; i + 2 <= nv; i += 2)
+      for (int c = 0; c < 2; c++) {
         float v = p[i + c];
         v = v < lo[c] ? lo[c] : v;
         p[i + c] = v > hi[c] ? hi[c] : v;
@@ -618,6 +681,17 @@ TK_INLINE void hbox2_4_body(const float *s, float *d, int32_t n, float w0, float
 }
 TK_SIMD_VOID(hbox2_4, (const float *s, float *d, int32_t n, float w0, float w1), (s, d, n, w0, w1))
 
+/* RGB: the same sums as hbox2_n's, a loop the compiler vectorizes. */
+TK_INLINE void hbox2_3_body(const float *restrict s, float *restrict d, int32_t n, float w0, float w1) {
+  for (int32_t x = 0; x < n; x++) {
+    float a = 0, b = 0, c = 0;
+    a += w0 * s[6 * x], b += w0 * s[6 * x + 1], c += w0 * s[6 * x + 2];
+    a += w1 * s[6 * x + 3], b += w1 * s[6 * x + 4], c += w1 * s[6 * x + 5];
+    d[3 * x] = a, d[3 * x + 1] = b, d[3 * x + 2] = c;
+  }
+}
+TK_SIMD_VOID(hbox2_3, (const float *restrict s, float *restrict d, int32_t n, float w0, float w1), (s, d, n, w0, w1))
+
 /* The same for 1 to 3 channels: hrow_NC's arithmetic on contiguous taps. */
 static void hbox2_n(const float *s, float *d, int32_t n, int nc, float w0, float w1) {
   for (int32_t x = 0; x < n; x++)
@@ -631,6 +705,7 @@ static void hbox2_n(const float *s, float *d, int32_t n, int nc, float w0, float
 
 static void hbox2(const float *s, float *d, int32_t n, int nc) {
   if (nc == 4) hbox2_4(s, d, n, 0.5f, 0.5f);
+  else if (nc == 3) hbox2_3(s, d, n, 0.5f, 0.5f);
   else hbox2_n(s, d, n, nc, 0.5f, 0.5f);
 }
 
