@@ -11,11 +11,12 @@
 #include <time.h>
 #include <unistd.h>
 
-static double now(void) {
+double cli_now(void) {
   struct timespec t;
   clock_gettime(CLOCK_MONOTONIC, &t);
   return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
+#define now cli_now
 
 static void clear_line(cli *c) {
   if (c->line_shown) {

@@ -63,6 +63,8 @@ void cli_error(cli *c, const char *file, const char *fmt, ...) TK_PRINTF(3, 4);
 void cli_task(cli *c, const char *name, int index, int count);
 /* Names the step of the current task ("reading", "filtering", "writing"). */
 void cli_phase(cli *c, const char *phase);
+/* Seconds on a monotonic clock (for the timings tools report). */
+double cli_now(void);
 /* Clears the progress line. */
 void cli_done(cli *c);
 /* Parses u8, u16, f16 or f32 for option opt, or exits with a usage error. */

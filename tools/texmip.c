@@ -112,7 +112,10 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   }
   tk_image img;
   cli_phase(c, "reading");
+  double t[4]; /* started, read, filtered, written */
+  t[0] = cli_now();
   if (tk_image_read(&c->ctx, in, &img)) return 1;
+  t[1] = cli_now();
   tk_mip_opts mo = o->mip;
   tk_format want = o->format;
   const char *ext = strrchr(out, '.');
@@ -144,6 +147,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     tk_image_free(&c->ctx, &img);
     return 1;
   }
+  t[2] = cli_now();
   cli_phase(c, "writing");
   if (has_pattern(out)) {
     for (int k = 0; k < ch.num_levels && !rc; k++) {
@@ -162,17 +166,20 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
+  t[3] = cli_now();
   if (!rc && !c->quiet) {
     const tk_image *l0 = &ch.levels[0];
     const tk_mip_info *i = &ch.info;
     if (o->json)
       printf("{\"input\":\"%s\",\"output\":\"%s\",\"width\":%d,\"height\":%d,\"channels\":%d,"
              "\"format\":\"%s\",\"colorspace\":\"%s\",\"levels\":%d,\"filter\":\"%s\",\"constant\":%s,"
-             "\"opaque\":%s,\"monochrome\":%s,\"nonfinite\":%lld,\"average\":[%g,%g,%g,%g]}\n",
+             "\"opaque\":%s,\"monochrome\":%s,\"nonfinite\":%lld,\"average\":[%g,%g,%g,%g],"
+             "\"seconds\":{\"read\":%.3f,\"filter\":%.3f,\"write\":%.3f}}\n",
              in, out, l0->width, l0->height, l0->channels, tk_format_name(l0->format),
              tk_colorspace_name(l0->colorspace), ch.num_levels, tk_mip_filter_name(mo.filter),
              i->constant ? "true" : "false", i->opaque ? "true" : "false", i->monochrome ? "true" : "false",
-             (long long)i->nonfinite, i->average[0], i->average[1], i->average[2], i->average[3]);
+             (long long)i->nonfinite, i->average[0], i->average[1], i->average[2], i->average[3], t[1] - t[0],
+             t[2] - t[1], t[3] - t[2]);
     else
       printf("%s: %dx%d %s %s, %d levels (%s%s%s) -> %s\n", in, l0->width, l0->height,
              tk_format_name(l0->format), tk_colorspace_name(l0->colorspace), ch.num_levels,

@@ -58,6 +58,8 @@ expect 0 -- "$tool" --data "$data/height.png" -o "$tmp/h_%d.png" --contact-sheet
 [ -s "$tmp/sheet.png" ] && ok || fail "no contact sheet"
 expect 0 -- "$tool" --json --normal-map "$data/checker.png" -o "$tmp/n.tx"
 python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["levels"]==8 and d["colorspace"]=="data"' "$out" && ok || fail "--json: $out"
+# the wall time of each stage, for pipeline scripts
+python3 -c 'import json,sys; s=json.loads(sys.argv[1])["seconds"]; assert sorted(s)==["filter","read","write"] and all(0 <= v < 60 for v in s.values())' "$out" && ok || fail "--json seconds: $out"
 # -u: the second run skips; other options or a newer input do not
 expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"
 expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "up to date"
