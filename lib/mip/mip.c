@@ -793,21 +793,140 @@ static void box2_rows(const level_job *j, int32_t y0, int32_t y1, int32_t own0, 
   }
 }
 
+/* The rows a thread holds of a level's source: decoded rows in slots
+ * (96 bytes more than a row apart: rows a power of two apart would fall in
+ * the same first-level cache sets and evict each other), which row each
+ * slot holds, and where that row's values are (the slot, or the source
+ * itself when it is already in the working form). */
+typedef struct row_ring {
+  float *buf;
+  size_t stride;
+  int n;
+  int32_t *tag;
+  const float **ptr;
+} row_ring;
+
+/* Slots for the windows of two consecutive output rows of axis ay (one
+ * window when they lie further apart than a window). */
+static int ring_slots(const tk__axis *ay) {
+  int spread = 0;
+  for (int32_t y = 0; y + 1 < ay->dst; y++)
+    if (ay->first[y + 1] - ay->first[y] > spread) spread = ay->first[y + 1] - ay->first[y];
+  if (spread > ay->taps) spread = 0;
+  return ay->taps + spread;
+}
+
+static int ring_init(const tk_ctx *ctx, row_ring *rg, int n, size_t row_n) {
+  rg->n = n, rg->stride = row_n + 24;
+  rg->buf = tk_alloc(ctx, sizeof(float) * rg->stride * (size_t)n);
+  rg->tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)n);
+  rg->ptr = tk_alloc(ctx, sizeof(float *) * (size_t)n);
+  if (!rg->buf || !rg->tag || !rg->ptr) return 0;
+  for (int i = 0; i < n; i++) rg->tag[i] = -1;
+  return 1;
+}
+
+static void ring_free(const tk_ctx *ctx, row_ring *rg) {
+  tk_free(ctx, rg->buf);
+  tk_free(ctx, rg->tag);
+  tk_free(ctx, rg->ptr);
+}
+
+/* Slot of the window position u (unwrapped row index). */
+static int ring_slot(const row_ring *rg, int64_t u) { return (int)(((u % rg->n) + rg->n) % rg->n); }
+
+/* Source row r of job j at window position u, in the working form: read in
+ * place (working float sources, and float inputs already in that form
+ * unless a row needs fixing) or decoded into its slot once; its statistics
+ * recorded when the thread owns it. */
+static const float *ring_fetch(const level_job *j, row_ring *rg, int64_t u, int32_t r, int32_t own0, int32_t own1,
+                               float *scratch) {
+  if (!j->decode) return tk_image_row(j->src, r);
+  const int slot = ring_slot(rg, u);
+  if (rg->tag[slot] == r) return rg->ptr[slot];
+  const int32_t sw = j->src->width;
+  const size_t srow_n = (size_t)sw * j->src->channels;
+  const float *in_place = NULL;
+  if (tk__conv_is_copy(j->decode) && !j->normal_decode && j->src->format == TK_FORMAT_F32) {
+    int64_t bad = 0;
+    count_nonfinite(tk_image_row(j->src, r), srow_n, &bad);
+    if (!bad) in_place = tk_image_row(j->src, r);
+  }
+  float *buf = rg->buf + (size_t)slot * rg->stride;
+  if (in_place) {
+    if (j->stats && r >= own0 && r < own1 && !j->stats[r].done) {
+      stats_acc acc;
+      memset(&acc, 0, sizeof acc);
+      stats_add(j, in_place, sw, &acc);
+      stats_finish(j, &acc, &j->stats[r]);
+    }
+  } else {
+    tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
+    after_decode(j, buf, r, r >= own0 && r < own1, 1);
+  }
+  rg->tag[slot] = r;
+  rg->ptr[slot] = in_place ? in_place : buf;
+  return rg->ptr[slot];
+}
+
+/* The window of output row y: its rows (through the ring) and weights, the
+ * taps of weight 0 left out. Returns how many. */
+static int gather(const level_job *j, row_ring *rg, int32_t y, int32_t own0, int32_t own1, const float **rows,
+                  float *w, float *scratch) {
+  const tk__axis *ay = j->ay;
+  const int32_t *idx = &ay->index[(size_t)y * ay->taps];
+  const float *wt = &ay->weight[(size_t)y * ay->taps];
+  int used = 0;
+  for (int t = 0; t < ay->taps; t++) {
+    if (wt[t] == 0) continue;
+    rows[used] = ring_fetch(j, rg, (int64_t)ay->first[y] + t, idx[t], own0, own1, scratch);
+    w[used++] = wt[t];
+  }
+  return used;
+}
+
+/* One output row from its gathered window: the vertical pass (unless
+ * have_v: vout already holds it, or drow when the rows keep their width),
+ * then the horizontal pass into drow. */
+static void filter_gathered(const level_job *j, const float *const *rows, const float *w, int used, float *vout,
+                            float *drow, int have_v) {
+  const tk__axis *ax = j->ax, *ay = j->ay;
+  const int nc = j->src->channels;
+  const int hfilter = ax->src != ax->dst, vfilter = ay->src != ay->dst;
+  if (!hfilter) {
+    if (!have_v) vrow(rows, w, used, (size_t)ax->dst * nc, drow, j->minmax);
+    return;
+  }
+  const float *hs = rows[0];
+  if (vfilter) {
+    if (!have_v) vrow(rows, w, used, (size_t)ax->src * nc, vout, j->minmax);
+    hs = vout;
+  }
+  if (j->minmax) hrow_minmax(hs, drow, ax, nc, j->minmax);
+  else if (nc == 1) hrow_1(hs, drow, ax);
+  else if (nc == 2) hrow_2(hs, drow, ax);
+  else if (nc == 3) hrow_3(hs, drow, ax);
+  else hrow_4(hs, drow, ax);
+}
+
+/* The source rows whose statistics a thread that makes output rows y0..y1-1
+ * records. */
+static void owned_source_rows(const level_job *j, int32_t y0, int32_t y1, int32_t *own0, int32_t *own1) {
+  const int32_t sh = j->src->height, dh = j->dst->height;
+  *own0 = (int32_t)((int64_t)y0 * sh / dh), *own1 = (int32_t)((int64_t)y1 * sh / dh);
+}
+
 static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
   const int nc = j->src->channels;
   const tk__axis *ax = j->ax, *ay = j->ay;
-  const int32_t sw = j->src->width, sh = j->src->height, dh = j->dst->height;
+  const int32_t sw = j->src->width, dh = j->dst->height;
   const size_t srow_n = (size_t)sw * nc, drow_n = (size_t)j->dst->width * nc;
   const int taps = ay->taps;
-  /* the ring holds the windows of two consecutive output rows */
-  int spread = 0;
+  int spread = 0; /* windows further apart than a window: one row at a time */
   for (int32_t y = 0; y + 1 < dh; y++)
     if (ay->first[y + 1] - ay->first[y] > spread) spread = ay->first[y + 1] - ay->first[y];
-  if (spread > taps) spread = -1; /* windows that far apart: one row at a time */
-  const int ring = taps + (spread > 0 ? spread : 0);
-  const int hfilter = ax->src != ax->dst;
+  const int hfilter = ax->src != ax->dst, vfilter = ay->src != ay->dst;
   const int box2 = j->decode && !j->minmax && is_box2(ax) && is_box2(ay);
-  const int copy = j->decode && tk__conv_is_copy(j->decode) && !j->normal_decode && j->src->format == TK_FORMAT_F32;
   int failed = 0;
   if (j->dst2 && !box2) return TK_ERR_INTERNAL; /* the caller checks the conditions */
   const int fused = box2 && j->dst2; /* bands of the second level's rows */
@@ -823,99 +942,39 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
 #endif
     int32_t y0 = (int32_t)((int64_t)bands_of * tid / nt), y1 = (int32_t)((int64_t)bands_of * (tid + 1) / nt);
     if (fused) y0 *= 2, y1 *= 2;
-    /* the source rows whose statistics this thread records */
-    const int32_t own0 = (int32_t)((int64_t)y0 * sh / dh), own1 = (int32_t)((int64_t)y1 * sh / dh);
-    /* per thread: the ring of decoded rows, the vertical result, scratch */
-    /* ring rows 96 bytes more than a row apart: rows a power of two apart
-     * would fall in the same first-level cache sets and evict each other */
-    const size_t ring_stride = srow_n + 24;
-    size_t need = (j->decode ? (size_t)ring * ring_stride : 0) + (hfilter ? 2 * srow_n + 24 : 0) + drow_n +
-                  (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
+    int32_t own0, own1;
+    owned_source_rows(j, y0, y1, &own0, &own1);
+    /* per thread: the ring of decoded rows, the vertical results, scratch */
+    size_t need = (hfilter ? 2 * srow_n + 24 : 0) + drow_n + (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
     if (box2 && need < box2_floats(sw, j->dst->width)) need = box2_floats(sw, j->dst->width);
     float *mem = tk_alloc(ctx, need * sizeof(float));
     const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)taps * 2);
-    int32_t *tag = tk_alloc(ctx, sizeof(int32_t) * (size_t)ring);
     float *wused = tk_alloc(ctx, sizeof(float) * (size_t)taps * 2);
-    const float **ptr = tk_alloc(ctx, sizeof(float *) * (size_t)ring); /* what each slot holds */
-    if (!mem || !rows || !tag || !wused || !ptr) {
+    row_ring rg = {0};
+    if (!mem || !rows || !wused || (j->decode && !box2 && !ring_init(ctx, &rg, ring_slots(ay), srow_n))) {
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif
       failed = 1;
     } else {
-      float *ringbuf = mem, *vtmp = ringbuf + (j->decode ? (size_t)ring * ring_stride : 0);
-      float *vtmp2 = vtmp + (hfilter ? srow_n + 24 : 0), *scratch = vtmp2 + (hfilter ? srow_n : 0);
-      for (int i = 0; i < ring; i++) tag[i] = -1;
+      float *vtmp = mem, *vtmp2 = vtmp + (hfilter ? srow_n + 24 : 0), *scratch = vtmp2 + (hfilter ? srow_n : 0);
       if (box2) box2_rows(j, y0, y1, own0, own1, mem);
       for (int32_t y = box2 ? y1 : y0; y < y1;) {
         /* two output rows at a time: each vertical window read once from
          * the ring for both (their rows overlap), the same sums per row */
-        const int pair = !j->minmax && spread >= 0 && y + 1 < y1;
+        const int pair = !j->minmax && spread <= taps && y + 1 < y1;
         const int nrow = pair ? 2 : 1;
         int used[2];
         const float **rw[2] = {rows, rows + taps};
         float *wu[2] = {wused, wused + taps};
-        for (int k = 0; k < nrow; k++) {
-          const int32_t yy = y + k;
-          const int32_t *idx = &ay->index[(size_t)yy * taps];
-          const float *wt = &ay->weight[(size_t)yy * taps];
-          used[k] = 0;
-          for (int t = 0; t < taps; t++) {
-            if (wt[t] == 0) continue; /* the taps of nonzero weight */
-            int32_t r = idx[t];
-            const float *row;
-            if (!j->decode) {
-              row = tk_image_row(j->src, r);
-            } else {
-              int64_t u = (int64_t)ay->first[yy] + t;
-              int slot = (int)(((u % ring) + ring) % ring);
-              float *buf = ringbuf + (size_t)slot * ring_stride;
-              if (tag[slot] != r) {
-                const float *in_place = NULL;
-                if (copy) { /* float in the working form: read in place unless it needs fixing */
-                  int64_t bad = 0;
-                  count_nonfinite(tk_image_row(j->src, r), srow_n, &bad);
-                  if (!bad) in_place = tk_image_row(j->src, r);
-                }
-                if (in_place) {
-                  if (j->stats && r >= own0 && r < own1 && !j->stats[r].done) {
-                    stats_acc acc;
-                    memset(&acc, 0, sizeof acc);
-                    stats_add(j, in_place, sw, &acc);
-                    stats_finish(j, &acc, &j->stats[r]);
-                  }
-                } else {
-                  tk__conv_row(j->decode, tk_image_row(j->src, r), buf, (size_t)sw, scratch);
-                  after_decode(j, buf, r, r >= own0 && r < own1, 1);
-                }
-                tag[slot] = r;
-                ptr[slot] = in_place ? in_place : buf;
-              }
-              row = ptr[slot];
-            }
-            rw[k][used[k]] = row, wu[k][used[k]++] = wt[t];
-          }
-        }
+        for (int k = 0; k < nrow; k++) used[k] = gather(j, &rg, y + k, own0, own1, rw[k], wu[k], scratch);
         float *drow[2] = {tk_image_row(j->dst, y), pair ? tk_image_row(j->dst, y + 1) : NULL};
         float *vout[2] = {hfilter ? vtmp : drow[0], hfilter ? vtmp2 : drow[1]};
-        const size_t vn = hfilter ? srow_n : drow_n;
-        const int vfilter = ay->src != ay->dst;
-        if (pair && vfilter) vsum2(rw[0], wu[0], used[0], rw[1], wu[1], used[1], vn, vout[0], vout[1]);
+        const int have_v = pair && vfilter;
+        if (have_v)
+          vsum2(rw[0], wu[0], used[0], rw[1], wu[1], used[1], hfilter ? srow_n : drow_n, vout[0], vout[1]);
         for (int k = 0; k < nrow; k++) {
-          const float *hs = rw[k][0];
-          if (!hfilter) {
-            if (!(pair && vfilter)) vrow(rw[k], wu[k], used[k], drow_n, drow[k], j->minmax);
-          } else {
-            if (vfilter) {
-              if (!(pair && vfilter)) vrow(rw[k], wu[k], used[k], srow_n, vout[k], j->minmax);
-              hs = vout[k];
-            }
-            if (j->minmax) hrow_minmax(hs, drow[k], ax, nc, j->minmax);
-            else if (nc == 1) hrow_1(hs, drow[k], ax);
-            else if (nc == 2) hrow_2(hs, drow[k], ax);
-            else if (nc == 3) hrow_3(hs, drow[k], ax);
-            else hrow_4(hs, drow[k], ax);
-          }
+          filter_gathered(j, rw[k], wu[k], used[k], vout[k], drow[k], have_v);
           finish_row(j, y + k, scratch);
         }
         y += nrow;
@@ -923,10 +982,129 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     }
     tk_free(ctx, mem);
     tk_free(ctx, rows);
-    tk_free(ctx, tag);
     tk_free(ctx, wused);
-    tk_free(ctx, ptr);
+    ring_free(ctx, &rg);
   }
+  return failed ? TK_ERR_NO_MEMORY : TK_OK;
+}
+
+/* What a thread needs to make rows of level A in run_two_levels. */
+typedef struct a_rows {
+  const level_job *ja;
+  level_job plain; /* ja without the encoding: rows another thread encodes */
+  row_ring *r0;    /* A's source rows */
+  int32_t own0, own1, a0, a1; /* the source rows and A rows that are ours */
+  uint8_t *done;   /* A rows encoded */
+  const float **rows;
+  float *w, *vt[2], *scratch;
+} a_rows;
+
+/* Rows r[0..n) of A into dest[0..n): filtered (two at a time when
+ * consecutive, as the one-level engine pairs them), post-processed, and
+ * encoded when ours. */
+static void make_a_rows(a_rows *m, const int32_t *r, float *const *dest, int n) {
+  const level_job *ja = m->ja;
+  const int ta = ja->ay->taps, nc = ja->src->channels;
+  const int hfilter = ja->ax->src != ja->ax->dst, vfilter = ja->ay->src != ja->ay->dst;
+  const size_t vn = (size_t)(hfilter ? ja->ax->src : ja->ax->dst) * nc;
+  for (int i = 0; i < n;) {
+    const int two = !ja->minmax && i + 1 < n && r[i + 1] == r[i] + 1; /* vsum2 has no min/max */
+    const float **rows[2] = {m->rows, m->rows + ta};
+    float *w[2] = {m->w, m->w + ta};
+    int used[2];
+    for (int k = 0; k <= two; k++) used[k] = gather(ja, m->r0, r[i + k], m->own0, m->own1, rows[k], w[k], m->scratch);
+    const int have_v = two && vfilter;
+    if (have_v)
+      vsum2(rows[0], w[0], used[0], rows[1], w[1], used[1], vn, hfilter ? m->vt[0] : dest[i],
+            hfilter ? m->vt[1] : dest[i + 1]);
+    for (int k = 0; k <= two; k++) {
+      const int32_t y = r[i + k];
+      filter_gathered(ja, rows[k], w[k], used[k], m->vt[k], dest[i + k], have_v);
+      const int mine = y >= m->a0 && y < m->a1 && !m->done[y];
+      finish_row_at(mine ? ja : &m->plain, dest[i + k], ja->dst->width, tk_image_row(ja->out, y), m->scratch);
+      if (mine) m->done[y] = 1;
+    }
+    i += 1 + two;
+  }
+}
+
+/* Two levels from one source, streaming: level A (ja: its dst holds only
+ * the size) and from it level B (jb: src is A's size, dst B's working
+ * float). A thread takes a band of B's rows; the rows of A their windows
+ * need are made into a second ring as they are asked for (the rows at a
+ * band's edges by both neighbours), so A is never stored in float. Each row
+ * of A is encoded to ja->out once, by the thread whose share of A's rows
+ * holds it (rows of its share no window of its band asked for are made at
+ * the end). The arithmetic of every row is the one-level engine's. */
+static tk_status run_two_levels(const tk_ctx *ctx, const level_job *ja, const level_job *jb, int threads) {
+  const int nc = ja->src->channels;
+  const int32_t sw = ja->src->width, ha = ja->dst->height, hb = jb->dst->height;
+  const size_t srow_n = (size_t)sw * nc, arow_n = (size_t)ja->dst->width * nc;
+  const int ta = ja->ay->taps, tb = jb->ay->taps;
+  uint8_t *done = tk_alloc(ctx, (size_t)ha);
+  if (!done) return TK_ERR_NO_MEMORY;
+  memset(done, 0, (size_t)ha);
+  int failed = 0;
+  if (threads > hb) threads = hb;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads) if (threads > 1)
+#endif
+  {
+    int tid = 0, nt = 1;
+#ifdef _OPENMP
+    tid = omp_get_thread_num(), nt = omp_get_num_threads();
+#endif
+    const int32_t z0 = (int32_t)((int64_t)hb * tid / nt), z1 = (int32_t)((int64_t)hb * (tid + 1) / nt);
+    a_rows m = {0};
+    m.ja = ja, m.plain = *ja, m.plain.encode = NULL, m.done = done;
+    m.a0 = (int32_t)((int64_t)ha * tid / nt), m.a1 = (int32_t)((int64_t)ha * (tid + 1) / nt);
+    owned_source_rows(ja, m.a0, m.a1, &m.own0, &m.own1);
+    float *mem = tk_alloc(ctx, (3 * srow_n + 2 * arow_n + 72 + (size_t)sw * 8) * sizeof(float));
+    m.rows = tk_alloc(ctx, sizeof(float *) * (size_t)(2 * ta + tb));
+    m.w = tk_alloc(ctx, sizeof(float) * (size_t)(2 * ta + tb));
+    int32_t *miss = tk_alloc(ctx, sizeof(int32_t) * (size_t)tb);
+    float **dest = tk_alloc(ctx, sizeof(float *) * (size_t)tb);
+    row_ring r0 = {0}, ra = {0};
+    m.r0 = &r0;
+    if (!mem || !m.rows || !m.w || !miss || !dest || (ja->decode && !ring_init(ctx, &r0, ring_slots(ja->ay), srow_n)) ||
+        !ring_init(ctx, &ra, ring_slots(jb->ay), arow_n)) {
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+      failed = 1;
+    } else {
+      m.vt[0] = mem, m.vt[1] = mem + srow_n + 24;
+      float *vb = m.vt[1] + srow_n + 24;
+      m.scratch = vb + arow_n + 24;
+      const float **rb = m.rows + 2 * ta;
+      float *wb = m.w + 2 * ta;
+      for (int32_t z = z0; z < z1; z++) {
+        const int32_t *idx = &jb->ay->index[(size_t)z * tb];
+        const float *wt = &jb->ay->weight[(size_t)z * tb];
+        int nm = 0, nb = 0;
+        for (int t = 0; t < tb; t++) {
+          if (wt[t] == 0) continue;
+          const int slot = ring_slot(&ra, (int64_t)jb->ay->first[z] + t);
+          float *buf = ra.buf + (size_t)slot * ra.stride;
+          if (ra.tag[slot] != idx[t]) ra.tag[slot] = miss[nm] = idx[t], dest[nm++] = buf;
+          rb[nb] = buf, wb[nb++] = wt[t];
+        }
+        make_a_rows(&m, miss, dest, nm);
+        filter_gathered(jb, rb, wb, nb, vb, tk_image_row(jb->dst, z), 0);
+        finish_row(jb, z, m.scratch);
+      }
+      for (int32_t r = m.a0; r < m.a1; r++) /* our rows of A no window asked for */
+        if (!done[r]) make_a_rows(&m, &r, &ra.buf, 1);
+    }
+    tk_free(ctx, mem);
+    tk_free(ctx, m.rows);
+    tk_free(ctx, m.w);
+    tk_free(ctx, miss);
+    tk_free(ctx, dest);
+    ring_free(ctx, &r0);
+    ring_free(ctx, &ra);
+  }
+  tk_free(ctx, done);
   return failed ? TK_ERR_NO_MEMORY : TK_OK;
 }
 
@@ -1114,12 +1292,17 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
      * stored in float (a quarter of level 0's texels, four times its bytes) */
     const int fuse = k == 1 && levels > 2 && opts->filter == TK_MIP_BOX && !keep_cov && !opts->from_level0 &&
                      src->width % 4 == 0 && src->height % 4 == 0;
-    if (fuse) {
+    /* any other filter: levels 1 and 2 streamed together, level 1 never
+     * stored in float either */
+    const int stream2 = k == 1 && levels > 2 && !fuse && !keep_cov && !opts->from_level0;
+    if (fuse || stream2) {
+      int32_t lw2, lh2;
+      tk_mip_level_size(src->width, src->height, 2, &lw2, &lh2);
       memset(&next, 0, sizeof next);
       next.width = lw, next.height = lh, next.channels = w.nc, next.format = TK_FORMAT_F32;
-      if ((st = tk__image_alloc(ctx, &next2, lw / 2, lh / 2, w.nc, TK_FORMAT_F32, 0))) goto fail;
+      if ((st = tk__image_alloc(ctx, &next2, lw2, lh2, w.nc, TK_FORMAT_F32, 0))) goto fail;
       next2.colorspace = working.colorspace, next2.alpha = working.alpha;
-      if ((st = tk__image_alloc(ctx, &out->levels[2], lw / 2, lh / 2, like.channels, like.format, 0))) {
+      if ((st = tk__image_alloc(ctx, &out->levels[2], lw2, lh2, like.channels, like.format, 0))) {
         tk_image_free(ctx, &next2);
         goto fail;
       }
@@ -1131,11 +1314,11 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     if ((st = tk__image_alloc(ctx, &out->levels[k], lw, lh, like.channels, like.format, 0))) {
       tk_image_free(ctx, &next);
       tk_image_free(ctx, &next2);
-      if (fuse) tk_image_free(ctx, &out->levels[2]);
+      if (fuse || stream2) tk_image_free(ctx, &out->levels[2]);
       goto fail;
     }
     out->levels[k].colorspace = like.colorspace, out->levels[k].alpha = like.alpha;
-    out->num_levels = fuse ? k + 2 : k + 1;
+    out->num_levels = fuse || stream2 ? k + 2 : k + 1;
     level_job j = j0;
     if (k > 1 && !opts->from_level0) { /* from the working level above, in place */
       j.src = &prev, j.decode = NULL, j.normal_decode = 0, j.fix = 0, j.stats = NULL;
@@ -1152,7 +1335,28 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
       goto fail_next;
     }
     j.ax = &ax, j.ay = &ay;
-    st = run_level(ctx, &j, thread_count(ctx, (int64_t)j.src->width * j.src->height));
+    if (stream2) {
+      tk__axis bx, by;
+      if ((st = tk__axis_make(ctx, &bx, lw, next2.width, opts->filter, opts->wrap_s))) {
+        tk__axis_free(ctx, &ax);
+        tk__axis_free(ctx, &ay);
+        goto fail_next;
+      }
+      if ((st = tk__axis_make(ctx, &by, lh, next2.height, opts->filter, opts->wrap_t))) {
+        tk__axis_free(ctx, &bx);
+        tk__axis_free(ctx, &ax);
+        tk__axis_free(ctx, &ay);
+        goto fail_next;
+      }
+      level_job jb = j;
+      jb.src = &next, jb.decode = NULL, jb.normal_decode = 0, jb.fix = 0, jb.stats = NULL;
+      jb.dst = &next2, jb.out = &out->levels[2], jb.ax = &bx, jb.ay = &by;
+      st = run_two_levels(ctx, &j, &jb, thread_count(ctx, (int64_t)j.src->width * j.src->height));
+      tk__axis_free(ctx, &bx);
+      tk__axis_free(ctx, &by);
+    } else {
+      st = run_level(ctx, &j, thread_count(ctx, (int64_t)j.src->width * j.src->height));
+    }
     tk__axis_free(ctx, &ax);
     tk__axis_free(ctx, &ay);
     if (st) goto fail_next;
@@ -1176,7 +1380,7 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     }
     tk_image_free(ctx, &prev);
     prev = next;
-    if (fuse) prev = next2, k++; /* level 2 made too */
+    if (fuse || stream2) prev = next2, k++; /* level 2 made too */
     if ((st = tk__progress(ctx, (double)k / (levels - 1)))) goto fail;
     continue;
   fail_next:

@@ -502,6 +502,62 @@ TEST(fused_box_matches_general_path) {
   tk_image_free(NULL, &img);
 }
 
+TEST(streamed_levels_match_general_path) {
+  /* levels 1 and 2 of every filter but the fused box are made together,
+   * level 1 never stored in float; level 2 must be the bytes of the general
+   * path: the working form, tk_mip_downsample twice (level 1 clamped as the
+   * chain clamps kernels with negative lobes), encoded. Odd and even sizes,
+   * every wrap, 1 and 2 threads. */
+  const tk_mip_filter filters[] = {TK_MIP_TRIANGLE, TK_MIP_KAISER, TK_MIP_LANCZOS3, TK_MIP_MITCHELL, TK_MIP_MIN,
+                                   TK_MIP_MAX, TK_MIP_BOX};
+  const int32_t sizes[][2] = {{64, 38}, {75, 41}, {130, 66}};
+  for (int si = 0; si < 3; si++)
+    for (int fi = 0; fi < 7; fi++) {
+      const int32_t w = sizes[si][0], h = sizes[si][1];
+      tk_image img = make(w, h, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+      uint8_t *p = img.data;
+      for (int i = 0; i < w * h * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
+      tk_mip_opts o;
+      tk_mip_opts_init(&o);
+      o.filter = filters[fi];
+      o.wrap_s = (tk_wrap)(fi % 3), o.wrap_t = (tk_wrap)((fi + si) % 3);
+      tk_image w0, w1, w2, e2;
+      CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &w0));
+      int32_t lw, lh, lw2, lh2;
+      tk_mip_level_size(w, h, 1, &lw, &lh);
+      tk_mip_level_size(w, h, 2, &lw2, &lh2);
+      CHECK_OK(tk_image_alloc(NULL, &w1, lw, lh, 4, TK_FORMAT_F32));
+      CHECK_OK(tk_image_alloc(NULL, &w2, lw2, lh2, 4, TK_FORMAT_F32));
+      w1.colorspace = w2.colorspace = TK_COLOR_LINEAR, w1.alpha = w2.alpha = TK_ALPHA_PREMULTIPLIED;
+      CHECK_OK(tk_mip_downsample(NULL, &w0, &w1, o.filter, o.wrap_s, o.wrap_t));
+      if (o.filter == TK_MIP_KAISER || o.filter == TK_MIP_LANCZOS3 || o.filter == TK_MIP_MITCHELL)
+        for (int32_t y = 0; y < lh; y++)
+          for (int32_t x = 0; x < lw; x++) {
+            float *q = fpx(&w1, x, y);
+            for (int c = 0; c < 4; c++) q[c] = q[c] < 0 ? 0 : c == 3 && q[c] > 1 ? 1 : q[c];
+          }
+      CHECK_OK(tk_mip_downsample(NULL, &w1, &w2, o.filter, o.wrap_s, o.wrap_t));
+      CHECK_OK(tk_image_convert_new(NULL, &w2, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &e2));
+      for (int threads = 1; threads <= 2; threads++) {
+        tk_ctx ctx;
+        tk_ctx_init(&ctx);
+        ctx.threads = threads;
+        tk_mip_chain ch;
+        CHECK_OK(tk_mip_build(&ctx, &img, &o, &ch));
+        if (memcmp(e2.data, ch.levels[2].data, (size_t)lw2 * lh2 * 4)) {
+          fprintf(stderr, "  %dx%d %s, %d threads: level 2 differs\n", w, h, tk_mip_filter_name(o.filter), threads);
+          CHECK(0);
+        }
+        tk_mip_chain_free(NULL, &ch);
+      }
+      tk_image_free(NULL, &e2);
+      tk_image_free(NULL, &w0);
+      tk_image_free(NULL, &w1);
+      tk_image_free(NULL, &w2);
+      tk_image_free(NULL, &img);
+    }
+}
+
 TEST(same_bytes_with_and_without_simd) {
   int was = tk__simd_set(1);
   int have = tk__simd_avx2();
