@@ -121,24 +121,8 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   const char *ext = strrchr(out, '.');
   /* EXR holds linear light in half or float: 8/16-bit colour goes to half */
   if (!want && ext && !strcmp(ext, ".exr") && img.format <= TK_FORMAT_U16) want = TK_FORMAT_F16;
-  if (want && want != img.format) { /* store the chain as asked */
-    tk_image conv;
-    tk_colorspace cs = mo.colorspace ? mo.colorspace : img.colorspace;
-    if (cs == TK_COLOR_UNKNOWN) cs = img.format <= TK_FORMAT_U16 ? TK_COLOR_SRGB : TK_COLOR_LINEAR;
-    if (mo.data || mo.normal_map) cs = TK_COLOR_DATA;
-    img.colorspace = cs;
-    /* float storage holds linear light; 8/16-bit colour holds sRGB */
-    tk_colorspace to = cs == TK_COLOR_DATA ? cs
-                       : want >= TK_FORMAT_F16 ? (cs == TK_COLOR_SRGB ? TK_COLOR_LINEAR : cs)
-                                                    : (cs == TK_COLOR_LINEAR ? TK_COLOR_SRGB : cs);
-    if (tk_image_convert_new(&c->ctx, &img, want, img.channels, to, img.alpha, &conv)) {
-      tk_image_free(&c->ctx, &img);
-      return 1;
-    }
-    tk_image_free(&c->ctx, &img);
-    img = conv;
-    mo.colorspace = TK_COLOR_UNKNOWN;
-  }
+  mo.format = want; /* the chain stored as asked (from the input itself) */
+  mo.premultiplied = ext && !strcmp(ext, ".exr"); /* as OpenEXR keeps alpha */
   tk_mip_chain ch;
   cli_phase(c, "filtering");
   mo.borrow_level0 = 1; /* level 0 is img itself, freed after writing */

@@ -157,11 +157,15 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     snprintf(avg + n, sizeof avg - n, "%s%.6g", c ? "," : "", v);
   }
   static const char *cs_names[] = {NULL, "Raw", "sRGB", "Linear", "ACEScg"};
+  /* each level as stored: premultiplied half or float (converted unless the
+   * chain holds it so already) */
+  const tk_alpha want_alpha = has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
   tk_image first = {0};
-  if (!r) { /* level 0 as stored: premultiplied half or float */
-    st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE,
-                              &first);
-    if (!st && !plain) tk__pixels_sha1(ctx, &first, sha);
+  const tk_image *level0 = &first;
+  if (!r) {
+    if (l0->format == fmt && l0->alpha == want_alpha) level0 = l0;
+    else st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, want_alpha, &first);
+    if (!st && !plain) tk__pixels_sha1(ctx, level0, sha);
   }
   snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
   snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",
@@ -193,82 +197,86 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   /* every tile of every level */
   for (int32_t k = 0; k < chain->num_levels && !r && !st; k++) {
     tk_image lvl = {0};
-    const tk_image *src = &first;
+    const tk_image *src = level0;
     if (k > 0) {
       const tk_image *l = &chain->levels[k];
-      st = tk_image_convert_new(ctx, l, fmt, nc, l->colorspace, has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE,
-                                &lvl);
-      src = &lvl;
+      src = l;
+      if (l->format != fmt || l->alpha != want_alpha) {
+        st = tk_image_convert_new(ctx, l, fmt, nc, l->colorspace, want_alpha, &lvl);
+        src = &lvl;
+      }
     }
     const size_t stride = tk_image_stride(src);
-    int tx_count = (src->width + tile - 1) / tile, ty_count = (src->height + tile - 1) / tile;
-    tile_job *jobs = tk_calloc(ctx, (size_t)tx_count, sizeof(tile_job));
-    if (!jobs) st = TK_ERR_NO_MEMORY;
+    const int tx_count = (src->width + tile - 1) / tile, ty_count = (src->height + tile - 1) / tile;
+    const int total = tx_count * ty_count;
     int nthreads = 1;
 #ifdef _OPENMP
-    nthreads = max_threads;
-    if (nthreads > tx_count) nthreads = tx_count;
+    nthreads = max_threads < total ? max_threads : total;
 #endif
-    /* a row of tiles at a time: compressed in parallel (a pipeline per
-     * thread, as OpenEXRCore allows), then written in order, so the bytes do
+    /* the level's tiles compressed in parallel (a pipeline per thread, as
+     * OpenEXRCore allows) and written in tile order as each one's turn
+     * comes, while the other threads compress the next ones: the bytes do
      * not depend on the thread count */
-    for (int ty = 0; ty < ty_count && !r && !st; ty++) {
+    exr_result_t lr = r;
 #ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic) num_threads(nthreads) if (nthreads > 1)
+#pragma omp parallel for ordered schedule(dynamic) num_threads(nthreads) if (nthreads > 1 && !r && !st)
 #endif
-      for (int tx = 0; tx < tx_count; tx++) {
-        tile_job *j = &jobs[tx];
-        j->ctx = ctx;
-        exr_chunk_info_t ci;
-        j->r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
-        if (j->r) continue;
-        /* OpenEXRCore 3.1 gives edge tiles of MIP levels >= 1 the full tile
-         * size (a 150-wide level's third tile comes back 64 wide, not 22),
-         * and would encode pixels from beyond the level: clip them here */
-        ci.width = tile < src->width - tx * tile ? tile : src->width - tx * tile;
-        ci.height = tile < src->height - ty * tile ? tile : src->height - ty * tile;
-        ci.unpacked_size = (uint64_t)ci.width * (uint64_t)ci.height * (uint64_t)nc * (uint64_t)elem;
-        exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
-        j->r = exr_encoding_initialize(ex, part, &ci, &enc);
-        if (j->r) continue;
-        const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * tile) * stride + (size_t)(tx * tile) * nc * elem;
-        for (int c = 0; c < enc.channel_count; c++) {
-          int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
-          if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
-          enc.channels[c].encode_from_ptr = base + (size_t)(off < 0 ? 0 : off) * elem;
-          enc.channels[c].user_pixel_stride = nc * elem;
-          enc.channels[c].user_line_stride = (int32_t)stride;
-          enc.channels[c].user_bytes_per_element = (int16_t)elem;
-          enc.channels[c].user_data_type = (uint16_t)ptype;
-        }
-        j->r = exr_encoding_choose_default_routines(ex, part, &enc);
-        if (!j->r && zip && enc.compress_fn) { /* ZIP through libdeflate */
-          int me = 0;
+    for (int i = 0; i < total; i++) {
+      const int tx = i % tx_count, ty = i / tx_count;
+      tile_job job = {ctx, NULL, 0, 0, NULL}, *j = &job;
+      if (r || st) goto write; /* failed before this level */
+      exr_chunk_info_t ci;
+      j->r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
+      if (j->r) goto write;
+      /* OpenEXRCore 3.1 gives edge tiles of MIP levels >= 1 the full tile
+       * size (a 150-wide level's third tile comes back 64 wide, not 22),
+       * and would encode pixels from beyond the level: clip them here */
+      ci.width = tile < src->width - tx * tile ? tile : src->width - tx * tile;
+      ci.height = tile < src->height - ty * tile ? tile : src->height - ty * tile;
+      ci.unpacked_size = (uint64_t)ci.width * (uint64_t)ci.height * (uint64_t)nc * (uint64_t)elem;
+      exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
+      j->r = exr_encoding_initialize(ex, part, &ci, &enc);
+      if (j->r) goto write;
+      const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * tile) * stride + (size_t)(tx * tile) * nc * elem;
+      for (int c = 0; c < enc.channel_count; c++) {
+        int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
+        if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
+        enc.channels[c].encode_from_ptr = base + (size_t)(off < 0 ? 0 : off) * elem;
+        enc.channels[c].user_pixel_stride = nc * elem;
+        enc.channels[c].user_line_stride = (int32_t)stride;
+        enc.channels[c].user_bytes_per_element = (int16_t)elem;
+        enc.channels[c].user_data_type = (uint16_t)ptype;
+      }
+      j->r = exr_encoding_choose_default_routines(ex, part, &enc);
+      if (!j->r && zip && enc.compress_fn) { /* ZIP through libdeflate */
+        int me = 0;
 #ifdef _OPENMP
-          me = omp_get_thread_num();
+        me = omp_get_thread_num();
 #endif
-          j->zip = &zips[me];
-          enc.compress_fn = zip_compress;
-        }
-        if (!j->r) {
-          /* no waiting for the chunk order here: the bytes are kept, and
-           * written in order below, where the order is checked */
-          enc.encoding_user_data = j;
-          enc.yield_until_ready_fn = NULL;
-          enc.write_fn = keep_chunk;
-          j->r = exr_encoding_run(ex, part, &enc);
-        }
-        if (j->zip && enc.compressed_buffer == j->zip->out) enc.compressed_buffer = NULL, enc.compressed_alloc_size = 0;
-        exr_encoding_destroy(ex, &enc);
+        j->zip = &zips[me];
+        enc.compress_fn = zip_compress;
       }
-      for (int tx = 0; tx < tx_count; tx++) {
-        if (!r) r = jobs[tx].r;
-        if (!r) r = exr_write_tile_chunk(ex, part, tx, ty, k, k, jobs[tx].data, jobs[tx].size);
-        tk_free(ctx, jobs[tx].data);
-        memset(&jobs[tx], 0, sizeof jobs[tx]);
+      if (!j->r) {
+        /* no waiting for the chunk order here: the bytes are kept, and
+         * written in order below, where the order is checked */
+        enc.encoding_user_data = j;
+        enc.yield_until_ready_fn = NULL;
+        enc.write_fn = keep_chunk;
+        j->r = exr_encoding_run(ex, part, &enc);
       }
+      if (j->zip && enc.compressed_buffer == j->zip->out) enc.compressed_buffer = NULL, enc.compressed_alloc_size = 0;
+      exr_encoding_destroy(ex, &enc);
+    write:
+#ifdef _OPENMP
+#pragma omp ordered
+#endif
+      {
+        if (!lr) lr = j->r;
+        if (!lr && !r && !st) lr = exr_write_tile_chunk(ex, part, tx, ty, k, k, j->data, j->size);
+      }
+      tk_free(ctx, j->data);
     }
-    tk_free(ctx, jobs);
+    r = lr;
     tk_image_free(ctx, &lvl);
     if (!r && !st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
   }

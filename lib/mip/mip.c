@@ -1235,9 +1235,18 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   w.clamp = !w.data && (opts->filter == TK_MIP_KAISER || opts->filter == TK_MIP_LANCZOS3 ||
                         opts->filter == TK_MIP_MITCHELL);
   w.space = cs == TK_COLOR_SRGB ? TK_COLOR_LINEAR : cs;
-  tk_image like = *src; /* the output storage: the input's, tagged */
+  tk_image like = *src; /* the output storage: the input's (or as asked), tagged */
   like.colorspace = cs;
   if (w.normal) like.colorspace = TK_COLOR_DATA;
+  if (opts->format && opts->format != src->format) {
+    if ((unsigned)opts->format > TK_FORMAT_F32) return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: bad storage format");
+    like.format = opts->format; /* float storage holds linear light, 8/16-bit sRGB */
+    const int fl = like.format == TK_FORMAT_F16 || like.format == TK_FORMAT_F32;
+    if (fl && like.colorspace == TK_COLOR_SRGB) like.colorspace = TK_COLOR_LINEAR;
+    if (!fl && like.colorspace == TK_COLOR_LINEAR) like.colorspace = TK_COLOR_SRGB;
+  }
+  if (opts->premultiplied && w.premul) like.alpha = TK_ALPHA_PREMULTIPLIED;
+  const int as_input = like.format == src->format && like.colorspace == cs && like.alpha == src->alpha;
   tk_image in = *src; /* the input, as the space it is read in */
   in.colorspace = cs;
   tk_image working = *src; /* the form filtered: float, linear, premultiplied */
@@ -1257,10 +1266,11 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   tk_image prev = {0};
   float *row0 = NULL;
   /* level 0: the input itself */
-  if (opts->borrow_level0) {
+  if (opts->borrow_level0 && as_input) {
     out->levels[0] = *src;
     out->level0_borrowed = 1;
-  } else if ((st = tk_image_convert_new(ctx, src, src->format, src->channels, src->colorspace, src->alpha,
+  } else if ((st = tk_image_convert_new(ctx, as_input ? src : &in, like.format, like.channels,
+                                        as_input ? src->colorspace : like.colorspace, like.alpha,
                                         &out->levels[0]))) {
     return st;
   }

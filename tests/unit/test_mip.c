@@ -502,6 +502,53 @@ TEST(fused_box_matches_general_path) {
   tk_image_free(NULL, &img);
 }
 
+TEST(storage_format_and_premultiplied_levels) {
+  /* opts.format / premultiplied: the levels stored as asked, made from the
+   * input itself - half levels are the float levels rounded, level 0
+   * converted (never borrowed), colour in linear light */
+  tk_image img = make(66, 40, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  uint8_t *p = img.data;
+  for (int i = 0; i < 66 * 40 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
+  for (int fi = 0; fi < 2; fi++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = fi ? TK_MIP_LANCZOS3 : TK_MIP_BOX;
+    o.borrow_level0 = 1, o.premultiplied = 1;
+    tk_mip_chain f, h;
+    o.format = TK_FORMAT_F32;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &f));
+    o.format = TK_FORMAT_F16;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &h));
+    CHECK(!f.level0_borrowed && !h.level0_borrowed);
+    CHECK_INT(f.num_levels, h.num_levels);
+    for (int k = 0; k < h.num_levels; k++) {
+      const tk_image *a = &f.levels[k], *b = &h.levels[k];
+      CHECK(b->format == TK_FORMAT_F16 && b->alpha == TK_ALPHA_PREMULTIPLIED && b->colorspace == TK_COLOR_LINEAR);
+      size_t bad = 0, n = (size_t)a->width * a->height * 4;
+      for (size_t i = 0; i < n; i++)
+        bad += tk_float_to_half(((const float *)a->data)[i]) != ((const uint16_t *)b->data)[i];
+      if (bad) fprintf(stderr, "  %s level %d: %zu values differ\n", tk_mip_filter_name(o.filter), k, bad);
+      CHECK_INT(bad, 0);
+    }
+    /* level 1 of the box: the premultiplied linear mean of each 2x2 block */
+    if (!fi) {
+      const float *l1 = f.levels[1].data;
+      float want[4] = {0, 0, 0, 0};
+      for (int dy = 0; dy < 2; dy++)
+        for (int dx = 0; dx < 2; dx++) {
+          const uint8_t *q = p + ((size_t)dy * 66 + dx) * 4;
+          const float a = q[3] / 255.0f;
+          for (int c = 0; c < 3; c++) want[c] += tk_srgb_to_linear(q[c] / 255.0f) * a / 4;
+          want[3] += a / 4;
+        }
+      for (int c = 0; c < 4; c++) CHECK(fabsf(l1[c] - want[c]) < 1e-6f);
+    }
+    tk_mip_chain_free(NULL, &f);
+    tk_mip_chain_free(NULL, &h);
+  }
+  tk_image_free(NULL, &img);
+}
+
 TEST(streamed_levels_match_general_path) {
   /* levels 1 and 2 of every filter but the fused box are made together,
    * level 1 never stored in float; level 2 must be the bytes of the general

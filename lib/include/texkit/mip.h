@@ -70,7 +70,14 @@ typedef struct tk_mip_opts {
                                no accumulated blur); 0: from the level above */
   int fix_nonfinite;        /* 1 (default): NaN and Inf texels become 0 */
   int borrow_level0;        /* 1: levels[0] is src itself (not copied, not
-                               freed), which must outlive the chain */
+                               freed), which must outlive the chain; only
+                               when the storage below is the input's */
+  tk_format format;         /* the levels' storage; 0: the input's. Another
+                               format converts level 0 too, from the input;
+                               half and float hold colour in linear light,
+                               8 and 16 bits in sRGB */
+  int premultiplied;        /* 1: levels with alpha stored premultiplied
+                               (as OpenEXR keeps them); 0: the input's mode */
 } tk_mip_opts;
 
 TK_API void tk_mip_opts_init(tk_mip_opts *opts);
@@ -88,8 +95,10 @@ typedef struct tk_mip_info {
 
 typedef struct tk_mip_chain {
   int32_t num_levels;
-  tk_image levels[TK_MAX_LEVELS]; /* each in the input's format, channels,
-                                     colour-space tag and alpha mode */
+  tk_image levels[TK_MAX_LEVELS]; /* each in the input's channels, and its
+                                     format, colour-space tag and alpha mode
+                                     unless opts.format / premultiplied say
+                                     otherwise */
   tk_mip_info info;
   int level0_borrowed; /* levels[0] is the caller's (opts.borrow_level0) */
 } tk_mip_chain;
