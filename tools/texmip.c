@@ -288,24 +288,28 @@ int main(int argc, char **argv) {
 #endif
   const int jobs = n > 1 && total > 1 ? (n < total ? n : total) : 1;
   const int per = jobs > 1 && total / jobs > 1 ? total / jobs : 1;
-  int done = 0;
+  if (jobs == 1) { /* one file at a time, outside any parallel region (in one, even an
+                      inactive one, every parallel region of the library would
+                      start threads of its own instead of reusing its pool) */
+    for (int i = 0; i < n; i++) {
+      cli_task(&c, argv[optind + i], i + 1, n);
+      failed += run_input(&c, &o, argv[optind + i], type);
+      cli_done(&c);
+    }
+  } else {
+    int done = 0;
 #ifdef _OPENMP
-  if (jobs > 1 && per > 1) omp_set_max_active_levels(2);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs) reduction(+ : failed) if (jobs > 1)
+    if (per > 1) omp_set_max_active_levels(2);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs) reduction(+ : failed)
 #endif
-  for (int i = 0; i < n; i++) {
-    cli w; /* one file's state: the main one when files go one at a time */
-    cli *me = &c;
-    if (jobs > 1) cli_worker_init(me = &w, &c, per);
-    else cli_task(&c, argv[optind + i], i + 1, n);
-    failed += run_input(me, &o, argv[optind + i], type);
-    if (jobs > 1) {
+    for (int i = 0; i < n; i++) {
+      cli w; /* one file's state */
+      cli_worker_init(&w, &c, per);
+      failed += run_input(&w, &o, argv[optind + i], type);
 #ifdef _OPENMP
 #pragma omp critical(texmip_count)
 #endif
       cli_count(&c, ++done, n);
-    } else {
-      cli_done(&c);
     }
   }
   if (jobs > 1) cli_done(&c);

@@ -53,13 +53,17 @@ tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
   int bad = fwrite(h, 1, 128, f) != 128;
   for (int32_t k = 0; k < chain->num_levels && !bad && !st; k++) {
     const tk_image *l = &chain->levels[k];
-    tk_image c;
-    /* straight alpha, values as stored (sRGB stays sRGB-encoded) */
-    st = tk_image_convert_new(ctx, l, TK_FORMAT_U8, out_ch, l->colorspace,
-                              has_alpha || out_ch == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE, &c);
-    if (st) break;
-    size_t row = (size_t)c.width * (size_t)out_ch;
-    for (int32_t y = 0; y < c.height && !bad; y++) bad = fwrite(tk_image_row(&c, y), 1, row, f) != row;
+    tk_image c = {0};
+    /* straight alpha, values as stored (sRGB stays sRGB-encoded): converted
+     * unless the level is so already */
+    const tk_alpha alpha = has_alpha || out_ch == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+    const tk_image *from = l;
+    if (l->format != TK_FORMAT_U8 || l->channels != out_ch || l->alpha != alpha) {
+      if ((st = tk_image_convert_new(ctx, l, TK_FORMAT_U8, out_ch, l->colorspace, alpha, &c))) break;
+      from = &c;
+    }
+    size_t row = (size_t)from->width * (size_t)out_ch;
+    for (int32_t y = 0; y < from->height && !bad; y++) bad = fwrite(tk_image_row(from, y), 1, row, f) != row;
     tk_image_free(ctx, &c);
     if (!st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
   }
