@@ -4,6 +4,8 @@
 #include "bench_util.h"
 #include "texkit/texkit.h"
 
+int tk__simd_level(void); /* internal: 0 baseline, 1 AVX2, 2 AVX-512 */
+
 int main(int argc, char **argv) {
   if (argc < 2) return 2;
   tk_ctx ctx;
@@ -20,8 +22,9 @@ int main(int argc, char **argv) {
     bytes += (size_t)w * h * img.channels * tk_format_size(img.format);
   }
   double floor = bench_memcpy_floor(bytes);
-  printf("%s: %dx%d x%d %s; chain %.1f MB, memcpy floor %.1f ms\n", argv[1], img.width, img.height,
-         img.channels, tk_format_name(img.format), bytes / 1e6, floor * 1e3);
+  static const char *levels[] = {"baseline", "AVX2", "AVX-512"};
+  printf("%s: %dx%d x%d %s; chain %.1f MB, memcpy floor %.1f ms; SIMD %s\n", argv[1], img.width, img.height,
+         img.channels, tk_format_name(img.format), bytes / 1e6, floor * 1e3, levels[tk__simd_level()]);
   printf("%-10s %8s %10s %10s %10s %10s\n", "filter", "threads", "ms", "MP/s", "MP/s/core", "x floor");
   const char *filters[] = {"box", "lanczos3", "kaiser"};
   int nf = argc > 2 ? argc - 2 : 3;

@@ -47,14 +47,17 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
   echo "== mip chain in memory (MP/s of level 0; the floor: a memcpy of every level's bytes)"
   echo "-- 4096^2 RGBA8 sRGB, alpha-weighted"
   build/bench/bench_mip "$data/photo4k_rgba.png" box lanczos3 kaiser
+  echo "-- the same at the AVX2 level (TK_SIMD=avx2: gathers instead of AVX-512 byte permutes, 8-float vectors)"
+  TK_SIMD=avx2 build/bench/bench_mip "$data/photo4k_rgba.png" box lanczos3 | tail -n +3
   [ -x build/bench/bench_stb ] && build/bench/bench_stb "$data/photo4k_rgba.png"
   echo "-- 8192^2 RGB8 sRGB"
   build/bench/bench_mip "$data/photo8k_rgb.png" box lanczos3
   echo "-- 4096^2 RGBA float, linear"
   build/bench/bench_mip "$data/photo4k_rgba.exr" box lanczos3
   echo
-  echo "== mip chain end to end: file in -> mip-mapped file out (best of 2, s)"
-  printf "%-22s %-26s %9s %9s %9s\n" input job texmip peer "peer/ours"
+  echo "== mip chain end to end: file in -> mip-mapped file out (best of 2, s; x decode: texmip over"
+  echo "   decoding the input alone, in process, best of 3)"
+  printf "%-22s %-26s %9s %9s %9s %9s\n" input job texmip peer "peer/ours" "x decode"
   run_pair() { # label input ours... -- peer...
     local label=$1 input=$2; shift 2
     local ours=() peer=()
@@ -62,15 +65,19 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
     peer=("$@")
     local a b best=999
     a=$(wall2 "${ours[@]}"); b=$(wall2 "${peer[@]}")
-    printf "%-22s %-26s %9.2f %9.2f %9.2f\n" "$(basename "$input")" "$label" "$a" "$b" "$(echo "$b / $a" | bc -l)"
+    printf "%-22s %-26s %9.2f %9.2f %9.2f %9.2f\n" "$(basename "$input")" "$label" "$a" "$b" "$(echo "$b / $a" | bc -l)" \
+      "$(echo "$a / $decode" | bc -l)"
   }
   wall2() { local best=999999; for _ in 1 2; do local t0 t1; t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N);
             best=$(echo "$t1 - $t0" | bc -l | awk -v b="$best" '{print ($1 < b) ? $1 : b}'); done; echo "$best"; }
   for f in photo4k_rgba.png photo8k_rgb.png photo4k_rgba.exr; do
     in="$data/$f"
+    decode=$(build/bench/bench_io --read-only "$in" | awk '/read \(decode\)/ {print $4 / 1000; exit}')
     run_pair "box -> .tx vs maketx" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.tx -- maketx --filter box "$in" -o /tmp/b_mk.tx
     run_pair "lanczos3 -> .tx vs maketx" "$in" build/tools/texmip -q --filter lanczos3 "$in" -o /tmp/b_tk.tx -- maketx --filter lanczos3 "$in" -o /tmp/b_mk.tx
     run_pair "box -> .exr vs maketx" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.exr -- maketx --filter box "$in" -o /tmp/b_mk.exr
+    run_pair "box -> .tx none vs maketx" "$in" build/tools/texmip -q --compression none "$in" -o /tmp/b_tk.tx -- \
+      maketx --filter box --compression none "$in" -o /tmp/b_mk.tx
     case "$f" in *.png)
       run_pair "box -> .dds vs nvcompress" "$in" build/tools/texmip -q "$in" -o /tmp/b_tk.dds -- nvcompress -rgb -nocuda "$in" /tmp/b_nv.dds ;;
     esac
