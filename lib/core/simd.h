@@ -25,7 +25,11 @@ typedef int32_t tk_v8i __attribute__((vector_size(32), aligned(4)));
 typedef float tk_v16f __attribute__((vector_size(64), aligned(4)));
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#if defined(__clang__) /* clang's target attribute has no vector-width preference */
+#define TK_SIMD_TARGET_AVX512 "avx512f,avx512bw,avx512vl,avx512dq"
+#else
 #define TK_SIMD_TARGET_AVX512 "avx512f,avx512bw,avx512vl,avx512dq,prefer-vector-width=512"
+#endif
 /* Three copies of name##_body: baseline, AVX2, and AVX-512 (level 2; the
  * compiler's own vectorization at 16 floats, the explicit 8-float vectors
  * as they are), and the function that calls the one the processor runs. */

@@ -63,7 +63,10 @@ tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
       from = &c;
     }
     size_t row = (size_t)from->width * (size_t)out_ch;
-    for (int32_t y = 0; y < from->height && !bad; y++) bad = fwrite(tk_image_row(from, y), 1, row, f) != row;
+    if (tk_image_stride(from) == row) /* packed: the level in one write */
+      bad = fwrite(from->data, 1, row * (size_t)from->height, f) != row * (size_t)from->height;
+    else
+      for (int32_t y = 0; y < from->height && !bad; y++) bad = fwrite(tk_image_row(from, y), 1, row, f) != row;
     tk_image_free(ctx, &c);
     if (!st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
   }
