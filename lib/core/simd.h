@@ -23,6 +23,7 @@ typedef float tk_v4f __attribute__((vector_size(16), aligned(4)));
 typedef uint32_t tk_v8u __attribute__((vector_size(32), aligned(4)));
 typedef int32_t tk_v8i __attribute__((vector_size(32), aligned(4)));
 typedef float tk_v16f __attribute__((vector_size(64), aligned(4)));
+typedef int32_t tk_v16i __attribute__((vector_size(64), aligned(4)));
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #if defined(__clang__) /* clang's target attribute has no vector-width preference */

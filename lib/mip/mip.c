@@ -471,7 +471,19 @@ TK_INLINE void clamp_values_body(float *p, size_t nv, int nc, const float *lo, c
     }
     return;
   }
-  if (nc == 4) { /* the common case, pattern known */
+  if (nc == 4) { /* the common case: four texels a vector, bounds in registers */
+    const tk_v16f l = {lo[0], lo[1], lo[2], lo[3], lo[0], lo[1], lo[2], lo[3],
+                       lo[0], lo[1], lo[2], lo[3], lo[0], lo[1], lo[2], lo[3]};
+    const tk_v16f h = {hi[0], hi[1], hi[2], hi[3], hi[0], hi[1], hi[2], hi[3],
+                       hi[0], hi[1], hi[2], hi[3], hi[0], hi[1], hi[2], hi[3]};
+    for (; i + 16 <= nv; i += 16) { /* v < l ? l : v, then v > h ? h : v (NaN kept) */
+      tk_v16f v = *(tk_v16f *)(p + i);
+      const tk_v16i below = v < l;
+      v = (tk_v16f)(((tk_v16i)l & below) | ((tk_v16i)v & ~below));
+      const tk_v16i above = v > h;
+      v = (tk_v16f)(((tk_v16i)h & above) | ((tk_v16i)v & ~above));
+      *(tk_v16f *)(p + i) = v;
+    }
     for (; i + 4 <= nv; i += 4)
       for (int c = 0; c < 4; c++) {
         float v = p[i + c];
