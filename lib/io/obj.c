@@ -401,23 +401,20 @@ tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path, const tk_mesh *
   tk_status st = tk_mesh_validate(ctx, m);
   if (st) return st;
   size_t nc = (size_t)m->num_corners;
-  char *mtl_path = NULL;
+  char *mtl_path = NULL, *tmp = NULL, *mtl_tmp = NULL, *dir = NULL; /* freed at done */
   int32_t *uv_id = NULL, *uv_first = NULL, *n_id = NULL, *n_first = NULL, nuv = 0, nn = 0;
   if (m->corner_uv) {
     uv_id = tk_alloc(ctx, sizeof(int32_t) * (nc + 1));
     uv_first = tk_alloc(ctx, sizeof(int32_t) * (nc + 1));
-    if (!uv_id || !uv_first ||
-        (st = share_tuples(ctx, m->corner_uv, nc, 2, uv_id, uv_first, &nuv)))
-      goto done;
+    if (!uv_id || !uv_first) st = TK_ERR_NO_MEMORY;
+    if (st || (st = share_tuples(ctx, m->corner_uv, nc, 2, uv_id, uv_first, &nuv))) goto done;
   }
   if (m->corner_normal) {
     n_id = tk_alloc(ctx, sizeof(int32_t) * (nc + 1));
     n_first = tk_alloc(ctx, sizeof(int32_t) * (nc + 1));
-    if (!n_id || !n_first ||
-        (st = share_tuples(ctx, m->corner_normal, nc, 3, n_id, n_first, &nn)))
-      goto done;
+    if (!n_id || !n_first) st = TK_ERR_NO_MEMORY;
+    if (st || (st = share_tuples(ctx, m->corner_normal, nc, 3, n_id, n_first, &nn))) goto done;
   }
-  char *tmp = NULL, *mtl_tmp = NULL, *dir = NULL;
   if (!(dir = tk__dirname(ctx, path)) || !(mtl_path = tk_alloc(ctx, strlen(path) + 5))) {
     st = TK_ERR_NO_MEMORY;
     goto done;

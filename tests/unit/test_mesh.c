@@ -221,6 +221,13 @@ TEST(obj_write_round_trip) {
   tk_mesh a, b;
   CHECK_OK(read_obj_text("pyr.obj", obj, &a, 1, &log));
   const char *out = tmp_path("pyr_out.obj");
+  { /* out of memory for the shared u-v tables: that status, nothing written */
+    tk_ctx small = tk_test_ctx(&log);
+    small.max_bytes = 40; /* the 17-entry tables need 68 bytes */
+    unlink(out);
+    CHECK_STATUS(tk_mesh_write_obj(&small, out, &a), TK_ERR_NO_MEMORY);
+    CHECK(access(out, F_OK) != 0);
+  }
   CHECK_OK(tk_mesh_write_obj(NULL, out, &a));
   tk_mesh_read_opts o;
   tk_mesh_read_opts_init(&o);

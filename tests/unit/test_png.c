@@ -262,7 +262,7 @@ TEST(colour_space_from_the_chunks) {
   static const struct { int chunk; tk_colorspace want; } cases[] = {
       {0, TK_COLOR_SRGB}, {1, TK_COLOR_SRGB}, {2, TK_COLOR_LINEAR}, {3, TK_COLOR_UNKNOWN}};
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-    const kind k = {6, 8, 0, 0, cases[i].chunk};
+    const kind k = {6, 8, 0, 0, cases[i].chunk, 0, 0};
     buf f = encode(&k, 4, 4, 1);
     const char *path = tmp_path("cs.png");
     write_file(path, &f);
@@ -325,7 +325,7 @@ static void fix_crc(buf *b, size_t at) {
 }
 
 TEST(bad_files_say_what_is_wrong) {
-  const kind k = {2, 8, 0, 0, 0};
+  const kind k = {2, 8, 0, 0, 0, 0, 0};
   buf good = encode(&k, 16, 8, 2);
   const char *path = tmp_path("bad.png");
   /* cut at every length: never a crash, always a clear refusal */
@@ -354,7 +354,7 @@ TEST(bad_files_say_what_is_wrong) {
   write_file(path, &b);
   expect_bad(path, TK_ERR_BAD_FILE, "bit depth 7");
   /* an unknown filter type in the first row */
-  const kind bad_filter = {2, 8, 0, 0, 0, 9};
+  const kind bad_filter = {2, 8, 0, 0, 0, 9, 0};
   buf bf = encode(&bad_filter, 16, 8, 1);
   write_file(path, &bf);
   free(bf.p);
@@ -379,7 +379,7 @@ TEST(bad_files_say_what_is_wrong) {
   write_file(path, &b);
   expect_bad(path, TK_ERR_TOO_LARGE, "65536x65536");
   /* a palette image without its palette */
-  const kind pk = {3, 8, 0, 0, 0};
+  const kind pk = {3, 8, 0, 0, 0, 0, 0};
   buf pal = encode(&pk, 4, 4, 1);
   for (size_t i = 8; i + 8 < pal.n; i++)
     if (!memcmp(pal.p + i, "PLTE", 4)) memcpy(pal.p + i, "pLTE", 4), fix_crc(&pal, i - 4);
@@ -401,7 +401,7 @@ TEST(bad_files_say_what_is_wrong) {
 TEST(long_header_chunks) {
   /* 100 KB of text before the image data: the header read goes past its
    * first look at the file */
-  const kind k = {0, 8, 0, 0, 1};
+  const kind k = {0, 8, 0, 0, 1, 0, 0};
   buf f = encode(&k, 8, 8, 1), g = {0};
   put(&g, f.p, 8 + 25);
   uint8_t *text = calloc(100000, 1);

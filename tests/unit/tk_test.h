@@ -122,7 +122,7 @@ static void tk_test_log_cb(void *user, tk_log_level level, const char *msg) {
 }
 
 /* A context whose log lines go to *log. */
-static tk_ctx tk_test_ctx(tk_test_log *log) {
+static inline tk_ctx tk_test_ctx(tk_test_log *log) {
   tk_ctx c;
   tk_ctx_init(&c);
   c.log = tk_test_log_cb;
@@ -131,7 +131,7 @@ static tk_ctx tk_test_ctx(tk_test_log *log) {
 }
 
 /* Writes n bytes to path (a test fixture); a CHECK fails when it cannot. */
-static void tk_test_write(const char *path, const void *data, size_t n) {
+static inline void tk_test_write(const char *path, const void *data, size_t n) {
   FILE *f = fopen(path, "wb");
   CHECK(f != NULL);
   if (!f) return;
