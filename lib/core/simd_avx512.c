@@ -58,11 +58,22 @@ void tk__avx512_u8_premul_rgba(const uint8_t *in, float *out, size_t n, const ui
   planes_reg t;
   planes_load(cplanes, &t);
   const __m512 inv255 = _mm512_set1_ps(1.0f / 255.0f);
+  /* alpha 255 decodes to 255 * (1/255), which is 1 in float: then an opaque
+   * texel's colour times it is the colour itself */
+  const float a255 = 255.0f * (1.0f / 255.0f);
+  const int opaque_is_one = a255 == 1.0f;
+  const __m512 one = _mm512_set1_ps(a255);
   size_t x = 0;
   for (; x + 16 <= n; x += 16) {
     const __m512i raw = _mm512_loadu_si512((const void *)(in + x * 4));
     __m512i c[4];
     lookup64(raw, &t, c);
+    if (opaque_is_one && !_mm512_mask_cmpneq_epi8_mask(0x8888888888888888ull, raw, _mm512_set1_epi8(-1))) {
+      /* 16 opaque texels: colour * 1 is the colour, alpha is 1 */
+      for (int k = 0; k < 4; k++)
+        _mm512_storeu_ps(out + x * 4 + 16 * k, _mm512_mask_mov_ps(_mm512_castsi512_ps(c[k]), 0x8888, one));
+      continue;
+    }
     const __m512 a = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32(raw, 24)), inv255);
     for (int k = 0; k < 4; k++) { /* texels 4k .. 4k + 3 */
       const __m512i spread = _mm512_set_epi32(4 * k + 3, 4 * k + 3, 4 * k + 3, 4 * k + 3, 4 * k + 2, 4 * k + 2,
@@ -169,9 +180,12 @@ void tk__avx512_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, con
     for (int k = 0; k < 4; k++) v[k] = _mm512_loadu_ps(in + x * 4 + 16 * k);
     const __m512 a = _mm512_shuffle_f32x4(_mm512_permutex2var_ps(v[0], alphas, v[1]),
                                           _mm512_permutex2var_ps(v[2], alphas, v[3]), 0x44);
-    /* 1 / a, and 0 where a == 0 (a NaN stays NaN, as a != 0 ? 1 / a : 0) */
-    const __m512 inv = _mm512_maskz_div_ps(_mm512_cmp_ps_mask(a, zero, _CMP_NEQ_UQ), one, a);
-    for (int k = 0; k < 4; k++) {
+    /* 1 / a, and 0 where a == 0 (a NaN stays NaN, as a != 0 ? 1 / a : 0);
+     * 16 opaque texels need neither (x * (1 / 1) is x, NaN aside, which the
+     * encoder sends to 0 either way) */
+    const int opaque = !_mm512_cmp_ps_mask(a, one, _CMP_NEQ_UQ);
+    const __m512 inv = opaque ? one : _mm512_maskz_div_ps(_mm512_cmp_ps_mask(a, zero, _CMP_NEQ_UQ), one, a);
+    for (int k = 0; k < 4 && !opaque; k++) {
       const __m512i spread = _mm512_set_epi32(4 * k + 3, 4 * k + 3, 4 * k + 3, 4 * k + 3, 4 * k + 2, 4 * k + 2,
                                               4 * k + 2, 4 * k + 2, 4 * k + 1, 4 * k + 1, 4 * k + 1, 4 * k + 1,
                                               4 * k, 4 * k, 4 * k, 4 * k);

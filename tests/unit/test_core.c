@@ -581,4 +581,52 @@ TEST(table_lookups_same_at_every_simd_level) {
   tk_image_free(NULL, &src);
 }
 
+TEST(opaque_blocks_same_at_every_simd_level) {
+  /* the AVX-512 loops skip the alpha arithmetic for 16 opaque texels at a
+   * time: 8-bit RGBA to premultiplied float, and premultiplied float RGBA
+   * (with NaN, infinities, -0 and out-of-range colour) to 8-bit sRGB; runs
+   * of opaque texels broken by one that is not, at every offset */
+  int was = tk__simd_set(2), top = tk__simd_level();
+  tk__simd_set(was);
+  enum { W = 320, H = 16 };
+  tk_image u8, f32;
+  CHECK_OK(tk_image_alloc(NULL, &u8, W, H, 4, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, &f32, W, H, 4, TK_FORMAT_F32));
+  u8.colorspace = TK_COLOR_SRGB, u8.alpha = TK_ALPHA_STRAIGHT;
+  f32.colorspace = TK_COLOR_LINEAR, f32.alpha = TK_ALPHA_PREMULTIPLIED;
+  const float odd[] = {NAN, INFINITY, -INFINITY, -0.0f, 1.5f, -0.25f, 0x1p-140f};
+  for (int32_t y = 0; y < H; y++)
+    for (int32_t x = 0; x < W; x++) {
+      uint8_t *b = (uint8_t *)tk_image_row(&u8, y) + x * 4;
+      float *f = (float *)tk_image_row(&f32, y) + x * 4;
+      const uint32_t h = (uint32_t)(x * 2654435761u ^ (uint32_t)y * 40503u);
+      const int opaque = x != 37 + 17 * y; /* one texel not opaque a row, at every place in a block */
+      for (int c = 0; c < 3; c++) {
+        b[c] = (uint8_t)(h >> (8 * c));
+        f[c] = h % 13 == 0 ? odd[(h >> 4) % 7] : (float)((h >> (8 * c)) & 255) / 255.0f;
+      }
+      b[3] = opaque ? 255 : (uint8_t)(h >> 24 | 1) & 254;
+      f[3] = opaque ? 1.0f : 0.5f;
+    }
+  tk_image ref_f, ref_b;
+  tk__simd_set(0);
+  CHECK_OK(tk_image_convert_new(NULL, &u8, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &ref_f));
+  CHECK_OK(tk_image_convert_new(NULL, &f32, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &ref_b));
+  for (int level = 1; level <= top; level++) {
+    tk__simd_set(level);
+    tk_image got_f, got_b;
+    CHECK_OK(tk_image_convert_new(NULL, &u8, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &got_f));
+    CHECK_OK(tk_image_convert_new(NULL, &f32, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &got_b));
+    CHECK(!memcmp(ref_f.data, got_f.data, (size_t)W * H * 16));
+    CHECK(!memcmp(ref_b.data, got_b.data, (size_t)W * H * 4));
+    tk_image_free(NULL, &got_f);
+    tk_image_free(NULL, &got_b);
+  }
+  tk__simd_set(was);
+  tk_image_free(NULL, &ref_f);
+  tk_image_free(NULL, &ref_b);
+  tk_image_free(NULL, &u8);
+  tk_image_free(NULL, &f32);
+}
+
 TEST_MAIN()
