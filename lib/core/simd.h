@@ -1,10 +1,12 @@
 /* SIMD without intrinsics: a pixel loop is written once, in plain C or GCC
- * vector extensions, as an always-inline body; TK_SIMD_VOID makes two copies
- * of it, one for the baseline instruction set and one compiled for AVX2, and
- * a function that calls the one the processor runs (TK_SIMD=0 in the
- * environment forces the baseline). Both copies do the same IEEE operations
- * on every value in the same order (no FMA: -ffp-contract=off, and
- * reductions are never reassociated), so they give the same bytes. Internal. */
+ * vector extensions, as an always-inline body; TK_SIMD_VOID makes three
+ * copies of it, for the baseline instruction set, for AVX2 and for AVX-512,
+ * and a function that calls the one the processor runs (TK_SIMD=0 in the
+ * environment forces the baseline, TK_SIMD=avx2 stops at AVX2). Every copy
+ * does the same IEEE operations on every value in the same order (no FMA:
+ * -ffp-contract=off, and reductions are never reassociated), so they give
+ * the same bytes. The hand-written kernels (simd_avx2.c, simd_avx512.c) are
+ * declared at the end. Internal. */
 #ifndef TEXKIT_SIMD_H
 #define TEXKIT_SIMD_H
 
