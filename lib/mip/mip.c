@@ -103,36 +103,38 @@ static int thread_count(const tk_ctx *ctx, int64_t work) {
   return t < 1 ? 1 : t;
 }
 
+/* Outputs x0..x1-1 of a horizontal pass through the (wrapped) index table:
+ * 0 + w[0] p[0] + w[1] p[1] + ... in tap order, nc channels (a constant
+ * where it is inlined). */
+TK_INLINE void hrow_indexed(const float *s, float *d, const tk__axis *ax, int nc, int32_t x0, int32_t x1) {
+  const int taps = ax->taps;
+  for (int32_t x = x0; x < x1; x++) {
+    const int32_t *idx = &ax->index[(size_t)x * taps];
+    const float *w = &ax->weight[(size_t)x * taps];
+    float acc[4] = {0, 0, 0, 0};
+    for (int t = 0; t < taps; t++)
+      for (int c = 0; c < nc; c++) acc[c] += w[t] * s[(size_t)idx[t] * nc + c];
+    for (int c = 0; c < nc; c++) d[(size_t)x * nc + c] = acc[c];
+  }
+}
+
 /* The horizontal pass of one row, for a channel count known when compiled.
  * Outputs lo..hi-1 read their taps contiguously; the others through the
- * (wrapped) index table. Every output is 0 + w[0] p[0] + w[1] p[1] + ...
- * in tap order, whichever path makes it. */
+ * index table. Every output is 0 + w[0] p[0] + w[1] p[1] + ... in tap
+ * order, whichever path makes it. */
 #define TK_HROW_BODY(NC)                                                       \
   TK_INLINE void hrow_##NC##_body(const float *s, float *d, const tk__axis *ax) { \
     const int taps = ax->taps;                                                 \
-    int32_t x = 0;                                                             \
-    for (int pass = 0; pass < 3; pass++) {                                     \
-      int32_t end = pass == 0 ? ax->lo : pass == 1 ? ax->hi : ax->dst;         \
-      if (pass == 1) {                                                         \
-        for (; x < end; x++) {                                                 \
-          const float *p = s + (size_t)ax->first[x] * NC;                      \
-          const float *w = &ax->weight[(size_t)x * taps];                      \
-          float acc[NC] = {0};                                                 \
-          for (int t = 0; t < taps; t++)                                       \
-            for (int c = 0; c < NC; c++) acc[c] += w[t] * p[(size_t)t * NC + c]; \
-          for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];         \
-        }                                                                      \
-      } else {                                                                 \
-        for (; x < end; x++) {                                                 \
-          const int32_t *idx = &ax->index[(size_t)x * taps];                   \
-          const float *w = &ax->weight[(size_t)x * taps];                      \
-          float acc[NC] = {0};                                                 \
-          for (int t = 0; t < taps; t++)                                       \
-            for (int c = 0; c < NC; c++) acc[c] += w[t] * s[(size_t)idx[t] * NC + c]; \
-          for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];         \
-        }                                                                      \
-      }                                                                        \
+    hrow_indexed(s, d, ax, NC, 0, ax->lo);                                     \
+    for (int32_t x = ax->lo; x < ax->hi; x++) {                                \
+      const float *p = s + (size_t)ax->first[x] * NC;                          \
+      const float *w = &ax->weight[(size_t)x * taps];                          \
+      float acc[NC] = {0};                                                     \
+      for (int t = 0; t < taps; t++)                                           \
+        for (int c = 0; c < NC; c++) acc[c] += w[t] * p[(size_t)t * NC + c];   \
+      for (int c = 0; c < NC; c++) d[(size_t)x * NC + c] = acc[c];             \
     }                                                                          \
+    hrow_indexed(s, d, ax, NC, ax->hi, ax->dst);                               \
   }
 #define TK_HROW(NC)                                                            \
   TK_HROW_BODY(NC)                                                             \
@@ -140,19 +142,6 @@ static int thread_count(const tk_ctx *ctx, int64_t work) {
 TK_HROW(1)
 TK_HROW(2)
 TK_HROW_BODY(3)
-
-/* Outputs x0..x1-1 through the index table, as hrow_4 makes them. */
-TK_INLINE void hrow_4_indexed(const float *s, float *d, const tk__axis *ax, int32_t x0, int32_t x1) {
-  const int taps = ax->taps;
-  for (int32_t x = x0; x < x1; x++) {
-    const int32_t *idx = &ax->index[(size_t)x * taps];
-    const float *w = &ax->weight[(size_t)x * taps];
-    float acc[4] = {0, 0, 0, 0};
-    for (int t = 0; t < taps; t++)
-      for (int c = 0; c < 4; c++) acc[c] += w[t] * s[(size_t)idx[t] * 4 + c];
-    for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
-  }
-}
 
 /* RGBA: two outputs per 8-float vector in the contiguous part. */
 TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
@@ -188,7 +177,7 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
         }
         *(tk_v8f *)(d + (size_t)x * 4) = acc;
       }
-    hrow_4_indexed(s, d, ax, x, end);
+    hrow_indexed(s, d, ax, 4, x, end);
     x = end;
   }
 }
@@ -232,8 +221,8 @@ TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
   }
   const int taps = ax->taps;
   const int32_t lo = ax->lo, hi = ax->hi;
-  hrow_4_indexed(s, d, ax, 0, lo);
-  hrow_4_indexed(s, d, ax, hi, ax->dst);
+  hrow_indexed(s, d, ax, 4, 0, lo);
+  hrow_indexed(s, d, ax, 4, hi, ax->dst);
   hrow_4_uniform(s + (size_t)ax->first[lo] * 4, &ax->weight[(size_t)lo * taps], taps, d + (size_t)lo * 4, hi - lo);
 }
 TK_SIMD_VOID3(hrow_4, hrow_4_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
@@ -249,11 +238,8 @@ TK_INLINE void hrow_3_wide_body(const float *s, float *d, const tk__axis *ax) {
     return;
   }
   const int32_t lo = ax->lo, hi = ax->hi;
-  tk__axis edges = *ax; /* the outputs outside lo..hi through hrow_3's index-table passes */
-  edges.lo = edges.hi = 0;
-  const int32_t dst = ax->dst;
-  edges.dst = lo;
-  hrow_3_body(s, d, &edges);
+  hrow_indexed(s, d, ax, 3, 0, lo);
+  hrow_indexed(s, d, ax, 3, hi, ax->dst);
   float wide[(2 * OUT + 64) * 4], out[OUT * 4];
   const float *w = &ax->weight[(size_t)lo * taps];
   for (int32_t x0 = lo; x0 < hi; x0 += OUT) {
@@ -265,14 +251,6 @@ TK_INLINE void hrow_3_wide_body(const float *s, float *d, const tk__axis *ax) {
     hrow_4_uniform(wide, w, taps, out, m);
     float *dx = d + (size_t)x0 * 3;
     for (int32_t i = 0; i < m; i++) dx[3 * i] = out[4 * i], dx[3 * i + 1] = out[4 * i + 1], dx[3 * i + 2] = out[4 * i + 2];
-  }
-  for (int32_t x = hi; x < dst; x++) { /* the right edge, as hrow_3's last pass */
-    const int32_t *idx = &ax->index[(size_t)x * taps];
-    const float *wx = &ax->weight[(size_t)x * taps];
-    float acc[3] = {0, 0, 0};
-    for (int t = 0; t < taps; t++)
-      for (int c = 0; c < 3; c++) acc[c] += wx[t] * s[(size_t)idx[t] * 3 + c];
-    for (int c = 0; c < 3; c++) d[(size_t)x * 3 + c] = acc[c];
   }
 }
 TK_SIMD_VOID3(hrow_3, hrow_3_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
@@ -296,136 +274,65 @@ static void hrow_minmax(const float *s, float *d, const tk__axis *ax, int nc, in
 }
 
 /* The vertical pass: d = 0 + w[0] rows[0] + w[1] rows[1] + ..., n values,
- * 16 at a time in registers. The caller leaves out taps of weight 0. */
-TK_INLINE void vsum_body(const float *const *rows, const float *w, int taps, size_t n, float *d) {
-  size_t i = 0;
-  /* 64 values at a time: eight independent sums hide the adds' latency
-   * (each value's own sum stays in tap order) */
-  for (; i + 64 <= n; i += 64) {
-    tk_v8f a[8] = {{0}};
-    for (int t = 0; t < taps; t++) {
-      const float *r = rows[t] + i;
-      const float wt = w[t];
-      for (int k = 0; k < 8; k++) a[k] += wt * *(const tk_v8f *)(r + 8 * k);
-    }
-    for (int k = 0; k < 8; k++) *(tk_v8f *)(d + i + 8 * k) = a[k];
+ * in vectors VT of W floats: eight independent sums at a time hide the adds'
+ * latency (each value's own sum stays in tap order), then one vector, then
+ * single values. The caller leaves out taps of weight 0. */
+#define TK_VSUM_BODY(NAME, VT, W)                                              \
+  TK_INLINE void NAME##_body(const float *const *rows, const float *w, int taps, size_t n, float *d) { \
+    size_t i = 0;                                                              \
+    for (; i + 8 * W <= n; i += 8 * W) {                                       \
+      VT a[8] = {{0}};                                                         \
+      for (int t = 0; t < taps; t++)                                           \
+        for (int k = 0; k < 8; k++) a[k] += w[t] * *(const VT *)(rows[t] + i + W * k); \
+      for (int k = 0; k < 8; k++) *(VT *)(d + i + W * k) = a[k];               \
+    }                                                                          \
+    for (; i + W <= n; i += W) {                                               \
+      VT a = {0};                                                              \
+      for (int t = 0; t < taps; t++) a += w[t] * *(const VT *)(rows[t] + i);   \
+      *(VT *)(d + i) = a;                                                      \
+    }                                                                          \
+    for (; i < n; i++) {                                                       \
+      float a = 0;                                                             \
+      for (int t = 0; t < taps; t++) a += w[t] * rows[t][i];                   \
+      d[i] = a;                                                                \
+    }                                                                          \
   }
-  for (; i + 16 <= n; i += 16) {
-    tk_v8f a0 = {0, 0, 0, 0, 0, 0, 0, 0}, a1 = a0;
-    for (int t = 0; t < taps; t++) {
-      const float *r = rows[t] + i;
-      const float wt = w[t];
-      a0 += wt * *(const tk_v8f *)r;
-      a1 += wt * *(const tk_v8f *)(r + 8);
-    }
-    *(tk_v8f *)(d + i) = a0;
-    *(tk_v8f *)(d + i + 8) = a1;
-  }
-  for (; i < n; i++) {
-    float a = 0;
-    for (int t = 0; t < taps; t++) a += w[t] * rows[t][i];
-    d[i] = a;
-  }
-}
-
-/* vsum for AVX-512: 16-float vectors, eight sums at a time. */
-TK_INLINE void vsum_wide_body(const float *const *rows, const float *w, int taps, size_t n, float *d) {
-  size_t i = 0;
-  for (; i + 128 <= n; i += 128) {
-    tk_v16f a[8] = {{0}};
-    for (int t = 0; t < taps; t++) {
-      const float *r = rows[t] + i;
-      const float wt = w[t];
-      for (int k = 0; k < 8; k++) a[k] += wt * *(const tk_v16f *)(r + 16 * k);
-    }
-    for (int k = 0; k < 8; k++) *(tk_v16f *)(d + i + 16 * k) = a[k];
-  }
-  for (; i + 16 <= n; i += 16) {
-    tk_v16f a = {0};
-    for (int t = 0; t < taps; t++) a += w[t] * *(const tk_v16f *)(rows[t] + i);
-    *(tk_v16f *)(d + i) = a;
-  }
-  for (; i < n; i++) {
-    float a = 0;
-    for (int t = 0; t < taps; t++) a += w[t] * rows[t][i];
-    d[i] = a;
-  }
-}
+TK_VSUM_BODY(vsum, tk_v8f, 8)
+TK_VSUM_BODY(vsum_wide, tk_v16f, 16) /* AVX-512 */
 TK_SIMD_VOID3(vsum, vsum_wide, (const float *const *rows, const float *w, int taps, size_t n, float *d),
               (rows, w, taps, n, d))
 
 /* Two vertical sums at once (two output rows whose windows overlap): each
  * chunk of the shared rows comes from the second-level cache once for both;
- * every value is the same sum, in the same order, as vsum's. */
-TK_INLINE void vsum2_body(const float *const *ra, const float *wa, int na, const float *const *rb,
-                          const float *wb, int nb, size_t n, float *da, float *db) {
-  size_t i = 0;
-  for (; i + 32 <= n; i += 32) { /* four independent sums per row */
-    tk_v8f a[4] = {{0}}, b[4] = {{0}};
-    for (int t = 0; t < na; t++) {
-      const float *r = ra[t] + i;
-      for (int k = 0; k < 4; k++) a[k] += wa[t] * *(const tk_v8f *)(r + 8 * k);
-    }
-    for (int t = 0; t < nb; t++) {
-      const float *r = rb[t] + i;
-      for (int k = 0; k < 4; k++) b[k] += wb[t] * *(const tk_v8f *)(r + 8 * k);
-    }
-    for (int k = 0; k < 4; k++) *(tk_v8f *)(da + i + 8 * k) = a[k], *(tk_v8f *)(db + i + 8 * k) = b[k];
+ * every value is the same sum, in the same order, as vsum's. Four sums per
+ * row at a time, then one, then single values. */
+#define TK_VSUM2_BODY(NAME, VT, W)                                             \
+  TK_INLINE void NAME##_body(const float *const *ra, const float *wa, int na, const float *const *rb, \
+                             const float *wb, int nb, size_t n, float *da, float *db) { \
+    size_t i = 0;                                                              \
+    for (; i + 4 * W <= n; i += 4 * W) {                                       \
+      VT a[4] = {{0}}, b[4] = {{0}};                                           \
+      for (int t = 0; t < na; t++)                                             \
+        for (int k = 0; k < 4; k++) a[k] += wa[t] * *(const VT *)(ra[t] + i + W * k); \
+      for (int t = 0; t < nb; t++)                                             \
+        for (int k = 0; k < 4; k++) b[k] += wb[t] * *(const VT *)(rb[t] + i + W * k); \
+      for (int k = 0; k < 4; k++) *(VT *)(da + i + W * k) = a[k], *(VT *)(db + i + W * k) = b[k]; \
+    }                                                                          \
+    for (; i + W <= n; i += W) {                                               \
+      VT a = {0}, b = {0};                                                     \
+      for (int t = 0; t < na; t++) a += wa[t] * *(const VT *)(ra[t] + i);      \
+      for (int t = 0; t < nb; t++) b += wb[t] * *(const VT *)(rb[t] + i);      \
+      *(VT *)(da + i) = a, *(VT *)(db + i) = b;                                \
+    }                                                                          \
+    for (; i < n; i++) {                                                       \
+      float a = 0, b = 0;                                                      \
+      for (int t = 0; t < na; t++) a += wa[t] * ra[t][i];                      \
+      for (int t = 0; t < nb; t++) b += wb[t] * rb[t][i];                      \
+      da[i] = a, db[i] = b;                                                    \
+    }                                                                          \
   }
-  for (; i + 16 <= n; i += 16) {
-    tk_v8f a0 = {0, 0, 0, 0, 0, 0, 0, 0}, a1 = a0, b0 = a0, b1 = a0;
-    for (int t = 0; t < na; t++) {
-      const float *r = ra[t] + i;
-      a0 += wa[t] * *(const tk_v8f *)r;
-      a1 += wa[t] * *(const tk_v8f *)(r + 8);
-    }
-    for (int t = 0; t < nb; t++) {
-      const float *r = rb[t] + i;
-      b0 += wb[t] * *(const tk_v8f *)r;
-      b1 += wb[t] * *(const tk_v8f *)(r + 8);
-    }
-    *(tk_v8f *)(da + i) = a0;
-    *(tk_v8f *)(da + i + 8) = a1;
-    *(tk_v8f *)(db + i) = b0;
-    *(tk_v8f *)(db + i + 8) = b1;
-  }
-  for (; i < n; i++) {
-    float a = 0, b = 0;
-    for (int t = 0; t < na; t++) a += wa[t] * ra[t][i];
-    for (int t = 0; t < nb; t++) b += wb[t] * rb[t][i];
-    da[i] = a, db[i] = b;
-  }
-}
-
-/* vsum2 for AVX-512: 16-float vectors, four sums per row at a time. */
-TK_INLINE void vsum2_wide_body(const float *const *ra, const float *wa, int na, const float *const *rb,
-                               const float *wb, int nb, size_t n, float *da, float *db) {
-  size_t i = 0;
-  for (; i + 64 <= n; i += 64) {
-    tk_v16f a[4] = {{0}}, b[4] = {{0}};
-    for (int t = 0; t < na; t++) {
-      const float *r = ra[t] + i;
-      for (int k = 0; k < 4; k++) a[k] += wa[t] * *(const tk_v16f *)(r + 16 * k);
-    }
-    for (int t = 0; t < nb; t++) {
-      const float *r = rb[t] + i;
-      for (int k = 0; k < 4; k++) b[k] += wb[t] * *(const tk_v16f *)(r + 16 * k);
-    }
-    for (int k = 0; k < 4; k++) *(tk_v16f *)(da + i + 16 * k) = a[k], *(tk_v16f *)(db + i + 16 * k) = b[k];
-  }
-  for (; i + 16 <= n; i += 16) {
-    tk_v16f a = {0}, b = {0};
-    for (int t = 0; t < na; t++) a += wa[t] * *(const tk_v16f *)(ra[t] + i);
-    for (int t = 0; t < nb; t++) b += wb[t] * *(const tk_v16f *)(rb[t] + i);
-    *(tk_v16f *)(da + i) = a, *(tk_v16f *)(db + i) = b;
-  }
-  for (; i < n; i++) {
-    float a = 0, b = 0;
-    for (int t = 0; t < na; t++) a += wa[t] * ra[t][i];
-    for (int t = 0; t < nb; t++) b += wb[t] * rb[t][i];
-    da[i] = a, db[i] = b;
-  }
-}
+TK_VSUM2_BODY(vsum2, tk_v8f, 8)
+TK_VSUM2_BODY(vsum2_wide, tk_v16f, 16) /* AVX-512 */
 TK_SIMD_VOID3(vsum2, vsum2_wide,
               (const float *const *ra, const float *wa, int na, const float *const *rb, const float *wb, int nb,
                size_t n, float *da, float *db),
