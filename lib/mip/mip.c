@@ -457,8 +457,7 @@ typedef struct stats_acc {
 } stats_acc;
 
 #define TK_ROW_STATS(NC)                                                       \
-  TK_INLINE void stats_add_##NC##_body(const float *q, int32_t n, int has_a, const float *first, float thr, \
-                                       stats_acc *acc) {                       \
+  TK_INLINE void stats_add_##NC##_body(const float *q, int32_t n, int has_a, const float *first, stats_acc *acc) { \
     const int ncol = NC - has_a;                                               \
     double s[4][NC];                                                           \
     for (int k = 0; k < 4; k++)                                                \
@@ -499,11 +498,9 @@ typedef struct stats_acc {
       if (NC >= 3) notmono |= (u[0] ^ u[1]) | (u[1] ^ u[2]);                   \
     }                                                                          \
     acc->differ |= differ, acc->notmono |= notmono, acc->below |= below;       \
-    if (has_a && thr < 1)                                                      \
-      for (x = 0; x < n; x++) acc->covered += q[(size_t)x * NC + ncol] > thr;  \
   }                                                                            \
-  TK_SIMD_VOID(stats_add_##NC, (const float *q, int32_t n, int has_a, const float *first, float thr, \
-                                stats_acc *acc), (q, n, has_a, first, thr, acc))
+  TK_SIMD_VOID(stats_add_##NC, (const float *q, int32_t n, int has_a, const float *first, stats_acc *acc), \
+               (q, n, has_a, first, acc))
 TK_ROW_STATS(1)
 TK_ROW_STATS(2)
 TK_ROW_STATS(3)
@@ -514,13 +511,13 @@ static void stats_add(const level_job *j, const float *p, int32_t n, stats_acc *
   if (nc == 4 && tk__simd_avx512()) {
     tk__avx512_stats_rgba(p, (size_t)n, j->w->has_alpha, j->first_texel, acc->s, &acc->differ, &acc->notmono,
                           &acc->below);
-    if (j->w->has_alpha && j->cov_thr < 1)
-      for (int32_t x = 0; x < n; x++) acc->covered += p[(size_t)x * 4 + 3] > j->cov_thr;
-    return;
+  } else {
+    void (*f)(const float *, int32_t, int, const float *, stats_acc *) =
+        nc == 1 ? stats_add_1 : nc == 2 ? stats_add_2 : nc == 3 ? stats_add_3 : stats_add_4;
+    f(p, n, j->w->has_alpha, j->first_texel, acc);
   }
-  void (*f)(const float *, int32_t, int, const float *, float, stats_acc *) =
-      nc == 1 ? stats_add_1 : nc == 2 ? stats_add_2 : nc == 3 ? stats_add_3 : stats_add_4;
-  f(p, n, j->w->has_alpha, j->first_texel, j->cov_thr, acc);
+  if (j->w->has_alpha && j->cov_thr < 1) /* alpha above the coverage threshold */
+    for (int32_t x = 0; x < n; x++) acc->covered += p[(size_t)x * nc + nc - 1] > j->cov_thr;
 }
 
 static void stats_finish(const level_job *j, const stats_acc *acc, row_stats *st) {
