@@ -1261,23 +1261,15 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
       goto fail_next;
     }
     j.ax = &ax, j.ay = &ay;
-    if (stream2) {
-      tk__axis bx, by;
-      if ((st = tk__axis_make(ctx, &bx, lw, next2.width, opts->filter, opts->wrap_s))) {
-        tk__axis_free(ctx, &ax);
-        tk__axis_free(ctx, &ay);
-        goto fail_next;
+    if (stream2) { /* level 2's axes, from level 1 */
+      tk__axis bx = {0}, by = {0};
+      if (!(st = tk__axis_make(ctx, &bx, lw, next2.width, opts->filter, opts->wrap_s)) &&
+          !(st = tk__axis_make(ctx, &by, lh, next2.height, opts->filter, opts->wrap_t))) {
+        level_job jb = j;
+        jb.src = &next, jb.decode = NULL, jb.normal_decode = 0, jb.fix = 0, jb.stats = NULL;
+        jb.dst = &next2, jb.out = &out->levels[2], jb.ax = &bx, jb.ay = &by;
+        st = run_two_levels(ctx, &j, &jb, thread_count(ctx, (int64_t)j.src->width * j.src->height));
       }
-      if ((st = tk__axis_make(ctx, &by, lh, next2.height, opts->filter, opts->wrap_t))) {
-        tk__axis_free(ctx, &bx);
-        tk__axis_free(ctx, &ax);
-        tk__axis_free(ctx, &ay);
-        goto fail_next;
-      }
-      level_job jb = j;
-      jb.src = &next, jb.decode = NULL, jb.normal_decode = 0, jb.fix = 0, jb.stats = NULL;
-      jb.dst = &next2, jb.out = &out->levels[2], jb.ax = &bx, jb.ay = &by;
-      st = run_two_levels(ctx, &j, &jb, thread_count(ctx, (int64_t)j.src->width * j.src->height));
       tk__axis_free(ctx, &bx);
       tk__axis_free(ctx, &by);
     } else {
