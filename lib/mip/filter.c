@@ -80,6 +80,14 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
     return TK_ERR_NO_MEMORY;
   }
   int footprint = filter == TK_MIP_BOX || filter == TK_MIP_MIN || filter == TK_MIP_MAX;
+  /* the kernel's arguments of the output before: when an output's are the
+   * same doubles (every inside output of a 2:1 axis), so are its weights */
+  double *args = footprint || src == dst ? NULL : tk_alloc(ctx, sizeof(double) * 2 * (size_t)taps);
+  if (!footprint && src != dst && !args) {
+    tk__axis_free(ctx, a);
+    return TK_ERR_NO_MEMORY;
+  }
+  int have_prev = 0;
   int lead = taps, trail = taps; /* zero taps at the ends, fewest over all outputs */
   for (int32_t i = 0; i < dst; i++) {
     int32_t *idx = &a->index[(size_t)i * (size_t)taps];
@@ -92,23 +100,33 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
     double centre = (lo + hi) / 2;
     int64_t first = (int64_t)floor(centre - support);
     a->first[i] = (int32_t)first;
-    double sum = 0;
-    for (int t = 0; t < taps; t++) {
-      int64_t j = first + t;
-      double v;
-      if (footprint) { /* the overlap of texel [j, j+1] with [lo, hi] */
-        double o = fmin(hi, (double)j + 1) - fmax(lo, (double)j);
-        v = o > 1e-12 ? o : 0;
-      } else {
-        v = kernel(filter, ((double)j + 0.5 - centre) / scale);
-      }
-      wt[t] = (float)v;
-      sum += v;
-      idx[t] = tk_wrap_index(wrap, j, src);
+    for (int t = 0; t < taps; t++) idx[t] = tk_wrap_index(wrap, first + t, src);
+    int same = 0;
+    if (args) {
+      double *arg = args + (size_t)(i & 1) * taps, *prev = args + (size_t)(~i & 1) * taps;
+      for (int t = 0; t < taps; t++) arg[t] = ((double)(first + t) + 0.5 - centre) / scale;
+      same = have_prev && !memcmp(arg, prev, sizeof(double) * (size_t)taps);
+      have_prev = 1;
     }
-    for (int t = 0; t < taps; t++) {
-      if (filter == TK_MIP_MIN || filter == TK_MIP_MAX) wt[t] = wt[t] > 0 ? 1.0f : 0.0f;
-      else wt[t] = (float)(wt[t] / sum);
+    if (same) {
+      memcpy(wt, wt - taps, sizeof(float) * (size_t)taps);
+    } else {
+      double sum = 0;
+      for (int t = 0; t < taps; t++) {
+        double v;
+        if (footprint) { /* the overlap of texel [j, j+1] with [lo, hi] */
+          const double j = (double)(first + t), o = fmin(hi, j + 1) - fmax(lo, j);
+          v = o > 1e-12 ? o : 0;
+        } else {
+          v = kernel(filter, args[(size_t)(i & 1) * taps + t]);
+        }
+        wt[t] = (float)v;
+        sum += v;
+      }
+      for (int t = 0; t < taps; t++) {
+        if (filter == TK_MIP_MIN || filter == TK_MIP_MAX) wt[t] = wt[t] > 0 ? 1.0f : 0.0f;
+        else wt[t] = (float)(wt[t] / sum);
+      }
     }
     int l = 0, r = 0;
     while (l < taps && wt[l] == 0) l++;
@@ -116,6 +134,7 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
     if (l < lead) lead = l;
     if (r < trail) trail = r;
   }
+  tk_free(ctx, args);
   if (lead + trail >= taps) lead = 0, trail = 0; /* all zero: keep the table */
   if (lead + trail > 0) { /* pack the taps every output uses */
     int nt = taps - lead - trail;

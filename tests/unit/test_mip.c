@@ -170,6 +170,25 @@ TEST(filter_weights) {
   }
   CHECK_NEAR(out[1], k[5] / s, 1e-6); /* texel 3 is the left centre tap of output 1 */
   CHECK(out[0] < 0 || out[2] < 0 || out[3] < 0); /* negative lobes exist in raw downsampling */
+  /* 23 -> 11 (2.09 texels an output, every output its own phase), repeat
+   * wrap: an impulse at texel 11 gives each output its weight of that texel,
+   * L((j + 1/2 - c) / s) over the sum of its window, c = (i + 1/2) s */
+  float imp[23] = {0}, o11[11];
+  imp[11] = 1;
+  tk_image ri = {imp, 23, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  tk_image ro = {o11, 11, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  CHECK_OK(tk_mip_downsample(NULL, &ri, &ro, TK_MIP_LANCZOS3, TK_WRAP_REPEAT, TK_WRAP_REPEAT));
+  for (int i = 0; i < 11; i++) {
+    const double sc = 23.0 / 11, c = (i + 0.5) * sc;
+    double sum = 0, at11 = 0;
+    for (int j = (int)floor(c - 3 * sc) - 1; j <= (int)ceil(c + 3 * sc) + 1; j++) {
+      const double x = (j + 0.5 - c) / sc, a = 3.14159265358979323846 * x;
+      const double l = fabs(x) >= 3 ? 0 : fabs(x) < 1e-12 ? 1 : (sin(a) / a) * (sin(a / 3) / (a / 3));
+      sum += l;
+      if (((j % 23) + 23) % 23 == 11) at11 += l;
+    }
+    CHECK_NEAR(o11[i], at11 / sum, 1e-6);
+  }
   /* min and max over the footprint */
   CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_MAX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
   CHECK(out[0] == 0 && out[1] == 1 && out[2] == 0);
