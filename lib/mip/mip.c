@@ -183,31 +183,54 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
 }
 
 /* n outputs of 4 channels that share their weights w and step by two
- * texels: output j = 0 + w[0] p[8j] + w[1] p[8j + 4] + ... (per channel),
- * four outputs per 16-float vector, the taps' texels picked from two loads
- * (nothing past the last texel read). */
+ * texels: output j = 0 + w[0] p[8j] + w[1] p[8j + 4] + ... (per channel).
+ * By pieces: the piece's texels split into the even and the odd ones, so
+ * that tap t of four consecutive outputs is one contiguous 16-float load
+ * (even taps from the even texels, odd from the odd); nothing past the
+ * last texel read. */
 TK_INLINE void hrow_4_uniform(const float *p, const float *w, int taps, float *d, int32_t n) {
-  int32_t x = 0;
-  for (; x + 16 <= n; x += 16) {
-    tk_v16f acc[4] = {{0}};
-    const float *px = p + (size_t)x * 8;
-    for (int t = 0; t < taps; t++) {
-      const float wt = w[t];
-      for (int k = 0; k < 4; k++) { /* outputs x + 4k ..: texels 0, 2, 4, 6 of q */
-        const float *q = px + 4 * t + 32 * k;
-        const tk_v16f a = *(const tk_v16f *)q, b = *(const tk_v16f *)(q + 12);
-        const tk_v16f v = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 20, 21, 22, 23, 28, 29, 30, 31);
-        acc[k] += wt * v;
-      }
+  enum { OUT = 128, MAXTAPS = 64 }; /* outputs a piece; the caller keeps taps <= MAXTAPS */
+  float ev[(OUT + MAXTAPS / 2) * 4], od[(OUT + MAXTAPS / 2) * 4];
+  for (int32_t x0 = 0; x0 < n; x0 += OUT) {
+    const int32_t m = n - x0 < OUT ? n - x0 : OUT;
+    const float *q = p + (size_t)x0 * 8;
+    const int32_t texels = 2 * (m - 1) + taps; /* read by the piece */
+    int32_t i = 0;
+    for (; 2 * i + 8 <= texels; i += 4) {
+      const tk_v16f a = *(const tk_v16f *)(q + 8 * i), b = *(const tk_v16f *)(q + 8 * i + 16);
+      *(tk_v16f *)(ev + 4 * i) = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27);
+      *(tk_v16f *)(od + 4 * i) = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31);
     }
-    for (int k = 0; k < 4; k++) *(tk_v16f *)(d + (size_t)(x + 4 * k) * 4) = acc[k];
-  }
-  for (; x < n; x++) {
-    const float *q = p + (size_t)x * 8;
-    float acc[4] = {0, 0, 0, 0};
-    for (int t = 0; t < taps; t++)
-      for (int c = 0; c < 4; c++) acc[c] += w[t] * q[4 * t + c];
-    for (int c = 0; c < 4; c++) d[(size_t)x * 4 + c] = acc[c];
+    for (; 2 * i < texels; i++) {
+      memcpy(ev + 4 * i, q + 8 * i, 4 * sizeof(float));
+      if (2 * i + 1 < texels) memcpy(od + 4 * i, q + 8 * i + 4, 4 * sizeof(float));
+    }
+    float *dx = d + (size_t)x0 * 4;
+    int32_t x = 0;
+    for (; x + 16 <= m; x += 16) { /* taps in pairs: an even one, an odd one */
+      tk_v16f acc[4] = {{0}};
+      const float *e = ev + 4 * x, *o = od + 4 * x;
+      int t = 0;
+      for (; t + 2 <= taps; t += 2, e += 4, o += 4) {
+        const float w0 = w[t], w1 = w[t + 1];
+        for (int k = 0; k < 4; k++) acc[k] += w0 * *(const tk_v16f *)(e + 16 * k);
+        for (int k = 0; k < 4; k++) acc[k] += w1 * *(const tk_v16f *)(o + 16 * k);
+      }
+      if (t < taps)
+        for (int k = 0; k < 4; k++) acc[k] += w[t] * *(const tk_v16f *)(e + 16 * k);
+      for (int k = 0; k < 4; k++) *(tk_v16f *)(dx + 4 * x + 16 * k) = acc[k];
+    }
+    for (; x + 4 <= m; x += 4) {
+      tk_v16f acc = {0};
+      for (int t = 0; t < taps; t++) acc += w[t] * *(const tk_v16f *)((t & 1 ? od : ev) + 4 * (x + (t >> 1)));
+      *(tk_v16f *)(dx + 4 * x) = acc;
+    }
+    for (; x < m; x++) {
+      float acc[4] = {0, 0, 0, 0};
+      for (int t = 0; t < taps; t++)
+        for (int c = 0; c < 4; c++) acc[c] += w[t] * (t & 1 ? od : ev)[4 * (x + (t >> 1)) + c];
+      for (int c = 0; c < 4; c++) dx[4 * x + c] = acc[c];
+    }
   }
 }
 
@@ -215,7 +238,7 @@ TK_INLINE void hrow_4_uniform(const float *p, const float *w, int taps, float *d
  * texels (2:1), four outputs per 16-float vector, the taps' texels picked
  * from two loads; the same sums in the same order as hrow_4's. */
 TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
-  if (!ax->uniform2) {
+  if (!ax->uniform2 || ax->taps > 64) {
     hrow_4_body(s, d, ax);
     return;
   }
@@ -337,6 +360,46 @@ TK_SIMD_VOID3(vsum2, vsum2_wide,
               (const float *const *ra, const float *wa, int na, const float *const *rb, const float *wb, int nb,
                size_t n, float *da, float *db),
               (ra, wa, na, rb, wb, nb, n, da, db))
+
+/* Four vertical sums at once, of four output rows whose windows step by two
+ * rows through rows[] with the same weights (output o: rows[2o + t] for
+ * t < taps, 2:1 inside the image): each chunk of a row is loaded once for
+ * all the outputs whose windows hold it. Every value is the same sum, in the
+ * same order, as vsum's. V vectors per output and chunk. */
+#define TK_VSUM4_BODY(NAME, VT, W, V)                                          \
+  TK_INLINE void NAME##_body(const float *const *rows, const float *w, int taps, size_t n, float *const *d) { \
+    size_t i = 0;                                                              \
+    for (; i + V * W <= n; i += V * W) {                                       \
+      VT a[4][V] = {{{0}}};                                                    \
+      for (int p = 0; p < taps + 6; p++) {                                     \
+        VT x[V];                                                               \
+        for (int v = 0; v < V; v++) x[v] = *(const VT *)(rows[p] + i + W * v); \
+        _Pragma("GCC unroll 4") for (int o = 0; o < 4; o++) {                  \
+          const int t = p - 2 * o;                                             \
+          if (t >= 0 && t < taps)                                              \
+            for (int v = 0; v < V; v++) a[o][v] += w[t] * x[v];                \
+        }                                                                      \
+      }                                                                        \
+      for (int o = 0; o < 4; o++)                                              \
+        for (int v = 0; v < V; v++) *(VT *)(d[o] + i + W * v) = a[o][v];      \
+    }                                                                          \
+    for (; i + W <= n; i += W)                                                 \
+      for (int o = 0; o < 4; o++) {                                            \
+        VT a = {0};                                                            \
+        for (int t = 0; t < taps; t++) a += w[t] * *(const VT *)(rows[2 * o + t] + i); \
+        *(VT *)(d[o] + i) = a;                                                 \
+      }                                                                        \
+    for (; i < n; i++)                                                         \
+      for (int o = 0; o < 4; o++) {                                            \
+        float a = 0;                                                           \
+        for (int t = 0; t < taps; t++) a += w[t] * rows[2 * o + t][i];         \
+        d[o][i] = a;                                                           \
+      }                                                                        \
+  }
+TK_VSUM4_BODY(vsum4, tk_v8f, 8, 2)
+TK_VSUM4_BODY(vsum4_wide, tk_v16f, 16, 4) /* AVX-512: 16 sums in registers */
+TK_SIMD_VOID3(vsum4, vsum4_wide, (const float *const *rows, const float *w, int taps, size_t n, float *const *d),
+              (rows, w, taps, n, d))
 
 static void vrow(const float *const *rows, const float *w, int taps, size_t n, float *d, int minmax) {
   if (!taps) {
@@ -722,14 +785,14 @@ typedef struct row_ring {
   const float **ptr;
 } row_ring;
 
-/* Slots for the windows of two consecutive output rows of axis ay (one
+/* Slots for the windows of n consecutive output rows of axis ay (one
  * window when they lie further apart than a window). */
-static int ring_slots(const tk__axis *ay) {
+static int ring_slots(const tk__axis *ay, int n) {
   int spread = 0;
   for (int32_t y = 0; y + 1 < ay->dst; y++)
     if (ay->first[y + 1] - ay->first[y] > spread) spread = ay->first[y + 1] - ay->first[y];
   if (spread > ay->taps) spread = 0;
-  return ay->taps + spread;
+  return ay->taps + (n - 1) * spread;
 }
 
 static int ring_init(const tk_ctx *ctx, row_ring *rg, int n, size_t row_n) {
@@ -801,6 +864,28 @@ static int gather(const level_job *j, row_ring *rg, int32_t y, int32_t own0, int
   return used;
 }
 
+/* Whether output rows y..y+3 of job j (of rows up to y1) go through vsum4:
+ * inside a 2:1 axis whose shared weights are none 0 (gather leaves 0s out). */
+static int group4(const level_job *j, int32_t y, int32_t y1) {
+  const tk__axis *ay = j->ay;
+  if (j->minmax || !ay->uniform2 || y < ay->lo || y + 4 > ay->hi || y + 4 > y1) return 0;
+  for (int t = 0; t < ay->taps; t++)
+    if (ay->weight[(size_t)ay->lo * ay->taps + t] == 0) return 0;
+  return 1;
+}
+
+/* The rows of the windows of output rows y..y+3 (group4: taps + 6 rows, none
+ * wrapped) through the ring; returns their shared weights. */
+static const float *gather4(const level_job *j, row_ring *rg, int32_t y, int32_t own0, int32_t own1,
+                            const float **rows, float *scratch) {
+  const tk__axis *ay = j->ay;
+  for (int p = 0; p < ay->taps + 6; p++) {
+    const int32_t r = ay->first[y] + p;
+    rows[p] = ring_fetch(j, rg, r, r, own0, own1, scratch);
+  }
+  return &ay->weight[(size_t)ay->lo * ay->taps];
+}
+
 /* One output row from its gathered window: the vertical pass (unless
  * have_v: vout already holds it, or drow when the rows keep their width),
  * then the horizontal pass into drow. */
@@ -861,21 +946,35 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
     int32_t own0, own1;
     owned_source_rows(j, y0, y1, &own0, &own1);
     /* per thread: the ring of decoded rows, the vertical results, scratch */
-    size_t need = (hfilter ? 2 * srow_n + 24 : 0) + drow_n + (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
+    size_t need = (hfilter ? 4 * (srow_n + 24) : 0) + drow_n + (size_t)(sw > j->dst->width ? sw : j->dst->width) * 8;
     if (box2 && need < box2_floats(sw, j->dst->width)) need = box2_floats(sw, j->dst->width);
     float *mem = tk_alloc(ctx, need * sizeof(float));
-    const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)taps * 2);
+    const float **rows = tk_alloc(ctx, sizeof(float *) * (size_t)(taps * 2 + 6));
     float *wused = tk_alloc(ctx, sizeof(float) * (size_t)taps * 2);
     row_ring rg = {0};
-    if (!mem || !rows || !wused || (j->decode && !box2 && !ring_init(ctx, &rg, ring_slots(ay), srow_n))) {
+    if (!mem || !rows || !wused || (j->decode && !box2 && !ring_init(ctx, &rg, ring_slots(ay, 4), srow_n))) {
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif
       failed = 1;
     } else {
-      float *vtmp = mem, *vtmp2 = vtmp + (hfilter ? srow_n + 24 : 0), *scratch = vtmp2 + (hfilter ? srow_n : 0);
+      float *vtmp[4];
+      for (int k = 0; k < 4; k++) vtmp[k] = mem + (hfilter ? (size_t)k * (srow_n + 24) : 0);
+      float *scratch = mem + (hfilter ? 4 * (srow_n + 24) : 0);
       if (box2) box2_rows(j, y0, y1, own0, own1, mem);
       for (int32_t y = box2 ? y1 : y0; y < y1;) {
+        if (group4(j, y, y1)) { /* four rows, each window row read once */
+          const float *wg = gather4(j, &rg, y, own0, own1, rows, scratch);
+          float *drow[4], *vout[4];
+          for (int k = 0; k < 4; k++) drow[k] = tk_image_row(j->dst, y + k), vout[k] = hfilter ? vtmp[k] : drow[k];
+          vsum4(rows, wg, taps, hfilter ? srow_n : drow_n, vout);
+          for (int k = 0; k < 4; k++) {
+            filter_gathered(j, rows, wg, taps, vout[k], drow[k], 1);
+            finish_row(j, y + k, scratch);
+          }
+          y += 4;
+          continue;
+        }
         /* two output rows at a time: each vertical window read once from
          * the ring for both (their rows overlap), the same sums per row */
         const int pair = !j->minmax && spread <= taps && y + 1 < y1;
@@ -885,7 +984,7 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
         float *wu[2] = {wused, wused + taps};
         for (int k = 0; k < nrow; k++) used[k] = gather(j, &rg, y + k, own0, own1, rw[k], wu[k], scratch);
         float *drow[2] = {tk_image_row(j->dst, y), pair ? tk_image_row(j->dst, y + 1) : NULL};
-        float *vout[2] = {hfilter ? vtmp : drow[0], hfilter ? vtmp2 : drow[1]};
+        float *vout[2] = {hfilter ? vtmp[0] : drow[0], hfilter ? vtmp[1] : drow[1]};
         const int have_v = pair && vfilter;
         if (have_v)
           vsum2(rw[0], wu[0], used[0], rw[1], wu[1], used[1], hfilter ? srow_n : drow_n, vout[0], vout[1]);
@@ -912,11 +1011,20 @@ typedef struct a_rows {
   int32_t own0, own1, a0, a1; /* the source rows and A rows that are ours */
   uint8_t *done;   /* A rows encoded */
   const float **rows;
-  float *w, *vt[2], *scratch;
+  float *w, *vt[4], *scratch;
 } a_rows;
 
-/* Rows r[0..n) of A into dest[0..n): filtered (two at a time when
- * consecutive, as the one-level engine pairs them), post-processed, and
+/* A row y made into dest: post-processed, and encoded when it is ours. */
+static void finish_a_row(a_rows *m, int32_t y, float *dest) {
+  const level_job *ja = m->ja;
+  const int mine = y >= m->a0 && y < m->a1 && !m->done[y];
+  finish_row_at(mine ? ja : &m->plain, dest, ja->dst->width, tk_image_row(ja->out, y), m->scratch);
+  if (mine) m->done[y] = 1;
+}
+
+/* Rows r[0..n) of A into dest[0..n): filtered (four at a time through
+ * vsum4 when consecutive inside the image, else two at a time when
+ * consecutive, as the one-level engine groups them), post-processed, and
  * encoded when ours. */
 static void make_a_rows(a_rows *m, const int32_t *r, float *const *dest, int n) {
   const level_job *ja = m->ja;
@@ -924,6 +1032,19 @@ static void make_a_rows(a_rows *m, const int32_t *r, float *const *dest, int n) 
   const int hfilter = ja->ax->src != ja->ax->dst, vfilter = ja->ay->src != ja->ay->dst;
   const size_t vn = (size_t)(hfilter ? ja->ax->src : ja->ax->dst) * nc;
   for (int i = 0; i < n;) {
+    if (i + 4 <= n && r[i + 3] == r[i] + 3 && r[i + 1] == r[i] + 1 && r[i + 2] == r[i] + 2 &&
+        group4(ja, r[i], ja->dst->height)) {
+      const float *wg = gather4(ja, m->r0, r[i], m->own0, m->own1, m->rows, m->scratch);
+      float *vout[4];
+      for (int k = 0; k < 4; k++) vout[k] = hfilter ? m->vt[k] : dest[i + k];
+      vsum4(m->rows, wg, ta, vn, vout);
+      for (int k = 0; k < 4; k++) {
+        filter_gathered(ja, m->rows, wg, ta, vout[k], dest[i + k], 1);
+        finish_a_row(m, r[i + k], dest[i + k]);
+      }
+      i += 4;
+      continue;
+    }
     const int two = !ja->minmax && i + 1 < n && r[i + 1] == r[i] + 1; /* vsum2 has no min/max */
     const float **rows[2] = {m->rows, m->rows + ta};
     float *w[2] = {m->w, m->w + ta};
@@ -934,11 +1055,8 @@ static void make_a_rows(a_rows *m, const int32_t *r, float *const *dest, int n) 
       vsum2(rows[0], w[0], used[0], rows[1], w[1], used[1], vn, hfilter ? m->vt[0] : dest[i],
             hfilter ? m->vt[1] : dest[i + 1]);
     for (int k = 0; k <= two; k++) {
-      const int32_t y = r[i + k];
       filter_gathered(ja, rows[k], w[k], used[k], m->vt[k], dest[i + k], have_v);
-      const int mine = y >= m->a0 && y < m->a1 && !m->done[y];
-      finish_row_at(mine ? ja : &m->plain, dest[i + k], ja->dst->width, tk_image_row(ja->out, y), m->scratch);
-      if (mine) m->done[y] = 1;
+      finish_a_row(m, r[i + k], dest[i + k]);
     }
     i += 1 + two;
   }
@@ -975,39 +1093,58 @@ static tk_status run_two_levels(const tk_ctx *ctx, const level_job *ja, const le
     m.ja = ja, m.plain = *ja, m.plain.encode = NULL, m.done = done;
     m.a0 = (int32_t)((int64_t)ha * tid / nt), m.a1 = (int32_t)((int64_t)ha * (tid + 1) / nt);
     owned_source_rows(ja, m.a0, m.a1, &m.own0, &m.own1);
-    float *mem = tk_alloc(ctx, (3 * srow_n + 2 * arow_n + 72 + (size_t)sw * 8) * sizeof(float));
-    m.rows = tk_alloc(ctx, sizeof(float *) * (size_t)(2 * ta + tb));
-    m.w = tk_alloc(ctx, sizeof(float) * (size_t)(2 * ta + tb));
-    int32_t *miss = tk_alloc(ctx, sizeof(int32_t) * (size_t)tb);
-    float **dest = tk_alloc(ctx, sizeof(float *) * (size_t)tb);
+    const int na = 2 * ta > ta + 6 ? 2 * ta : ta + 6; /* A's window rows: two rows', or four in a group */
+    float *mem = tk_alloc(ctx, (4 * (srow_n + 24) + 2 * (arow_n + 24) + (size_t)sw * 8) * sizeof(float));
+    m.rows = tk_alloc(ctx, sizeof(float *) * (size_t)(na + 2 * tb));
+    m.w = tk_alloc(ctx, sizeof(float) * (size_t)(2 * ta + 2 * tb));
+    int32_t *miss = tk_alloc(ctx, sizeof(int32_t) * (size_t)(2 * tb));
+    float **dest = tk_alloc(ctx, sizeof(float *) * (size_t)(2 * tb));
     row_ring r0 = {0}, ra = {0};
     m.r0 = &r0;
-    if (!mem || !m.rows || !m.w || !miss || !dest || (ja->decode && !ring_init(ctx, &r0, ring_slots(ja->ay), srow_n)) ||
-        !ring_init(ctx, &ra, ring_slots(jb->ay), arow_n)) {
+    if (!mem || !m.rows || !m.w || !miss || !dest ||
+        (ja->decode && !ring_init(ctx, &r0, ring_slots(ja->ay, 4), srow_n)) ||
+        !ring_init(ctx, &ra, ring_slots(jb->ay, 2), arow_n)) {
 #ifdef _OPENMP
 #pragma omp atomic write
 #endif
       failed = 1;
     } else {
-      m.vt[0] = mem, m.vt[1] = mem + srow_n + 24;
-      float *vb = m.vt[1] + srow_n + 24;
-      m.scratch = vb + arow_n + 24;
-      const float **rb = m.rows + 2 * ta;
-      float *wb = m.w + 2 * ta;
-      for (int32_t z = z0; z < z1; z++) {
-        const int32_t *idx = &jb->ay->index[(size_t)z * tb];
-        const float *wt = &jb->ay->weight[(size_t)z * tb];
-        int nm = 0, nb = 0;
-        for (int t = 0; t < tb; t++) {
-          if (wt[t] == 0) continue;
-          const int slot = ring_slot(&ra, (int64_t)jb->ay->first[z] + t);
-          float *buf = ra.buf + (size_t)slot * ra.stride;
-          if (ra.tag[slot] != idx[t]) ra.tag[slot] = miss[nm] = idx[t], dest[nm++] = buf;
-          rb[nb] = buf, wb[nb++] = wt[t];
+      for (int k = 0; k < 4; k++) m.vt[k] = mem + (size_t)k * (srow_n + 24);
+      float *vb[2] = {mem + 4 * (srow_n + 24), mem + 4 * (srow_n + 24) + arow_n + 24};
+      m.scratch = vb[1] + arow_n + 24;
+      const float **rb[2] = {m.rows + na, m.rows + na + tb};
+      float *wb[2] = {m.w + 2 * ta, m.w + 2 * ta + tb};
+      const int vfilter_b = jb->ay->src != jb->ay->dst;
+      const int pairs = ring_slots(jb->ay, 2) > tb; /* the ring holds two windows */
+      for (int32_t z = z0; z < z1;) {
+        /* two rows of B at a time, so that the rows of A they miss come
+         * four at a time (vsum4) */
+        const int nz = pairs && z + 1 < z1 ? 2 : 1;
+        int nm = 0, nb[2];
+        for (int k = 0; k < nz; k++) {
+          const int32_t *idx = &jb->ay->index[(size_t)(z + k) * tb];
+          const float *wt = &jb->ay->weight[(size_t)(z + k) * tb];
+          nb[k] = 0;
+          for (int t = 0; t < tb; t++) {
+            if (wt[t] == 0) continue;
+            const int slot = ring_slot(&ra, (int64_t)jb->ay->first[z + k] + t);
+            float *buf = ra.buf + (size_t)slot * ra.stride;
+            if (ra.tag[slot] != idx[t]) ra.tag[slot] = miss[nm] = idx[t], dest[nm++] = buf;
+            rb[k][nb[k]] = buf, wb[k][nb[k]++] = wt[t];
+          }
         }
         make_a_rows(&m, miss, dest, nm);
-        filter_gathered(jb, rb, wb, nb, vb, tk_image_row(jb->dst, z), 0);
-        finish_row(jb, z, m.scratch);
+        const int have_v = nz == 2 && vfilter_b && !jb->minmax;
+        float *drow[2] = {tk_image_row(jb->dst, z), nz == 2 ? tk_image_row(jb->dst, z + 1) : NULL};
+        const int hfilter_b = jb->ax->src != jb->ax->dst;
+        if (have_v)
+          vsum2(rb[0], wb[0], nb[0], rb[1], wb[1], nb[1], (size_t)(hfilter_b ? jb->ax->src : jb->ax->dst) * nc,
+                hfilter_b ? vb[0] : drow[0], hfilter_b ? vb[1] : drow[1]);
+        for (int k = 0; k < nz; k++) {
+          filter_gathered(jb, rb[k], wb[k], nb[k], vb[k], drow[k], have_v);
+          finish_row(jb, z + k, m.scratch);
+        }
+        z += nz;
       }
       for (int32_t r = m.a0; r < m.a1; r++) /* our rows of A no window asked for */
         if (!done[r]) make_a_rows(&m, &r, &ra.buf, 1);
