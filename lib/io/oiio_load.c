@@ -38,7 +38,7 @@ static void load(void) {
   const tk__oiio_api *(*get)(void) = (const tk__oiio_api *(*)(void))dlsym(h, "tk__oiio_api_get");
   const tk__oiio_api *a = get ? get() : NULL;
   if (!a || a->version != TK_OIIO_API_VERSION) {
-    snprintf(why, sizeof why, "%s is not this texkit's OpenImageIO bridge", path);
+    snprintf(why, sizeof why, "%.900s is not this texkit's OpenImageIO bridge", path);
     return;
   }
   api = a;

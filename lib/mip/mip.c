@@ -182,63 +182,86 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
   }
 }
 
-/* n outputs of 4 channels that share their weights w and step by two
- * texels: output j = 0 + w[0] p[8j] + w[1] p[8j + 4] + ... (per channel).
- * By pieces: the piece's texels split into the even and the odd ones, so
- * that tap t of four consecutive outputs is one contiguous 16-float load
- * (even taps from the even texels, odd from the odd); nothing past the
- * last texel read. */
-TK_INLINE void hrow_4_uniform(const float *p, const float *w, int taps, float *d, int32_t n) {
-  enum { OUT = 128, MAXTAPS = 64 }; /* outputs a piece; the caller keeps taps <= MAXTAPS */
-  float ev[(OUT + MAXTAPS / 2) * 4], od[(OUT + MAXTAPS / 2) * 4];
-  for (int32_t x0 = 0; x0 < n; x0 += OUT) {
-    const int32_t m = n - x0 < OUT ? n - x0 : OUT;
-    const float *q = p + (size_t)x0 * 8;
-    const int32_t texels = 2 * (m - 1) + taps; /* read by the piece */
-    int32_t i = 0;
-    for (; 2 * i + 8 <= texels; i += 4) {
-      const tk_v16f a = *(const tk_v16f *)(q + 8 * i), b = *(const tk_v16f *)(q + 8 * i + 16);
-      *(tk_v16f *)(ev + 4 * i) = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27);
-      *(tk_v16f *)(od + 4 * i) = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31);
-    }
-    for (; 2 * i < texels; i++) {
-      memcpy(ev + 4 * i, q + 8 * i, 4 * sizeof(float));
-      if (2 * i + 1 < texels) memcpy(od + 4 * i, q + 8 * i + 4, 4 * sizeof(float));
-    }
-    float *dx = d + (size_t)x0 * 4;
-    int32_t x = 0;
-    for (; x + 16 <= m; x += 16) { /* taps in pairs: an even one, an odd one */
-      tk_v16f acc[4] = {{0}};
-      const float *e = ev + 4 * x, *o = od + 4 * x;
-      int t = 0;
-      for (; t + 2 <= taps; t += 2, e += 4, o += 4) {
-        const float w0 = w[t], w1 = w[t + 1];
-        for (int k = 0; k < 4; k++) acc[k] += w0 * *(const tk_v16f *)(e + 16 * k);
-        for (int k = 0; k < 4; k++) acc[k] += w1 * *(const tk_v16f *)(o + 16 * k);
-      }
-      if (t < taps)
-        for (int k = 0; k < 4; k++) acc[k] += w[t] * *(const tk_v16f *)(e + 16 * k);
-      for (int k = 0; k < 4; k++) *(tk_v16f *)(dx + 4 * x + 16 * k) = acc[k];
-    }
-    for (; x + 4 <= m; x += 4) {
-      tk_v16f acc = {0};
-      for (int t = 0; t < taps; t++) acc += w[t] * *(const tk_v16f *)((t & 1 ? od : ev) + 4 * (x + (t >> 1)));
-      *(tk_v16f *)(dx + 4 * x) = acc;
-    }
-    for (; x < m; x++) {
-      float acc[4] = {0, 0, 0, 0};
-      for (int t = 0; t < taps; t++)
-        for (int c = 0; c < 4; c++) acc[c] += w[t] * (t & 1 ? od : ev)[4 * (x + (t >> 1)) + c];
-      for (int c = 0; c < 4; c++) dx[4 * x + c] = acc[c];
+/* The 2:1 horizontal pass of outputs whose weights are shared (AVX-512), by
+ * pieces of HP outputs: the piece's texels split into the even and the odd
+ * ones (4 channels each), so that tap t of four consecutive outputs is one
+ * contiguous 16-float load (even taps from the even texels, odd taps from
+ * the odd); output j = 0 + w[0] p[2j] + w[1] p[2j + 1] + ... per channel, as
+ * hrow_4's and hrow_3's sums. Nothing past the piece's last texel is read. */
+enum { HP = 128, HP_TAPS = 64 }; /* outputs a piece; taps at most (callers check) */
+
+/* Texels 0..n-1 of 4 channels at q into ev (the even ones) and od. */
+TK_INLINE void split_4(const float *q, int32_t n, float *ev, float *od) {
+  int32_t i = 0;
+  for (; 2 * i + 8 <= n; i += 4) {
+    const tk_v16f a = *(const tk_v16f *)(q + 8 * i), b = *(const tk_v16f *)(q + 8 * i + 16);
+    *(tk_v16f *)(ev + 4 * i) = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27);
+    *(tk_v16f *)(od + 4 * i) = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31);
+  }
+  for (; 2 * i < n; i++) {
+    memcpy(ev + 4 * i, q + 8 * i, 4 * sizeof(float));
+    if (2 * i + 1 < n) memcpy(od + 4 * i, q + 8 * i + 4, 4 * sizeof(float));
+  }
+}
+
+/* The same from texels of 3 channels, widened to 4 (the fourth 0). */
+TK_INLINE void split_3(const float *q, int32_t n, float *ev, float *od) {
+  const tk_v16i keep = {-1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0, -1, -1, -1, 0};
+  int32_t i = 0;
+  for (; 2 * i + 16 <= n; i += 8) { /* 16 texels: 3 loads, 2 even and 2 odd vectors */
+    const tk_v16f a = *(const tk_v16f *)(q + 6 * i), b = *(const tk_v16f *)(q + 6 * i + 16),
+                  c = *(const tk_v16f *)(q + 6 * i + 32);
+    const tk_v16f e0 = __builtin_shufflevector(a, b, 0, 1, 2, 0, 6, 7, 8, 0, 12, 13, 14, 0, 18, 19, 20, 0);
+    const tk_v16f o0 = __builtin_shufflevector(a, b, 3, 4, 5, 0, 9, 10, 11, 0, 15, 16, 17, 0, 21, 22, 23, 0);
+    const tk_v16f e1 = __builtin_shufflevector(b, c, 8, 9, 10, 0, 14, 15, 16, 0, 20, 21, 22, 0, 26, 27, 28, 0);
+    const tk_v16f o1 = __builtin_shufflevector(b, c, 11, 12, 13, 0, 17, 18, 19, 0, 23, 24, 25, 0, 29, 30, 31, 0);
+    *(tk_v16i *)(ev + 4 * i) = (tk_v16i)e0 & keep, *(tk_v16i *)(od + 4 * i) = (tk_v16i)o0 & keep;
+    *(tk_v16i *)(ev + 4 * i + 16) = (tk_v16i)e1 & keep, *(tk_v16i *)(od + 4 * i + 16) = (tk_v16i)o1 & keep;
+  }
+  for (; i < n; i++) { /* texel i of the rest: even or odd */
+    if (2 * i >= n) break;
+    for (int c = 0; c < 3; c++) ev[4 * i + c] = q[6 * i + c];
+    ev[4 * i + 3] = 0;
+    if (2 * i + 1 < n) {
+      for (int c = 0; c < 3; c++) od[4 * i + c] = q[6 * i + 3 + c];
+      od[4 * i + 3] = 0;
     }
   }
 }
 
-/* AVX-512: when the inside outputs share their weights and step by two
- * texels (2:1), four outputs per 16-float vector, the taps' texels picked
- * from two loads; the same sums in the same order as hrow_4's. */
+/* m outputs of 4 channels into d from a piece's even and odd texels. */
+TK_INLINE void hrow_split(const float *ev, const float *od, const float *w, int taps, float *d, int32_t m) {
+  int32_t x = 0;
+  for (; x + 16 <= m; x += 16) { /* taps in pairs: an even one, an odd one */
+    tk_v16f acc[4] = {{0}};
+    const float *e = ev + 4 * x, *o = od + 4 * x;
+    int t = 0;
+    for (; t + 2 <= taps; t += 2, e += 4, o += 4) {
+      const float w0 = w[t], w1 = w[t + 1];
+      for (int k = 0; k < 4; k++) acc[k] += w0 * *(const tk_v16f *)(e + 16 * k);
+      for (int k = 0; k < 4; k++) acc[k] += w1 * *(const tk_v16f *)(o + 16 * k);
+    }
+    if (t < taps)
+      for (int k = 0; k < 4; k++) acc[k] += w[t] * *(const tk_v16f *)(e + 16 * k);
+    for (int k = 0; k < 4; k++) *(tk_v16f *)(d + 4 * x + 16 * k) = acc[k];
+  }
+  for (; x + 4 <= m; x += 4) {
+    tk_v16f acc = {0};
+    for (int t = 0; t < taps; t++) acc += w[t] * *(const tk_v16f *)((t & 1 ? od : ev) + 4 * (x + (t >> 1)));
+    *(tk_v16f *)(d + 4 * x) = acc;
+  }
+  for (; x < m; x++) {
+    float acc[4] = {0, 0, 0, 0};
+    for (int t = 0; t < taps; t++)
+      for (int c = 0; c < 4; c++) acc[c] += w[t] * (t & 1 ? od : ev)[4 * (x + (t >> 1)) + c];
+    for (int c = 0; c < 4; c++) d[4 * x + c] = acc[c];
+  }
+}
+
+/* AVX-512, RGBA: when the inside outputs share their weights and step by
+ * two texels (2:1), by pieces split into even and odd texels. */
 TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
-  if (!ax->uniform2 || ax->taps > 64) {
+  if (!ax->uniform2 || ax->taps > HP_TAPS) {
     hrow_4_body(s, d, ax);
     return;
   }
@@ -246,34 +269,45 @@ TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
   const int32_t lo = ax->lo, hi = ax->hi;
   hrow_indexed(s, d, ax, 4, 0, lo);
   hrow_indexed(s, d, ax, 4, hi, ax->dst);
-  hrow_4_uniform(s + (size_t)ax->first[lo] * 4, &ax->weight[(size_t)lo * taps], taps, d + (size_t)lo * 4, hi - lo);
+  float ev[(HP + HP_TAPS / 2) * 4], od[(HP + HP_TAPS / 2) * 4];
+  const float *w = &ax->weight[(size_t)lo * taps], *p = s + (size_t)ax->first[lo] * 4;
+  for (int32_t x0 = 0; x0 < hi - lo; x0 += HP) {
+    const int32_t m = hi - lo - x0 < HP ? hi - lo - x0 : HP;
+    split_4(p + (size_t)x0 * 8, 2 * (m - 1) + taps, ev, od);
+    hrow_split(ev, od, w, taps, d + (size_t)(lo + x0) * 4, m);
+  }
 }
 TK_SIMD_VOID3(hrow_4, hrow_4_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
 
-/* RGB on AVX-512, when the inside outputs share their weights: pieces of
- * the row widened to four channels (the fourth 0), hrow_4_uniform, and the
- * three channels kept; the same sums as hrow_3's. */
+/* RGB on AVX-512, the same: the pieces widened to four channels as they are
+ * split, and the outputs' three channels kept; the same sums as hrow_3's. */
 TK_INLINE void hrow_3_wide_body(const float *s, float *d, const tk__axis *ax) {
-  enum { OUT = 128 }; /* outputs a piece */
   const int taps = ax->taps;
-  if (!ax->uniform2 || taps > 64) {
+  if (!ax->uniform2 || taps > HP_TAPS) {
     hrow_3_body(s, d, ax);
     return;
   }
   const int32_t lo = ax->lo, hi = ax->hi;
   hrow_indexed(s, d, ax, 3, 0, lo);
   hrow_indexed(s, d, ax, 3, hi, ax->dst);
-  float wide[(2 * OUT + 64) * 4], out[OUT * 4];
-  const float *w = &ax->weight[(size_t)lo * taps];
-  for (int32_t x0 = lo; x0 < hi; x0 += OUT) {
-    const int32_t m = hi - x0 < OUT ? hi - x0 : OUT;
-    const float *src = s + (size_t)(ax->first[lo] + 2 * (x0 - lo)) * 3;
-    const int32_t texels = 2 * (m - 1) + taps; /* read by the piece */
-    for (int32_t i = 0; i < texels; i++)
-      wide[4 * i] = src[3 * i], wide[4 * i + 1] = src[3 * i + 1], wide[4 * i + 2] = src[3 * i + 2], wide[4 * i + 3] = 0;
-    hrow_4_uniform(wide, w, taps, out, m);
-    float *dx = d + (size_t)x0 * 3;
-    for (int32_t i = 0; i < m; i++) dx[3 * i] = out[4 * i], dx[3 * i + 1] = out[4 * i + 1], dx[3 * i + 2] = out[4 * i + 2];
+  float ev[(HP + HP_TAPS / 2) * 4], od[(HP + HP_TAPS / 2) * 4], out[HP * 4];
+  const float *w = &ax->weight[(size_t)lo * taps], *p = s + (size_t)ax->first[lo] * 3;
+  for (int32_t x0 = 0; x0 < hi - lo; x0 += HP) {
+    const int32_t m = hi - lo - x0 < HP ? hi - lo - x0 : HP;
+    split_3(p + (size_t)x0 * 6, 2 * (m - 1) + taps, ev, od);
+    hrow_split(ev, od, w, taps, out, m);
+    float *dx = d + (size_t)(lo + x0) * 3;
+    int32_t i = 0;
+    for (; i + 16 <= m; i += 16) { /* 16 outputs: 4 vectors of RGBA to 3 of RGB */
+      const tk_v16f q0 = *(const tk_v16f *)(out + 4 * i), q1 = *(const tk_v16f *)(out + 4 * i + 16),
+                    q2 = *(const tk_v16f *)(out + 4 * i + 32), q3 = *(const tk_v16f *)(out + 4 * i + 48);
+      *(tk_v16f *)(dx + 3 * i) = __builtin_shufflevector(q0, q1, 0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, 16, 17, 18, 20);
+      *(tk_v16f *)(dx + 3 * i + 16) =
+          __builtin_shufflevector(q1, q2, 5, 6, 8, 9, 10, 12, 13, 14, 16, 17, 18, 20, 21, 22, 24, 25);
+      *(tk_v16f *)(dx + 3 * i + 32) =
+          __builtin_shufflevector(q2, q3, 10, 12, 13, 14, 16, 17, 18, 20, 21, 22, 24, 25, 26, 28, 29, 30);
+    }
+    for (; i < m; i++) dx[3 * i] = out[4 * i], dx[3 * i + 1] = out[4 * i + 1], dx[3 * i + 2] = out[4 * i + 2];
   }
 }
 TK_SIMD_VOID3(hrow_3, hrow_3_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
@@ -519,7 +553,7 @@ typedef struct stats_acc {
   int64_t covered, bad;
 } stats_acc;
 
-#define TK_ROW_STATS(NC)                                                       \
+#define TK_ROW_STATS_BODY(NC)                                                  \
   TK_INLINE void stats_add_##NC##_body(const float *q, int32_t n, int has_a, const float *first, stats_acc *acc) { \
     const int ncol = NC - has_a;                                               \
     double s[4][NC];                                                           \
@@ -561,13 +595,63 @@ typedef struct stats_acc {
       if (NC >= 3) notmono |= (u[0] ^ u[1]) | (u[1] ^ u[2]);                   \
     }                                                                          \
     acc->differ |= differ, acc->notmono |= notmono, acc->below |= below;       \
-  }                                                                            \
+  }
+#define TK_ROW_STATS(NC)                                                       \
+  TK_ROW_STATS_BODY(NC)                                                        \
   TK_SIMD_VOID(stats_add_##NC, (const float *q, int32_t n, int has_a, const float *first, stats_acc *acc), \
                (q, n, has_a, first, acc))
 TK_ROW_STATS(1)
 TK_ROW_STATS(2)
-TK_ROW_STATS(3)
+TK_ROW_STATS_BODY(3)
 TK_ROW_STATS(4)
+
+/* RGB on AVX-512: a block of 16 texels is four groups of 12 floats (4
+ * texels), and set k's channel c is float 3k + c of every group, so the
+ * block's sums are the first 12 lanes of (g0 + g1) + (g2 + g3), added as
+ * doubles; the flags from the same groups. Same values as stats_add_3's. */
+typedef double tk_v8d __attribute__((vector_size(64), aligned(8)));
+TK_INLINE void stats_add_3_wide_body(const float *q, int32_t n, int has_a, const float *first, stats_acc *acc) {
+  if (has_a) { /* RGB is colour only; grey + alpha has 2 channels */
+    stats_add_3_body(q, n, has_a, first, acc);
+    return;
+  }
+  tk_v8d lo, hi = {0}; /* the 12 running sums, set k's channel c in lane 3k + c */
+  for (int i = 0; i < 12; i++) {
+    if (i < 8) lo[i] = acc->s[i / 3][i % 3];
+    else hi[i - 8] = acc->s[i / 3][i % 3];
+  }
+  uint32_t f[3];
+  memcpy(f, first, sizeof f);
+  const tk_v16i fv = {(int32_t)f[0], (int32_t)f[1], (int32_t)f[2], (int32_t)f[0], (int32_t)f[1], (int32_t)f[2],
+                      (int32_t)f[0], (int32_t)f[1], (int32_t)f[2], (int32_t)f[0], (int32_t)f[1], (int32_t)f[2],
+                      0, 0, 0, 0};
+  const tk_v16i lanes12 = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0};
+  tk_v16i d = {0}, m = {0};
+  int32_t x = 0;
+  for (; x + 16 <= n; x += 16) {
+    const float *p = q + (size_t)x * 3;
+    const tk_v16f g0 = *(const tk_v16f *)p, g1 = *(const tk_v16f *)(p + 12), g2 = *(const tk_v16f *)(p + 24),
+                  last = *(const tk_v16f *)(p + 32); /* floats 32..47: g3 is its lanes 4..15 */
+    const tk_v16f g3 = __builtin_shufflevector(last, last, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0, 0, 0, 0);
+    const tk_v16f t = (g0 + g1) + (g2 + g3);
+    lo += __builtin_convertvector(__builtin_shufflevector(t, t, 0, 1, 2, 3, 4, 5, 6, 7), tk_v8d);
+    hi += __builtin_convertvector(__builtin_shufflevector(t, t, 8, 9, 10, 11, 11, 11, 11, 11), tk_v8d);
+    const tk_v16f g[4] = {g0, g1, g2, g3};
+    for (int k = 0; k < 4; k++) {
+      const tk_v16i u = (tk_v16i)g[k];
+      d |= (u ^ fv) & lanes12;
+      m |= (u ^ __builtin_shufflevector(u, u, 1, 2, 2, 4, 5, 5, 7, 8, 8, 10, 11, 11, 12, 12, 12, 12)) & lanes12;
+    }
+  }
+  for (int k = 0; k < 4; k++)
+    for (int c = 0; c < 3; c++) acc->s[k][c] = 3 * k + c < 8 ? lo[3 * k + c] : hi[3 * k + c - 8];
+  uint32_t differ = 0, notmono = 0;
+  for (int k = 0; k < 12; k++) differ |= (uint32_t)d[k], notmono |= (uint32_t)m[k];
+  acc->differ |= differ, acc->notmono |= notmono;
+  if (x < n) stats_add_3_body(q + (size_t)x * 3, n - x, has_a, first, acc);
+}
+TK_SIMD_VOID3(stats_add_3, stats_add_3_wide, (const float *q, int32_t n, int has_a, const float *first, stats_acc *acc),
+              (q, n, has_a, first, acc))
 
 static void stats_add(const level_job *j, const float *p, int32_t n, stats_acc *acc) {
   const int nc = j->src->channels;

@@ -399,6 +399,7 @@ TEST(nonfinite_and_info) {
   tk_image_free(NULL, &ga);
 }
 
+
 TEST(same_bytes_any_thread_count) {
   tk_image img = make(301, 203, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
   uint8_t *p = img.data;
@@ -694,6 +695,55 @@ static tk_texture test_texture(int levels, tk_wrap ws, tk_wrap wt) {
     t.num_levels = k + 1;
   }
   return t;
+}
+
+/* The statistics of level 0 at every SIMD level: rows a whole number of
+ * 16-texel blocks (no scalar tail to hide the block loops), a grey or
+ * constant image but for one texel somewhere inside a block, and the average
+ * against a sum in double. */
+TEST(statistics_at_every_simd_level) {
+  const int top = tk__simd_set(2);
+  tk__simd_set(top);
+  for (int nc = 3; nc <= 4; nc++)
+    for (int kind = 0; kind < 3; kind++) { /* 0: grey but one, 1: constant but one, 2: varied */
+      tk_image img = make(64, 4, nc, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
+      for (int y = 0; y < 4; y++)
+        for (int x = 0; x < 64; x++) {
+          float *p = fpx(&img, x, y);
+          const float g = kind == 1 ? 0.375f : (float)((x * 7 + y * 13) % 17) / 16;
+          for (int c = 0; c < nc; c++) p[c] = kind == 2 ? (float)((x * 5 + c * 11 + y * 3) % 23) / 22 : g;
+        }
+      fpx(&img, 37, 2)[1] += 0.125f; /* texel 5 of block 2 of row 2 */
+      double want[3] = {0, 0, 0};
+      for (int y = 0; y < 4; y++)
+        for (int x = 0; x < 64; x++)
+          for (int c = 0; c < 3; c++) want[c] += fpx(&img, x, y)[c] / 256.0;
+      for (int level = 0; level <= top; level++) {
+        tk__simd_set(level);
+        tk_mip_chain ch;
+        CHECK_OK(tk_mip_build(NULL, &img, NULL, &ch));
+        CHECK(!ch.info.monochrome);
+        CHECK(!ch.info.constant);
+        for (int c = 0; c < 3; c++) CHECK_NEAR(ch.info.average[c], want[c], 1e-6);
+        tk_mip_chain_free(NULL, &ch);
+      }
+      tk__simd_set(top);
+      tk_mip_opts o;
+      tk_mip_opts_init(&o);
+      CHECK(same_chains(&img, &o));
+      fpx(&img, 37, 2)[1] -= 0.125f; /* and now grey / constant */
+      if (kind < 2)
+        for (int level = 0; level <= top; level++) {
+          tk__simd_set(level);
+          tk_mip_chain ch;
+          CHECK_OK(tk_mip_build(NULL, &img, NULL, &ch));
+          CHECK(ch.info.monochrome);
+          CHECK(ch.info.constant == (kind == 1));
+          tk_mip_chain_free(NULL, &ch);
+        }
+      tk__simd_set(top);
+      tk_image_free(NULL, &img);
+    }
 }
 
 TEST(sampler_nearest_bilinear_wrap) {
