@@ -236,9 +236,22 @@ typedef int16_t v8s __attribute__((vector_size(16)));
 typedef uint8_t v8b __attribute__((vector_size(8)));
 
 static inline __attribute__((always_inline)) v8s load_px(const uint8_t *p, size_t bytes) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  /* a scalar load into a register, and the bytes interleaved with zeros
+   * are the 16-bit lanes: one unpack (a small store then a vector load of
+   * the same bytes would stall store forwarding) */
+  typedef uint8_t v16b __attribute__((vector_size(16)));
+  typedef uint64_t v2q __attribute__((vector_size(16)));
+  uint64_t u = 0;
+  memcpy(&u, p, bytes);
+  const v2q q = {u, 0};
+  const v16b b = (v16b)q, z = {0};
+  return (v8s)__builtin_shufflevector(b, z, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+#else
   v8b b = {0};
   memcpy(&b, p, bytes);
   return __builtin_convertvector(b, v8s);
+#endif
 }
 
 static inline __attribute__((always_inline)) void store_px(uint8_t *p, v8s v, size_t bytes) {
@@ -251,6 +264,16 @@ static inline v8s vabs(v8s x) {
   return (x ^ s) - s;
 }
 
+/* One pixel of a chain of type 1, 3 or 4: x its filtered bytes, a the
+ * pixel before (unfiltered), b the one above, c the one above a. */
+static inline __attribute__((always_inline)) v8s chain_step(const int type, v8s x, v8s a, v8s b, v8s c) {
+  if (type == 1) return (x + a) & 0xff;
+  if (type == 3) return (x + ((a + b) >> 1)) & 0xff;
+  const v8s pa = vabs(b - c), pb = vabs(a - c), pc = vabs(a + b - c - c);
+  const v8s use_a = (pa <= pb) & (pa <= pc), use_b = pb <= pc;
+  return (x + ((a & use_a) | (~use_a & ((b & use_b) | (c & ~use_b))))) & 0xff;
+}
+
 /* Pixels from byte i (>= bpp) on, while a whole load fits in the row;
  * returns where it stopped, for the byte loop to finish. Inlined for each
  * filter type and pixel size, so that loads and stores are single moves. */
@@ -260,27 +283,62 @@ static inline __attribute__((always_inline)) size_t chain_body(const int type, c
   const size_t load = bpp <= 4 ? 4 : 8; /* bytes read a pixel, past bpp within the row */
   v8s a = load_px(out + i - bpp, bpp), c = load_px(prev + i - bpp, bpp);
   for (; i + load <= n; i += bpp) {
-    const v8s x = load_px(in + i, load);
-    v8s r;
-    if (type == 1) {
-      r = x + a;
-    } else if (type == 3) {
-      r = x + ((a + load_px(prev + i, load)) >> 1);
-    } else {
-      const v8s b = load_px(prev + i, load);
-      const v8s pa = vabs(b - c), pb = vabs(a - c), pc = vabs(a + b - c - c);
-      const v8s use_a = (pa <= pb) & (pa <= pc), use_b = pb <= pc;
-      r = x + ((a & use_a) | (~use_a & ((b & use_b) | (c & ~use_b))));
-      c = b;
-    }
-    a = r & 0xff;
+    const v8s b = type == 1 ? a : load_px(prev + i, load);
+    a = chain_step(type, load_px(in + i, load), a, b, c);
+    c = b;
     store_px(out + i, a, bpp);
   }
   return i;
 }
 
+/* Two consecutive rows A and B, both chains (types ta, tb), as two chains
+ * interleaved: B one pixel behind A, its pixel above the one A made last
+ * (kept in a register), so that neither waits for the other's latency.
+ * Their first pixels are made; A's pixels from byte 2 bpp, B's from bpp;
+ * returns where A stopped (B stopped bpp bytes before). */
+static inline __attribute__((always_inline)) size_t pair_body(const int ta, const int tb, const uint8_t *ina,
+                                                              const uint8_t *preva, uint8_t *outa,
+                                                              const uint8_t *inb, uint8_t *outb, size_t n,
+                                                              const size_t bpp) {
+  const size_t load = 4; /* bpp 3 or 4 */
+  size_t i = bpp;
+  v8s aa = load_px(outa, bpp), ca = load_px(preva, bpp); /* A at pixel 0 */
+  if (i + load > n) return i;
+  { /* A's pixel 1 alone */
+    const v8s b = ta == 1 ? aa : load_px(preva + i, load);
+    aa = chain_step(ta, load_px(ina + i, load), aa, b, ca);
+    ca = b;
+    store_px(outa + i, aa, bpp);
+  }
+  v8s ab = load_px(outb, bpp), cb = load_px(outa, bpp); /* B at pixel 0; above-left of B's pixel 1 */
+  for (i = 2 * bpp; i + load <= n; i += bpp) {
+    const v8s bb = aa; /* A's pixel i - bpp, above B's */
+    ab = chain_step(tb, load_px(inb + i - bpp, load), ab, bb, cb);
+    cb = bb;
+    store_px(outb + i - bpp, ab, bpp);
+    const v8s b = ta == 1 ? aa : load_px(preva + i, load);
+    aa = chain_step(ta, load_px(ina + i, load), aa, b, ca);
+    ca = b;
+    store_px(outa + i, aa, bpp);
+  }
+  return i;
+}
+
+
+/* Each kernel twice: for the baseline instruction set and for AVX2 (three-
+ * operand forms, one-instruction absolute values and byte widening); the
+ * same integer arithmetic, so the same bytes. */
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define PNG_AVX2 __attribute__((target("avx2")))
+#else
+#define PNG_AVX2
+#endif
 #define CHAIN(T, B)                                                            \
   static size_t chain_##T##_##B(const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, size_t i) { \
+    return chain_body(T, in, prev, out, n, B, i);                             \
+  }                                                                            \
+  PNG_AVX2 static size_t chain_##T##_##B##_avx2(const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, \
+                                                size_t i) {                    \
     return chain_body(T, in, prev, out, n, B, i);                             \
   }
 #define CHAINS(T) CHAIN(T, 3) CHAIN(T, 4) CHAIN(T, 6) CHAIN(T, 8)
@@ -291,37 +349,91 @@ CHAINS(4)
 static size_t chain_px(int type, const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, size_t bpp,
                        size_t i) {
   typedef size_t (*chain_fn)(const uint8_t *, const uint8_t *, uint8_t *, size_t, size_t);
-  static const chain_fn fns[3][4] = {{chain_1_3, chain_1_4, chain_1_6, chain_1_8},
-                                     {chain_3_3, chain_3_4, chain_3_6, chain_3_8},
-                                     {chain_4_3, chain_4_4, chain_4_6, chain_4_8}};
+  static const chain_fn fns[2][3][4] = {
+      {{chain_1_3, chain_1_4, chain_1_6, chain_1_8},
+       {chain_3_3, chain_3_4, chain_3_6, chain_3_8},
+       {chain_4_3, chain_4_4, chain_4_6, chain_4_8}},
+      {{chain_1_3_avx2, chain_1_4_avx2, chain_1_6_avx2, chain_1_8_avx2},
+       {chain_3_3_avx2, chain_3_4_avx2, chain_3_6_avx2, chain_3_8_avx2},
+       {chain_4_3_avx2, chain_4_4_avx2, chain_4_6_avx2, chain_4_8_avx2}}};
   const int t = type == 1 ? 0 : type == 3 ? 1 : 2, b = bpp == 3 ? 0 : bpp == 4 ? 1 : bpp == 6 ? 2 : bpp == 8 ? 3 : -1;
-  return b < 0 ? i : fns[t][b](in, prev, out, n, i);
+  return b < 0 ? i : fns[tk__simd_avx2()][t][b](in, prev, out, n, i);
 }
 
-/* One row unfiltered from `in` into `out` (n bytes, bpp bytes a pixel;
- * prev: the row above, unfiltered, or zeros). 0: unknown filter type. */
-static int unfilter(int type, const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, size_t bpp) {
+#define PAIR(TA, TB, B)                                                        \
+  static size_t pair_##TA##TB##_##B(const uint8_t *ina, const uint8_t *preva, uint8_t *outa, const uint8_t *inb, \
+                                    uint8_t *outb, size_t n) {                 \
+    return pair_body(TA, TB, ina, preva, outa, inb, outb, n, B);              \
+  }                                                                            \
+  PNG_AVX2 static size_t pair_##TA##TB##_##B##_avx2(const uint8_t *ina, const uint8_t *preva, uint8_t *outa, \
+                                                    const uint8_t *inb, uint8_t *outb, size_t n) { \
+    return pair_body(TA, TB, ina, preva, outa, inb, outb, n, B);              \
+  }
+#define PAIRS(TA, TB) PAIR(TA, TB, 3) PAIR(TA, TB, 4)
+PAIRS(1, 1)
+PAIRS(1, 3)
+PAIRS(1, 4)
+PAIRS(3, 1)
+PAIRS(3, 3)
+PAIRS(3, 4)
+PAIRS(4, 1)
+PAIRS(4, 3)
+PAIRS(4, 4)
+
+/* The first pixel of a chain row: no left neighbour (a = c = 0). */
+static size_t chain_first(int type, const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, size_t bpp) {
   size_t i = 0;
-  if (type < 0 || type > 4) return 0;
-  if (type == 0) {
-    memmove(out, in, n); /* in place when direct */
-    return 1;
-  }
-  if (type == 2) {
-    for (; i < n; i++) out[i] = (uint8_t)(in[i] + prev[i]);
-    return 1;
-  }
-  /* the first pixel has no left neighbour (a = c = 0) */
-  for (; i < bpp && i < n; i++)
-    out[i] = (uint8_t)(in[i] + (type == 1 ? 0 : type == 3 ? prev[i] >> 1 : prev[i]));
-  if (i < n) i = chain_px(type, in, prev, out, n, bpp, i);
+  for (; i < bpp && i < n; i++) out[i] = (uint8_t)(in[i] + (type == 1 ? 0 : type == 3 ? prev[i] >> 1 : prev[i]));
+  return i;
+}
+
+/* Bytes i..n-1 of a chain row, one at a time. */
+static void chain_bytes(int type, const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, size_t bpp,
+                        size_t i) {
   if (type == 1)
     for (; i < n; i++) out[i] = (uint8_t)(in[i] + out[i - bpp]);
   else if (type == 3)
     for (; i < n; i++) out[i] = (uint8_t)(in[i] + ((out[i - bpp] + prev[i]) >> 1));
   else
     for (; i < n; i++) out[i] = (uint8_t)(in[i] + paeth(out[i - bpp], prev[i], prev[i - bpp]));
+}
+
+/* One row unfiltered from `in` into `out` (n bytes, bpp bytes a pixel;
+ * prev: the row above, unfiltered, or zeros). 0: unknown filter type. */
+static int unfilter(int type, const uint8_t *in, const uint8_t *prev, uint8_t *out, size_t n, size_t bpp) {
+  if (type < 0 || type > 4) return 0;
+  if (type == 0) {
+    memmove(out, in, n); /* in place when direct */
+    return 1;
+  }
+  if (type == 2) {
+    for (size_t i = 0; i < n; i++) out[i] = (uint8_t)(in[i] + prev[i]);
+    return 1;
+  }
+  size_t i = chain_first(type, in, prev, out, n, bpp);
+  if (i < n) i = chain_px(type, in, prev, out, n, bpp, i);
+  chain_bytes(type, in, prev, out, n, bpp, i);
   return 1;
+}
+
+/* Two consecutive chain rows A and B of 3 or 4 bytes a pixel at once
+ * (pair_body). B is made into outb, not in place: written where it belongs
+ * it would overwrite the end of A's input before A reads it. */
+static int is_chain(int type) { return type == 1 || type == 3 || type == 4; }
+static void unfilter_pair(int ta, int tb, const uint8_t *ina, const uint8_t *preva, uint8_t *outa,
+                          const uint8_t *inb, uint8_t *outb, size_t n, size_t bpp) {
+  typedef size_t (*pair_fn)(const uint8_t *, const uint8_t *, uint8_t *, const uint8_t *, uint8_t *, size_t);
+#define PAIR_ROW(A, S) {{pair_##A##1_3##S, pair_##A##1_4##S}, {pair_##A##3_3##S, pair_##A##3_4##S}, {pair_##A##4_3##S, pair_##A##4_4##S}}
+  static const pair_fn fns[2][3][3][2] = {{PAIR_ROW(1, ), PAIR_ROW(3, ), PAIR_ROW(4, )},
+                                          {PAIR_ROW(1, _avx2), PAIR_ROW(3, _avx2), PAIR_ROW(4, _avx2)}};
+#undef PAIR_ROW
+  const int ka = ta == 1 ? 0 : ta == 3 ? 1 : 2, kb = tb == 1 ? 0 : tb == 3 ? 1 : 2;
+  chain_first(ta, ina, preva, outa, n, bpp);
+  chain_first(tb, inb, outa, outb, n, bpp);
+  const size_t i = fns[tk__simd_avx2()][ka][kb][bpp == 4](ina, preva, outa, inb, outb, n);
+  chain_bytes(ta, ina, preva, outa, n, bpp, i);
+  const size_t j = chain_px(tb, inb, outa, outb, n, bpp, i > bpp ? i - bpp : bpp); /* B: from where it stopped */
+  chain_bytes(tb, inb, outa, outb, n, bpp, j);
 }
 
 /* Sample c of pixel x of an unfiltered row, at the file's bit depth. */
@@ -385,7 +497,7 @@ static tk_status decode_rows(const tk_ctx *ctx, const char *path, const png_head
   const size_t bpp = (size_t)(h->file_channels * h->depth + 7) / 8;
   const int direct = is_direct(h);
   const size_t full = row_bytes(h, h->width);
-  uint8_t *rows = tk_alloc(ctx, direct ? full : 2 * full);
+  uint8_t *rows = tk_alloc(ctx, 2 * full); /* direct: the zero row and a pair's second row */
   if (!rows) return TK_ERR_NO_MEMORY;
   memset(rows, 0, full); /* the zero row above the first */
   size_t at = 0, bad = 0;
@@ -400,6 +512,16 @@ static tk_status decode_rows(const tk_ctx *ctx, const char *path, const png_head
     if (!direct) memset(prev, 0, n);
     for (uint32_t y = 0; y < ph; y++, at += n + 1) {
       uint8_t *out = direct ? (uint8_t *)tk_image_row(img, (int32_t)y) : cur;
+      if (direct && (bpp == 3 || bpp == 4) && n >= 2 * bpp && y + 1 < ph && is_chain(raw[at]) &&
+          is_chain(raw[at + n + 1])) { /* rows y and y + 1 together */
+        uint8_t *second = rows + full;
+        unfilter_pair(raw[at], raw[at + n + 1], raw + at + 1, prev, out, raw + at + n + 2, second, n, bpp);
+        prev = (uint8_t *)tk_image_row(img, (int32_t)y + 1);
+        memcpy(prev, second, n);
+        y++, at += n + 1;
+        if ((y & 255) == 255 && (s = tk__progress(ctx, 0.5 + 0.5 * ((double)k + (double)y / ph) / passes))) break;
+        continue;
+      }
       if (!unfilter(raw[at], raw + at + 1, prev, out, n, bpp)) {
         s = tk__fail(ctx, TK_ERR_BAD_FILE, "%s: unknown filter type %d in row %u", path, raw[at], y);
         break;

@@ -13,6 +13,7 @@
 
 /* texkit_io internals (internal_io.h) */
 tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
+int tk__simd_set(int level); /* texkit_core's: 0 the baseline loops, 1 AVX2, 2 AVX-512; returns the level before */
 
 static const char *tmp_path(const char *name) {
   static char p[4][1024];
@@ -85,7 +86,8 @@ static void zlib_stored(buf *z, const uint8_t *d, size_t n) {
 typedef struct kind {
   int ctype, depth, interlace, trns, colour_chunk; /* 0 none, 1 sRGB, 2 gAMA 1.0, 3 gAMA 1/2.2 */
   int bad_filter; /* > 4: written as the first row's filter type */
-  int one_filter; /* 1 + the filter type of every row; 0: all five in turn */
+  int one_filter; /* 1 + the filter type of every row; 0: all five in turn;
+                     6: Sub, Average and Paeth in every order of two rows */
 } kind;
 
 static int file_channels(int ctype) { return ctype == 0 || ctype == 3 ? 1 : ctype == 4 ? 2 : ctype == 2 ? 3 : 4; }
@@ -134,7 +136,11 @@ static buf encode(const kind *k, int w, int h, int split) {
           else if (k->depth == 8) cur[i] = (uint8_t)v;
           else cur[i * (size_t)k->depth / 8] |= (uint8_t)(v << (8 - k->depth - (int)(i * (size_t)k->depth % 8)));
         }
-      const int f = p == 0 && y == 0 && k->bad_filter ? 0 : k->one_filter ? k->one_filter - 1 : (y + p) % 5;
+      static const int chains[3] = {1, 3, 4}; /* rows 2m, 2m + 1: the nine pairs in turn */
+      const int f = p == 0 && y == 0 && k->bad_filter ? 0
+                    : k->one_filter == 6 ? chains[y % 2 ? (y / 2) % 3 : (y / 6) % 3]
+                    : k->one_filter      ? k->one_filter - 1
+                                         : (y + p) % 5;
       put8(&raw, (unsigned)(p == 0 && y == 0 && k->bad_filter ? k->bad_filter : f));
       for (size_t i = 0; i < n; i++) {
         int a = i >= (size_t)bpp ? cur[i - bpp] : 0, b = prev[i], c = i >= (size_t)bpp ? prev[i - bpp] : 0;
@@ -200,7 +206,7 @@ static int same_image(const tk_image *a, const tk_image *b) {
 
 TEST(every_kind_as_libpng_reads_it) {
   static const int depths[5][6] = {{1, 2, 4, 8, 16, 0}, {0}, {8, 16, 0}, {1, 2, 4, 8, 0}, {8, 16, 0}};
-  static const int sizes[][2] = {{1, 1}, {3, 2}, {37, 23}, {9, 17}, {130, 5}};
+  static const int sizes[][2] = {{1, 1}, {3, 2}, {37, 23}, {9, 17}, {130, 5}, {2, 19}};
   int files = 0, compared = 0;
   for (int ct = 0; ct <= 6; ct++) {
     if (ct == 1 || ct == 5) continue;
@@ -208,11 +214,12 @@ TEST(every_kind_as_libpng_reads_it) {
     for (int di = 0; ds[di]; di++)
       for (int il = 0; il < 2; il++)
         for (int trns = 0; trns < (ct == 4 || ct == 6 ? 1 : 2); trns++)
-          for (size_t si = 0; si < 2 * sizeof sizes / sizeof sizes[0]; si++) {
+          for (size_t si = 0; si < 3 * sizeof sizes / sizeof sizes[0]; si++) {
             /* every size with the five filters in turn, then with Paeth
-             * only (consecutive Paeth rows are unfiltered in pairs) */
+             * only, then with the chain filters in every order of two rows
+             * (two consecutive chain rows are unfiltered together) */
             const size_t ns = sizeof sizes / sizeof sizes[0];
-            const kind k = {ct, ds[di], il, trns, 0, 0, si >= ns ? 5 : 0};
+            const kind k = {ct, ds[di], il, trns, 0, 0, si >= 2 * ns ? 6 : si >= ns ? 5 : 0};
             const int w = sizes[si % ns][0], h = sizes[si % ns][1];
             buf f = encode(&k, w, h, 1 + (int)(si % 3));
             char name[64];
@@ -240,6 +247,16 @@ TEST(every_kind_as_libpng_reads_it) {
                   }
               if (!ok) fprintf(stderr, "  %s: values differ from the samples\n", name);
               CHECK(ok);
+            }
+            if (ours.data && k.one_filter >= 5) { /* the unfilter kernels' baseline copies give the same */
+              tk_image base = {0};
+              const int was = tk__simd_set(0);
+              CHECK_OK(tk_image_read(NULL, path, &base));
+              tk__simd_set(was);
+              const int same = base.data && same_image(&ours, &base);
+              if (!same) fprintf(stderr, "  %s: the baseline loops read it differently\n", name);
+              CHECK(same);
+              tk_image_free(NULL, &base);
             }
             if (tk_io_has_images() && ours.data) {
               CHECK_OK(tk__oiio_read(NULL, path, &ref, 1));
