@@ -627,6 +627,7 @@ TK_INLINE void stats_add_3_wide_body(const float *q, int32_t n, int has_a, const
                       0, 0, 0, 0};
   const tk_v16i lanes12 = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0};
   tk_v16i d = {0}, m = {0};
+  const int flags_known = acc->differ && acc->notmono; /* both set: nothing to learn (later pieces of a row) */
   int32_t x = 0;
   for (; x + 16 <= n; x += 16) {
     const float *p = q + (size_t)x * 3;
@@ -636,6 +637,7 @@ TK_INLINE void stats_add_3_wide_body(const float *q, int32_t n, int has_a, const
     const tk_v16f t = (g0 + g1) + (g2 + g3);
     lo += __builtin_convertvector(__builtin_shufflevector(t, t, 0, 1, 2, 3, 4, 5, 6, 7), tk_v8d);
     hi += __builtin_convertvector(__builtin_shufflevector(t, t, 8, 9, 10, 11, 11, 11, 11, 11), tk_v8d);
+    if (flags_known) continue;
     const tk_v16f g[4] = {g0, g1, g2, g3};
     for (int k = 0; k < 4; k++) {
       const tk_v16i u = (tk_v16i)g[k];
