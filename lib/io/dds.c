@@ -10,6 +10,24 @@ static void put32(uint8_t *p, uint32_t v) {
   p[0] = (uint8_t)v, p[1] = (uint8_t)(v >> 8), p[2] = (uint8_t)(v >> 16), p[3] = (uint8_t)(v >> 24);
 }
 
+/* An 8-bit RGB level written as opaque RGBA, a band of rows at a time
+ * through buf (cap bytes, at least one RGBA row). */
+static int write_rgb_as_rgba(const tk_image *l, uint8_t *buf, size_t cap, FILE *f) {
+  const size_t row = (size_t)l->width * 4;
+  const int32_t band = (int32_t)(cap / row);
+  for (int32_t y0 = 0; y0 < l->height; y0 += band) {
+    const int32_t n = l->height - y0 < band ? l->height - y0 : band;
+    for (int32_t y = 0; y < n; y++) {
+      const uint8_t *s = tk_image_row(l, y0 + y);
+      uint8_t *d = buf + (size_t)y * row;
+      for (int32_t x = 0; x < l->width; x++)
+        d[4 * x] = s[3 * x], d[4 * x + 1] = s[3 * x + 1], d[4 * x + 2] = s[3 * x + 2], d[4 * x + 3] = 255;
+    }
+    if (fwrite(buf, 1, row * (size_t)n, f) != row * (size_t)n) return 0;
+  }
+  return 1;
+}
+
 tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain) {
   const tk_image *l0 = &chain->levels[0];
   int has_alpha = l0->alpha != TK_ALPHA_NONE;
@@ -58,6 +76,18 @@ tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
      * unless the level is so already */
     const tk_alpha alpha = has_alpha || out_ch == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
     const tk_image *from = l;
+    if (l->format == TK_FORMAT_U8 && l->channels == 3 && out_ch == 4) { /* the common RGB: expanded by bands */
+      const size_t cap = (size_t)l->width * 4 > (1u << 20) ? (size_t)l->width * 4 : 1u << 20;
+      uint8_t *buf = tk_alloc(ctx, cap);
+      if (!buf) {
+        st = TK_ERR_NO_MEMORY;
+        break;
+      }
+      bad = !write_rgb_as_rgba(l, buf, cap, f);
+      tk_free(ctx, buf);
+      if (!bad && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
+      continue;
+    }
     if (l->format != TK_FORMAT_U8 || l->channels != out_ch || l->alpha != alpha) {
       if ((st = tk_image_convert_new(ctx, l, TK_FORMAT_U8, out_ch, l->colorspace, alpha, &c))) break;
       from = &c;

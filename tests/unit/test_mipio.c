@@ -415,6 +415,27 @@ TEST(dds_layout) {
   }
   unlink(p);
   tk_mip_chain_free(NULL, &c);
+  /* RGB: opaque RGBA, the colour bytes as stored */
+  chain_of(600, 500, 3, TK_ALPHA_NONE, &c); /* level 0 as RGBA: 1.2 MB, two bands of rows */
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  f = fopen(p, "rb");
+  size_t levels_bytes = 0;
+  for (int k = 0; k < c.num_levels; k++) levels_bytes += (size_t)c.levels[k].width * c.levels[k].height * 4;
+  uint8_t *all = malloc(128 + levels_bytes + 1);
+  CHECK(f && all && fread(all, 1, 128 + levels_bytes + 1, f) == 128 + levels_bytes); /* nothing more */
+  if (f) fclose(f);
+  int same = all != NULL;
+  size_t at = 128;
+  for (int k = 0; same && k < c.num_levels; k++)
+    for (int32_t y = 0; y < c.levels[k].height; y++)
+      for (int32_t x = 0; x < c.levels[k].width; x++, at += 4) {
+        const uint8_t *s = (const uint8_t *)tk_image_row(&c.levels[k], y) + 3 * x;
+        same &= all[at] == s[0] && all[at + 1] == s[1] && all[at + 2] == s[2] && all[at + 3] == 255;
+      }
+  CHECK(same);
+  free(all);
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
 }
 
 TEST(bad_mip_outputs) {
