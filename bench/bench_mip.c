@@ -34,7 +34,7 @@ int main(int argc, char **argv) {
     tk_mip_filter_parse(argc > 2 ? argv[2 + i] : filters[i], &o.filter);
     o.borrow_level0 = 1; /* as texmip: level 0 is the decoded input */
     const char *only = getenv("TK_BENCH_THREADS"); /* one thread count only */
-    const int reps = getenv("TK_BENCH_REPS") ? atoi(getenv("TK_BENCH_REPS")) : 3; /* more for profiling */
+    const int reps = getenv("TK_BENCH_REPS") ? atoi(getenv("TK_BENCH_REPS")) : 5; /* best of 5: this VM moves by 30-40% */
     for (int threads = only ? atoi(only) : 1; threads <= (only ? atoi(only) : 2); threads++) {
       ctx.threads = threads;
       tk_mip_chain c = {0};
