@@ -1200,7 +1200,7 @@ static tk_status run_two_levels(const tk_ctx *ctx, const level_job *ja, const le
       m.scratch = vb[1] + arow_n + 24;
       const float **rb[2] = {m.rows + na, m.rows + na + tb};
       float *wb[2] = {m.w + 2 * ta, m.w + 2 * ta + tb};
-      const int vfilter_b = jb->ay->src != jb->ay->dst;
+      const int vfilter_b = jb->ay->src != jb->ay->dst, hfilter_b = jb->ax->src != jb->ax->dst;
       const int pairs = ring_slots(jb->ay, 2) > tb; /* the ring holds two windows */
       for (int32_t z = z0; z < z1;) {
         /* two rows of B at a time, so that the rows of A they miss come
@@ -1222,7 +1222,6 @@ static tk_status run_two_levels(const tk_ctx *ctx, const level_job *ja, const le
         make_a_rows(&m, miss, dest, nm);
         const int have_v = nz == 2 && vfilter_b && !jb->minmax;
         float *drow[2] = {tk_image_row(jb->dst, z), nz == 2 ? tk_image_row(jb->dst, z + 1) : NULL};
-        const int hfilter_b = jb->ax->src != jb->ax->dst;
         if (have_v)
           vsum2(rb[0], wb[0], nb[0], rb[1], wb[1], nb[1], (size_t)(hfilter_b ? jb->ax->src : jb->ax->dst) * nc,
                 hfilter_b ? vb[0] : drow[0], hfilter_b ? vb[1] : drow[1]);
