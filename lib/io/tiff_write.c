@@ -15,6 +15,7 @@
 #include "internal_io.h"
 #include "texkit/io.h"
 
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -179,6 +180,33 @@ static void make_tile(const tk_ctx *ctx, const tk_image *img, int tx, int ty, in
   if (!out->data || !(out->size = libdeflate_zlib_compress(z, buf, bytes, out->data, n))) out->failed = 1;
 }
 
+/* Level 0's SHA-1, made beside its tiles: the IFD that records it is
+ * written after them. */
+typedef struct sha_job {
+  const tk_image *img;
+  char *out;
+  pthread_t thread;
+  int running;
+} sha_job;
+
+static void *sha_main(void *p) {
+  sha_job *j = p;
+  tk__pixels_sha1(NULL, j->img, j->out);
+  return NULL;
+}
+
+static void sha_start(const tk_ctx *ctx, sha_job *j, const tk_image *img, char out[41]) {
+  j->img = img, j->out = out;
+  const int big = tk_image_row_bytes(img) * (size_t)img->height >= ((size_t)1 << 22); /* else not worth a thread */
+  j->running = big && pthread_create(&j->thread, NULL, sha_main, j) == 0;
+  if (!j->running) tk__pixels_sha1(ctx, img, out);
+}
+
+static void sha_wait(sha_job *j) {
+  if (j->running) pthread_join(j->thread, NULL);
+  j->running = 0;
+}
+
 tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                          const tk_mip_write_opts *opts) {
   const tk_image *l0 = &chain->levels[0];
@@ -250,9 +278,8 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       if ((st = tk_image_convert_new(ctx, l, fmt, nc, l->colorspace, l->alpha, &conv))) break;
       l = &conv;
     }
-    if (k == 0) tk__pixels_sha1(ctx, l, sha); /* of level 0 as stored, as maketx records it */
-    if (k == 0)
-      snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
+    sha_job sj = {0};
+    if (k == 0) sha_start(ctx, &sj, l, sha); /* of level 0 as stored, as maketx records it */
     const int tx_count = (l->width + tile - 1) / tile, ty_count = (l->height + tile - 1) / tile;
     const size_t ntiles = (size_t)tx_count * ty_count;
     uint64_t *offsets = tk_calloc(ctx, ntiles, sizeof(uint64_t));
@@ -284,6 +311,9 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
         memset(&row[tx], 0, sizeof row[tx]);
       }
     }
+    sha_wait(&sj);
+    if (k == 0)
+      snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
     uint32_t *off32 = NULL, *cnt32 = NULL; /* classic TIFF: 32-bit offsets */
     if (!st && !o.bad && !o.big) {
       off32 = tk_calloc(ctx, ntiles, sizeof(uint32_t));

@@ -14,21 +14,28 @@ static const char *tmp_file(const char *name) {
   return p;
 }
 
+tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]); /* texkit_io internal */
+
 /* Finds "SHA-1=" and 40 hex digits in a file's bytes. */
 static int file_sha1(const char *path, char out[41]) {
   FILE *f = fopen(path, "rb");
   if (!f) return 0;
-  static char buf[1 << 20];
-  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fseek(f, 0, SEEK_END);
+  const long size = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *buf = size > 0 ? malloc((size_t)size + 1) : NULL;
+  const size_t n = buf ? fread(buf, 1, (size_t)size, f) : 0;
   fclose(f);
-  buf[n] = 0;
-  for (size_t i = 0; i + 46 <= n; i++)
+  int found = 0;
+  if (buf) buf[n] = 0;
+  for (size_t i = 0; buf && i + 46 <= n && !found; i++)
     if (!memcmp(buf + i, "SHA-1=", 6) && strspn(buf + i + 6, "0123456789ABCDEF") >= 40) {
       memcpy(out, buf + i + 6, 40);
       out[40] = 0;
-      return 1;
+      found = 1;
     }
-  return 0;
+  free(buf);
+  return found;
 }
 
 static void chain_of(int w, int h, int ch, tk_alpha a, tk_mip_chain *c) {
@@ -96,6 +103,20 @@ TEST(tx_every_level) {
   unlink(p);
   tk_mip_chain_free(NULL, &c);
   tk_mip_chain_free(NULL, &r);
+  /* a level 0 of 4 MB or more is hashed on a thread of its own, beside its
+   * tiles: the same hash as made directly */
+  chain_of(1024, 1100, 4, TK_ALPHA_STRAIGHT, &c);
+  char direct[41];
+  CHECK_OK(tk__pixels_sha1(NULL, &c.levels[0], direct));
+  for (int z = 0; z < 2; z++) {
+    wo.compression = z ? "zip" : "none";
+    CHECK_OK(tk_mip_write(NULL, p, &c, &wo));
+    CHECK(file_sha1(p, h1));
+    if (strcmp(h1, direct)) fprintf(stderr, "  file %s, direct %s\n", h1, direct);
+    CHECK(!strcmp(h1, direct));
+  }
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
 }
 
 TEST(exr_every_level) {
