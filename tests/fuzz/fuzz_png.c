@@ -1,6 +1,8 @@
-/* libFuzzer target: the PNG reader on arbitrary bytes. Chunk CRCs are
- * repaired first, so that mutations reach the chunk parser, the inflater
- * and the row decoder instead of stopping at the checksum. */
+/* libFuzzer target: the PNG reader on arbitrary bytes. The zlib checksum
+ * of a single IDAT chunk and the chunk CRCs are repaired first, so that
+ * mutations reach the chunk parser, the inflater and the row decoder
+ * (filter bytes and pixels of stored deflate blocks) instead of stopping at
+ * a checksum. */
 #include "internal_io.h"
 #include "texkit/texkit.h"
 
@@ -20,6 +22,28 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   uint8_t *d = malloc(size ? size : 1);
   if (!d) return 0;
   memcpy(d, data, size);
+  size_t idat = 0, idats = 0; /* the IDAT chunk's offset, and how many */
+  for (size_t at = 8; size >= 8 && size - at >= 12;) {
+    const uint32_t len = be32(d + at);
+    if (len > size - at - 12) break;
+    if (!memcmp(d + at + 4, "IDAT", 4)) idat = at, idats++;
+    at += 12 + (size_t)len;
+  }
+  if (idats == 1 && be32(d + idat) > 6) { /* the Adler-32 of what the stream inflates to */
+    static uint8_t out[16u << 20];
+    const uint32_t len = be32(d + idat);
+    uint8_t *z = d + idat + 8;
+    size_t in_used = 0, got = 0;
+    struct libdeflate_decompressor *dec = libdeflate_alloc_decompressor();
+    if (dec && libdeflate_deflate_decompress_ex(dec, z + 2, len - 6, out, sizeof out, &in_used, &got) ==
+                   LIBDEFLATE_SUCCESS &&
+        in_used == len - 6) {
+      const uint32_t a = libdeflate_adler32(1, out, got);
+      uint8_t *q = z + len - 4;
+      q[0] = (uint8_t)(a >> 24), q[1] = (uint8_t)(a >> 16), q[2] = (uint8_t)(a >> 8), q[3] = (uint8_t)a;
+    }
+    if (dec) libdeflate_free_decompressor(dec);
+  }
   for (size_t at = 8; size >= 8 && size - at >= 12;) {
     const uint32_t len = be32(d + at);
     if (len > size - at - 12) break;
