@@ -960,18 +960,6 @@ static int group4(const level_job *j, int32_t y, int32_t y1) {
   return 1;
 }
 
-/* The rows of the windows of output rows y..y+3 (group4: taps + 6 rows, none
- * wrapped) through the ring; returns their shared weights. */
-static const float *gather4(const level_job *j, row_ring *rg, int32_t y, int32_t own0, int32_t own1,
-                            const float **rows, float *scratch) {
-  const tk__axis *ay = j->ay;
-  for (int p = 0; p < ay->taps + 6; p++) {
-    const int32_t r = ay->first[y] + p;
-    rows[p] = ring_fetch(j, rg, r, r, own0, own1, scratch);
-  }
-  return &ay->weight[(size_t)ay->lo * ay->taps];
-}
-
 /* One output row from its gathered window: the vertical pass (unless
  * have_v: vout already holds it, or drow when the rows keep their width),
  * then the horizontal pass into drow. */
@@ -994,6 +982,25 @@ static void filter_gathered(const level_job *j, const float *const *rows, const 
   else if (nc == 2) hrow_2(hs, drow, ax);
   else if (nc == 3) hrow_3(hs, drow, ax);
   else hrow_4(hs, drow, ax);
+}
+
+/* Output rows y..y+3 of job j (group4) into drow[0..3], unfinished: the
+ * taps + 6 rows of their windows (none wrapped) through the ring, vsum4
+ * (into vt[], or straight into drow when the rows keep their width), then
+ * each row's horizontal pass. */
+static void filter_group4(const level_job *j, row_ring *rg, int32_t y, int32_t own0, int32_t own1,
+                          const float **rows, float *const *vt, float *const *drow, float *scratch) {
+  const tk__axis *ax = j->ax, *ay = j->ay;
+  const int hfilter = ax->src != ax->dst;
+  for (int p = 0; p < ay->taps + 6; p++) {
+    const int32_t r = ay->first[y] + p;
+    rows[p] = ring_fetch(j, rg, r, r, own0, own1, scratch);
+  }
+  const float *w = &ay->weight[(size_t)ay->lo * ay->taps]; /* shared by the four */
+  float *vout[4];
+  for (int k = 0; k < 4; k++) vout[k] = hfilter ? vt[k] : drow[k];
+  vsum4(rows, w, ay->taps, (size_t)(hfilter ? ax->src : ax->dst) * j->src->channels, vout);
+  for (int k = 0; k < 4; k++) filter_gathered(j, rows, w, ay->taps, vout[k], drow[k], 1);
 }
 
 /* The source rows whose statistics a thread that makes output rows y0..y1-1
@@ -1050,14 +1057,10 @@ static tk_status run_level(const tk_ctx *ctx, const level_job *j, int threads) {
       if (box2) box2_rows(j, y0, y1, own0, own1, mem);
       for (int32_t y = box2 ? y1 : y0; y < y1;) {
         if (group4(j, y, y1)) { /* four rows, each window row read once */
-          const float *wg = gather4(j, &rg, y, own0, own1, rows, scratch);
-          float *drow[4], *vout[4];
-          for (int k = 0; k < 4; k++) drow[k] = tk_image_row(j->dst, y + k), vout[k] = hfilter ? vtmp[k] : drow[k];
-          vsum4(rows, wg, taps, hfilter ? srow_n : drow_n, vout);
-          for (int k = 0; k < 4; k++) {
-            filter_gathered(j, rows, wg, taps, vout[k], drow[k], 1);
-            finish_row(j, y + k, scratch);
-          }
+          float *drow[4];
+          for (int k = 0; k < 4; k++) drow[k] = tk_image_row(j->dst, y + k);
+          filter_group4(j, &rg, y, own0, own1, rows, vtmp, drow, scratch);
+          for (int k = 0; k < 4; k++) finish_row(j, y + k, scratch);
           y += 4;
           continue;
         }
@@ -1120,14 +1123,8 @@ static void make_a_rows(a_rows *m, const int32_t *r, float *const *dest, int n) 
   for (int i = 0; i < n;) {
     if (i + 4 <= n && r[i + 3] == r[i] + 3 && r[i + 1] == r[i] + 1 && r[i + 2] == r[i] + 2 &&
         group4(ja, r[i], ja->dst->height)) {
-      const float *wg = gather4(ja, m->r0, r[i], m->own0, m->own1, m->rows, m->scratch);
-      float *vout[4];
-      for (int k = 0; k < 4; k++) vout[k] = hfilter ? m->vt[k] : dest[i + k];
-      vsum4(m->rows, wg, ta, vn, vout);
-      for (int k = 0; k < 4; k++) {
-        filter_gathered(ja, m->rows, wg, ta, vout[k], dest[i + k], 1);
-        finish_a_row(m, r[i + k], dest[i + k]);
-      }
+      filter_group4(ja, m->r0, r[i], m->own0, m->own1, m->rows, m->vt, dest + i, m->scratch);
+      for (int k = 0; k < 4; k++) finish_a_row(m, r[i + k], dest[i + k]);
       i += 4;
       continue;
     }
