@@ -101,7 +101,10 @@ static void srgb8_encoder_init(srgb8_encoder *e) {
   e->t[255] = INFINITY;
   memset(e->pad, 0, sizeof e->pad);
   tk__planes_make(e->t, e->tplanes);
-  for (int i = 0; i < 16; i++) e->octave[i] = i < 13 ? (float)(255 * 1.055 * pow(2, (i - 13) / 2.4)) : 0;
+  /* 65536 * 255 * 1.055 * 2^(e / 2.4) at the low 4 bits of the biased
+   * exponent of 2^e, e = -13..-1 (114..126: 2..14) */
+  memset(e->octave, 0, sizeof e->octave);
+  for (int i = 0; i < 13; i++) e->octave[(i + 114) & 15] = (float)(65536 * 255 * 1.055 * pow(2, (i - 13) / 2.4));
   e->exact = 1;
   unsigned k = 0;
   for (uint32_t i = 0; i < SRGB8_BUCKETS; i++) {

@@ -66,8 +66,9 @@ typedef struct srgb8_encoder {
   uint8_t bucket[SRGB8_BUCKETS];
   uint8_t pad[4]; /* a 4-byte gather of the last bucket stays inside */
   int exact;      /* the one-comparison property holds (always, in practice) */
-  /* the AVX-512 encoder's: the byte planes of t, and 255 * 1.055 *
-   * 2^(e / 2.4) for the octaves e = -13..-1 */
+  /* the AVX-512 encoder's: the byte planes of t, and 65536 * 255 * 1.055 *
+   * 2^(e / 2.4) for the octaves e = -13..-1, each at the low 4 bits of the
+   * biased exponent of 2^e */
   uint8_t tplanes[4][256];
   float octave[16];
 } srgb8_encoder;

@@ -4,8 +4,9 @@
  * about a cycle a lane; a byte permute of two registers looks up 64 bytes of a
  * 128-entry table in one instruction, so a table of 256 floats is kept as
  * four byte planes (tk__planes_make) and looked up 64 codes at a time. The
- * encoder guesses the code from the float's octave and a quadratic, and one
- * threshold, looked up the same way, finishes it. Each loop does, value for value, the IEEE operations of
+ * encoder guesses the code from the float's octave and a polynomial, close
+ * enough that a threshold, looked up the same way, is needed only for about
+ * one value in 3000. Each loop does, value for value, the IEEE operations of
  * the scalar loop it stands in for (convert.c), so the bytes are the same.
  * Compiled with the AVX-512 flags on x86; elsewhere never called. */
 #include "simd.h"
@@ -105,12 +106,20 @@ void tk__avx512_u8_lut(const uint8_t *in, float *out, size_t n, const uint8_t pl
   for (; i < n; i++) out[i] = lut[in[i]];
 }
 
-/* The encoder: a guess and one comparison. Below 0.0031308 the code is
- * 255 * 12.92 x; above, 255 (1.055 x^(1/2.4) - 0.055), where x^(1/2.4) is
- * 2^(e/2.4) (a table of the 13 octaves) times a quadratic in the mantissa
- * (within 0.17 codes, checked for every float in the unit test). So
- * c = floor of the guess is the code or one below it, and the code is
- * c + (x >= t[c]) - t looked up by byte planes, 64 values at a time. */
+/* The encoder: a close guess, and a comparison only where the guess is too
+ * close to a rounding boundary to tell. Below 0.0031308 the code is the
+ * rounding of 255 * 12.92 x; above, of 255 (1.055 x^(1/2.4) - 0.055), where
+ * x^(1/2.4) is 2^(e/2.4) (a table of the 13 octaves) times a polynomial of
+ * degree 6 in the mantissa. The guess is made in 65536ths of a code, plus
+ * one half: G = 65536 (g + 1/2), and R its integer part, so R >> 16 is the
+ * code unless the fraction R mod 65536 is within GUESS_MARGIN of 0. The
+ * guess is within 5 / 65536 codes of the exact value for every float in
+ * [2^-13, 1) (the unit test runs every one; the margin is 8), so outside
+ * the margin the code is R >> 16, and inside it (about one colour in 2000)
+ * it is c = (R - GUESS_MARGIN) >> 16 or c + 1: c + (x >= t[c]), t looked up
+ * by byte planes, 64 values at a time, for the vectors that hold one. */
+#define GUESS_MARGIN 8
+
 typedef struct encoder_reg {
   __m512 octave;
   planes_reg t;
@@ -121,19 +130,33 @@ static inline void encoder_load(const srgb8_encoder *e, encoder_reg *r) {
   planes_load(e->tplanes, &r->t);
 }
 
-/* The guess of 16 values already clamped to [2^-13, 1): 0..254. */
-static inline __m512i guess16(__m512 x, const encoder_reg *r) {
+/* R of 16 values already clamped to [2^-13, 1), and in *unsure the lanes
+ * whose fraction is within the margin. */
+static inline __m512i guess16(__m512 x, const encoder_reg *r, __mmask16 *unsure) {
   const __m512i u = _mm512_castps_si512(x);
-  const __m512 scale = _mm512_permutexvar_ps(_mm512_sub_epi32(_mm512_srli_epi32(u, 23), _mm512_set1_epi32(114)),
-                                             r->octave);
+  /* the octave's scale (the permute reads the low 4 bits of the exponent) */
+  const __m512 scale = _mm512_permutexvar_ps(_mm512_srli_epi32(u, 23), r->octave);
   const __m512 m = _mm512_castsi512_ps(
       _mm512_ternarylogic_epi32(u, _mm512_set1_epi32(0x007fffff), _mm512_set1_epi32(0x3f800000), 0xea)); /* u & a | b */
-  __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(-0.0665239159f), m, _mm512_set1_ps(0.53288701f));
-  p = _mm512_fmadd_ps(p, m, _mm512_set1_ps(0.534483809f));
-  __m512 g = _mm512_fmsub_ps(scale, p, _mm512_set1_ps(255.0f * 0.055f));
+  /* m^(1/2.4) on [1, 2): Chebyshev interpolation in t = m - 1.5, evaluated
+   * as (c0 + c1 t) + t^2 (c2 + c3 t) + t^4 (c4 + c5 t + c6 t^2), three FMAs
+   * deep instead of six */
+  const __m512 t = _mm512_sub_ps(m, _mm512_set1_ps(1.5f));
+  const __m512 t2 = _mm512_mul_ps(t, t), t4 = _mm512_mul_ps(t2, t2);
+  __m512 a = _mm512_fmadd_ps(_mm512_set1_ps(0x1.50ccccp-2f), t, _mm512_set1_ps(0x1.2f1e22p+0f));
+  const __m512 b = _mm512_fmadd_ps(_mm512_set1_ps(0x1.6f6564p-6f), t, _mm512_set1_ps(-0x1.05f58cp-4f));
+  __m512 c = _mm512_fmadd_ps(_mm512_set1_ps(0x1.571c1cp-8f), t, _mm512_set1_ps(-0x1.3c0f1p-7f));
+  c = _mm512_fmadd_ps(_mm512_set1_ps(-0x1.60c89ep-9f), t2, c);
+  a = _mm512_fmadd_ps(b, t2, a);
+  const __m512 p = _mm512_fmadd_ps(c, t4, a);
+  const __m512 g = _mm512_fmsub_ps(scale, p, _mm512_set1_ps(65536.0f * (255.0f * 0.055f - 0.5f)));
   const __mmask16 low = _mm512_cmp_ps_mask(x, _mm512_set1_ps(0.0031308f), _CMP_LT_OQ);
-  g = _mm512_mask_mul_ps(g, low, x, _mm512_set1_ps(255.0f * 12.92f));
-  return _mm512_min_epi32(_mm512_cvttps_epi32(g), _mm512_set1_epi32(254));
+  const __m512 gl = _mm512_fmadd_ps(x, _mm512_set1_ps(65536.0f * (255.0f * 12.92f)), _mm512_set1_ps(32768.0f));
+  const __m512i q = _mm512_cvttps_epi32(_mm512_mask_mov_ps(g, low, gl));
+  /* (R + GUESS_MARGIN) mod 65536 < 2 GUESS_MARGIN */
+  *unsure = _mm512_testn_epi32_mask(_mm512_add_epi32(q, _mm512_set1_epi32(GUESS_MARGIN)),
+                                    _mm512_set1_epi32(0xffff & -(2 * GUESS_MARGIN)));
+  return q;
 }
 
 static inline __m512 clamp_code_range(__m512 x) {
@@ -142,26 +165,36 @@ static inline __m512 clamp_code_range(__m512 x) {
   return _mm512_min_ps(_mm512_max_ps(x, lo), hi); /* NaN -> lo, as x > lo ? x : lo */
 }
 
-/* The codes of 64 values (four registers in order) as 64 bytes in order. */
-static inline __m512i encode64(const __m512 in[4], const encoder_reg *r) {
+/* Byte 2 (R >> 16) of each of the four registers' 16 values, in order. */
+static inline __m512i code_bytes(const __m512i q[4]) {
+  const __m512i byte2 = _mm512_set_epi8(
+      126, 122, 118, 114, 110, 106, 102, 98, 94, 90, 86, 82, 78, 74, 70, 66,
+      62, 58, 54, 50, 46, 42, 38, 34, 30, 26, 22, 18, 14, 10, 6, 2,
+      126, 122, 118, 114, 110, 106, 102, 98, 94, 90, 86, 82, 78, 74, 70, 66,
+      62, 58, 54, 50, 46, 42, 38, 34, 30, 26, 22, 18, 14, 10, 6, 2);
+  const __m512i c01 = _mm512_permutex2var_epi8(q[0], byte2, q[1]);
+  const __m512i c23 = _mm512_permutex2var_epi8(q[2], byte2, q[3]);
+  return _mm512_shuffle_i64x2(c01, c23, 0x44);
+}
+
+/* The codes of 64 values (four registers in order) as 64 bytes in order;
+ * only the lanes of `wanted` (the same in each register) need be right. */
+static inline __m512i encode64(const __m512 in[4], const encoder_reg *r, __mmask16 wanted) {
   __m512 x[4];
-  __m512i c[4];
-  for (int k = 0; k < 4; k++) x[k] = clamp_code_range(in[k]), c[k] = guess16(x[k], r);
-  /* the low bytes of the four: bytes 0-15 of c[0], 16-31 of c[1], ... */
-  const __m512i low_bytes = _mm512_set_epi8(
-      124, 120, 116, 112, 108, 104, 100, 96, 92, 88, 84, 80, 76, 72, 68, 64,
-      60, 56, 52, 48, 44, 40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0,
-      124, 120, 116, 112, 108, 104, 100, 96, 92, 88, 84, 80, 76, 72, 68, 64,
-      60, 56, 52, 48, 44, 40, 36, 32, 28, 24, 20, 16, 12, 8, 4, 0);
-  const __m512i c01 = _mm512_permutex2var_epi8(c[0], low_bytes, c[1]);
-  const __m512i c23 = _mm512_permutex2var_epi8(c[2], low_bytes, c[3]);
-  const __m512i codes = _mm512_shuffle_i64x2(c01, c23, 0x44);
+  __m512i q[4];
+  __mmask16 unsure[4];
+  for (int k = 0; k < 4; k++) x[k] = clamp_code_range(in[k]), q[k] = guess16(x[k], r, &unsure[k]);
+  for (int k = 0; k < 4; k++) unsure[k] &= wanted;
+  if (!(unsure[0] | unsure[1] | unsure[2] | unsure[3])) return code_bytes(q);
+  /* the lower of the two codes where unsure, and the threshold above it */
+  for (int k = 0; k < 4; k++) q[k] = _mm512_mask_sub_epi32(q[k], unsure[k], q[k], _mm512_set1_epi32(GUESS_MARGIN));
+  const __m512i codes = code_bytes(q);
   __m512i t[4];
   lookup64(codes, &r->t, t);
-  const __mmask16 ge0 = _mm512_cmp_ps_mask(x[0], _mm512_castsi512_ps(t[0]), _CMP_GE_OQ);
-  const __mmask16 ge1 = _mm512_cmp_ps_mask(x[1], _mm512_castsi512_ps(t[1]), _CMP_GE_OQ);
-  const __mmask16 ge2 = _mm512_cmp_ps_mask(x[2], _mm512_castsi512_ps(t[2]), _CMP_GE_OQ);
-  const __mmask16 ge3 = _mm512_cmp_ps_mask(x[3], _mm512_castsi512_ps(t[3]), _CMP_GE_OQ);
+  const __mmask16 ge0 = _mm512_mask_cmp_ps_mask(unsure[0], x[0], _mm512_castsi512_ps(t[0]), _CMP_GE_OQ);
+  const __mmask16 ge1 = _mm512_mask_cmp_ps_mask(unsure[1], x[1], _mm512_castsi512_ps(t[1]), _CMP_GE_OQ);
+  const __mmask16 ge2 = _mm512_mask_cmp_ps_mask(unsure[2], x[2], _mm512_castsi512_ps(t[2]), _CMP_GE_OQ);
+  const __mmask16 ge3 = _mm512_mask_cmp_ps_mask(unsure[3], x[3], _mm512_castsi512_ps(t[3]), _CMP_GE_OQ);
   const __mmask64 ge = _kunpackd_mask64(_kunpackw_mask32(ge3, ge2), _kunpackw_mask32(ge1, ge0));
   return _mm512_mask_add_epi8(codes, ge, codes, _mm512_set1_epi8(1));
 }
@@ -191,7 +224,7 @@ void tk__avx512_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, con
                                               4 * k, 4 * k, 4 * k, 4 * k);
       v[k] = _mm512_mul_ps(v[k], _mm512_permutexvar_ps(spread, inv));
     }
-    __m512i codes = encode64(v, &r);
+    __m512i codes = encode64(v, &r, 0x7777); /* alpha is quantized apart */
     /* alpha: clamped to [0, 1] (NaN -> 0), * 255 + 0.5, truncated, into byte 3 of each texel */
     const __m512 ac = _mm512_min_ps(_mm512_max_ps(a, zero), one);
     const __m512i aq = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_mul_ps(ac, c255), half));
@@ -209,7 +242,7 @@ void tk__avx512_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encod
   for (; i + 64 <= n; i += 64) {
     __m512 v[4];
     for (int k = 0; k < 4; k++) v[k] = _mm512_loadu_ps(in + i + 16 * k);
-    _mm512_storeu_si512((void *)(out + i), encode64(v, &r));
+    _mm512_storeu_si512((void *)(out + i), encode64(v, &r, 0xffff));
   }
   for (; i < n; i++) out[i] = tk__srgb8_encode(e, in[i]);
 }

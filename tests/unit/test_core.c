@@ -533,12 +533,70 @@ static int srgb8_wrong_at(int level) {
 }
 
 TEST(srgb8_simd_matches_scalar) {
-  /* the encoders (the scalar table, AVX2's gathers, AVX-512's binary search)
-   * against the exact threshold count: every 11th float from 0 to 1.5, every
+  /* the encoders (the scalar table, AVX2's gathers, AVX-512's guess and
+   * threshold) against the exact threshold count: every 11th float from 0 to 1.5, every
    * float within 4096 ulps of each rounding threshold, and the odd ones */
   int was = tk__simd_set(2), top = tk__simd_level();
   tk__simd_set(was);
   for (int level = 0; level <= top; level++) CHECK_INT(srgb8_wrong_at(level), 0);
+}
+
+/* Every float of [2^-13, 1) (where the encoders clamp everything else to)
+ * as 1-channel linear and as the colour of opaque RGBA premultiplied texels,
+ * and every 8th as the colour of texels of alpha 1/2 (the colour halved),
+ * encoded at every SIMD level above the baseline, against the baseline's
+ * codes: the number of codes that differ. */
+static long srgb8_every_float_differs(int top) {
+  enum { N = 1 << 18, NT = N / 3 };
+  static float in[N], rgba[NT * 4];
+  static uint8_t want[N], got[N], want4[NT * 4], got4[NT * 4];
+  long bad = 0;
+  const int was = tk__simd_level();
+  for (uint32_t b0 = SRGB8_LO_BITS, chunk = 0; b0 < 0x3f800000u; b0 += N, chunk++) {
+    for (int i = 0; i < N; i++) {
+      const uint32_t b = b0 + (uint32_t)i;
+      memcpy(&in[i], &b, 4);
+    }
+    tk_image s = {in, N, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
+    tk_image d = {want, N, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+    tk__simd_set(0);
+    if (tk_image_convert(NULL, &s, &d)) bad++;
+    d.data = got;
+    for (int level = 1; level <= top; level++) {
+      tk__simd_set(level);
+      if (tk_image_convert(NULL, &s, &d)) bad++;
+      for (int i = 0; i < N; i++) bad += got[i] != want[i];
+    }
+    for (int half = 0; half < 1 + (chunk % 8 == 0); half++) { /* NT texels of three values each */
+      const float a = half ? 0.5f : 1.0f;
+      for (int t = 0; t < NT; t++) {
+        for (int c = 0; c < 3; c++) rgba[4 * t + c] = in[3 * t + c] * a;
+        rgba[4 * t + 3] = a;
+      }
+      tk_image s4 = {rgba, NT, 1, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, 0};
+      tk_image d4 = {want4, NT, 1, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, 0};
+      tk__simd_set(0);
+      if (tk_image_convert(NULL, &s4, &d4)) bad++;
+      d4.data = got4;
+      for (int level = 1; level <= top; level++) {
+        tk__simd_set(level);
+        if (tk_image_convert(NULL, &s4, &d4)) bad++;
+        for (int i = 0; i < NT * 4; i++) bad += got4[i] != want4[i];
+      }
+    }
+  }
+  tk__simd_set(was);
+  return bad;
+}
+
+TEST(srgb8_every_float_same_at_every_simd_level) {
+  /* the AVX-512 encoder takes most codes from its guess alone, trusting a
+   * bound on the guess's error that only every float can prove */
+  int was = tk__simd_set(2), top = tk__simd_level();
+  tk__simd_set(was);
+  const long bad = srgb8_every_float_differs(top);
+  if (bad) fprintf(stderr, "  %ld codes differ from the baseline's\n", bad);
+  CHECK_INT(bad, 0);
 }
 
 TEST(table_lookups_same_at_every_simd_level) {
