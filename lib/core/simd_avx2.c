@@ -66,7 +66,10 @@ static inline void store8(uint8_t *out, __m256i v) {
   _mm_storel_epi64((__m128i *)out, _mm_packus_epi16(w, w));
 }
 
-/* Premultiplied linear RGBA float -> straight sRGB RGBA u8. */
+/* Premultiplied linear RGBA float -> straight sRGB RGBA u8, two texels a
+ * vector; two opaque ones need no division (x * (1 / 1) is x, NaN aside,
+ * which the encoder sends to 0 either way). AVX-512's polynomial guess was
+ * tried here too: on 8-float vectors it cost as much as the two gathers. */
 void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e) {
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
   const __m256 c255 = _mm256_set1_ps(255.0f), half = _mm256_set1_ps(0.5f);
@@ -74,9 +77,13 @@ void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n, const
   for (; x + 2 <= n; x += 2) {
     __m256 v = _mm256_loadu_ps(in + x * 4);
     __m256 a = _mm256_permute_ps(v, 0xff);
-    __m256 inv = _mm256_div_ps(one, a);
-    inv = _mm256_and_ps(inv, _mm256_cmp_ps(a, zero, _CMP_NEQ_UQ)); /* a == 0: 0 */
-    __m256i code = encode8(_mm256_mul_ps(v, inv), e);
+    __m256 c = v;
+    if (_mm256_movemask_ps(_mm256_cmp_ps(a, one, _CMP_NEQ_UQ))) {
+      __m256 inv = _mm256_div_ps(one, a);
+      inv = _mm256_and_ps(inv, _mm256_cmp_ps(a, zero, _CMP_NEQ_UQ)); /* a == 0: 0 */
+      c = _mm256_mul_ps(v, inv);
+    }
+    __m256i code = encode8(c, e);
     /* alpha: clamp to [0, 1] (NaN -> 0), * 255 + 0.5, truncated */
     __m256 ac = _mm256_min_ps(_mm256_max_ps(v, zero), one);
     ac = _mm256_and_ps(ac, _mm256_cmp_ps(v, v, _CMP_ORD_Q));
