@@ -99,6 +99,26 @@ static inline void tk__srgb8_unpremul_texel(const srgb8_encoder *e, const float 
   b[2] = tk__srgb8_encode(e, f[2] * inv), b[3] = tk__quantize8(a);
 }
 
+/* The end of the RGBA statistics kernels: texels x..n-1 one at a time (their
+ * sums to set 0), and the flags the vector loop gathered (dd: bits that
+ * differ from the first texel, mo: R ^ G and G ^ B bits, b: an alpha below
+ * 1) added to the row's. */
+static inline void tk__stats_rgba_tail(const float *q, size_t x, size_t n, int has_a, const float first[4],
+                                       double s[4][4], uint32_t dd, uint32_t mo, uint32_t b, uint32_t *differ,
+                                       uint32_t *notmono, uint32_t *below) {
+  uint32_t f[4];
+  memcpy(f, first, sizeof f);
+  for (; x < n; x++) {
+    const float *p = q + x * 4;
+    uint32_t u[4];
+    memcpy(u, p, sizeof u);
+    for (int c = 0; c < 4; c++) s[0][c] += p[c], dd |= u[c] ^ f[c];
+    if (has_a) b |= (uint32_t)((int32_t)u[3] < 0x3f800000);
+    mo |= (u[0] ^ u[1]) | (u[1] ^ u[2]);
+  }
+  *differ |= dd, *notmono |= mo, *below |= b;
+}
+
 /* Hand-written AVX2 loops (simd_avx2.c), for conversions the compiler does
  * not vectorize (table lookups are gathers). Same results as the scalar
  * loops they replace; call only when tk__simd_avx2(). n: texels for the RGBA
@@ -109,6 +129,10 @@ TK_INTERNAL void tk__avx2_u8_lut(const uint8_t *in, float *out, size_t n, const 
 TK_INTERNAL void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n,
                                               const srgb8_encoder *e);
 TK_INTERNAL void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
+/* mip.c's statistics of a row of RGBA floats (its stats_add_4), as
+ * tk__avx512_stats_rgba. */
+TK_INTERNAL void tk__avx2_stats_rgba(const float *q, size_t n, int has_a, const float first[4],
+                                     double s[4][4], uint32_t *differ, uint32_t *notmono, uint32_t *below);
 TK_INTERNAL void tk__avx2_f32_to_f16(const float *in, uint16_t *out, size_t n);
 TK_INTERNAL void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n);
 

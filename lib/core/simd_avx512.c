@@ -281,18 +281,9 @@ void tk__avx512_stats_rgba(const float *q, size_t n, int has_a, const float firs
   }
   _mm512_storeu_pd(s[0], s01);
   _mm512_storeu_pd(s[2], s23);
-  const uint32_t *f = (const uint32_t *)(const void *)first;
-  uint32_t dd = (uint32_t)_mm512_reduce_or_epi32(d), mo = (uint32_t)_mm512_reduce_or_epi32(m);
-  uint32_t b = _mm512_reduce_min_epi32(amin) < 0x3f800000;
-  for (; x < n; x++) {
-    const float *p = q + x * 4;
-    uint32_t u[4];
-    memcpy(u, p, sizeof u);
-    for (int c = 0; c < 4; c++) s[0][c] += p[c], dd |= u[c] ^ f[c];
-    if (has_a) b |= (uint32_t)((int32_t)u[3] < 0x3f800000);
-    mo |= (u[0] ^ u[1]) | (u[1] ^ u[2]);
-  }
-  *differ |= dd, *notmono |= mo, *below |= b;
+  tk__stats_rgba_tail(q, x, n, has_a, first, s, (uint32_t)_mm512_reduce_or_epi32(d),
+                      (uint32_t)_mm512_reduce_or_epi32(m), _mm512_reduce_min_epi32(amin) < 0x3f800000, differ,
+                      notmono, below);
 }
 
 #else /* not built for AVX-512: never called (tk__simd_avx512() is 0) */

@@ -657,9 +657,9 @@ TK_SIMD_VOID3(stats_add_3, stats_add_3_wide, (const float *q, int32_t n, int has
 
 static void stats_add(const level_job *j, const float *p, int32_t n, stats_acc *acc) {
   const int nc = j->src->channels;
-  if (nc == 4 && tk__simd_avx512()) {
-    tk__avx512_stats_rgba(p, (size_t)n, j->w->has_alpha, j->first_texel, acc->s, &acc->differ, &acc->notmono,
-                          &acc->below);
+  if (nc == 4 && tk__simd_avx2()) {
+    (tk__simd_avx512() ? tk__avx512_stats_rgba : tk__avx2_stats_rgba)(
+        p, (size_t)n, j->w->has_alpha, j->first_texel, acc->s, &acc->differ, &acc->notmono, &acc->below);
   } else {
     void (*f)(const float *, int32_t, int, const float *, stats_acc *) =
         nc == 1 ? stats_add_1 : nc == 2 ? stats_add_2 : nc == 3 ? stats_add_3 : stats_add_4;
