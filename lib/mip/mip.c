@@ -461,55 +461,59 @@ static void renormalize_row(float *p, int32_t n, int nc) {
 /* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
 /* Every value through a per-channel [lo, hi] (NaN kept), the channel
  * pattern repeating every nc values: written as a flat loop over values so
- * that it is vectorized. */
-TK_INLINE void clamp_values_body(float *p, size_t nv, int nc, const float *lo, const float *hi) {
-  size_t i = 0;
-  int same = 1; /* one bound for every channel (no alpha): a flat loop */
-  for (int c = 1; c < nc; c++) same &= lo[c] == lo[0] && hi[c] == hi[0];
-  if (same) {
-    const float l = lo[0], h = hi[0];
-    for (; i < nv; i++) {
-      float v = p[i];
-      v = v < l ? l : v;
-      p[i] = v > h ? h : v;
-    }
-    return;
+ * that it is vectorized; RGBA by vectors of VT (VN floats: a whole number of
+ * texels) with the bounds in registers. 8 floats for the baseline and AVX2
+ * (GCC splits 16-float comparisons into scalar code there), 16 for AVX-512. */
+#define TK_CLAMP_BODY(NAME, VT, VI, VN)                                        \
+  TK_INLINE void NAME##_body(float *p, size_t nv, int nc, const float *lo, const float *hi) { \
+    size_t i = 0;                                                              \
+    int same = 1; /* one bound for every channel (no alpha): a flat loop */    \
+    for (int c = 1; c < nc; c++) same &= lo[c] == lo[0] && hi[c] == hi[0];     \
+    if (same) {                                                                \
+      const float l = lo[0], h = hi[0];                                        \
+      for (; i < nv; i++) {                                                    \
+        float v = p[i];                                                        \
+        v = v < l ? l : v;                                                     \
+        p[i] = v > h ? h : v;                                                  \
+      }                                                                        \
+      return;                                                                  \
+    }                                                                          \
+    if (nc == 4) { /* the common case */                                       \
+      VT l, h;                                                                 \
+      for (int k = 0; k < VN; k++) l[k] = lo[k % 4], h[k] = hi[k % 4];         \
+      for (; i + VN <= nv; i += VN) { /* v < l ? l : v, then v > h ? h : v (NaN kept) */ \
+        VT v = *(VT *)(p + i);                                                 \
+        const VI below = v < l;                                                \
+        v = (VT)(((VI)l & below) | ((VI)v & ~below));                          \
+        const VI above = v > h;                                                \
+        v = (VT)(((VI)h & above) | ((VI)v & ~above));                          \
+        *(VT *)(p + i) = v;                                                    \
+      }                                                                        \
+      for (; i + 4 <= nv; i += 4)                                              \
+        for (int c = 0; c < 4; c++) {                                          \
+          float v = p[i + c];                                                  \
+          v = v < lo[c] ? lo[c] : v;                                           \
+          p[i + c] = v > hi[c] ? hi[c] : v;                                    \
+        }                                                                      \
+    } else if (nc == 2) {                                                      \
+      for (; i + 2 <= nv; i += 2)                                              \
+        for (int c = 0; c < 2; c++) {                                          \
+          float v = p[i + c];                                                  \
+          v = v < lo[c] ? lo[c] : v;                                           \
+          p[i + c] = v > hi[c] ? hi[c] : v;                                    \
+        }                                                                      \
+    }                                                                          \
+    for (; i < nv; i++) {                                                      \
+      float v = p[i];                                                          \
+      int c = (int)(i % (size_t)nc);                                           \
+      v = v < lo[c] ? lo[c] : v;                                               \
+      p[i] = v > hi[c] ? hi[c] : v;                                            \
+    }                                                                          \
   }
-  if (nc == 4) { /* the common case: four texels a vector, bounds in registers */
-    const tk_v16f l = {lo[0], lo[1], lo[2], lo[3], lo[0], lo[1], lo[2], lo[3],
-                       lo[0], lo[1], lo[2], lo[3], lo[0], lo[1], lo[2], lo[3]};
-    const tk_v16f h = {hi[0], hi[1], hi[2], hi[3], hi[0], hi[1], hi[2], hi[3],
-                       hi[0], hi[1], hi[2], hi[3], hi[0], hi[1], hi[2], hi[3]};
-    for (; i + 16 <= nv; i += 16) { /* v < l ? l : v, then v > h ? h : v (NaN kept) */
-      tk_v16f v = *(tk_v16f *)(p + i);
-      const tk_v16i below = v < l;
-      v = (tk_v16f)(((tk_v16i)l & below) | ((tk_v16i)v & ~below));
-      const tk_v16i above = v > h;
-      v = (tk_v16f)(((tk_v16i)h & above) | ((tk_v16i)v & ~above));
-      *(tk_v16f *)(p + i) = v;
-    }
-    for (; i + 4 <= nv; i += 4)
-      for (int c = 0; c < 4; c++) {
-        float v = p[i + c];
-        v = v < lo[c] ? lo[c] : v;
-        p[i + c] = v > hi[c] ? hi[c] : v;
-      }
-  } else if (nc == 2) {
-    for (; i + 2 <= nv; i += 2)
-      for (int c = 0; c < 2; c++) {
-        float v = p[i + c];
-        v = v < lo[c] ? lo[c] : v;
-        p[i + c] = v > hi[c] ? hi[c] : v;
-      }
-  }
-  for (; i < nv; i++) {
-    float v = p[i];
-    int c = (int)(i % (size_t)nc);
-    v = v < lo[c] ? lo[c] : v;
-    p[i] = v > hi[c] ? hi[c] : v;
-  }
-}
-TK_SIMD_VOID(clamp_values, (float *p, size_t nv, int nc, const float *lo, const float *hi), (p, nv, nc, lo, hi))
+TK_CLAMP_BODY(clamp_values, tk_v8f, tk_v8i, 8)
+TK_CLAMP_BODY(clamp_values_wide, tk_v16f, tk_v16i, 16) /* AVX-512 */
+TK_SIMD_VOID3(clamp_values, clamp_values_wide, (float *p, size_t nv, int nc, const float *lo, const float *hi),
+              (p, nv, nc, lo, hi))
 
 /* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
 static void clamp_row(float *p, int32_t n, const work *w) {
