@@ -144,7 +144,7 @@ TK_HROW(2)
 TK_HROW_BODY(3)
 
 /* RGBA: two outputs per 8-float vector in the contiguous part. */
-TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
+TK_INLINE void hrow_4_pairs(const float *s, float *d, const tk__axis *ax) {
   const int taps = ax->taps;
   int32_t x = 0;
   for (int pass = 0; pass < 3; pass++) {
@@ -182,7 +182,7 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
   }
 }
 
-/* The 2:1 horizontal pass of outputs whose weights are shared (AVX-512), by
+/* The 2:1 horizontal pass of outputs whose weights are shared, by
  * pieces of HP outputs: the piece's texels split into the even and the odd
  * ones (4 channels each), so that tap t of four consecutive outputs is one
  * contiguous 16-float load (even taps from the even texels, odd taps from
@@ -190,7 +190,14 @@ TK_INLINE void hrow_4_body(const float *s, float *d, const tk__axis *ax) {
  * hrow_4's and hrow_3's sums. Nothing past the piece's last texel is read. */
 enum { HP = 128, HP_TAPS = 64 }; /* outputs a piece; taps at most (callers check) */
 
-/* Texels 0..n-1 of 4 channels at q into ev (the even ones) and od. */
+/* Texels 0..n-1 of 4 channels at q into ev (the even ones) and od; by
+ * 16-float vectors (split_4) or 8-float ones (split_4_v8). */
+TK_INLINE void split_4_tail(const float *q, int32_t n, float *ev, float *od, int32_t i) {
+  for (; 2 * i < n; i++) {
+    memcpy(ev + 4 * i, q + 8 * i, 4 * sizeof(float));
+    if (2 * i + 1 < n) memcpy(od + 4 * i, q + 8 * i + 4, 4 * sizeof(float));
+  }
+}
 TK_INLINE void split_4(const float *q, int32_t n, float *ev, float *od) {
   int32_t i = 0;
   for (; 2 * i + 8 <= n; i += 4) {
@@ -198,10 +205,16 @@ TK_INLINE void split_4(const float *q, int32_t n, float *ev, float *od) {
     *(tk_v16f *)(ev + 4 * i) = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27);
     *(tk_v16f *)(od + 4 * i) = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31);
   }
-  for (; 2 * i < n; i++) {
-    memcpy(ev + 4 * i, q + 8 * i, 4 * sizeof(float));
-    if (2 * i + 1 < n) memcpy(od + 4 * i, q + 8 * i + 4, 4 * sizeof(float));
+  split_4_tail(q, n, ev, od, i);
+}
+TK_INLINE void split_4_v8(const float *q, int32_t n, float *ev, float *od) {
+  int32_t i = 0;
+  for (; 2 * i + 4 <= n; i += 2) {
+    const tk_v8f a = *(const tk_v8f *)(q + 8 * i), b = *(const tk_v8f *)(q + 8 * i + 8);
+    *(tk_v8f *)(ev + 4 * i) = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11);
+    *(tk_v8f *)(od + 4 * i) = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15);
   }
+  split_4_tail(q, n, ev, od, i);
 }
 
 /* The same from texels of 3 channels, widened to 4 (the fourth 0). */
@@ -229,55 +242,65 @@ TK_INLINE void split_3(const float *q, int32_t n, float *ev, float *od) {
   }
 }
 
-/* m outputs of 4 channels into d from a piece's even and odd texels. */
-TK_INLINE void hrow_split(const float *ev, const float *od, const float *w, int taps, float *d, int32_t m) {
-  int32_t x = 0;
-  for (; x + 16 <= m; x += 16) { /* taps in pairs: an even one, an odd one */
-    tk_v16f acc[4] = {{0}};
-    const float *e = ev + 4 * x, *o = od + 4 * x;
-    int t = 0;
-    for (; t + 2 <= taps; t += 2, e += 4, o += 4) {
-      const float w0 = w[t], w1 = w[t + 1];
-      for (int k = 0; k < 4; k++) acc[k] += w0 * *(const tk_v16f *)(e + 16 * k);
-      for (int k = 0; k < 4; k++) acc[k] += w1 * *(const tk_v16f *)(o + 16 * k);
-    }
-    if (t < taps)
-      for (int k = 0; k < 4; k++) acc[k] += w[t] * *(const tk_v16f *)(e + 16 * k);
-    for (int k = 0; k < 4; k++) *(tk_v16f *)(d + 4 * x + 16 * k) = acc[k];
+/* m outputs of 4 channels into d from a piece's even and odd texels, by
+ * vectors VT of VN floats (VN / 4 outputs): hrow_split (16) and
+ * hrow_split_v8 (8). */
+#define TK_HROW_SPLIT(NAME, VT, VN)                                            \
+  TK_INLINE void NAME(const float *ev, const float *od, const float *w, int taps, float *d, int32_t m) { \
+    int32_t x = 0;                                                             \
+    for (; x + VN <= m; x += VN) { /* taps in pairs: an even one, an odd one */ \
+      VT acc[4] = {{0}};                                                       \
+      const float *e = ev + 4 * x, *o = od + 4 * x;                            \
+      int t = 0;                                                               \
+      for (; t + 2 <= taps; t += 2, e += 4, o += 4) {                          \
+        const float w0 = w[t], w1 = w[t + 1];                                  \
+        for (int k = 0; k < 4; k++) acc[k] += w0 * *(const VT *)(e + VN * k);  \
+        for (int k = 0; k < 4; k++) acc[k] += w1 * *(const VT *)(o + VN * k);  \
+      }                                                                        \
+      if (t < taps)                                                            \
+        for (int k = 0; k < 4; k++) acc[k] += w[t] * *(const VT *)(e + VN * k); \
+      for (int k = 0; k < 4; k++) *(VT *)(d + 4 * x + VN * k) = acc[k];        \
+    }                                                                          \
+    for (; x + VN / 4 <= m; x += VN / 4) {                                     \
+      VT acc = {0};                                                            \
+      for (int t = 0; t < taps; t++) acc += w[t] * *(const VT *)((t & 1 ? od : ev) + 4 * (x + (t >> 1))); \
+      *(VT *)(d + 4 * x) = acc;                                                \
+    }                                                                          \
+    for (; x < m; x++) {                                                       \
+      float acc[4] = {0, 0, 0, 0};                                             \
+      for (int t = 0; t < taps; t++)                                           \
+        for (int c = 0; c < 4; c++) acc[c] += w[t] * (t & 1 ? od : ev)[4 * (x + (t >> 1)) + c]; \
+      for (int c = 0; c < 4; c++) d[4 * x + c] = acc[c];                       \
+    }                                                                          \
   }
-  for (; x + 4 <= m; x += 4) {
-    tk_v16f acc = {0};
-    for (int t = 0; t < taps; t++) acc += w[t] * *(const tk_v16f *)((t & 1 ? od : ev) + 4 * (x + (t >> 1)));
-    *(tk_v16f *)(d + 4 * x) = acc;
-  }
-  for (; x < m; x++) {
-    float acc[4] = {0, 0, 0, 0};
-    for (int t = 0; t < taps; t++)
-      for (int c = 0; c < 4; c++) acc[c] += w[t] * (t & 1 ? od : ev)[4 * (x + (t >> 1)) + c];
-    for (int c = 0; c < 4; c++) d[4 * x + c] = acc[c];
-  }
-}
+TK_HROW_SPLIT(hrow_split, tk_v16f, 16)
+TK_HROW_SPLIT(hrow_split_v8, tk_v8f, 8)
 
-/* AVX-512, RGBA: when the inside outputs share their weights and step by
- * two texels (2:1), by pieces split into even and odd texels. */
-TK_INLINE void hrow_4_wide_body(const float *s, float *d, const tk__axis *ax) {
-  if (!ax->uniform2 || ax->taps > HP_TAPS) {
-    hrow_4_body(s, d, ax);
-    return;
+/* RGBA: inside a 2:1 axis whose outputs share their weights, by pieces split
+ * into even and odd texels (8-float vectors for the baseline and AVX2, 16
+ * for AVX-512); otherwise two outputs a vector (hrow_4_pairs). */
+#define TK_HROW4_BODY(NAME, SPLIT, HSPLIT)                                     \
+  TK_INLINE void NAME(const float *s, float *d, const tk__axis *ax) {         \
+    if (!ax->uniform2 || ax->taps > HP_TAPS) {                                 \
+      hrow_4_pairs(s, d, ax);                                                  \
+      return;                                                                  \
+    }                                                                          \
+    const int taps = ax->taps;                                                 \
+    const int32_t lo = ax->lo, hi = ax->hi;                                    \
+    hrow_indexed(s, d, ax, 4, 0, lo);                                          \
+    hrow_indexed(s, d, ax, 4, hi, ax->dst);                                    \
+    float ev[(HP + HP_TAPS / 2) * 4], od[(HP + HP_TAPS / 2) * 4];              \
+    const float *w = &ax->weight[(size_t)lo * taps], *p = s + (size_t)ax->first[lo] * 4; \
+    for (int32_t x0 = 0; x0 < hi - lo; x0 += HP) {                             \
+      const int32_t m = hi - lo - x0 < HP ? hi - lo - x0 : HP;                 \
+      SPLIT(p + (size_t)x0 * 8, 2 * (m - 1) + taps, ev, od);                   \
+      HSPLIT(ev, od, w, taps, d + (size_t)(lo + x0) * 4, m);                   \
+    }                                                                          \
   }
-  const int taps = ax->taps;
-  const int32_t lo = ax->lo, hi = ax->hi;
-  hrow_indexed(s, d, ax, 4, 0, lo);
-  hrow_indexed(s, d, ax, 4, hi, ax->dst);
-  float ev[(HP + HP_TAPS / 2) * 4], od[(HP + HP_TAPS / 2) * 4];
-  const float *w = &ax->weight[(size_t)lo * taps], *p = s + (size_t)ax->first[lo] * 4;
-  for (int32_t x0 = 0; x0 < hi - lo; x0 += HP) {
-    const int32_t m = hi - lo - x0 < HP ? hi - lo - x0 : HP;
-    split_4(p + (size_t)x0 * 8, 2 * (m - 1) + taps, ev, od);
-    hrow_split(ev, od, w, taps, d + (size_t)(lo + x0) * 4, m);
-  }
-}
+TK_HROW4_BODY(hrow_4_body, split_4_v8, hrow_split_v8)
+TK_HROW4_BODY(hrow_4_wide_body, split_4, hrow_split)
 TK_SIMD_VOID3(hrow_4, hrow_4_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
+
 
 /* RGB on AVX-512, the same: the pieces widened to four channels as they are
  * split, and the outputs' three channels kept; the same sums as hrow_3's. */
