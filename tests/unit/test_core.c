@@ -506,8 +506,12 @@ static int srgb8_wrong_at(int level) {
     tk_image d = {simd, n, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
     if (tk_image_convert(NULL, &s, &d)) wrong++;
     for (int i = 0; i < n; i++) {
-      int want = 0;
-      while (want < 255 && in[i] >= thr[want]) want++;
+      int want = 0, top = 255; /* the count of thresholds <= x, by bisection */
+      while (want < top) {
+        const int mid = (want + top) / 2;
+        if (in[i] >= thr[mid]) want = mid + 1;
+        else top = mid;
+      }
       if (simd[i] != want && wrong++ < 5) fprintf(stderr, "  level %d, x=%a: %d, not %d\n", level, in[i], simd[i], want);
     }
   }
