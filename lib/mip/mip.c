@@ -771,7 +771,21 @@ TK_INLINE void hbox2_4_body(const float *s, float *d, int32_t n, float w0, float
       d[(size_t)x * 4 + c] = acc;
     }
 }
-TK_SIMD_VOID(hbox2_4, (const float *s, float *d, int32_t n, float w0, float w1), (s, d, n, w0, w1))
+/* AVX-512: four outputs a vector, the same sums. */
+TK_INLINE void hbox2_4_wide_body(const float *s, float *d, int32_t n, float w0, float w1) {
+  int32_t x = 0;
+  for (; x + 4 <= n; x += 4) {
+    const tk_v16f a = *(const tk_v16f *)(s + (size_t)x * 8), b = *(const tk_v16f *)(s + (size_t)x * 8 + 16);
+    const tk_v16f lo = __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11, 16, 17, 18, 19, 24, 25, 26, 27);
+    const tk_v16f hi = __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15, 20, 21, 22, 23, 28, 29, 30, 31);
+    tk_v16f acc = {0};
+    acc += w0 * lo;
+    acc += w1 * hi;
+    *(tk_v16f *)(d + (size_t)x * 4) = acc;
+  }
+  if (x < n) hbox2_4_body(s + (size_t)x * 8, d + (size_t)x * 4, n - x, w0, w1);
+}
+TK_SIMD_VOID3(hbox2_4, hbox2_4_wide, (const float *s, float *d, int32_t n, float w0, float w1), (s, d, n, w0, w1))
 
 /* RGB: the same sums as hbox2_n's, a loop the compiler vectorizes. */
 TK_INLINE void hbox2_3_body(const float *restrict s, float *restrict d, int32_t n, float w0, float w1) {
