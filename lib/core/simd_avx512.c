@@ -115,10 +115,10 @@ void tk__avx512_u8_lut(const uint8_t *in, float *out, size_t n, const uint8_t pl
  * code unless the fraction R mod 65536 is within GUESS_MARGIN of 0. The
  * guess is within 5 / 65536 codes of the exact value for every float in
  * [2^-13, 1) (the unit test runs every one; the margin is 8), so outside
- * the margin the code is R >> 16, and inside it (about one colour in 2000)
+ * the margin the code is R >> 16, and inside it (about one value in 4000)
  * it is c = (R - GUESS_MARGIN) >> 16 or c + 1: c + (x >= t[c]), t looked up
  * by byte planes, 64 values at a time, for the vectors that hold one. */
-#define GUESS_MARGIN 8
+#define GUESS_MARGIN 8 /* 2 GUESS_MARGIN a power of two (the test below) */
 
 typedef struct encoder_reg {
   __m512 octave;
