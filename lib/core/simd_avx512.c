@@ -118,7 +118,7 @@ void tk__avx512_u8_lut(const uint8_t *in, float *out, size_t n, const uint8_t pl
  * the margin the code is R >> 16, and inside it (about one value in 4000)
  * it is c = (R - GUESS_MARGIN) >> 16 or c + 1: c + (x >= t[c]), t looked up
  * by byte planes, 64 values at a time, for the vectors that hold one. */
-#define GUESS_MARGIN 8 /* 2 GUESS_MARGIN a power of two (the test below) */
+#define GUESS_MARGIN 8 /* 2 GUESS_MARGIN must be a power of two (the testn in guess16) */
 
 typedef struct encoder_reg {
   __m512 octave;
