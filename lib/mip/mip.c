@@ -301,7 +301,6 @@ TK_HROW4_BODY(hrow_4_body, split_4_v8, hrow_split_v8)
 TK_HROW4_BODY(hrow_4_wide_body, split_4, hrow_split)
 TK_SIMD_VOID3(hrow_4, hrow_4_wide, (const float *s, float *d, const tk__axis *ax), (s, d, ax))
 
-
 /* RGB on AVX-512, the same: the pieces widened to four channels as they are
  * split, and the outputs' three channels kept; the same sums as hrow_3's. */
 TK_INLINE void hrow_3_wide_body(const float *s, float *d, const tk__axis *ax) {
@@ -481,7 +480,6 @@ static void renormalize_row(float *p, int32_t n, int nc) {
   }
 }
 
-/* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
 /* Every value through a per-channel [lo, hi] (NaN kept), the channel
  * pattern repeating every nc values: written as a flat loop over values so
  * that it is vectorized; RGBA by vectors of VT (VN floats: a whole number of
@@ -512,12 +510,6 @@ static void renormalize_row(float *p, int32_t n, int nc) {
         v = (VT)(((VI)h & above) | ((VI)v & ~above));                          \
         *(VT *)(p + i) = v;                                                    \
       }                                                                        \
-      for (; i + 4 <= nv; i += 4)                                              \
-        for (int c = 0; c < 4; c++) {                                          \
-          float v = p[i + c];                                                  \
-          v = v < lo[c] ? lo[c] : v;                                           \
-          p[i + c] = v > hi[c] ? hi[c] : v;                                    \
-        }                                                                      \
     } else if (nc == 2) {                                                      \
       for (; i + 2 <= nv; i += 2)                                              \
         for (int c = 0; c < 2; c++) {                                          \
@@ -526,7 +518,7 @@ static void renormalize_row(float *p, int32_t n, int nc) {
           p[i + c] = v > hi[c] ? hi[c] : v;                                    \
         }                                                                      \
     }                                                                          \
-    for (; i < nv; i++) {                                                      \
+    for (; i < nv; i++) { /* the rest (i is a whole number of texels) */       \
       float v = p[i];                                                          \
       int c = (int)(i % (size_t)nc);                                           \
       v = v < lo[c] ? lo[c] : v;                                               \

@@ -545,15 +545,33 @@ TEST(srgb8_simd_matches_scalar) {
   for (int level = 0; level <= top; level++) CHECK_INT(srgb8_wrong_at(level), 0);
 }
 
+/* s converted to d at the baseline (into want) and at every SIMD level up to
+ * top (into got): the number of the nbytes output bytes that differ, plus
+ * one for every conversion that failed. */
+static long differs_from_baseline(const tk_image *s, tk_image *d, uint8_t *want, uint8_t *got, size_t nbytes,
+                                  int top) {
+  long bad = 0;
+  d->data = want;
+  tk__simd_set(0);
+  if (tk_image_convert(NULL, s, d)) bad++;
+  d->data = got;
+  for (int level = 1; level <= top; level++) {
+    tk__simd_set(level);
+    if (tk_image_convert(NULL, s, d)) bad++;
+    for (size_t i = 0; i < nbytes; i++) bad += got[i] != want[i];
+  }
+  return bad;
+}
+
 /* Every float of [2^-13, 1) (where the encoders clamp everything else to)
- * as 1-channel linear and as the colour of opaque RGBA premultiplied texels,
- * and every 8th as the colour of texels of alpha 1/2 (the colour halved),
- * encoded at every SIMD level above the baseline, against the baseline's
- * codes: the number of codes that differ. */
+ * as 1-channel linear, and all but one in 2^18 (the chunks' last ones) as
+ * the colour of opaque RGBA premultiplied texels and, every 8th chunk, of
+ * texels of alpha 1/2 (the colour halved), encoded at every SIMD level above
+ * the baseline, against the baseline's codes: the number that differ. */
 static long srgb8_every_float_differs(int top) {
   enum { N = 1 << 18, NT = N / 3 };
   static float in[N], rgba[NT * 4];
-  static uint8_t want[N], got[N], want4[NT * 4], got4[NT * 4];
+  static uint8_t want[NT * 4], got[NT * 4]; /* NT * 4 > N: room for both outputs */
   long bad = 0;
   const int was = tk__simd_level();
   for (uint32_t b0 = SRGB8_LO_BITS, chunk = 0; b0 < 0x3f800000u; b0 += N, chunk++) {
@@ -563,14 +581,7 @@ static long srgb8_every_float_differs(int top) {
     }
     tk_image s = {in, N, 1, 1, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE, 0};
     tk_image d = {want, N, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
-    tk__simd_set(0);
-    if (tk_image_convert(NULL, &s, &d)) bad++;
-    d.data = got;
-    for (int level = 1; level <= top; level++) {
-      tk__simd_set(level);
-      if (tk_image_convert(NULL, &s, &d)) bad++;
-      for (int i = 0; i < N; i++) bad += got[i] != want[i];
-    }
+    bad += differs_from_baseline(&s, &d, want, got, N, top);
     for (int half = 0; half < 1 + (chunk % 8 == 0); half++) { /* NT texels of three values each */
       const float a = half ? 0.5f : 1.0f;
       for (int t = 0; t < NT; t++) {
@@ -578,15 +589,8 @@ static long srgb8_every_float_differs(int top) {
         rgba[4 * t + 3] = a;
       }
       tk_image s4 = {rgba, NT, 1, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, 0};
-      tk_image d4 = {want4, NT, 1, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, 0};
-      tk__simd_set(0);
-      if (tk_image_convert(NULL, &s4, &d4)) bad++;
-      d4.data = got4;
-      for (int level = 1; level <= top; level++) {
-        tk__simd_set(level);
-        if (tk_image_convert(NULL, &s4, &d4)) bad++;
-        for (int i = 0; i < NT * 4; i++) bad += got4[i] != want4[i];
-      }
+      tk_image d4 = {want, NT, 1, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, 0};
+      bad += differs_from_baseline(&s4, &d4, want, got, (size_t)NT * 4, top);
     }
   }
   tk__simd_set(was);
