@@ -1,7 +1,8 @@
 # texkit::core - pure C11, libc/libm only.
 add_library(texkit_core
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
-  core/mesh.c core/simd_avx2.c core/simd_avx512.c
+  core/simd_avx2.c core/simd_avx512.c
+  mesh/mesh.c
   mip/filter.c mip/mip.c
   texture/texture.c)
 target_include_directories(texkit_core PUBLIC
@@ -29,8 +30,10 @@ set_target_properties(texkit_core PROPERTIES EXPORT_NAME core LINKER_LANGUAGE C
 add_library(texkit::core ALIAS texkit_core)
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
-set(io_sources io/file.c io/text.c io/obj.c io/mtl.c io/mesh_io.c io/image_io.c io/color_io.c
-  io/mip_io.c io/dds.c io/tiff_write.c io/png.c io/sha1.c io/oiio_load.c io/attr.c)
+set(io_sources io/io.c io/file.c
+  io/mesh/text.c io/mesh/obj.c io/mesh/mtl.c
+  io/codec/dds.c io/codec/tiff_write.c io/codec/png.c io/codec/sha1.c io/codec/attr.c
+  io/bridge/oiio_load.c)
 # The OpenImageIO bridge: a module loaded when a file first needs it (its
 # ~260 shared libraries cost every process 0.25 s at start), or linked in
 # for static builds and with TEXKIT_OIIO_MODULE=OFF.
@@ -41,21 +44,21 @@ else()
   set(oiio_module OFF)
 endif()
 if(TEXKIT_WITH_OIIO AND NOT oiio_module)
-  list(APPEND io_sources io/image_oiio.cpp)
+  list(APPEND io_sources io/bridge/image_oiio.cpp)
 endif()
 if(TEXKIT_WITH_OCIO)
-  list(APPEND io_sources io/color_ocio.cpp)
+  list(APPEND io_sources io/bridge/color_ocio.cpp)
 endif()
 if(TEXKIT_WITH_OPENEXR)
-  list(APPEND io_sources io/exr_core.c io/exr_read.c)
+  list(APPEND io_sources io/codec/exr_core.c io/codec/exr_read.c)
 endif()
 if(TEXKIT_WITH_OPENMESH)
-  list(APPEND io_sources io/mesh_openmesh.cpp)
+  list(APPEND io_sources io/bridge/mesh_openmesh.cpp)
 endif()
 add_library(texkit_io ${io_sources})
-target_include_directories(texkit_io PRIVATE core io)
+target_include_directories(texkit_io PRIVATE core io io/codec io/mesh io/bridge)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR loops, as the core's
-  set_source_files_properties(io/png.c io/exr_read.c io/exr_core.c PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(io/codec/png.c io/codec/exr_read.c io/codec/exr_core.c PROPERTIES COMPILE_OPTIONS
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")
 endif()
 target_link_libraries(texkit_io PUBLIC texkit_core)
@@ -71,8 +74,8 @@ if(TEXKIT_WITH_OIIO AND NOT oiio_module)
 endif()
 if(oiio_module)
   target_link_libraries(texkit_io PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
-  add_library(texkit_oiio MODULE io/image_oiio.cpp)
-  target_include_directories(texkit_oiio PRIVATE core io)
+  add_library(texkit_oiio MODULE io/bridge/image_oiio.cpp)
+  target_include_directories(texkit_oiio PRIVATE core io io/codec io/mesh io/bridge)
   target_link_libraries(texkit_oiio PRIVATE texkit_io texkit_core PkgConfig::OIIO)
   set_target_properties(texkit_oiio PROPERTIES OUTPUT_NAME "texkit_oiio-${PROJECT_VERSION}" PREFIX "lib")
   install(TARGETS texkit_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

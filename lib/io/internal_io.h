@@ -32,7 +32,7 @@ struct tk_write_opts;
 struct tk_mip_write_opts;
 struct tk_mip_chain;
 
-/* Compressions (mip_io.c): "none"; and the ones our TIFF and EXR writers
+/* Compressions (io.c): "none"; and the ones our TIFF and EXR writers
  * do themselves (NULL = zip, "zip", "none"). The deflate level of a mip
  * write: opts->zip_level clamped to 1..12, 4 when not set. */
 TK_INTERNAL int tk__compression_none(const char *compression);
@@ -48,6 +48,15 @@ TK_INTERNAL tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, ch
 TK_INTERNAL int tk__sha1_accel(int on);
 /* OpenImageIO's computePixelHashSHA1 of the image (image_oiio.cpp; tests). */
 TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
+
+/* The mip-file writers (codec/), which tk_mip_write picks by extension:
+ * DDS (dds.c), OpenEXR (exr_core.c), tiled TIFF with deflate or nothing
+ * (tiff_write.c). */
+TK_INTERNAL tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain);
+TK_INTERNAL tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
+                                    const struct tk_mip_write_opts *opts);
+TK_INTERNAL tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
+                                     const struct tk_mip_write_opts *opts);
 
 /* An image as a plain (one-level, tiled) EXR through OpenEXRCore, ZIP or no
  * compression (exr_core.c): premultiplied half, or float for float. */
@@ -69,7 +78,7 @@ TK_INTERNAL tk_status tk__png_write(const tk_ctx *ctx, const char *path, const t
 /* A PNG file's bytes decoded (name: for messages). */
 TK_INTERNAL tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, size_t size,
                                      tk_image *out);
-/* OpenEXR: whether the first n bytes are EXR's magic number (image_io.c);
+/* OpenEXR: whether the first n bytes are EXR's magic number (io.c);
  * a file read (exr_read.c) through OpenEXRCore, or *fallback set (and nothing logged)
  * when it is of a kind OpenImageIO should read. */
 TK_INTERNAL int tk__is_exr(const void *head, size_t n);

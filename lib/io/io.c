@@ -1,0 +1,196 @@
+/* The one dispatch file of texkit_io: each public entry point picks its
+ * codec (images by their first bytes, mip files and meshes by extension),
+ * and the stand-ins answer when a bridge is not built. */
+#include "internal_io.h"
+#include "mtl.h"
+#include "openmesh_bridge.h"
+#include "texkit/io.h"
+
+#include <fcntl.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* ---- images ------------------------------------------------------------ */
+
+void tk_write_opts_init(tk_write_opts *opts) {
+  if (opts) memset(opts, 0, sizeof *opts);
+}
+
+int tk__is_exr(const void *head, size_t n) {
+  static const uint8_t magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  return n >= 4 && !memcmp(head, magic, 4);
+}
+
+#if TK_HAVE_OPENEXR
+int tk_io_has_openexr(void) { return 1; }
+#else
+int tk_io_has_openexr(void) { return 0; }
+tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels, int *fallback) {
+  (void)ctx, (void)path, (void)pixels;
+  memset(out, 0, sizeof *out);
+  *fallback = 1; /* OpenImageIO's, when it is there */
+  return TK_ERR_UNSUPPORTED;
+}
+#endif
+
+/* The kind of file by its first bytes: 'p' PNG, 'e' OpenEXR, 0 other (or
+ * unreadable: the reader that follows says why). */
+static int file_kind(const char *path) {
+  uint8_t head[8];
+  int fd = open(path, O_RDONLY);
+  if (fd < 0) return 0;
+  ssize_t n = read(fd, head, sizeof head);
+  close(fd);
+  if (n < 0) return 0;
+  return tk__is_png(head, (size_t)n) ? 'p' : tk__is_exr(head, (size_t)n) ? 'e' : 0;
+}
+
+/* PNG files by our own reader (png.c), in every build; OpenEXR files
+ * through OpenEXRCore (exr_read.c) when they are of the common kinds; the
+ * others through OpenImageIO. */
+static tk_status read_any(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
+  if (!path || !out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  const int kind = file_kind(path);
+  if (kind == 'p') return tk__png_read(ctx, path, out, pixels);
+  if (kind == 'e') {
+    int fallback;
+    tk_status s = tk__exr_read(ctx, path, out, pixels, &fallback);
+    if (!fallback) return s;
+  }
+  return tk__oiio_read(ctx, path, out, pixels);
+}
+
+tk_status tk_image_read(const tk_ctx *ctx, const char *path, tk_image *out) {
+  return read_any(ctx, path, out, 1);
+}
+
+tk_status tk_image_read_info(const tk_ctx *ctx, const char *path, tk_image *info) {
+  return read_any(ctx, path, info, 0);
+}
+
+/* ---- mip-mapped files ---------------------------------------------------- */
+
+void tk_mip_write_opts_init(tk_mip_write_opts *o) {
+  if (o) memset(o, 0, sizeof *o);
+}
+
+int tk__compression_none(const char *c) { return c && !strcmp(c, "none"); }
+
+int tk__compression_ours(const char *c) { return !c || !strcmp(c, "zip") || tk__compression_none(c); }
+
+int tk__zip_level(const tk_mip_write_opts *opts) {
+  const int l = opts ? opts->zip_level : 0;
+  return l <= 0 ? 4 : l > 12 ? 12 : l;
+}
+
+tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
+                       const tk_mip_write_opts *opts) {
+  if (!path || !chain || chain->num_levels < 1 || chain->num_levels > TK_MAX_LEVELS)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: empty mip chain", path ? path : "mip");
+  for (int32_t k = 0; k < chain->num_levels; k++)
+    if (tk_image_validate(&chain->levels[k]))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: level %d is not a valid image", path, k);
+  tk_mip_write_opts defaults;
+  tk_mip_write_opts_init(&defaults);
+  if (!opts) opts = &defaults;
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain);
+#if TK_HAVE_OPENEXR
+  if (!strcmp(ext, "exr")) return tk__exr_write(ctx, path, chain, opts);
+#endif
+  /* TIFF with deflate or nothing: our own writer (parallel compression);
+   * other compressions through OpenImageIO */
+  if ((!strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff")) &&
+      tk__compression_ours(opts->compression))
+    return tk__tiff_write(ctx, path, chain, opts);
+  return tk__mip_write_oiio(ctx, path, chain, opts); /* OpenImageIO, when it is there */
+}
+
+/* ---- meshes ---------------------------------------------------------------- */
+
+void tk_mesh_read_opts_init(tk_mesh_read_opts *opts) {
+  if (!opts) return;
+  opts->triangulate = 1;
+  opts->read_materials = 1;
+}
+
+tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_opts *opts,
+                       tk_mesh *out) {
+  if (!path || !out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  tk_mesh_read_opts defaults;
+  tk_mesh_read_opts_init(&defaults);
+  if (!opts) opts = &defaults;
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  tk_status st;
+  if (!strcmp(ext, "obj")) {
+    char *text;
+    size_t size;
+    if ((st = tk__read_file(ctx, path, &text, &size))) return st;
+    if (size == 0) {
+      tk_free(ctx, text);
+      return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: empty file", path);
+    }
+    st = tk__obj_parse(ctx, path, text, size, opts->read_materials, out);
+    tk_free(ctx, text);
+  } else if (!strcmp(ext, "off") || !strcmp(ext, "ply") || !strcmp(ext, "stl")) {
+    if ((st = tk__check_readable(ctx, path))) return st;
+#if TK_HAVE_OPENMESH
+    st = tk__openmesh_read(ctx, path, out);
+#else
+    return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: texkit was built without OpenMesh", path);
+#endif
+  } else {
+    return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: unknown mesh format '.%s' (obj, off, ply, stl)",
+                    path, ext);
+  }
+  if (!st && out->num_faces == 0)
+    tk_log(ctx, TK_LOG_WARNING, "%s: no faces", path);
+  if (!st && opts->triangulate) st = tk_mesh_triangulate(ctx, out, out);
+  if (st) tk_mesh_free(ctx, out);
+  return st;
+}
+
+#if !TK_HAVE_OPENMESH
+int tk_io_has_openmesh(void) { return 0; }
+tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
+                            tk_adjacency *out) {
+  (void)mesh, (void)feature_angle;
+  if (out) memset(out, 0, sizeof *out);
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "adjacency: texkit was built without OpenMesh");
+}
+#endif
+
+/* ---- colour spaces without OpenColorIO ----------------------------------- */
+
+#if !TK_HAVE_OCIO
+int tk_io_has_ocio(void) { return 0; }
+
+const char *tk_color_config_name(void) { return "built-in"; }
+
+tk_status tk_color_convert(const tk_ctx *ctx, tk_image *image, const char *from, const char *to) {
+  if (!image || !from || !to) return TK_ERR_INVALID_ARG;
+  const char *env = getenv("OCIO");
+  if (env && *env)
+    return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s ($OCIO): texkit was built without OpenColorIO", env);
+  tk_colorspace a, b;
+  const char *names[2] = {from, to};
+  tk_colorspace *cs[2] = {&a, &b};
+  for (int i = 0; i < 2; i++)
+    if (tk_colorspace_parse(names[i], cs[i]) || *cs[i] == TK_COLOR_UNKNOWN)
+      return tk__fail(ctx, TK_ERR_COLOR,
+                      "colour space '%s' is not built in (sRGB, linear, ACEScg, raw), and this "
+                      "texkit has no OpenColorIO to read a $OCIO config", names[i]);
+  if (image->format != TK_FORMAT_F32)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "colour: a float32 image is expected");
+  tk_image src = *image, dst = *image;
+  src.colorspace = a;
+  dst.colorspace = b;
+  /* tk_image_convert reads and writes a row at a time, so in place is safe */
+  return tk_image_convert(ctx, &src, &dst);
+}
+#endif
