@@ -7,6 +7,7 @@
 #include "texkit/image.h"
 
 #include <stdarg.h>
+#include <string.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -64,6 +65,24 @@ TK_INTERNAL void tk__conv_row(const tk__conv *c, const void *src_row, void *dst_
 TK_INTERNAL void tk__conv_free(const tk_ctx *ctx, tk__conv *c);
 /* 1 when the conversion copies the bytes unchanged. */
 TK_INTERNAL int tk__conv_is_copy(const tk__conv *c);
+
+/* The options rule of base.h (OPTIONS): copies a caller's options struct,
+ * whose first field is `uint32_t size`, into *dst (the library's own layout,
+ * dst_size bytes): the first min(size, dst_size) bytes, the rest zero (the
+ * defaults). size 0 (a zero-initialised struct) reads first_size bytes, the
+ * struct's first published layout. src NULL: all defaults. dst->size is set
+ * to dst_size. */
+static inline void tk__opts_take(void *dst, size_t dst_size, const void *src, size_t first_size) {
+  memset(dst, 0, dst_size);
+  if (src) {
+    uint32_t size;
+    memcpy(&size, src, sizeof size);
+    size_t n = size ? size : first_size;
+    memcpy(dst, src, n < dst_size ? n : dst_size);
+  }
+  const uint32_t own = (uint32_t)dst_size;
+  memcpy(dst, &own, sizeof own);
+}
 
 /* a * b, or 0 with *overflow set when the product does not fit. */
 static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {
