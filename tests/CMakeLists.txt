@@ -74,6 +74,7 @@ if(NOT TEXKIT_SANITIZE)
            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp $<BOOL:${TEXKIT_WITH_OIIO}>)
 endif()
 tk_unit_test(test_mip texkit::core)
+tk_unit_test(test_texture texkit::texkit)
 tk_unit_test(test_mipio texkit::texkit)
 
 # OpenImageIO's texture system reads our mip-mapped files (C++: its API is)

@@ -109,6 +109,47 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   return tk__mip_write_oiio(ctx, path, chain, opts); /* OpenImageIO, when it is there */
 }
 
+/* ---- textures straight from files ----------------------------------------- */
+
+static int is_mip_file(const char *path) {
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  return !strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff") || !strcmp(ext, "exr") ||
+         !strcmp(ext, "dds");
+}
+
+tk_status tk_texture_read(const tk_ctx *ctx, const char *path, const tk_texture_opts *opts, tk_texture *out) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  if (!path) return tk__fail(ctx, TK_ERR_INVALID_ARG, "texture: no file name");
+  tk_mip_chain chain;
+  memset(&chain, 0, sizeof chain);
+  tk_status s = TK_OK;
+  const int mip_file = is_mip_file(path);
+  if (mip_file && (s = tk_mip_read(ctx, path, &chain))) return s;
+  if (!mip_file || chain.num_levels == 1) { /* a plain image: its chain made here */
+    tk_image img;
+    if (mip_file) {
+      img = chain.levels[0];
+      memset(&chain, 0, sizeof chain);
+    } else if ((s = tk_image_read(ctx, path, &img))) {
+      return s;
+    }
+    s = tk_mip_build(ctx, &img, NULL, &chain);
+    tk_image_free(ctx, &img);
+    if (s) return s;
+  }
+  tk_texture_opts o;
+  tk__opts_take(&o, sizeof o, opts, sizeof o);
+  o.borrow = 1; /* the chain's levels become the texture's: no copy */
+  if ((s = tk_texture_from_chain(ctx, &chain, &o, out))) {
+    tk_mip_chain_free(ctx, &chain);
+    return s;
+  }
+  out->borrowed = 0; /* owned now; the chain struct is dropped without freeing them */
+  return TK_OK;
+}
+
 /* ---- meshes ---------------------------------------------------------------- */
 
 void tk_mesh_read_opts_init(tk_mesh_read_opts *opts) {

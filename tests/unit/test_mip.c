@@ -679,24 +679,6 @@ TEST(same_bytes_with_and_without_simd) {
     }
 }
 
-/* ---- the sampler ------------------------------------------------------ */
-
-/* A texture of `levels` levels from 4x4 down; level k holds value k*100 +
- * i + 10*j at texel (i, j from the bottom) in channel 0. */
-static tk_texture test_texture(int levels, tk_wrap ws, tk_wrap wt) {
-  tk_texture t;
-  memset(&t, 0, sizeof t);
-  t.wrap_s = ws, t.wrap_t = wt;
-  for (int k = 0; k < levels; k++) {
-    int n = 4 >> k;
-    t.levels[k] = make(n, n, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
-    for (int j = 0; j < n; j++)
-      for (int i = 0; i < n; i++) *fpx(&t.levels[k], i, n - 1 - j) = (float)(k * 100 + i + 10 * j);
-    t.num_levels = k + 1;
-  }
-  return t;
-}
-
 /* The statistics of level 0 at every SIMD level: rows a whole number of
  * 16-texel blocks (no scalar tail to hide the block loops), a grey or
  * constant image but for one texel somewhere inside a block, and the average
@@ -744,104 +726,6 @@ TEST(statistics_at_every_simd_level) {
       tk__simd_set(top);
       tk_image_free(NULL, &img);
     }
-}
-
-TEST(sampler_nearest_bilinear_wrap) {
-  tk_texture t = test_texture(1, TK_WRAP_CLAMP, TK_WRAP_CLAMP);
-  float out[4];
-  /* texel centres are at (i + 0.5) / size; v counts from the bottom */
-  for (int j = 0; j < 4; j++)
-    for (int i = 0; i < 4; i++) {
-      tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, (i + 0.5f) / 4, (j + 0.5f) / 4, 0, out);
-      CHECK(out[0] == i + 10 * j);
-      tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, (i + 0.5f) / 4, (j + 0.5f) / 4, 0, out);
-      CHECK_NEAR(out[0], i + 10 * j, 1e-5);
-    }
-  CHECK(out[1] == out[0] && out[3] == 1.0f); /* grey replicated, opaque */
-  /* bilinear halfway between texels 1 and 2, a quarter up from row 0 to 1 */
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.5f, (0.5f + 0.25f) / 4, 0, out);
-  CHECK_NEAR(out[0], 1.5 + 10 * 0.25, 1e-5);
-  /* clamp: outside the edge is the edge */
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.3f, 1.7f, 0, out);
-  CHECK(out[0] == 0 + 30);
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.0f, 0.125f, 0, out);
-  CHECK_NEAR(out[0], 0, 1e-6);
-  /* repeat: u = -1/8 is texel 3; bilinear at u = 0 blends texels 3 and 0 */
-  t.wrap_s = TK_WRAP_REPEAT;
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.125f, 0.125f, 0, out);
-  CHECK(out[0] == 3);
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.0f, 0.125f, 0, out);
-  CHECK_NEAR(out[0], 1.5, 1e-6);
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, 1.375f, 0.125f, 0, out);
-  CHECK(out[0] == 1);
-  /* mirror: u = -1/8 is texel 0, u = 1 + 1/8 is texel 3, u = -5/8 is texel 2 */
-  t.wrap_s = TK_WRAP_MIRROR;
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.125f, 0.125f, 0, out);
-  CHECK(out[0] == 0);
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, 1.125f, 0.125f, 0, out);
-  CHECK(out[0] == 3);
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST, TK_SAMPLE_NEAREST, -0.625f, 0.125f, 0, out);
-  CHECK(out[0] == 2);
-  CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, -1, 4), 0);
-  CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, 4, 4), 3);
-  CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, 9, 4), 1);
-  CHECK_INT(tk_wrap_index(TK_WRAP_REPEAT, -5, 4), 3);
-  tk_texture_free(NULL, &t);
-}
-
-TEST(sampler_lod_and_levels) {
-  tk_texture t = test_texture(3, TK_WRAP_CLAMP, TK_WRAP_CLAMP);
-  /* lambda = log2 of the larger texel-per-pixel scale */
-  CHECK_NEAR(tk_texture_lod(&t, 1.0f, 0, 0, 1.0f), 2.0, 1e-6);   /* 4 texels a pixel */
-  CHECK_NEAR(tk_texture_lod(&t, 0.25f, 0, 0, 0.25f), 0.0, 1e-6); /* 1:1 */
-  CHECK_NEAR(tk_texture_lod(&t, 0.5f, 0, 0, 0.125f), 1.0, 1e-6); /* anisotropic: the larger */
-  CHECK_NEAR(tk_texture_lod(&t, 0.3f, 0.4f, 0, 0), log2(2.0), 1e-6); /* |(1.2, 1.6)| = 2 */
-  float out[4];
-  float u = 0.6f, v = 0.6f; /* inside texel (0,0) of level 2, (1,1) of level 1, (2,2) of 0 */
-  /* NEAREST_MIPMAP_NEAREST: level ceil(lambda + 0.5) - 1 */
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_NEAREST, u, v, 1.4f, out);
-  CHECK(out[0] == 111);
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_NEAREST, u, v, 1.6f, out);
-  CHECK(out[0] == 200);
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_NEAREST, u, v, 9.0f, out);
-  CHECK(out[0] == 200); /* clamped to the last level */
-  /* NEAREST_MIPMAP_LINEAR: levels 1 and 2 blended 3:1 at lambda 1.25 */
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_LINEAR, TK_SAMPLE_NEAREST, u, v, 1.25f, out);
-  CHECK_NEAR(out[0], 0.75 * 111 + 0.25 * 200, 1e-4);
-  /* trilinear: bilinear in each level, then blended */
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_LINEAR, TK_SAMPLE_LINEAR, 0.5f, 0.5f, 0.5f, out);
-  float l0[4], l1[4];
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR, 0.5f, 0.5f, 0, l0);
-  CHECK_NEAR(l0[0], 1.5 + 15, 1e-5);
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_NEAREST, TK_SAMPLE_LINEAR, 0.5f, 0.5f, 1.0f, l1);
-  CHECK_NEAR(l1[0], 100 + 0.5 + 5, 1e-5);
-  CHECK_NEAR(out[0], 0.5 * l0[0] + 0.5 * l1[0], 1e-4);
-  /* magnification: lambda <= 0 uses level 0 with the mag filter; with a
-   * LINEAR mag and NEAREST_MIPMAP_* min the switch point is 0.5 */
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_LINEAR, TK_SAMPLE_NEAREST, u, v, -1.0f, out);
-  CHECK(out[0] == 22);
-  tk_texture_sample(&t, TK_SAMPLE_NEAREST_MIPMAP_NEAREST, TK_SAMPLE_LINEAR, (2 + 0.5f) / 4, (2 + 0.5f) / 4, 0.4f, out);
-  CHECK_NEAR(out[0], 22, 1e-5);
-  tk_texture_free(NULL, &t);
-}
-
-TEST(texture_from_chain) {
-  /* an sRGB chain becomes linear, premultiplied float levels */
-  tk_image img = make(4, 4, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
-  uint8_t *p = img.data;
-  for (int i = 0; i < 16; i++) p[4 * i] = 188, p[4 * i + 1] = 0, p[4 * i + 2] = 0, p[4 * i + 3] = 128;
-  tk_mip_chain c;
-  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
-  tk_texture t;
-  CHECK_OK(tk_texture_from_chain(NULL, &c, TK_WRAP_REPEAT, TK_WRAP_REPEAT, &t));
-  CHECK_INT(t.num_levels, 3);
-  float out[4];
-  tk_texture_sample(&t, TK_SAMPLE_LINEAR_MIPMAP_LINEAR, TK_SAMPLE_LINEAR, 0.3f, 0.7f, 1.5f, out);
-  CHECK_NEAR(out[3], 128 / 255.0, 1e-6);
-  CHECK_NEAR(out[0], tk_srgb_to_linear(188 / 255.0f) * (128 / 255.0), 1e-5);
-  tk_texture_free(NULL, &t);
-  tk_mip_chain_free(NULL, &c);
-  tk_image_free(NULL, &img);
 }
 
 TEST(names) {

@@ -27,7 +27,7 @@ TK_API int tk_io_has_ocio(void);     /* OpenColorIO */
 TK_API int tk_io_has_openmesh(void); /* OpenMesh */
 TK_API int tk_io_has_openexr(void);  /* OpenEXR's C API (mip-mapped .exr, the EXR reader) */
 
-/* ---- images (OpenImageIO) ---------------------------------------------- */
+/* ---- images (PNG and common EXRs: our readers; the rest: OpenImageIO) ---- */
 
 /* Reads the first subimage's top mip level of any format OpenImageIO reads
  * (PNG, JPEG, TIFF, EXR, HDR, TGA, PNM, DDS, ...), keeping bit depth (u8,
@@ -102,6 +102,18 @@ TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_
  * mips; a plain image gives one level). *out is allocated; free it with
  * tk_mip_chain_free. */
 TK_API tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out);
+
+/* ---- textures straight from files ---------------------------------------- */
+
+/* A texture (texture.h) from a file: every level of a mip-mapped .tx, .tif,
+ * .tiff, .exr or .dds as stored; any other image, or such a file with a
+ * single level, gets its chain made by tk_mip_build with the defaults (box,
+ * linear light for colour, alpha-weighted: for data maps build the chain
+ * with opts.data and use tk_texture_from_chain). opts as for
+ * tk_texture_from_chain, but borrow is ignored: the texture owns its levels.
+ * Free *out with tk_texture_free. */
+TK_API tk_status tk_texture_read(const tk_ctx *ctx, const char *path, const tk_texture_opts *opts,
+                                 tk_texture *out);
 
 /* ---- colour (OpenColorIO) ---------------------------------------------- */
 
