@@ -15,9 +15,6 @@
 #define TK_HUGE_ALLOC (UINT64_C(4) << 20)
 #define TK_HUGE_ALIGN ((size_t)2 << 20)
 
-#define TK_DEFAULT_MAX_DIMENSION 65536
-#define TK_DEFAULT_MAX_BYTES (UINT64_C(4) << 30)
-
 static void default_log(void *user, tk_log_level level, const char *message) {
   (void)user;
   fprintf(stderr, "texkit: %s%s\n", level == TK_LOG_WARNING ? "warning: " : "",
@@ -25,6 +22,7 @@ static void default_log(void *user, tk_log_level level, const char *message) {
 }
 
 static const tk_ctx default_ctx = {
+    .size = sizeof(tk_ctx),
     .log = default_log,
     .log_level = TK_LOG_WARNING,
     .max_dimension = TK_DEFAULT_MAX_DIMENSION,
@@ -37,13 +35,15 @@ void tk_ctx_init(tk_ctx *ctx) {
 
 const tk_ctx *tk__ctx(const tk_ctx *ctx) { return ctx ? ctx : &default_ctx; }
 
+void tk_log_discard(void *user, tk_log_level level, const char *message) { (void)user, (void)level, (void)message; }
+
 void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt,
               va_list ap) {
   ctx = tk__ctx(ctx);
-  if (!ctx->log || level > ctx->log_level) return;
+  if (level > tk__log_level(ctx)) return;
   char buf[1024];
   vsnprintf(buf, sizeof buf, fmt, ap);
-  ctx->log(ctx->user, level, buf);
+  (ctx->log ? ctx->log : default_log)(ctx->user, level, buf);
 }
 
 void tk_log(const tk_ctx *ctx, tk_log_level level, const char *fmt, ...) {
@@ -71,9 +71,9 @@ tk_status tk__progress(const tk_ctx *ctx, double fraction) {
 void *tk_alloc(const tk_ctx *ctx, size_t size) {
   ctx = tk__ctx(ctx);
   if (size == 0) size = 1;
-  if ((uint64_t)size > ctx->max_bytes) {
+  if ((uint64_t)size > tk__max_bytes(ctx)) {
     tk_log(ctx, TK_LOG_ERROR, "a buffer of %zu bytes is over the limit of %llu",
-           size, (unsigned long long)ctx->max_bytes);
+           size, (unsigned long long)tk__max_bytes(ctx));
     return NULL;
   }
   void *p;

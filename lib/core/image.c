@@ -89,14 +89,14 @@ tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width, int64_t height,
   if (!vsize)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "unknown pixel format %d",
                     (int)format);
-  if (width > ctx->max_dimension || height > ctx->max_dimension)
+  if (width > tk__max_dimension(ctx) || height > tk__max_dimension(ctx))
     return tk__fail(ctx, TK_ERR_TOO_LARGE,
                     "image size %lldx%lld is over the limit of %d pixels a side",
-                    (long long)width, (long long)height, (int)ctx->max_dimension);
+                    (long long)width, (long long)height, (int)tk__max_dimension(ctx));
   int overflow = 0;
   uint64_t total = tk__mul_u64((uint64_t)width, (uint64_t)height, &overflow);
   total = tk__mul_u64(total, (uint64_t)channels * vsize, &overflow);
-  if (overflow || total > ctx->max_bytes || total > SIZE_MAX)
+  if (overflow || total > tk__max_bytes(ctx) || total > SIZE_MAX)
     return tk__fail(ctx, TK_ERR_TOO_LARGE,
                     "image %lldx%lld x %d %s needs %.1f GiB, over the limit of "
                     "%.1f GiB",
@@ -104,7 +104,7 @@ tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width, int64_t height,
                     tk_format_name(format),
                     (double)width * (double)height * channels * vsize /
                         1073741824.0,
-                    (double)ctx->max_bytes / 1073741824.0);
+                    (double)tk__max_bytes(ctx) / 1073741824.0);
   if (bytes) *bytes = (size_t)total;
   return TK_OK;
 }

@@ -21,6 +21,23 @@ extern "C" {
 /* The context to use: ctx itself, or the defaults when ctx is NULL. */
 TK_INTERNAL const tk_ctx *tk__ctx(const tk_ctx *ctx);
 
+/* A context's fields with 0 read as their defaults (base.h): call these
+ * rather than reading the fields. */
+#define TK_DEFAULT_MAX_DIMENSION 65536
+#define TK_DEFAULT_MAX_BYTES (UINT64_C(4) << 30)
+static inline int32_t tk__max_dimension(const tk_ctx *ctx) {
+  ctx = tk__ctx(ctx);
+  return ctx->max_dimension > 0 ? ctx->max_dimension : TK_DEFAULT_MAX_DIMENSION;
+}
+static inline uint64_t tk__max_bytes(const tk_ctx *ctx) {
+  ctx = tk__ctx(ctx);
+  return ctx->max_bytes ? ctx->max_bytes : TK_DEFAULT_MAX_BYTES;
+}
+static inline tk_log_level tk__log_level(const tk_ctx *ctx) {
+  ctx = tk__ctx(ctx);
+  return ctx->log_level == TK_LOG_DEFAULT ? TK_LOG_WARNING : ctx->log_level;
+}
+
 /* The SIMD level the pixel loops run at (see simd.h): 0 baseline, 1 AVX2
  * (with F16C), 2 AVX2 and the AVX-512 loops (F, BW, VL, DQ, VBMI). */
 TK_INTERNAL int tk__simd_level(void);

@@ -29,7 +29,7 @@ tk_status tk__read_file(const tk_ctx *ctx, const char *path, char **data, size_t
   int fd = open(path, O_RDONLY);
   if (fd < 0) return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, strerror(errno));
   struct stat st;
-  if (fstat(fd, &st) != 0 || (uint64_t)st.st_size >= tk__ctx(ctx)->max_bytes) {
+  if (fstat(fd, &st) != 0 || (uint64_t)st.st_size >= tk__max_bytes(ctx)) {
     close(fd);
     return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s: %lld bytes, over the limit", path,
                     (long long)st.st_size);

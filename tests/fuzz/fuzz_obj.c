@@ -9,7 +9,7 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   tk_ctx ctx;
   tk_ctx_init(&ctx);
-  ctx.log = NULL;
+  ctx.log = tk_log_discard;
   ctx.max_bytes = 64u << 20;
   char *text = malloc(size + 1);
   if (!text) return 0;

@@ -17,7 +17,7 @@ static uint32_t be32(const uint8_t *p) {
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   tk_ctx ctx;
   tk_ctx_init(&ctx);
-  ctx.log = NULL;
+  ctx.log = tk_log_discard;
   ctx.max_bytes = 64u << 20;
   uint8_t *d = malloc(size ? size : 1);
   if (!d) return 0;

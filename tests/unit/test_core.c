@@ -28,6 +28,32 @@ TEST(ctx_defaults) {
   CHECK_INT(c.threads, 0);
   CHECK_INT(c.max_dimension, 65536);
   CHECK_INT(c.max_bytes, (int64_t)4 << 30);
+  CHECK_INT(c.size, sizeof c);
+}
+
+/* A context of zeros is the defaults (base.h): the size limits, errors and
+ * warnings logged (to stderr when log is NULL), not info. */
+TEST(zeroed_ctx_means_defaults) {
+  tk_ctx z;
+  memset(&z, 0, sizeof z);
+  z.log = tk_log_discard;
+  size_t bytes;
+  CHECK_OK(tk_image_check_size(&z, 65536, 1, 1, TK_FORMAT_U8, &bytes));
+  CHECK_STATUS(tk_image_check_size(&z, 65537, 1, 1, TK_FORMAT_U8, &bytes), TK_ERR_TOO_LARGE);
+  CHECK_STATUS(tk_image_check_size(&z, 65536, 32768, 4, TK_FORMAT_U8, &bytes), TK_ERR_TOO_LARGE); /* 8 GiB */
+  CHECK_OK(tk_image_check_size(&z, 32768, 32768, 1, TK_FORMAT_F32, &bytes));                      /* 4 GiB */
+  tk_test_log log = {{0}, 0, 0};
+  z.log = tk_test_log_cb;
+  z.user = &log;
+  CHECK(tk_alloc(&z, ((size_t)4 << 30) + 1) == NULL); /* over the default max_bytes: refused */
+  CHECK_INT(log.errors, 1);
+  tk_log(&z, TK_LOG_WARNING, "a warning");
+  tk_log(&z, TK_LOG_INFO, "some info");
+  CHECK_INT(log.warnings, 1);
+  CHECK(strstr(log.text, "a warning") && !strstr(log.text, "some info"));
+  z.log = tk_log_discard; /* silent */
+  CHECK(tk_alloc(&z, ((size_t)4 << 30) + 1) == NULL);
+  CHECK_INT(log.errors, 1);
 }
 
 typedef struct counting {
@@ -53,7 +79,7 @@ TEST(custom_allocator) {
   c.alloc = count_alloc;
   c.free = count_free;
   c.user = &k;
-  c.log = NULL;
+  c.log = tk_log_discard;
   tk_image img;
   CHECK_OK(tk_image_alloc(&c, &img, 7, 5, 3, TK_FORMAT_U16));
   CHECK_INT(k.allocs, 1);
@@ -109,7 +135,7 @@ TEST(size_limits) {
   c.alloc = count_alloc;
   c.free = count_free;
   c.user = &k;
-  c.log = NULL;
+  c.log = tk_log_discard;
   tk_image img;
   CHECK_STATUS(tk_image_alloc(&c, &img, 70000, 10, 1, TK_FORMAT_U8), TK_ERR_TOO_LARGE);
   CHECK_INT(k.allocs, 0);

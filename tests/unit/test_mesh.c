@@ -342,7 +342,7 @@ TEST(mesh_validate) {
   m.corner_vertex = cv;
   tk_ctx c;
   tk_ctx_init(&c);
-  c.log = NULL;
+  c.log = tk_log_discard;
   CHECK_STATUS(tk_mesh_validate(&c, &m), TK_ERR_INVALID_ARG); /* a 2-corner face */
   CHECK_STATUS(tk_mesh_validate(&c, NULL), TK_ERR_INVALID_ARG);
   tk_mesh_free(NULL, NULL);

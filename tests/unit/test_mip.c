@@ -312,7 +312,7 @@ TEST(normal_map_unit_length) {
   tk_mip_chain c;
   tk_ctx q;
   tk_ctx_init(&q);
-  q.log = NULL;
+  q.log = tk_log_discard;
   CHECK_STATUS(tk_mip_build(&q, &grey, &o, &c), TK_ERR_INVALID_ARG);
   tk_image_free(NULL, &grey);
 }

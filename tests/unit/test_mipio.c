@@ -220,7 +220,7 @@ TEST(exr_same_bytes_any_thread_count) {
   char a[1024], b[1024];
   snprintf(a, sizeof a, "%s", tmp_file("t1.exr"));
   snprintf(b, sizeof b, "%s", tmp_file("t2.exr"));
-  one.log = NULL;
+  one.log = tk_log_discard;
   tk_status s1 = tk_mip_write(&one, a, &c, NULL);
   if (s1 == TK_ERR_NO_BRIDGE) { /* built without OpenEXR and OpenImageIO */
     tk_mip_chain_free(NULL, &c);

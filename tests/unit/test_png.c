@@ -352,7 +352,7 @@ TEST(bad_files_say_what_is_wrong) {
     tk_image img = {0};
     tk_ctx ctx;
     tk_ctx_init(&ctx);
-    ctx.log = NULL;
+    ctx.log = tk_log_discard;
     tk_status s = tk_image_read(&ctx, path, &img);
     CHECK(s == TK_ERR_BAD_FILE || (n < 8 && s != TK_OK));
     CHECK(img.data == NULL);

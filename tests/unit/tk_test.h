@@ -115,8 +115,8 @@ typedef struct tk_test_log {
 
 static void tk_test_log_cb(void *user, tk_log_level level, const char *msg) {
   tk_test_log *l = (tk_test_log *)user;
-  if (level == 0) l->errors++;
-  if (level == 1) l->warnings++;
+  if (level == TK_LOG_ERROR) l->errors++;
+  if (level == TK_LOG_WARNING) l->warnings++;
   size_t n = strlen(l->text);
   snprintf(l->text + n, sizeof l->text - n, "%s\n", msg);
 }

@@ -1,22 +1,59 @@
-/* texkit/base.h - statuses, the context, memory and logging.
+/* texkit/base.h - statuses, the context, memory and logging, and the rules
+ * every header of texkit follows.
  *
  * ERRORS
  *   Every fallible function returns a tk_status; TK_OK is 0 and results go
- *   through out-parameters. The detail of a failure ("wood.png: truncated
- *   after row 12") goes to ctx->log on the failing thread before the call
- *   returns. Status values never change between versions.
+ *   through out-parameters, which come last. The detail of a failure
+ *   ("wood.png: truncated after row 12") goes to ctx->log before the call
+ *   returns, starting with the file's name when there is one. Bad files and
+ *   caller mistakes get a status, never an assert or an abort. Status values
+ *   never change between versions.
  *
  * THE CONTEXT
- *   A tk_ctx is a plain struct the caller owns and fills with tk_ctx_init().
- *   Every call takes one; NULL means the defaults: malloc/free, errors and
+ *   A tk_ctx is a plain struct the caller owns. Every call takes one; NULL,
+ *   or a struct of zeros, means the defaults: malloc/free, errors and
  *   warnings printed to stderr as "texkit: message", no progress, all cores,
- *   and the default size limits. texkit keeps no global state and starts no
- *   threads outside a call.
+ *   and the default size limits. tk_ctx_init() fills in the same defaults
+ *   explicitly. texkit keeps no global state (the SIMD level the processor
+ *   allows is read once and cached) and starts no threads outside a call.
+ *
+ * OPTIONS STRUCTS
+ *   Every options struct (tk_mip_opts, tk_texture_opts, ...) and tk_ctx
+ *   begins with `uint32_t size`, which its _init function sets to sizeof.
+ *   Every field's 0 is its default, so `tk_mip_opts o = {0};` is the same as
+ *   tk_mip_opts_init(&o), and size 0 reads as the struct's first published
+ *   layout. The library reads only the first `size` bytes: fields are added
+ *   at the end, so a program built against an older header keeps working.
+ *   Enums and values are checked when a call starts, and the message names
+ *   the option ("mip: opts.filter 9 is not a filter").
+ *
+ * THREADS
+ *   Calls on different outputs may run at once from any threads, with one
+ *   shared tk_ctx if its callbacks allow it. Inside a call texkit may use
+ *   up to ctx->threads worker threads (OpenMP): ctx->alloc, ctx->free and
+ *   ctx->log may then be called from several of them at the same time, so
+ *   they must be thread-safe (the defaults are); ctx->progress is called
+ *   only from the thread that made the call. Reading an object another call
+ *   made (sampling a tk_texture, reading a tk_mip_chain) is safe from any
+ *   number of threads; nothing texkit returns changes behind the caller's
+ *   back. texkit never touches process-wide state (umask, locale, signal
+ *   handlers, the current directory).
+ *
+ * OWNERSHIP
+ *   Each function's comment says in one sentence what it borrows, what it
+ *   copies and what the caller frees. Every _free accepts NULL and a zeroed
+ *   struct. A struct that points at memory it does not own says so in a
+ *   field that its _free honours (tk_mip_chain.level0_borrowed,
+ *   tk_texture.borrowed).
  *
  * LIMITS
  *   Sizes are checked against ctx->max_dimension and ctx->max_bytes before
  *   anything is allocated, so a file header claiming 100000 x 100000 pixels
  *   is refused with TK_ERR_TOO_LARGE instead of exhausting memory.
+ *
+ * NAMES
+ *   tk_ for the API, TK_ for its constants; tk__ names are internal to the
+ *   library and are not part of the API, whatever a symbol table shows.
  */
 #ifndef TEXKIT_BASE_H
 #define TEXKIT_BASE_H
@@ -69,36 +106,48 @@ TK_API const char *tk_status_str(tk_status status);
 /* The status's identifier ("TK_ERR_NOT_FOUND"); never NULL. */
 TK_API const char *tk_status_name(tk_status status);
 
+/* Message levels; a context's log_level of TK_LOG_DEFAULT (0) means
+ * TK_LOG_WARNING: errors and warnings. */
 typedef enum tk_log_level {
-  TK_LOG_ERROR = 0,
-  TK_LOG_WARNING = 1,
-  TK_LOG_INFO = 2,
-  TK_LOG_DEBUG = 3
+  TK_LOG_DEFAULT = 0,
+  TK_LOG_ERROR = 1,
+  TK_LOG_WARNING = 2,
+  TK_LOG_INFO = 3,
+  TK_LOG_DEBUG = 4
 } tk_log_level;
 
-/* Returns memory aligned to at least 16 bytes, or NULL. */
+/* Returns memory aligned to at least 16 bytes, or NULL. May be called from
+ * several worker threads at once. */
 typedef void *(*tk_alloc_fn)(void *user, size_t size);
-/* Frees memory from tk_alloc_fn; ptr may be NULL. */
+/* Frees memory from tk_alloc_fn; ptr may be NULL. May be called from several
+ * worker threads at once. */
 typedef void (*tk_free_fn)(void *user, void *ptr);
-/* One message, without a trailing newline. Called on the calling thread. */
+/* One message, without a trailing newline. May be called from several
+ * worker threads at once (a failing worker logs its own message). */
 typedef void (*tk_log_fn)(void *user, tk_log_level level, const char *message);
-/* Work done so far, 0..1. Return non-zero to cancel: the call then stops
- * soon, frees what it made and returns TK_ERR_CANCELLED. */
+/* Work done so far, 0..1, called only from the thread that made the call.
+ * Return non-zero to cancel: the call then stops soon, frees what it made
+ * and returns TK_ERR_CANCELLED. */
 typedef int (*tk_progress_fn)(void *user, double fraction);
 
 typedef struct tk_ctx {
+  uint32_t size;            /* sizeof (tk_ctx_init sets it); 0 is fine */
   tk_alloc_fn alloc;        /* NULL: malloc (64-byte aligned) */
   tk_free_fn free;          /* NULL: free; set both or neither */
-  tk_log_fn log;            /* NULL: errors and warnings to stderr */
-  tk_log_level log_level;   /* messages above this level are not formatted */
+  tk_log_fn log;            /* NULL: to stderr; tk_log_discard: nowhere */
+  tk_log_level log_level;   /* messages above this level are not formatted;
+                               0: TK_LOG_WARNING */
   tk_progress_fn progress;  /* NULL: none */
   void *user;               /* passed to every callback above */
   int threads;              /* worker threads inside a call; 0: all cores */
-  int32_t max_dimension;    /* widest image axis, pixels (default 65536) */
-  uint64_t max_bytes;       /* largest single buffer, bytes (default 4 GiB) */
+  int32_t max_dimension;    /* widest image axis, pixels; 0: 65536 */
+  uint64_t max_bytes;       /* largest single buffer, bytes; 0: 4 GiB */
 } tk_ctx;
 
-/* Fills ctx with the defaults described above. */
+/* A log function that drops every message, for a silent context. */
+TK_API void tk_log_discard(void *user, tk_log_level level, const char *message);
+
+/* Fills ctx with the defaults described above, written out (size set). */
 TK_API void tk_ctx_init(tk_ctx *ctx);
 
 /* Memory through the context's allocator, refused (NULL, with a log line)

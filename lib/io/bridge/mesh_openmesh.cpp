@@ -97,7 +97,7 @@ tk_status precheck(const tk_ctx *ctx, const char *path, long long *declared_vert
   }
   if (std::strcmp(ext, "stl")) *declared_vertices = nv;
   const tk_ctx *c = tk__ctx(ctx);
-  if ((unsigned long long)(nv * 24 + nf * 64) > c->max_bytes || nv > INT32_MAX || nf > INT32_MAX)
+  if ((unsigned long long)(nv * 24 + nf * 64) > tk__max_bytes(c) || nv > INT32_MAX || nf > INT32_MAX)
     return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s: %lld vertices and %lld faces are over the limits",
                     path, nv, nf);
   return TK_OK;
