@@ -3,7 +3,7 @@
 function(tk_unit_test exe)
   add_executable(${exe} unit/${exe}.c)
   target_link_libraries(${exe} PRIVATE ${ARGN} m)
-  target_include_directories(${exe} PRIVATE unit ${PROJECT_SOURCE_DIR}/lib/core)
+  target_include_directories(${exe} PRIVATE unit ${PROJECT_SOURCE_DIR}/lib/core ${PROJECT_SOURCE_DIR}/lib/io)
   # re-read the cases whenever the source changes
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS unit/${exe}.c)
   file(STRINGS unit/${exe}.c lines REGEX "^TEST\\(")

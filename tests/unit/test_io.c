@@ -1,6 +1,7 @@
 /* Files: image round trips per format, bad files, atomic writes, colour
  * through OpenColorIO, mesh formats and adjacency through OpenMesh. */
 #define _POSIX_C_SOURCE 200809L
+#include "internal_io.h"
 #include "texkit/texkit.h"
 #include "tk_test.h"
 
@@ -60,7 +61,10 @@ static size_t image_bytes(const tk_image *img) {
   return tk_image_row_bytes(img) * (size_t)img->height;
 }
 
-/* Writes img to dir/name, reads it back, and checks it is identical. */
+/* Writes img to dir/name, reads it back, and checks it is identical; and,
+ * when the build has OpenImageIO, that OpenImageIO's reader (libpng,
+ * OpenEXR's C++ library: code that is not ours) reads the same pixels, so a
+ * bug symmetric in our writer and reader cannot pass. */
 static void round_trip_exact(const char *dir, const char *name, int channels, tk_format fmt,
                              tk_colorspace cs, tk_alpha alpha) {
   tk_image a, b;
@@ -87,13 +91,23 @@ static void round_trip_exact(const char *dir, const char *name, int channels, tk
     CHECK(same);
     CHECK_INT(b.alpha, alpha);
     if (cs != TK_COLOR_UNKNOWN) CHECK_INT(b.colorspace, cs);
+    if (tk_io_has_images()) {
+      tk_image o;
+      CHECK_OK(tk__oiio_read(NULL, p, &o, 1));
+      const int same_o = o.data && o.width == b.width && o.height == b.height && o.channels == b.channels &&
+                         o.format == b.format && !memcmp(o.data, b.data, image_bytes(&b));
+      if (!same_o)
+        fprintf(stderr, "  %s: OpenImageIO reads %dx%d x%d %s, other pixels\n", name, o.width, o.height,
+                o.channels, tk_format_name(o.format));
+      CHECK(same_o);
+      tk_image_free(NULL, &o);
+    }
   }
   tk_image_free(NULL, &a);
   tk_image_free(NULL, &b);
 }
 
-TEST(png_round_trip) {
-  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+TEST(png_round_trip) { /* our PNG code is in every build */
   const char *d = case_dir("png");
   round_trip_exact(d, "rgba8.png", 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
   round_trip_exact(d, "rgb16.png", 3, TK_FORMAT_U16, TK_COLOR_SRGB, TK_ALPHA_NONE);
@@ -112,7 +126,7 @@ TEST(tiff_round_trip) {
 }
 
 TEST(exr_round_trip) {
-  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR (our EXR writer and reader)");
   const char *d = case_dir("exr");
   round_trip_exact(d, "rgbf.exr", 3, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_NONE);
   round_trip_exact(d, "rgbah.exr", 4, TK_FORMAT_F16, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED);
@@ -140,11 +154,13 @@ TEST(exr_round_trip) {
     fill_pattern(&img);
     const char *pp = in_dir(d, "plain.exr");
     CHECK_OK(tk_image_write(NULL, pp, &img, NULL));
-    tk_mip_chain ch;
-    CHECK_OK(tk_mip_read(NULL, pp, &ch));
-    CHECK_INT(ch.num_levels, 1);
-    CHECK(ch.num_levels == 1 && !memcmp(ch.levels[0].data, img.data, image_bytes(&img)));
-    tk_mip_chain_free(NULL, &ch);
+    if (tk_io_has_images()) {
+      tk_mip_chain ch;
+      CHECK_OK(tk_mip_read(NULL, pp, &ch));
+      CHECK_INT(ch.num_levels, 1);
+      CHECK(ch.num_levels == 1 && !memcmp(ch.levels[0].data, img.data, image_bytes(&img)));
+      tk_mip_chain_free(NULL, &ch);
+    }
     tk_image_free(NULL, &img);
   }
   /* 8-bit sRGB data in EXR: stored as half, values kept */
@@ -160,9 +176,7 @@ TEST(exr_round_trip) {
   tk_image_free(NULL, &r);
 }
 
-/* texkit_io internals (internal_io.h): the two EXR readers side by side */
-tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
-tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels, int *fallback);
+/* The two EXR readers side by side (internal_io.h) */
 
 static int same_image(const tk_image *a, const tk_image *b) {
   if (a->width != b->width || a->height != b->height || a->channels != b->channels || a->format != b->format ||
@@ -282,11 +296,6 @@ TEST(exr_reader_matches_openimageio) {
   fprintf(stderr, "  %d scanline files and a tiled one read alike\n", files);
 }
 
-void tk__sha1_hex(const void *data, size_t n, char out[41]);
-tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
-tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]);
-
-int tk__sha1_accel(int on);
 
 TEST(sha1_of_pixels) {
   /* FIPS 180's examples in plain C and with the SHA instructions (when the

@@ -4,16 +4,13 @@
  * stored blocks), then read by texkit and, when built with it, by
  * OpenImageIO (libpng): both must give the same image, byte for byte. */
 #define _POSIX_C_SOURCE 200809L
+#include "internal_io.h" /* tk__oiio_read, tk__simd_set */
 #include "texkit/texkit.h"
 #include "tk_test.h"
 
 #include <stdint.h>
 #include <sys/stat.h>
 #include <unistd.h>
-
-/* texkit_io internals (internal_io.h) */
-tk_status tk__oiio_read(const tk_ctx *ctx, const char *path, tk_image *out, int pixels);
-int tk__simd_set(int level); /* texkit_core's: 0 the baseline loops, 1 AVX2, 2 AVX-512; returns the level before */
 
 static const char *tmp_path(const char *name) {
   static char p[4][1024];
