@@ -1,9 +1,10 @@
 # Benchmarks (not tests): run bench/run.sh, which builds these and the peers.
 add_executable(bench_io bench_io.c)
-target_link_libraries(bench_io PRIVATE texkit::texkit m)
+set_target_properties(bench_io PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
+target_link_libraries(bench_io PRIVATE texkit_io_static m) # internals: OpenImageIO's reader beside ours
 target_compile_options(bench_io PRIVATE -Wno-unused-function) # stb_image's
 add_executable(bench_mip bench_mip.c)
-target_link_libraries(bench_mip PRIVATE texkit::texkit)
+target_link_libraries(bench_mip PRIVATE texkit_io_static) # internals: the SIMD level
 if(EXISTS /usr/include/stb/stb_image_resize.h)
   add_executable(bench_stb bench_stb.c)
   target_link_libraries(bench_stb PRIVATE texkit::texkit m)

@@ -1,16 +1,31 @@
+# Each library is compiled once, into OBJECT libraries, and linked twice:
+# as the installed library (shared: only the tk_ API exported, every tk__
+# internal hidden) and, in shared builds, as a static archive that the
+# tests and benchmarks link to reach the internals they check.
+set(TK_INCLUDE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  set(simd_kernels ON)
+else()
+  set(simd_kernels OFF)
+endif()
+find_package(OpenMP COMPONENTS C)
+
+# cpu.c: the SIMD level the processor allows, in each shared library that
+# has SIMD loops (its own hidden copy).
+add_library(texkit_cpu_obj OBJECT core/cpu.c)
+target_include_directories(texkit_cpu_obj PRIVATE include core)
+target_compile_definitions(texkit_cpu_obj PRIVATE TK_SIMD_KERNELS=$<BOOL:${simd_kernels}>)
+
 # texkit::core - pure C11, libc/libm only.
-add_library(texkit_core
+add_library(texkit_core_obj OBJECT
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
   core/simd_avx2.c core/simd_avx512.c
   mesh/mesh.c
   mip/filter.c mip/mip.c
   texture/texture.c)
-target_include_directories(texkit_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(texkit_core PRIVATE core)
-target_link_libraries(texkit_core PRIVATE m)
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86" AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
+target_include_directories(texkit_core_obj PRIVATE core)
+if(simd_kernels)
   set_source_files_properties(core/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mf16c")
   set_source_files_properties(core/simd_avx512.c PROPERTIES COMPILE_OPTIONS
     "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vbmi;-mf16c")
@@ -19,15 +34,31 @@ endif()
 # loops that need no alias checks); -ffp-contract=off keeps the bytes equal
 # with and without SIMD
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(texkit_core PRIVATE $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>)
+  target_compile_options(texkit_core_obj PRIVATE $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>)
 endif()
-find_package(OpenMP COMPONENTS C)
+set(core_libs m)
 if(OpenMP_C_FOUND)
-  target_link_libraries(texkit_core PRIVATE OpenMP::OpenMP_C)
+  target_link_libraries(texkit_core_obj PRIVATE OpenMP::OpenMP_C)
+  list(APPEND core_libs OpenMP::OpenMP_C)
+endif()
+add_library(texkit_core $<TARGET_OBJECTS:texkit_core_obj> $<TARGET_OBJECTS:texkit_cpu_obj>)
+target_include_directories(texkit_core PUBLIC ${TK_INCLUDE})
+target_link_libraries(texkit_core PRIVATE ${core_libs})
+set(tk_map ${CMAKE_CURRENT_SOURCE_DIR}/texkit.map)
+if(BUILD_SHARED_LIBS AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_link_options(texkit_core PRIVATE "LINKER:--version-script=${tk_map}")
+  set_property(TARGET texkit_core APPEND PROPERTY LINK_DEPENDS ${tk_map})
 endif()
 set_target_properties(texkit_core PROPERTIES EXPORT_NAME core LINKER_LANGUAGE C
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(texkit::core ALIAS texkit_core)
+if(BUILD_SHARED_LIBS)
+  add_library(texkit_core_static STATIC $<TARGET_OBJECTS:texkit_core_obj> $<TARGET_OBJECTS:texkit_cpu_obj>)
+  target_include_directories(texkit_core_static PUBLIC ${TK_INCLUDE})
+  target_link_libraries(texkit_core_static PUBLIC ${core_libs})
+else()
+  add_library(texkit_core_static ALIAS texkit_core)
+endif()
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/io.c io/file.c
@@ -55,45 +86,63 @@ endif()
 if(TEXKIT_WITH_OPENMESH)
   list(APPEND io_sources io/bridge/mesh_openmesh.cpp)
 endif()
-add_library(texkit_io ${io_sources})
-target_include_directories(texkit_io PRIVATE core io io/codec io/mesh io/bridge)
+add_library(texkit_io_obj OBJECT ${io_sources})
+target_include_directories(texkit_io_obj PRIVATE include core io io/codec io/mesh io/bridge)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR loops, as the core's
   set_source_files_properties(io/codec/png.c io/codec/exr_read.c io/codec/exr_core.c PROPERTIES COMPILE_OPTIONS
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")
 endif()
-target_link_libraries(texkit_io PUBLIC texkit_core)
 set(oiio_module_name "libtexkit_oiio-${PROJECT_VERSION}.so")
-target_compile_definitions(texkit_io PRIVATE
+target_compile_definitions(texkit_io_obj PRIVATE
   TK_OIIO_MODULE=$<BOOL:${oiio_module}> TK_OIIO_MODULE_NAME="${oiio_module_name}"
   TK_HAVE_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>
   TK_HAVE_OCIO=$<BOOL:${TEXKIT_WITH_OCIO}>
   TK_HAVE_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>
   TK_HAVE_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>)
+set(io_libs)
 if(TEXKIT_WITH_OIIO AND NOT oiio_module)
-  target_link_libraries(texkit_io PRIVATE PkgConfig::OIIO)
+  list(APPEND io_libs PkgConfig::OIIO)
 endif()
 if(oiio_module)
-  target_link_libraries(texkit_io PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
-  add_library(texkit_oiio MODULE io/bridge/image_oiio.cpp)
+  list(APPEND io_libs ${CMAKE_DL_LIBS} Threads::Threads)
+  # the module has its own hidden copy of file.c (temporary outputs), the
+  # one part of texkit_io it calls
+  add_library(texkit_oiio MODULE io/bridge/image_oiio.cpp io/file.c)
   target_include_directories(texkit_oiio PRIVATE core io io/codec io/mesh io/bridge)
   target_link_libraries(texkit_oiio PRIVATE texkit_io texkit_core PkgConfig::OIIO)
+  target_compile_definitions(texkit_oiio PRIVATE TK_OIIO_MODULE=1)
+  target_link_options(texkit_oiio PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/io/bridge/oiio_module.map")
   set_target_properties(texkit_oiio PROPERTIES OUTPUT_NAME "texkit_oiio-${PROJECT_VERSION}" PREFIX "lib")
   install(TARGETS texkit_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endif()
 if(TEXKIT_WITH_OCIO)
-  target_link_libraries(texkit_io PRIVATE PkgConfig::OCIO)
+  list(APPEND io_libs PkgConfig::OCIO)
 endif()
 if(TEXKIT_WITH_OPENMESH)
-  target_link_libraries(texkit_io PRIVATE OpenMeshCore)
+  list(APPEND io_libs OpenMeshCore)
 endif()
 if(TEXKIT_WITH_OPENEXR)
-  target_link_libraries(texkit_io PRIVATE OpenEXR::OpenEXRCore)
+  list(APPEND io_libs OpenEXR::OpenEXRCore)
 endif()
 # deflate for the TIFF writer, the EXR ZIP codec and the PNG reader
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate) # GLOBAL: the PNG fuzz target too
-target_link_libraries(texkit_io PRIVATE PkgConfig::DEFLATE)
+list(APPEND io_libs PkgConfig::DEFLATE)
 if(OpenMP_C_FOUND)
-  target_link_libraries(texkit_io PRIVATE OpenMP::OpenMP_C) # tiles compressed in parallel
+  list(APPEND io_libs OpenMP::OpenMP_C) # tiles compressed in parallel
+endif()
+target_link_libraries(texkit_io_obj PRIVATE ${io_libs}) # their include paths and flags
+if(BUILD_SHARED_LIBS) # the SIMD level: a copy of its own
+  add_library(texkit_io $<TARGET_OBJECTS:texkit_io_obj> $<TARGET_OBJECTS:texkit_cpu_obj>)
+  add_library(texkit_io_static STATIC $<TARGET_OBJECTS:texkit_io_obj>)
+  target_link_libraries(texkit_io_static PUBLIC texkit_core_static ${io_libs})
+else() # texkit_core's
+  add_library(texkit_io $<TARGET_OBJECTS:texkit_io_obj>)
+  add_library(texkit_io_static ALIAS texkit_io)
+endif()
+target_link_libraries(texkit_io PUBLIC texkit_core PRIVATE ${io_libs})
+if(BUILD_SHARED_LIBS AND CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+  target_link_options(texkit_io PRIVATE "LINKER:--version-script=${tk_map}")
+  set_property(TARGET texkit_io APPEND PROPERTY LINK_DEPENDS ${tk_map})
 endif()
 set_target_properties(texkit_io PROPERTIES EXPORT_NAME io
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -3,6 +3,9 @@
 function(tk_unit_test exe)
   add_executable(${exe} unit/${exe}.c)
   target_link_libraries(${exe} PRIVATE ${ARGN} m)
+  # the static archives hold the internals the tests check; the OpenImageIO
+  # module is then found through this path
+  set_target_properties(${exe} PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
   target_include_directories(${exe} PRIVATE unit ${PROJECT_SOURCE_DIR}/lib/core ${PROJECT_SOURCE_DIR}/lib/io)
   # re-read the cases whenever the source changes
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS unit/${exe}.c)
@@ -22,24 +25,24 @@ set(TK_SANITIZER_ENV
   "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
   "ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1"
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
-tk_unit_test(test_core texkit::core)
-tk_unit_test(test_mesh texkit::texkit)
-tk_unit_test(test_io texkit::texkit)
+tk_unit_test(test_core texkit_core_static)
+tk_unit_test(test_mesh texkit_io_static)
+tk_unit_test(test_io texkit_io_static)
 # which bridges the build has, for the test that they answer
 target_compile_definitions(test_io PRIVATE TK_BUILT_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>
   TK_BUILT_OCIO=$<BOOL:${TEXKIT_WITH_OCIO}> TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>
   TK_BUILT_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>)
-tk_unit_test(test_png texkit::texkit)
-tk_unit_test(test_shared texkit::texkit)
+tk_unit_test(test_png texkit_io_static)
+tk_unit_test(test_shared texkit_io_static)
 
 # the parsers we wrote, replayed over real files (libFuzzer builds: scripts/fuzz.sh)
 foreach(target obj mtl)
   add_executable(fuzz_${target}_replay fuzz/fuzz_${target}.c fuzz/driver.c)
-  target_link_libraries(fuzz_${target}_replay PRIVATE texkit::texkit)
+  target_link_libraries(fuzz_${target}_replay PRIVATE texkit_io_static)
   target_include_directories(fuzz_${target}_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/io/mesh ${PROJECT_SOURCE_DIR}/lib/io/codec ${PROJECT_SOURCE_DIR}/lib/core)
 endforeach()
 add_executable(fuzz_png_replay fuzz/fuzz_png.c fuzz/driver.c)
-target_link_libraries(fuzz_png_replay PRIVATE texkit::texkit PkgConfig::DEFLATE)
+target_link_libraries(fuzz_png_replay PRIVATE texkit_io_static PkgConfig::DEFLATE)
 target_include_directories(fuzz_png_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/io/mesh ${PROJECT_SOURCE_DIR}/lib/io/codec ${PROJECT_SOURCE_DIR}/lib/core)
 file(GLOB own_png ${PROJECT_SOURCE_DIR}/data/*.png)
 add_test(NAME fuzz.png_replay COMMAND fuzz_png_replay ${own_png})
@@ -64,6 +67,13 @@ if(TARGET texmip AND TEXKIT_WITH_OIIO)
   set_tests_properties(cli.texmip PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+# the shared libraries export the API alone
+get_target_property(io_type texkit_io TYPE)
+if(io_type STREQUAL "SHARED_LIBRARY")
+  add_test(NAME abi.api_only COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/abi.sh $<TARGET_FILE:texkit_core>
+           $<TARGET_FILE:texkit_io> $<$<TARGET_EXISTS:texkit_oiio>:$<TARGET_FILE:texkit_oiio>>)
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 
@@ -73,9 +83,9 @@ if(NOT TEXKIT_SANITIZE)
   add_test(NAME consumer.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh
            ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp $<BOOL:${TEXKIT_WITH_OIIO}>)
 endif()
-tk_unit_test(test_mip texkit::core)
-tk_unit_test(test_texture texkit::texkit)
-tk_unit_test(test_mipio texkit::texkit)
+tk_unit_test(test_mip texkit_core_static)
+tk_unit_test(test_texture texkit_io_static)
+tk_unit_test(test_mipio texkit_io_static)
 
 # OpenImageIO's texture system reads our mip-mapped files (C++: its API is)
 if(TEXKIT_WITH_OIIO)

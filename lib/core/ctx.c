@@ -33,7 +33,6 @@ void tk_ctx_init(tk_ctx *ctx) {
   if (ctx) *ctx = default_ctx;
 }
 
-const tk_ctx *tk__ctx(const tk_ctx *ctx) { return ctx ? ctx : &default_ctx; }
 
 void tk_log_discard(void *user, tk_log_level level, const char *message) { (void)user, (void)level, (void)message; }
 
@@ -51,21 +50,6 @@ void tk_log(const tk_ctx *ctx, tk_log_level level, const char *fmt, ...) {
   va_start(ap, fmt);
   tk__vlog(ctx, level, fmt, ap);
   va_end(ap);
-}
-
-tk_status tk__fail(const tk_ctx *ctx, tk_status status, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  tk__vlog(ctx, TK_LOG_ERROR, fmt, ap);
-  va_end(ap);
-  return status;
-}
-
-tk_status tk__progress(const tk_ctx *ctx, double fraction) {
-  ctx = tk__ctx(ctx);
-  if (ctx->progress && ctx->progress(ctx->user, fraction))
-    return tk__fail(ctx, TK_ERR_CANCELLED, "cancelled");
-  return TK_OK;
 }
 
 void *tk_alloc(const tk_ctx *ctx, size_t size) {
@@ -115,58 +99,3 @@ void tk_free(const tk_ctx *ctx, void *ptr) {
     free(ptr);
 }
 
-char *tk__strdup(const tk_ctx *ctx, const char *s) {
-  size_t n = strlen(s) + 1;
-  char *d = tk_alloc(ctx, n);
-  if (d) memcpy(d, s, n);
-  return d;
-}
-
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#include <cpuid.h>
-static _Atomic int simd_state = -1; /* -1: not asked yet */
-
-/* The highest level this processor and build run: AVX2 needs F16C (CPUID
- * leaf 1, ECX bit 29; clang's __builtin_cpu_supports does not know "f16c"),
- * AVX-512 needs F, BW, VL, DQ and VBMI; each needs its loops compiled in. */
-static int simd_possible(void) {
-  unsigned a, b, c, d;
-  int f16c = __get_cpuid(1, &a, &b, &c, &d) && (c & (1u << 29));
-  if (!(f16c && __builtin_cpu_supports("avx2") && tk__have_avx2_kernels())) return 0;
-  int v512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-             __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
-             __builtin_cpu_supports("avx512vbmi") && tk__have_avx512_kernels();
-  return v512 ? 2 : 1;
-}
-#endif
-
-/* TK_SIMD=0: baseline; TK_SIMD=avx2: no AVX-512; else the highest. */
-int tk__simd_level(void) {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  int s = atomic_load_explicit(&simd_state, memory_order_relaxed);
-  if (s < 0) {
-    const char *e = getenv("TK_SIMD");
-    s = simd_possible();
-    if (e && !strcmp(e, "0")) s = 0;
-    else if (e && !strcmp(e, "avx2") && s > 1) s = 1;
-    atomic_store_explicit(&simd_state, s, memory_order_relaxed);
-  }
-  return s;
-#else
-  return 0;
-#endif
-}
-
-int tk__simd_avx2(void) { return tk__simd_level() >= 1; }
-int tk__simd_avx512(void) { return tk__simd_level() >= 2; }
-
-int tk__simd_set(int level) {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-  int was = tk__simd_level(), can = simd_possible();
-  atomic_store_explicit(&simd_state, level < 0 ? 0 : level < can ? level : can, memory_order_relaxed);
-  return was;
-#else
-  (void)level;
-  return 0;
-#endif
-}

@@ -109,26 +109,6 @@ tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width, int64_t height,
   return TK_OK;
 }
 
-tk_status tk__image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width, int32_t height,
-                          int32_t channels, tk_format format, int zeroed) {
-  if (!out) return TK_ERR_INVALID_ARG;
-  memset(out, 0, sizeof *out);
-  size_t bytes;
-  tk_status st = tk_image_check_size(ctx, width, height, channels, format, &bytes);
-  if (st) return st;
-  void *data = zeroed ? tk_calloc(ctx, 1, bytes) : tk_alloc(ctx, bytes);
-  if (!data) return TK_ERR_NO_MEMORY;
-  out->data = data;
-  out->width = width;
-  out->height = height;
-  out->channels = channels;
-  out->format = format;
-  out->colorspace = TK_COLOR_UNKNOWN;
-  out->alpha = (channels == 2 || channels == 4) ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
-  out->stride = 0;
-  return TK_OK;
-}
-
 tk_status tk_image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width, int32_t height,
                          int32_t channels, tk_format format) {
   return tk__image_alloc(ctx, out, width, height, channels, format, 1);

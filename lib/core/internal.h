@@ -13,13 +13,26 @@
 extern "C" {
 #endif
 
-/* Internals are shared by texkit_core and texkit_io, two libraries, so they
- * are exported too; their tk__ names and this unpublished header mark them
- * as not part of the API. */
-#define TK_INTERNAL TK_API
+/* Internals are hidden: no shared library exports a tk__ name. What both
+ * libraries need is either inline here (built on the public API) or a
+ * source compiled into each (cpu.c); the tests link the static archives,
+ * which hold every internal. */
+#if defined(__GNUC__)
+#define TK_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define TK_INTERNAL
+#endif
 
-/* The context to use: ctx itself, or the defaults when ctx is NULL. */
-TK_INTERNAL const tk_ctx *tk__ctx(const tk_ctx *ctx);
+/* The context to use: ctx itself, or the defaults (a context of zeros, as
+ * base.h defines it) when ctx is NULL. */
+static inline const tk_ctx *tk__ctx(const tk_ctx *ctx) {
+#ifdef __cplusplus
+  static const tk_ctx zero{};
+#else
+  static const tk_ctx zero = {0};
+#endif
+  return ctx ? ctx : &zero;
+}
 
 /* A context's fields with 0 read as their defaults (base.h): call these
  * rather than reading the fields. */
@@ -54,21 +67,44 @@ TK_INTERNAL int tk__have_avx512_kernels(void);
 
 /* Logs and returns status, so that error paths read
  * `return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated", path);` */
-TK_INTERNAL tk_status tk__fail(const tk_ctx *ctx, tk_status status, const char *fmt, ...)
-    TK_PRINTF(3, 4);
-TK_INTERNAL void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt,
-              va_list ap);
+#define tk__fail(ctx, status, ...) (tk_log((ctx), TK_LOG_ERROR, __VA_ARGS__), (status))
+TK_INTERNAL void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt, va_list ap);
 
 /* TK_ERR_CANCELLED (logged) when the progress callback asks to stop. */
-TK_INTERNAL tk_status tk__progress(const tk_ctx *ctx, double fraction);
+static inline tk_status tk__progress(const tk_ctx *ctx, double fraction) {
+  ctx = tk__ctx(ctx);
+  if (ctx->progress && ctx->progress(ctx->user, fraction)) return tk__fail(ctx, TK_ERR_CANCELLED, "cancelled");
+  return TK_OK;
+}
 
 /* A copy of s through the context's allocator, or NULL. */
-TK_INTERNAL char *tk__strdup(const tk_ctx *ctx, const char *s);
+static inline char *tk__strdup(const tk_ctx *ctx, const char *s) {
+  const size_t n = strlen(s) + 1;
+  char *d = (char *)tk_alloc(ctx, n);
+  if (d) memcpy(d, s, n);
+  return d;
+}
 
 /* tk_image_alloc, leaving the pixels uninitialized unless zeroed: for
  * callers that overwrite every byte. */
-TK_INTERNAL tk_status tk__image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width,
-                                      int32_t height, int32_t channels, tk_format format, int zeroed);
+static inline tk_status tk__image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width, int32_t height,
+                                        int32_t channels, tk_format format, int zeroed) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  size_t bytes;
+  tk_status st = tk_image_check_size(ctx, width, height, channels, format, &bytes);
+  if (st) return st;
+  void *data = zeroed ? tk_calloc(ctx, 1, bytes) : tk_alloc(ctx, bytes);
+  if (!data) return TK_ERR_NO_MEMORY;
+  out->data = data;
+  out->width = width;
+  out->height = height;
+  out->channels = channels;
+  out->format = format;
+  out->colorspace = TK_COLOR_UNKNOWN;
+  out->alpha = (channels == 2 || channels == 4) ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
+  return TK_OK;
+}
 
 /* A conversion from src's storage, layout, alpha mode and colour space to
  * dst's (sizes are ignored), prepared once and run a row of `width` texels

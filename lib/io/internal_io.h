@@ -97,7 +97,14 @@ typedef struct tk__oiio_api {
   tk_status (*read_attribute)(const tk_ctx *ctx, const char *path, const char *name, char *buf, size_t size);
   tk_status (*pixels_sha1)(const tk_ctx *ctx, const tk_image *img, char out[41]);
 } tk__oiio_api;
-TK_INTERNAL const tk__oiio_api *tk__oiio_api_get(void);
+/* The module's one exported symbol (oiio_load.c finds it with dlsym);
+ * hidden like every internal when the bridge is linked in. */
+#if defined(TK_OIIO_MODULE) && TK_OIIO_MODULE
+#define TK_OIIO_ENTRY TK_API
+#else
+#define TK_OIIO_ENTRY TK_INTERNAL
+#endif
+TK_OIIO_ENTRY const tk__oiio_api *tk__oiio_api_get(void);
 
 /* Any image file through OpenImageIO (TK_ERR_NO_BRIDGE when it is not
  * there), and the other entry points of the bridge (oiio_load.c). */

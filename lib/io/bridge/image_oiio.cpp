@@ -445,4 +445,4 @@ const tk__oiio_api table = {TK_OIIO_API_VERSION, api_read,     api_write,       
 
 // The one symbol of the bridge (oiio_load.c finds it, in the module or
 // linked in).
-extern "C" TK_API const tk__oiio_api *tk__oiio_api_get(void) { return &table; }
+extern "C" TK_OIIO_ENTRY const tk__oiio_api *tk__oiio_api_get(void) { return &table; }
