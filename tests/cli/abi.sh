@@ -12,7 +12,7 @@ for lib in "$1" "$2"; do
   [ "$n" -gt 10 ] || { echo "$lib: only $n tk_ symbols exported"; status=1; }
   echo "$lib: $n API symbols, nothing else"
 done
-if [ $# -ge 3 ]; then
+if [ -n "${3:-}" ]; then
   got=$(exported "$3" | tr '\n' ' ')
   [ "$got" = "tk__oiio_api_get " ] || { echo "$3 exports: $got"; status=1; }
 fi
