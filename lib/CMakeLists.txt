@@ -22,9 +22,13 @@ add_library(texkit_core_obj OBJECT
   core/simd_avx2.c core/simd_avx512.c
   mesh/mesh.c
   mip/filter.c mip/mip.c
-  texture/texture.c)
+  texture/texture.c
+  bump/bump.c bump/integrate.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core)
+# KissFFT (BSD-3) for the bump stage's integration: C, like the core
+pkg_check_modules(KISSFFT REQUIRED IMPORTED_TARGET GLOBAL kissfft-float)
+target_link_libraries(texkit_core_obj PRIVATE PkgConfig::KISSFFT)
 if(simd_kernels)
   set_source_files_properties(core/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mf16c")
   set_source_files_properties(core/simd_avx512.c PROPERTIES COMPILE_OPTIONS
@@ -36,7 +40,7 @@ endif()
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(texkit_core_obj PRIVATE $<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>)
 endif()
-set(core_libs m)
+set(core_libs m PkgConfig::KISSFFT)
 if(OpenMP_C_FOUND)
   target_link_libraries(texkit_core_obj PRIVATE OpenMP::OpenMP_C)
   list(APPEND core_libs OpenMP::OpenMP_C)

@@ -7,7 +7,7 @@ build=${1:-build}
 shift || true
 
 packages=(build-essential cmake pkg-config
-          libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev
+          libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libkissfft-dev
           openimageio-tools)
 missing=()
 for p in "${packages[@]}"; do

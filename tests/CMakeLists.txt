@@ -85,6 +85,7 @@ if(NOT TEXKIT_SANITIZE)
 endif()
 tk_unit_test(test_mip texkit_core_static)
 tk_unit_test(test_texture texkit_io_static)
+tk_unit_test(test_bump texkit_core_static)
 tk_unit_test(test_mipio texkit_io_static)
 
 # OpenImageIO's texture system reads our mip-mapped files (C++: its API is)

@@ -3,8 +3,9 @@
  *   base.h   statuses, the context, memory, logging
  *   image.h  image views, formats, conversions, the sRGB curve
  *   mesh.h   polygon meshes, materials, triangulation, adjacency
- *   texture.h  the sampler: wrap modes, nearest / bilinear / trilinear
+ *   texture.h  the sampler: 2D and cube textures, the GL filters and levels
  *   mip.h    mip chains: filters, linear light, alpha, normal maps
+ *   bump.h   height maps to normal and slope maps, normals back to height
  *   io.h     image and mesh files, colour spaces (texkit::io)
  *
  * The conventions (texture space, mip sizes, colour, cube-face order) are
@@ -16,5 +17,6 @@
 #include "mesh.h"
 #include "texture.h"
 #include "mip.h"
+#include "bump.h"
 #include "io.h"
 #endif
