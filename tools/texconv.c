@@ -213,7 +213,7 @@ int main(int argc, char **argv) {
       if (!ext) {
         ext = "png";
         tk_ctx quiet = c.ctx;
-        quiet.log = NULL;
+        quiet.log = tk_log_discard;
         if (tk_image_read_info(&quiet, in, &info) == TK_OK &&
             (info.format == TK_FORMAT_F16 || info.format == TK_FORMAT_F32))
           ext = "exr";

@@ -98,7 +98,7 @@ static int up_to_date(cli *c, const opts *o, const char *in, const char *out) {
   if (stat(in, &si) || stat(out, &so) || so.st_mtime < si.st_mtime) return 0;
   char sig[600], want[600];
   tk_ctx quiet = c->ctx;
-  quiet.log = NULL;
+  quiet.log = tk_log_discard;
   if (tk_image_read_attribute(&quiet, out, "Software", sig, sizeof sig)) return 0;
   snprintf(want, sizeof want, "texkit %s : %s", tk_version(), o->signature);
   return !strcmp(sig, want);

@@ -138,7 +138,7 @@ static tk_status read_mtllib(obj_state *s, const char *dir, char *names, int lin
     char *text;
     size_t size;
     tk_ctx quiet = *tk__ctx(s->ctx);
-    quiet.log = NULL;
+    quiet.log = tk_log_discard;
     if (tk__read_file(&quiet, list[i], &text, &size) != TK_OK) {
       tk_log(s->ctx, TK_LOG_WARNING, "%s:%d: material library %s cannot be read; default materials used",
              s->path, line, list[i]);
