@@ -3,6 +3,8 @@ add_executable(bench_io bench_io.c)
 set_target_properties(bench_io PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
 target_link_libraries(bench_io PRIVATE texkit_io_static m) # internals: OpenImageIO's reader beside ours
 target_compile_options(bench_io PRIVATE -Wno-unused-function) # stb_image's
+add_executable(bench_bump bench_bump.c)
+target_link_libraries(bench_bump PRIVATE texkit::texkit)
 add_executable(bench_mip bench_mip.c)
 target_link_libraries(bench_mip PRIVATE texkit_io_static) # internals: the SIMD level
 if(EXISTS /usr/include/stb/stb_image_resize.h)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks, side by side with the peers Debian ships, in one run.
-# usage: bench/run.sh [io]   (default: everything)
+# usage: bench/run.sh [io|mip|bump]   (default: everything)
 # Inputs are generated from ../shared/data/photo into build/bench-data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +17,8 @@ mkdir -p "$data"
     --ch R,G,B,A=1.0 -d uint8 -o "$data/photo4k_rgba.png"
 [ -s "$data/photo4k_rgb.jpg" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 4096x4096 -o "$data/photo4k_rgb.jpg"
 [ -s "$data/photo8k_rgb.png" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 8192x8192 -d uint8 -o "$data/photo8k_rgb.png"
+[ -s "$data/height4k_16.png" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 4096x4096 --ch R -d uint16 \
+    -o "$data/height4k_16.png"
 [ -s "$data/photo4k_rgba.exr" ] || oiiotool "$data/photo4k_rgba.png" --colorconvert sRGB linear -d float -o "$data/photo4k_rgba.exr"
 
 # best of 3 wall-clock seconds of a command
@@ -112,4 +114,17 @@ if [ "$what" = all ] || [ "$what" = mip ]; then
   echo "startup alone (texmip loads OpenImageIO only when a file needs it; maketx links its ~260 libraries):"
   printf "texmip -V %.2f s   maketx --help %.2f s\n" "$(wall build/tools/texmip -V)" "$(wall maketx --help)"
   rm -f /tmp/b_tk.tx /tmp/b_mk.tx /tmp/b_tk.dds /tmp/b_nv.dds /tmp/b_tk.exr /tmp/b_mk.exr
+fi
+
+if [ "$what" = all ] || [ "$what" = bump ]; then
+  echo
+  echo "== height map to normal map, 4096^2 16-bit (in memory: x floor is over a memcpy of the input and output bytes)"
+  build/bench/bench_bump "$data/height4k_16.png"
+  echo "-- end to end (best of 3, s); texkit's own I/O (read + write RGB8 PNG) is the line above"
+  t_tk=$(wall build/tools/texbump -q --format u8 "$data/height4k_16.png" -o /tmp/b_tk_n.png)
+  t_nv=$(wall nvcompress -tonormal -rgb -nocuda "$data/height4k_16.png" /tmp/b_nv_n.dds)
+  t_mk=$(wall maketx --bumpslopes "$data/height4k_16.png" -o /tmp/b_mk_bs.exr)
+  printf "texbump %.2f s   nvcompress -tonormal %.2f s (x%.2f)   maketx --bumpslopes %.2f s (x%.2f)\n" "$t_tk" "$t_nv" \
+    "$(echo "$t_nv / $t_tk" | bc -l)" "$t_mk" "$(echo "$t_mk / $t_tk" | bc -l)"
+  rm -f /tmp/b_tk_n.png /tmp/b_nv_n.dds /tmp/b_mk_bs.exr
 fi

@@ -74,6 +74,12 @@ if(io_type STREQUAL "SHARED_LIBRARY")
            $<TARGET_FILE:texkit_io> $<$<TARGET_EXISTS:texkit_oiio>:$<TARGET_FILE:texkit_oiio>>)
 endif()
 
+if(TARGET texbump AND TEXKIT_WITH_OIIO)
+  add_test(NAME cli.texbump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texbump.sh
+           $<TARGET_FILE:texbump> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.texbump PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 

@@ -1,0 +1,71 @@
+/* The bump stage in memory: a height map to encoded normals (what texbump
+ * writes), each filter, 1 and 2 threads, beside a memcpy of the input's and
+ * the output's bytes (the bandwidth floor); integration back to height; and
+ * texkit's own I/O of the same files (read the height map, write an RGB8
+ * PNG of its size), the floor of texbump end to end.
+ * usage: bench_bump HEIGHT_MAP */
+#include "bench_util.h"
+#include "texkit/texkit.h"
+
+static tk_status normals_encoded(const tk_ctx *ctx, const tk_image *h, const tk_bump_opts *o, tk_format f,
+                                 tk_image *out) {
+  tk_image n;
+  tk_status s = tk_bump_normals(ctx, h, o, &n);
+  if (!s) s = tk_normals_encode(ctx, &n, TK_NORMAL_RGB, f, out);
+  tk_image_free(ctx, &n);
+  return s;
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2) return 2;
+  tk_ctx ctx;
+  tk_ctx_init(&ctx);
+  tk_image h;
+  if (tk_image_read(&ctx, argv[1], &h)) return 1;
+  const double mp = (double)h.width * h.height / 1e6;
+  const tk_format of = h.format == TK_FORMAT_U8 ? TK_FORMAT_U8 : TK_FORMAT_U16;
+  const size_t in_bytes = tk_image_row_bytes(&h) * h.height, out_bytes = (size_t)h.width * h.height * 3 * tk_format_size(of);
+  const double floor = bench_memcpy_floor(in_bytes + out_bytes);
+  printf("%s: %dx%d x%d %s -> RGB %s normals; memcpy of %.1f MB in + out: %.1f ms\n", argv[1], h.width, h.height,
+         h.channels, tk_format_name(h.format), tk_format_name(of), (in_bytes + out_bytes) / 1e6, floor * 1e3);
+  printf("%-14s %8s %10s %10s %10s\n", "filter", "threads", "ms", "MP/s", "x floor");
+  for (int f = 0; f < TK_BUMP_FILTER_COUNT; f++)
+    for (int threads = 1; threads <= 2; threads++) {
+      if (f && threads == 1) continue;
+      tk_bump_opts o;
+      tk_bump_opts_init(&o);
+      o.filter = (tk_bump_filter)f;
+      ctx.threads = threads;
+      tk_image out = {0};
+      double t;
+      BENCH_BEST(3, t, { tk_image_free(&ctx, &out); normals_encoded(&ctx, &h, &o, of, &out); });
+      printf("%-14s %8d %10.1f %10.1f %10.1f\n", tk_bump_filter_name(o.filter), threads, t * 1e3, mp / t, t / floor);
+      tk_image_free(&ctx, &out);
+    }
+  ctx.threads = 2;
+  tk_bump_opts o;
+  tk_bump_opts_init(&o);
+  tk_image n = {0}, back = {0};
+  normals_encoded(&ctx, &h, &o, of, &n);
+  for (int tiling = 1; tiling >= 0; tiling--) {
+    o.wrap_s = o.wrap_t = tiling ? TK_WRAP_REPEAT : TK_WRAP_CLAMP;
+    double t;
+    BENCH_BEST(2, t, { tk_image_free(&ctx, &back); tk_bump_integrate(&ctx, &n, &o, &back); });
+    printf("integrate (%s), 2 threads: %.2f s\n", tiling ? "tiling: periodic" : "not tiling: mirrored", t);
+  }
+  tk_image_free(&ctx, &back);
+  /* the I/O floor: the height map read, an RGB8 PNG of its size written */
+  tk_image rgb8, again = {0};
+  tk_image_alloc(&ctx, &rgb8, h.width, h.height, 3, TK_FORMAT_U8);
+  rgb8.colorspace = TK_COLOR_DATA;
+  double tr, tw;
+  BENCH_BEST(3, tr, { tk_image_free(&ctx, &again); tk_image_read(&ctx, argv[1], &again); });
+  tk_image_free(&ctx, &again);
+  BENCH_BEST(3, tw, tk_image_write(&ctx, "/tmp/bench_bump_io.png", &rgb8, NULL));
+  printf("I/O floor: read %.2f s + write RGB8 PNG %.2f s = %.2f s\n", tr, tw, tr + tw);
+  remove("/tmp/bench_bump_io.png");
+  tk_image_free(&ctx, &rgb8);
+  tk_image_free(&ctx, &n);
+  tk_image_free(&ctx, &h);
+  return 0;
+}
