@@ -9,11 +9,7 @@
 
 static tk_status normals_encoded(const tk_ctx *ctx, const tk_image *h, const tk_bump_opts *o, tk_format f,
                                  tk_image *out) {
-  tk_image n;
-  tk_status s = tk_bump_normals(ctx, h, o, &n);
-  if (!s) s = tk_normals_encode(ctx, &n, TK_NORMAL_RGB, f, out);
-  tk_image_free(ctx, &n);
-  return s;
+  return tk_bump_normal_map(ctx, h, o, TK_NORMAL_RGB, f, out);
 }
 
 int main(int argc, char **argv) {

@@ -137,23 +137,21 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
   int rc = 0;
   float lo = 0, hi = 0;
   cli_phase(c, o->to == TO_HEIGHT ? "integrating" : "filtering");
-  tk_status s = o->to == TO_NORMAL   ? tk_bump_normals(&ctx, &src, &o->bump, &result)
-                : o->to == TO_SLOPES ? tk_bump_slopes(&ctx, &src, &o->bump, &result)
-                                     : tk_bump_integrate(&ctx, &src, &o->bump, &result);
-  if (s) rc = 1;
   const int flt = float_file(out);
-  if (!rc && o->to == TO_NORMAL) {
-    tk_normal_encoding e = o->encoding >= 0 ? (tk_normal_encoding)o->encoding : flt ? TK_NORMAL_SIGNED : TK_NORMAL_RGB;
-    tk_format f = o->format ? o->format
-                  : flt     ? TK_FORMAT_F32
-                  : in_format == TK_FORMAT_U8 ? TK_FORMAT_U8 : TK_FORMAT_U16;
-    if (e == TK_NORMAL_SIGNED && f < TK_FORMAT_F16) {
-      cli_error(c, out, "signed normals need a float format (f16, f32): use --encoding rgb for 8/16-bit files");
-      rc = 1;
-    } else if (tk_normals_encode(&c->ctx, &result, e, f, &stored)) {
-      rc = 1;
-    }
-  } else if (!rc && o->to == TO_HEIGHT && !flt) {
+  const tk_normal_encoding e = o->encoding >= 0 ? (tk_normal_encoding)o->encoding : flt ? TK_NORMAL_SIGNED : TK_NORMAL_RGB;
+  const tk_format f = o->format ? o->format : flt ? TK_FORMAT_F32 : in_format == TK_FORMAT_U8 ? TK_FORMAT_U8 : TK_FORMAT_U16;
+  tk_status s = TK_OK;
+  if (o->to == TO_NORMAL && e == TK_NORMAL_SIGNED && f < TK_FORMAT_F16) {
+    cli_error(c, out, "signed normals need a float format (f16, f32): use --encoding rgb for 8/16-bit files");
+    rc = 1;
+  } else if (o->to == TO_NORMAL) {
+    s = tk_bump_normal_map(&ctx, &src, &o->bump, e, f, &stored);
+  } else {
+    s = o->to == TO_SLOPES ? tk_bump_slopes(&ctx, &src, &o->bump, &result)
+                           : tk_bump_integrate(&ctx, &src, &o->bump, &result);
+  }
+  if (s) rc = 1;
+  if (!rc && o->to == TO_HEIGHT && !flt) {
     normalize(&result, &lo, &hi); /* an integer file holds [0, 1] */
     if (tk_image_convert_new(&c->ctx, &result, o->format ? o->format : TK_FORMAT_U16, 1, TK_COLOR_DATA,
                              TK_ALPHA_NONE, &stored))
@@ -169,8 +167,7 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
     /* normals to look at: the result's, or made from the slopes / height */
     tk_bump_opts po = o->bump;
     if (o->to == TO_NORMAL) {
-      shown = result;
-      result.data = NULL;
+      rc = tk_bump_normals(&c->ctx, &src, &po, &shown) != TK_OK;
     } else if (o->to == TO_HEIGHT) {
       if (!flt) po.height_range = o->bump.height_range > 0 ? o->bump.height_range * (hi - lo) : hi - lo;
       po.channel = TK_BUMP_CHANNEL_AUTO, po.invert = 0;

@@ -73,45 +73,63 @@ static inline float value_at(const tk_image *img, const uint8_t *px, int c) {
   }
 }
 
+/* Where a texel's height is: channel ch, or the luminance (ch -1). */
+static tk_status height_channel(const tk_ctx *ctx, const tk_image *src, tk_bump_channel want, int *ch) {
+  const int nc = src->channels;
+  switch (want) {
+  case TK_BUMP_CHANNEL_AUTO: *ch = nc <= 2 ? 0 : -1; return TK_OK;
+  case TK_BUMP_CHANNEL_R: *ch = 0; return TK_OK;
+  case TK_BUMP_CHANNEL_LUMINANCE: *ch = nc >= 3 ? -1 : 0; return TK_OK;
+  default: break;
+  }
+  *ch = want == TK_BUMP_CHANNEL_G && nc >= 3   ? 1
+        : want == TK_BUMP_CHANNEL_B && nc >= 3 ? 2
+        : want == TK_BUMP_CHANNEL_A && (nc == 2 || nc == 4) ? nc - 1 : -2;
+  if (*ch == -2)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: the image has %d channel%s: no channel %d to read the height from",
+                    nc, nc == 1 ? "" : "s", (int)want);
+  return TK_OK;
+}
+
+/* Row y's heights into dst[0 .. width), counting the non-finite ones. */
+static void height_row(const tk_image *src, int ch, int invert, int32_t y, float *dst, int64_t *bad) {
+  const uint8_t *row = tk_image_row(src, y);
+  const size_t bpp = (size_t)src->channels * tk_format_size(src->format);
+  int64_t nbad = 0;
+  if (ch >= 0 && src->format == TK_FORMAT_U16 && !invert) { /* the common 16-bit height map */
+    for (int32_t x = 0; x < src->width; x++) {
+      uint16_t v;
+      memcpy(&v, row + (size_t)x * bpp + 2 * (size_t)ch, 2);
+      dst[x] = v / 65535.0f;
+    }
+    return;
+  }
+  for (int32_t x = 0; x < src->width; x++) {
+    const uint8_t *px = row + (size_t)x * bpp;
+    float h = ch >= 0 ? value_at(src, px, ch)
+                      : 0.2126f * value_at(src, px, 0) + 0.7152f * value_at(src, px, 1) + 0.0722f * value_at(src, px, 2);
+    if (invert) h = 1.0f - h;
+    nbad += !isfinite(h);
+    dst[x] = h;
+  }
+  *bad += nbad;
+}
+
 tk_status tk_bump_height(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts_in, tk_image *out) {
   if (!out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
   tk_bump_opts o;
+  int ch;
   tk_status s = tk__bump_opts(ctx, "bump", opts_in, &o);
   if (s) return s;
   if (!src || tk_image_validate(src)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: not a valid image");
-  const int nc = src->channels;
-  int ch = -1; /* -1: luminance */
-  switch (o.channel) {
-  case TK_BUMP_CHANNEL_AUTO: ch = nc <= 2 ? 0 : -1; break;
-  case TK_BUMP_CHANNEL_R: ch = 0; break;
-  case TK_BUMP_CHANNEL_G: ch = nc >= 3 ? 1 : -2; break;
-  case TK_BUMP_CHANNEL_B: ch = nc >= 3 ? 2 : -2; break;
-  case TK_BUMP_CHANNEL_A: ch = nc == 2 || nc == 4 ? nc - 1 : -2; break;
-  case TK_BUMP_CHANNEL_LUMINANCE: ch = nc >= 3 ? -1 : 0; break;
-  }
-  if (ch == -2)
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: the image has %d channel%s: no channel %d to read the height from",
-                    nc, nc == 1 ? "" : "s", (int)o.channel);
+  if ((s = height_channel(ctx, src, o.channel, &ch))) return s;
   if ((s = tk__image_alloc(ctx, out, src->width, src->height, 1, TK_FORMAT_F32, 0))) return s;
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
-  const size_t bpp = (size_t)nc * tk_format_size(src->format);
   int64_t bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad) num_threads(tk__bump_threads(ctx, src))
-  for (int32_t y = 0; y < src->height; y++) {
-    const uint8_t *row = tk_image_row(src, y);
-    float *dst = tk_image_row(out, y);
-    for (int32_t x = 0; x < src->width; x++) {
-      const uint8_t *px = row + (size_t)x * bpp;
-      float h = ch >= 0 ? value_at(src, px, ch)
-                        : 0.2126f * value_at(src, px, 0) + 0.7152f * value_at(src, px, 1) +
-                              0.0722f * value_at(src, px, 2);
-      if (o.invert) h = 1.0f - h;
-      bad += !isfinite(h);
-      dst[x] = h;
-    }
-  }
+  for (int32_t y = 0; y < src->height; y++) height_row(src, ch, o.invert, y, tk_image_row(out, y), &bad);
   if (bad) {
     tk_image_free(ctx, out);
     return tk__fail(ctx, TK_ERR_BAD_FILE, "bump: %lld NaN or infinite heights", (long long)bad);
@@ -131,101 +149,171 @@ int tk__bump_threads(const tk_ctx *ctx, const tk_image *img) {
 #endif
 }
 
-static inline float at(const tk_image *h, int32_t x, int64_t y, tk_wrap w) {
-  return ((const float *)tk_image_row(h, tk_wrap_index(w, y, h->height)))[x];
-}
-
-/* The 1-D derivative (per texel) of the values v(-2) .. v(2) around a texel:
- * the 5-tap fourth-order difference or the 3-tap central one. */
-static inline float d1(tk_bump_filter f, float m2, float m1, float p1, float p2) {
-  return f == TK_BUMP_FOURTH_ORDER ? ((m2 - p2) + 8.0f * (p1 - m1)) / 12.0f : (p1 - m1) * 0.5f;
-}
-
-/* dh/dx (along a row) and dh/dy (down the rows) at texel (x, y), per texel. */
-static void gradient(const tk_image *h, const tk_bump_opts *o, int32_t x, int32_t y, float *gx, float *gy) {
-  const int32_t w = h->width;
-  const tk_bump_filter f = o->filter;
-  const float *row = tk_image_row(h, y);
-  const int32_t xl = tk_wrap_index(o->wrap_s, (int64_t)x - 1, w), xr = tk_wrap_index(o->wrap_s, (int64_t)x + 1, w);
-  if (f == TK_BUMP_SOBEL || f == TK_BUMP_SCHARR) { /* the central difference, smoothed across */
-    const float side = f == TK_BUMP_SOBEL ? 0.25f : 3.0f / 16.0f, mid = 1.0f - 2.0f * side;
-    const tk_wrap wt = o->wrap_t;
-    const float ul = at(h, xl, y - 1, wt), u = at(h, x, y - 1, wt), ur = at(h, xr, y - 1, wt);
-    const float dl = at(h, xl, y + 1, wt), d = at(h, x, y + 1, wt), dr = at(h, xr, y + 1, wt);
-    *gx = 0.5f * (side * (ur - ul) + mid * (row[xr] - row[xl]) + side * (dr - dl));
-    *gy = 0.5f * (side * (dl - ul) + mid * (d - u) + side * (dr - ur));
-    return;
-  }
-  const int32_t xl2 = tk_wrap_index(o->wrap_s, (int64_t)x - 2, w), xr2 = tk_wrap_index(o->wrap_s, (int64_t)x + 2, w);
-  *gx = d1(f, row[xl2], row[xl], row[xr], row[xr2]);
-  *gy = d1(f, at(h, x, (int64_t)y - 2, o->wrap_t), at(h, x, (int64_t)y - 1, o->wrap_t), at(h, x, (int64_t)y + 1, o->wrap_t),
-           at(h, x, (int64_t)y + 2, o->wrap_t));
-}
-
-/* The normals (kind 0) or slopes (kind 1) of a height map. */
-static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts_in, int kind,
-                        tk_image *out) {
-  if (!out) return TK_ERR_INVALID_ARG;
-  memset(out, 0, sizeof *out);
-  tk_bump_opts o;
-  tk_image h;
-  tk_status s = tk__bump_opts(ctx, "bump", opts_in, &o);
-  if (s || (s = tk_bump_height(ctx, src, &o, &h))) return s;
-  const int nc = kind == 0 ? 3 : 2;
-  if ((s = tk__image_alloc(ctx, out, h.width, h.height, nc, TK_FORMAT_F32, 0))) {
-    tk_image_free(ctx, &h);
-    return s;
-  }
-  out->colorspace = TK_COLOR_DATA;
-  out->alpha = TK_ALPHA_NONE;
-  const float k = (float)tk__bump_scale(&o, h.width);
-  /* v is up: dh/dv = -k dh/dy; flip_y: v down */
-  const float kv = o.flip_y ? k : -k;
-#pragma omp parallel for schedule(static) num_threads(tk__bump_threads(ctx, &h))
-  for (int32_t y = 0; y < h.height; y++) {
-    float *dst = tk_image_row(out, y);
-    for (int32_t x = 0; x < h.width; x++) {
-      float gx, gy;
-      gradient(&h, &o, x, y, &gx, &gy);
-      const float du = k * gx, dv = kv * gy;
-      if (kind == 1) {
-        dst[2 * x] = du, dst[2 * x + 1] = dv;
-      } else {
-        const float inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
-        dst[3 * x] = -du * inv, dst[3 * x + 1] = -dv * inv, dst[3 * x + 2] = inv;
-      }
-    }
-  }
-  tk_image_free(ctx, &h);
-  return TK_OK;
-}
-
-tk_status tk_bump_normals(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image *out) {
-  return derive(ctx, src, opts, 0, out);
-}
-
-tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image *out) {
-  return derive(ctx, src, opts, 1, out);
-}
-
-/* ---- encodings ------------------------------------------------------------ */
-
+/* A value into storage f: integers clamped to [0, 1] and rounded (half up:
+ * no libm call), half and float as they are. */
 static inline void store(tk_format f, void *p, size_t i, float v) {
   switch (f) {
   case TK_FORMAT_U8: {
-    const float c = v < 0 ? 0 : v > 1 ? 1 : v;
-    ((uint8_t *)p)[i] = (uint8_t)lrintf(c * 255.0f);
+    const float c = v > 0 ? (v < 1 ? v : 1) : 0; /* NaN to 0 */
+    ((uint8_t *)p)[i] = (uint8_t)(c * 255.0f + 0.5f);
     break;
   }
   case TK_FORMAT_U16: {
-    const float c = v < 0 ? 0 : v > 1 ? 1 : v;
-    ((uint16_t *)p)[i] = (uint16_t)lrintf(c * 65535.0f);
+    const float c = v > 0 ? (v < 1 ? v : 1) : 0;
+    ((uint16_t *)p)[i] = (uint16_t)(c * 65535.0f + 0.5f);
     break;
   }
   case TK_FORMAT_F16: ((uint16_t *)p)[i] = tk_float_to_half(v); break;
   default: ((float *)p)[i] = v; break;
   }
 }
+
+/* What derive() makes of each texel. */
+enum { MAKE_NORMALS, MAKE_SLOPES };
+
+/* A thread's window of five height rows (y - 2 .. y + 2), each with two
+ * texels of border on either side (the wrap applied once, when the row is
+ * read), so that the filters' inner loops need no index arithmetic. */
+typedef struct window {
+  float *rows[5];
+  int64_t tag[5]; /* the row index (before wrapping) each slot holds */
+  float *gx, *gy; /* the row's derivatives */
+} window;
+
+#define PAD 2
+
+static const float *window_row(window *wd, const tk_image *src, const tk_bump_opts *o, int ch, int64_t yy) {
+  const int slot = (int)(((yy % 5) + 5) % 5);
+  float *r = wd->rows[slot];
+  if (wd->tag[slot] != yy) {
+    const int32_t w = src->width;
+    int64_t ignored = 0; /* counted once, as the centre row (row_gradient) */
+    height_row(src, ch, o->invert, tk_wrap_index(o->wrap_t, yy, src->height), r + PAD, &ignored);
+    for (int k = 1; k <= PAD; k++) {
+      r[PAD - k] = r[PAD + tk_wrap_index(o->wrap_s, -k, w)];
+      r[PAD + w - 1 + k] = r[PAD + tk_wrap_index(o->wrap_s, (int64_t)w - 1 + k, w)];
+    }
+    wd->tag[slot] = yy;
+  }
+  return r + PAD;
+}
+
+/* The derivatives of row y per texel: gx along the row, gy down the rows. */
+static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o, int ch, int32_t y, int64_t *bad) {
+  const float *r0 = window_row(wd, src, o, ch, (int64_t)y - 2), *r1 = window_row(wd, src, o, ch, (int64_t)y - 1);
+  const float *r2 = window_row(wd, src, o, ch, y), *r3 = window_row(wd, src, o, ch, (int64_t)y + 1);
+  const float *r4 = window_row(wd, src, o, ch, (int64_t)y + 2);
+  float *gx = wd->gx, *gy = wd->gy;
+  const int32_t w = src->width;
+  int64_t nbad = 0;
+  for (int32_t x = 0; x < w; x++) nbad += !isfinite(r2[x]);
+  *bad += nbad;
+  switch (o->filter) {
+  case TK_BUMP_CENTRAL:
+    for (int32_t x = 0; x < w; x++) gx[x] = (r2[x + 1] - r2[x - 1]) * 0.5f, gy[x] = (r3[x] - r1[x]) * 0.5f;
+    break;
+  case TK_BUMP_SOBEL:
+  case TK_BUMP_SCHARR: { /* the central difference, smoothed across */
+    const float side = o->filter == TK_BUMP_SOBEL ? 0.25f : 3.0f / 16.0f, mid = 1.0f - 2.0f * side;
+    for (int32_t x = 0; x < w; x++) {
+      gx[x] = 0.5f * (side * (r1[x + 1] - r1[x - 1]) + mid * (r2[x + 1] - r2[x - 1]) + side * (r3[x + 1] - r3[x - 1]));
+      gy[x] = 0.5f * (side * (r3[x - 1] - r1[x - 1]) + mid * (r3[x] - r1[x]) + side * (r3[x + 1] - r1[x + 1]));
+    }
+    break;
+  }
+  default: /* fourth order: (h[-2] - 8 h[-1] + 8 h[1] - h[2]) / 12 */
+    for (int32_t x = 0; x < w; x++) {
+      gx[x] = ((r2[x - 2] - r2[x + 2]) + 8.0f * (r2[x + 1] - r2[x - 1])) / 12.0f;
+      gy[x] = ((r0[x] - r4[x]) + 8.0f * (r3[x] - r1[x])) / 12.0f;
+    }
+  }
+}
+
+/* Normals (encoded as asked) or slopes of a height map, a band of rows per
+ * thread, each row from the thread's own window. */
+static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts_in, int make,
+                        tk_normal_encoding enc, tk_format format, tk_image *out) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  tk_bump_opts o;
+  int ch;
+  tk_status s = tk__bump_opts(ctx, "bump", opts_in, &o);
+  if (s) return s;
+  if (!src || tk_image_validate(src)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: not a valid image");
+  if ((unsigned)enc > TK_NORMAL_SIGNED)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: encoding %d is not an encoding", (int)enc);
+  if (format < TK_FORMAT_U8 || format > TK_FORMAT_F32 || (enc == TK_NORMAL_SIGNED && format < TK_FORMAT_F16))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: format %s cannot hold this encoding", tk_format_name(format));
+  if ((s = height_channel(ctx, src, o.channel, &ch))) return s;
+  const int nc = make == MAKE_SLOPES ? 2 : enc == TK_NORMAL_XY ? 2 : 3;
+  if ((s = tk__image_alloc(ctx, out, src->width, src->height, nc, format, 0))) return s;
+  out->colorspace = TK_COLOR_DATA;
+  out->alpha = TK_ALPHA_NONE;
+  const int32_t w = src->width, h = src->height;
+  const float k = (float)tk__bump_scale(&o, w);
+  const float kv = o.flip_y ? k : -k; /* v is up: dh/dv = -k dh/dy; flip_y: v down */
+  const float a = enc == TK_NORMAL_SIGNED ? 1.0f : 0.5f, b = enc == TK_NORMAL_SIGNED ? 0.0f : 0.5f;
+  int64_t bad = 0;
+  int failed = 0;
+#pragma omp parallel num_threads(tk__bump_threads(ctx, src)) reduction(+ : bad) reduction(| : failed)
+  {
+    window wd;
+    const size_t row = (size_t)w + 2 * PAD;
+    float *mem = tk_alloc(ctx, (5 * row + 2 * (size_t)w) * sizeof(float));
+    if (!mem) failed = 1;
+    for (int i = 0; i < 5; i++) wd.rows[i] = mem ? mem + i * row : NULL, wd.tag[i] = INT64_MIN;
+    wd.gx = mem ? mem + 5 * row : NULL;
+    wd.gy = mem ? wd.gx + w : NULL;
+#pragma omp for schedule(static)
+    for (int32_t y = 0; y < h; y++) {
+      if (!mem) continue;
+      row_gradient(&wd, src, &o, ch, y, &bad);
+      void *dst = tk_image_row(out, y);
+      /* one loop per storage, so that store() folds to its case */
+#define TK_BUMP_ROW(F)                                                                                   \
+  for (int32_t x = 0; x < w; x++) {                                                                      \
+    const float du = k * wd.gx[x], dv = kv * wd.gy[x];                                                   \
+    if (make == MAKE_SLOPES) {                                                                           \
+      store(F, dst, 2 * (size_t)x, du);                                                                  \
+      store(F, dst, 2 * (size_t)x + 1, dv);                                                              \
+      continue;                                                                                          \
+    }                                                                                                    \
+    const float inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);                                            \
+    store(F, dst, (size_t)x * nc, -du * inv * a + b);                                                    \
+    store(F, dst, (size_t)x * nc + 1, -dv * inv * a + b);                                                \
+    if (nc == 3) store(F, dst, (size_t)x * nc + 2, inv * a + b);                                         \
+  }
+      switch (format) {
+      case TK_FORMAT_U8: TK_BUMP_ROW(TK_FORMAT_U8) break;
+      case TK_FORMAT_U16: TK_BUMP_ROW(TK_FORMAT_U16) break;
+      case TK_FORMAT_F16: TK_BUMP_ROW(TK_FORMAT_F16) break;
+      default: TK_BUMP_ROW(TK_FORMAT_F32) break;
+      }
+#undef TK_BUMP_ROW
+    }
+    tk_free(ctx, mem);
+  }
+  if (failed || bad) {
+    tk_image_free(ctx, out);
+    return failed ? TK_ERR_NO_MEMORY : tk__fail(ctx, TK_ERR_BAD_FILE, "bump: %lld NaN or infinite heights", (long long)bad);
+  }
+  return TK_OK;
+}
+
+tk_status tk_bump_normals(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image *out) {
+  return derive(ctx, src, opts, MAKE_NORMALS, TK_NORMAL_SIGNED, TK_FORMAT_F32, out);
+}
+
+tk_status tk_bump_normal_map(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
+                             tk_normal_encoding encoding, tk_format format, tk_image *out) {
+  return derive(ctx, src, opts, MAKE_NORMALS, encoding, format, out);
+}
+
+tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image *out) {
+  return derive(ctx, src, opts, MAKE_SLOPES, TK_NORMAL_SIGNED, TK_FORMAT_F32, out);
+}
+
+/* ---- encodings ------------------------------------------------------------ */
 
 tk_status tk_normals_encode(const tk_ctx *ctx, const tk_image *n, tk_normal_encoding enc, tk_format format,
                             tk_image *out) {

@@ -91,22 +91,27 @@ TK_API tk_status tk_bump_filter_parse(const char *name, tk_bump_filter *out);
 TK_API tk_status tk_bump_height(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
                                 tk_image *out);
 
-/* Tangent-space normals of a height map: float32 RGB, unit length, z > 0.
- * src borrowed (any storage; the channel as opts says); *out allocated. */
-TK_API tk_status tk_bump_normals(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
-                                 tk_image *out);
-
-/* Slopes of a height map: float32 two channels, dh/du and dh/dv in world
- * units of height per world unit along u and v (v up; with flip_y, v down). */
-TK_API tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
-                                tk_image *out);
-
 /* How normals are stored in a file. */
 typedef enum tk_normal_encoding {
   TK_NORMAL_RGB = 0,    /* three channels, n * 0.5 + 0.5 (8/16-bit or float) */
   TK_NORMAL_XY = 1,     /* two channels x, y as above; z = sqrt(1 - x^2 - y^2) */
   TK_NORMAL_SIGNED = 2  /* three channels of n itself (half or float) */
 } tk_normal_encoding;
+
+/* Tangent-space normals of a height map: float32 RGB, unit length, z > 0.
+ * src borrowed (any storage; the channel as opts says); *out allocated. */
+TK_API tk_status tk_bump_normals(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
+                                 tk_image *out);
+
+/* The same, stored: as tk_bump_normals then tk_normals_encode, in one pass
+ * (no float normals in between). */
+TK_API tk_status tk_bump_normal_map(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
+                                    tk_normal_encoding encoding, tk_format format, tk_image *out);
+
+/* Slopes of a height map: float32 two channels, dh/du and dh/dv in world
+ * units of height per world unit along u and v (v up; with flip_y, v down). */
+TK_API tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
+                                tk_image *out);
 
 /* float32 unit normals to a stored map in `format` (U8, U16, F16, F32),
  * tagged TK_COLOR_DATA. SIGNED needs F16 or F32. */
