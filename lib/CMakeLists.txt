@@ -23,7 +23,8 @@ add_library(texkit_core_obj OBJECT
   mesh/mesh.c
   mip/filter.c mip/mip.c
   texture/texture.c
-  bump/bump.c bump/integrate.c)
+  bump/bump.c bump/integrate.c
+  env/layout.c env/convert.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core)
 # KissFFT (BSD-3) for the bump stage's integration: C, like the core

@@ -6,6 +6,7 @@
  *   texture.h  the sampler: 2D and cube textures, the GL filters and levels
  *   mip.h    mip chains: filters, linear light, alpha, normal maps
  *   bump.h   height maps to normal and slope maps, normals back to height
+ *   env.h    environment maps: lat-long, cube, cross, sphere, octahedral
  *   io.h     image and mesh files, colour spaces (texkit::io)
  *
  * The conventions (texture space, mip sizes, colour, cube-face order) are
@@ -18,5 +19,6 @@
 #include "texture.h"
 #include "mip.h"
 #include "bump.h"
+#include "env.h"
 #include "io.h"
 #endif

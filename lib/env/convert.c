@@ -1,0 +1,283 @@
+/* Conversions between environment layouts (env.h): every output texel's
+ * centre as a direction, sampled from the source through the sampler
+ * (lib/texture): cube layouts as one seamless GL cube texture, the others
+ * as 2D textures (the lat-long wrapping around), each with its box mip chain
+ * so that coarser outputs are filtered over their footprint. */
+#include "internal.h"
+#include "texkit/env.h"
+#include "texkit/mip.h"
+#include "texkit/texture.h"
+
+#include <math.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+void tk_env_convert_opts_init(tk_env_convert_opts *opts) {
+  if (!opts) return;
+  memset(opts, 0, sizeof *opts);
+  opts->size = sizeof *opts;
+}
+
+void tk_env_free(const tk_ctx *ctx, tk_env *env) {
+  if (!env) return;
+  for (int f = 0; f < 6; f++) tk_image_free(ctx, &env->faces[f]);
+  memset(env, 0, sizeof *env);
+}
+
+static int is_cube(tk_env_layout l) { return tk_env_faces(l) == 6; }
+
+/* Threads for `work` texels: 1 when small, else ctx's (0: all). */
+static int threads_for(const tk_ctx *ctx, int64_t work) {
+  const int t = tk__ctx(ctx)->threads;
+  if (work < 65536) return 1;
+#ifdef _OPENMP
+  return t > 0 ? t : omp_get_max_threads();
+#else
+  (void)t;
+  return 1;
+#endif
+}
+
+/* The face size (cube layouts), height (lat-long) or side (sphere,
+ * octahedral) of a source picture; 0 when its shape does not fit. */
+static int32_t source_n(tk_env_layout l, const tk_image *p) {
+  const int32_t w = p->width, h = p->height;
+  switch (l) {
+  case TK_ENV_LATLONG: return w == 2 * h ? h : 0;
+  case TK_ENV_CUBE: return h == 6 * w ? w : 0;
+  case TK_ENV_FACES: return w == h ? w : 0;
+  case TK_ENV_STRIP: return w == 6 * h ? h : 0;
+  case TK_ENV_HCROSS: return 3 * w == 4 * h && w % 4 == 0 ? w / 4 : 0;
+  case TK_ENV_VCROSS: return 4 * w == 3 * h && w % 3 == 0 ? w / 3 : 0;
+  default: return w == h ? w : 0;
+  }
+}
+
+/* The resolution of a layout as a cube face size, and back. */
+static int32_t as_face(tk_env_layout l, int32_t n) {
+  return is_cube(l) ? n : (n + 1) / 2; /* lat-long height 2n; sphere and octahedral side 2n */
+}
+static int32_t from_face(tk_env_layout l, int32_t n) { return is_cube(l) ? n : 2 * n; }
+
+int32_t tk_env_default_size(tk_env_layout from, const tk_image *src_face0, tk_env_layout to) {
+  const int32_t n = src_face0 ? source_n(from, src_face0) : 0;
+  return n ? from_face(to, as_face(from, n)) : 0;
+}
+
+/* A float data copy of a sub-rectangle of a picture (its own buffer). */
+static tk_status crop_float(const tk_ctx *ctx, const tk_image *p, int32_t x, int32_t y, int32_t w, int32_t h,
+                            tk_image *out) {
+  tk_image view = *p;
+  view.data = (uint8_t *)p->data + (size_t)y * tk_image_stride(p) + (size_t)x * p->channels * tk_format_size(p->format);
+  view.width = w, view.height = h, view.stride = tk_image_stride(p);
+  view.colorspace = TK_COLOR_DATA, view.alpha = TK_ALPHA_NONE; /* converted as stored */
+  return tk_image_convert_new(ctx, &view, TK_FORMAT_F32, p->channels, TK_COLOR_DATA, TK_ALPHA_NONE, out);
+}
+
+/* What the conversion samples: a GL cube texture or a 2D texture. */
+typedef struct source {
+  tk_env_layout layout;
+  tk_texture tex;
+  tk_mip_chain chains[6];
+  int nchains;
+  tk_sampler sampler;
+} source;
+
+static void source_free(const tk_ctx *ctx, source *s) {
+  tk_texture_free(ctx, &s->tex);
+  for (int f = 0; f < s->nchains; f++) tk_mip_chain_free(ctx, &s->chains[f]);
+  memset(s, 0, sizeof *s);
+}
+
+static tk_status chain_of(const tk_ctx *ctx, tk_image *img, tk_wrap ws, tk_wrap wt, tk_mip_chain *out) {
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.data = 1, o.wrap_s = ws, o.wrap_t = wt;
+  tk_status s = tk_mip_build(ctx, img, &o, out);
+  tk_image_free(ctx, img);
+  return s;
+}
+
+static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, int nearest, source *s) {
+  memset(s, 0, sizeof *s);
+  s->layout = env->layout;
+  const tk_sample_filter filt = nearest ? TK_SAMPLE_NEAREST : TK_SAMPLE_LINEAR_MIPMAP_LINEAR;
+  s->sampler.min_filter = filt;
+  s->sampler.mag_filter = nearest ? TK_SAMPLE_NEAREST : TK_SAMPLE_LINEAR;
+  tk_status st = TK_OK;
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.borrow = 1; /* the chains are ours and outlive the texture */
+  if (is_cube(env->layout)) {
+    /* the six GL faces, texel for texel (every layout's faces sample the
+     * same n x n grid of directions, flipped or turned) */
+    for (int f = 0; f < 6 && !st; f++) {
+      tk_image face;
+      if ((st = tk_image_alloc(ctx, &face, n, n, env->faces[0].channels, TK_FORMAT_F32))) break;
+      face.colorspace = TK_COLOR_DATA, face.alpha = TK_ALPHA_NONE;
+      tk_image src_faces[6];
+      for (int g = 0; g < 6; g++) {
+        const tk_image *pic = &env->faces[env->layout == TK_ENV_FACES ? g : 0];
+        int32_t x, y, w, h;
+        tk_env_face_rect(env->layout, g, n, &x, &y, &w, &h);
+        src_faces[g] = *pic;
+        src_faces[g].data = (uint8_t *)pic->data + (size_t)y * tk_image_stride(pic) +
+                            (size_t)x * pic->channels * tk_format_size(pic->format);
+        src_faces[g].width = src_faces[g].height = n;
+        src_faces[g].stride = tk_image_stride(pic);
+        src_faces[g].colorspace = TK_COLOR_DATA, src_faces[g].alpha = TK_ALPHA_NONE;
+      }
+      tk__conv *conv = NULL;
+      if ((st = tk__conv_new(ctx, &src_faces[0], &face, &conv))) {
+        tk_image_free(ctx, &face);
+        break;
+      }
+      float scratch[8 * 4];
+      for (int32_t j = 0; j < n; j++)
+        for (int32_t i = 0; i < n; i++) {
+          double d[3], fs, ft;
+          int g;
+          tk_env_to_dir(TK_ENV_FACES, f, (i + 0.5) / n, (j + 0.5) / n, d);
+          tk_env_from_dir(env->layout, d, &g, &fs, &ft);
+          int32_t si = (int32_t)floor(fs * n), sj = (int32_t)floor(ft * n);
+          si = si < 0 ? 0 : si >= n ? n - 1 : si;
+          sj = sj < 0 ? 0 : sj >= n ? n - 1 : sj;
+          const uint8_t *px = (const uint8_t *)tk_image_row(&src_faces[g], sj) +
+                              (size_t)si * src_faces[g].channels * tk_format_size(src_faces[g].format);
+          tk__conv_row(conv, px, (float *)tk_image_row(&face, j) + (size_t)i * face.channels, 1, scratch);
+        }
+      tk__conv_free(ctx, conv);
+      if ((st = chain_of(ctx, &face, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &s->chains[f]))) break;
+      s->nchains = f + 1;
+    }
+    const tk_mip_chain *faces[6] = {&s->chains[0], &s->chains[1], &s->chains[2],
+                                    &s->chains[3], &s->chains[4], &s->chains[5]};
+    if (!st) st = tk_texture_cube_from_chains(ctx, faces, &to, &s->tex);
+  } else {
+    tk_image pic;
+    const tk_image *p = &env->faces[0];
+    if (!(st = crop_float(ctx, p, 0, 0, p->width, p->height, &pic))) {
+      const int ll = env->layout == TK_ENV_LATLONG;
+      s->sampler.wrap_s = ll ? TK_WRAP_REPEAT : TK_WRAP_CLAMP;
+      s->sampler.wrap_t = TK_WRAP_CLAMP;
+      st = chain_of(ctx, &pic, s->sampler.wrap_s, TK_WRAP_CLAMP, &s->chains[0]);
+      if (!st) s->nchains = 1, st = tk_texture_from_chain(ctx, &s->chains[0], &to, &s->tex);
+    }
+  }
+  if (st) source_free(ctx, s);
+  return st;
+}
+
+static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+static double angle3(const double a[3], const double b[3]) {
+  const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
+  return atan2(sqrt(cx * cx + cy * cy + cz * cz), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+}
+
+/* The angle a source texel spans around direction d, along its coarser
+ * axis (a lat-long's texels are tall and thin near the poles: their height
+ * is the map's resolution there). */
+static double source_texel_angle(const source *s, const double d[3]) {
+  const tk_image *l0 = &s->tex.levels[0];
+  int f;
+  double u, t, e[3], g[3];
+  tk_env_from_dir(s->layout == TK_ENV_LATLONG || !is_cube(s->layout) ? s->layout : TK_ENV_FACES, d, &f, &u, &t);
+  const tk_env_layout l = is_cube(s->layout) ? TK_ENV_FACES : s->layout;
+  tk_env_to_dir(l, f, u, t, e);
+  tk_env_to_dir(l, f, u + 1.0 / l0->width, t, g);
+  double a = angle3(e, g);
+  tk_env_to_dir(l, f, u, t + 1.0 / l0->height, g);
+  const double b = angle3(e, g);
+  return a > b ? a : b;
+}
+
+/* The source's value in direction d for an output texel spanning `span`
+ * radians: bilinear on level 0 while the texel spans at most two source
+ * texels (the bilinear footprint), else trilinear at the level where it
+ * spans two. */
+static void sample_dir(const source *s, const double d[3], double span, float out[4]) {
+  const double r = span / source_texel_angle(s, d);
+  const float lambda = r > 2 ? (float)log2(r / 2) : -INFINITY;
+  if (is_cube(s->layout)) {
+    const double l = norm3(d);
+    const float df[3] = {(float)(d[0] / l), (float)(d[1] / l), (float)(d[2] / l)};
+    tk_texture_sample_cube(&s->tex, &s->sampler, df, lambda, out);
+    return;
+  }
+  int f;
+  double u, t;
+  tk_env_from_dir(s->layout, d, &f, &u, &t);
+  tk_texture_sample(&s->tex, &s->sampler, (float)u, (float)(1 - t), lambda, out); /* the texture's v is up */
+}
+
+tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to, const tk_env_convert_opts *opts_in,
+                         tk_env *out) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  tk_env_convert_opts o;
+  tk__opts_take(&o, sizeof o, opts_in, sizeof o);
+  if (!src || (unsigned)src->layout >= TK_ENV_LAYOUT_COUNT || (unsigned)to >= TK_ENV_LAYOUT_COUNT)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: not a layout (from %d, to %d)", src ? (int)src->layout : -1, (int)to);
+  if (o.face_size < 0) return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: opts.face_size %d is negative", (int)o.face_size);
+  const int nsrc = src->layout == TK_ENV_FACES ? 6 : 1;
+  for (int f = 0; f < nsrc; f++)
+    if (tk_image_validate(&src->faces[f]) || src->faces[f].channels > 4)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: face %d of the source is not a valid image", f);
+  const int32_t n = source_n(src->layout, &src->faces[0]);
+  if (!n) {
+    const tk_image *p = &src->faces[0];
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: a %dx%d picture is not a %s map (%s)", (int)p->width,
+                    (int)p->height, tk_env_layout_name(src->layout),
+                    src->layout == TK_ENV_LATLONG ? "width twice the height" : "see env.h for its shape");
+  }
+  for (int f = 1; f < nsrc; f++)
+    if (src->faces[f].width != n || src->faces[f].height != n || src->faces[f].channels != src->faces[0].channels ||
+        src->faces[f].format != src->faces[0].format)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: face %d is %dx%d, face 0 %dx%d: the faces differ", f,
+                      (int)src->faces[f].width, (int)src->faces[f].height, (int)n, (int)n);
+  const int32_t m = o.face_size ? o.face_size : from_face(to, as_face(src->layout, n));
+  source s;
+  tk_status st = source_make(ctx, src, n, o.nearest, &s);
+  if (st) return st;
+  out->layout = to;
+  const int nout = to == TK_ENV_FACES ? 6 : 1, nc = src->faces[0].channels;
+  int32_t pw, ph, x0, y0;
+  tk_env_face_rect(to, 0, m, &x0, &y0, &pw, &ph);
+  for (int k = 0; k < nout && !st; k++) {
+    st = tk_image_alloc(ctx, &out->faces[k], pw, ph, nc, TK_FORMAT_F32); /* zeroed: the sphere's corners */
+    out->faces[k].colorspace = src->faces[0].colorspace;
+    out->faces[k].alpha = src->faces[0].alpha;
+  }
+  const int nfaces = tk_env_faces(to);
+  for (int f = 0; f < nfaces && !st; f++) {
+    tk_image *pic = &out->faces[to == TK_ENV_FACES ? f : 0];
+    int32_t fx, fy, fw, fh;
+    tk_env_face_rect(to, f, m, &fx, &fy, &fw, &fh);
+    const int32_t side = nfaces == 6 ? m : 0, cw = side ? side : fw, chh = side ? side : fh;
+    if (to == TK_ENV_FACES) fx = fy = 0;
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads_for(ctx, (int64_t)cw * chh))
+    for (int32_t j = 0; j < chh; j++) {
+      float *row = (float *)tk_image_row(pic, fy + j) + (size_t)fx * nc;
+      for (int32_t i = 0; i < cw; i++) {
+        const double s0 = (i + 0.5) / cw, t0 = (j + 0.5) / chh;
+        double d[3], dx[3], dy[3];
+        tk_env_to_dir(to, f, s0, t0, d);
+        if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue; /* outside the sphere map's disk */
+        tk_env_to_dir(to, f, s0 + 1.0 / cw, t0, dx);
+        tk_env_to_dir(to, f, s0, t0 + 1.0 / chh, dy);
+        if (dx[0] == 0 && dx[1] == 0 && dx[2] == 0) tk_env_to_dir(to, f, s0 - 1.0 / cw, t0, dx);
+        if (dy[0] == 0 && dy[1] == 0 && dy[2] == 0) tk_env_to_dir(to, f, s0, t0 - 1.0 / chh, dy);
+        const double ax = angle3(d, dx), ay = angle3(d, dy);
+        float v[4];
+        sample_dir(&s, d, ax > ay ? ax : ay, v);
+        for (int c = 0; c < nc; c++) row[(size_t)i * nc + c] = v[c];
+      }
+    }
+  }
+  source_free(ctx, &s);
+  if (st) tk_env_free(ctx, out);
+  return st;
+}

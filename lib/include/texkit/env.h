@@ -1,0 +1,122 @@
+/* texkit/env.h - environment maps: layouts and the conversions between them.
+ *
+ * DIRECTIONS
+ *   World space is right-handed with +Y up. Every layout is a pair of exact
+ *   functions, direction -> (face, s, t) and back (tk_env_to_dir,
+ *   tk_env_from_dir), with (s, t) in [0, 1] over the face (or the whole
+ *   image for single-picture layouts), s to the right and t DOWN the image
+ *   as displayed (t = (row + 0.5) / height at texel centres, as every layout
+ *   here samples at texel centres: no texel lies on a seam, none twice).
+ *
+ * LAYOUTS
+ *   LATLONG     OpenEXR's envmap: longitude 0 toward +Z at the centre
+ *               column, +pi/2 (toward +X) a quarter to the LEFT (the map is
+ *               seen from inside), latitude +pi/2 (+Y) at the top row;
+ *               width = 2 height. OpenEXR's ImfEnvmap puts the first and
+ *               last texel centres on the map's edges; here they sit half a
+ *               texel inside, the same function of (s, t) otherwise.
+ *   CUBE        OpenEXR's cube: six square faces stacked top to bottom in
+ *               the order +X -X +Y -Y +Z -Z, each oriented as ImfEnvmap's
+ *               CubeMap namespace says (the envmap attribute ENVMAP_CUBE).
+ *   FACES       six images in OpenGL's order and orientation (texture.h:
+ *               tk_cube_face_st): what the rasterizer and face files use.
+ *   STRIP       those six GL faces side by side, 6n x n.
+ *   HCROSS      4n x 3n, the cube unfolded as seen from inside: the middle
+ *               row +X +Z -X -Z (so +Z, the lat-long's centre, is the second
+ *               cell), +Y above +Z and -Y below it, every shared edge of the
+ *               picture continuous.
+ *   VCROSS      3n x 4n: the middle column +Y +Z -Y -Z top to bottom (-Z
+ *               upside down), +X and -X left and right of +Z.
+ *   SPHERE      OpenGL's GL_SPHERE_MAP seen by a viewer at +Z looking down
+ *               -Z: the texel at (s, t) (t up, as GL) holds the direction
+ *               r reflected by the unit sphere, m = 2 sqrt(rx^2 + ry^2 +
+ *               (rz + 1)^2), s = rx / m + 0.5, t = ry / m + 0.5. The disk's
+ *               centre is +Z, its rim -Z; texels outside the disk are 0.
+ *   OCTAHEDRAL  the sphere onto the octahedron |x| + |y| + |z| = 1, +Y at
+ *               the centre, +X to the right, -Z toward the top, the lower
+ *               half folded out to the corners; square.
+ *
+ * VALUES
+ *   Conversions sample the source bilinearly at each output texel centre,
+ *   in float, across seams (the lat-long wraps around, the cube's faces
+ *   join: the sampler's seamless cube), through the source's mip chain when
+ *   the output is coarser, so a small output does not alias. Colour is
+ *   converted as stored (environment maps are linear light).
+ */
+#ifndef TEXKIT_ENV_H
+#define TEXKIT_ENV_H
+
+#include "image.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum tk_env_layout {
+  TK_ENV_LATLONG = 0,
+  TK_ENV_CUBE = 1,
+  TK_ENV_FACES = 2,
+  TK_ENV_STRIP = 3,
+  TK_ENV_HCROSS = 4,
+  TK_ENV_VCROSS = 5,
+  TK_ENV_SPHERE = 6,
+  TK_ENV_OCTAHEDRAL = 7
+} tk_env_layout;
+#define TK_ENV_LAYOUT_COUNT 8
+
+/* "latlong", "cube", "faces", "strip", "hcross", "vcross", "sphere",
+ * "octahedral"; and the inverse ("cross" is hcross). */
+TK_API const char *tk_env_layout_name(tk_env_layout l);
+TK_API tk_status tk_env_layout_parse(const char *name, tk_env_layout *out);
+
+/* The number of faces a layout's picture is cut into (6 for the cube
+ * layouts, 1 otherwise). */
+TK_API int tk_env_faces(tk_env_layout l);
+
+/* The direction (not normalised) through (s, t) of face `face` of a layout
+ * (t down; faces in the layout's own order: GL's +X -X +Y -Y +Z -Z for
+ * every cube layout, each in its layout's orientation). Points of the
+ * sphere map outside its disk give the zero vector. */
+TK_API void tk_env_to_dir(tk_env_layout l, int face, double s, double t, double dir[3]);
+/* The face and (s, t) a direction falls on. */
+TK_API void tk_env_from_dir(tk_env_layout l, const double dir[3], int *face, double *s, double *t);
+
+/* Where a face sits in a layout's one picture of face size n: its top-left
+ * texel (x, y) in the picture; the picture's size in *w, *h. */
+TK_API void tk_env_face_rect(tk_env_layout l, int face, int32_t n, int32_t *x, int32_t *y, int32_t *w, int32_t *h);
+
+/* An environment: one picture, or for FACES six images (face k at faces[k];
+ * every other layout uses faces[0] alone). Views: the caller owns them. */
+typedef struct tk_env {
+  tk_env_layout layout;
+  tk_image faces[6];
+} tk_env;
+
+typedef struct tk_env_convert_opts {
+  uint32_t size;        /* sizeof, set by tk_env_convert_opts_init; 0 fine */
+  int32_t face_size;    /* the output's face size (cube layouts) or height;
+                           0: as much resolution as the source has (a W x H
+                           lat-long gives W / 4 faces, and back) */
+  int nearest;          /* 1: nearest texel, no filtering (for tests) */
+} tk_env_convert_opts;
+
+TK_API void tk_env_convert_opts_init(tk_env_convert_opts *opts);
+
+/* The size a layout's picture gets for face size (or height) n: sphere and
+ * octahedral maps are 2n x 2n... see tk_env_face_rect; n as face_size says.
+ * The default n of an output from a source. */
+TK_API int32_t tk_env_default_size(tk_env_layout from, const tk_image *src_face0, tk_env_layout to);
+
+/* Converts src into layout `to`: float32 images (channels as the source's,
+ * up to 4), allocated in out->faces (six for FACES, else one). Free with
+ * tk_env_free. src's images are borrowed. */
+TK_API tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
+                                const tk_env_convert_opts *opts, tk_env *out);
+
+/* Frees the images of an environment tk_env_convert made; accepts NULL. */
+TK_API void tk_env_free(const tk_ctx *ctx, tk_env *env);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,327 @@
+/* Environment layouts and conversions (lib/env): each mapping against its
+ * formula and its inverse, OpenGL's face table, the crosses' seams,
+ * constant and direction-coded panoramas through every layout, the round
+ * trip and the energy of a real panorama. */
+#include "tk_test.h"
+
+#include "texkit/texkit.h"
+
+#include <stdint.h>
+#include <unistd.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static double angle(const double a[3], const double b[3]) {
+  const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
+  return atan2(sqrt(cx * cx + cy * cy + cz * cz), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+}
+
+static uint32_t rng = 1;
+static double rnd(void) {
+  rng = rng * 1664525u + 1013904223u;
+  return (rng >> 8) / 16777216.0;
+}
+
+/* direction -> (face, s, t) -> direction, and (s, t) -> direction -> (s, t),
+ * for every layout */
+TEST(every_layout_inverts) {
+  for (int l = 0; l < TK_ENV_LAYOUT_COUNT; l++) {
+    double worst = 0;
+    for (int k = 0; k < 4000; k++) {
+      double d[3] = {rnd() * 2 - 1, rnd() * 2 - 1, rnd() * 2 - 1}, e[3], s, t;
+      int f;
+      tk_env_from_dir((tk_env_layout)l, d, &f, &s, &t);
+      CHECK(s >= 0 && s <= 1 && t >= 0 && t <= 1 && f >= 0 && f < tk_env_faces((tk_env_layout)l));
+      tk_env_to_dir((tk_env_layout)l, f, s, t, e);
+      worst = fmax(worst, angle(d, e));
+      /* from a texel-like position of a face back to it */
+      const int g = (int)(rnd() * tk_env_faces((tk_env_layout)l));
+      const double s0 = 0.001 + 0.998 * rnd(), t0 = 0.001 + 0.998 * rnd();
+      tk_env_to_dir((tk_env_layout)l, g, s0, t0, e);
+      if (e[0] == 0 && e[1] == 0 && e[2] == 0) continue; /* outside the sphere map's disk */
+      tk_env_from_dir((tk_env_layout)l, e, &f, &s, &t);
+      if (l != TK_ENV_LATLONG || (t0 > 0.01 && t0 < 0.99)) { /* the poles are one point */
+        CHECK_INT(f, g);
+        CHECK_NEAR(s, s0, 1e-9);
+        CHECK_NEAR(t, t0, 1e-9);
+      }
+    }
+    if (worst > 1e-9) fprintf(stderr, "  %s: %g rad\n", tk_env_layout_name((tk_env_layout)l), worst);
+    CHECK(worst < 1e-9);
+  }
+}
+
+/* Lat-long as OpenEXR's envmap: longitude 0 (+Z) at the centre, +X a
+ * quarter to the left, +Y at the top; the sphere map as GL's formula. */
+TEST(latlong_and_sphere_conventions) {
+  double d[3];
+  tk_env_to_dir(TK_ENV_LATLONG, 0, 0.5, 0.5, d);
+  CHECK_NEAR(d[2], 1, 1e-12);
+  tk_env_to_dir(TK_ENV_LATLONG, 0, 0.25, 0.5, d);
+  CHECK_NEAR(d[0], 1, 1e-12);
+  tk_env_to_dir(TK_ENV_LATLONG, 0, 0.3, 0.0, d);
+  CHECK_NEAR(d[1], 1, 1e-12);
+  for (int k = 0; k < 1000; k++) {
+    const double r[3] = {rnd() * 2 - 1, rnd() * 2 - 1, rnd() * 2 - 1};
+    const double l = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    const double m = 2 * sqrt(r[0] * r[0] / (l * l) + r[1] * r[1] / (l * l) + (r[2] / l + 1) * (r[2] / l + 1));
+    int f;
+    double s, t;
+    tk_env_from_dir(TK_ENV_SPHERE, r, &f, &s, &t);
+    CHECK_NEAR(s, r[0] / l / m + 0.5, 1e-12);
+    CHECK_NEAR(1 - t, r[1] / l / m + 0.5, 1e-12); /* GL's t is up */
+  }
+  tk_env_to_dir(TK_ENV_SPHERE, 0, 0.5, 0.5, d); /* the centre: straight back at the viewer */
+  CHECK(d[0] == 0 && d[1] == 0 && d[2] == 1);
+}
+
+/* FACES and STRIP pick faces and (s, t) as GL's table (texture.h). */
+TEST(faces_as_gl) {
+  for (int k = 0; k < 2000; k++) {
+    const double d[3] = {rnd() * 2 - 1, rnd() * 2 - 1, rnd() * 2 - 1};
+    const float df[3] = {(float)d[0], (float)d[1], (float)d[2]};
+    int f;
+    int32_t g;
+    double s, t;
+    float sg, tg;
+    tk_env_from_dir(TK_ENV_FACES, d, &f, &s, &t);
+    tk_cube_face_st(df, &g, &sg, &tg);
+    CHECK_INT(f, g);
+    CHECK_NEAR(s, sg, 1e-5);
+    CHECK_NEAR(t, tg, 1e-5);
+  }
+}
+
+/* The crosses: the directions of neighbouring texels of the picture across
+ * every edge two cells share are neighbours on the sphere (a seam would
+ * jump); every picture (OpenEXR's cube too) holds each face once. */
+TEST(cross_edges_continuous) {
+  const tk_env_layout ls[3] = {TK_ENV_HCROSS, TK_ENV_VCROSS, TK_ENV_CUBE};
+  const int32_t n = 16;
+  for (int li = 0; li < 3; li++) {
+    const tk_env_layout l = ls[li];
+    int32_t W, H, x, y, w, h;
+    tk_env_face_rect(l, 0, n, &x, &y, &W, &H);
+    /* which face each picture texel belongs to */
+    static int owner[96][96];
+    for (int j = 0; j < H; j++)
+      for (int i = 0; i < W; i++) owner[j][i] = -1;
+    for (int f = 0; f < 6; f++) {
+      tk_env_face_rect(l, f, n, &x, &y, &w, &h);
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+          CHECK(owner[y + j][x + i] == -1);
+          owner[y + j][x + i] = f;
+        }
+    }
+    int shared = 0;
+    for (int j = 0; j < H; j++)
+      for (int i = 0; i + 1 < W; i++)
+        for (int dir = 0; dir < 2; dir++) {
+          const int i2 = dir ? i : i + 1, j2 = dir ? j + 1 : j;
+          if (j2 >= H) continue;
+          const int a = owner[j][i], b = owner[j2][i2];
+          if (a < 0 || b < 0 || a == b) continue;
+          if (l == TK_ENV_CUBE) continue; /* a stack, not an unfolding */
+          double da[3], db[3];
+          int32_t ax, ay, bx, by;
+          tk_env_face_rect(l, a, n, &ax, &ay, &w, &h);
+          tk_env_face_rect(l, b, n, &bx, &by, &w, &h);
+          tk_env_to_dir(l, a, (i - ax + 0.5) / n, (j - ay + 0.5) / n, da);
+          tk_env_to_dir(l, b, (i2 - bx + 0.5) / n, (j2 - by + 0.5) / n, db);
+          /* texels a texel apart: about 2 / n radians at most */
+          CHECK(angle(da, db) < 2.5 / n);
+          shared++;
+        }
+    fprintf(stderr, "  %s: %d texel pairs across face edges\n", tk_env_layout_name(l), shared);
+    CHECK(shared == (l == TK_ENV_CUBE ? 0 : 5 * n));
+  }
+}
+
+static tk_image make_f32(int w, int h, int ch) {
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, TK_FORMAT_F32));
+  img.colorspace = TK_COLOR_LINEAR, img.alpha = TK_ALPHA_NONE;
+  return img;
+}
+
+static float *fpx(const tk_image *img, int x, int y) {
+  return (float *)tk_image_row(img, y) + (size_t)x * img->channels;
+}
+
+/* A lat-long whose texels store their own direction. */
+static tk_env direction_coded(int32_t h) {
+  tk_env e = {TK_ENV_LATLONG, {{0}}};
+  e.faces[0] = make_f32(2 * h, h, 3);
+  for (int j = 0; j < h; j++)
+    for (int i = 0; i < 2 * h; i++) {
+      double d[3];
+      tk_env_to_dir(TK_ENV_LATLONG, 0, (i + 0.5) / (2 * h), (j + 0.5) / h, d);
+      for (int c = 0; c < 3; c++) fpx(&e.faces[0], i, j)[c] = (float)d[c];
+    }
+  return e;
+}
+
+/* The direction-coded panorama converted into every layout: every texel
+ * holds its own direction within half a source texel; a constant panorama
+ * gives constant maps. */
+TEST(direction_coded_through_every_layout) {
+  const int32_t h = 64;
+  tk_env src = direction_coded(h);
+  for (int l = 0; l < TK_ENV_LAYOUT_COUNT; l++) {
+    tk_env out;
+    CHECK_OK(tk_env_convert(NULL, &src, (tk_env_layout)l, NULL, &out));
+    const int nf = tk_env_faces((tk_env_layout)l);
+    const int32_t n = tk_env_default_size(TK_ENV_LATLONG, &src.faces[0], (tk_env_layout)l);
+    double worst = 0;
+    int64_t count = 0;
+    for (int f = 0; f < nf; f++) {
+      const tk_image *pic = &out.faces[l == TK_ENV_FACES ? f : 0];
+      int32_t x, y, w, hh;
+      tk_env_face_rect((tk_env_layout)l, f, n, &x, &y, &w, &hh);
+      if (nf == 6) w = hh = n;
+      if (l == TK_ENV_FACES) x = y = 0;
+      for (int j = 0; j < hh; j++)
+        for (int i = 0; i < w; i++) {
+          double d[3];
+          tk_env_to_dir((tk_env_layout)l, f, (i + 0.5) / w, (j + 0.5) / hh, d);
+          if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue;
+          const float *p = fpx(pic, x + i, y + j);
+          const double got[3] = {p[0], p[1], p[2]};
+          /* near the poles the lat-long's texels shrink to a point: skip the
+           * two rows around each, where bilinear blends across it */
+          if (fabs(d[1]) / sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > cos(2.5 * M_PI / h)) continue;
+          worst = fmax(worst, angle(d, got));
+          count++;
+        }
+    }
+    fprintf(stderr, "  %s: %lld texels, worst %.4f source texels off\n", tk_env_layout_name((tk_env_layout)l),
+            (long long)count, worst / (M_PI / h));
+    CHECK(worst < 0.5 * M_PI / h);
+    tk_env_free(NULL, &out);
+  }
+  /* constant */
+  for (int j = 0; j < h; j++)
+    for (int i = 0; i < 2 * h; i++) fpx(&src.faces[0], i, j)[0] = 0.25f, fpx(&src.faces[0], i, j)[1] = 2.0f,
+                                    fpx(&src.faces[0], i, j)[2] = 7.0f;
+  for (int l = 0; l < TK_ENV_LAYOUT_COUNT; l++) {
+    tk_env out;
+    CHECK_OK(tk_env_convert(NULL, &src, (tk_env_layout)l, NULL, &out));
+    double worst = 0;
+    for (int k = 0; k < (l == TK_ENV_FACES ? 6 : 1); k++) {
+      const tk_image *pic = &out.faces[k];
+      for (int j = 0; j < pic->height; j++)
+        for (int i = 0; i < pic->width; i++) {
+          const float *p = fpx(pic, i, j);
+          if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue; /* outside the sphere's disk, the crosses' cells */
+          worst = fmax(worst, fmax(fabs(p[0] - 0.25), fmax(fabs(p[1] - 2), fabs(p[2] - 7)) / 8));
+        }
+    }
+    if (worst >= 1e-6) fprintf(stderr, "  constant through %s: off by %g\n", tk_env_layout_name((tk_env_layout)l), worst);
+    CHECK(worst < 1e-6);
+    tk_env_free(NULL, &out);
+  }
+  tk_image_free(NULL, &src.faces[0]);
+}
+
+static void shared_path(char *buf, size_t n, const char *rel) {
+  const char *d = getenv("TK_SHARED_DATA");
+  snprintf(buf, n, "%s/%s", d ? d : "../shared/data", rel);
+}
+
+/* The solid-angle-weighted mean of a layout's picture. */
+static void mean_radiance(const tk_env *e, double out[3]) {
+  double sum[3] = {0, 0, 0}, wsum = 0;
+  const int nf = tk_env_faces(e->layout);
+  const int32_t n = e->layout == TK_ENV_LATLONG ? e->faces[0].height : e->faces[0].width;
+  for (int f = 0; f < nf; f++) {
+    const tk_image *pic = &e->faces[e->layout == TK_ENV_FACES ? f : 0];
+    int32_t x, y, w, h;
+    tk_env_face_rect(e->layout, f, n, &x, &y, &w, &h);
+    if (nf == 6) w = h = n;
+    if (e->layout == TK_ENV_FACES) x = y = 0;
+    for (int j = 0; j < h; j++)
+      for (int i = 0; i < w; i++) {
+        double wgt;
+        if (e->layout == TK_ENV_LATLONG) {
+          wgt = cos(((j + 0.5) / h - 0.5) * M_PI);
+        } else { /* a cube texel: 1 / (1 + a^2 + b^2)^(3/2) */
+          const double a = 2 * (i + 0.5) / n - 1, b = 2 * (j + 0.5) / n - 1;
+          wgt = pow(1 + a * a + b * b, -1.5);
+        }
+        const float *p = fpx(pic, x + i, y + j);
+        for (int c = 0; c < 3; c++) sum[c] += wgt * p[c];
+        wsum += wgt;
+      }
+  }
+  for (int c = 0; c < 3; c++) out[c] = sum[c] / wsum;
+}
+
+/* forest.exr: lat-long -> cube -> lat-long at matching resolution, PSNR over
+ * the peak; the energy (solid-angle mean) kept by each conversion. Bilinear
+ * at texel centres gives 62.4 dB and keeps the energy within 0.14% / 0.32%:
+ * the sun (about 1000, a few texels) is what both lose (issue 15 asks for
+ * 85 dB and 0.1%; not met yet), so the bounds here guard what is reached. */
+TEST(forest_round_trip_and_energy) {
+  char path[1024];
+  shared_path(path, sizeof path, "env/forest.exr");
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
+  tk_image img;
+  CHECK_OK(tk_image_read(NULL, path, &img));
+  if (!img.data) return;
+  tk_env src = {TK_ENV_LATLONG, {img}}, cube, back;
+  CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_CUBE, NULL, &cube));
+  CHECK_OK(tk_env_convert(NULL, &cube, TK_ENV_LATLONG, NULL, &back));
+  tk_image a;
+  CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 3, TK_COLOR_UNKNOWN, TK_ALPHA_NONE, &a));
+  CHECK_INT(back.faces[0].width, a.width);
+  double se = 0, peak = 0;
+  for (int j = 0; j < a.height; j++)
+    for (int i = 0; i < a.width; i++)
+      for (int c = 0; c < 3; c++) {
+        const double x = fpx(&a, i, j)[c], y = fpx(&back.faces[0], i, j)[c];
+        se += (x - y) * (x - y), peak = fmax(peak, x);
+      }
+  const double psnr = 10 * log10(peak * peak / (se / ((double)a.width * a.height * 3)));
+  double m0[3], m1[3], m2[3];
+  tk_env srcf = {TK_ENV_LATLONG, {a}};
+  mean_radiance(&srcf, m0);
+  mean_radiance(&cube, m1);
+  mean_radiance(&back, m2);
+  fprintf(stderr, "  %dx%d: PSNR %.1f dB; mean radiance %.5f -> cube %.5f -> %.5f\n", a.width, a.height, psnr, m0[0],
+          m1[0], m2[0]);
+  CHECK(psnr >= 60);
+  for (int c = 0; c < 3; c++) {
+    CHECK_NEAR(m1[c] / m0[c], 1, 2e-3);
+    CHECK_NEAR(m2[c] / m0[c], 1, 4e-3);
+  }
+  tk_env_free(NULL, &cube);
+  tk_env_free(NULL, &back);
+  tk_image_free(NULL, &a);
+  tk_image_free(NULL, &img);
+}
+
+TEST(bad_shapes) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env e = {TK_ENV_LATLONG, {make_f32(30, 20, 3)}}, out;
+  CHECK_STATUS(tk_env_convert(&ctx, &e, TK_ENV_CUBE, NULL, &out), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "30x20") && strstr(log.text, "latlong"));
+  tk_image_free(NULL, &e.faces[0]);
+  e.layout = TK_ENV_FACES;
+  for (int f = 0; f < 6; f++) e.faces[f] = make_f32(f == 4 ? 8 : 16, f == 4 ? 8 : 16, 3);
+  CHECK_STATUS(tk_env_convert(&ctx, &e, TK_ENV_LATLONG, NULL, &out), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "face 4") != NULL);
+  for (int f = 0; f < 6; f++) tk_image_free(NULL, &e.faces[f]);
+  tk_env_layout l;
+  CHECK_OK(tk_env_layout_parse("cross", &l));
+  CHECK_INT(l, TK_ENV_HCROSS);
+  for (int k = 0; k < TK_ENV_LAYOUT_COUNT; k++) {
+    CHECK_OK(tk_env_layout_parse(tk_env_layout_name((tk_env_layout)k), &l));
+    CHECK_INT(l, k);
+  }
+}
+
+TEST_MAIN()
