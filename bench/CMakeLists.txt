@@ -5,6 +5,8 @@ target_link_libraries(bench_io PRIVATE texkit_io_static m) # internals: OpenImag
 target_compile_options(bench_io PRIVATE -Wno-unused-function) # stb_image's
 add_executable(bench_bump bench_bump.c)
 target_link_libraries(bench_bump PRIVATE texkit::texkit)
+add_executable(bench_env bench_env.c)
+target_link_libraries(bench_env PRIVATE texkit::texkit)
 add_executable(bench_mip bench_mip.c)
 target_link_libraries(bench_mip PRIVATE texkit_io_static) # internals: the SIMD level
 if(EXISTS /usr/include/stb/stb_image_resize.h)

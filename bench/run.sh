@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Benchmarks, side by side with the peers Debian ships, in one run.
-# usage: bench/run.sh [io|mip|bump]   (default: everything)
+# usage: bench/run.sh [io|mip|bump|env]   (default: everything)
 # Inputs are generated from ../shared/data/photo into build/bench-data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 shared=${TK_SHARED_DATA:-$(cd .. && pwd)/shared/data}
-peers=(openimageio-tools libnvtt-bin libstb-dev bc)
+peers=(openimageio-tools libnvtt-bin libstb-dev libfilament-tools bc)
 missing=()
 for p in "${peers[@]}"; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p"); done
 [ ${#missing[@]} -eq 0 ] || { apt-get update -qq; DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null; }
@@ -19,6 +19,7 @@ mkdir -p "$data"
 [ -s "$data/photo8k_rgb.png" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 8192x8192 -d uint8 -o "$data/photo8k_rgb.png"
 [ -s "$data/height4k_16.png" ] || oiiotool "$shared/photo/Elephants_3840x2160.jpg" --resize 4096x4096 --ch R -d uint16 \
     -o "$data/height4k_16.png"
+[ -s "$data/pano4k.exr" ] || oiiotool "$shared/env/forest.exr" --resize 4096x2048 -d float --compression zip -o "$data/pano4k.exr"
 [ -s "$data/photo4k_rgba.exr" ] || oiiotool "$data/photo4k_rgba.png" --colorconvert sRGB linear -d float -o "$data/photo4k_rgba.exr"
 
 # best of 3 wall-clock seconds of a command
@@ -127,4 +128,16 @@ if [ "$what" = all ] || [ "$what" = bump ]; then
   printf "texbump %.2f s   nvcompress -tonormal %.2f s (x%.2f)   maketx --bumpslopes %.2f s (x%.2f)\n" "$t_tk" "$t_nv" \
     "$(echo "$t_nv / $t_tk" | bc -l)" "$t_mk" "$(echo "$t_mk / $t_tk" | bc -l)"
   rm -f /tmp/b_tk_n.png /tmp/b_nv_n.dds /tmp/b_mk_bs.exr
+fi
+
+if [ "$what" = all ] || [ "$what" = env ]; then
+  echo
+  echo "== environment: 4096x2048 float lat-long -> six 1024^2 faces"
+  build/bench/bench_env "$data/pano4k.exr"
+  echo "-- end to end (best of 3, s); texkit's own I/O (read + write the same bytes) is the line above"
+  rm -rf /tmp/b_env && mkdir -p /tmp/b_env/cm
+  t_tk=$(wall build/tools/envbake -q --to faces "$data/pano4k.exr" -o "/tmp/b_env/tk_%s.exr")
+  t_cm=$(wall cmgen -q --format=exr --size=1024 --extract=/tmp/b_env/cm "$data/pano4k.exr")
+  printf "envbake %.2f s   cmgen --extract %.2f s (x%.2f)\n" "$t_tk" "$t_cm" "$(echo "$t_cm / $t_tk" | bc -l)"
+  rm -rf /tmp/b_env
 fi

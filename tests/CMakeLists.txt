@@ -80,6 +80,12 @@ if(TARGET texbump AND TEXKIT_WITH_OIIO)
   set_tests_properties(cli.texbump PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+if(TARGET envbake AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENEXR)
+  add_test(NAME cli.envbake COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/envbake.sh
+           $<TARGET_FILE:envbake> ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.envbake PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 

@@ -14,6 +14,10 @@
 #include <omp.h>
 #endif
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 void tk_env_convert_opts_init(tk_env_convert_opts *opts) {
   if (!opts) return;
   memset(opts, 0, sizeof *opts);
@@ -179,17 +183,19 @@ static double angle3(const double a[3], const double b[3]) {
 
 /* The angle a source texel spans around direction d, along its coarser
  * axis (a lat-long's texels are tall and thin near the poles: their height
- * is the map's resolution there). */
+ * is the map's resolution there, pi / height everywhere; a cube face's are
+ * at most 2 / n, at its centre). */
 static double source_texel_angle(const source *s, const double d[3]) {
   const tk_image *l0 = &s->tex.levels[0];
+  if (s->layout == TK_ENV_LATLONG) return M_PI / l0->height;
+  if (is_cube(s->layout)) return 2.0 / l0->width;
   int f;
   double u, t, e[3], g[3];
-  tk_env_from_dir(s->layout == TK_ENV_LATLONG || !is_cube(s->layout) ? s->layout : TK_ENV_FACES, d, &f, &u, &t);
-  const tk_env_layout l = is_cube(s->layout) ? TK_ENV_FACES : s->layout;
-  tk_env_to_dir(l, f, u, t, e);
-  tk_env_to_dir(l, f, u + 1.0 / l0->width, t, g);
-  double a = angle3(e, g);
-  tk_env_to_dir(l, f, u, t + 1.0 / l0->height, g);
+  tk_env_from_dir(s->layout, d, &f, &u, &t);
+  tk_env_to_dir(s->layout, f, u, t, e);
+  tk_env_to_dir(s->layout, f, u + 1.0 / l0->width, t, g);
+  const double a = angle3(e, g);
+  tk_env_to_dir(s->layout, f, u, t + 1.0 / l0->height, g);
   const double b = angle3(e, g);
   return a > b ? a : b;
 }
@@ -199,7 +205,7 @@ static double source_texel_angle(const source *s, const double d[3]) {
  * texels (the bilinear footprint), else trilinear at the level where it
  * spans two. */
 static void sample_dir(const source *s, const double d[3], double span, float out[4]) {
-  const double r = span / source_texel_angle(s, d);
+  const double r = span > 0 ? span / source_texel_angle(s, d) : 0;
   const float lambda = r > 2 ? (float)log2(r / 2) : -INFINITY;
   if (is_cube(s->layout)) {
     const double l = norm3(d);
@@ -252,6 +258,14 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
     out->faces[k].alpha = src->faces[0].alpha;
   }
   const int nfaces = tk_env_faces(to);
+  /* the footprint needs filtering only when an output texel can span more
+   * than two source texels: bounds of both (a cube face's texels span at
+   * most 2 / m at its centre; a lat-long's pi / height; a sphere or
+   * octahedral map's, at most about 2 pi / side) */
+  const double out_max = is_cube(to) ? 2.0 / m : to == TK_ENV_LATLONG ? M_PI / m : 2 * M_PI / m;
+  const double src_min = is_cube(src->layout) ? 2.0 / n / 3 /* a face's corner */
+                         : src->layout == TK_ENV_LATLONG ? M_PI / n : M_PI / (2.0 * n);
+  const int filter_footprint = !o.nearest && out_max > 2 * src_min;
   for (int f = 0; f < nfaces && !st; f++) {
     tk_image *pic = &out->faces[to == TK_ENV_FACES ? f : 0];
     int32_t fx, fy, fw, fh;
@@ -266,13 +280,17 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
         double d[3], dx[3], dy[3];
         tk_env_to_dir(to, f, s0, t0, d);
         if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue; /* outside the sphere map's disk */
-        tk_env_to_dir(to, f, s0 + 1.0 / cw, t0, dx);
-        tk_env_to_dir(to, f, s0, t0 + 1.0 / chh, dy);
-        if (dx[0] == 0 && dx[1] == 0 && dx[2] == 0) tk_env_to_dir(to, f, s0 - 1.0 / cw, t0, dx);
-        if (dy[0] == 0 && dy[1] == 0 && dy[2] == 0) tk_env_to_dir(to, f, s0, t0 - 1.0 / chh, dy);
-        const double ax = angle3(d, dx), ay = angle3(d, dy);
+        double span = 0; /* 0: bilinear, no footprint to filter */
+        if (filter_footprint) {
+          tk_env_to_dir(to, f, s0 + 1.0 / cw, t0, dx);
+          tk_env_to_dir(to, f, s0, t0 + 1.0 / chh, dy);
+          if (dx[0] == 0 && dx[1] == 0 && dx[2] == 0) tk_env_to_dir(to, f, s0 - 1.0 / cw, t0, dx);
+          if (dy[0] == 0 && dy[1] == 0 && dy[2] == 0) tk_env_to_dir(to, f, s0, t0 - 1.0 / chh, dy);
+          const double ax = angle3(d, dx), ay = angle3(d, dy);
+          span = ax > ay ? ax : ay;
+        }
         float v[4];
-        sample_dir(&s, d, ax > ay ? ax : ay, v);
+        sample_dir(&s, d, span, v);
         for (int c = 0; c < nc; c++) row[(size_t)i * nc + c] = v[c];
       }
     }
