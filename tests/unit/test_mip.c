@@ -400,27 +400,198 @@ TEST(nonfinite_and_info) {
 }
 
 
-TEST(same_bytes_any_thread_count) {
-  tk_image img = make(301, 203, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
-  uint8_t *p = img.data;
-  for (int i = 0; i < 301 * 203 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
-  tk_mip_chain a, b;
+/* The lowest colour value and the highest alpha of levels 1..3 (float,
+ * 4 channels). */
+static void colour_min_alpha_max(const tk_mip_chain *c, float *cmin, float *amax) {
+  *cmin = INFINITY, *amax = -INFINITY;
+  for (int k = 1; k <= 3 && k < c->num_levels; k++)
+    for (int y = 0; y < c->levels[k].height; y++)
+      for (int x = 0; x < c->levels[k].width; x++) {
+        const float *p = fpx(&c->levels[k], x, y);
+        for (int ch = 0; ch < 3; ch++) *cmin = fminf(*cmin, p[ch]);
+        *amax = fmaxf(*amax, p[3]);
+      }
+}
+
+TEST(negative_lobes_clamped) {
+  /* sharp edges under Lanczos-3: red 1 | 0 across x (undershoots below 0
+   * beside the edge), alpha 0.25 | 1 across y (overshoots above 1). Colour
+   * maps are clamped at every level, colour to >= 0 and alpha to <= 1; data
+   * maps keep the lobes, which shows the pattern makes them. */
+  tk_image img = make(64, 64, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  for (int y = 0; y < 64; y++)
+    for (int x = 0; x < 64; x++) {
+      float *p = fpx(&img, x, y);
+      p[0] = x < 29 ? 1.0f : 0.0f, p[1] = p[2] = 0.5f, p[3] = y < 35 ? 0.25f : 1.0f;
+    }
+  for (int data = 0; data < 2; data++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = TK_MIP_LANCZOS3, o.premultiplied = 1, o.data = data;
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+    float cmin, amax;
+    colour_min_alpha_max(&c, &cmin, &amax);
+    if (data) {
+      CHECK(cmin < -0.01f);
+      CHECK(amax > 1.01f);
+    } else {
+      CHECK(cmin >= 0.0f);
+      CHECK(amax <= 1.0f);
+    }
+    tk_mip_chain_free(NULL, &c);
+  }
+  tk_image_free(NULL, &img);
+}
+
+TEST(from_level0_filters_level0) {
+  /* opts.from_level0: level k is level 0 filtered to its size in one step
+   * (tk_mip_downsample), which for a kernel wider than the box differs from
+   * filtering the level above */
+  tk_image img = make(128, 96, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  for (int y = 0; y < 96; y++)
+    for (int x = 0; x < 128; x++) *fpx(&img, x, y) = (float)(((x * 37 + y * 91) * 2654435761u) >> 24) / 255;
   tk_mip_opts o;
   tk_mip_opts_init(&o);
-  o.filter = TK_MIP_LANCZOS3;
+  o.filter = TK_MIP_TRIANGLE;
+  tk_mip_chain above, from0;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &above));
+  o.from_level0 = 1;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &from0));
+  for (int k = 1; k <= 3; k++) {
+    const tk_image *l = &from0.levels[k];
+    tk_image want;
+    CHECK_OK(tk_image_alloc(NULL, &want, l->width, l->height, 1, TK_FORMAT_F32));
+    want.colorspace = TK_COLOR_DATA;
+    CHECK_OK(tk_mip_downsample(NULL, &img, &want, o.filter, o.wrap_s, o.wrap_t));
+    const size_t bytes = (size_t)l->width * l->height * sizeof(float);
+    if (memcmp(want.data, l->data, bytes)) fprintf(stderr, "  level %d is not level 0 filtered\n", k);
+    CHECK(!memcmp(want.data, l->data, bytes));
+    if (k >= 2) CHECK(memcmp(above.levels[k].data, l->data, bytes) != 0);
+    tk_image_free(NULL, &want);
+  }
+  tk_mip_chain_free(NULL, &above);
+  tk_mip_chain_free(NULL, &from0);
+  tk_image_free(NULL, &img);
+}
+
+TEST(untagged_inputs_take_the_documented_space) {
+  /* colorspace UNKNOWN: 8 and 16 bits are sRGB (level 1 of a black / white
+   * checkerboard is the sRGB code of linear 0.5, and tagged sRGB), float is
+   * linear (0.5) */
+  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32};
+  for (int fi = 0; fi < 3; fi++) {
+    const tk_format f = formats[fi];
+    tk_image img = make(16, 16, 3, f, TK_COLOR_UNKNOWN, TK_ALPHA_NONE);
+    for (int y = 0; y < 16; y++)
+      for (int x = 0; x < 16 * 3; x++) {
+        const int on = ((x / 3 + y) & 1);
+        void *row = tk_image_row(&img, y);
+        if (f == TK_FORMAT_U8) ((uint8_t *)row)[x] = on ? 255 : 0;
+        else if (f == TK_FORMAT_U16) ((uint16_t *)row)[x] = on ? 65535 : 0;
+        else ((float *)row)[x] = on ? 1.0f : 0.0f;
+      }
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+    const void *l1 = c.levels[1].data;
+    const double half_srgb = tk_linear_to_srgb(0.5f);
+    if (f == TK_FORMAT_U8) CHECK_INT(((const uint8_t *)l1)[4], (int)(half_srgb * 255 + 0.5));
+    else if (f == TK_FORMAT_U16) CHECK_INT(((const uint16_t *)l1)[4], (int)(half_srgb * 65535 + 0.5));
+    else CHECK_NEAR(((const float *)l1)[4], 0.5, 1e-7);
+    CHECK_INT(c.levels[1].colorspace, f == TK_FORMAT_F32 ? TK_COLOR_LINEAR : TK_COLOR_SRGB);
+    tk_mip_chain_free(NULL, &c);
+    tk_image_free(NULL, &img);
+  }
+}
+
+TEST(average_is_level0s_mean) {
+  /* info.average is the mean of level 0 (colour weighted by alpha, in
+   * linear light), not the 1x1 level: under MAX the 1x1 level is the
+   * largest value */
+  tk_image img = make(8, 4, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  double sum_ca = 0, sum_a = 0;
+  for (int y = 0; y < 4; y++)
+    for (int x = 0; x < 8; x++) {
+      float *p = fpx(&img, x, y);
+      p[0] = p[1] = p[2] = (float)(x + y) / 10, p[3] = (float)(1 + x) / 8;
+      sum_ca += (double)p[0] * p[3], sum_a += p[3];
+    }
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.filter = TK_MIP_MAX;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+  CHECK_NEAR(c.info.average[0], sum_ca / sum_a, 1e-6);
+  CHECK_NEAR(c.info.average[3], sum_a / 32, 1e-6);
+  CHECK(fabsf(fpx(&c.levels[c.num_levels - 1], 0, 0)[3] - c.info.average[3]) > 0.1f);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+/* 1 when two chains hold the same levels, byte for byte, and the same info. */
+static int same_chain_bytes(const tk_mip_chain *a, const tk_mip_chain *b) {
+  int same = a->num_levels == b->num_levels && !memcmp(&a->info, &b->info, sizeof a->info);
+  for (int k = 0; same && k < a->num_levels; k++)
+    same = a->levels[k].width == b->levels[k].width && a->levels[k].height == b->levels[k].height &&
+           a->levels[k].format == b->levels[k].format &&
+           !memcmp(a->levels[k].data, b->levels[k].data, tk_image_row_bytes(&a->levels[k]) * a->levels[k].height);
+  return same;
+}
+
+TEST(same_bytes_on_1_and_3_threads) {
+  /* Images above the 65,536 texels below which a level is made on one
+   * thread, and 3 threads asked for explicitly, so that every engine splits
+   * its rows: the fused box (sides divisible by 4), the two streamed levels
+   * (any other filter), the one-level engine (from_level0, alpha coverage),
+   * in float (a one-ulp difference shows) and in 8 bits. */
+  const struct {
+    int32_t w, h;
+    tk_format f;
+    tk_mip_filter filter;
+    int from_level0;
+    float coverage;
+  } cases[] = {
+      {388, 260, TK_FORMAT_F32, TK_MIP_BOX, 0, 0},      {389, 261, TK_FORMAT_F32, TK_MIP_LANCZOS3, 0, 0},
+      {389, 261, TK_FORMAT_F32, TK_MIP_BOX, 0, 0},      {388, 260, TK_FORMAT_F32, TK_MIP_TRIANGLE, 1, 0},
+      {301, 260, TK_FORMAT_U8, TK_MIP_KAISER, 0, 0.5f}, {388, 260, TK_FORMAT_U8, TK_MIP_BOX, 0, 0},
+  };
+  for (size_t ci = 0; ci < sizeof cases / sizeof cases[0]; ci++) {
+    const int32_t w = cases[ci].w, h = cases[ci].h;
+    CHECK(w * h > 65536);
+    tk_image img = make(w, h, 4, cases[ci].f, cases[ci].f == TK_FORMAT_U8 ? TK_COLOR_SRGB : TK_COLOR_LINEAR,
+                        TK_ALPHA_STRAIGHT);
+    for (size_t i = 0; i < (size_t)w * h * 4; i++) {
+      const uint32_t r = (uint32_t)(i * 2654435761u);
+      if (cases[ci].f == TK_FORMAT_U8) ((uint8_t *)img.data)[i] = (uint8_t)(r >> 24);
+      else ((float *)img.data)[i] = (float)(r >> 8) / 16777216.0f * 1.2f - 0.1f;
+    }
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = cases[ci].filter, o.from_level0 = cases[ci].from_level0, o.alpha_coverage = cases[ci].coverage;
+    tk_ctx one, three;
+    tk_ctx_init(&one);
+    tk_ctx_init(&three);
+    one.threads = 1;
+    three.threads = 3;
+    tk_mip_chain a, b;
+    CHECK_OK(tk_mip_build(&one, &img, &o, &a));
+    CHECK_OK(tk_mip_build(&three, &img, &o, &b));
+    if (!same_chain_bytes(&a, &b)) {
+      fprintf(stderr, "  %dx%d %s %s%s: 1 and 3 threads differ\n", w, h, tk_format_name(cases[ci].f),
+              tk_mip_filter_name(o.filter), o.from_level0 ? ", from level 0" : "");
+      CHECK(0);
+    }
+    tk_mip_chain_free(NULL, &a);
+    tk_mip_chain_free(NULL, &b);
+    tk_image_free(NULL, &img);
+  }
+  /* conversions split rows across threads: the same bytes too */
   tk_ctx one, two;
   tk_ctx_init(&one);
   tk_ctx_init(&two);
   one.threads = 1;
-  two.threads = 2;
-  CHECK_OK(tk_mip_build(&one, &img, &o, &a));
-  CHECK_OK(tk_mip_build(&two, &img, &o, &b));
-  CHECK_INT(a.num_levels, b.num_levels);
-  for (int k = 0; k < a.num_levels; k++)
-    CHECK(!memcmp(a.levels[k].data, b.levels[k].data, tk_image_row_bytes(&a.levels[k]) * a.levels[k].height));
-  tk_mip_chain_free(NULL, &a);
-  tk_mip_chain_free(NULL, &b);
-  /* conversions split rows across threads: the same bytes too */
+  two.threads = 3;
+  uint8_t *p;
   tk_image big = make(1024, 1100, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT), f1, f2;
   p = big.data;
   for (int i = 0; i < 1024 * 1100 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24);
@@ -436,7 +607,6 @@ TEST(same_bytes_any_thread_count) {
   tk_image_free(NULL, &f1);
   tk_image_free(NULL, &f2);
   tk_image_free(NULL, &big);
-  tk_image_free(NULL, &img);
 }
 
 /* Every chain and conversion gives the same bytes with the AVX2 loops and
@@ -450,9 +620,7 @@ static int same_chains_at(const tk_image *img, const tk_mip_opts *o, int level) 
   tk_status s2 = tk_mip_build(NULL, img, o, &b);
   tk__simd_set(was);
   if (s1 || s2) return 0;
-  int same = a.num_levels == b.num_levels && !memcmp(&a.info, &b.info, sizeof a.info);
-  for (int k = 0; same && k < a.num_levels; k++)
-    same = !memcmp(a.levels[k].data, b.levels[k].data, tk_image_row_bytes(&a.levels[k]) * a.levels[k].height);
+  const int same = same_chain_bytes(&a, &b);
   tk_mip_chain_free(NULL, &a);
   tk_mip_chain_free(NULL, &b);
   if (!same) fprintf(stderr, "  SIMD level %d differs from the baseline\n", level);

@@ -88,8 +88,10 @@ typedef struct tk_mip_info {
   int constant;        /* every texel equal */
   int opaque;          /* no alpha, or every alpha 1 */
   int monochrome;      /* R == G == B everywhere (3+ channels) */
-  float average[4];    /* mean of the colour (linear light for colour maps,
-                          straight) and alpha; from the 1x1 level */
+  float average[4];    /* mean of level 0's texels: colour weighted by alpha
+                          (straight), in linear light for colour maps and as
+                          stored for data maps, and the mean alpha; summed
+                          from level 0 itself, whatever the filter */
   float coverage;      /* level 0's alpha coverage at opts.alpha_coverage */
 } tk_mip_info;
 
