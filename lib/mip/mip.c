@@ -6,6 +6,7 @@
 #include "simd.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -14,9 +15,55 @@
 void tk_mip_opts_init(tk_mip_opts *o) {
   if (!o) return;
   memset(o, 0, sizeof *o);
-  o->filter = TK_MIP_BOX;
-  o->min_size = 1;
-  o->fix_nonfinite = 1;
+  o->size = sizeof *o;
+  o->min_size = 1; /* the same as 0 */
+}
+
+/* The layout of tk_mip_opts first published with a size field: what a
+ * caller's struct of size 0 holds. */
+#define MIP_OPTS_FIRST_SIZE (offsetof(tk_mip_opts, premultiplied) + sizeof(int))
+
+/* The filter and wrap modes, checked; what names them in a message. */
+static tk_status check_filter_wraps(const tk_ctx *ctx, const char *what, tk_mip_filter filter, tk_wrap wrap_s,
+                                    tk_wrap wrap_t) {
+  if ((unsigned)filter > TK_MIP_MAX)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: %sfilter %d is not a filter", what, (int)filter);
+  if ((unsigned)wrap_s > TK_WRAP_MIRROR)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: %swrap_s %d is not a wrap mode", what, (int)wrap_s);
+  if ((unsigned)wrap_t > TK_WRAP_MIRROR)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: %swrap_t %d is not a wrap mode", what, (int)wrap_t);
+  return TK_OK;
+}
+
+/* Every field of the options, checked; the message names the one refused. */
+static tk_status check_opts(const tk_ctx *ctx, const tk_mip_opts *o) {
+  static const struct {
+    const char *name;
+    size_t at;
+  } flags[] = {{"data", offsetof(tk_mip_opts, data)},
+               {"normal_map", offsetof(tk_mip_opts, normal_map)},
+               {"from_level0", offsetof(tk_mip_opts, from_level0)},
+               {"keep_nonfinite", offsetof(tk_mip_opts, keep_nonfinite)},
+               {"borrow_level0", offsetof(tk_mip_opts, borrow_level0)},
+               {"premultiplied", offsetof(tk_mip_opts, premultiplied)}};
+  tk_status st = check_filter_wraps(ctx, "opts.", o->filter, o->wrap_s, o->wrap_t);
+  if (st) return st;
+  if ((unsigned)o->colorspace > TK_COLOR_ACESCG)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.colorspace %d is not a colour space", (int)o->colorspace);
+  if (!(o->alpha_coverage >= 0 && o->alpha_coverage < 1))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.alpha_coverage %g is not in [0, 1)",
+                    (double)o->alpha_coverage);
+  if (o->max_levels < 0)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.max_levels %d is negative", o->max_levels);
+  if (o->min_size < 0) return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.min_size %d is negative", o->min_size);
+  if ((unsigned)o->format > TK_FORMAT_F32)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.format %d is not a storage format", (int)o->format);
+  for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++) {
+    int v;
+    memcpy(&v, (const char *)o + flags[i].at, sizeof v);
+    if (v != 0 && v != 1) return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.%s %d is not 0 or 1", flags[i].name, v);
+  }
+  return TK_OK;
 }
 
 static const char *filter_names[] = {"box", "triangle", "kaiser", "lanczos3", "mitchell", "min", "max"};
@@ -1280,10 +1327,11 @@ tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src, tk_image *ds
                             tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t) {
   if (tk_image_validate(src) || tk_image_validate(dst) || src->format != TK_FORMAT_F32 ||
       dst->format != TK_FORMAT_F32 || src->channels != dst->channels ||
-      dst->width > src->width || dst->height > src->height || (unsigned)filter > TK_MIP_MAX)
+      dst->width > src->width || dst->height > src->height)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: downsample needs float32 images of the same channels, dst no larger");
+  tk_status st = check_filter_wraps(ctx, "downsample: ", filter, wrap_s, wrap_t);
+  if (st) return st;
   tk__axis ax = {0}, ay = {0};
-  tk_status st;
   if (!(st = tk__axis_make(ctx, &ax, src->width, dst->width, filter, wrap_s)) &&
       !(st = tk__axis_make(ctx, &ay, src->height, dst->height, filter, wrap_t))) {
     level_job j = {0};
@@ -1367,6 +1415,57 @@ static void canonical_nans(const tk_image *img) {
   }
 }
 
+/* Non-finite values of a float or half image set to 0, in place. */
+static void zero_nonfinite(const tk_image *img) {
+  const size_t n = (size_t)img->width * (size_t)img->channels;
+  for (int32_t y = 0; y < img->height; y++) {
+    if (img->format == TK_FORMAT_F32) {
+      float *p = tk_image_row(img, y);
+      for (size_t i = 0; i < n; i++)
+        if (!isfinite(p[i])) p[i] = 0;
+    } else if (img->format == TK_FORMAT_F16) {
+      uint16_t *p = tk_image_row(img, y);
+      for (size_t i = 0; i < n; i++)
+        if ((p[i] & 0x7c00) == 0x7c00) p[i] = 0;
+    }
+  }
+}
+
+/* Level 0 into out->levels[0]: src itself when borrowed, else src (as `in`,
+ * the space it is read in, unless it is stored as it is) converted to the
+ * levels' storage `like`; with fix, made from a copy of src whose NaN and
+ * Inf values are 0 (then never src itself). */
+static tk_status level0_make(const tk_ctx *ctx, const tk_image *src, const tk_image *in, const tk_image *like,
+                             int borrow, int fix, tk_mip_chain *out) {
+  const int as_input = like->format == src->format && like->colorspace == in->colorspace && like->alpha == src->alpha;
+  if (borrow && !fix) {
+    out->levels[0] = *src;
+    out->levels[0].colorspace = like->colorspace;
+    out->level0_borrowed = 1;
+    return TK_OK;
+  }
+  tk_image from = as_input ? *src : *in, fixed = {0};
+  tk_status st;
+  if (fix) {
+    if ((st = tk__image_alloc(ctx, &fixed, src->width, src->height, src->channels, src->format, 0))) return st;
+    for (int32_t y = 0; y < src->height; y++)
+      memcpy(tk_image_row(&fixed, y), tk_image_row(src, y), tk_image_row_bytes(src));
+    zero_nonfinite(&fixed);
+    from.data = fixed.data, from.stride = fixed.stride;
+  }
+  if (fix && as_input) {
+    fixed.colorspace = src->colorspace, fixed.alpha = src->alpha;
+    out->levels[0] = fixed; /* the fixed copy is level 0 */
+    st = TK_OK;
+  } else {
+    st = tk_image_convert_new(ctx, &from, like->format, like->channels,
+                              as_input ? src->colorspace : like->colorspace, like->alpha, &out->levels[0]);
+    tk_image_free(ctx, &fixed);
+  }
+  out->levels[0].colorspace = like->colorspace;
+  return st;
+}
+
 void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain) {
   if (!chain) return;
   for (int32_t i = chain->level0_borrowed ? 1 : 0; i < chain->num_levels; i++)
@@ -1374,17 +1473,16 @@ void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain) {
   memset(chain, 0, sizeof *chain);
 }
 
-tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *opts,
+tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *user_opts,
                        tk_mip_chain *out) {
   if (!out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
   if (tk_image_validate(src)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: invalid image view");
-  tk_mip_opts defaults;
-  tk_mip_opts_init(&defaults);
-  if (!opts) opts = &defaults;
-  if ((unsigned)opts->filter > TK_MIP_MAX || (unsigned)opts->wrap_s > TK_WRAP_MIRROR ||
-      (unsigned)opts->wrap_t > TK_WRAP_MIRROR || opts->alpha_coverage < 0 || opts->alpha_coverage >= 1)
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: bad options");
+  tk_mip_opts taken;
+  tk__opts_take(&taken, sizeof taken, user_opts, MIP_OPTS_FIRST_SIZE);
+  const tk_mip_opts *opts = &taken;
+  tk_status st = check_opts(ctx, opts);
+  if (st) return st;
   if (opts->normal_map && src->channels - (src->alpha != TK_ALPHA_NONE) < 3)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: a normal map needs 3 colour channels, this image has %d",
                     src->channels - (src->alpha != TK_ALPHA_NONE));
@@ -1407,7 +1505,6 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   like.colorspace = cs;
   if (w.normal) like.colorspace = TK_COLOR_DATA;
   if (opts->format && opts->format != src->format) {
-    if ((unsigned)opts->format > TK_FORMAT_F32) return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: bad storage format");
     like.format = opts->format; /* float storage holds linear light, 8/16-bit sRGB */
     const int fl = like.format == TK_FORMAT_F16 || like.format == TK_FORMAT_F32;
     if (fl && like.colorspace == TK_COLOR_SRGB) like.colorspace = TK_COLOR_LINEAR;
@@ -1428,22 +1525,11 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   if (opts->max_levels > 0 && opts->max_levels < levels) levels = opts->max_levels;
   const int keep_cov = opts->alpha_coverage > 0 && w.has_alpha;
   const int minmax = opts->filter == TK_MIP_MIN ? -1 : opts->filter == TK_MIP_MAX ? 1 : 0;
-  tk_status st;
   tk__conv *decode = NULL, *encode = NULL;
   row_stats *stats = NULL;
   tk_image prev = {0};
   float *row0 = NULL;
-  /* level 0: the input itself */
-  if (opts->borrow_level0 && as_input) {
-    out->levels[0] = *src;
-    out->level0_borrowed = 1;
-  } else if ((st = tk_image_convert_new(ctx, as_input ? src : &in, like.format, like.channels,
-                                        as_input ? src->colorspace : like.colorspace, like.alpha,
-                                        &out->levels[0]))) {
-    return st;
-  }
-  out->levels[0].colorspace = like.colorspace;
-  out->num_levels = 1;
+  out->num_levels = 1; /* level 0 is made last, when it is known whether it needs fixing */
   if ((st = tk__conv_new(ctx, &in, &working, &decode)) || (st = tk__conv_new(ctx, &stored, &like, &encode)))
     goto fail;
   stats = tk_alloc(ctx, sizeof *stats * (size_t)src->height);
@@ -1454,7 +1540,7 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   }
   memset(stats, 0, sizeof *stats * (size_t)src->height);
   level_job j0 = {0}; /* what every level made from the input shares */
-  j0.src = src, j0.decode = decode, j0.normal_decode = w.normal, j0.fix = opts->fix_nonfinite;
+  j0.src = src, j0.decode = decode, j0.normal_decode = w.normal, j0.fix = !opts->keep_nonfinite;
   j0.cov_thr = keep_cov ? opts->alpha_coverage : 2.0f;
   j0.minmax = minmax, j0.w = &w;
   /* the first texel, for the constant test */
@@ -1579,11 +1665,11 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
       out->info.coverage = (float)((double)n / ((double)src->width * src->height));
     }
     out->info.nonfinite = bad;
-    out->info.constant = constant;
+    out->info.constant = constant && !bad;
     out->info.opaque = opaque;
     out->info.monochrome = mono;
-    if (bad && opts->fix_nonfinite) tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)bad);
-    if (bad && !opts->fix_nonfinite) /* NaNs kept: one bit pattern for all */
+    if (bad && !opts->keep_nonfinite) tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)bad);
+    if (bad && opts->keep_nonfinite) /* NaNs kept: one bit pattern for all */
       for (int32_t k = 1; k < out->num_levels; k++) canonical_nans(&out->levels[k]);
     /* the average of level 0 (alpha-weighted colour, straight) */
     double n = (double)src->width * src->height;
@@ -1598,6 +1684,9 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
     for (int c = 0; c < 4; c++)
       if (isnan(out->info.average[c])) out->info.average[c] = NAN;
   }
+  if ((st = level0_make(ctx, src, &in, &like, as_input && opts->borrow_level0,
+                        out->info.nonfinite && !opts->keep_nonfinite, out)))
+    goto fail;
   tk_image_free(ctx, &prev);
   tk_free(ctx, stats);
   tk_free(ctx, row0);

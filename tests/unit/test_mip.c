@@ -3,6 +3,7 @@
 #include "tk_test.h"
 #include "internal.h"
 
+#include <stddef.h>
 #include <stdint.h>
 
 static tk_image make(int w, int h, int ch, tk_format f, tk_colorspace cs, tk_alpha a) {
@@ -400,6 +401,16 @@ TEST(nonfinite_and_info) {
 }
 
 
+/* 1 when two chains hold the same levels, byte for byte, and the same info. */
+static int same_chain_bytes(const tk_mip_chain *a, const tk_mip_chain *b) {
+  int same = a->num_levels == b->num_levels && !memcmp(&a->info, &b->info, sizeof a->info);
+  for (int k = 0; same && k < a->num_levels; k++)
+    same = a->levels[k].width == b->levels[k].width && a->levels[k].height == b->levels[k].height &&
+           a->levels[k].format == b->levels[k].format &&
+           !memcmp(a->levels[k].data, b->levels[k].data, tk_image_row_bytes(&a->levels[k]) * a->levels[k].height);
+  return same;
+}
+
 /* The lowest colour value and the highest alpha of levels 1..3 (float,
  * 4 channels). */
 static void colour_min_alpha_max(const tk_mip_chain *c, float *cmin, float *amax) {
@@ -528,14 +539,130 @@ TEST(average_is_level0s_mean) {
   tk_image_free(NULL, &img);
 }
 
-/* 1 when two chains hold the same levels, byte for byte, and the same info. */
-static int same_chain_bytes(const tk_mip_chain *a, const tk_mip_chain *b) {
-  int same = a->num_levels == b->num_levels && !memcmp(&a->info, &b->info, sizeof a->info);
-  for (int k = 0; same && k < a->num_levels; k++)
-    same = a->levels[k].width == b->levels[k].width && a->levels[k].height == b->levels[k].height &&
-           a->levels[k].format == b->levels[k].format &&
-           !memcmp(a->levels[k].data, b->levels[k].data, tk_image_row_bytes(&a->levels[k]) * a->levels[k].height);
-  return same;
+/* How many NaN values a level holds (float or half). */
+static size_t nans_in(const tk_image *l) {
+  size_t n = 0, nv = (size_t)l->width * l->channels;
+  for (int y = 0; y < l->height; y++)
+    for (size_t i = 0; i < nv; i++)
+      n += l->format == TK_FORMAT_F32 ? isnan(((const float *)tk_image_row(l, y))[i])
+                                      : isnan(tk_half_to_float(((const uint16_t *)tk_image_row(l, y))[i]));
+  return n;
+}
+
+TEST(nan_fixed_in_every_level) {
+  /* R all NaN (as an EXR users sent), G B A constant: fixed (the default),
+   * no level holds a NaN, level 0 included, borrowed or not, float or half;
+   * the input is left as it was, and the image is not called constant. With
+   * keep_nonfinite every level keeps them. */
+  tk_image img = make(64, 32, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  for (int y = 0; y < 32; y++)
+    for (int x = 0; x < 64; x++) {
+      float *p = fpx(&img, x, y);
+      p[0] = NAN, p[1] = 0.25f, p[2] = 0.5f, p[3] = 1;
+    }
+  for (int keep = 0; keep < 2; keep++)
+    for (int borrow = 0; borrow < 2; borrow++)
+      for (int half = 0; half < 2; half++) {
+        tk_mip_opts o;
+        tk_mip_opts_init(&o);
+        o.keep_nonfinite = keep, o.borrow_level0 = borrow, o.format = half ? TK_FORMAT_F16 : TK_FORMAT_NONE;
+        tk_test_log log = {0};
+        tk_ctx ctx = tk_test_ctx(&log);
+        tk_mip_chain c;
+        CHECK_OK(tk_mip_build(&ctx, &img, &o, &c));
+        CHECK_INT(c.info.nonfinite, 64 * 32);
+        CHECK(!c.info.constant);
+        CHECK_INT(c.level0_borrowed, borrow && keep && !half);
+        for (int k = 0; k < c.num_levels; k++) {
+          const size_t n = nans_in(&c.levels[k]), want = keep ? (size_t)c.levels[k].width * c.levels[k].height : 0;
+          if (n != want)
+            fprintf(stderr, "  keep %d borrow %d half %d: level %d holds %zu NaNs\n", keep, borrow, half, k, n);
+          CHECK(n == want);
+        }
+        CHECK(keep || strstr(log.text, "2048 NaN or infinite values set to 0"));
+        tk_mip_chain_free(NULL, &c);
+        CHECK_INT(nans_in(&img), 64 * 32); /* the input untouched */
+      }
+  tk_image_free(NULL, &img);
+}
+
+TEST(zero_options_are_the_defaults) {
+  /* a zero-initialised struct, NULL and tk_mip_opts_init give the same
+   * chain; size says which fields the caller knows: a struct whose size ends
+   * before `format` is read without it */
+  tk_image img = make(40, 24, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  for (size_t i = 0; i < (size_t)40 * 24 * 4; i++) ((float *)img.data)[i] = (float)((i * 2654435761u) >> 24) / 255;
+  ((float *)img.data)[9] = NAN;
+  tk_mip_opts zero, init;
+  memset(&zero, 0, sizeof zero);
+  tk_mip_opts_init(&init);
+  CHECK_INT(init.size, sizeof(tk_mip_opts));
+  tk_ctx quiet;
+  tk_ctx_init(&quiet);
+  quiet.log = NULL;
+  tk_mip_chain a, b, c;
+  CHECK_OK(tk_mip_build(&quiet, &img, &zero, &a));
+  CHECK_OK(tk_mip_build(&quiet, &img, &init, &b));
+  CHECK_OK(tk_mip_build(&quiet, &img, NULL, &c));
+  CHECK(same_chain_bytes(&a, &b));
+  CHECK(same_chain_bytes(&a, &c));
+  CHECK_INT(nans_in(&a.levels[0]) + nans_in(&a.levels[1]), 0); /* zero means fixed */
+  tk_mip_chain_free(NULL, &a);
+  tk_mip_chain_free(NULL, &b);
+  tk_mip_chain_free(NULL, &c);
+  init.format = TK_FORMAT_F16;
+  init.size = (uint32_t)offsetof(tk_mip_opts, format);
+  CHECK_OK(tk_mip_build(&quiet, &img, &init, &a));
+  CHECK_INT(a.levels[1].format, TK_FORMAT_F32);
+  tk_mip_chain_free(NULL, &a);
+  tk_image_free(NULL, &img);
+}
+
+TEST(bad_options_named) {
+  /* every option out of its range is refused, and the message names it */
+  tk_image img = make(8, 8, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
+  memset(img.data, 200, 8 * 8 * 4);
+  const char *names[] = {"filter", "wrap_s",    "wrap_t",    "colorspace",  "alpha_coverage", "alpha_coverage",
+                         "max_levels", "min_size", "format", "data",        "normal_map",     "from_level0",
+                         "keep_nonfinite", "borrow_level0", "premultiplied"};
+  for (int i = 0; i < 15; i++) {
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    switch (i) {
+    case 0: o.filter = (tk_mip_filter)9; break;
+    case 1: o.wrap_s = (tk_wrap)3; break;
+    case 2: o.wrap_t = (tk_wrap)-1; break;
+    case 3: o.colorspace = (tk_colorspace)5; break;
+    case 4: o.alpha_coverage = 1; break;
+    case 5: o.alpha_coverage = NAN; break;
+    case 6: o.max_levels = -1; break;
+    case 7: o.min_size = -2; break;
+    case 8: o.format = (tk_format)5; break;
+    case 9: o.data = 2; break;
+    case 10: o.normal_map = -1; break;
+    case 11: o.from_level0 = 7; break;
+    case 12: o.keep_nonfinite = 2; break;
+    case 13: o.borrow_level0 = 3; break;
+    default: o.premultiplied = 4; break;
+    }
+    tk_test_log log = {0};
+    tk_ctx ctx = tk_test_ctx(&log);
+    tk_mip_chain c;
+    CHECK_STATUS(tk_mip_build(&ctx, &img, &o, &c), TK_ERR_INVALID_ARG);
+    char want[64];
+    snprintf(want, sizeof want, "mip: opts.%s ", names[i]);
+    if (!strstr(log.text, want)) fprintf(stderr, "  %s: the message was \"%s\"\n", names[i], log.text);
+    CHECK(strstr(log.text, want) != NULL);
+  }
+  /* tk_mip_downsample checks its enums too */
+  float a[16] = {0}, b[4];
+  tk_image s = {a, 4, 4, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  tk_image d = {b, 2, 2, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  CHECK_STATUS(tk_mip_downsample(&ctx, &s, &d, TK_MIP_BOX, (tk_wrap)4, TK_WRAP_CLAMP), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "wrap_s 4 is not a wrap mode") != NULL);
+  tk_image_free(NULL, &img);
 }
 
 TEST(same_bytes_on_1_and_3_threads) {
@@ -828,7 +955,7 @@ TEST(same_bytes_with_and_without_simd) {
         tk_mip_opts_init(&o);
         o.filter = (tk_mip_filter)f;
         o.wrap_s = (tk_wrap)(f % 3), o.wrap_t = (tk_wrap)((f + 1) % 3);
-        o.fix_nonfinite = f % 2;
+        o.keep_nonfinite = f % 2;
         if (!same_chains(&img, &o)) {
           fprintf(stderr, "  %s, %d channels, %s: SIMD and scalar differ\n", tk_format_name(formats[fi]), nc,
                   tk_mip_filter_name(o.filter));

@@ -30,6 +30,15 @@
  *   level and encoded back (* 0.5 + 0.5); a fourth channel is filtered as
  *   data.
  *
+ * NON-FINITE VALUES
+ *   NaN and Inf values (float and half inputs) are counted in
+ *   info.nonfinite and set to 0 in every level, level 0 included: a level 0
+ *   that would be borrowed is then a copy of the input with them set to 0
+ *   (the input itself is never written). With opts.keep_nonfinite they are
+ *   filtered like any value (a NaN spreads over the footprints that hold
+ *   it) and stored as one quiet NaN. An image that holds one is never
+ *   called constant.
+ *
  * DETERMINISM
  *   The same input and options give the same bytes on any thread count.
  */
@@ -55,7 +64,12 @@ typedef enum tk_mip_filter {
   TK_MIP_MAX = 6
 } tk_mip_filter;
 
+/* Zero-initialised (or NULL) means the defaults; tk_mip_opts_init gives the
+ * same and sets size. tk_mip_build checks every field and names the one it
+ * refuses ("mip: opts.filter 9 is not a filter"). */
 typedef struct tk_mip_opts {
+  uint32_t size;            /* sizeof(tk_mip_opts) as the caller knows it
+                               (tk_mip_opts_init sets it); 0: this layout */
   tk_mip_filter filter;     /* default BOX */
   tk_wrap wrap_s, wrap_t;   /* horizontal, vertical; default CLAMP */
   tk_colorspace colorspace; /* the input's space; UNKNOWN: its tag, else sRGB
@@ -65,13 +79,18 @@ typedef struct tk_mip_opts {
   float alpha_coverage;     /* > 0: keep the fraction of texels with alpha
                                above this threshold at every level */
   int max_levels;           /* 0: the whole chain */
-  int min_size;             /* smallest side a level may have (default 1) */
+  int min_size;             /* smallest side a level may have; 0 or 1:
+                               down to 1x1 */
   int from_level0;          /* 1: each level filtered from level 0 (slower,
                                no accumulated blur); 0: from the level above */
-  int fix_nonfinite;        /* 1 (default): NaN and Inf texels become 0 */
+  int keep_nonfinite;       /* 1: NaN and Inf values are kept; 0: they
+                               become 0 in every level, level 0 included
+                               (NON-FINITE VALUES) */
   int borrow_level0;        /* 1: levels[0] is src itself (not copied, not
                                freed), which must outlive the chain; only
-                               when the storage below is the input's */
+                               when the storage below is the input's and no
+                               NaN or Inf is to be fixed (else a copy:
+                               chain.level0_borrowed says which) */
   tk_format format;         /* the levels' storage; 0: the input's. Another
                                format converts level 0 too, from the input;
                                half and float hold colour in linear light,
@@ -84,8 +103,9 @@ TK_API void tk_mip_opts_init(tk_mip_opts *opts);
 
 /* What tk_mip_build learnt about the image. */
 typedef struct tk_mip_info {
-  int64_t nonfinite;   /* NaN or Inf values found (and fixed when asked) */
-  int constant;        /* every texel equal */
+  int64_t nonfinite;   /* NaN or Inf values of level 0 found (and fixed
+                          unless opts.keep_nonfinite) */
+  int constant;        /* every texel equal, and none NaN or Inf */
   int opaque;          /* no alpha, or every alpha 1 */
   int monochrome;      /* R == G == B everywhere (3+ channels) */
   float average[4];    /* mean of level 0's texels: colour weighted by alpha
@@ -111,8 +131,9 @@ TK_API int32_t tk_mip_level_count(int32_t width, int32_t height, int32_t min_siz
 TK_API void tk_mip_level_size(int32_t width, int32_t height, int32_t level, int32_t *w,
                               int32_t *h);
 
-/* Builds the chain of src (borrowed; level 0 is a copy of it). opts may be
- * NULL. *out is allocated; free it with tk_mip_chain_free. Reports progress
+/* Builds the chain of src (borrowed; level 0 is a copy of it unless
+ * opts.borrow_level0). opts may be NULL (the defaults); it is read, not
+ * kept. *out is allocated; free it with tk_mip_chain_free. Reports progress
  * and honours cancel through ctx. */
 TK_API tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *opts,
                               tk_mip_chain *out);
