@@ -21,7 +21,8 @@ add_library(texkit_core_obj OBJECT
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
   core/simd_avx2.c core/simd_avx512.c
   mesh/mesh.c
-  mip/filter.c mip/mip.c
+  mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
+  mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c
   texture/texture.c
   bump/bump.c bump/integrate.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
@@ -30,8 +31,9 @@ target_include_directories(texkit_core_obj PRIVATE core)
 pkg_check_modules(KISSFFT REQUIRED IMPORTED_TARGET GLOBAL kissfft-float)
 target_link_libraries(texkit_core_obj PRIVATE PkgConfig::KISSFFT)
 if(simd_kernels)
-  set_source_files_properties(core/simd_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mf16c")
-  set_source_files_properties(core/simd_avx512.c PROPERTIES COMPILE_OPTIONS
+  # the hand-written kernels: the scheme's in core, each stage's beside it
+  set_source_files_properties(core/simd_avx2.c mip/stats_avx2.c PROPERTIES COMPILE_OPTIONS "-mavx2;-mf16c")
+  set_source_files_properties(core/simd_avx512.c mip/stats_avx512.c PROPERTIES COMPILE_OPTIONS
     "-mavx512f;-mavx512bw;-mavx512vl;-mavx512dq;-mavx512vbmi;-mf16c")
 endif()
 # the pixel loops are written to be vectorized: -O3 (GCC's -O2 vectorizes only

@@ -5,8 +5,18 @@
  * environment forces the baseline, TK_SIMD=avx2 stops at AVX2). Every copy
  * does the same IEEE operations on every value in the same order (no FMA:
  * -ffp-contract=off, and reductions are never reassociated), so they give
- * the same bytes. The hand-written kernels (simd_avx2.c, simd_avx512.c) are
- * declared at the end. Internal. */
+ * the same bytes. Internal.
+ *
+ * Hand-written kernels, for what the compiler does not vectorize well, are
+ * functions compiled with an instruction set's flags (lib/CMakeLists.txt
+ * gives a file `-mavx2 -mf16c`, or the AVX-512 set with VBMI), each in a
+ * stage of its own: the conversions' (table lookups, the sRGB encoder, half
+ * floats) are core's, in simd_avx2.c and simd_avx512.c, declared at the end
+ * of this file; a stage keeps its own beside it (lib/mip/stats_avx2.c and
+ * stats_avx512.c, declared in lib/mip/mip_internal.h), so that adding one
+ * edits only that stage and the flags list. Each file builds a stand-in
+ * when its instructions are missing; callers call a kernel only when
+ * tk__simd_avx2() / tk__simd_avx512() says the level runs. */
 #ifndef TEXKIT_SIMD_H
 #define TEXKIT_SIMD_H
 
@@ -99,26 +109,6 @@ static inline void tk__srgb8_unpremul_texel(const srgb8_encoder *e, const float 
   b[2] = tk__srgb8_encode(e, f[2] * inv), b[3] = tk__quantize8(a);
 }
 
-/* The end of the RGBA statistics kernels: texels x..n-1 one at a time (their
- * sums to set 0), and the flags the vector loop gathered (dd: bits that
- * differ from the first texel, mo: R ^ G and G ^ B bits, b: an alpha below
- * 1) added to the row's. */
-static inline void tk__stats_rgba_tail(const float *q, size_t x, size_t n, int has_a, const float first[4],
-                                       double s[4][4], uint32_t dd, uint32_t mo, uint32_t b, uint32_t *differ,
-                                       uint32_t *notmono, uint32_t *below) {
-  uint32_t f[4];
-  memcpy(f, first, sizeof f);
-  for (; x < n; x++) {
-    const float *p = q + x * 4;
-    uint32_t u[4];
-    memcpy(u, p, sizeof u);
-    for (int c = 0; c < 4; c++) s[0][c] += p[c], dd |= u[c] ^ f[c];
-    if (has_a) b |= (uint32_t)((int32_t)u[3] < 0x3f800000);
-    mo |= (u[0] ^ u[1]) | (u[1] ^ u[2]);
-  }
-  *differ |= dd, *notmono |= mo, *below |= b;
-}
-
 /* Hand-written AVX2 loops (simd_avx2.c), for conversions the compiler does
  * not vectorize (table lookups are gathers). Same results as the scalar
  * loops they replace; call only when tk__simd_avx2(). n: texels for the RGBA
@@ -129,10 +119,6 @@ TK_INTERNAL void tk__avx2_u8_lut(const uint8_t *in, float *out, size_t n, const 
 TK_INTERNAL void tk__avx2_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n,
                                               const srgb8_encoder *e);
 TK_INTERNAL void tk__avx2_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
-/* mip.c's statistics of a row of RGBA floats (its stats_add_4), as
- * tk__avx512_stats_rgba. */
-TK_INTERNAL void tk__avx2_stats_rgba(const float *q, size_t n, int has_a, const float first[4],
-                                     double s[4][4], uint32_t *differ, uint32_t *notmono, uint32_t *below);
 TK_INTERNAL void tk__avx2_f32_to_f16(const float *in, uint16_t *out, size_t n);
 TK_INTERNAL void tk__avx2_f16_to_f32(const uint16_t *in, float *out, size_t n);
 
@@ -150,8 +136,5 @@ TK_INTERNAL void tk__avx512_u8_lut(const uint8_t *in, float *out, size_t n, cons
 TK_INTERNAL void tk__avx512_srgb8_rgba_unpremul(const float *in, uint8_t *out, size_t n,
                                                 const srgb8_encoder *e);
 TK_INTERNAL void tk__avx512_srgb8(const float *in, uint8_t *out, size_t n, const srgb8_encoder *e);
-/* mip.c's statistics of a row of RGBA floats (its stats_add_4). */
-TK_INTERNAL void tk__avx512_stats_rgba(const float *q, size_t n, int has_a, const float first[4],
-                                       double s[4][4], uint32_t *differ, uint32_t *notmono, uint32_t *below);
 
 #endif
