@@ -665,6 +665,47 @@ TEST(bad_options_named) {
   tk_image_free(NULL, &img);
 }
 
+TEST(thin_images_filter_along_their_long_side) {
+  /* a 1 x n column and its n x 1 transpose (same filter, same wrap both
+   * ways) give the same values at every level: an axis of 1 is copied, the
+   * other filtered alone, whichever it is; 3 threads, n above the one-thread
+   * size */
+  const int32_t n = 65536; /* the largest side allowed, and the one-thread size */
+  tk_image col = make(1, n, 2, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  tk_image row = make(n, 1, 2, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  for (int32_t i = 0; i < n; i++) {
+    const float v = (float)((i * 2654435761u) >> 24) / 255, a = (float)(i % 5) / 4;
+    fpx(&col, 0, i)[0] = fpx(&row, i, 0)[0] = v;
+    fpx(&col, 0, i)[1] = fpx(&row, i, 0)[1] = a;
+  }
+  tk_ctx three;
+  tk_ctx_init(&three);
+  three.threads = 3;
+  for (int f = 0; f <= TK_MIP_MAX; f += 3) { /* box, lanczos3, max */
+    tk_mip_opts o;
+    tk_mip_opts_init(&o);
+    o.filter = (tk_mip_filter)f, o.wrap_s = o.wrap_t = TK_WRAP_MIRROR;
+    tk_mip_chain a, b;
+    CHECK_OK(tk_mip_build(&three, &col, &o, &a));
+    CHECK_OK(tk_mip_build(&three, &row, &o, &b));
+    CHECK_INT(a.num_levels, b.num_levels);
+    for (int k = 1; k < a.num_levels && k < b.num_levels; k++) {
+      const size_t bytes = (size_t)a.levels[k].height * 2 * sizeof(float);
+      CHECK_INT(a.levels[k].width, 1);
+      CHECK_INT(a.levels[k].height, b.levels[k].width);
+      if (memcmp(a.levels[k].data, b.levels[k].data, bytes)) {
+        fprintf(stderr, "  %s level %d: the column and the row differ\n", tk_mip_filter_name(o.filter), k);
+        CHECK(0);
+        break;
+      }
+    }
+    tk_mip_chain_free(NULL, &a);
+    tk_mip_chain_free(NULL, &b);
+  }
+  tk_image_free(NULL, &col);
+  tk_image_free(NULL, &row);
+}
+
 TEST(same_bytes_on_1_and_3_threads) {
   /* Images above the 65,536 texels below which a level is made on one
    * thread, and 3 threads asked for explicitly, so that every engine splits
