@@ -599,7 +599,7 @@ TEST(zero_options_are_the_defaults) {
   CHECK_INT(init.size, sizeof(tk_mip_opts));
   tk_ctx quiet;
   tk_ctx_init(&quiet);
-  quiet.log = NULL;
+  quiet.log = tk_log_discard;
   tk_mip_chain a, b, c;
   CHECK_OK(tk_mip_build(&quiet, &img, &zero, &a));
   CHECK_OK(tk_mip_build(&quiet, &img, &init, &b));
