@@ -24,5 +24,19 @@ bin=build/tools
     --contact-sheet "$out/mip/checker_levels.png"
 "$bin/texmip" -q data/cutout.png -o "$out/mip/cutout.tx" --contact-sheet "$out/mip/cutout_levels.png"
 
+# 3. normal maps from the height map (and a lit preview), and back to height
+mkdir -p "$out/bump"
+"$bin/texbump" --wrap repeat --strength 8 data/height.png -o "$out/bump/height_normal.png" \
+    --preview "$out/bump/height_normal_lit.png" | tee -a "$out/report.txt"
+"$bin/texbump" --to height --wrap repeat --strength 8 "$out/bump/height_normal.png" -o "$out/bump/height_back.exr" \
+    | tee -a "$out/report.txt"
+
+# 4. the sky panorama as an OpenEXR cube, a cross, six face files and a sphere map
+mkdir -p "$out/env"
+"$bin/envbake" data/sky.exr -o "$out/env/sky_cube.exr" | tee -a "$out/report.txt"
+"$bin/envbake" data/sky.exr --to hcross -o "$out/env/sky_cross.exr" | tee -a "$out/report.txt"
+"$bin/envbake" data/sky.exr --to faces -o "$out/env/sky_%s.exr" | tee -a "$out/report.txt"
+"$bin/envbake" "$out/env/sky_%s.exr" --to sphere -o "$out/env/sky_sphere.exr" | tee -a "$out/report.txt"
+
 echo
 echo "demo: wrote $(find "$out" -type f | wc -l) files to $out (report: $out/report.txt)"
