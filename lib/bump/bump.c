@@ -340,54 +340,81 @@ tk_status tk_normals_encode(const tk_ctx *ctx, const tk_image *n, tk_normal_enco
   return TK_OK;
 }
 
+/* Float maps are signed when a value is negative or x and y centre on 0
+ * (bump.h, tk_normals_decode); integer maps never are. */
+int tk__normals_signed(const tk_image *src) {
+  if (src->format != TK_FORMAT_F16 && src->format != TK_FORMAT_F32) return 0;
+  const int nc = src->channels, used = nc == 2 ? 2 : 3;
+  const size_t bpp = (size_t)nc * tk_format_size(src->format);
+  double sum = 0;
+  int64_t count = 0;
+  for (int32_t y = 0; y < src->height; y++) {
+    const uint8_t *row = tk_image_row(src, y);
+    for (int32_t x = 0; x < src->width; x++)
+      for (int c = 0; c < used; c++) {
+        const float v = value_at(src, row + (size_t)x * bpp, c);
+        if (v < 0) return 1;
+        if (c < 2) sum += v, count++;
+      }
+  }
+  return count && sum / (double)count < 0.25;
+}
+
+/* Unit normal from its stored values v[0..2] (z unused for XY maps). */
+static inline void unit_normal(float v[3], int xy) {
+  if (xy) {
+    const float z2 = 1.0f - v[0] * v[0] - v[1] * v[1];
+    v[2] = z2 > 0 ? sqrtf(z2) : 0.0f;
+  }
+  const float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (!(l > 1e-12f) || !isfinite(l)) {
+    v[0] = v[1] = 0, v[2] = 1;
+  } else {
+    for (int c = 0; c < 3; c++) v[c] /= l;
+  }
+}
+
+void tk__normals_row(const tk_image *src, int is_signed, int32_t y, float *xyz) {
+  const int nc = src->channels, xy = nc == 2;
+  const uint8_t *row = tk_image_row(src, y);
+  if (src->format == TK_FORMAT_U16 && nc >= 3) { /* the common 16-bit map */
+    for (int32_t x = 0; x < src->width; x++) {
+      uint16_t q[3];
+      memcpy(q, row + (size_t)x * nc * 2, sizeof q);
+      float v[3] = {q[0] * (2.0f / 65535) - 1, q[1] * (2.0f / 65535) - 1, q[2] * (2.0f / 65535) - 1};
+      unit_normal(v, 0);
+      memcpy(xyz + 3 * (size_t)x, v, sizeof v);
+    }
+    return;
+  }
+  const size_t bpp = (size_t)nc * tk_format_size(src->format);
+  for (int32_t x = 0; x < src->width; x++) {
+    float v[3] = {0, 0, 0};
+    for (int c = 0; c < (xy ? 2 : 3); c++) {
+      const float e = value_at(src, row + (size_t)x * bpp, c);
+      v[c] = is_signed ? e : 2.0f * e - 1.0f;
+    }
+    unit_normal(v, xy);
+    memcpy(xyz + 3 * (size_t)x, v, sizeof v);
+  }
+}
+
+tk_status tk__normals_check(const tk_ctx *ctx, const tk_image *src) {
+  if (!src || tk_image_validate(src) || src->channels < 2)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "normals: an image of 2 to 4 channels expected");
+  return TK_OK;
+}
+
 tk_status tk_normals_decode(const tk_ctx *ctx, const tk_image *src, tk_image *out) {
   if (!out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
-  if (!src || tk_image_validate(src) || src->channels < 2)
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "normals: an image of 2 to 4 channels expected");
-  const int nc = src->channels, xy = nc == 2;
-  const size_t bpp = (size_t)nc * tk_format_size(src->format);
-  /* float maps: signed when a value is negative or x and y centre on 0 */
-  int is_signed = 0;
-  if (src->format == TK_FORMAT_F16 || src->format == TK_FORMAT_F32) {
-    double sum = 0;
-    int64_t count = 0;
-    for (int32_t y = 0; y < src->height && !is_signed; y++) {
-      const uint8_t *row = tk_image_row(src, y);
-      for (int32_t x = 0; x < src->width; x++)
-        for (int c = 0; c < (xy ? 2 : 3); c++) {
-          const float v = value_at(src, row + (size_t)x * bpp, c);
-          if (v < 0) is_signed = 1;
-          if (c < 2) sum += v, count++;
-        }
-    }
-    if (!is_signed && count && sum / (double)count < 0.25) is_signed = 1;
-  }
-  tk_status s = tk__image_alloc(ctx, out, src->width, src->height, 3, TK_FORMAT_F32, 0);
+  tk_status s = tk__normals_check(ctx, src);
   if (s) return s;
+  const int is_signed = tk__normals_signed(src);
+  if ((s = tk__image_alloc(ctx, out, src->width, src->height, 3, TK_FORMAT_F32, 0))) return s;
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
-  for (int32_t y = 0; y < src->height; y++) {
-    const uint8_t *row = tk_image_row(src, y);
-    float *dst = tk_image_row(out, y);
-    for (int32_t x = 0; x < src->width; x++) {
-      float v[3];
-      for (int c = 0; c < (xy ? 2 : 3); c++) {
-        const float e = value_at(src, row + (size_t)x * bpp, c);
-        v[c] = is_signed ? e : 2.0f * e - 1.0f;
-      }
-      if (xy) {
-        const float z2 = 1.0f - v[0] * v[0] - v[1] * v[1];
-        v[2] = z2 > 0 ? sqrtf(z2) : 0.0f;
-      }
-      const float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-      if (!(l > 1e-12f) || !isfinite(l)) {
-        v[0] = v[1] = 0, v[2] = 1;
-      } else {
-        for (int c = 0; c < 3; c++) v[c] /= l;
-      }
-      memcpy(dst + 3 * x, v, sizeof v);
-    }
-  }
+#pragma omp parallel for schedule(static) num_threads(tk__bump_threads(ctx, src))
+  for (int32_t y = 0; y < src->height; y++) tk__normals_row(src, is_signed, y, tk_image_row(out, y));
   return TK_OK;
 }

@@ -15,7 +15,10 @@
 #endif
 
 /* The 2-D transform of data (rows of w complex values, h rows) in place:
- * every row, then every column, through a scratch line per thread. */
+ * every row, then the columns eight at a time (one cache line of each row
+ * holds eight values: a column alone would touch a line a value), through
+ * scratch lines of each thread's own. */
+#define COLS 8
 static tk_status fft2(const tk_ctx *ctx, kiss_fft_cpx *data, int32_t w, int32_t h, int inverse, int threads) {
   kiss_fft_cfg cw = kiss_fft_alloc(w, inverse, NULL, NULL), ch = kiss_fft_alloc(h, inverse, NULL, NULL);
   tk_status st = cw && ch ? TK_OK : tk__fail(ctx, TK_ERR_NO_MEMORY, "integrate: FFT plans of %d and %d", (int)w, (int)h);
@@ -24,20 +27,32 @@ static tk_status fft2(const tk_ctx *ctx, kiss_fft_cpx *data, int32_t w, int32_t 
   if (!st) {
 #pragma omp parallel num_threads(threads) reduction(| : failed)
     {
-      kiss_fft_cpx *a = tk_alloc(ctx, 2 * (size_t)longest * sizeof *a), *b = a ? a + longest : NULL;
+      /* COLS columns of h values, and one line for the transform's output */
+      kiss_fft_cpx *a = tk_alloc(ctx, ((size_t)COLS * h + (size_t)longest) * sizeof *a);
+      kiss_fft_cpx *b = a ? a + (size_t)COLS * h : NULL;
       if (!a) failed = 1;
 #pragma omp for schedule(static)
       for (int32_t y = 0; y < h; y++) {
         if (!a) continue;
-        kiss_fft(cw, data + (size_t)y * w, a);
-        memcpy(data + (size_t)y * w, a, (size_t)w * sizeof *a);
+        kiss_fft(cw, data + (size_t)y * w, b);
+        memcpy(data + (size_t)y * w, b, (size_t)w * sizeof *b);
       }
 #pragma omp for schedule(static)
-      for (int32_t x = 0; x < w; x++) {
+      for (int32_t x0 = 0; x0 < w; x0 += COLS) {
         if (!a) continue;
-        for (int32_t y = 0; y < h; y++) a[y] = data[(size_t)y * w + x];
-        kiss_fft(ch, a, b);
-        for (int32_t y = 0; y < h; y++) data[(size_t)y * w + x] = b[y];
+        const int32_t nc = w - x0 < COLS ? w - x0 : COLS;
+        for (int32_t y = 0; y < h; y++) {
+          const kiss_fft_cpx *row = data + (size_t)y * w + x0;
+          for (int32_t c = 0; c < nc; c++) a[(size_t)c * h + y] = row[c];
+        }
+        for (int32_t c = 0; c < nc; c++) {
+          kiss_fft(ch, a + (size_t)c * h, b);
+          memcpy(a + (size_t)c * h, b, (size_t)h * sizeof *b);
+        }
+        for (int32_t y = 0; y < h; y++) {
+          kiss_fft_cpx *row = data + (size_t)y * w + x0;
+          for (int32_t c = 0; c < nc; c++) row[c] = a[(size_t)c * h + y];
+        }
       }
       tk_free(ctx, a);
     }
@@ -49,13 +64,29 @@ static tk_status fft2(const tk_ctx *ctx, kiss_fft_cpx *data, int32_t w, int32_t 
 }
 
 /* The derivative filters as transfer functions D = i a(wx, wy) of the
- * derivative along x (swap the arguments for y). */
-static double transfer(tk_bump_filter f, double along, double across) {
+ * derivative along x (swap the arguments for y), from each axis's
+ * sin w, sin 2w and cos w (tables: no trigonometry per frequency). */
+typedef struct axis_trig {
+  double *s1, *s2, *c1;
+} axis_trig;
+
+static int trig_make(const tk_ctx *ctx, int32_t n, axis_trig *t) {
+  t->s1 = tk_alloc(ctx, 3 * (size_t)n * sizeof(double));
+  if (!t->s1) return 1;
+  t->s2 = t->s1 + n, t->c1 = t->s2 + n;
+  for (int32_t k = 0; k < n; k++) {
+    const double w = 2.0 * M_PI * (k <= n / 2 ? k : k - n) / n;
+    t->s1[k] = sin(w), t->s2[k] = sin(2 * w), t->c1[k] = cos(w);
+  }
+  return 0;
+}
+
+static double transfer(tk_bump_filter f, const axis_trig *along, int32_t ka, const axis_trig *across, int32_t kc) {
   switch (f) {
-  case TK_BUMP_CENTRAL: return sin(along);
-  case TK_BUMP_SOBEL: return sin(along) * (1.0 + cos(across)) * 0.5;
-  case TK_BUMP_SCHARR: return sin(along) * (10.0 + 6.0 * cos(across)) / 16.0;
-  default: return (8.0 * sin(along) - sin(2.0 * along)) / 6.0;
+  case TK_BUMP_CENTRAL: return along->s1[ka];
+  case TK_BUMP_SOBEL: return along->s1[ka] * (1.0 + across->c1[kc]) * 0.5;
+  case TK_BUMP_SCHARR: return along->s1[ka] * (10.0 + 6.0 * across->c1[kc]) / 16.0;
+  default: return (8.0 * along->s1[ka] - along->s2[ka]) / 6.0;
   }
 }
 
@@ -65,36 +96,48 @@ tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk
   tk_bump_opts o;
   tk_status s = tk__bump_opts(ctx, "integrate", opts_in, &o);
   if (s) return s;
-  tk_image n;
-  if ((s = tk_normals_decode(ctx, normals, &n))) return s;
-  const int32_t w = n.width, h = n.height;
+  if ((s = tk__normals_check(ctx, normals))) return s;
+  const int32_t w = normals->width, h = normals->height;
   const int periodic = o.wrap_s == TK_WRAP_REPEAT && o.wrap_t == TK_WRAP_REPEAT;
   const int32_t ew = periodic ? w : 2 * w, eh = periodic ? h : 2 * h; /* mirrored: Neumann */
   int overflow = 0;
   const uint64_t bytes = tk__mul_u64((uint64_t)ew * (uint64_t)eh, sizeof(kiss_fft_cpx), &overflow);
   kiss_fft_cpx *d = overflow ? NULL : tk_alloc(ctx, (size_t)bytes);
-  if (!d) {
-    tk_image_free(ctx, &n);
+  if (!d)
     return overflow ? tk__fail(ctx, TK_ERR_TOO_LARGE, "integrate: %dx%d is too large", (int)w, (int)h)
                     : TK_ERR_NO_MEMORY;
-  }
-  const int threads = tk__bump_threads(ctx, &n);
-  /* slopes per texel, x along the rows and y down them: c = gx + i gy */
+  const int threads = tk__bump_threads(ctx, normals), is_signed = tk__normals_signed(normals);
+  /* slopes per texel, x along the rows and y down them: c = gx + i gy; the
+   * mirrored copies (x >= w, y >= h) negate the slope across their mirror */
   const double k = tk__bump_scale(&o, w), ysign = o.flip_y ? 1.0 : -1.0;
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int32_t y = 0; y < eh; y++) {
-    const int32_t sy = y < h ? y : 2 * h - 1 - y;
-    const float *row = tk_image_row(&n, sy);
-    for (int32_t x = 0; x < ew; x++) {
-      const int32_t sx = x < w ? x : 2 * w - 1 - x;
-      const float *p = row + 3 * (size_t)sx;
-      const double nz = p[2] > 0.01f ? p[2] : 0.01; /* at most slope 100 */
-      const double gx = -p[0] / nz / k, gy = ysign * (-p[1] / nz) / k;
-      d[(size_t)y * ew + x].r = (float)(x < w ? gx : -gx);
-      d[(size_t)y * ew + x].i = (float)(y < h ? gy : -gy);
+  int failed = 0;
+#pragma omp parallel num_threads(threads) reduction(| : failed)
+  {
+    float *xyz = tk_alloc(ctx, 3 * (size_t)w * sizeof(float));
+    if (!xyz) failed = 1;
+#pragma omp for schedule(static)
+    for (int32_t y = 0; y < h; y++) {
+      if (!xyz) continue;
+      tk__normals_row(normals, is_signed, y, xyz);
+      kiss_fft_cpx *row = d + (size_t)y * ew, *mrow = periodic ? NULL : d + (size_t)(2 * h - 1 - y) * ew;
+      for (int32_t x = 0; x < w; x++) {
+        const float *p = xyz + 3 * (size_t)x;
+        const double nz = p[2] > 0.01f ? p[2] : 0.01; /* at most slope 100 */
+        const float gx = (float)(-p[0] / nz / k), gy = (float)(ysign * (-p[1] / nz) / k);
+        row[x].r = gx, row[x].i = gy;
+        if (!periodic) {
+          row[2 * w - 1 - x].r = -gx, row[2 * w - 1 - x].i = gy;
+          mrow[x].r = gx, mrow[x].i = -gy;
+          mrow[2 * w - 1 - x].r = -gx, mrow[2 * w - 1 - x].i = -gy;
+        }
+      }
     }
+    tk_free(ctx, xyz);
   }
-  tk_image_free(ctx, &n);
+  if (failed) {
+    tk_free(ctx, d);
+    return TK_ERR_NO_MEMORY;
+  }
   if ((s = fft2(ctx, d, ew, eh, 0, threads))) {
     tk_free(ctx, d);
     return s;
@@ -102,6 +145,12 @@ tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk
   /* each frequency with its mirror -k: the spectra of gx and gy apart, then
    * H = conj(Dx) Gx + conj(Dy) Gy over |Dx|^2 + |Dy|^2 */
   const tk_bump_filter f = o.filter;
+  axis_trig tx, ty;
+  if (trig_make(ctx, ew, &tx) || trig_make(ctx, eh, &ty)) {
+    tk_free(ctx, tx.s1);
+    tk_free(ctx, d);
+    return TK_ERR_NO_MEMORY;
+  }
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int32_t ky = 0; ky < eh; ky++) {
     const int32_t my = (eh - ky) % eh;
@@ -113,9 +162,7 @@ tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk
       /* Gx(k) = (C(k) + conj C(-k)) / 2, Gy(k) = (C(k) - conj C(-k)) / 2i */
       const double gxr = 0.5 * (cr + mr), gxi = 0.5 * (ci - mi);
       const double gyr = 0.5 * (ci + mi), gyi = -0.5 * (cr - mr);
-      const double wx = 2.0 * M_PI * (kx <= ew / 2 ? kx : kx - ew) / ew;
-      const double wy = 2.0 * M_PI * (ky <= eh / 2 ? ky : ky - eh) / eh;
-      const double ax = transfer(f, wx, wy), ay = transfer(f, wy, wx), den = ax * ax + ay * ay;
+      const double ax = transfer(f, &tx, kx, &ty, ky), ay = transfer(f, &ty, ky, &tx, kx), den = ax * ax + ay * ay;
       /* H = -i (ax Gx + ay Gy) / den */
       double hr = 0, hi = 0;
       if (den > 1e-12) {
@@ -126,6 +173,8 @@ tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk
       d[m].r = (float)hr, d[m].i = (float)-hi; /* H(-k) = conj H(k): a real height */
     }
   }
+  tk_free(ctx, tx.s1);
+  tk_free(ctx, ty.s1);
   if ((s = fft2(ctx, d, ew, eh, 1, threads)) || (s = tk__image_alloc(ctx, out, w, h, 1, TK_FORMAT_F32, 0))) {
     tk_free(ctx, d);
     return s;
