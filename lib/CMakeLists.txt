@@ -28,6 +28,9 @@ add_library(texkit_core_obj OBJECT
   env/layout.c env/convert.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core)
+# sqrtf and friends vectorize only without errno (no value changes: the
+# stages' loops are written to be vectorized, as the mip engine's)
+set_source_files_properties(bump/bump.c bump/integrate.c env/layout.c env/convert.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 # KissFFT (BSD-3) for the bump stage's integration: C, like the core
 pkg_check_modules(KISSFFT REQUIRED IMPORTED_TARGET GLOBAL kissfft-float)
 target_link_libraries(texkit_core_obj PRIVATE PkgConfig::KISSFFT)

@@ -168,6 +168,34 @@ static inline void store(tk_format f, void *p, size_t i, float v) {
   }
 }
 
+/* n float values, each finite and within [-1, 2] (encoded normals), into
+ * storage f as store() does each: rounded, then clamped as integers (a
+ * float comparison would keep the compiler from vectorizing the loop). */
+static void store_row(tk_format f, void *dst, const float *v, size_t n) {
+  switch (f) {
+  case TK_FORMAT_U8: {
+    uint8_t *q = dst;
+    for (size_t i = 0; i < n; i++) {
+      const int32_t k = (int32_t)(v[i] * 255.0f + 0.5f);
+      q[i] = (uint8_t)(k < 0 ? 0 : k > 255 ? 255 : k);
+    }
+    break;
+  }
+  case TK_FORMAT_U16: {
+    uint16_t *q = dst;
+    for (size_t i = 0; i < n; i++) {
+      const int32_t k = (int32_t)(v[i] * 65535.0f + 0.5f);
+      q[i] = (uint16_t)(k < 0 ? 0 : k > 65535 ? 65535 : k);
+    }
+    break;
+  }
+  case TK_FORMAT_F16:
+    for (size_t i = 0; i < n; i++) ((uint16_t *)dst)[i] = tk_float_to_half(v[i]);
+    break;
+  default: memcpy(dst, v, n * sizeof *v); break;
+  }
+}
+
 /* What derive() makes of each texel. */
 enum { MAKE_NORMALS, MAKE_SLOPES };
 
@@ -178,6 +206,7 @@ typedef struct window {
   float *rows[5];
   int64_t tag[5]; /* the row index (before wrapping) each slot holds */
   float *gx, *gy; /* the row's derivatives */
+  float *e;       /* the row's output values in float (3 a texel at most) */
 } window;
 
 #define PAD 2
@@ -203,7 +232,7 @@ static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o,
   const float *r0 = window_row(wd, src, o, ch, (int64_t)y - 2), *r1 = window_row(wd, src, o, ch, (int64_t)y - 1);
   const float *r2 = window_row(wd, src, o, ch, y), *r3 = window_row(wd, src, o, ch, (int64_t)y + 1);
   const float *r4 = window_row(wd, src, o, ch, (int64_t)y + 2);
-  float *gx = wd->gx, *gy = wd->gy;
+  float *__restrict gx = wd->gx, *__restrict gy = wd->gy;
   const int32_t w = src->width;
   int64_t nbad = 0;
   for (int32_t x = 0; x < w; x++) nbad += !isfinite(r2[x]);
@@ -259,37 +288,34 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
   {
     window wd;
     const size_t row = (size_t)w + 2 * PAD;
-    float *mem = tk_alloc(ctx, (5 * row + 2 * (size_t)w) * sizeof(float));
+    float *mem = tk_alloc(ctx, (5 * row + 5 * (size_t)w) * sizeof(float));
     if (!mem) failed = 1;
     for (int i = 0; i < 5; i++) wd.rows[i] = mem ? mem + i * row : NULL, wd.tag[i] = INT64_MIN;
     wd.gx = mem ? mem + 5 * row : NULL;
     wd.gy = mem ? wd.gx + w : NULL;
+    wd.e = mem ? wd.gy + w : NULL;
 #pragma omp for schedule(static)
     for (int32_t y = 0; y < h; y++) {
       if (!mem) continue;
       row_gradient(&wd, src, &o, ch, y, &bad);
-      void *dst = tk_image_row(out, y);
-      /* one loop per storage, so that store() folds to its case */
-#define TK_BUMP_ROW(F)                                                                                   \
-  for (int32_t x = 0; x < w; x++) {                                                                      \
-    const float du = k * wd.gx[x], dv = kv * wd.gy[x];                                                   \
-    if (make == MAKE_SLOPES) {                                                                           \
-      store(F, dst, 2 * (size_t)x, du);                                                                  \
-      store(F, dst, 2 * (size_t)x + 1, dv);                                                              \
-      continue;                                                                                          \
-    }                                                                                                    \
-    const float inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);                                            \
-    store(F, dst, (size_t)x * nc, -du * inv * a + b);                                                    \
-    store(F, dst, (size_t)x * nc + 1, -dv * inv * a + b);                                                \
-    if (nc == 3) store(F, dst, (size_t)x * nc + 2, inv * a + b);                                         \
-  }
-      switch (format) {
-      case TK_FORMAT_U8: TK_BUMP_ROW(TK_FORMAT_U8) break;
-      case TK_FORMAT_U16: TK_BUMP_ROW(TK_FORMAT_U16) break;
-      case TK_FORMAT_F16: TK_BUMP_ROW(TK_FORMAT_F16) break;
-      default: TK_BUMP_ROW(TK_FORMAT_F32) break;
+      /* the row's values in float, then stored: two plain loops the
+       * compiler vectorizes */
+      float *__restrict e = wd.e;
+      const float *__restrict gx = wd.gx, *__restrict gy = wd.gy;
+      if (make == MAKE_SLOPES) {
+        for (int32_t x = 0; x < w; x++) e[2 * x] = k * gx[x], e[2 * x + 1] = kv * gy[x];
+      } else if (nc == 3) {
+        for (int32_t x = 0; x < w; x++) {
+          const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
+          e[3 * x] = -du * inv * a + b, e[3 * x + 1] = -dv * inv * a + b, e[3 * x + 2] = inv * a + b;
+        }
+      } else {
+        for (int32_t x = 0; x < w; x++) {
+          const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
+          e[2 * x] = -du * inv * a + b, e[2 * x + 1] = -dv * inv * a + b;
+        }
       }
-#undef TK_BUMP_ROW
+      store_row(format, tk_image_row(out, y), e, (size_t)w * nc);
     }
     tk_free(ctx, mem);
   }
