@@ -86,6 +86,12 @@ if(TARGET envbake AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENEXR)
   set_tests_properties(cli.envbake PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+if(TARGET texuv)
+  add_test(NAME cli.texuv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texuv.sh
+           $<TARGET_FILE:texuv> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.texuv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 
@@ -99,6 +105,7 @@ tk_unit_test(test_mip texkit_core_static)
 tk_unit_test(test_texture texkit_io_static)
 tk_unit_test(test_bump texkit_core_static)
 tk_unit_test(test_env texkit_io_static)
+tk_unit_test(test_uv texkit_core_static)
 tk_unit_test(test_mipio texkit_io_static)
 
 # the environment layouts agree with OpenEXR's envmap functions (its C++ API)

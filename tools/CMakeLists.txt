@@ -6,7 +6,7 @@ if(OpenMP_C_FOUND)
   target_link_libraries(texkit_cli PUBLIC OpenMP::OpenMP_C) # cli_passive_threads; several files at a time
 endif()
 
-foreach(tool texconv texmip texbump envbake)
+foreach(tool texconv texmip texbump envbake texuv)
   add_executable(${tool} ${tool}.c)
   target_link_libraries(${tool} PRIVATE texkit_cli m)
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

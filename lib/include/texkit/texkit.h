@@ -7,6 +7,7 @@
  *   mip.h    mip chains: filters, linear light, alpha, normal maps
  *   bump.h   height maps to normal and slope maps, normals back to height
  *   env.h    environment maps: lat-long, cube, cross, sphere, octahedral
+ *   uv.h     u-v coordinates from positions: texgen planes, box, cylinder, sphere
  *   io.h     image and mesh files, colour spaces (texkit::io)
  *
  * The conventions (texture space, mip sizes, colour, cube-face order) are
@@ -20,5 +21,6 @@
 #include "mip.h"
 #include "bump.h"
 #include "env.h"
+#include "uv.h"
 #include "io.h"
 #endif

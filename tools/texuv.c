@@ -1,0 +1,170 @@
+/* texuv: u-v coordinates for meshes (lib/uv): OpenGL's texgen planes and
+ * the box, cylinder and sphere projections. Atlases (charts cut, flattened
+ * and packed) are issue 20's next step and not built yet. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: texuv [options] --project P MESH... (-o OUTPUT.obj | --out-dir DIR)\n"
+    "Gives every corner of a mesh (OBJ, OFF, PLY, STL) u-v coordinates computed from\n"
+    "its positions and writes an OBJ (materials and normals kept).\n"
+    "\n"
+    "  -o, --output FILE      the output OBJ, for one input\n"
+    "      --out-dir DIR      write DIR/NAME_uv.obj for every input\n"
+    "      --project P        object-linear (planar), eye-linear, box, cylinder, sphere\n"
+    "                         (atlases, the issue's default, are not built yet)\n"
+    "      --s-plane A B C D  u = A x + B y + C z + D (object- and eye-linear; GL's\n"
+    "      --t-plane A B C D  texgen planes; defaults: u = x, v = y)\n"
+    "      --view EX EY EZ TX TY TZ   eye-linear: eye space of a camera at E looking at\n"
+    "                         T with +Y up (default: eye space is object space)\n"
+    "      --axis A           cylinder and sphere axis: x, y (default), z\n"
+    "      --scale SU SV      u = u * SU + OU, v = v * SV + OV (default 1 1)\n"
+    "      --offset OU OV\n"
+    "      --json             one JSON object a line per input\n";
+
+typedef struct opts {
+  const char *output, *out_dir;
+  int projected;
+  tk_uv_project_opts uv;
+  int json;
+} opts;
+
+/* Reads n numbers for option `opt`: its argument and the n - 1 after it. */
+static void numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n) {
+  for (int i = 0; i < n; i++) {
+    const char *a = i == 0 ? optarg : optind < argc ? argv[optind++] : NULL;
+    char *end;
+    out[i] = a ? strtod(a, &end) : 0;
+    if (!a || *end || end == a || !isfinite(out[i])) cli_usage_error(c, "%s wants %d numbers", opt, n);
+  }
+}
+
+/* GL's gluLookAt: eye space of a camera at e looking at t, +Y up. */
+static void look_at(const double e[3], const double t[3], double m[16]) {
+  double f[3] = {t[0] - e[0], t[1] - e[1], t[2] - e[2]}, up[3] = {0, 1, 0}, s[3], u[3];
+  const double lf = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  for (int k = 0; k < 3; k++) f[k] /= lf;
+  s[0] = f[1] * up[2] - f[2] * up[1], s[1] = f[2] * up[0] - f[0] * up[2], s[2] = f[0] * up[1] - f[1] * up[0];
+  const double ls = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  for (int k = 0; k < 3; k++) s[k] /= ls;
+  u[0] = s[1] * f[2] - s[2] * f[1], u[1] = s[2] * f[0] - s[0] * f[2], u[2] = s[0] * f[1] - s[1] * f[0];
+  const double rows[3][3] = {{s[0], s[1], s[2]}, {u[0], u[1], u[2]}, {-f[0], -f[1], -f[2]}};
+  memset(m, 0, 16 * sizeof *m);
+  for (int r = 0; r < 3; r++) {
+    for (int k = 0; k < 3; k++) m[4 * r + k] = rows[r][k];
+    m[4 * r + 3] = -(rows[r][0] * e[0] + rows[r][1] * e[1] + rows[r][2] * e[2]);
+  }
+  m[15] = 1;
+}
+
+static void json_str(const char *s) {
+  putchar('"');
+  for (; *s; s++) {
+    const unsigned char ch = (unsigned char)*s;
+    if (ch == '"' || ch == '\\') printf("\\%c", ch);
+    else if (ch < 0x20) printf("\\u%04x", ch);
+    else putchar(ch);
+  }
+  putchar('"');
+}
+
+static int run(cli *c, const opts *o, const char *in, const char *out) {
+  const double t0 = cli_now();
+  tk_mesh m;
+  if (tk_mesh_read(&c->ctx, in, NULL, &m)) return 1;
+  int rc = tk_uv_project(&c->ctx, &m, &o->uv) != TK_OK;
+  if (rc) cli_error(c, in, "no u-v coordinates made");
+  if (!rc && tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
+  if (!rc && !c->quiet) {
+    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (int32_t k = 0; k < m.num_corners; k++)
+      for (int j = 0; j < 2; j++) lo[j] = fminf(lo[j], m.corner_uv[2 * k + j]), hi[j] = fmaxf(hi[j], m.corner_uv[2 * k + j]);
+    if (o->json) {
+      printf("{\"input\":");
+      json_str(in);
+      printf(",\"output\":");
+      json_str(out);
+      printf(",\"projection\":\"%s\",\"faces\":%d,\"u\":[%g,%g],\"v\":[%g,%g],\"seconds\":%.3f}\n",
+             tk_uv_projection_name(o->uv.projection), m.num_faces, lo[0], hi[0], lo[1], hi[1], cli_now() - t0);
+    } else {
+      printf("%s: %d faces, %s projection, u %g..%g, v %g..%g -> %s\n", in, m.num_faces,
+             tk_uv_projection_name(o->uv.projection), lo[0], hi[0], lo[1], hi[1], out);
+    }
+  }
+  tk_mesh_free(&c->ctx, &m);
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  cli c;
+  cli_passive_threads(argv);
+  cli_init(&c, "texuv", usage);
+  opts o = {0};
+  tk_uv_project_opts_init(&o.uv);
+  enum { O_OUT_DIR = 256, O_PROJECT, O_S, O_T, O_VIEW, O_AXIS, O_SCALE, O_OFFSET, O_JSON };
+  static const struct option longopts[] = {
+      CLI_LONG_OPTS,
+      {"output", required_argument, 0, 'o'},   {"out-dir", required_argument, 0, O_OUT_DIR},
+      {"project", required_argument, 0, O_PROJECT}, {"s-plane", required_argument, 0, O_S},
+      {"t-plane", required_argument, 0, O_T}, {"view", required_argument, 0, O_VIEW},
+      {"axis", required_argument, 0, O_AXIS}, {"scale", required_argument, 0, O_SCALE},
+      {"offset", required_argument, 0, O_OFFSET}, {"json", no_argument, 0, O_JSON},
+      {0, 0, 0, 0}};
+  int opt;
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
+    if (cli_common(&c, opt, optarg)) continue;
+    switch (opt) {
+    case 'o': o.output = optarg; break;
+    case O_OUT_DIR: o.out_dir = optarg; break;
+    case O_PROJECT:
+      if (tk_uv_projection_parse(optarg, &o.uv.projection))
+        cli_usage_error(&c, "--project wants object-linear, eye-linear, box, cylinder or sphere, not '%s'", optarg);
+      o.projected = 1;
+      break;
+    case O_S: numbers(&c, "--s-plane", argc, argv, o.uv.s_plane, 4); break;
+    case O_T: numbers(&c, "--t-plane", argc, argv, o.uv.t_plane, 4); break;
+    case O_VIEW: {
+      double v[6];
+      numbers(&c, "--view", argc, argv, v, 6);
+      if (v[0] == v[3] && v[1] == v[4] && v[2] == v[5]) cli_usage_error(&c, "--view: the eye is its own target");
+      look_at(v, v + 3, o.uv.eye_from_object);
+      break;
+    }
+    case O_AXIS:
+      if (!strcmp(optarg, "x")) o.uv.axis = TK_UV_AXIS_X;
+      else if (!strcmp(optarg, "y")) o.uv.axis = TK_UV_AXIS_Y;
+      else if (!strcmp(optarg, "z")) o.uv.axis = TK_UV_AXIS_Z;
+      else cli_usage_error(&c, "--axis wants x, y or z, not '%s'", optarg);
+      break;
+    case O_SCALE: numbers(&c, "--scale", argc, argv, o.uv.scale, 2); break;
+    case O_OFFSET: numbers(&c, "--offset", argc, argv, o.uv.offset, 2); break;
+    case O_JSON: o.json = 1; break;
+    }
+  }
+  cli_ready(&c);
+  const int n = argc - optind;
+  if (n < 1) cli_usage_error(&c, "no input");
+  if (!o.projected)
+    cli_usage_error(&c, "give --project: atlases (charts cut, flattened and packed: the default to come) are not "
+                        "built yet");
+  if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.obj or --out-dir DIR");
+  if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
+  int failed = 0;
+  for (int i = 0; i < n; i++) {
+    const char *in = argv[optind + i];
+    char *out = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, "_uv.obj");
+    if (!out) return CLI_EXIT_FAIL;
+    cli_task(&c, in, i + 1, n);
+    failed += run(&c, &o, in, out);
+    cli_done(&c);
+    free(out);
+  }
+  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
+  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+}
