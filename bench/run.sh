@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks, side by side with the peers Debian ships, in one run.
-# usage: bench/run.sh [io|mip|bump|env]   (default: everything)
+# usage: bench/run.sh [io|mip|bump|env|uv]   (default: everything)
 # Inputs are generated from ../shared/data/photo into build/bench-data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -140,4 +140,18 @@ if [ "$what" = all ] || [ "$what" = env ]; then
   t_cm=$(wall cmgen -q --format=exr --size=1024 --extract=/tmp/b_env/cm "$data/pano4k.exr")
   printf "envbake %.2f s   cmgen --extract %.2f s (x%.2f)\n" "$t_tk" "$t_cm" "$(echo "$t_cm / $t_tk" | bc -l)"
   rm -rf /tmp/b_env
+fi
+
+if [ "$what" = all ] || [ "$what" = uv ]; then
+  echo
+  echo "== u-v projections, every mesh of ../shared/data/mesh (read, project, write the OBJ; best of 3, s)"
+  echo "   (atlases, and xatlas beside them, come with issue 20's atlas)"
+  printf "%-14s %8s %9s %9s\n" mesh faces box sphere
+  for m in "$shared"/mesh/*.off; do
+    faces=$(awk 'NR == 2 || (NR == 1 && NF > 1) {print $2; exit}' "$m")
+    t_box=$(wall build/tools/texuv -q --project box "$m" -o /tmp/b_uv.obj)
+    t_sph=$(wall build/tools/texuv -q --project sphere "$m" -o /tmp/b_uv.obj)
+    printf "%-14s %8s %9.3f %9.3f\n" "$(basename "$m" .off)" "$faces" "$t_box" "$t_sph"
+  done
+  rm -f /tmp/b_uv.obj
 fi
