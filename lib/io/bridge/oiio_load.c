@@ -21,15 +21,24 @@ static char why[1024];
 static pthread_once_t once = PTHREAD_ONCE_INIT;
 
 /* The module beside this library (its folder, from where libtexkit_io was
- * loaded), else wherever the loader's search path finds it. */
+ * loaded), or in ../lib from there (texkit_io linked statically into a
+ * program in bin/, or a test in the build tree's tests/), else wherever the
+ * loader's search path finds it (under AddressSanitizer, whose dlopen is
+ * called from its own library, that path no longer holds the program's
+ * RUNPATH: hence the two tries before). */
 static void load(void) {
-  char path[4096] = TK_OIIO_MODULE_NAME;
+  char path[4096] = TK_OIIO_MODULE_NAME, up[4096] = TK_OIIO_MODULE_NAME;
   Dl_info self;
   if (dladdr((void *)&tk_io_has_images, &self) && self.dli_fname) {
     const char *slash = strrchr(self.dli_fname, '/');
-    if (slash) snprintf(path, sizeof path, "%.*s/%s", (int)(slash - self.dli_fname), self.dli_fname, TK_OIIO_MODULE_NAME);
+    if (slash) {
+      const int n = (int)(slash - self.dli_fname);
+      snprintf(path, sizeof path, "%.*s/%s", n, self.dli_fname, TK_OIIO_MODULE_NAME);
+      snprintf(up, sizeof up, "%.*s/../lib/%s", n, self.dli_fname, TK_OIIO_MODULE_NAME);
+    }
   }
   void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+  if (!h) h = dlopen(up, RTLD_NOW | RTLD_LOCAL);
   if (!h) h = dlopen(TK_OIIO_MODULE_NAME, RTLD_NOW | RTLD_LOCAL);
   if (!h) {
     snprintf(why, sizeof why, "the OpenImageIO bridge %s cannot be loaded: %s", TK_OIIO_MODULE_NAME, dlerror());
