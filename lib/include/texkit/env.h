@@ -116,6 +116,84 @@ TK_API tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_lay
 /* Frees the images of an environment tk_env_convert made; accepts NULL. */
 TK_API void tk_env_free(const tk_ctx *ctx, tk_env *env);
 
+/* ---- prefiltering: spherical harmonics, irradiance, glossy mip levels ----
+ *
+ * SOLID ANGLES
+ *   Sums over an environment weight each texel by its exact solid angle
+ *   (tk_env_texel_solid_angle): a lat-long row spans 2 pi / w in longitude
+ *   between its two latitudes, sin(lat0) - sin(lat1) in height (the
+ *   cos(latitude) weight, integrated); a cube texel the exact area of its
+ *   square on the unit cube seen from the centre (about
+ *   4 / (n^2 (1 + a^2 + b^2)^(3/2))); a sphere-map texel 16 / n^2 when its
+ *   centre is inside the disk, else 0 (GL's sphere map has a constant 4 sr
+ *   per unit area of the disk; its rim, all of it near -Z, is the layout's
+ *   weak spot); an octahedral texel the spherical area of its corners, 4 x 4
+ *   pieces. The weights are then scaled to sum to 4 pi exactly, and each
+ *   texel's value multiplies the basis averaged over the texel (2 x 2 Gauss
+ *   points), so that a constant has no band 1 or 2 to 1e-6.
+ *
+ * SPHERICAL HARMONICS
+ *   tk_env_sh holds the 9 real, orthonormal spherical harmonics of bands 0-2
+ *   (the integral over the sphere of Y_i Y_j is 1 when i == j, else 0) per
+ *   colour channel (R, G, B; grey images are replicated, a fourth channel is
+ *   ignored), in world space (x, y, z as DIRECTIONS above, +Y up), in the
+ *   order of Sloan's "Stupid SH tricks":
+ *     c[0] Y00  = 0.282095                    (1 / (2 sqrt(pi)))
+ *     c[1] Y1-1 = 0.488603 y   c[2] Y10 = 0.488603 z   c[3] Y11 = 0.488603 x
+ *     c[4] Y2-2 = 1.092548 x y   c[5] Y2-1 = 1.092548 y z
+ *     c[6] Y20  = 0.315392 (3 z^2 - 1)
+ *     c[7] Y21  = 1.092548 x z   c[8] Y22  = 0.546274 (x^2 - y^2)
+ *   c[i] = the integral of L(d) Y_i(d) over the sphere, so a constant
+ *   radiance L gives c[0] = 2 sqrt(pi) L. The irradiance of a direction n
+ *   (cosine-weighted over its hemisphere) is Ramamoorthi and Hanrahan's
+ *   E(n) = sum_i A_l(i) c[i] Y_i(n), A0 = pi, A1 = 2 pi / 3, A2 = pi / 4.
+ */
+typedef struct tk_env_sh {
+  double c[9][3]; /* c[i][channel] */
+} tk_env_sh;
+
+/* The solid angle (steradians, unscaled) of texel (i, j) (column, row from
+ * the top) of face `face` of a layout whose face size (cube layouts),
+ * height (lat-long) or side (sphere, octahedral) is n. */
+TK_API double tk_env_texel_solid_angle(tk_env_layout l, int face, int32_t n, int32_t i, int32_t j);
+
+/* The 9 coefficients of an environment (any layout, any format; borrowed).
+ * Rows are summed in a fixed order: the same bytes on any thread count. */
+TK_API tk_status tk_env_sh_project(const tk_ctx *ctx, const tk_env *env, tk_env_sh *out);
+
+/* The irradiance the coefficients give in direction dir (any length). */
+TK_API void tk_env_sh_irradiance(const tk_env_sh *sh, const double dir[3], double out[3]);
+
+/* The coefficients as a JSON text, NUL-terminated, into buf (size bytes):
+ *   {"basis": "...", "order": [...], "irradiance_scale": [pi, 2pi/3, pi/4],
+ *    "coefficients": [[r, g, b], ... 9 rows]}
+ * *length (may be NULL) gets the text's length without the NUL; when size
+ * is too small, TK_ERR_TOO_LARGE and *length says what was needed. */
+TK_API tk_status tk_env_sh_json(const tk_env_sh *sh, char *buf, size_t size, size_t *length);
+
+typedef enum tk_env_irradiance_method {
+  TK_ENV_IRRADIANCE_SH = 0,   /* from the 9 coefficients (fast; default) */
+  TK_ENV_IRRADIANCE_EXACT = 1 /* brute force, the reference: every source
+                                 texel's L omega summed into the texel of a
+                                 cube of opts.source_size it falls in, then
+                                 each output texel's cosine-weighted sum
+                                 over those (slow: 36 n^2 s^2 products) */
+} tk_env_irradiance_method;
+
+typedef struct tk_env_irradiance_opts {
+  uint32_t size;                   /* sizeof, set by _init; 0 fine */
+  int32_t face_size;               /* the output's face size; 0: 32 */
+  tk_env_irradiance_method method; /* above */
+  int32_t source_size;             /* EXACT: the source's face size; 0: 32 */
+} tk_env_irradiance_opts;
+
+TK_API void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts);
+
+/* The diffuse irradiance of src (any layout; borrowed) as six GL faces
+ * (out->layout FACES), float32 RGB, allocated: free with tk_env_free. */
+TK_API tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_irradiance_opts *opts,
+                                   tk_env *out);
+
 #ifdef __cplusplus
 }
 #endif
