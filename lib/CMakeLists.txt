@@ -25,7 +25,7 @@ add_library(texkit_core_obj OBJECT
   mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c
   texture/texture.c
   bump/bump.c bump/integrate.c
-  env/layout.c env/convert.c env/sh.c
+  env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core)

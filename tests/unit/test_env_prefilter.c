@@ -289,4 +289,340 @@ TEST(irradiance_cube_of_a_constant) {
   env_free(&fc);
 }
 
+/* ---- glossy levels ---- */
+
+/* The solid-angle-weighted mean of channel c of level k of six chains. */
+static double level_mean(const tk_mip_chain *ch, int k, int c) {
+  const int32_t n = ch[0].levels[k].width;
+  double sum = 0, w = 0;
+  for (int f = 0; f < 6; f++)
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) {
+        const double om = tk_env_texel_solid_angle(TK_ENV_FACES, f, n, i, j);
+        sum += om * fpx(&ch[f].levels[k], i, j)[c], w += om;
+      }
+  return sum / w;
+}
+
+static void chains_free(tk_mip_chain *ch) {
+  for (int f = 0; f < 6; f++) tk_mip_chain_free(NULL, &ch[f]);
+}
+
+/* a sky, and a sun of 3 x 3 texels of a 64^2 face toward (0.3, 0.4, 1) */
+static tk_env sky_with_sun(int32_t n, float sun) {
+  tk_env e = faces_of(n, smooth_fn);
+  const int32_t ci = (int32_t)(0.65 * n), cj = (int32_t)(0.3 * n);
+  for (int j = cj - 1; j <= cj + 1; j++)
+    for (int i = ci - 1; i <= ci + 1; i++)
+      for (int c = 0; c < 3; c++) fpx(&e.faces[4], i, j)[c] += sun;
+  return e;
+}
+
+/* A constant stays constant at every level, for both lobes. */
+TEST(prefilter_constant_stays_constant) {
+  tk_env e = faces_of(32, constant_fn);
+  const float L[3] = {0.25f, 2.0f, 7.0f};
+  for (int lobe = 0; lobe < TK_ENV_LOBE_COUNT; lobe++) {
+    tk_env_prefilter_opts o;
+    tk_env_prefilter_opts_init(&o);
+    o.lobe = (tk_env_lobe)lobe;
+    tk_mip_chain ch[6];
+    CHECK_OK(tk_env_prefilter(NULL, &e, &o, ch));
+    CHECK_INT(ch[0].num_levels, 6);
+    double worst = 0;
+    for (int k = 0; k < ch[0].num_levels; k++)
+      for (int f = 0; f < 6; f++) {
+        const tk_image *im = &ch[f].levels[k];
+        CHECK_INT(im->width, 32 >> k);
+        for (int j = 0; j < im->height; j++)
+          for (int i = 0; i < im->width; i++)
+            for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(fpx(im, i, j)[c] / L[c] - 1));
+      }
+    fprintf(stderr, "  %s: off by %.2e\n", tk_env_lobe_name((tk_env_lobe)lobe), worst);
+    CHECK(worst < 1e-5);
+    chains_free(ch);
+  }
+  env_free(&e);
+}
+
+/* Roughness 0 (GGX) is the source itself at matching size; a Phong
+ * exponent of 1e5 (a lobe of ~0.005 rad, a tenth of a texel, spread over
+ * the texel) gives each texel within the range of its neighbours'
+ * differences from it (the bilinear error). */
+TEST(prefilter_mirror_is_the_source) {
+  tk_env e = faces_of(32, smooth_fn);
+  for (int lobe = 0; lobe < TK_ENV_LOBE_COUNT; lobe++) {
+    tk_env_prefilter_opts o;
+    tk_env_prefilter_opts_init(&o);
+    o.lobe = (tk_env_lobe)lobe;
+    o.levels = 1;
+    const float ex[1] = {1e5f};
+    if (lobe == TK_ENV_LOBE_PHONG) o.exponent = ex;
+    tk_mip_chain ch[6];
+    CHECK_OK(tk_env_prefilter(NULL, &e, &o, ch));
+    double worst = 0;
+    int bad = 0;
+    for (int f = 0; f < 6; f++)
+      for (int j = 1; j < 31; j++)
+        for (int i = 1; i < 31; i++)
+          for (int c = 0; c < 3; c++) {
+            const double v = fpx(&ch[f].levels[0], i, j)[c], sv = fpx(&e.faces[f], i, j)[c];
+            const double nb = fmax(fmax(fabs(fpx(&e.faces[f], i - 1, j)[c] - sv), fabs(fpx(&e.faces[f], i + 1, j)[c] - sv)),
+                                   fmax(fabs(fpx(&e.faces[f], i, j - 1)[c] - sv), fabs(fpx(&e.faces[f], i, j + 1)[c] - sv)));
+            worst = fmax(worst, fabs(v - sv));
+            if (lobe == TK_ENV_LOBE_PHONG && fabs(v - sv) > 0.5 * nb + 1e-5) bad++;
+          }
+    fprintf(stderr, "  %s: off by %.2e at most, %d texels beyond half their neighbours' differences\n",
+            tk_env_lobe_name((tk_env_lobe)lobe), worst, bad);
+    if (lobe == TK_ENV_LOBE_GGX) CHECK(worst < 1e-5); /* values 0.3 .. 8 */
+    CHECK_INT(bad, 0);
+    chains_free(ch);
+  }
+  env_free(&e);
+}
+
+/* The solid-angle mean is kept within 1% at every level, a sun of 10% of
+ * the energy in 9 texels included; 2.5% at the level of 4^2 faces (2.1%
+ * measured; below 0.4% at every other level). */
+TEST(prefilter_keeps_energy) {
+  tk_env e = sky_with_sun(64, 500);
+  tk_mip_chain src[6];
+  for (int f = 0; f < 6; f++) {
+    src[f].num_levels = 1;
+    src[f].levels[0] = e.faces[f];
+  }
+  for (int lobe = 0; lobe < TK_ENV_LOBE_COUNT; lobe++) {
+    tk_env_prefilter_opts o;
+    tk_env_prefilter_opts_init(&o);
+    o.lobe = (tk_env_lobe)lobe;
+    tk_mip_chain ch[6];
+    CHECK_OK(tk_env_prefilter(NULL, &e, &o, ch));
+    for (int c = 0; c < 3; c++) {
+      const double m0 = level_mean(src, 0, c);
+      for (int k = 0; k < ch[0].num_levels; k++) {
+        const double m = level_mean(ch, k, c);
+        /* faces of 4^2 read the source's 4^2 level, where the seamless
+         * filter's stand-ins across the edges move ~2% of the sun */
+        const double tol = ch[0].levels[k].width == 4 ? 0.025 : 0.01;
+        if (fabs(m / m0 - 1) > tol || c == 0)
+          fprintf(stderr, "  %s level %d channel %d: mean %.5f, source %.5f (%+.3f%%)\n",
+                  tk_env_lobe_name((tk_env_lobe)lobe), k, c, m, m0, 100 * (m / m0 - 1));
+        CHECK_NEAR(m / m0, 1, tol);
+      }
+    }
+    chains_free(ch);
+  }
+  env_free(&e);
+}
+
+/* A single bright texel (1000 on a black 64^2 cube): at every level of
+ * 8^2 or more whose lobe spans a few texels, a smooth lobe. No texel stands
+ * above all four of its neighbours by more than 25% except the peak (a
+ * firefly would), and the mean over rings around the sun (1.5 texels wide)
+ * falls monotonically (within 5%) until it is 1e-3 of the peak. */
+TEST(prefilter_sun_without_fireflies) {
+  const int32_t n = 64;
+  tk_env e = faces_of(n, constant_fn);
+  for (int f = 0; f < 6; f++)
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++)
+        for (int c = 0; c < 3; c++) fpx(&e.faces[f], i, j)[c] = 0;
+  const int32_t si = 41, sj = 20;
+  for (int c = 0; c < 3; c++) fpx(&e.faces[4], si, sj)[c] = 1000;
+  float sd[3];
+  tk_cube_face_dir(4, (si + 0.5f) / n, (sj + 0.5f) / n, sd);
+  const double sl = sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
+  for (int lobe = 0; lobe < TK_ENV_LOBE_COUNT; lobe++) {
+    tk_env_prefilter_opts o;
+    tk_env_prefilter_opts_init(&o);
+    o.lobe = (tk_env_lobe)lobe;
+    tk_mip_chain ch[6];
+    CHECK_OK(tk_env_prefilter(NULL, &e, &o, ch));
+    for (int k = 1; k < ch[0].num_levels && ch[0].levels[k].width >= 8; k++) {
+      const int32_t m = ch[0].levels[k].width;
+      const double bw = 1.5 * 2.0 / m; /* radians */
+      enum { NB = 256 };
+      double bsum[NB] = {0}, peak = 0;
+      int bcount[NB] = {0}, spikes = 0;
+      for (int f = 0; f < 6; f++)
+        for (int j = 0; j < m; j++)
+          for (int i = 0; i < m; i++) peak = fmax(peak, fpx(&ch[f].levels[k], i, j)[0]);
+      for (int f = 0; f < 6; f++)
+        for (int j = 0; j < m; j++)
+          for (int i = 0; i < m; i++) {
+            const tk_image *im = &ch[f].levels[k];
+            const double v = fpx(im, i, j)[0];
+            float d[3];
+            tk_cube_face_dir(f, (i + 0.5f) / m, (j + 0.5f) / m, d);
+            const double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            const double ang = acos(fmin(1, (d[0] * sd[0] + d[1] * sd[1] + d[2] * sd[2]) / (dl * sl)));
+            const int b = (int)(ang / bw);
+            if (b < NB) bsum[b] += v, bcount[b]++;
+            if (i > 0 && j > 0 && i < m - 1 && j < m - 1 && v > 1e-3 * peak && v < peak) {
+              const double nb = fmax(fmax(fpx(im, i - 1, j)[0], fpx(im, i + 1, j)[0]),
+                                     fmax(fpx(im, i, j - 1)[0], fpx(im, i, j + 1)[0]));
+              if (v > 1.25 * nb) spikes++;
+            }
+          }
+      int rises = 0;
+      double last = INFINITY;
+      for (int b = 0; b < NB; b++) {
+        if (!bcount[b]) continue;
+        const double mean = bsum[b] / bcount[b];
+        if (mean < 1e-3 * peak) break; /* the far tail */
+        if (mean > last * 1.05) rises++;
+        last = mean;
+      }
+      fprintf(stderr, "  %s level %d (%d^2): peak %.3g, %d spikes, %d rises\n", tk_env_lobe_name((tk_env_lobe)lobe),
+              k, m, peak, spikes, rises);
+      CHECK_INT(spikes, 0);
+      CHECK_INT(rises, 0);
+    }
+    chains_free(ch);
+  }
+  env_free(&e);
+}
+
+/* 1 and 3 threads: the same bytes. */
+TEST(prefilter_same_bytes_on_1_and_3_threads) {
+  tk_env e = sky_with_sun(64, 200); /* level 1: 6 x 32^2 texels x 29 samples, split */
+  for (int lobe = 0; lobe < TK_ENV_LOBE_COUNT; lobe++) {
+    tk_mip_chain a[6], b[6];
+    tk_env_prefilter_opts o;
+    tk_env_prefilter_opts_init(&o);
+    o.lobe = (tk_env_lobe)lobe;
+    tk_ctx c1, c3;
+    tk_ctx_init(&c1);
+    tk_ctx_init(&c3);
+    c1.threads = 1, c3.threads = 3;
+    CHECK_OK(tk_env_prefilter(&c1, &e, &o, a));
+    CHECK_OK(tk_env_prefilter(&c3, &e, &o, b));
+    for (int f = 0; f < 6; f++)
+      for (int k = 0; k < a[f].num_levels; k++)
+        CHECK(!memcmp(a[f].levels[k].data, b[f].levels[k].data, tk_image_row_bytes(&a[f].levels[k]) *
+                                                                    (size_t)a[f].levels[k].height));
+    chains_free(a);
+    chains_free(b);
+  }
+  env_free(&e);
+}
+
+static double ang(const float a[3], const float b[3]) {
+  const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
+  return atan2(sqrt(cx * cx + cy * cy + cz * cz), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+}
+
+/* Across each of the 12 edges, the texels on either side differ no more
+ * than neighbours inside a face do: the slope (per radian) across is
+ * within 1.5 times the larger slope beside it on either face. */
+TEST(prefilter_face_edges_continuous) {
+  tk_env e = faces_of(32, smooth_fn);
+  for (int lobe = 0; lobe < TK_ENV_LOBE_COUNT; lobe++) {
+    tk_env_prefilter_opts o;
+    tk_env_prefilter_opts_init(&o);
+    o.lobe = (tk_env_lobe)lobe;
+    tk_mip_chain ch[6];
+    CHECK_OK(tk_env_prefilter(NULL, &e, &o, ch));
+    int bad = 0, pairs = 0;
+    for (int k = 1; k < ch[0].num_levels && ch[0].levels[k].width >= 4; k++) {
+      const int32_t m = ch[0].levels[k].width;
+      for (int f = 0; f < 6; f++)
+        for (int side = 0; side < 4; side++)
+          for (int q = 0; q < m; q++) {
+            const int32_t i = side == 0 ? 0 : side == 1 ? m - 1 : q, j = side == 2 ? 0 : side == 3 ? m - 1 : q;
+            const int32_t ii = side == 0 ? 1 : side == 1 ? m - 2 : i, ji = side == 2 ? 1 : side == 3 ? m - 2 : j;
+            /* the texel across: through the centre one texel beyond the edge */
+            const float s = (i + 0.5f + (side == 0 ? -1 : side == 1 ? 1 : 0)) / m;
+            const float t = (j + 0.5f + (side == 2 ? -1 : side == 3 ? 1 : 0)) / m;
+            float d[3], gs, gt, d2[3], d0[3], di[3];
+            int32_t g;
+            tk_cube_face_dir(f, (i + 0.5f) / m, (j + 0.5f) / m, d0);
+            tk_cube_face_dir(f, (ii + 0.5f) / m, (ji + 0.5f) / m, di);
+            tk_cube_face_dir(f, s, t, d);
+            tk_cube_face_st(d, &g, &gs, &gt);
+            CHECK(g != f);
+            int32_t gi = (int32_t)(gs * m), gj = (int32_t)(gt * m);
+            gi = gi < 0 ? 0 : gi >= m ? m - 1 : gi, gj = gj < 0 ? 0 : gj >= m ? m - 1 : gj;
+            /* and the one after it on g, away from the edge it lies on */
+            const float e4[4] = {gs, 1 - gs, gt, 1 - gt};
+            int near = 0;
+            for (int q2 = 1; q2 < 4; q2++)
+              if (e4[q2] < e4[near]) near = q2;
+            const int32_t hi = near == 0 ? gi + 1 : near == 1 ? gi - 1 : gi, hj = near == 2 ? gj + 1 : near == 3 ? gj - 1 : gj;
+            const int32_t g2 = g;
+            tk_cube_face_dir(g, (gi + 0.5f) / m, (gj + 0.5f) / m, d);
+            tk_cube_face_dir(g, (hi + 0.5f) / m, (hj + 0.5f) / m, d2);
+            for (int c = 0; c < 3; c++) {
+              const double a = fpx(&ch[f].levels[k], i, j)[c], ai = fpx(&ch[f].levels[k], ii, ji)[c];
+              const double b = fpx(&ch[g].levels[k], gi, gj)[c], bi = fpx(&ch[g2].levels[k], hi, hj)[c];
+              /* the slope across the edge (per radian between the texel
+               * centres) is no more than 1.5 times the slopes beside it, on
+               * either face */
+              if (fabs(a - b) > ang(d0, d) * 1.5 * fmax(fabs(a - ai) / ang(d0, di), fabs(b - bi) / ang(d, d2)) +
+                                    2e-3 * fabs(a)) {
+                if (bad < 8)
+                  fprintf(stderr, "  level %d c%d face %d (%d,%d) %.5f inward %.5f | face %d (%d,%d) %.5f, then face %d (%d,%d) %.5f\n",
+                          k, c, f, i, j, a, ai, g, gi, gj, b, g2, hi, hj, bi);
+                bad++;
+              }
+              pairs++;
+            }
+          }
+    }
+    if (bad) fprintf(stderr, "  %s: %d of %d edge pairs jump\n", tk_env_lobe_name((tk_env_lobe)lobe), bad, pairs);
+    CHECK_INT(bad, 0);
+    chains_free(ch);
+  }
+  env_free(&e);
+}
+
+TEST(prefilter_options_checked) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env e = faces_of(8, constant_fn);
+  tk_mip_chain ch[6];
+  tk_env_prefilter_opts o;
+  tk_env_prefilter_opts_init(&o);
+  o.lobe = (tk_env_lobe)7;
+  CHECK_STATUS(tk_env_prefilter(&ctx, &e, &o, ch), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.lobe 7") != NULL);
+  tk_env_prefilter_opts_init(&o);
+  const float r[4] = {0, 0.5f, 2, 1};
+  o.roughness = r;
+  CHECK_STATUS(tk_env_prefilter(&ctx, &e, &o, ch), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.roughness[2]") != NULL);
+  tk_env_prefilter_opts_init(&o);
+  o.levels = 5;
+  CHECK_STATUS(tk_env_prefilter(&ctx, &e, &o, ch), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.levels 5") != NULL);
+  tk_env_prefilter_opts_init(&o);
+  o.samples = -1;
+  CHECK_STATUS(tk_env_prefilter(&ctx, &e, &o, ch), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.samples") != NULL);
+  tk_env_lobe l;
+  CHECK_OK(tk_env_lobe_parse("phong", &l));
+  CHECK_INT(l, TK_ENV_LOBE_PHONG);
+  CHECK_STATUS(tk_env_lobe_parse("blinn", &l), TK_ERR_UNSUPPORTED);
+  env_free(&e);
+}
+
+/* The issue's speed goal: a GGX prefilter of a 256^2 cube with all its
+ * mips in under 1 s of CPU (printed, not checked: machines differ). */
+TEST(prefilter_256_cpu_seconds) {
+  tk_env e = sky_with_sun(256, 500);
+  tk_env_prefilter_opts o;
+  tk_env_prefilter_opts_init(&o);
+  tk_mip_chain ch[6];
+  tk_ctx c1;
+  tk_ctx_init(&c1);
+  c1.threads = 1;
+  const clock_t t0 = clock();
+  CHECK_OK(tk_env_prefilter(&c1, &e, &o, ch));
+  const double sec = (double)(clock() - t0) / CLOCKS_PER_SEC;
+  fprintf(stderr, "  GGX, 256^2 faces, %d levels, default samples, 1 thread: %.3f s of CPU\n", ch[0].num_levels,
+          sec);
+  chains_free(ch);
+  env_free(&e);
+}
+
 TEST_MAIN()

@@ -194,6 +194,72 @@ TK_API void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts);
 TK_API tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_irradiance_opts *opts,
                                    tk_env *out);
 
+/* GLOSSY PREFILTERING
+ *   Level k of the output (face size max(1, n >> k)) holds, for each texel's
+ *   direction R, the source seen through a lobe around R:
+ *   GGX   the split-sum prefilter (normal = view = reflection = R): half
+ *         vectors drawn from GGX's distribution of alpha = roughness^2, the
+ *         light directions L weighted by N.L, those below the horizon left
+ *         out; roughness per level opts.roughness[k], by default
+ *         k / (levels - 1).
+ *   PHONG the normalised lobe (n + 1) / (2 pi) (R.L)^n of the classic Phong
+ *         model, exponent per level opts.exponent[k]; by default the
+ *         exponent whose lobe has GGX's width at the level's roughness,
+ *         n = 1 / (2 alpha^2) - 1/2 (infinite at roughness 0).
+ *   Roughness 0 or an infinite exponent is the source itself, filtered to
+ *   the level's texel size. The lobes are importance-sampled with a fixed
+ *   Hammersley set rotated around R (opts.samples a texel for roughness
+ *   0.5 and more, 4 r^2 opts.samples for narrower lobes, at least 8; with the
+ *   directions R spread over the texel by the set's bases 3 and 5 and
+ *   weighted by solid angle, so that a texel holds the mean over its area
+ *   and coarse levels keep the energy), each sample
+ *   read from the source's mip chain at the level whose texels cover the
+ *   sample's share of the lobe (Krivanek and Colbert's filtered importance
+ *   sampling: lod = log2(sqrt(omega_sample / omega_texel)) + 1, at least the
+ *   output texel's own), so a small bright sun gives a smooth lobe, not
+ *   fireflies. The source is sampled through the seamless cube: face edges
+ *   stay continuous at every level. Every texel is computed alone: the same
+ *   bytes on any thread count. */
+typedef enum tk_env_lobe {
+  TK_ENV_LOBE_GGX = 0,
+  TK_ENV_LOBE_PHONG = 1
+} tk_env_lobe;
+#define TK_ENV_LOBE_COUNT 2
+
+typedef struct tk_env_prefilter_opts {
+  uint32_t size;          /* sizeof, set by _init; 0 fine */
+  int32_t face_size;      /* level 0's face size; 0: the source's
+                             (tk_env_default_size to FACES) */
+  int32_t levels;         /* levels; 0: down to 1 x 1 */
+  tk_env_lobe lobe;       /* GGX (default) or PHONG */
+  const float *roughness; /* levels values in [0, 1]; NULL: k / (levels - 1) */
+  const float *exponent;  /* PHONG: levels values >= 0 (INFINITY: a mirror);
+                             NULL: from the roughness, above */
+  int32_t samples;        /* samples a texel (roughness >= 0.5); 0: 256 */
+  int32_t source_size;    /* the face size the source is resampled to
+                             before its mip chain; 0: the source's */
+} tk_env_prefilter_opts;
+
+TK_API void tk_env_prefilter_opts_init(tk_env_prefilter_opts *opts);
+/* "ggx", "phong", and back. */
+TK_API const char *tk_env_lobe_name(tk_env_lobe l);
+TK_API tk_status tk_env_lobe_parse(const char *name, tk_env_lobe *out);
+
+/* The prefiltered levels of src (any layout; borrowed) as six chains
+ * out[0..5], one per GL face (+X -X +Y -Y +Z -Z, FACES orientation), each
+ * level float32 RGB (grey replicated, a fourth channel dropped):
+ * out[f].levels[k]. The source's mip chain is solid-angle weighted (each
+ * texel's colour times its solid angle, and the solid angle, box-filtered;
+ * a sample is their ratio), so coarse levels are the solid-angle means of
+ * their texels. Measured (test_env_prefilter): the solid-angle mean kept
+ * within 0.4% at every level but the one of 4^2 faces (2%, the seamless
+ * filter's stand-in texels there); 256^2 faces, every level, GGX: 0.5-0.8 s
+ * of one core. Allocated: free each chain with tk_mip_chain_free (mip.h).
+ * Progress is reported between levels. */
+struct tk_mip_chain;
+TK_API tk_status tk_env_prefilter(const tk_ctx *ctx, const tk_env *src, const tk_env_prefilter_opts *opts,
+                                  struct tk_mip_chain *out);
+
 #ifdef __cplusplus
 }
 #endif
