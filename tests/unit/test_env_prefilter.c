@@ -616,12 +616,15 @@ TEST(prefilter_256_cpu_seconds) {
   tk_ctx c1;
   tk_ctx_init(&c1);
   c1.threads = 1;
-  const clock_t t0 = clock();
-  CHECK_OK(tk_env_prefilter(&c1, &e, &o, ch));
-  const double sec = (double)(clock() - t0) / CLOCKS_PER_SEC;
-  fprintf(stderr, "  GGX, 256^2 faces, %d levels, default samples, 1 thread: %.3f s of CPU\n", ch[0].num_levels,
-          sec);
-  chains_free(ch);
+  for (int m = 256; m >= 64; m /= 2) {
+    o.samples = m;
+    const clock_t t0 = clock();
+    CHECK_OK(tk_env_prefilter(&c1, &e, &o, ch));
+    const double sec = (double)(clock() - t0) / CLOCKS_PER_SEC;
+    fprintf(stderr, "  GGX, 256^2 faces, %d levels, %d samples (the default 256), 1 thread: %.3f s of CPU\n",
+            ch[0].num_levels, m, sec);
+    chains_free(ch);
+  }
   env_free(&e);
 }
 
