@@ -253,8 +253,8 @@ TK_API tk_status tk_env_lobe_parse(const char *name, tk_env_lobe *out);
  * a sample is their ratio), so coarse levels are the solid-angle means of
  * their texels. Measured (test_env_prefilter): the solid-angle mean kept
  * within 0.4% at every level but the one of 4^2 faces (2%, the seamless
- * filter's stand-in texels there); 256^2 faces, every level, GGX: 0.5-0.8 s
- * of one core. Allocated: free each chain with tk_mip_chain_free (mip.h).
+ * filter's stand-in texels there); 256^2 faces, every level, GGX, 256
+ * samples: 0.8-1.2 s of one core (a loaded machine). Allocated: free each chain with tk_mip_chain_free (mip.h).
  * Progress is reported between levels. */
 struct tk_mip_chain;
 TK_API tk_status tk_env_prefilter(const tk_ctx *ctx, const tk_env *src, const tk_env_prefilter_opts *opts,
