@@ -27,16 +27,61 @@ static const char usage[] =
     "      --size N        the output's face size (cube layouts), height (lat-long) or\n"
     "                      side (sphere, octahedral); default: the input's resolution\n"
     "                      (a W x H lat-long gives W/4 faces, and back)\n"
+    "      --sh FILE       the irradiance's 9 spherical-harmonic coefficients as JSON\n"
+    "      --irradiance FILE  the diffuse irradiance (32^2 faces, from the SH) in the\n"
+    "                      output's layout\n"
+    "      --specular LOBE glossy prefiltered levels, ggx or phong, one file per level:\n"
+    "                      OUTPUT holds %d (sky_ggx_%d.exr), level 0 the mirror\n"
+    "      --levels K      with --specular: K levels (default: down to 1 x 1)\n"
     "      --json          one JSON object a line per input\n";
 
 static const char *const face_names[6] = {"px", "nx", "py", "ny", "pz", "nz"};
 
+/* path with %s replaced by s (malloc'd). */
+static char *with_face(const char *pattern, const char *s) {
+  const char *at = strstr(pattern, "%s");
+  const size_t n = strlen(pattern) + strlen(s) + 1;
+  char *p = malloc(n);
+  if (p) snprintf(p, n, "%.*s%s%s", (int)(at - pattern), pattern, s, at + 2);
+  return p;
+}
+
 typedef struct opts {
-  const char *output, *out_dir, *type;
+  const char *output, *out_dir, *type, *sh, *irradiance;
   int to, from; /* -1: by default / by shape */
-  int32_t size;
+  int32_t size, levels;
+  int specular; /* -1: none, else a tk_env_lobe */
   int json;
 } opts;
+
+/* pattern with %d replaced by k (malloc'd) */
+static char *with_level(const char *pattern, int k) {
+  const char *at = strstr(pattern, "%d");
+  const size_t n = strlen(pattern) + 16;
+  char *p = malloc(n);
+  if (p) snprintf(p, n, "%.*s%d%s", (int)(at - pattern), pattern, k, at + 2);
+  return p;
+}
+
+/* Writes env (converted to `to` unless it is already) to path (%s: faces). */
+static int write_env(cli *c, const tk_env *env, tk_env_layout to, const char *path, tk_format fmt) {
+  tk_env conv = {0}, *w = (tk_env *)env;
+  int rc = 0;
+  if (env->layout != to) {
+    if (tk_env_convert(&c->ctx, env, to, NULL, &conv)) return 1;
+    w = &conv;
+  }
+  for (int f = 0; f < (to == TK_ENV_FACES ? 6 : 1) && !rc; f++) {
+    char *p = to == TK_ENV_FACES ? with_face(path, face_names[f]) : strdup(path);
+    tk_write_opts wo;
+    tk_write_opts_init(&wo);
+    wo.format = fmt;
+    if (!p || tk_image_write(&c->ctx, p, &w->faces[f], &wo)) rc = 1;
+    free(p);
+  }
+  tk_env_free(&c->ctx, &conv);
+  return rc;
+}
 
 static int parse_layout(cli *c, const char *opt, const char *arg) {
   tk_env_layout l;
@@ -57,14 +102,6 @@ static int layout_by_shape(const tk_image *p) {
   return -1;
 }
 
-/* path with %s replaced by s (malloc'd). */
-static char *with_face(const char *pattern, const char *s) {
-  const char *at = strstr(pattern, "%s");
-  const size_t n = strlen(pattern) + strlen(s) + 1;
-  char *p = malloc(n);
-  if (p) snprintf(p, n, "%.*s%s%s", (int)(at - pattern), pattern, s, at + 2);
-  return p;
-}
 
 static void json_str(const char *s) {
   putchar('"');
@@ -108,14 +145,46 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
   cli_phase(c, "converting");
   if (!rc && tk_env_convert(&c->ctx, &src, to, &co, &dst)) rc = 1;
   cli_phase(c, "writing");
-  for (int f = 0; f < (to == TK_ENV_FACES ? 6 : 1) && !rc; f++) {
-    char *path = to == TK_ENV_FACES ? with_face(out, face_names[f]) : strdup(out);
-    tk_write_opts wo;
-    tk_write_opts_init(&wo);
-    const tk_format in_fmt = src.faces[0].format;
-    wo.format = in_fmt == TK_FORMAT_F32 || in_fmt == TK_FORMAT_F16 ? in_fmt : TK_FORMAT_NONE;
-    if (!path || tk_image_write(&c->ctx, path, &dst.faces[f], &wo)) rc = 1;
-    free(path);
+  const tk_format in_fmt = src.faces[0].format;
+  const tk_format fmt = in_fmt == TK_FORMAT_F32 || in_fmt == TK_FORMAT_F16 ? in_fmt : TK_FORMAT_NONE;
+  if (!rc && o->specular < 0 && write_env(c, &dst, to, out, fmt)) rc = 1;
+  if (!rc && o->specular >= 0) { /* the prefiltered levels, a file each */
+    tk_env_prefilter_opts po;
+    tk_env_prefilter_opts_init(&po);
+    po.lobe = (tk_env_lobe)o->specular;
+    po.levels = o->levels;
+    po.face_size = o->size;
+    tk_mip_chain ch[6];
+    memset(ch, 0, sizeof ch);
+    cli_phase(c, "prefiltering");
+    if (tk_env_prefilter(&c->ctx, &src, &po, ch)) rc = 1;
+    for (int k = 0; !rc && k < ch[0].num_levels; k++) {
+      tk_env level = {TK_ENV_FACES, {ch[0].levels[k], ch[1].levels[k], ch[2].levels[k], ch[3].levels[k],
+                                     ch[4].levels[k], ch[5].levels[k]}};
+      char *p = with_level(out, k);
+      if (!p || write_env(c, &level, to, p, TK_FORMAT_NONE)) rc = 1;
+      free(p);
+    }
+    for (int f = 0; f < 6; f++) tk_mip_chain_free(&c->ctx, &ch[f]);
+  }
+  if (!rc && (o->sh || o->irradiance)) {
+    tk_env_sh sh;
+    if (tk_env_sh_project(&c->ctx, &src, &sh)) rc = 1;
+    if (!rc && o->sh) {
+      char text[4096];
+      size_t len;
+      FILE *fj = NULL;
+      if (tk_env_sh_json(&sh, text, sizeof text, &len) || !(fj = fopen(o->sh, "w")) || fwrite(text, 1, len, fj) != len) {
+        cli_error(c, o->sh, "cannot write the coefficients");
+        rc = 1;
+      }
+      if (fj && fclose(fj)) rc = 1;
+    }
+    if (!rc && o->irradiance) {
+      tk_env irr;
+      if (tk_env_irradiance(&c->ctx, &src, NULL, &irr) || write_env(c, &irr, to, o->irradiance, TK_FORMAT_NONE)) rc = 1;
+      tk_env_free(&c->ctx, &irr);
+    }
   }
   if (!rc && !c->quiet) {
     const tk_image *p = &dst.faces[0];
@@ -140,14 +209,16 @@ int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
   cli_init(&c, "envbake", usage);
-  opts o = {.to = -1, .from = -1};
-  enum { O_OUT_DIR = 256, O_TO, O_FROM, O_SIZE, O_JSON };
+  opts o = {.to = -1, .from = -1, .specular = -1};
+  enum { O_OUT_DIR = 256, O_TO, O_FROM, O_SIZE, O_JSON, O_SH, O_IRR, O_SPEC, O_LEVELS };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
       {"type", required_argument, 0, 't'},   {"to", required_argument, 0, O_TO},
       {"from", required_argument, 0, O_FROM}, {"size", required_argument, 0, O_SIZE},
-      {"json", no_argument, 0, O_JSON},      {0, 0, 0, 0}};
+      {"json", no_argument, 0, O_JSON},      {"sh", required_argument, 0, O_SH},
+      {"irradiance", required_argument, 0, O_IRR}, {"specular", required_argument, 0, O_SPEC},
+      {"levels", required_argument, 0, O_LEVELS}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -159,6 +230,15 @@ int main(int argc, char **argv) {
     case O_FROM: o.from = parse_layout(&c, "--from", optarg); break;
     case O_SIZE: o.size = (int32_t)cli_int(&c, "--size", optarg, 1, 32768); break;
     case O_JSON: o.json = 1; break;
+    case O_SH: o.sh = optarg; break;
+    case O_IRR: o.irradiance = optarg; break;
+    case O_SPEC: {
+      tk_env_lobe l;
+      if (tk_env_lobe_parse(optarg, &l)) cli_usage_error(&c, "--specular wants ggx or phong, not '%s'", optarg);
+      o.specular = (int)l;
+      break;
+    }
+    case O_LEVELS: o.levels = (int32_t)cli_int(&c, "--levels", optarg, 1, 16); break;
     }
   }
   cli_ready(&c);
@@ -167,6 +247,9 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.from == TK_ENV_FACES) cli_usage_error(&c, "six face files are one input with %%s in its name (sky_%%s.exr)");
+  if (o.specular >= 0 && !(o.output && strstr(o.output, "%d")))
+    cli_usage_error(&c, "--specular writes a file a level: give -o with %%d in its name (sky_ggx_%%d.exr)");
+  if ((o.sh || o.irradiance) && n > 1) cli_usage_error(&c, "--sh and --irradiance take one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
   for (int i = 0; i < n; i++) {

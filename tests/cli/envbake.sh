@@ -32,6 +32,16 @@ expect 0 -- "$tool" --to sphere "$in" -o "$tmp/sphere.exr"; has "$(iinfo "$tmp/s
 expect 0 -- "$tool" --from sphere "$tmp/sphere.exr" -o "$tmp/from_sphere.exr"; has "$out" "sphere -> latlong"
 expect 0 -- "$tool" --out-dir "$tmp/outdir" --to strip "$in"; [ -s "$tmp/outdir/forest_strip.exr" ] && ok || fail "--out-dir name"
 
+# prefiltered levels (a file each), the SH as JSON, the irradiance cube
+expect 2 -- "$tool" --specular ggx "$in" -o "$tmp/ggx.exr";          has "$err" "%d in its name"
+expect 2 -- "$tool" --specular blinn "$in" -o "$tmp/ggx_%d.exr";     has "$err" "--specular wants"
+expect 0 -- "$tool" --specular ggx --levels 4 --size 32 --sh "$tmp/sh.json" --irradiance "$tmp/irr.exr" "$in" -o "$tmp/ggx_%d.exr"
+for k in 0 1 2 3; do [ -s "$tmp/ggx_$k.exr" ] && ok || fail "level $k not written"; done
+[ ! -e "$tmp/ggx_4.exr" ] && ok || fail "more levels than asked"
+has "$(iinfo "$tmp/ggx_3.exr")" "4 x   24"
+has "$(cat "$tmp/sh.json")" '"coefficients"'
+has "$(iinfo "$tmp/irr.exr")" "32 x  192"
+
 # bad input: a shape that is no layout, faces without %s, a missing face
 oiiotool --pattern constant:color=1 30x20 3 -d float -o "$tmp/odd.exr"
 expect 1 -- "$tool" "$tmp/odd.exr" -o "$tmp/odd_out.exr"; has "$err" "odd.exr: a 30x20 picture"
