@@ -34,6 +34,10 @@ target_compile_definitions(test_io PRIVATE TK_BUILT_OIIO=$<BOOL:${TEXKIT_WITH_OI
   TK_BUILT_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>)
 tk_unit_test(test_png texkit_io_static)
 tk_unit_test(test_shared texkit_io_static)
+# temporary outputs and input checks of texkit_io (its internal header)
+find_package(Threads REQUIRED)
+tk_unit_test(test_files texkit_io_static Threads::Threads)
+target_include_directories(test_files PRIVATE ${PROJECT_SOURCE_DIR}/lib/io)
 
 # the parsers we wrote, replayed over real files (libFuzzer builds: scripts/fuzz.sh)
 foreach(target obj mtl)

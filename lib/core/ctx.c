@@ -27,6 +27,7 @@ static const tk_ctx default_ctx = {
     .log_level = TK_LOG_WARNING,
     .max_dimension = TK_DEFAULT_MAX_DIMENSION,
     .max_bytes = TK_DEFAULT_MAX_BYTES,
+    .max_pixels = TK_DEFAULT_MAX_PIXELS,
 };
 
 void tk_ctx_init(tk_ctx *ctx) {

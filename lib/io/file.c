@@ -5,10 +5,14 @@
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 tk_status tk__check_readable(const tk_ctx *ctx, const char *path) {
@@ -17,6 +21,8 @@ tk_status tk__check_readable(const tk_ctx *ctx, const char *path) {
     return tk__fail(ctx, errno == ENOENT ? TK_ERR_NOT_FOUND : TK_ERR_IO, "%s: %s", path,
                     strerror(errno));
   if (S_ISDIR(st.st_mode)) return tk__fail(ctx, TK_ERR_IO, "%s: is a folder, not a file", path);
+  /* a FIFO or a device would block or never end */
+  if (!S_ISREG(st.st_mode)) return tk__fail(ctx, TK_ERR_IO, "%s: not a regular file", path);
   if (access(path, R_OK) != 0) return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, strerror(errno));
   return TK_OK;
 }
@@ -58,28 +64,54 @@ tk_status tk__read_file(const tk_ctx *ctx, const char *path, char **data, size_t
   return TK_OK;
 }
 
+/* A random name part: 8 letters or digits from the kernel's generator, or,
+ * when it cannot answer, from the clock, the process and a counter. */
+static void random_letters(char out[9]) {
+  static const char digits[] = "abcdefghijklmnopqrstuvwxyz0123456789";
+  static atomic_uint counter;
+  uint8_t r[8];
+  if (getrandom(r, sizeof r, GRND_NONBLOCK) != (ssize_t)sizeof r) {
+    struct timespec t;
+    clock_gettime(CLOCK_REALTIME, &t);
+    uint64_t x = (uint64_t)t.tv_nsec ^ ((uint64_t)t.tv_sec << 30) ^ ((uint64_t)getpid() << 40) ^
+                 ((uint64_t)atomic_fetch_add(&counter, 1) * 0x9e3779b97f4a7c15u);
+    for (int i = 0; i < 8; i++, x = x * 6364136223846793005u + 1442695040888963407u)
+      r[i] = (uint8_t)(x >> 56);
+  }
+  for (int i = 0; i < 8; i++) out[i] = digits[r[i] % 36];
+  out[8] = 0;
+}
+
 tk_status tk__tmp_create(const tk_ctx *ctx, const char *dest, char **tmp) {
   *tmp = NULL;
+  ctx = tk__ctx(ctx);
   const char *slash = strrchr(dest, '/');
   size_t dir = slash ? (size_t)(slash - dest + 1) : 0;
-  const char *base = dest + dir;
-  if (!*base) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: not a file name", dest);
-  /* "<dir>/.<base>.tmp-XXXXXX": hidden, same folder, same file system */
-  size_t n = strlen(dest) + 16;
+  if (!dest[dir]) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: not a file name", dest);
+  /* "<dir>/.texkit.tmp-XXXXXXXX": hidden, in the same folder (so the rename
+   * is atomic), and short whatever the output's name is (a legal name of 255
+   * bytes stays writable). O_EXCL with mode 0666 makes a file as any new
+   * file is made, through the umask, without touching the process's umask. */
+  const char stem[] = ".texkit.tmp-";
+  size_t n = dir + sizeof stem + 8;
   char *t = tk_alloc(ctx, n);
   if (!t) return TK_ERR_NO_MEMORY;
-  snprintf(t, n, "%.*s.%s.tmp-XXXXXX", (int)dir, dest, base);
-  int fd = mkstemp(t);
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; attempt++) {
+    char r[9];
+    random_letters(r);
+    snprintf(t, n, "%.*s%s%s", (int)dir, dest, stem, r);
+    if (ctx->tmp_file) ctx->tmp_file(ctx->user, t, 1);
+    fd = open(t, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && ctx->tmp_file) ctx->tmp_file(ctx->user, t, 0);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) {
     tk_status s = tk__fail(ctx, errno == ENOENT ? TK_ERR_NOT_FOUND : TK_ERR_IO,
                            "%s: cannot write in its folder: %s", dest, strerror(errno));
     tk_free(ctx, t);
     return s;
   }
-  /* mkstemp makes it 0600; give it the permissions a new file would get */
-  mode_t mask = umask(0);
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
   close(fd);
   *tmp = t;
   return TK_OK;
@@ -91,13 +123,17 @@ tk_status tk__tmp_commit(const tk_ctx *ctx, char *tmp, const char *dest) {
     tk__tmp_discard(ctx, tmp);
     return s;
   }
+  ctx = tk__ctx(ctx);
+  if (ctx->tmp_file) ctx->tmp_file(ctx->user, tmp, 0);
   tk_free(ctx, tmp);
   return TK_OK;
 }
 
 void tk__tmp_discard(const tk_ctx *ctx, char *tmp) {
   if (!tmp) return;
+  ctx = tk__ctx(ctx);
   unlink(tmp);
+  if (ctx->tmp_file) ctx->tmp_file(ctx->user, tmp, 0);
   tk_free(ctx, tmp);
 }
 

@@ -129,6 +129,11 @@ typedef void (*tk_log_fn)(void *user, tk_log_level level, const char *message);
  * Return non-zero to cancel: the call then stops soon, frees what it made
  * and returns TK_ERR_CANCELLED. */
 typedef int (*tk_progress_fn)(void *user, double fraction);
+/* A temporary output file: `live` 1 just before a writer creates `path` (in
+ * the output's folder), 0 once it is renamed into place or removed. A tool
+ * keeps the live ones to remove them when a signal ends it. May be called
+ * concurrently from workers. */
+typedef void (*tk_tmp_fn)(void *user, const char *path, int live);
 
 typedef struct tk_ctx {
   uint32_t size;            /* sizeof (tk_ctx_init sets it); 0 is fine */
@@ -142,6 +147,10 @@ typedef struct tk_ctx {
   int threads;              /* worker threads inside a call; 0: all cores */
   int32_t max_dimension;    /* widest image axis, pixels; 0: 65536 */
   uint64_t max_bytes;       /* largest single buffer, bytes; 0: 4 GiB */
+  uint64_t max_pixels;      /* largest image, width x height; 0: 2^28 */
+  int lenient;              /* non-zero: a truncated or corrupt input is read with a
+                               warning instead of refused; 0: refused */
+  tk_tmp_fn tmp_file;       /* NULL: none; told of temporary outputs (tk_tmp_fn) */
 } tk_ctx;
 
 /* A log function that drops every message, for a silent context. */
