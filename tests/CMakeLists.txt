@@ -96,6 +96,13 @@ if(TARGET texuv)
   set_tests_properties(cli.texuv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+# every tool over every bad input, overwrite attempt and fault (tests/bad)
+if(TARGET texconv AND TARGET texmip AND TEXKIT_WITH_OIIO)
+  add_test(NAME bad.inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad/run.sh
+           $<TARGET_FILE_DIR:texmip> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(bad.inputs PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}" TIMEOUT 900)
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 

@@ -3,7 +3,10 @@
 #include "cli.h"
 
 #include <errno.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,17 +21,94 @@ double cli_now(void) {
 }
 #define now cli_now
 
-static void clear_line(cli *c) {
-  if (c->line_shown) {
+/* The terminal: one progress line for the process, whichever thread drew
+ * it, cleared before anything else is printed (on stderr or stdout). */
+static pthread_mutex_t term_lock = PTHREAD_MUTEX_INITIALIZER;
+static int line_shown;
+
+static void clear_line(void) {
+  if (line_shown) {
     fputs("\r\033[K", stderr);
-    c->line_shown = 0;
+    line_shown = 0;
   }
 }
 
 static void log_cb(void *user, tk_log_level level, const char *msg) {
   cli *c = user;
-  clear_line(c);
+  pthread_mutex_lock(&term_lock);
+  clear_line();
   fprintf(stderr, "%s: %s%s\n", c->prog, level == TK_LOG_WARNING ? "warning: " : "", msg);
+  pthread_mutex_unlock(&term_lock);
+}
+
+void cli_out_begin(cli *c) {
+  (void)c;
+  pthread_mutex_lock(&term_lock);
+  clear_line();
+}
+
+void cli_out_end(cli *c) {
+  (void)c;
+  fflush(stdout);
+  pthread_mutex_unlock(&term_lock);
+}
+
+/* ---- temporary files and signals ----------------------------------------- */
+
+/* The live temporary outputs (the library tells of them through
+ * ctx.tmp_file), removed when a signal ends the tool or it exits from
+ * inside a library (libjpeg calls exit). A slot is 0 free, 1 being
+ * filled, 2 live; the handler reads only live slots. */
+enum { TMP_SLOTS = 64 };
+static struct {
+  atomic_int state;
+  char path[4096];
+} tmp_slots[TMP_SLOTS];
+
+static void tmp_told(void *user, const char *path, int live) {
+  (void)user;
+  if (strlen(path) >= sizeof tmp_slots[0].path) return;
+  for (int i = 0; i < TMP_SLOTS; i++) {
+    int want = live ? 0 : 2;
+    if (!live && (atomic_load(&tmp_slots[i].state) != 2 || strcmp(tmp_slots[i].path, path))) continue;
+    if (!atomic_compare_exchange_strong(&tmp_slots[i].state, &want, live ? 1 : 0)) continue;
+    if (live) {
+      strcpy(tmp_slots[i].path, path);
+      atomic_store(&tmp_slots[i].state, 2);
+    }
+    return;
+  }
+}
+
+static void remove_live_tmp(void) {
+  for (int i = 0; i < TMP_SLOTS; i++)
+    if (atomic_load(&tmp_slots[i].state) == 2) unlink(tmp_slots[i].path); /* async-signal-safe */
+}
+
+static void on_signal(int sig) {
+  remove_live_tmp();
+  signal(sig, SIG_DFL);
+  raise(sig); /* ends the process as the signal would have */
+}
+
+static void catch_signals(void) {
+  static int done;
+  if (done++) return;
+  /* past `ulimit -f` a write fails (EFBIG) and the writer says so, instead
+   * of the process dying of SIGXFSZ with its temporary file left */
+  signal(SIGXFSZ, SIG_IGN);
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+  for (int i = 0; i < 3; i++) sigaddset(&sa.sa_mask, sigs[i]);
+  for (int i = 0; i < 3; i++) {
+    struct sigaction old;
+    /* a signal ignored by the caller (nohup) stays ignored */
+    if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(sigs[i], &sa, NULL);
+  }
+  atexit(remove_live_tmp);
 }
 
 static int progress_cb(void *user, double fraction) {
@@ -38,13 +118,15 @@ static int progress_cb(void *user, double fraction) {
   if (t - c->last_shown < 0.1 && fraction < 1.0) return 0;
   c->last_shown = t;
   const char *ph = c->phase ? c->phase : "";
+  pthread_mutex_lock(&term_lock);
   if (c->task_count > 1)
     fprintf(stderr, "\r\033[K%s: [%d/%d] %s %s%s%3d%%", c->prog, c->task_index, c->task_count,
             c->task ? c->task : "", ph, *ph ? " " : "", (int)(fraction * 100.0));
   else
     fprintf(stderr, "\r\033[K%s: %s %s%s%3d%%", c->prog, c->task ? c->task : "", ph, *ph ? " " : "",
             (int)(fraction * 100.0));
-  c->line_shown = 1;
+  line_shown = 1;
+  pthread_mutex_unlock(&term_lock);
   return 0;
 }
 
@@ -71,6 +153,8 @@ void cli_init(cli *c, const char *prog, const char *usage) {
   tk_ctx_init(&c->ctx);
   c->ctx.user = c;
   c->ctx.log = log_cb;
+  c->ctx.tmp_file = tmp_told;
+  catch_signals();
 }
 
 void cli_usage_error(cli *c, const char *fmt, ...) {
@@ -84,7 +168,8 @@ void cli_usage_error(cli *c, const char *fmt, ...) {
 }
 
 void cli_error(cli *c, const char *file, const char *fmt, ...) {
-  clear_line(c);
+  pthread_mutex_lock(&term_lock);
+  clear_line();
   va_list ap;
   va_start(ap, fmt);
   if (file)
@@ -94,6 +179,7 @@ void cli_error(cli *c, const char *file, const char *fmt, ...) {
   vfprintf(stderr, fmt, ap);
   fputc('\n', stderr);
   va_end(ap);
+  pthread_mutex_unlock(&term_lock);
 }
 
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi) {
@@ -117,6 +203,16 @@ int cli_common(cli *c, int opt, const char *arg) {
   case 'q': c->quiet = 1; return 1;
   case 'v': c->verbose++; return 1;
   case 'j': c->threads = (int)cli_int(c, "-j", arg, 0, 1024); return 1;
+  case CLI_OPT_LENIENT: c->lenient = 1; return 1;
+  case CLI_OPT_MAX_PIXELS: {
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(arg, &end, 10);
+    if (errno || end == arg || *end || v < 1 || *arg == '-')
+      cli_usage_error(c, "--max-pixels wants a whole number of pixels from 1, not '%s'", arg);
+    c->max_pixels = v;
+    return 1;
+  }
   case '?': /* getopt_long has said what was wrong */
     fprintf(stderr, "Try '%s --help'.\n", c->prog);
     exit(CLI_EXIT_USAGE);
@@ -126,6 +222,8 @@ int cli_common(cli *c, int opt, const char *arg) {
 
 void cli_ready(cli *c) {
   c->ctx.threads = c->threads;
+  c->ctx.lenient = c->lenient;
+  if (c->max_pixels) c->ctx.max_pixels = c->max_pixels;
   c->ctx.log_level = c->quiet ? TK_LOG_ERROR : c->verbose ? TK_LOG_DEBUG : TK_LOG_WARNING;
   c->tty = !c->quiet && isatty(STDERR_FILENO);
   if (c->tty) c->ctx.progress = progress_cb;
@@ -134,7 +232,6 @@ void cli_ready(cli *c) {
 void cli_worker_init(cli *w, const cli *c, int threads) {
   *w = *c;
   w->tty = 0; /* workers show no progress line; the main one counts */
-  w->line_shown = 0;
   w->ctx.progress = NULL;
   w->ctx.user = w;
   w->ctx.threads = threads;
@@ -142,8 +239,10 @@ void cli_worker_init(cli *w, const cli *c, int threads) {
 
 void cli_count(cli *c, int done, int total) {
   if (!c->tty) return;
+  pthread_mutex_lock(&term_lock);
   fprintf(stderr, "\r\033[K%s: %d of %d done", c->prog, done, total);
-  c->line_shown = 1;
+  line_shown = 1;
+  pthread_mutex_unlock(&term_lock);
 }
 
 void cli_task(cli *c, const char *name, int index, int count) {
@@ -160,7 +259,9 @@ void cli_phase(cli *c, const char *phase) {
 }
 
 void cli_done(cli *c) {
-  clear_line(c);
+  pthread_mutex_lock(&term_lock);
+  clear_line();
+  pthread_mutex_unlock(&term_lock);
   c->phase = NULL;
 }
 
@@ -188,4 +289,136 @@ int cli_make_dir(cli *c, const char *dir) {
   if (stat(dir, &st) == 0 || mkdir(dir, 0777) == 0) return 0;
   cli_error(c, dir, "cannot create the folder: %s", strerror(errno));
   return 1;
+}
+
+/* ---- inputs and outputs -------------------------------------------------- */
+
+int cli_check_input(cli *c, const char *path) {
+  struct stat st;
+  if (stat(path, &st) != 0) {
+    cli_error(c, path, "%s", strerror(errno));
+    return 1;
+  }
+  if (S_ISDIR(st.st_mode)) {
+    cli_error(c, path, "is a folder, not a file");
+    return 1;
+  }
+  if (!S_ISREG(st.st_mode)) { /* a FIFO or a device would block or never end */
+    cli_error(c, path, "not a regular file");
+    return 1;
+  }
+  return 0;
+}
+
+/* What makes two names the same file, as a key that sorts: an existing
+ * file, its device and inode (whatever the name: symlinks, hard links, ./,
+ * case variants where the file system folds case); a file still to be made,
+ * its folder's device and inode and its name in it; else the name itself. */
+typedef struct file_key {
+  int kind; /* 0 exists, 1 to be made in a known folder, 2 neither */
+  dev_t dev;
+  ino_t ino;
+  const char *name; /* kind 1: the name in its folder; kind 2: the path */
+  const char *path, *owner; /* owner: the input an output is made from, or NULL */
+  int output, regular;
+} file_key;
+
+static file_key key_of(const char *path, int output) {
+  file_key k = {.kind = 2, .name = path, .path = path, .output = output};
+  struct stat st;
+  if (stat(path, &st) == 0) {
+    k.kind = 0, k.dev = st.st_dev, k.ino = st.st_ino, k.name = "";
+    k.regular = S_ISREG(st.st_mode);
+    return k;
+  }
+  const char *slash = strrchr(path, '/');
+  char dir[4096];
+  size_t n = slash ? (size_t)(slash - path) : 0;
+  if (n >= sizeof dir) return k;
+  if (!slash) strcpy(dir, ".");
+  else if (n == 0) strcpy(dir, "/");
+  else memcpy(dir, path, n), dir[n] = 0;
+  if (stat(dir, &st) == 0) k.kind = 1, k.dev = st.st_dev, k.ino = st.st_ino, k.name = slash ? slash + 1 : path;
+  return k;
+}
+
+static int key_cmp(const void *pa, const void *pb) {
+  const file_key *a = pa, *b = pb;
+  if (a->kind != b->kind) return a->kind < b->kind ? -1 : 1;
+  if (a->dev != b->dev) return a->dev < b->dev ? -1 : 1;
+  if (a->ino != b->ino) return a->ino < b->ino ? -1 : 1;
+  int c = strcmp(a->name, b->name);
+  if (c) return c;
+  return a->output - b->output; /* inputs first in a group */
+}
+
+static int same_key(const file_key *a, const file_key *b) {
+  return a->kind == b->kind && a->dev == b->dev && a->ino == b->ino && !strcmp(a->name, b->name);
+}
+
+int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *const *outputs,
+                      const char *const *owners, int n_out) {
+  file_key *k = malloc(((size_t)n_in + (size_t)n_out + 1) * sizeof *k);
+  if (!k) {
+    cli_error(c, NULL, "out of memory");
+    return 1;
+  }
+  size_t n = 0;
+  for (int i = 0; i < n_in; i++)
+    if (inputs[i]) k[n++] = key_of(inputs[i], 0);
+  int bad = 0;
+  for (int j = 0; j < n_out && !bad; j++) {
+    if (!outputs[j]) continue;
+    k[n] = key_of(outputs[j], 1);
+    k[n].owner = owners ? owners[j] : NULL;
+    if (k[n].kind == 0 && !k[n].regular) {
+      cli_error(c, outputs[j], "not a regular file"); /* a FIFO would block, a device never end */
+      bad = 1;
+    }
+    n++;
+  }
+  /* sorted, the names of one file are neighbours, inputs first */
+  qsort(k, n, sizeof *k, key_cmp);
+  for (size_t i = 1; i < n && !bad; i++) {
+    if (!k[i].output || !same_key(&k[i - 1], &k[i])) continue;
+    if (!k[i - 1].output) cli_error(c, k[i].path, "would overwrite the input %s", k[i - 1].path);
+    else if (k[i - 1].owner && k[i].owner && strcmp(k[i - 1].owner, k[i].owner))
+      cli_error(c, k[i].path, "both %s and %s would write it", k[i - 1].owner, k[i].owner);
+    else cli_error(c, k[i].path, "written twice in one run (also as %s)", k[i - 1].path);
+    bad = 1;
+  }
+  free(k);
+  return bad;
+}
+
+/* ---- JSON ------------------------------------------------------------------- */
+
+/* The length of the valid UTF-8 sequence at s (1-4), or 0. */
+static int utf8_length(const unsigned char *s) {
+  if (s[0] < 0x80) return 1;
+  int n = s[0] >= 0xc2 && s[0] <= 0xdf ? 2 : (s[0] & 0xf0) == 0xe0 ? 3 : s[0] >= 0xf0 && s[0] <= 0xf4 ? 4 : 0;
+  for (int i = 1; i < n; i++)
+    if ((s[i] & 0xc0) != 0x80) return 0;
+  if (n == 3 && ((s[0] == 0xe0 && s[1] < 0xa0) || (s[0] == 0xed && s[1] >= 0xa0))) return 0; /* overlong, surrogate */
+  if (n == 4 && ((s[0] == 0xf0 && s[1] < 0x90) || (s[0] == 0xf4 && s[1] >= 0x90))) return 0; /* overlong, > U+10FFFF */
+  return n;
+}
+
+void cli_json_str(const char *str) {
+  const unsigned char *s = (const unsigned char *)str;
+  putchar('"');
+  while (*s) {
+    int n = utf8_length(s);
+    if (*s == '"' || *s == '\\') printf("\\%c", *s);
+    else if (*s < 0x20 || *s == 0x7f) printf("\\u%04x", *s);
+    else if (n) fwrite(s, 1, (size_t)n, stdout);
+    else printf("\\udc%02x", *s); /* a byte that is not UTF-8, as Python's surrogateescape keeps it */
+    s += n ? n : 1;
+  }
+  putchar('"');
+}
+
+void cli_json_field(const char *before, const char *key, const char *value) {
+  printf("%s\"%s\":", before, key);
+  cli_json_str(value);
 }

@@ -16,13 +16,19 @@
 
 /* getopt_long entries and short letters every tool accepts. */
 #define CLI_SHORT_OPTS "hVqvj:"
+enum { CLI_OPT_MAX_PIXELS = 0x1000, CLI_OPT_LENIENT }; /* above every tool's own */
 #define CLI_LONG_OPTS                                                          \
   {"help", no_argument, 0, 'h'}, {"version", no_argument, 0, 'V'},             \
       {"quiet", no_argument, 0, 'q'}, {"verbose", no_argument, 0, 'v'},        \
-      {"threads", required_argument, 0, 'j'}
+      {"threads", required_argument, 0, 'j'},                                  \
+      {"max-pixels", required_argument, 0, CLI_OPT_MAX_PIXELS},                \
+      {"lenient", no_argument, 0, CLI_OPT_LENIENT}
 
 #define CLI_COMMON_HELP                                                        \
   "  -j, --threads N  threads (default: all cores); several inputs run that many at a time\n"                   \
+  "      --max-pixels N  refuse images of more than N pixels before reading them\n" \
+  "                   (default 268435456 = 2^28)\n"                                \
+  "      --lenient    read truncated or corrupt inputs with a warning (default: an error)\n" \
   "  -q, --quiet      no progress, no warnings\n"                              \
   "  -v, --verbose    more detail\n"                                           \
   "  -h, --help       this help\n"                                             \
@@ -32,13 +38,14 @@ typedef struct cli {
   const char *prog;     /* tool name for messages */
   const char *usage;    /* the help text printed by -h */
   int quiet, verbose, threads;
+  int lenient;          /* --lenient */
+  unsigned long long max_pixels; /* --max-pixels, 0: the library's default */
   int tty;              /* progress shown */
   tk_ctx ctx;           /* logs "prog: message", progress through cli */
   const char *task;     /* what the progress line names */
   const char *phase;    /* and what is happening to it ("reading"), or NULL */
   int task_index, task_count;
   double last_shown;    /* seconds, to redraw at most 10 times a second */
-  int line_shown;
 } cli;
 
 /* First thing in main: makes OpenMP's idle threads sleep instead of spin
@@ -76,5 +83,27 @@ char *cli_out_path(const char *dir, const char *input, const char *suffix);
 int cli_make_dir(cli *c, const char *dir);
 /* Parses an integer option value in [lo, hi] or exits with a usage error. */
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi);
+
+/* Prints to stdout between these two (the summary, the JSON lines) with the
+ * progress line cleared first and no other thread printing meanwhile. */
+void cli_out_begin(cli *c);
+void cli_out_end(cli *c);
+/* A JSON string on stdout: '"', '\\' and control characters escaped, bytes
+ * that are not UTF-8 as \udcXX (as Python's surrogateescape reads them). */
+void cli_json_str(const char *s);
+/* `before` (a "{" or ","), then "key": and value as a JSON string. */
+void cli_json_field(const char *before, const char *key, const char *value);
+
+/* Refuses an input that does not exist or is not a regular file (a folder,
+ * a FIFO, a device: "not a regular file"); 1 on failure (said). */
+int cli_check_input(cli *c, const char *path);
+/* Refuses, before anything is written: an output that is the same file as
+ * an input (by device and inode: symlinks, hard links, ./ and case variants
+ * included), an existing output that is not a regular file (a FIFO would
+ * block), and two outputs that are the same file; owners[j] (or NULL) is
+ * the input outputs[j] is made from, for the message. NULL entries are
+ * skipped. 1 when refused (said, naming the output). */
+int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *const *outputs,
+                      const char *const *owners, int n_out);
 
 #endif

@@ -42,16 +42,6 @@ static int is_mesh(const char *path) {
   return 0;
 }
 
-static void json_str(const char *s) {
-  putchar('"');
-  for (; *s; s++) {
-    if (*s == '"' || *s == '\\') printf("\\%c", *s);
-    else if ((unsigned char)*s < 0x20) printf("\\u%04x", *s);
-    else putchar(*s);
-  }
-  putchar('"');
-}
-
 static int convert_image(cli *c, const opts *o, const char *in, const char *out) {
   tk_image img;
   if (tk_image_read(&c->ctx, in, &img)) return 1;
@@ -93,32 +83,39 @@ static int convert_image(cli *c, const opts *o, const char *in, const char *out)
     const char *ch = img.alpha == TK_ALPHA_NONE && img.channels == 2 ? "2-channel"
                      : img.alpha == TK_ALPHA_NONE && img.channels == 4 ? "4-channel"
                                                                       : layout[img.channels];
+    cli_out_begin(c);
     if (o->json) {
-      printf("{\"input\":");
-      json_str(in);
+      cli_json_field("{", "input", in);
       printf(",\"kind\":\"image\",\"width\":%d,\"height\":%d,\"channels\":%d,\"format\":\"%s\","
              "\"colorspace\":\"%s\",\"alpha\":\"%s\",\"output\":",
              img.width, img.height, img.channels, tk_format_name(img.format),
              tk_colorspace_name(img.colorspace),
              img.alpha == TK_ALPHA_NONE ? "none" : img.alpha == TK_ALPHA_STRAIGHT ? "straight" : "premultiplied");
-      json_str(out);
+      cli_json_str(out);
       printf("}\n");
     } else {
       printf("%s: image %dx%d %s %s %s%s -> %s\n", in, img.width, img.height, ch,
              tk_format_name(img.format), tk_colorspace_name(img.colorspace),
              img.alpha == TK_ALPHA_PREMULTIPLIED ? " premultiplied" : "", out);
     }
+    cli_out_end(c);
   }
   tk_image_free(&c->ctx, &tmp);
   tk_image_free(&c->ctx, &img);
   return rc;
 }
 
-static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) {
+static int convert_mesh(cli *c, const opts *o, const char *in, const char *out, const char *mtl) {
   tk_mesh m;
   tk_mesh_read_opts ro;
   tk_mesh_read_opts_init(&ro);
   if (tk_mesh_read(&c->ctx, in, &ro, &m)) return 1;
+  /* the MTL the input named is an input too */
+  const char *ins[2] = {in, m.mtllib}, *outs[2] = {out, m.num_materials ? mtl : NULL};
+  if (cli_check_outputs(c, ins, 2, outs, NULL, 2)) {
+    tk_mesh_free(&c->ctx, &m);
+    return 1;
+  }
   int rc = 0;
   tk_adjacency adj = {0};
   int have_adj = tk_io_has_openmesh() && tk_mesh_adjacency(&c->ctx, &m, o->feature_angle, &adj) == TK_OK;
@@ -126,9 +123,9 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) 
   if (!rc && !c->quiet) {
     float lo[3], hi[3];
     tk_mesh_bounds(&m, lo, hi);
+    cli_out_begin(c);
     if (o->json) {
-      printf("{\"input\":");
-      json_str(in);
+      cli_json_field("{", "input", in);
       printf(",\"kind\":\"mesh\",\"vertices\":%d,\"triangles\":%d,\"polygons\":%d,\"materials\":%d,"
              "\"uv\":%s,\"normals\":%s",
              m.num_vertices, m.num_faces, m.num_polygons, m.num_materials,
@@ -137,7 +134,7 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) 
         printf(",\"edges\":%d,\"boundary_edges\":%d,\"feature_edges\":%d,\"nonmanifold_edges\":%d",
                adj.num_edges, adj.num_boundary_edges, adj.num_feature_edges, adj.num_nonmanifold_edges);
       printf(",\"output\":");
-      json_str(out);
+      cli_json_str(out);
       printf("}\n");
     } else {
       printf("%s: mesh %d vertices, %d triangles from %d polygons, %d materials, u-v %s, normals %s",
@@ -149,16 +146,46 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) 
                adj.num_nonmanifold_edges);
       printf(", bounds [%g %g %g]..[%g %g %g] -> %s\n", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2], out);
     }
+    cli_out_end(c);
   }
   tk_adjacency_free(&c->ctx, &adj);
   tk_mesh_free(&c->ctx, &m);
   return rc;
 }
 
+/* The output of one input: -o's, or DIR/NAME.TYPE (TYPE: -t's, obj for
+ * meshes, exr for float images, else png); malloc'd. */
+static char *plan_output(cli *c, const opts *o, const char *in) {
+  if (o->output) return strdup(o->output);
+  const char *ext = is_mesh(in) ? "obj" : o->type;
+  if (!ext) {
+    tk_image info;
+    tk_ctx quiet = c->ctx;
+    quiet.log = tk_log_discard;
+    ext = "png";
+    if (tk_image_read_info(&quiet, in, &info) == TK_OK &&
+        (info.format == TK_FORMAT_F16 || info.format == TK_FORMAT_F32))
+      ext = "exr";
+  }
+  char suffix[16];
+  snprintf(suffix, sizeof suffix, ".%s", ext);
+  return cli_out_path(o->out_dir, in, suffix);
+}
+
+/* NAME.mtl beside NAME.obj, where tk_mesh_write_obj puts the materials. */
+static char *side_mtl(const char *obj) {
+  const char *slash = strrchr(obj, '/'), *dot = strrchr(obj, '.');
+  size_t n = dot && (!slash || dot > slash) ? (size_t)(dot - obj) : strlen(obj);
+  char *p = malloc(n + 5);
+  if (p) snprintf(p, n + 5, "%.*s.mtl", (int)n, obj);
+  return p;
+}
+
 int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
   cli_init(&c, "texconv", usage);
+  argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {.feature_angle = 30.0};
   enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE };
   static const struct option longopts[] = {
@@ -181,12 +208,21 @@ int main(int argc, char **argv) {
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
     case OPT_FORMAT: o.format = cli_format(&c, "--format", optarg); break;
     case OPT_CS: o.colorspace = optarg; break;
-    case OPT_FROM: o.from = optarg; break;
+    case OPT_FROM: {
+      tk_colorspace cs;
+      const char *env = getenv("OCIO");
+      /* a name only a config knows is checked by OpenColorIO when used */
+      if (tk_colorspace_parse(optarg, &cs) != TK_OK && !(env && *env))
+        cli_usage_error(&c, "--from: '%s' is not sRGB, linear, ACEScg or data, and no $OCIO config is set",
+                        optarg);
+      o.from = optarg;
+      break;
+    }
     case OPT_JSON: o.json = 1; break;
     case OPT_ANGLE: {
       char *end;
       o.feature_angle = strtod(optarg, &end);
-      if (*end || end == optarg || o.feature_angle < 0 || o.feature_angle > 180)
+      if (*end || end == optarg || !(o.feature_angle >= 0 && o.feature_angle <= 180)) /* NaN too */
         cli_usage_error(&c, "--feature-angle wants degrees from 0 to 180, not '%s'", optarg);
       break;
     }
@@ -197,38 +233,38 @@ int main(int argc, char **argv) {
   if (n < 1) cli_usage_error(&c, "no input");
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
-  if (o.output && !strcmp(o.output, argv[optind]))
-    cli_usage_error(&c, "the output would overwrite the input %s", argv[optind]);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
+  /* every output planned (a mesh's MTL beside its OBJ included) and checked
+   * against every input before anything is written */
+  const char **in = calloc((size_t)n, sizeof *in);
+  char **out = calloc((size_t)n, sizeof *out), **mtl = calloc((size_t)n, sizeof *mtl);
+  const char **planned = calloc(2 * (size_t)n, sizeof *planned), **owner = calloc(2 * (size_t)n, sizeof *owner);
+  if (!in || !out || !mtl || !planned || !owner) return CLI_EXIT_FAIL;
   int failed = 0;
   for (int i = 0; i < n; i++) {
-    const char *in = argv[optind + i];
-    int mesh = is_mesh(in);
-    char *out = NULL;
-    if (o.output) {
-      out = strdup(o.output);
-    } else {
-      const char *ext = mesh ? "obj" : o.type;
-      tk_image info;
-      if (!ext) {
-        ext = "png";
-        tk_ctx quiet = c.ctx;
-        quiet.log = tk_log_discard;
-        if (tk_image_read_info(&quiet, in, &info) == TK_OK &&
-            (info.format == TK_FORMAT_F16 || info.format == TK_FORMAT_F32))
-          ext = "exr";
-      }
-      char suffix[16];
-      snprintf(suffix, sizeof suffix, ".%s", ext);
-      out = cli_out_path(o.out_dir, in, suffix);
+    in[i] = argv[optind + i];
+    if (cli_check_input(&c, in[i])) {
+      failed++;
+      in[i] = NULL;
+      continue;
     }
-    if (!out) return CLI_EXIT_FAIL;
-    cli_task(&c, in, i + 1, n);
-    int rc = mesh ? convert_mesh(&c, &o, in, out) : convert_image(&c, &o, in, out);
-    cli_done(&c);
-    failed += rc;
-    free(out);
+    out[i] = plan_output(&c, &o, in[i]);
+    if (!out[i]) return CLI_EXIT_FAIL;
+    if (is_mesh(in[i])) mtl[i] = side_mtl(out[i]);
+    planned[2 * i] = out[i];
+    planned[2 * i + 1] = mtl[i];
+    owner[2 * i] = owner[2 * i + 1] = in[i];
   }
+  if (cli_check_outputs(&c, in, n, planned, owner, 2 * n)) return CLI_EXIT_FAIL;
+  for (int i = 0; i < n; i++) {
+    if (!in[i]) continue;
+    cli_task(&c, in[i], i + 1, n);
+    failed += is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i]) : convert_image(&c, &o, in[i], out[i]);
+    cli_done(&c);
+    free(out[i]);
+    free(mtl[i]);
+  }
+  free(in), free(out), free(mtl), free(planned), free(owner);
   if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }

@@ -106,8 +106,15 @@ static int up_to_date(cli *c, const opts *o, const char *in, const char *out) {
 
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   if (o->update && !has_pattern(out) && up_to_date(c, o, in, out)) {
-    if (o->json) printf("{\"input\":\"%s\",\"output\":\"%s\",\"skipped\":\"up to date\"}\n", in, out);
-    else if (!c->quiet) printf("%s: up to date (%s)\n", in, out);
+    cli_out_begin(c);
+    if (o->json) {
+      cli_json_field("{", "input", in);
+      cli_json_field(",", "output", out);
+      printf(",\"skipped\":\"up to date\"}\n");
+    } else if (!c->quiet) {
+      printf("%s: up to date (%s)\n", in, out);
+    }
+    cli_out_end(c);
     return 0;
   }
   tk_image img;
@@ -133,13 +140,15 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   }
   t[2] = cli_now();
   cli_phase(c, "writing");
-  if (has_pattern(out)) {
+  /* the contact sheet first: a bad path for it fails before the texture is written */
+  if (o->sheet) rc = contact_sheet(c, &ch, o->sheet);
+  if (!rc && has_pattern(out)) {
     for (int k = 0; k < ch.num_levels && !rc; k++) {
       char *p = level_path(out, k);
       rc = !p || tk_image_write(&c->ctx, p, &ch.levels[k], NULL) != TK_OK;
       free(p);
     }
-  } else {
+  } else if (!rc) {
     tk_mip_write_opts wo;
     tk_mip_write_opts_init(&wo);
     wo.wrap_s = mo.wrap_s;
@@ -149,43 +158,79 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     wo.zip_level = o->zip_level;
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
-  if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
   t[3] = cli_now();
   if (!rc && !c->quiet) {
     const tk_image *l0 = &ch.levels[0];
     const tk_mip_info *i = &ch.info;
-    if (o->json)
-      printf("{\"input\":\"%s\",\"output\":\"%s\",\"width\":%d,\"height\":%d,\"channels\":%d,"
+    cli_out_begin(c);
+    if (o->json) {
+      cli_json_field("{", "input", in);
+      cli_json_field(",", "output", out);
+      printf(",\"width\":%d,\"height\":%d,\"channels\":%d,"
              "\"format\":\"%s\",\"colorspace\":\"%s\",\"levels\":%d,\"filter\":\"%s\",\"constant\":%s,"
              "\"opaque\":%s,\"monochrome\":%s,\"nonfinite\":%lld,\"average\":[%g,%g,%g,%g],"
              "\"seconds\":{\"read\":%.3f,\"filter\":%.3f,\"write\":%.3f}}\n",
-             in, out, l0->width, l0->height, l0->channels, tk_format_name(l0->format),
+             l0->width, l0->height, l0->channels, tk_format_name(l0->format),
              tk_colorspace_name(l0->colorspace), ch.num_levels, tk_mip_filter_name(mo.filter),
              i->constant ? "true" : "false", i->opaque ? "true" : "false", i->monochrome ? "true" : "false",
              (long long)i->nonfinite, i->average[0], i->average[1], i->average[2], i->average[3], t[1] - t[0],
              t[2] - t[1], t[3] - t[2]);
-    else
+    } else {
       printf("%s: %dx%d %s %s, %d levels (%s%s%s) -> %s\n", in, l0->width, l0->height,
              tk_format_name(l0->format), tk_colorspace_name(l0->colorspace), ch.num_levels,
              tk_mip_filter_name(mo.filter), i->constant ? ", constant" : "", i->opaque ? ", opaque" : "", out);
+    }
+    cli_out_end(c);
   }
   tk_mip_chain_free(&c->ctx, &ch);
   tk_image_free(&c->ctx, &img);
   return rc;
 }
 
-/* One input: its output's path, the overwrite check, the work. Returns 1
- * on failure (reported). */
-static int run_input(cli *c, const opts *o, const char *in, const char *type) {
+/* The output (or level-file pattern) of one input; malloc'd. */
+static char *output_of(const opts *o, const char *in, const char *type) {
   char suffix[32];
   snprintf(suffix, sizeof suffix, o->separate ? "_%%d.%s" : ".%s", type);
-  char *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, suffix);
+  return o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, suffix);
+}
+
+/* One input: checked, its output's path, the work. Returns 1 on failure
+ * (reported). */
+static int run_input(cli *c, const opts *o, const char *in, const char *type) {
+  if (cli_check_input(c, in)) return 1;
+  char *out = output_of(o, in, type);
   int failed = 1;
   if (!out) cli_error(c, in, "out of memory");
-  else if (!strcmp(out, in)) cli_error(c, in, "the output would overwrite the input");
   else failed = run_one(c, o, in, out);
   free(out);
   return failed;
+}
+
+/* Every file the run would write (each level a pattern could name, the
+ * contact sheet) checked against the inputs and each other, before any
+ * work. 1 when refused (said). */
+static int check_outputs(cli *c, const opts *o, const char *const *in, int n, const char *type) {
+  const int per = TK_MAX_LEVELS;
+  char **out = calloc((size_t)n * per + 1, sizeof *out);
+  const char **owner = calloc((size_t)n * per + 1, sizeof *owner);
+  int bad = !out || !owner, m = 0;
+  for (int i = 0; i < n && !bad; i++) {
+    char *p = output_of(o, in[i], type);
+    bad = !p;
+    const int levels = p && has_pattern(p) ? per : 1;
+    for (int k = 0; p && k < levels && !bad; k++, m++) {
+      owner[m] = in[i];
+      bad = !(out[m] = levels > 1 ? level_path(p, k) : strdup(p));
+    }
+    free(p);
+  }
+  if (!bad && o->sheet) bad = !(out[m++] = strdup(o->sheet));
+  if (bad) cli_error(c, NULL, "out of memory");
+  else bad = cli_check_outputs(c, in, n, (const char *const *)out, owner, m);
+  for (int j = 0; out && j < m; j++) free(out[j]);
+  free(out);
+  free(owner);
+  return bad;
 }
 
 static tk_wrap parse_wrap(cli *c, const char *opt, const char *v) {
@@ -198,6 +243,7 @@ int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
   cli_init(&c, "texmip", usage);
+  argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o;
   memset(&o, 0, sizeof o);
   tk_mip_opts_init(&o.mip);
@@ -279,6 +325,7 @@ int main(int argc, char **argv) {
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
            o.compression ? o.compression : "zip", o.zip_level);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
+  if (check_outputs(&c, &o, (const char *const *)argv + optind, n, type)) return CLI_EXIT_FAIL;
   int failed = 0;
   /* several inputs: as many at a time as there are threads (reading and
    * writing a file is mostly one thread's work), the threads shared out */

@@ -78,35 +78,7 @@ tk_status tk_colorspace_parse(const char *name, tk_colorspace *out) {
 
 tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width, int64_t height,
                               int channels, tk_format format, size_t *bytes) {
-  ctx = tk__ctx(ctx);
-  if (width <= 0 || height <= 0)
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "image size %lldx%lld is empty",
-                    (long long)width, (long long)height);
-  if (channels < 1 || channels > 4)
-    return tk__fail(ctx, TK_ERR_INVALID_ARG,
-                    "%d channels; texkit images have 1 to 4", channels);
-  size_t vsize = tk_format_size(format);
-  if (!vsize)
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "unknown pixel format %d",
-                    (int)format);
-  if (width > tk__max_dimension(ctx) || height > tk__max_dimension(ctx))
-    return tk__fail(ctx, TK_ERR_TOO_LARGE,
-                    "image size %lldx%lld is over the limit of %d pixels a side",
-                    (long long)width, (long long)height, (int)tk__max_dimension(ctx));
-  int overflow = 0;
-  uint64_t total = tk__mul_u64((uint64_t)width, (uint64_t)height, &overflow);
-  total = tk__mul_u64(total, (uint64_t)channels * vsize, &overflow);
-  if (overflow || total > tk__max_bytes(ctx) || total > SIZE_MAX)
-    return tk__fail(ctx, TK_ERR_TOO_LARGE,
-                    "image %lldx%lld x %d %s needs %.1f GiB, over the limit of "
-                    "%.1f GiB",
-                    (long long)width, (long long)height, channels,
-                    tk_format_name(format),
-                    (double)width * (double)height * channels * vsize /
-                        1073741824.0,
-                    (double)tk__max_bytes(ctx) / 1073741824.0);
-  if (bytes) *bytes = (size_t)total;
-  return TK_OK;
+  return tk__image_check_size_of(ctx, NULL, width, height, channels, format, bytes);
 }
 
 tk_status tk_image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width, int32_t height,

@@ -46,6 +46,11 @@ static inline uint64_t tk__max_bytes(const tk_ctx *ctx) {
   ctx = tk__ctx(ctx);
   return ctx->max_bytes ? ctx->max_bytes : TK_DEFAULT_MAX_BYTES;
 }
+#define TK_DEFAULT_MAX_PIXELS (UINT64_C(1) << 28)
+static inline uint64_t tk__max_pixels(const tk_ctx *ctx) {
+  ctx = tk__ctx(ctx);
+  return ctx->max_pixels ? ctx->max_pixels : TK_DEFAULT_MAX_PIXELS;
+}
 static inline tk_log_level tk__log_level(const tk_ctx *ctx) {
   ctx = tk__ctx(ctx);
   return ctx->log_level == TK_LOG_DEFAULT ? TK_LOG_WARNING : ctx->log_level;
@@ -145,6 +150,38 @@ static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {
     return 0;
   }
   return r;
+}
+
+/* tk_image_check_size, its one-line message starting with "name: " (the
+ * file a reader refuses before reading it); name may be NULL. Inline, so
+ * that every library has it. */
+static inline tk_status tk__image_check_size_of(const tk_ctx *ctx, const char *name, int64_t width,
+                                                int64_t height, int channels, tk_format format, size_t *bytes) {
+  ctx = tk__ctx(ctx);
+  const char *n = name ? name : "", *sep = name ? ": " : "";
+  if (width <= 0 || height <= 0)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s%simage size %lldx%lld is empty", n, sep, (long long)width,
+                    (long long)height);
+  if (channels < 1 || channels > 4)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s%s%d channels; texkit images have 1 to 4", n, sep, channels);
+  size_t vsize = tk_format_size(format);
+  if (!vsize) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s%sunknown pixel format %d", n, sep, (int)format);
+  if (width > tk__max_dimension(ctx) || height > tk__max_dimension(ctx))
+    return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s%simage size %lldx%lld is over the limit of %d pixels a side", n,
+                    sep, (long long)width, (long long)height, (int)tk__max_dimension(ctx));
+  int overflow = 0;
+  uint64_t pixels = tk__mul_u64((uint64_t)width, (uint64_t)height, &overflow);
+  if (pixels > tk__max_pixels(ctx))
+    return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s%simage size %lldx%lld is over the limit of %llu pixels", n, sep,
+                    (long long)width, (long long)height, (unsigned long long)tk__max_pixels(ctx));
+  uint64_t total = tk__mul_u64(pixels, (uint64_t)channels * vsize, &overflow);
+  if (overflow || total > tk__max_bytes(ctx) || total > SIZE_MAX)
+    return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s%simage %lldx%lld x %d %s needs %.1f GiB, over the limit of %.1f GiB",
+                    n, sep, (long long)width, (long long)height, channels, tk_format_name(format),
+                    (double)width * (double)height * channels * vsize / 1073741824.0,
+                    (double)tk__max_bytes(ctx) / 1073741824.0);
+  if (bytes) *bytes = (size_t)total;
+  return TK_OK;
 }
 
 #ifdef __cplusplus

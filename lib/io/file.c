@@ -5,6 +5,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <stdarg.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -144,4 +145,35 @@ void tk__extension(const char *path, char *ext, size_t n) {
   if (dot && n)
     for (dot++; *dot && i + 1 < n; dot++) ext[i++] = (char)tolower((unsigned char)*dot);
   if (n) ext[i] = 0;
+}
+
+tk_status tk__corrupt(const tk_ctx *ctx, const char *fmt, ...) {
+  ctx = tk__ctx(ctx);
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  if (ctx->lenient) {
+    tk_log(ctx, TK_LOG_WARNING, "%s (read anyway: lenient)", msg);
+    return TK_OK;
+  }
+  return tk__fail(ctx, TK_ERR_BAD_FILE, "%s", msg);
+}
+
+tk_status tk__write_whole(const tk_ctx *ctx, const char *dest, const char *tmp, const void *data, size_t size) {
+  int fd = open(tmp, O_WRONLY | O_TRUNC | O_CLOEXEC);
+  if (fd < 0) return tk__fail(ctx, TK_ERR_IO, "%s: %s", dest, strerror(errno));
+  const char *p = data;
+  size_t done = 0;
+  while (done < size) {
+    ssize_t w = write(fd, p + done, size - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) break;
+    done += (size_t)w;
+  }
+  int err = done < size ? errno : 0;
+  if (close(fd) != 0 && !err) err = errno;
+  if (done < size || err) return tk__fail(ctx, TK_ERR_IO, "%s: write failed: %s", dest, strerror(err ? err : EIO));
+  return TK_OK;
 }

@@ -20,13 +20,25 @@ TK_INTERNAL tk_status tk__tmp_create(const tk_ctx *ctx, const char *dest, char *
 TK_INTERNAL tk_status tk__tmp_commit(const tk_ctx *ctx, char *tmp, const char *dest);
 /* Removes tmp and frees the string; accepts NULL. */
 TK_INTERNAL void tk__tmp_discard(const tk_ctx *ctx, char *tmp);
+/* Writes size bytes into the temporary file tmp, replacing what it holds;
+ * a failed write or close (a full disk, a file-size limit) is said naming
+ * dest. */
+TK_INTERNAL tk_status tk__write_whole(const tk_ctx *ctx, const char *dest, const char *tmp, const void *data,
+                                      size_t size);
 
 /* Lower-case extension of path without the dot ("png"), or "". Writes at most
  * n-1 characters. */
 TK_INTERNAL void tk__extension(const char *path, char *ext, size_t n);
 
-/* TK_ERR_NOT_FOUND or TK_OK (a message names the file) */
+/* TK_ERR_NOT_FOUND, TK_ERR_IO (a folder, not a regular file, unreadable) or
+ * TK_OK (a message names the file) */
 TK_INTERNAL tk_status tk__check_readable(const tk_ctx *ctx, const char *path);
+/* A truncated or corrupt input (the message starts with its name): an
+ * error (TK_ERR_BAD_FILE), or with ctx->lenient a warning and TK_OK. */
+TK_INTERNAL tk_status tk__corrupt(const tk_ctx *ctx, const char *fmt, ...) TK_PRINTF(2, 3);
+/* A DDS file's claimed sizes against its size (dds_read.c): TK_OK for
+ * other files, and for DDS layouts it does not know. */
+TK_INTERNAL tk_status tk__dds_check(const tk_ctx *ctx, const char *path);
 
 struct tk_write_opts;
 struct tk_mip_write_opts;

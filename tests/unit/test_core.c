@@ -121,7 +121,12 @@ TEST(size_limits) {
   CHECK_STATUS(tk_image_check_size(&c, 10, 10, 3, (tk_format)9, NULL), TK_ERR_INVALID_ARG);
   CHECK_STATUS(tk_image_check_size(&c, 100000, 100000, 3, TK_FORMAT_U8, NULL), TK_ERR_TOO_LARGE);
   CHECK(strstr(log.text, "100000x100000") != NULL);
-  /* within the side limit but over the byte limit: 60000^2 x 4 x 4 = 53.6 GiB */
+  /* within the side limit but over the pixel limit (2^28 by default) */
+  CHECK_OK(tk_image_check_size(&c, 16384, 16384, 1, TK_FORMAT_U8, NULL));
+  CHECK_STATUS(tk_image_check_size(&c, 16384, 16385, 1, TK_FORMAT_U8, NULL), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "over the limit of 268435456 pixels") != NULL);
+  /* without it, over the byte limit: 60000^2 x 4 x 4 = 53.6 GiB */
+  c.max_pixels = 0;
   CHECK_STATUS(tk_image_check_size(&c, 60000, 60000, 4, TK_FORMAT_F32, NULL), TK_ERR_TOO_LARGE);
   CHECK(strstr(log.text, "GiB") != NULL);
   /* products that overflow 64 bits are refused too */

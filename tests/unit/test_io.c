@@ -474,7 +474,7 @@ TEST(bad_image_files) {
   /* within the side limit, but 32 GiB of 16-bit RGBA */
   const char *big = in_dir(d, "big.png");
   tk_test_write(big, buf, png_header(buf, 65536, 65536, 16, 6));
-  expect_bad(big, TK_ERR_TOO_LARGE, "GiB");
+  expect_bad(big, TK_ERR_TOO_LARGE, "over the limit of 268435456 pixels"); /* ctx.max_pixels, 2^28 */
   /* truncated: the first half of a real PNG */
   tk_image a;
   CHECK_OK(tk_image_alloc(NULL, &a, 200, 100, 3, TK_FORMAT_U8));

@@ -81,7 +81,8 @@ TK_API tk_status tk_colorspace_parse(const char *name, tk_colorspace *out);
 /* Checks a would-be image against the limits in ctx and computes its packed
  * size in bytes, without allocating. TK_ERR_INVALID_ARG for a zero or
  * negative size, bad channel count or format; TK_ERR_TOO_LARGE over
- * ctx->max_dimension or ctx->max_bytes. A message names the limit. */
+ * ctx->max_dimension, ctx->max_pixels or ctx->max_bytes. A message names
+ * the limit. */
 TK_API tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width,
                                      int64_t height, int channels,
                                      tk_format format, size_t *bytes);

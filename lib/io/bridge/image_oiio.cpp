@@ -4,6 +4,7 @@
 #include "texkit/io.h"
 
 #include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
@@ -44,6 +45,9 @@ std::string clean(std::string msg, const char *path) {
   std::string p = path;
   for (const std::string &prefix : {p + ": ", "\"" + p + "\": "})
     if (msg.compare(0, prefix.size(), prefix) == 0) msg = msg.substr(prefix.size());
+  const std::string suffix = " (\"" + p + "\")"; // libjpeg's messages through OpenImageIO
+  if (msg.size() > suffix.size() && msg.compare(msg.size() - suffix.size(), suffix.size(), suffix) == 0)
+    msg.erase(msg.size() - suffix.size());
   if (msg.empty()) msg = "unreadable";
   return msg;
 }
@@ -65,13 +69,8 @@ tk_status spec_to_view(const tk_ctx *ctx, const char *path, const ImageSpec &spe
   if (!to_tk_format(spec.format, &v->format))
     tk_log(ctx, TK_LOG_INFO, "%s: %s values read as f32", path, spec.format.c_str());
   size_t bytes;
-  tk_status s = tk_image_check_size(ctx, spec.width, spec.height, nch, v->format, &bytes);
-  if (s) {
-    // tk_image_check_size logged the reason without the file's name; say it
-    tk_log(ctx, TK_LOG_ERROR, "%s: refused before reading (%dx%d, %d channels)", path,
-           spec.width, spec.height, spec.nchannels);
-    return s;
-  }
+  tk_status s = tk__image_check_size_of(ctx, path, spec.width, spec.height, nch, v->format, &bytes);
+  if (s) return s;
   v->width = spec.width;
   v->height = spec.height;
   v->channels = nch;
@@ -93,6 +92,7 @@ tk_status spec_to_view(const tk_ctx *ctx, const char *path, const ImageSpec &spe
 // Opens for reading, asking readers to keep unassociated alpha as stored.
 std::unique_ptr<ImageInput> open_input(const tk_ctx *ctx, const char *path, tk_status *s) {
   *s = tk__check_readable(ctx, path);
+  if (!*s) *s = tk__dds_check(ctx, path); // claimed sizes against the file's
   if (*s) return nullptr;
   ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
@@ -133,6 +133,7 @@ tk_status read_level(const tk_ctx *ctx, const char *path, ImageInput *in, int le
   int band = std::max(64, (v.height + 15) / 16);
   if (spec.tile_height > 0) band = (band + spec.tile_height - 1) / spec.tile_height * spec.tile_height;
   const size_t stride = tk_image_stride(&img);
+  (void)in->geterror(); // what opening said; from here a message means a damaged file
   for (int y0 = 0; y0 < v.height; y0 += band) {
     int y1 = std::min(v.height, y0 + band);
     char *dst = static_cast<char *>(img.data) + (size_t)y0 * stride;
@@ -144,10 +145,16 @@ tk_status read_level(const tk_ctx *ctx, const char *path, ImageInput *in, int le
                                    dst, AutoStride, (stride_t)stride, AutoStride)
                   : in->read_scanlines(0, level, spec.y + y0, spec.y + y1, 0, 0, v.channels,
                                        to_typedesc(v.format), dst, AutoStride, (stride_t)stride);
+    std::string err = in->geterror();
     if (!ok) {
-      std::string err = clean(in->geterror(), path);
       tk_image_free(ctx, &img);
-      return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, err.c_str());
+      return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: %s", path, clean(err, path).c_str());
+    }
+    // a reader that went on past damage (libjpeg's "Premature end of JPEG
+    // file", "Corrupt JPEG data") returns true and leaves the message
+    if (!err.empty() && tk__corrupt(ctx, "%s: %s", path, clean(err, path).c_str())) {
+      tk_image_free(ctx, &img);
+      return TK_ERR_BAD_FILE;
     }
     if (tk__progress(ctx, (double)y1 / v.height)) {
       tk_image_free(ctx, &img);
@@ -307,9 +314,22 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
     return s;
   }
   bool cancelled = false;
+  // JPEG is made in memory and written by us: on a write error (a full
+  // disk) libjpeg would end the process with exit() and a raw message
+  const bool in_memory = is_ext(ext, {"jpg", "jpeg", "jpe"});
+  std::vector<unsigned char> bytes;
+  Filesystem::IOVecOutput mem(bytes);
+  if (in_memory) out->set_ioproxy(&mem);
   bool ok = out->open(tmp, spec) && write_rows(ctx, out.get(), spec, p.img, 0, 1, &cancelled);
   tk_image_free(ctx, &p.conv);
-  return finish(ctx, path, out.get(), ok, cancelled, tmp);
+  if (!in_memory) return finish(ctx, path, out.get(), ok, cancelled, tmp);
+  ok = out->close() && ok;
+  if (!ok) return finish(ctx, path, out.get(), ok, cancelled, tmp);
+  if ((s = tk__write_whole(ctx, path, tmp, bytes.data(), bytes.size()))) {
+    tk__tmp_discard(ctx, tmp);
+    return s;
+  }
+  return tk__tmp_commit(ctx, tmp, path);
 }
 
 tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,

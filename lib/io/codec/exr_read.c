@@ -242,10 +242,8 @@ tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
   log.quiet = 0;
   const tk_format fmt = L.type == EXR_PIXEL_HALF ? TK_FORMAT_F16 : TK_FORMAT_F32;
   size_t bytes;
-  st = tk_image_check_size(ctx, L.width, L.height, L.channels, fmt, &bytes);
+  st = tk__image_check_size_of(ctx, path, L.width, L.height, L.channels, fmt, &bytes);
   if (st) {
-    tk_log(ctx, TK_LOG_ERROR, "%s: refused before reading (%dx%d, %d channels)", path, L.width, L.height,
-           L.channels);
     exr_finish(&ex);
     return st;
   }

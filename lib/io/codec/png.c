@@ -623,9 +623,7 @@ tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, 
   size_t idat_len, bytes;
   uint8_t *owned, *raw = NULL;
   tk_status s = walk(ctx, name, data, size, 0, 1, &h, &idat, &idat_len, &owned);
-  if (!s && (s = tk_image_check_size(ctx, h.width, h.height, h.channels, h.format, &bytes)))
-    tk_log(ctx, TK_LOG_ERROR, "%s: refused before reading (%ux%u, %d channels)", name, h.width, h.height,
-           h.channels);
+  if (!s) s = tk__image_check_size_of(ctx, name, h.width, h.height, h.channels, h.format, &bytes);
   if (!s) s = inflate_rows(ctx, name, &h, idat, idat_len, &raw);
   tk_free(ctx, owned);
   tk_image img = {0};
@@ -655,7 +653,7 @@ tk_status tk__png_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
     size_t bytes;
     if ((s = read_header(ctx, path, &h))) return s;
     header_view(&h, out);
-    return tk_image_check_size(ctx, h.width, h.height, h.channels, h.format, &bytes);
+    return tk__image_check_size_of(ctx, path, h.width, h.height, h.channels, h.format, &bytes);
   }
   char *file;
   size_t size;

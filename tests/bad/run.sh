@@ -1,0 +1,161 @@
+#!/usr/bin/env bash
+# The bad-input harness: every tool of the table below, over every bad input
+# (made by make_inputs.py into the build's tmp folder), over overwrite
+# attempts, and under faults (signals mid-write, a file-size limit).
+# usage: run.sh TOOLS_DIR DATA_DIR TMP
+#
+# For every run it asserts: the exit code (1; 2 for usage), a first stderr
+# line "tool: FILE: what went wrong", no output and no temporary file left,
+# the input's bytes unchanged, no sanitizer report, and an end within
+# $limit seconds.
+set -u
+bin=$(cd "$1" && pwd) data=$(cd "$2" && pwd) tmp=$(cd "$3" && pwd)/bad.$$ here=$(cd "$(dirname "$0")" && pwd)
+limit=${TK_BAD_LIMIT:-60}
+rm -rf "$tmp"; mkdir -p "$tmp"
+. "$here/../cli/lib.sh"
+
+# THE TABLE: one line per tool (each new tool adds its line): its name, the
+# output type of its runs, whether it takes -u, an output type it writes as
+# it goes (for the signal tests), the output types tried under a file-size
+# limit.
+#   tool     output  -u   signals  file-size limit
+tools="
+texconv    png     no   tif      png jpg tif exr
+texmip     tx      yes  tx       tx exr dds
+"
+
+# ---- helpers -----------------------------------------------------------------
+sum() { cksum < "$1"; }
+# no temporary file anywhere under a folder
+no_tmp() {
+  local left; left=$(find "$1" -name '.texkit.tmp-*' 2>/dev/null | head -3)
+  [ -z "$left" ] && ok || fail "$2: temporary files left: $left"
+}
+sanitizer_quiet() {
+  grep -qE "AddressSanitizer|LeakSanitizer|runtime error:" "$tmp/err" && fail "$1: sanitizer report: $(grep -m1 -E 'Sanitizer|runtime error' "$tmp/err")" || ok
+}
+# run WANT NAME_ON_LINE_1 LABEL -- command...: the exit code, the first line,
+# the time bound, the sanitizers
+run() {
+  local want=$1 file=$2 label=$3; shift 4
+  timeout -k 5 "$limit" "$@" >"$tmp/out" 2>"$tmp/err" </dev/null
+  local got=$?
+  local first; first=$(head -n 1 "$tmp/err")
+  if [ "$got" -eq 124 ] || [ "$got" -eq 137 ]; then fail "$label: still running after ${limit}s"; return; fi
+  [ "$got" -eq "$want" ] && ok || fail "$label: exit $got, wanted $want (stderr: $first)"
+  if [ -n "$file" ]; then
+    case "$first" in "$tool: $file: "*) ok ;; *) fail "$label: first stderr line is '$first', not '$tool: $file: ...'" ;; esac
+  fi
+  sanitizer_quiet "$label"
+}
+
+# ---- the inputs ----------------------------------------------------------------
+good=$tmp/good; mkdir -p "$good"
+cp "$data/checker.png" "$good/good.png"
+"$bin/texconv" -q "$data/checker.png" -o "$good/good.jpg" &&
+"$bin/texconv" -q "$data/cutout.png" -o "$good/good.exr" &&
+"$bin/texmip" -q "$data/checker.png" -o "$good/good.dds" || { echo "cannot make the good inputs"; exit 1; }
+bad=$tmp/in
+python3 "$here/make_inputs.py" "$bad" "$good/good.png" "$good/good.jpg" "$good/good.exr" "$good/good.dds" || exit 1
+mkdir "$bad/folder.png"
+mkfifo "$bad/fifo.png"
+if [ "$(id -u)" -ne 0 ]; then : > "$bad/unreadable.png"; chmod 000 "$bad/unreadable.png"; fi
+inputs=$(find "$bad" -mindepth 1 -maxdepth 1 | sort)
+inputs="$inputs /dev/zero /dev/urandom $bad/missing.png"
+# a noise image large enough that writing it takes a while (fault tests)
+python3 - "$tmp/noise.png" <<'PY'
+import os, struct, sys, zlib
+w = h = 1536
+rows = b"".join(b"\0" + os.urandom(3 * w) for _ in range(h))
+def chunk(k, b): return struct.pack(">I", len(b)) + k + b + struct.pack(">I", zlib.crc32(k + b))
+open(sys.argv[1], "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+    + chunk(b"IDAT", zlib.compress(rows, 0)) + chunk(b"IEND", b""))
+PY
+
+while read -r tool ext has_u slow limited; do
+  [ -z "$tool" ] && continue
+  T=$bin/$tool
+  # ---- every bad input: exit 1, the input named, nothing written -------------
+  for in in $inputs; do
+    o=$tmp/w/$tool/out.$ext
+    rm -rf "$tmp/w/$tool"; mkdir -p "$tmp/w/$tool"
+    before=; [ -f "$in" ] && [ -r "$in" ] && before=$(sum "$in")
+    run 1 "$in" "$tool $in" -- "$T" "$in" -o "$o"
+    [ -e "$o" ] && fail "$tool $in: output written" || ok
+    no_tmp "$tmp/w/$tool" "$tool $in"
+    if [ -n "$before" ]; then [ "$(sum "$in")" = "$before" ] && ok || fail "$tool $in: input changed"; fi
+  done
+  # --lenient reads a truncated JPEG with a warning naming it
+  run 0 "" "$tool --lenient" -- "$T" --lenient "$bad/cut_50pct.jpg" -o "$tmp/w/$tool/lenient.$ext"
+  grep -q "^$tool: warning: $bad/cut_50pct.jpg: " "$tmp/err" && ok || fail "$tool --lenient: no warning: $(cat "$tmp/err")"
+  # --max-pixels below a good image's size refuses it, naming it
+  run 1 "$good/good.png" "$tool --max-pixels" -- "$T" --max-pixels 1000 "$good/good.png" -o "$tmp/w/$tool/mp.$ext"
+  grep -q "over the limit of 1000 pixels" "$tmp/err" && ok || fail "$tool --max-pixels: $(cat "$tmp/err")"
+  run 2 "" "$tool --max-pixels x" -- "$T" --max-pixels x "$good/good.png" -o "$tmp/w/$tool/mp.$ext"
+  # getopt's messages name the tool, not its path
+  run 2 "" "$tool --bogus" -- "$T" --bogus
+  case "$(head -n 1 "$tmp/err")" in "$tool: "*) ok ;; *) fail "$tool --bogus: $(head -n 1 "$tmp/err")" ;; esac
+
+  # ---- overwrites: the same file under other names -----------------------------
+  w=$tmp/ow/$tool; mkdir -p "$w"
+  "$T" -q "$data/checker.png" -o "$w/in.$ext" || fail "$tool: cannot make its own output"
+  ln -s in.$ext "$w/link.$ext"; ln "$w/in.$ext" "$w/hard.$ext"; ln -s "$w" "$tmp/ow/$tool-folder"
+  keep=$(sum "$w/in.$ext")
+  for o in in.$ext ./in.$ext link.$ext hard.$ext "$tmp/ow/$tool-folder/in.$ext" "$w/../$tool/in.$ext"; do
+    cd "$w"; run 1 "$o" "$tool in.$ext -o $o" -- "$T" in.$ext -o "$o"; cd - > /dev/null
+    grep -q "would overwrite the input" "$tmp/err" && ok || fail "$tool -o $o: $(cat "$tmp/err")"
+    [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool -o $o: the input changed"
+  done
+  run 1 "$w/in.$ext" "$tool --out-dir over its input" -- "$T" --out-dir "$w" "$w/in.$ext"
+  [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool --out-dir: the input changed"
+  # a case variant: the same file where the file system folds case, another where not
+  : > "$w/probe"; if [ -e "$w/PROBE" ]; then folds=1; else folds=0; fi
+  if [ $folds = 1 ]; then run 1 "IN.$ext" "$tool -o IN.$ext" -- "$T" "$w/in.$ext" -o "$w/IN.$ext"
+  else run 0 "" "$tool -o IN.$ext" -- "$T" -q "$w/in.$ext" -o "$w/IN.$ext"; [ -s "$w/IN.$ext" ] && ok || fail "$tool: IN.$ext not written"; fi
+  [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool -o IN.$ext: the input changed"
+  # two inputs of one batch with one output: refused, nothing written
+  mkdir -p "$w/a" "$w/b"; cp "$w/in.$ext" "$w/a/x.$ext"; cp "$w/in.$ext" "$w/b/x.$ext"
+  run 1 "$w/o/x.$ext" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$ext" "$w/b/x.$ext"
+  grep -q "both $w/a/x.$ext and $w/b/x.$ext would write it" "$tmp/err" && ok || fail "$tool collision: $(cat "$tmp/err")"
+  [ -z "$(ls -A "$w/o")" ] && ok || fail "$tool collision: written: $(ls -A "$w/o")"
+  # an existing output that is a FIFO (with -u too, which reads outputs): refused, no hang
+  mkfifo "$w/fifo.$ext"
+  run 1 "$w/fifo.$ext" "$tool -o FIFO" -- "$T" "$w/in.$ext" -o "$w/fifo.$ext"
+  if [ "$has_u" = yes ]; then run 1 "$w/fifo.$ext" "$tool -u -o FIFO" -- "$T" -u "$w/in.$ext" -o "$w/fifo.$ext"; fi
+  no_tmp "$w" "$tool overwrites"
+
+  # ---- faults --------------------------------------------------------------------
+  f=$tmp/fault/$tool; mkdir -p "$f"
+  # a signal mid-write, with an older output present: the old one intact; after
+  # SIGTERM, SIGHUP, SIGINT no temporary file; after kill -9 the old one intact
+  for sig in TERM HUP INT KILL; do
+    echo old > "$f/out.$slow"
+    # (bash starts background jobs with SIGINT ignored; env gives it back)
+    env --default-signal=INT "$T" -q "$tmp/noise.png" -o "$f/out.$slow" 2>"$tmp/err" &
+    pid=$!
+    for _ in $(seq 1 2000); do
+      [ -n "$(find "$f" -name '.texkit.tmp-*' | head -1)" ] && break
+      kill -0 $pid 2>/dev/null || break
+      sleep 0.01
+    done
+    if [ -z "$(find "$f" -name '.texkit.tmp-*' | head -1)" ]; then
+      fail "$tool SIG$sig: no temporary file seen (writing too fast to test?)"
+      wait $pid; continue
+    fi
+    kill -$sig $pid; wait $pid; rc=$?
+    [ "$(cat "$f/out.$slow")" = old ] && ok || fail "$tool SIG$sig: the older output changed"
+    want=$((128 + $(kill -l $sig))); [ $rc -eq $want ] && ok || fail "$tool SIG$sig: exit $rc, wanted $want"
+    if [ $sig != KILL ]; then no_tmp "$f" "$tool SIG$sig"; fi
+    sanitizer_quiet "$tool SIG$sig"
+    find "$f" -name '.texkit.tmp-*' -delete
+  done
+  # past a file-size limit: a message naming the output, exit 1, nothing left
+  for e in $limited; do
+    o=$f/limited.$e
+    run 1 "$o" "$tool ulimit -f -o .$e" -- bash -c 'ulimit -f 64; exec "$@"' limit "$T" "$tmp/noise.png" -o "$o"
+    [ -e "$o" ] && fail "$tool ulimit -f .$e: output written" || ok
+    no_tmp "$f" "$tool ulimit -f .$e"
+  done
+  echo "$tool: $passes passed, $fails failed so far"
+done <<< "$tools"
+finish "bad inputs"
