@@ -33,12 +33,39 @@ static void clear_line(void) {
   }
 }
 
+/* Whether msg starts with a file's name: the input's or the output's (for
+ * a level-file pattern, "wood_%d.png", the part before %d), or a word with
+ * a '.' or a '/' before the first ": " (another file: "sheet.png: ..."),
+ * not a stage's name ("mip: ...") nor a sentence. */
+static int names(const char *msg, const char *name) {
+  if (!name) return 0;
+  const char *pct = strstr(name, "%d");
+  size_t n = pct ? (size_t)(pct - name) : strlen(name);
+  if (strncmp(msg, name, n)) return 0;
+  return pct ? strchr(msg + n, ':') != NULL : msg[n] == ':';
+}
+
+static int names_a_file(const cli *c, const char *msg) {
+  if (names(msg, c->input) || names(msg, c->output)) return 1;
+  const char *end = strstr(msg, ": ");
+  size_t n = end ? (size_t)(end - msg) : 0;
+  return n && memchr(msg, ' ', n) == NULL && (memchr(msg, '.', n) || memchr(msg, '/', n));
+}
+
 static void log_cb(void *user, tk_log_level level, const char *msg) {
   cli *c = user;
+  /* every line names its file: the input's name when the library's does not */
+  const char *file = c->input && !names_a_file(c, msg) ? c->input : NULL;
   pthread_mutex_lock(&term_lock);
   clear_line();
-  fprintf(stderr, "%s: %s%s\n", c->prog, level == TK_LOG_WARNING ? "warning: " : "", msg);
+  fprintf(stderr, "%s: %s%s%s%s\n", c->prog, level == TK_LOG_WARNING ? "warning: " : "", file ? file : "",
+          file ? ": " : "", msg);
   pthread_mutex_unlock(&term_lock);
+}
+
+void cli_files(cli *c, const char *input, const char *output) {
+  c->input = input;
+  c->output = output;
 }
 
 void cli_out_begin(cli *c) {

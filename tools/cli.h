@@ -42,6 +42,7 @@ typedef struct cli {
   unsigned long long max_pixels; /* --max-pixels, 0: the library's default */
   int tty;              /* progress shown */
   tk_ctx ctx;           /* logs "prog: message", progress through cli */
+  const char *input, *output; /* the files being worked on, named in messages that do not name them */
   const char *task;     /* what the progress line names */
   const char *phase;    /* and what is happening to it ("reading"), or NULL */
   int task_index, task_count;
@@ -68,6 +69,10 @@ void cli_usage_error(cli *c, const char *fmt, ...) TK_PRINTF(2, 3);
 void cli_error(cli *c, const char *file, const char *fmt, ...) TK_PRINTF(3, 4);
 /* Names the current task for the progress line ("[2/7] wood.png"). */
 void cli_task(cli *c, const char *name, int index, int count);
+/* The input and output being worked on (either may be NULL): a library
+ * message that names neither (a stage's "mip: ...", "a buffer of N bytes is
+ * over the limit") is shown as "prog: INPUT: message". */
+void cli_files(cli *c, const char *input, const char *output);
 /* Names the step of the current task ("reading", "filtering", "writing"). */
 void cli_phase(cli *c, const char *phase);
 /* Seconds on a monotonic clock (for the timings tools report). */

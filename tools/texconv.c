@@ -259,7 +259,9 @@ int main(int argc, char **argv) {
   for (int i = 0; i < n; i++) {
     if (!in[i]) continue;
     cli_task(&c, in[i], i + 1, n);
+    cli_files(&c, in[i], out[i]);
     failed += is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i]) : convert_image(&c, &o, in[i], out[i]);
+    cli_files(&c, NULL, NULL);
     cli_done(&c);
     free(out[i]);
     free(mtl[i]);

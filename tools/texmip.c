@@ -200,8 +200,10 @@ static int run_input(cli *c, const opts *o, const char *in, const char *type) {
   if (cli_check_input(c, in)) return 1;
   char *out = output_of(o, in, type);
   int failed = 1;
+  cli_files(c, in, out);
   if (!out) cli_error(c, in, "out of memory");
   else failed = run_one(c, o, in, out);
+  cli_files(c, NULL, NULL);
   free(out);
   return failed;
 }

@@ -55,4 +55,21 @@ expect 1 -- "$tool" --out-dir "$tmp/batch" "$data/obj/SpiderTex.jpg" "$tmp/missi
 has "$err" "1 of 3 inputs failed"
 ls -a "$tmp" "$tmp/batch" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
 
+# values that are not values: usage errors
+expect 2 -- "$tool" --feature-angle nan "$data/mesh/rotor.off" -o "$tmp/r.obj"; has "$err" "--feature-angle wants"
+expect 2 -- "$tool" --from bogus "$data/obj/SpiderTex.jpg" -o "$tmp/s.png"; has "$err" "--from: 'bogus'"
+# a mesh's MTL is an input, and the MTL written beside an OBJ an output
+m=$tmp/mesh; mkdir -p "$m"; cp "$data/obj/spider.obj" "$data/obj/spider.mtl" "$data/obj/SpiderTex.jpg" "$m/"
+keep=$(cat "$m/spider.obj" "$m/spider.mtl" | cksum)
+expect 1 -- "$tool" "$m/spider.obj" -o "$m/spider.OBJ"; has "$err" "texconv: $m/spider.mtl: would overwrite the input $m/spider.mtl"
+[ -e "$m/spider.OBJ" ] && fail "spider.OBJ written over its own MTL" || ok
+expect 1 -- "$tool" --out-dir "$m" "$m/spider.obj"; has "$err" "would overwrite the input"
+expect 1 -- "$tool" "$m/spider.obj" -o "$m/spider.mtl"; has "$err" "texconv: $m/spider.mtl: "
+[ "$(cat "$m/spider.obj" "$m/spider.mtl" | cksum)" = "$keep" ] && ok || fail "the mesh or its MTL changed"
+expect 0 -- "$tool" -q "$m/spider.obj" -o "$m/copy.obj"; [ -s "$m/copy.mtl" ] && ok || fail "copy.mtl not written"
+# --json: names escaped, the text strict UTF-8
+odd=$(printf '%s/q"\\\001\377.png' "$tmp")
+expect 0 -- "$tool" --json "$data/obj/SpiderTex.jpg" -o "$odd"
+python3 -c 'import json,os,sys; d=json.loads(open(sys.argv[1],"rb").read().decode("utf-8")); assert os.fsencode(d["output"]) == os.fsencode(sys.argv[2]), d["output"]' "$tmp/out" "$odd" && ok || fail "--json name: $out"
+
 finish "texconv cli"

@@ -84,5 +84,30 @@ expect 1 -- "$tool" --normal-map "$data/height.png" -o "$tmp/hn.tx"; has "$err" 
 [ -e "$tmp/hn.tx" ] && fail "output written for a refused input" || ok
 expect 1 -- "$tool" "$data/checker.png" -o "$tmp/x.png"; has "$err" "mip-mapped files are"
 ls -a "$tmp" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
+# a stage's message names the input on its first line
+expect 1 -- "$tool" --normal-map "$data/height.png" -o "$tmp/hn.tx"
+case "$(head -n 1 "$tmp/err")" in "texmip: $data/height.png: "*) ok ;; *) fail "first line: $(head -n 1 "$tmp/err")" ;; esac
+
+# outputs that are inputs: level files, the contact sheet; outputs that collide
+cp "$data/checker.png" "$tmp/lv_0.png"; keep=$(cksum < "$tmp/lv_0.png")
+expect 1 -- "$tool" "$tmp/lv_0.png" -o "$tmp/lv_%d.png"; has "$err" "texmip: $tmp/lv_0.png: would overwrite the input $tmp/lv_0.png"
+[ -e "$tmp/lv_1.png" ] && fail "level 1 written beside a refused level 0" || ok
+expect 1 -- "$tool" "$tmp/lv_0.png" -o "$tmp/lv.tx" --contact-sheet "$tmp/lv_0.png"; has "$err" "would overwrite the input"
+[ -e "$tmp/lv.tx" ] && fail "written with the contact sheet over the input" || ok
+expect 1 -- "$tool" "$data/checker.png" -o "$tmp/cl_%d.png" --contact-sheet "$tmp/cl_3.png"; has "$err" "$tmp/cl_3.png: written twice"
+[ "$(cksum < "$tmp/lv_0.png")" = "$keep" ] && ok || fail "an input changed"
+# a bad contact-sheet path fails before the texture is written
+expect 1 -- "$tool" "$data/checker.png" -o "$tmp/cs.tx" --contact-sheet "$tmp/no/such/folder/s.png"
+has "$err" "texmip: $tmp/no/such/folder/s.png: "; [ -e "$tmp/cs.tx" ] && fail "the .tx was written with a bad --contact-sheet" || ok
+# --json escapes quotes, control characters and bytes that are not UTF-8
+odd=$(printf '%s/q"\\\001\377.tx' "$tmp")
+expect 0 -- "$tool" --json "$data/checker.png" -o "$odd"
+# (strict UTF-8 JSON text; the name read back as Python's surrogateescape gives the bytes)
+python3 -c 'import json,os,sys; d=json.loads(open(sys.argv[1],"rb").read().decode("utf-8")); assert os.fsencode(d["output"]) == os.fsencode(sys.argv[2]), d["output"]' "$tmp/out" "$odd" && ok || fail "--json name: $out"
+# on a terminal the progress line is cleared before a summary line is printed
+if command -v script >/dev/null; then
+  shown=$(script -qfec "'$tool' -j 2 --out-dir '$tmp/tty' '$data/checker.png' '$data/cutout.png' '$data/height.png' '$data/sky.exr'" /dev/null | od -An -c | tr -d ' \n')
+  case "$shown" in *done[!\\]*) fail "a summary printed over the progress line: $shown" ;; *done*) ok ;; *) fail "no progress line on a terminal: $shown" ;; esac
+fi
 
 finish "texmip cli"
