@@ -239,34 +239,32 @@ int main(int argc, char **argv) {
   const char **in = calloc((size_t)n, sizeof *in);
   char **out = calloc((size_t)n, sizeof *out), **mtl = calloc((size_t)n, sizeof *mtl);
   const char **planned = calloc(2 * (size_t)n, sizeof *planned), **owner = calloc(2 * (size_t)n, sizeof *owner);
-  if (!in || !out || !mtl || !planned || !owner) return CLI_EXIT_FAIL;
-  int failed = 0;
-  for (int i = 0; i < n; i++) {
+  int failed = 0, refused = !in || !out || !mtl || !planned || !owner;
+  for (int i = 0; i < n && !refused; i++) {
     in[i] = argv[optind + i];
     if (cli_check_input(&c, in[i])) {
       failed++;
       in[i] = NULL;
       continue;
     }
-    out[i] = plan_output(&c, &o, in[i]);
-    if (!out[i]) return CLI_EXIT_FAIL;
-    if (is_mesh(in[i])) mtl[i] = side_mtl(out[i]);
+    refused = !(out[i] = plan_output(&c, &o, in[i])) || (is_mesh(in[i]) && !(mtl[i] = side_mtl(out[i])));
     planned[2 * i] = out[i];
     planned[2 * i + 1] = mtl[i];
     owner[2 * i] = owner[2 * i + 1] = in[i];
   }
-  if (cli_check_outputs(&c, in, n, planned, owner, 2 * n)) return CLI_EXIT_FAIL;
-  for (int i = 0; i < n; i++) {
+  if (refused) cli_error(&c, NULL, "out of memory");
+  else refused = cli_check_outputs(&c, in, n, planned, owner, 2 * n);
+  for (int i = 0; i < n && !refused; i++) {
     if (!in[i]) continue;
     cli_task(&c, in[i], i + 1, n);
     cli_files(&c, in[i], out[i]);
     failed += is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i]) : convert_image(&c, &o, in[i], out[i]);
     cli_files(&c, NULL, NULL);
     cli_done(&c);
-    free(out[i]);
-    free(mtl[i]);
   }
+  for (int i = 0; out && mtl && i < n; i++) free(out[i]), free(mtl[i]);
   free(in), free(out), free(mtl), free(planned), free(owner);
+  if (refused) return CLI_EXIT_FAIL;
   if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }
