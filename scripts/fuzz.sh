@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the parsers' libFuzzer targets with clang (ASan+UBSan) and runs each
-# for SECONDS, starting from the real OBJ/MTL files, our PNG files and PNGs
-# with stored image data (png_seeds). usage: fuzz.sh [SECONDS]
+# for SECONDS, starting from the real OBJ/MTL files, our PNG files, the kept
+# PNG corpus and PNGs with stored image data (png_seeds). usage: fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-60}
@@ -23,9 +23,11 @@ done
 clang $flags -DTK_HAVE_OIIO=0 lib/core/*.c lib/io/file.c lib/io/codec/png.c tests/fuzz/fuzz_png.c -ldeflate -lm \
       -o "$out/fuzz_png"
 mkdir -p "$out/corpus_png"
-cp data/*.png "$out/corpus_png"/
+cp data/*.png tests/fuzz/corpus/png/* "$out/corpus_png"/
 # and small files with stored (not compressed) image data, whose filter bytes and pixels mutations can reach
 clang -O1 tests/fuzz/png_seeds.c -ldeflate -o "$out/png_seeds"
 "$out/png_seeds" "$out/corpus_png"
 "$out/fuzz_png" -max_total_time="$secs" -max_len=262144 -rss_limit_mb=2048 "$out/corpus_png"
+# the kept corpus (tests/fuzz/corpus/png, small files, minimized) grows with
+#   $out/fuzz_png -merge=1 -max_len=8192 tests/fuzz/corpus/png "$out/corpus_png"
 echo "fuzz: no crash in ${secs}s per target"
