@@ -30,4 +30,9 @@ clang -O1 tests/fuzz/png_seeds.c -ldeflate -o "$out/png_seeds"
 "$out/fuzz_png" -max_total_time="$secs" -max_len=262144 -rss_limit_mb=2048 "$out/corpus_png"
 # the kept corpus (tests/fuzz/corpus/png, small files, minimized) grows with
 #   $out/fuzz_png -merge=1 -max_len=8192 tests/fuzz/corpus/png "$out/corpus_png"
+# the DDS header check, from the kept corpus (headers of each layout it knows)
+clang $flags lib/core/*.c lib/io/file.c lib/io/codec/dds_read.c tests/fuzz/fuzz_dds.c -lm -o "$out/fuzz_dds"
+mkdir -p "$out/corpus_dds"
+cp tests/fuzz/corpus/dds/* "$out/corpus_dds"/
+"$out/fuzz_dds" -max_total_time="$secs" -max_len=512 "$out/corpus_dds"
 echo "fuzz: no crash in ${secs}s per target"

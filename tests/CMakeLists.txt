@@ -21,9 +21,14 @@ endfunction()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # under the sanitizers: stop at the first UB report, full stacks for leaks,
 # and the suppressions for leaks inside the wrapped libraries
+# (intercept_tls_get_addr=0: LeakSanitizer's tracking of dynamic TLS, GCC 12's
+# libasan on glibc 2.36, read a garbage DTV entry of the dlopened OpenImageIO
+# module's libraries and its tracer crashed at exit, "Tracer caught signal
+# 11", in some texconv runs; without it those blocks are not scanned, which
+# can only add leak reports, never hide one)
 set(TK_SANITIZER_ENV
   "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
-  "ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1"
+  "ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1:intercept_tls_get_addr=0"
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 tk_unit_test(test_core texkit_core_static)
 tk_unit_test(test_mesh texkit_io_static)
@@ -48,6 +53,11 @@ endforeach()
 add_executable(fuzz_png_replay fuzz/fuzz_png.c fuzz/driver.c)
 target_link_libraries(fuzz_png_replay PRIVATE texkit_io_static PkgConfig::DEFLATE)
 target_include_directories(fuzz_png_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/io/mesh ${PROJECT_SOURCE_DIR}/lib/io/codec ${PROJECT_SOURCE_DIR}/lib/core)
+add_executable(fuzz_dds_replay fuzz/fuzz_dds.c fuzz/driver.c)
+target_link_libraries(fuzz_dds_replay PRIVATE texkit::texkit)
+target_include_directories(fuzz_dds_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/core)
+file(GLOB kept_dds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/dds/*)
+add_test(NAME fuzz.dds_replay COMMAND fuzz_dds_replay ${kept_dds})
 file(GLOB own_png ${PROJECT_SOURCE_DIR}/data/*.png)
 file(GLOB kept_png ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/png/*)
 add_test(NAME fuzz.png_replay COMMAND fuzz_png_replay ${own_png} ${kept_png})
@@ -62,7 +72,7 @@ if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
            $<TARGET_FILE:texconv> ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 endif()
 
-set_tests_properties(fuzz.obj_replay fuzz.mtl_replay fuzz.png_replay PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+set_tests_properties(fuzz.obj_replay fuzz.mtl_replay fuzz.png_replay fuzz.dds_replay PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
   set_tests_properties(cli.texconv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()

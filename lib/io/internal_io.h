@@ -39,6 +39,9 @@ TK_INTERNAL tk_status tk__corrupt(const tk_ctx *ctx, const char *fmt, ...) TK_PR
 /* A DDS file's claimed sizes against its size (dds_read.c): TK_OK for
  * other files, and for DDS layouts it does not know. */
 TK_INTERNAL tk_status tk__dds_check(const tk_ctx *ctx, const char *path);
+/* The same from the file's first `got` bytes (148 are enough) and its size. */
+TK_INTERNAL tk_status tk__dds_check_header(const tk_ctx *ctx, const char *path, const uint8_t *head, size_t got,
+                                           uint64_t file_size);
 
 struct tk_write_opts;
 struct tk_mip_write_opts;

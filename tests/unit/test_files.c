@@ -6,6 +6,7 @@
 #include "tk_test.h"
 
 #include <dirent.h>
+#include <stdint.h>
 #include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -131,6 +132,45 @@ TEST(reads_refuse_what_is_not_a_regular_file) {
   CHECK_STATUS(tk__read_file(&ctx, fifo, &data, &size), TK_ERR_IO); /* would block on open */
   CHECK_STATUS(tk__read_file(&ctx, "/dev/zero", &data, &size), TK_ERR_IO);
   CHECK_STATUS(tk__check_readable(&ctx, "/dev/urandom"), TK_ERR_IO);
+}
+
+/* A DDS header: w x h, `levels` levels, DXT1 (8 bytes a 4x4 block) when
+ * dxt1, else 32-bit RGBA. */
+static void dds_header(uint8_t h[128], uint32_t w, uint32_t hh, uint32_t levels, int dxt1) {
+  memset(h, 0, 128);
+  memcpy(h, "DDS ", 4);
+  uint32_t v[] = {124, 0x1007 | (levels > 1 ? 0x20000u : 0), hh, w, 0, 0, levels};
+  memcpy(h + 4, v, sizeof v);
+  uint32_t pf[] = {32, dxt1 ? 0x4u : 0x41u};
+  memcpy(h + 76, pf, sizeof pf);
+  if (dxt1) memcpy(h + 84, "DXT1", 4);
+  else h[88] = 32;
+}
+
+TEST(dds_claimed_sizes_against_the_file) {
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  uint8_t h[128];
+  dds_header(h, 8, 8, 1, 1); /* 4 blocks of 8 bytes */
+  CHECK_OK(tk__dds_check_header(&ctx, "a.dds", h, 128, 128 + 32));
+  CHECK_STATUS(tk__dds_check_header(&ctx, "a.dds", h, 128, 128 + 31), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "a.dds: truncated: 159 bytes, where its header (8x8, 1 levels) needs 160") != NULL);
+  dds_header(h, 4, 4, 3, 0); /* 64 + 16 + 4 bytes */
+  CHECK_OK(tk__dds_check_header(&ctx, "b.dds", h, 128, 128 + 84));
+  CHECK_STATUS(tk__dds_check_header(&ctx, "b.dds", h, 128, 128 + 83), TK_ERR_BAD_FILE);
+  CHECK_STATUS(tk__dds_check_header(&ctx, "b.dds", h, 100, 100), TK_ERR_BAD_FILE); /* a cut header */
+  /* sizes whose products pass 64 bits: refused, no wrap-around */
+  dds_header(h, 0xffffffffu, 0xffffffffu, 32, 0);
+  CHECK_STATUS(tk__dds_check_header(&ctx, "c.dds", h, 128, UINT64_MAX), TK_ERR_BAD_FILE);
+  /* lenient: a warning naming the file, and on */
+  ctx.lenient = 1;
+  dds_header(h, 8, 8, 1, 1);
+  int warnings = log.warnings;
+  CHECK_OK(tk__dds_check_header(&ctx, "d.dds", h, 128, 130));
+  CHECK_INT(log.warnings, warnings + 1);
+  CHECK(strstr(log.text, "d.dds: truncated") != NULL);
+  /* not a DDS: not judged */
+  CHECK_OK(tk__dds_check_header(&ctx, "e.png", (const uint8_t *)"\x89PNG", 4, 4));
 }
 
 TEST_MAIN()

@@ -318,8 +318,11 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
   // disk) libjpeg would end the process with exit() and a raw message
   const bool in_memory = is_ext(ext, {"jpg", "jpeg", "jpe"});
   std::vector<unsigned char> bytes;
-  Filesystem::IOVecOutput mem(bytes);
-  if (in_memory) out->set_ioproxy(&mem);
+  std::unique_ptr<Filesystem::IOVecOutput> mem;
+  if (in_memory) {
+    mem.reset(new Filesystem::IOVecOutput(bytes));
+    out->set_ioproxy(mem.get());
+  }
   bool ok = out->open(tmp, spec) && write_rows(ctx, out.get(), spec, p.img, 0, 1, &cancelled);
   tk_image_free(ctx, &p.conv);
   if (!in_memory) return finish(ctx, path, out.get(), ok, cancelled, tmp);

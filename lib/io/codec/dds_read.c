@@ -36,9 +36,16 @@ tk_status tk__dds_check(const tk_ctx *ctx, const char *path) {
   struct stat st;
   ssize_t got = fstat(fd, &st) == 0 ? read(fd, h, sizeof h) : -1;
   close(fd);
+  if (got < 0) return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, strerror(errno));
+  return tk__dds_check_header(ctx, path, h, (size_t)got, (uint64_t)st.st_size);
+}
+
+tk_status tk__dds_check_header(const tk_ctx *ctx, const char *path, const uint8_t *h, size_t got,
+                               uint64_t file_size) {
   if (got < 4 || memcmp(h, "DDS ", 4)) return TK_OK; /* not a DDS: not ours to judge */
   if (got < 128 || le32(h + 4) != 124)
-    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated DDS header (%lld bytes)", path, (long long)st.st_size);
+    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated DDS header (%llu bytes)", path,
+                    (unsigned long long)file_size);
   const uint32_t height = le32(h + 12), width = le32(h + 16), flags = le32(h + 8);
   const uint32_t depth = (flags & 0x800000) && le32(h + 24) ? le32(h + 24) : 1;
   const uint32_t levels = (flags & 0x20000) && le32(h + 28) ? le32(h + 28) : 1;
@@ -69,15 +76,23 @@ tk_status tk__dds_check(const tk_ctx *ctx, const char *path) {
   const int faces = (caps2 & 0x200) ? 6 : 1;
   uint64_t need = 0;
   uint64_t w = width, hh = height, d = depth;
-  for (uint32_t k = 0; k < levels && k < 32; k++) {
-    uint64_t bytes = block ? ((w + 3) / 4) * ((hh + 3) / 4) * (uint64_t)size : w * hh * (uint64_t)(size / 8);
-    need += bytes * d;
-    if (need > ((uint64_t)1 << 50)) break; /* far past any file */
+  int overflow = 0;
+  for (uint32_t k = 0; k < levels && k < 32 && !overflow; k++) {
+    uint64_t bytes = block ? tk__mul_u64((w + 3) / 4, (hh + 3) / 4, &overflow)
+                           : tk__mul_u64(w, hh, &overflow);
+    bytes = tk__mul_u64(tk__mul_u64(bytes, (uint64_t)(block ? size : size / 8), &overflow), d, &overflow);
+    need += bytes;
+    overflow |= need < bytes;
     w = w > 1 ? w / 2 : 1, hh = hh > 1 ? hh / 2 : 1, d = d > 1 ? d / 2 : 1;
   }
-  need = need * (uint64_t)faces + header;
-  if ((uint64_t)st.st_size < need)
-    return tk__corrupt(ctx, "%s: truncated: %lld bytes, where its header (%ux%u, %u levels) needs %llu", path,
-                       (long long)st.st_size, width, height, levels, (unsigned long long)need);
+  need = tk__mul_u64(need, (uint64_t)faces, &overflow);
+  overflow |= need > UINT64_MAX - header;
+  need += header;
+  if (overflow)
+    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: its DDS header (%ux%u, %u levels) claims more bytes than a file holds",
+                    path, width, height, levels);
+  if (file_size < need)
+    return tk__corrupt(ctx, "%s: truncated: %llu bytes, where its header (%ux%u, %u levels) needs %llu", path,
+                       (unsigned long long)file_size, width, height, levels, (unsigned long long)need);
   return TK_OK;
 }
