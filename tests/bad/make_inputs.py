@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the bad inputs of the harness into a folder, from good files the
 harness made with the tools. usage: make_inputs.py DIR GOOD.png GOOD.jpg
-GOOD.exr GOOD.dds. Large ones are never stored in the repository: they are
+GOOD.exr GOOD.dds ODD_DIR (valid but odd inputs go to ODD_DIR). Large ones are never stored in the repository: they are
 made here, in the build's tmp folder."""
 import os, struct, sys, zlib
 
@@ -71,3 +71,29 @@ write("huge30000.exr", bytes(e))
 d = bytearray(good["dds"][:4096])
 struct.pack_into("<II", d, 12, 60000, 60000)  # height, width
 write("huge60000.dds", bytes(d))
+
+
+# a valid EXR whose R channel is all NaN (and G +Inf): read, the values fixed
+# or kept as the tool says, never a crash (uncompressed scanlines, by hand)
+def exr_attr(name, kind, body):
+    return name + b"\0" + kind + b"\0" + struct.pack("<i", len(body)) + body
+
+
+w = h = 16
+chans = b"".join(c + b"\0" + struct.pack("<iBBBBii", 2, 0, 0, 0, 0, 1, 1) for c in (b"B", b"G", b"R")) + b"\0"
+header = (b"\x76\x2f\x31\x01" + struct.pack("<i", 2) + exr_attr(b"channels", b"chlist", chans)
+          + exr_attr(b"compression", b"compression", b"\0")
+          + exr_attr(b"dataWindow", b"box2i", struct.pack("<iiii", 0, 0, w - 1, h - 1))
+          + exr_attr(b"displayWindow", b"box2i", struct.pack("<iiii", 0, 0, w - 1, h - 1))
+          + exr_attr(b"lineOrder", b"lineOrder", b"\0")
+          + exr_attr(b"pixelAspectRatio", b"float", struct.pack("<f", 1))
+          + exr_attr(b"screenWindowCenter", b"v2f", struct.pack("<ff", 0, 0))
+          + exr_attr(b"screenWindowWidth", b"float", struct.pack("<f", 1)) + b"\0")
+row = struct.pack("<%df" % w, *[0.5] * w) + struct.pack("<%df" % w, *[float("inf")] * w) \
+    + struct.pack("<%df" % w, *[float("nan")] * w)
+first = len(header) + 8 * h
+blocks = b"".join(struct.pack("<ii", y, len(row)) + row for y in range(h))
+offsets = b"".join(struct.pack("<Q", first + y * (8 + len(row))) for y in range(h))
+os.makedirs(sys.argv[6], exist_ok=True)
+with open(os.path.join(sys.argv[6], "nan.exr"), "wb") as f:
+    f.write(header + offsets + blocks)

@@ -4,6 +4,7 @@
 # attempts, and under faults (signals mid-write, a file-size limit).
 # usage: run.sh TOOLS_DIR DATA_DIR TMP
 #
+# Valid but odd inputs (NaN EXRs) must be done, with warnings naming them.
 # For every run it asserts: the exit code (1; 2 for usage), a first stderr
 # line "tool: FILE: what went wrong", no output and no temporary file left,
 # the input's bytes unchanged, no sanitizer report, and an end within
@@ -56,7 +57,8 @@ cp "$data/checker.png" "$good/good.png"
 "$bin/texconv" -q "$data/cutout.png" -o "$good/good.exr" &&
 "$bin/texmip" -q "$data/checker.png" -o "$good/good.dds" || { echo "cannot make the good inputs"; exit 1; }
 bad=$tmp/in
-python3 "$here/make_inputs.py" "$bad" "$good/good.png" "$good/good.jpg" "$good/good.exr" "$good/good.dds" || exit 1
+odd=$tmp/odd
+python3 "$here/make_inputs.py" "$bad" "$good/good.png" "$good/good.jpg" "$good/good.exr" "$good/good.dds" "$odd" || exit 1
 mkdir "$bad/folder.png"
 mkfifo "$bad/fifo.png"
 if [ "$(id -u)" -ne 0 ]; then : > "$bad/unreadable.png"; chmod 000 "$bad/unreadable.png"; fi
@@ -84,6 +86,13 @@ while read -r tool ext has_u slow limited; do
     [ -e "$o" ] && fail "$tool $in: output written" || ok
     no_tmp "$tmp/w/$tool" "$tool $in"
     if [ -n "$before" ]; then [ "$(sum "$in")" = "$before" ] && ok || fail "$tool $in: input changed"; fi
+  done
+  # valid but odd inputs (NaN and infinite values): done, every warning naming the file
+  for in in "$odd"/*; do
+    run 0 "" "$tool $in" -- "$T" -q "$in" -o "$tmp/w/$tool/odd.$ext"
+    "$T" "$in" -o "$tmp/w/$tool/odd.$ext" 2>"$tmp/err" >/dev/null
+    bad_lines=$(grep -v "^$tool: warning: $in: " "$tmp/err")
+    [ -z "$bad_lines" ] && ok || fail "$tool $in: a line not naming the file: $bad_lines"
   done
   # --lenient reads a truncated JPEG with a warning naming it
   run 0 "" "$tool --lenient" -- "$T" --lenient "$bad/cut_50pct.jpg" -o "$tmp/w/$tool/lenient.$ext"
