@@ -41,7 +41,8 @@ TEST(zeroed_ctx_means_defaults) {
   CHECK_OK(tk_image_check_size(&z, 65536, 1, 1, TK_FORMAT_U8, &bytes));
   CHECK_STATUS(tk_image_check_size(&z, 65537, 1, 1, TK_FORMAT_U8, &bytes), TK_ERR_TOO_LARGE);
   CHECK_STATUS(tk_image_check_size(&z, 65536, 32768, 4, TK_FORMAT_U8, &bytes), TK_ERR_TOO_LARGE); /* 8 GiB */
-  CHECK_OK(tk_image_check_size(&z, 32768, 32768, 1, TK_FORMAT_F32, &bytes));                      /* 4 GiB */
+  CHECK_OK(tk_image_check_size(&z, 16384, 16384, 4, TK_FORMAT_F32, &bytes));                      /* 4 GiB, 2^28 pixels */
+  CHECK_STATUS(tk_image_check_size(&z, 16384, 16385, 1, TK_FORMAT_U8, &bytes), TK_ERR_TOO_LARGE); /* max_pixels */
   tk_test_log log = {{0}, 0, 0};
   z.log = tk_test_log_cb;
   z.user = &log;
@@ -126,7 +127,7 @@ TEST(size_limits) {
   CHECK_STATUS(tk_image_check_size(&c, 16384, 16385, 1, TK_FORMAT_U8, NULL), TK_ERR_TOO_LARGE);
   CHECK(strstr(log.text, "over the limit of 268435456 pixels") != NULL);
   /* without it, over the byte limit: 60000^2 x 4 x 4 = 53.6 GiB */
-  c.max_pixels = 0;
+  c.max_pixels = UINT64_MAX;
   CHECK_STATUS(tk_image_check_size(&c, 60000, 60000, 4, TK_FORMAT_F32, NULL), TK_ERR_TOO_LARGE);
   CHECK(strstr(log.text, "GiB") != NULL);
   /* products that overflow 64 bits are refused too */

@@ -47,9 +47,9 @@
  *   tk_texture.borrowed).
  *
  * LIMITS
- *   Sizes are checked against ctx->max_dimension and ctx->max_bytes before
- *   anything is allocated, so a file header claiming 100000 x 100000 pixels
- *   is refused with TK_ERR_TOO_LARGE instead of exhausting memory.
+ *   Sizes are checked against ctx->max_dimension, ctx->max_pixels and
+ *   ctx->max_bytes before anything is allocated, so a file header claiming
+ *   100000 x 100000 pixels is refused with TK_ERR_TOO_LARGE instead of exhausting memory.
  *
  * NAMES
  *   tk_ for the API, TK_ for its constants; tk__ names are internal to the
