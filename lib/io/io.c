@@ -52,6 +52,9 @@ static int file_kind(const char *path) {
 static tk_status read_any(const tk_ctx *ctx, const char *path, tk_image *out, int pixels) {
   if (!path || !out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
+  /* before its first bytes are read: a FIFO or a device would block */
+  tk_status st = tk__check_readable(ctx, path);
+  if (st) return st;
   const int kind = file_kind(path);
   if (kind == 'p') return tk__png_read(ctx, path, out, pixels);
   if (kind == 'e') {

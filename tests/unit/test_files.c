@@ -3,11 +3,13 @@
  * context told of each one; inputs that are not regular files refused. */
 #define _DEFAULT_SOURCE
 #include "internal_io.h"
+#include "texkit/texkit.h"
 #include "tk_test.h"
 
 #include <dirent.h>
 #include <stdint.h>
 #include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -132,6 +134,29 @@ TEST(reads_refuse_what_is_not_a_regular_file) {
   CHECK_STATUS(tk__read_file(&ctx, fifo, &data, &size), TK_ERR_IO); /* would block on open */
   CHECK_STATUS(tk__read_file(&ctx, "/dev/zero", &data, &size), TK_ERR_IO);
   CHECK_STATUS(tk__check_readable(&ctx, "/dev/urandom"), TK_ERR_IO);
+}
+
+static void hung(int sig) {
+  (void)sig;
+  static const char msg[] = "tk_image_read blocked on a FIFO\n";
+  write(2, msg, sizeof msg - 1);
+  _exit(1);
+}
+
+TEST(image_reads_refuse_a_fifo_without_blocking) {
+  const char *d = case_dir("fifo_read");
+  char fifo[1024];
+  snprintf(fifo, sizeof fifo, "%s/in.png", d);
+  CHECK(mkfifo(fifo, 0600) == 0);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_image img;
+  signal(SIGALRM, hung);
+  alarm(10);
+  CHECK_STATUS(tk_image_read(&ctx, fifo, &img), TK_ERR_IO);
+  CHECK_STATUS(tk_image_read_info(&ctx, "/dev/zero", &img), TK_ERR_IO);
+  alarm(0);
+  CHECK(strstr(log.text, "in.png: not a regular file") != NULL);
 }
 
 /* A DDS header: w x h, `levels` levels, DXT1 (8 bytes a 4x4 block) when
