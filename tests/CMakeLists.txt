@@ -21,9 +21,14 @@ endfunction()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 # under the sanitizers: stop at the first UB report, full stacks for leaks,
 # and the suppressions for leaks inside the wrapped libraries
+# (intercept_tls_get_addr=0: LeakSanitizer's tracking of dynamic TLS, GCC 12's
+# libasan on glibc 2.36, read a garbage DTV entry of the dlopened OpenImageIO
+# module's libraries and its tracer crashed at exit, "Tracer caught signal
+# 11", in some texconv runs; without it those blocks are not scanned, which
+# can only add leak reports, never hide one)
 set(TK_SANITIZER_ENV
   "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1"
-  "ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1"
+  "ASAN_OPTIONS=fast_unwind_on_malloc=0:detect_leaks=1:intercept_tls_get_addr=0"
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 tk_unit_test(test_core texkit_core_static)
 tk_unit_test(test_mesh texkit_io_static)
@@ -34,6 +39,10 @@ target_compile_definitions(test_io PRIVATE TK_BUILT_OIIO=$<BOOL:${TEXKIT_WITH_OI
   TK_BUILT_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>)
 tk_unit_test(test_png texkit_io_static)
 tk_unit_test(test_shared texkit_io_static)
+# temporary outputs and input checks of texkit_io (its internal header)
+find_package(Threads REQUIRED)
+tk_unit_test(test_files texkit_io_static Threads::Threads)
+target_include_directories(test_files PRIVATE ${PROJECT_SOURCE_DIR}/lib/io)
 
 # the parsers we wrote, replayed over real files (libFuzzer builds: scripts/fuzz.sh)
 foreach(target obj mtl)
@@ -44,8 +53,14 @@ endforeach()
 add_executable(fuzz_png_replay fuzz/fuzz_png.c fuzz/driver.c)
 target_link_libraries(fuzz_png_replay PRIVATE texkit_io_static PkgConfig::DEFLATE)
 target_include_directories(fuzz_png_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/io/mesh ${PROJECT_SOURCE_DIR}/lib/io/codec ${PROJECT_SOURCE_DIR}/lib/core)
+add_executable(fuzz_dds_replay fuzz/fuzz_dds.c fuzz/driver.c)
+target_link_libraries(fuzz_dds_replay PRIVATE texkit_io_static)
+target_include_directories(fuzz_dds_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/core)
+file(GLOB kept_dds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/dds/*)
+add_test(NAME fuzz.dds_replay COMMAND fuzz_dds_replay ${kept_dds})
 file(GLOB own_png ${PROJECT_SOURCE_DIR}/data/*.png)
-add_test(NAME fuzz.png_replay COMMAND fuzz_png_replay ${own_png})
+file(GLOB kept_png ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/png/*)
+add_test(NAME fuzz.png_replay COMMAND fuzz_png_replay ${own_png} ${kept_png})
 file(GLOB shared_obj ${TEXKIT_SHARED_DATA}/obj/*.obj)
 file(GLOB shared_mtl ${TEXKIT_SHARED_DATA}/obj/*.mtl)
 add_test(NAME fuzz.obj_replay COMMAND fuzz_obj_replay ${shared_obj} ${PROJECT_SOURCE_DIR}/data/cube.obj)
@@ -57,7 +72,7 @@ if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
            $<TARGET_FILE:texconv> ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 endif()
 
-set_tests_properties(fuzz.obj_replay fuzz.mtl_replay fuzz.png_replay PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+set_tests_properties(fuzz.obj_replay fuzz.mtl_replay fuzz.png_replay fuzz.dds_replay PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
   set_tests_properties(cli.texconv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
@@ -90,6 +105,13 @@ if(TARGET texuv)
   add_test(NAME cli.texuv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texuv.sh
            $<TARGET_FILE:texuv> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   set_tests_properties(cli.texuv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
+# every tool over every bad input, overwrite attempt and fault (tests/bad)
+if(TARGET texconv AND TARGET texmip AND TEXKIT_WITH_OIIO)
+  add_test(NAME bad.inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad/run.sh
+           $<TARGET_FILE_DIR:texmip> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(bad.inputs PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}" TIMEOUT 900)
 endif()
 
 # the core is pure C, whatever else is built
