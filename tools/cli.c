@@ -449,3 +449,42 @@ void cli_json_field(const char *before, const char *key, const char *value) {
   printf("%s\"%s\":", before, key);
   cli_json_str(value);
 }
+
+int cli_batch_input(cli *c, cli_batch *b, const char *path) {
+  if (cli_check_input(c, path)) return 1;
+  if (b->n_in == b->cap_in) {
+    const int cap = b->cap_in ? 2 * b->cap_in : 16;
+    const char **in = realloc(b->in, (size_t)cap * sizeof *in);
+    if (!in) return 1;
+    b->in = in, b->cap_in = cap;
+  }
+  if (!(b->in[b->n_in] = strdup(path))) return 1;
+  b->n_in++;
+  return 0;
+}
+
+int cli_batch_output(cli_batch *b, const char *path, const char *owner) {
+  if (!path) return 0;
+  if (b->n_out == b->cap_out) {
+    const int cap = b->cap_out ? 2 * b->cap_out : 16;
+    char **out = realloc(b->out, (size_t)cap * sizeof *out);
+    if (out) b->out = out;
+    const char **own = out ? realloc(b->owner, (size_t)cap * sizeof *own) : NULL;
+    if (!own) return 1;
+    b->owner = own, b->cap_out = cap;
+  }
+  if (!(b->out[b->n_out] = strdup(path))) return 1;
+  b->owner[b->n_out++] = owner;
+  return 0;
+}
+
+int cli_batch_check(cli *c, const cli_batch *b) {
+  return cli_check_outputs(c, b->in, b->n_in, (const char *const *)b->out, b->owner, b->n_out);
+}
+
+void cli_batch_free(cli_batch *b) {
+  for (int i = 0; i < b->n_out; i++) free(b->out[i]);
+  for (int i = 0; i < b->n_in; i++) free((char *)b->in[i]);
+  free(b->out), free(b->owner), free(b->in);
+  memset(b, 0, sizeof *b);
+}

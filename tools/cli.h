@@ -111,4 +111,22 @@ int cli_check_input(cli *c, const char *path);
 int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *const *outputs,
                       const char *const *owners, int n_out);
 
+/* A batch's plan, checked before anything is written: every input
+ * (cli_check_input) and every output each will make (the main one, side
+ * files, one per face or level), then cli_check_outputs over them all. */
+typedef struct cli_batch {
+  const char **in;
+  int n_in, cap_in;
+  char **out;
+  const char **owner;
+  int n_out, cap_out;
+} cli_batch;
+/* Adds an input (copied); 1 (said) when it is refused: skip it. */
+int cli_batch_input(cli *c, cli_batch *b, const char *path);
+/* Adds an output of `owner` (copied; NULL path: nothing); 1 when out of memory. */
+int cli_batch_output(cli_batch *b, const char *path, const char *owner);
+/* The outputs against the inputs and each other; 1 when refused (said). */
+int cli_batch_check(cli *c, const cli_batch *b);
+void cli_batch_free(cli_batch *b);
+
 #endif

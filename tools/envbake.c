@@ -209,6 +209,7 @@ int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
   cli_init(&c, "envbake", usage);
+  argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {.to = -1, .from = -1, .specular = -1};
   enum { O_OUT_DIR = 256, O_TO, O_FROM, O_SIZE, O_JSON, O_SH, O_IRR, O_SPEC, O_LEVELS };
   static const struct option longopts[] = {
@@ -251,28 +252,64 @@ int main(int argc, char **argv) {
     cli_usage_error(&c, "--specular writes a file a level: give -o with %%d in its name (sky_ggx_%%d.exr)");
   if ((o.sh || o.irradiance) && n > 1) cli_usage_error(&c, "--sh and --irradiance take one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  int failed = 0;
-  for (int i = 0; i < n; i++) {
+  /* every input (six with %s) and output (six faces, the levels, --sh,
+   * --irradiance) checked before anything is written */
+  cli_batch b = {0};
+  char **outs = calloc((size_t)n, sizeof *outs);
+  int failed = 0, refused = !outs;
+  for (int i = 0; i < n && !refused; i++) {
     const char *in = argv[optind + i];
-    char *out;
+    int bad = 0;
+    for (int f = 0; f < (strstr(in, "%s") ? 6 : 1) && !bad; f++) {
+      char *p = strstr(in, "%s") ? with_face(in, face_names[f]) : NULL;
+      bad = cli_batch_input(&c, &b, p ? p : in);
+      free(p);
+    }
+    if (bad) {
+      failed++;
+      continue;
+    }
     if (o.output) {
-      out = strdup(o.output);
+      outs[i] = strdup(o.output);
     } else {
       char suffix[64];
       const int to = o.to >= 0 ? o.to : -1;
       snprintf(suffix, sizeof suffix, "_%s%s.%s", to >= 0 ? tk_env_layout_name((tk_env_layout)to) : "env",
                to == TK_ENV_FACES ? "_%s" : "", o.type ? o.type : "exr");
-      /* NAME from the input without its face pattern */
-      char *base = strstr(in, "%s") ? with_face(in, "") : strdup(in);
-      out = base ? cli_out_path(o.out_dir, base, suffix) : NULL;
+      char *base = strstr(in, "%s") ? with_face(in, "") : strdup(in); /* NAME without its face pattern */
+      outs[i] = base ? cli_out_path(o.out_dir, base, suffix) : NULL;
       free(base);
     }
-    if (!out) return CLI_EXIT_FAIL;
-    cli_task(&c, in, i + 1, n);
-    failed += run(&c, &o, in, out);
-    cli_done(&c);
-    free(out);
+    if (!outs[i]) {
+      refused = 1;
+      break;
+    }
+    for (int k = 0; k < (o.specular >= 0 ? 16 : 1) && !refused; k++) {
+      char *lv = o.specular >= 0 ? with_level(outs[i], k) : strdup(outs[i]);
+      for (int f = 0; lv && f < (strstr(lv, "%s") ? 6 : 1) && !refused; f++) {
+        char *p = strstr(lv, "%s") ? with_face(lv, face_names[f]) : NULL;
+        refused = cli_batch_output(&b, p ? p : lv, in);
+        free(p);
+      }
+      refused |= !lv;
+      free(lv);
+    }
+    refused = refused || cli_batch_output(&b, o.sh, in) || cli_batch_output(&b, o.irradiance, in);
   }
+  if (!refused) refused = cli_batch_check(&c, &b);
+  for (int i = 0; i < n && !refused; i++) {
+    if (!outs[i]) continue;
+    const char *in = argv[optind + i];
+    cli_task(&c, in, i + 1, n);
+    cli_files(&c, in, outs[i]);
+    failed += run(&c, &o, in, outs[i]);
+    cli_files(&c, NULL, NULL);
+    cli_done(&c);
+  }
+  for (int i = 0; outs && i < n; i++) free(outs[i]);
+  free(outs);
+  cli_batch_free(&b);
+  if (refused) return CLI_EXIT_FAIL;
   if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }

@@ -220,6 +220,7 @@ int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
   cli_init(&c, "texbump", usage);
+  argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {.encoding = -1};
   tk_bump_opts_init(&o.bump);
   enum { O_OUT_DIR = 256, O_TO, O_FILTER, O_WRAP, O_WRAP_S, O_WRAP_T, O_RANGE, O_WIDTH, O_CHANNEL, O_INVERT,
@@ -292,18 +293,35 @@ int main(int argc, char **argv) {
   if (o.to == TO_SLOPES && strcasecmp(out_ext, "exr") && strcasecmp(out_ext, "tif") && strcasecmp(out_ext, "tiff"))
     cli_usage_error(&c, "slopes are signed: write them as .exr or .tif, not .%s", out_ext);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  int failed = 0;
-  for (int i = 0; i < n; i++) {
+  /* every input and output checked before anything is written */
+  cli_batch b = {0};
+  char **out = calloc((size_t)n, sizeof *out);
+  int failed = 0, refused = !out;
+  for (int i = 0; i < n && !refused; i++) {
     const char *in = argv[optind + i];
+    if (cli_batch_input(&c, &b, in)) {
+      failed++;
+      continue;
+    }
     char suffix[32];
     snprintf(suffix, sizeof suffix, "_%s.%s", to_names[o.to], type);
-    char *out = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, suffix);
-    if (!out) return CLI_EXIT_FAIL;
-    cli_task(&c, in, i + 1, n);
-    failed += run(&c, &o, in, out);
-    cli_done(&c);
-    free(out);
+    out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, suffix);
+    refused = !out[i] || cli_batch_output(&b, out[i], in) || cli_batch_output(&b, o.preview, in);
   }
+  if (!refused) refused = cli_batch_check(&c, &b);
+  for (int i = 0; i < n && !refused; i++) {
+    if (!out[i]) continue;
+    const char *in = argv[optind + i];
+    cli_task(&c, in, i + 1, n);
+    cli_files(&c, in, out[i]);
+    failed += run(&c, &o, in, out[i]);
+    cli_files(&c, NULL, NULL);
+    cli_done(&c);
+  }
+  for (int i = 0; out && i < n; i++) free(out[i]);
+  free(out);
+  cli_batch_free(&b);
+  if (refused) return CLI_EXIT_FAIL;
   if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }

@@ -104,6 +104,7 @@ int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
   cli_init(&c, "texuv", usage);
+  argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {0};
   tk_uv_project_opts_init(&o.uv);
   enum { O_OUT_DIR = 256, O_PROJECT, O_S, O_T, O_VIEW, O_AXIS, O_SCALE, O_OFFSET, O_JSON };
@@ -155,16 +156,36 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.obj or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  int failed = 0;
-  for (int i = 0; i < n; i++) {
+  cli_batch b = {0};
+  char **out = calloc((size_t)n, sizeof *out);
+  int failed = 0, refused = !out;
+  for (int i = 0; i < n && !refused; i++) {
     const char *in = argv[optind + i];
-    char *out = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, "_uv.obj");
-    if (!out) return CLI_EXIT_FAIL;
-    cli_task(&c, in, i + 1, n);
-    failed += run(&c, &o, in, out);
-    cli_done(&c);
-    free(out);
+    if (cli_batch_input(&c, &b, in)) {
+      failed++;
+      continue;
+    }
+    out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, "_uv.obj");
+    /* the OBJ and the MTL written beside it */
+    char mtl[4096];
+    const char *dot = out[i] ? strrchr(out[i], '.') : NULL;
+    if (out[i]) snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out[i]) : (int)strlen(out[i]), out[i]);
+    refused = !out[i] || cli_batch_output(&b, out[i], in) || cli_batch_output(&b, mtl, in);
   }
+  if (!refused) refused = cli_batch_check(&c, &b);
+  for (int i = 0; i < n && !refused; i++) {
+    if (!out[i]) continue;
+    const char *in = argv[optind + i];
+    cli_task(&c, in, i + 1, n);
+    cli_files(&c, in, out[i]);
+    failed += run(&c, &o, in, out[i]);
+    cli_files(&c, NULL, NULL);
+    cli_done(&c);
+  }
+  for (int i = 0; out && i < n; i++) free(out[i]);
+  free(out);
+  cli_batch_free(&b);
+  if (refused) return CLI_EXIT_FAIL;
   if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }

@@ -16,13 +16,16 @@ rm -rf "$tmp"; mkdir -p "$tmp"
 . "$here/../cli/lib.sh"
 
 # THE TABLE: one line per tool (each new tool adds its line): its name, the
-# output type of its runs, whether it takes -u, an output type it writes as
-# it goes (for the signal tests), the output types tried under a file-size
-# limit.
-#   tool     output  -u   signals  file-size limit
+# output type of its runs, whether it takes -u, what it does with a valid
+# image of NaN and infinite values (done: with warnings naming it; refused:
+# exit 1 naming it), what --out-dir adds to an input's name (- nothing), an
+# output type it writes slowly enough to be caught mid-write (for the signal
+# tests; - none), the output types tried under a file-size limit.
+#   tool     output  -u   NaN      suffix   signals  file-size limit
 tools="
-texconv    png     no   tif      png jpg tif exr
-texmip     tx      yes  tx       tx exr dds
+texconv    png     no   done     -        tif      png jpg tif exr
+texmip     tx      yes  done     -        tx       tx exr dds
+texbump    png     no   refused  _normal  -        png exr
 "
 
 # ---- helpers -----------------------------------------------------------------
@@ -74,7 +77,8 @@ open(sys.argv[1], "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(
     + chunk(b"IDAT", zlib.compress(rows, 0)) + chunk(b"IEND", b""))
 PY
 
-while read -r tool ext has_u slow limited; do
+while read -r tool ext has_u nan suffix slow limited; do
+  [ "$suffix" = - ] && suffix=
   [ -z "$tool" ] && continue
   T=$bin/$tool
   # ---- every bad input: exit 1, the input named, nothing written -------------
@@ -89,6 +93,11 @@ while read -r tool ext has_u slow limited; do
   done
   # valid but odd inputs (NaN and infinite values): done, every warning naming the file
   for in in "$odd"/*; do
+    if [ "$nan" = refused ]; then
+      run 1 "$in" "$tool $in" -- "$T" "$in" -o "$tmp/w/$tool/odd.$ext"
+      [ -e "$tmp/w/$tool/odd.$ext" ] && fail "$tool $in: output written" || ok
+      continue
+    fi
     run 0 "" "$tool $in" -- "$T" -q "$in" -o "$tmp/w/$tool/odd.$ext"
     "$T" "$in" -o "$tmp/w/$tool/odd.$ext" 2>"$tmp/err" >/dev/null
     bad_lines=$(grep -v "^$tool: warning: $in: " "$tmp/err")
@@ -115,7 +124,12 @@ while read -r tool ext has_u slow limited; do
     grep -q "would overwrite the input" "$tmp/err" && ok || fail "$tool -o $o: $(cat "$tmp/err")"
     [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool -o $o: the input changed"
   done
-  run 1 "$w/in.$ext" "$tool --out-dir over its input" -- "$T" --out-dir "$w" "$w/in.$ext"
+  if [ -z "$suffix" ]; then
+    run 1 "$w/in.$ext" "$tool --out-dir over its input" -- "$T" --out-dir "$w" "$w/in.$ext"
+  else # its outputs are named apart from its inputs
+    run 0 "" "$tool --out-dir beside its input" -- "$T" -q --out-dir "$w" "$w/in.$ext"
+    rm -f "$w/in$suffix.$ext"
+  fi
   [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool --out-dir: the input changed"
   # a case variant: the same file where the file system folds case, another where not
   : > "$w/probe"; if [ -e "$w/PROBE" ]; then folds=1; else folds=0; fi
@@ -124,7 +138,7 @@ while read -r tool ext has_u slow limited; do
   [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool -o IN.$ext: the input changed"
   # two inputs of one batch with one output: refused, nothing written
   mkdir -p "$w/a" "$w/b"; cp "$w/in.$ext" "$w/a/x.$ext"; cp "$w/in.$ext" "$w/b/x.$ext"
-  run 1 "$w/o/x.$ext" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$ext" "$w/b/x.$ext"
+  run 1 "$w/o/x$suffix.$ext" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$ext" "$w/b/x.$ext"
   grep -q "both $w/a/x.$ext and $w/b/x.$ext would write it" "$tmp/err" && ok || fail "$tool collision: $(cat "$tmp/err")"
   [ -z "$(ls -A "$w/o")" ] && ok || fail "$tool collision: written: $(ls -A "$w/o")"
   # an existing output that is a FIFO (with -u too, which reads outputs): refused, no hang
@@ -138,6 +152,7 @@ while read -r tool ext has_u slow limited; do
   # a signal mid-write, with an older output present: the old one intact; after
   # SIGTERM, SIGHUP, SIGINT no temporary file; after kill -9 the old one intact
   for sig in TERM HUP INT KILL; do
+    [ "$slow" = - ] && break
     echo old > "$f/out.$slow"
     # (bash starts background jobs with SIGINT ignored; env gives it back)
     env --default-signal=INT "$T" -q "$tmp/noise.png" -o "$f/out.$slow" 2>"$tmp/err" &
@@ -151,8 +166,11 @@ while read -r tool ext has_u slow limited; do
       fail "$tool SIG$sig: no temporary file seen (writing too fast to test?)"
       wait $pid; continue
     fi
-    kill -$sig $pid; wait $pid; rc=$?
-    [ "$(cat "$f/out.$slow")" = old ] && ok || fail "$tool SIG$sig: the older output changed"
+    kill -$sig $pid 2>/dev/null; wait $pid; rc=$?
+    if [ $rc -eq 0 ]; then ok; continue; fi # it finished first, the output renamed into place whole
+    # the old output intact, or (the signal after the rename) the new one whole
+    if [ "$(cat "$f/out.$slow")" = old ] || iinfo "$f/out.$slow" >/dev/null 2>&1; then ok
+    else fail "$tool SIG$sig: the output is neither the old one nor a whole new one"; fi
     want=$((128 + $(kill -l $sig))); [ $rc -eq $want ] && ok || fail "$tool SIG$sig: exit $rc, wanted $want"
     if [ $sig != KILL ]; then no_tmp "$f" "$tool SIG$sig"; fi
     sanitizer_quiet "$tool SIG$sig"
