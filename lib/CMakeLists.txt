@@ -28,7 +28,7 @@ add_library(texkit_core_obj OBJECT
   env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
-target_include_directories(texkit_core_obj PRIVATE core)
+target_include_directories(texkit_core_obj PRIVATE core mesh)
 # sqrtf and friends vectorize only without errno (no value changes: the
 # stages' loops are written to be vectorized, as the mip engine's)
 set_source_files_properties(bump/bump.c bump/integrate.c env/layout.c env/convert.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
@@ -98,7 +98,7 @@ if(TEXKIT_WITH_OPENMESH)
   list(APPEND io_sources io/bridge/mesh_openmesh.cpp)
 endif()
 add_library(texkit_io_obj OBJECT ${io_sources})
-target_include_directories(texkit_io_obj PRIVATE include core io io/codec io/mesh io/bridge)
+target_include_directories(texkit_io_obj PRIVATE include core mesh io io/codec io/mesh io/bridge)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR loops, as the core's
   set_source_files_properties(io/codec/png.c io/codec/exr_read.c io/codec/exr_core.c PROPERTIES COMPILE_OPTIONS
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")

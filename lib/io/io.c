@@ -2,6 +2,7 @@
  * codec (images by their first bytes, mip files and meshes by extension),
  * and the stand-ins answer when a bridge is not built. */
 #include "internal_io.h"
+#include "mesh_internal.h"
 #include "mtl.h"
 #include "openmesh_bridge.h"
 #include "texkit/io.h"
@@ -192,6 +193,12 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
   if (!st && out->num_faces == 0)
     tk_log(ctx, TK_LOG_WARNING, "%s: no faces", path);
   if (!st && opts->triangulate) st = tk_mesh_triangulate(ctx, out, out);
+  int32_t degenerate = 0;
+  if (!st) st = tk__mesh_degenerate_faces(ctx, out, NULL, &degenerate);
+  if (!st && degenerate)
+    tk_log(ctx, TK_LOG_WARNING,
+           "%s: %d of %d faces name a vertex twice (degenerate): kept, but left out of the adjacency",
+           path, degenerate, out->num_faces);
   if (st) tk_mesh_free(ctx, out);
   return st;
 }

@@ -1,7 +1,7 @@
 /* Meshes: freeing, validation, triangulation by ear clipping, bounds. */
 #include "texkit/mesh.h"
 
-#include "internal.h"
+#include "mesh_internal.h"
 
 #include <float.h>
 #include <math.h>
@@ -276,3 +276,4 @@ done:
   *out = t;
   return TK_OK;
 }
+

@@ -30,6 +30,11 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["width"]==249 a
 # a mesh: counts and an OBJ copy
 expect 0 -- "$tool" "$data/mesh/rotor.off" -o "$tmp/rotor.obj"
 has "$out" "600 vertices, 1200 triangles"; grep -q '^f ' "$tmp/rotor.obj" && ok || fail "rotor.obj has no faces"
+# degenerate faces (a vertex named twice): a warning naming the file, the copy written
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\nf 1 2 2\nf 1 1 1\n' > "$tmp/degenerate.obj"
+expect 0 -- "$tool" "$tmp/degenerate.obj" -o "$tmp/degenerate_out.obj"
+has "$err" "$tmp/degenerate.obj: 2 of 4 faces name a vertex twice"
+[ "$(grep -c '^f ' "$tmp/degenerate_out.obj")" = 4 ] && ok || fail "degenerate.obj: the copy lacks faces"
 # quiet: nothing on stdout or stderr
 expect 0 -- "$tool" -q "$data/obj/box_longline.obj" -o "$tmp/box.obj"; [ -z "$out$err" ] && ok || fail "-q printed: $out$err"
 # not a terminal: no progress line (no carriage returns)

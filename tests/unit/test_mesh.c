@@ -330,6 +330,32 @@ TEST(obj_write_materials_follow) {
   tk_mesh_free(NULL, &b);
 }
 
+TEST(degenerate_faces_skipped_by_adjacency) {
+  /* two triangles sharing an edge, then `f 1 2 2` and `f 1 1 1`: real assets
+   * have such faces; OpenMesh's add_face asserts on them */
+  static const char obj[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+                            "f 1 2 3\nf 2 4 3\nf 1 2 2\nf 1 1 1\n";
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("degenerate.obj", obj, &m, 1, &log));
+  CHECK_INT(m.num_faces, 4); /* kept in the mesh */
+  CHECK(strstr(log.text, "degenerate.obj: 2 of 4 faces name a vertex twice") != NULL);
+  CHECK_INT(log.warnings, 1);
+  tk_ctx c = tk_test_ctx(&log);
+  tk_adjacency adj;
+  CHECK_OK(tk_mesh_adjacency(&c, &m, 30.0, &adj));
+  CHECK_INT(adj.num_degenerate_faces, 2);
+  CHECK_INT(adj.num_edges, 5);
+  CHECK_INT(adj.num_boundary_edges, 4);
+  CHECK_INT(adj.num_nonmanifold_edges, 0);
+  CHECK_INT(adj.num_feature_edges, 4);
+  CHECK_INT(adj.edge_face[1], 1); /* 2-3 of the first triangle borders the second */
+  CHECK_INT(adj.edge_face[5], 0); /* and 3-2 of the second the first */
+  for (int k = 6; k < 12; k++) CHECK_INT(adj.edge_face[k], -1);
+  tk_adjacency_free(NULL, &adj);
+  tk_mesh_free(NULL, &m);
+}
+
 TEST(mesh_validate) {
   int32_t fs[2] = {0, 2}, cv[2] = {0, 1};
   float pos[6] = {0};

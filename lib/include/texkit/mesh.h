@@ -93,6 +93,8 @@ typedef struct tk_adjacency {
   int32_t num_boundary_edges;
   int32_t num_feature_edges; /* includes boundary and non-manifold edges */
   int32_t num_nonmanifold_edges;
+  int32_t num_degenerate_faces; /* faces naming a vertex twice: left out, their
+                                 * corners' edge_face -1 and edge_feature 1 */
 } tk_adjacency;
 
 TK_API void tk_adjacency_free(const tk_ctx *ctx, tk_adjacency *adj);

@@ -6,6 +6,7 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -216,9 +217,16 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
   std::vector<int32_t> om_to_face;
   std::vector<char> detached(m->num_faces, 0);
   std::vector<Mesh::VertexHandle> corners;
+  int32_t degenerate = 0;
   for (int32_t f = 0; f < m->num_faces; f++) {
     corners.clear();
     for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) corners.push_back(vh[m->corner_vertex[c]]);
+    std::vector<Mesh::VertexHandle> sorted(corners);
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) { // a vertex repeated:
+      degenerate++; // OpenMesh's add_face asserts on it; the face is left out
+      continue;
+    }
     fh[f] = mesh.add_face(corners);
     if (!fh[f].is_valid()) { // complex edge or vertex: attach on its own
       for (auto &v : corners) {
@@ -256,7 +264,12 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
     }
     for (int32_t c = a; c < b; c++) {
       int32_t g = -1;
-      bool nonmanifold = detached[f] || !fh[f].is_valid();
+      if (!fh[f].is_valid()) { // degenerate: no edges of its own
+        out->edge_face[c] = -1;
+        out->edge_feature[c] = 1;
+        continue;
+      }
+      bool nonmanifold = detached[f];
       if (!nonmanifold) {
         Mesh::FaceHandle o = mesh.opposite_face_handle(h);
         if (o.is_valid() && (size_t)o.idx() < om_to_face.size()) g = om_to_face[o.idx()];
@@ -277,6 +290,7 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
       }
     }
   }
+  out->num_degenerate_faces = degenerate;
   return TK_OK;
 }
 

@@ -1,0 +1,41 @@
+/* Internals of lib/mesh shared with texkit_io (tk__ names). Not installed.
+ * What texkit_io uses is inline: the core's tk__ symbols are hidden. */
+#ifndef TEXKIT_MESH_INTERNAL_H
+#define TEXKIT_MESH_INTERNAL_H
+
+#include "internal.h"
+#include "texkit/mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Marks the faces that name a vertex more than once (`f 1 2 2`, `f 1 1 1`,
+ * a quad `1 2 1 3`): they have no area and no consistent edges, so the
+ * adjacency leaves them out. flags (num_faces bytes, may be NULL) gets 1 for
+ * each such face; *count their number. Linear in the corners (one stamp per
+ * vertex). The mesh must be valid (tk_mesh_validate). */
+static inline tk_status tk__mesh_degenerate_faces(const tk_ctx *ctx, const tk_mesh *m,
+                                                  uint8_t *flags, int32_t *count) {
+  *count = 0;
+  /* stamp[v] = 1 + the last face that named v */
+  int32_t *stamp = (int32_t *)tk_calloc(ctx, (size_t)m->num_vertices + 1, sizeof(int32_t));
+  if (!stamp) return TK_ERR_NO_MEMORY;
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    int bad = 0;
+    for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) {
+      const int32_t v = m->corner_vertex[c];
+      bad |= stamp[v] == f + 1;
+      stamp[v] = f + 1;
+    }
+    if (flags) flags[f] = (uint8_t)bad;
+    *count += bad;
+  }
+  tk_free(ctx, stamp);
+  return TK_OK;
+}
+
+#ifdef __cplusplus
+}
+#endif
+#endif
