@@ -27,6 +27,8 @@ set(TK_SANITIZER_ENV
   "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 tk_unit_test(test_core texkit_core_static)
 tk_unit_test(test_mesh texkit_io_static)
+# the OpenMesh bridge is the reference the C adjacency and normals are tested against
+target_include_directories(test_mesh PRIVATE ${PROJECT_SOURCE_DIR}/lib/mesh ${PROJECT_SOURCE_DIR}/lib/io ${PROJECT_SOURCE_DIR}/lib/io/mesh ${PROJECT_SOURCE_DIR}/lib/io/bridge)
 tk_unit_test(test_io texkit_io_static)
 # which bridges the build has, for the test that they answer
 target_compile_definitions(test_io PRIVATE TK_BUILT_OIIO=$<BOOL:${TEXKIT_WITH_OIIO}>

@@ -121,7 +121,7 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out) 
   if (tk_mesh_read(&c->ctx, in, &ro, &m)) return 1;
   int rc = 0;
   tk_adjacency adj = {0};
-  int have_adj = tk_io_has_openmesh() && tk_mesh_adjacency(&c->ctx, &m, o->feature_angle, &adj) == TK_OK;
+  int have_adj = tk_mesh_adjacency(&c->ctx, &m, o->feature_angle, &adj) == TK_OK;
   if (tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
   if (!rc && !c->quiet) {
     float lo[3], hi[3];

@@ -205,9 +205,9 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
 
 #if !TK_HAVE_OPENMESH
 int tk_io_has_openmesh(void) { return 0; }
-tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
-                            tk_adjacency *out) {
-  (void)mesh, (void)feature_angle;
+tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
+                                 tk_adjacency *out, int32_t *valence, int32_t *detached_faces) {
+  (void)mesh, (void)feature_angle, (void)valence, (void)detached_faces;
   if (out) memset(out, 0, sizeof *out);
   return tk__fail(ctx, TK_ERR_NO_BRIDGE, "adjacency: texkit was built without OpenMesh");
 }

@@ -30,13 +30,6 @@ void tk_mesh_free(const tk_ctx *ctx, tk_mesh *mesh) {
   memset(mesh, 0, sizeof *mesh);
 }
 
-void tk_adjacency_free(const tk_ctx *ctx, tk_adjacency *adj) {
-  if (!adj) return;
-  tk_free(ctx, adj->edge_face);
-  tk_free(ctx, adj->edge_feature);
-  memset(adj, 0, sizeof *adj);
-}
-
 tk_status tk_mesh_validate(const tk_ctx *ctx, const tk_mesh *m) {
   if (!m || m->num_vertices < 0 || m->num_faces < 0 || m->num_corners < 0 ||
       (m->num_faces && (!m->face_start || !m->corner_vertex)) ||

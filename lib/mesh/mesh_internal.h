@@ -35,6 +35,10 @@ static inline tk_status tk__mesh_degenerate_faces(const tk_ctx *ctx, const tk_me
   return TK_OK;
 }
 
+/* Newell's normal of face f, not normalized: its length is twice the area of
+ * a planar polygon. */
+TK_INTERNAL void tk__face_normal(const tk_mesh *mesh, int32_t f, double n[3]);
+
 #ifdef __cplusplus
 }
 #endif

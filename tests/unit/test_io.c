@@ -824,7 +824,8 @@ TEST(bridges_off_say_so) {
     tk_mesh tri = {0};
     tri.num_vertices = 3, tri.positions = pos, tri.num_faces = 1, tri.face_start = fs;
     tri.num_corners = 3, tri.corner_vertex = cv;
-    CHECK_STATUS(tk_mesh_adjacency(&c, &tri, 30, &adj), TK_ERR_NO_BRIDGE);
+    CHECK_OK(tk_mesh_adjacency(&c, &tri, 30, &adj)); /* C, in texkit_core: no bridge needed */
+    tk_adjacency_free(NULL, &adj);
   }
 }
 

@@ -1,8 +1,11 @@
-/* Meshes: triangulation, the OBJ and MTL readers, the OBJ writer. */
+/* Meshes: triangulation, the OBJ and MTL readers, the OBJ writer, the
+ * half-edge adjacency (against OpenMesh's), vertex normals. */
 #define _XOPEN_SOURCE 700
+#include "openmesh_bridge.h"
 #include "texkit/texkit.h"
 #include "tk_test.h"
 
+#include <dirent.h>
 #include <stdint.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -354,6 +357,221 @@ TEST(degenerate_faces_skipped_by_adjacency) {
   for (int k = 6; k < 12; k++) CHECK_INT(adj.edge_face[k], -1);
   tk_adjacency_free(NULL, &adj);
   tk_mesh_free(NULL, &m);
+}
+
+/* ---- half-edge adjacency ------------------------------------------------ */
+
+/* A mesh over caller arrays. */
+static tk_mesh make_mesh(float *pos, int nv, int32_t *fs, int nf, int32_t *cv) {
+  tk_mesh m = {0};
+  m.num_vertices = nv;
+  m.positions = pos;
+  m.num_faces = nf;
+  m.face_start = fs;
+  m.num_corners = fs[nf];
+  m.corner_vertex = cv;
+  return m;
+}
+
+/* Number of neighbour vertices of v: a closed fan of k corners has k, an
+ * open one k + 1. */
+static int valence(const tk_mesh *m, const tk_adjacency *a, int32_t v) {
+  int n = 0;
+  for (int32_t i = a->ring_start[v]; i < a->ring_start[v + 1];) {
+    int32_t j = i;
+    while (j + 1 < a->ring_start[v + 1] && tk_corner_ring_next(m, a, a->ring[j]) == a->ring[j + 1]) j++;
+    int closed = tk_corner_ring_next(m, a, a->ring[j]) == a->ring[i];
+    n += j - i + 1 + !closed;
+    i = j + 1;
+  }
+  return n;
+}
+
+/* What every adjacency must hold: opposites are mutual and reversed, each
+ * corner of a kept face is in its vertex's ring once, fans follow
+ * tk_corner_ring_next, and the counts add up. */
+static void check_invariants(const tk_mesh *m, const tk_adjacency *a) {
+  int bad = 0, in_ring = 0, boundary = 0;
+  for (int32_t c = 0; c < m->num_corners; c++) {
+    int32_t o = a->opposite[c];
+    if (o >= 0) {
+      bad += a->opposite[o] != c;
+      bad += m->corner_vertex[o] != m->corner_vertex[tk_corner_next(m, a, c)];
+      bad += m->corner_vertex[c] != m->corner_vertex[tk_corner_next(m, a, o)];
+      bad += a->edge[o] != a->edge[c] || a->edge_face[c] != a->corner_face[o];
+    } else {
+      bad += a->edge_face[c] != -1 || a->edge_feature[c] != 1;
+    }
+    in_ring += a->edge[c] >= 0;
+  }
+  for (int32_t v = 0; v < m->num_vertices; v++)
+    for (int32_t i = a->ring_start[v]; i < a->ring_start[v + 1]; i++) {
+      bad += m->corner_vertex[a->ring[i]] != v;
+      boundary += tk_corner_ring_next(m, a, a->ring[i]) < 0;
+    }
+  CHECK_INT(bad, 0);
+  CHECK_INT(a->ring_start[m->num_vertices], in_ring);
+  (void)boundary;
+}
+
+static void check_counts(const tk_adjacency *a, int edges, int boundary, int nonmanifold,
+                         int feature, int nonmanifold_vertices, int isolated) {
+  CHECK_INT(a->num_edges, edges);
+  CHECK_INT(a->num_boundary_edges, boundary);
+  CHECK_INT(a->num_nonmanifold_edges, nonmanifold);
+  CHECK_INT(a->num_feature_edges, feature);
+  CHECK_INT(a->num_nonmanifold_vertices, nonmanifold_vertices);
+  CHECK_INT(a->num_isolated_vertices, isolated);
+}
+
+TEST(adjacency_cube) {
+  /* a unit cube of six quads, counter-clockwise seen from outside */
+  float pos[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1, 5, 5, 5};
+  int32_t cv[] = {0, 3, 2, 1, 4, 5, 6, 7, 0, 1, 5, 4, 2, 3, 7, 6, 1, 2, 6, 5, 0, 4, 7, 3,
+                  0, 3, 2, 1}; /* the last a copy of the first */
+  int32_t fs[] = {0, 4, 8, 12, 16, 20, 24, 28};
+  tk_mesh m = make_mesh(pos, 8, fs, 6, cv);
+  tk_adjacency a;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &a));
+  check_counts(&a, 12, 0, 0, 12, 0, 0);
+  for (int32_t c = 0; c < m.num_corners; c++) CHECK(a.opposite[c] >= 0);
+  for (int v = 0; v < 8; v++) {
+    CHECK_INT(a.ring_start[v + 1] - a.ring_start[v], 3);
+    CHECK_INT(valence(&m, &a, v), 3);
+  }
+  /* around vertex 0, counter-clockwise seen from outside (from -x -y -z),
+   * from its first corner: bottom (0), front (2), left (5) */
+  CHECK_INT(a.corner_face[a.ring[0]], 0);
+  CHECK_INT(a.corner_face[a.ring[1]], 2);
+  CHECK_INT(a.corner_face[a.ring[2]], 5);
+  check_invariants(&m, &a);
+  tk_adjacency_free(NULL, &a);
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 91.0, &a)); /* right angles are not sharper than 91 */
+  CHECK_INT(a.num_feature_edges, 0);
+  tk_adjacency_free(NULL, &a);
+
+  /* with a duplicate of the bottom face and an isolated vertex: the bottom's
+   * four edges have three half-edges each, non-manifold, cut; its corners
+   * split their vertices' rings into three fans */
+  m = make_mesh(pos, 9, fs, 7, cv);
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &a));
+  check_counts(&a, 12, 0, 4, 12, 4, 1);
+  CHECK_INT(a.ring_start[9] - a.ring_start[8], 0);
+  for (int32_t c = 0; c < 4; c++) CHECK(a.opposite[c] == -1 && a.opposite[24 + c] == -1);
+  CHECK(a.opposite[4] >= 0); /* the top is untouched */
+  check_invariants(&m, &a);
+  tk_adjacency_free(NULL, &a);
+}
+
+TEST(adjacency_nonmanifold_fans) {
+  /* a "book": three triangles on edge 0-1; and a bow tie, two triangles
+   * touching at vertex 5 only */
+  float pos[] = {0, 0, 0, 1, 0, 0, 0.5f, 1, 0, 0.5f, -1, 0, 0.5f, 0, 1,
+                 3, 0, 0, 2, 1, 0, 2, -1, 0, 4, 1, 0, 4, -1, 0};
+  int32_t cv[] = {0, 1, 2, 1, 0, 3, 0, 1, 4, 5, 6, 7, 5, 9, 8};
+  int32_t fs[] = {0, 3, 6, 9, 12, 15};
+  tk_mesh m = make_mesh(pos, 10, fs, 5, cv);
+  tk_adjacency a;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 30.0, &a));
+  CHECK_INT(a.num_nonmanifold_edges, 1);
+  CHECK_INT(a.num_edges, 7 + 6);
+  CHECK_INT(a.num_boundary_edges, 6 + 6);
+  for (int c = 0; c < 9; c++) CHECK_INT(a.edge_face[c], -1); /* the book's shared edge is cut */
+  CHECK_INT(a.num_nonmanifold_vertices, 3); /* 0 and 1 (three pages), 5 (the tie's knot) */
+  CHECK_INT(valence(&m, &a, 5), 4);
+  check_invariants(&m, &a);
+  tk_adjacency_free(NULL, &a);
+}
+
+TEST(adjacency_refuses_bad_input) {
+  float pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  int32_t cv[] = {0, 1, 2}, fs[] = {0, 3};
+  tk_mesh m = make_mesh(pos, 3, fs, 1, cv);
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  tk_adjacency a;
+  CHECK_STATUS(tk_mesh_adjacency(&c, &m, NAN, &a), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "feature angle nan") != NULL);
+  CHECK_STATUS(tk_mesh_adjacency(&c, &m, 181, &a), TK_ERR_INVALID_ARG);
+  pos[4] = NAN;
+  CHECK_STATUS(tk_mesh_adjacency(&c, &m, 30, &a), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "vertex 1 is at (1 nan 0)") != NULL);
+  CHECK(a.edge_face == NULL && a.ring == NULL);
+  pos[4] = 0;
+  CHECK_OK(tk_mesh_adjacency(&c, &m, 30, &a));
+  CHECK_INT(a.num_boundary_edges, 3);
+  tk_adjacency_free(NULL, &a);
+  tk_adjacency_free(NULL, NULL);
+}
+
+static const char *data_dir(void) {
+  const char *d = getenv("TK_SHARED_DATA");
+  return d && *d ? d : "../shared/data";
+}
+
+/* Calls fn on every file of data_dir()/sub ending in ext; returns how many. */
+static int each_file(const char *sub, const char *ext, void (*fn)(const char *path)) {
+  char dir[1024];
+  snprintf(dir, sizeof dir, "%s/%s", data_dir(), sub);
+  DIR *d = opendir(dir);
+  CHECK(d != NULL);
+  if (!d) return 0;
+  struct dirent *e;
+  int n = 0;
+  while ((e = readdir(d))) {
+    size_t len = strlen(e->d_name), el = strlen(ext);
+    if (len <= el || strcmp(e->d_name + len - el, ext)) continue;
+    char path[2048];
+    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    fn(path);
+    n++;
+  }
+  closedir(d);
+  return n;
+}
+
+static void adjacency_against_openmesh(const char *path) {
+  tk_mesh m;
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  CHECK_OK(tk_mesh_read(&c, path, NULL, &m));
+  int32_t *om_valence = calloc((size_t)m.num_vertices + 1, sizeof(int32_t));
+  for (int k = 0; k < 2; k++) {
+    const double angle = k ? 60.0 : 30.0;
+    tk_adjacency ours, om;
+    int32_t detached = -1;
+    CHECK_OK(tk_mesh_adjacency(NULL, &m, angle, &ours));
+    CHECK_OK(tk__openmesh_adjacency(NULL, &m, angle, &om, om_valence, &detached));
+    check_invariants(&m, &ours);
+    fprintf(stderr, "  %s at %g deg: %d edges, %d boundary, %d feature, %d non-manifold; OpenMesh "
+            "%d, %d, %d, %d (%d faces detached)\n", strrchr(path, '/') + 1, angle, ours.num_edges,
+            ours.num_boundary_edges, ours.num_feature_edges, ours.num_nonmanifold_edges, om.num_edges,
+            om.num_boundary_edges, om.num_feature_edges, om.num_nonmanifold_edges, detached);
+    if (detached == 0) { /* OpenMesh accepts every face: the same mesh, edge for edge */
+      CHECK_INT(ours.num_edges, om.num_edges);
+      CHECK_INT(ours.num_boundary_edges, om.num_boundary_edges);
+      CHECK_INT(ours.num_feature_edges, om.num_feature_edges);
+      CHECK_INT(ours.num_nonmanifold_edges, 0);
+      int diff = 0;
+      for (int32_t i = 0; i < m.num_corners; i++)
+        diff += ours.edge_face[i] != om.edge_face[i] || ours.edge_feature[i] != om.edge_feature[i];
+      for (int32_t v = 0; v < m.num_vertices; v++) diff += valence(&m, &ours, v) != om_valence[v];
+      CHECK_INT(diff, 0);
+    } else { /* OpenMesh cut the faces it refused off: as many edges or more */
+      CHECK(om.num_edges >= ours.num_edges);
+      CHECK(ours.num_nonmanifold_edges > 0 || ours.num_nonmanifold_vertices > 0);
+    }
+    tk_adjacency_free(NULL, &ours);
+    tk_adjacency_free(NULL, &om);
+  }
+  free(om_valence);
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(adjacency_matches_openmesh_on_shared_meshes) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh (the reference)");
+  CHECK(each_file("mesh", ".off", adjacency_against_openmesh) >= 5);
+  CHECK(each_file("obj", ".obj", adjacency_against_openmesh) >= 7);
 }
 
 TEST(mesh_validate) {

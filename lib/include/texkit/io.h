@@ -153,14 +153,6 @@ TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
 TK_API tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path,
                                    const tk_mesh *mesh);
 
-/* Face adjacency and feature edges from OpenMesh's half-edge structure (see
- * tk_adjacency in mesh.h). feature_angle in degrees. Faces that would make
- * an edge non-manifold are attached by duplicating their vertices, as
- * OpenMesh's readers do, and their edges are reported as non-manifold.
- * *out is allocated; free it with tk_adjacency_free(). */
-TK_API tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh,
-                                   double feature_angle, tk_adjacency *out);
-
 #ifdef __cplusplus
 }
 #endif

@@ -80,22 +80,77 @@ TK_API tk_status tk_mesh_triangulate(const tk_ctx *ctx, const tk_mesh *in,
 /* Smallest and largest position in each axis (zeros for no vertices). */
 TK_API void tk_mesh_bounds(const tk_mesh *mesh, float lo[3], float hi[3]);
 
-/* Face adjacency: for each corner c of face f, the edge from corner c to the
- * next corner of f. edge_face[c] is the face across that edge, or -1 on a
- * boundary or an edge shared by more than two faces; edge_feature[c] is 1 when
- * the edge is a boundary, non-manifold, or its dihedral angle (between the
- * two faces' normals) is larger than the feature angle. */
+/* ---- adjacency: half-edges ---------------------------------------------
+ *
+ * Each corner c of face f stands for the half-edge from c's vertex to the
+ * vertex of the next corner of f (tk_corner_next). Two half-edges are
+ * opposite (twins) when they join the same two vertices in opposite
+ * directions and no other half-edge joins them: the edge is then interior
+ * (manifold). An edge with one half-edge is a boundary. An edge with more
+ * than two half-edges (three faces on an edge, a duplicated face), or with
+ * two in the same direction (neighbours of opposite orientation), is
+ * non-manifold: the surface is cut along it, so none of its half-edges has
+ * an opposite and each face keeps it as an edge of its own.
+ *
+ * Faces that name a vertex twice (`f 1 2 2`) are left out (degenerate).
+ *
+ * One-rings: the corners at vertex v are ring[ring_start[v] ..
+ * ring_start[v+1]-1], grouped in fans; inside a fan each corner is followed
+ * by the next face counter-clockwise around v seen from the front
+ * (tk_corner_ring_next: the opposite of the corner's incoming half-edge). A
+ * manifold vertex has one fan (closed inside the surface, open on a
+ * boundary); where the cut non-manifold edges or a pinch meet (two cones
+ * touching at their tips), a vertex has several fans, counted in
+ * num_nonmanifold_vertices. Isolated vertices have no corners.
+ *
+ * Built in time linear in the corners (a hash of the edges' vertex pairs,
+ * then counting sorts), by tk_mesh_adjacency in texkit_core: no OpenMesh. */
 typedef struct tk_adjacency {
   int32_t num_corners;
-  int32_t *edge_face;
-  uint8_t *edge_feature;
-  int32_t num_edges;         /* distinct edges */
+  int32_t *edge_face;        /* per corner: the face across its edge, -1 when the
+                              * edge has no opposite half-edge */
+  uint8_t *edge_feature;     /* per corner: 1 when its edge is a boundary,
+                              * non-manifold, or the angle between the two faces'
+                              * normals is larger than the feature angle */
+  int32_t num_edges;         /* distinct edges (vertex pairs) */
   int32_t num_boundary_edges;
   int32_t num_feature_edges; /* includes boundary and non-manifold edges */
   int32_t num_nonmanifold_edges;
   int32_t num_degenerate_faces; /* faces naming a vertex twice: left out, their
-                                 * corners' edge_face -1 and edge_feature 1 */
+                                 * corners' edge_face -1, edge_feature 1, edge -1 */
+  int32_t num_vertices;
+  int32_t *opposite;         /* per corner: the opposite half-edge (a corner of
+                              * edge_face), -1 when none */
+  int32_t *edge;             /* per corner: its edge, 0..num_edges-1 (-1: degenerate) */
+  int32_t *corner_face;      /* per corner: its face */
+  int32_t *ring_start;       /* num_vertices + 1 offsets into ring */
+  int32_t *ring;             /* the corners at each vertex, fan by fan */
+  int32_t num_nonmanifold_vertices; /* vertices whose corners form several fans */
+  int32_t num_isolated_vertices;    /* vertices no face uses */
 } tk_adjacency;
+
+/* Builds the adjacency of a valid mesh (polygons or triangles, as it holds
+ * them). feature_angle in degrees, 0..180. Refuses (TK_ERR_INVALID_ARG, with
+ * a message) an invalid mesh, a feature angle out of range or NaN, and
+ * non-finite positions. Borrows mesh; *out is allocated through ctx, freed
+ * with tk_adjacency_free(). */
+TK_API tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh,
+                                   double feature_angle, tk_adjacency *out);
+
+/* The corner after / before c in its face. */
+static inline int32_t tk_corner_next(const tk_mesh *m, const tk_adjacency *a, int32_t c) {
+  const int32_t f = a->corner_face[c];
+  return c + 1 < m->face_start[f + 1] ? c + 1 : m->face_start[f];
+}
+static inline int32_t tk_corner_prev(const tk_mesh *m, const tk_adjacency *a, int32_t c) {
+  const int32_t f = a->corner_face[c];
+  return c > m->face_start[f] ? c - 1 : m->face_start[f + 1] - 1;
+}
+/* The corner at the same vertex in the next face counter-clockwise (seen
+ * from the front), or -1 at the end of an open fan. */
+static inline int32_t tk_corner_ring_next(const tk_mesh *m, const tk_adjacency *a, int32_t c) {
+  return a->opposite[tk_corner_prev(m, a, c)];
+}
 
 TK_API void tk_adjacency_free(const tk_ctx *ctx, tk_adjacency *adj);
 

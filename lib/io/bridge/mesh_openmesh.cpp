@@ -1,5 +1,7 @@
-// OFF, PLY and STL files, and face adjacency, through OpenMesh's half-edge
-// mesh. C++ stays in this file; every entry point catches every exception.
+// OFF, PLY and STL files through OpenMesh, and OpenMesh's half-edge
+// adjacency as the tests' reference for lib/mesh/halfedge.c. C++ stays in
+// this file; every entry point catches every exception.
+#include "mesh_internal.h"
 #include "openmesh_bridge.h"
 #include "texkit/io.h"
 
@@ -189,23 +191,9 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   return TK_OK;
 }
 
-void face_normal(const tk_mesh *m, int32_t f, double n[3]) {
-  n[0] = n[1] = n[2] = 0;
-  int32_t a = m->face_start[f], b = m->face_start[f + 1];
-  for (int32_t c = a; c < b; c++) {
-    const float *p = &m->positions[3 * m->corner_vertex[c]];
-    const float *q = &m->positions[3 * m->corner_vertex[c + 1 < b ? c + 1 : a]];
-    n[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
-    n[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
-    n[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
-  }
-  double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (len > 0)
-    for (int k = 0; k < 3; k++) n[k] /= len;
-}
-
+// The reference adjacency of the tests (tk__openmesh_adjacency).
 tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_angle,
-                         tk_adjacency *out) {
+                         tk_adjacency *out, int32_t *valence, int32_t *detached_faces) {
   quiet_openmesh();
   tk_status st = tk_mesh_validate(ctx, m);
   if (st) return st;
@@ -251,7 +239,13 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
   }
   const double cos_limit = std::cos(feature_angle * M_PI / 180.0);
   std::vector<double> normals(3 * (size_t)m->num_faces);
-  for (int32_t f = 0; f < m->num_faces; f++) face_normal(m, f, &normals[3 * f]);
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    double *n = &normals[3 * f];
+    tk__face_normal(m, f, n);
+    double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (len > 0)
+      for (int k = 0; k < 3; k++) n[k] /= len;
+  }
   for (int32_t f = 0; f < m->num_faces; f++) {
     int32_t a = m->face_start[f], b = m->face_start[f + 1];
     // the face's halfedges in corner order: start at the one leaving corner a
@@ -291,6 +285,10 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
     }
   }
   out->num_degenerate_faces = degenerate;
+  *detached_faces = 0;
+  for (char d : detached) *detached_faces += d;
+  if (valence)
+    for (int32_t v = 0; v < m->num_vertices; v++) valence[v] = (int32_t)mesh.valence(vh[v]);
   return TK_OK;
 }
 
@@ -316,11 +314,12 @@ tk_status tk__openmesh_read(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   return guarded(ctx, path, [&] { return read_impl(ctx, path, out); });
 }
 
-tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
-                            tk_adjacency *out) {
+tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
+                                 tk_adjacency *out, int32_t *valence, int32_t *detached_faces) {
   if (!mesh || !out) return TK_ERR_INVALID_ARG;
   std::memset(out, 0, sizeof *out);
-  return guarded(ctx, "adjacency", [&] { return adjacency_impl(ctx, mesh, feature_angle, out); });
+  return guarded(ctx, "adjacency",
+                 [&] { return adjacency_impl(ctx, mesh, feature_angle, out, valence, detached_faces); });
 }
 
 } // extern "C"

@@ -7,7 +7,17 @@
 extern "C" {
 #endif
 /* OFF, PLY or STL into a polygon mesh (not triangulated). */
-tk_status tk__openmesh_read(const tk_ctx *ctx, const char *path, tk_mesh *out);
+TK_INTERNAL tk_status tk__openmesh_read(const tk_ctx *ctx, const char *path, tk_mesh *out);
+
+/* For the tests: the adjacency as OpenMesh's half-edge mesh sees it
+ * (edge_face, edge_feature and the counts of *out; freed with
+ * tk_adjacency_free). Faces that OpenMesh refuses (complex edges or
+ * vertices) are attached with vertices of their own and counted in
+ * *detached_faces; valence (num_vertices, may be NULL) gets each vertex's
+ * number of neighbours. TK_ERR_NO_BRIDGE without OpenMesh. */
+TK_INTERNAL tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh,
+                                             double feature_angle, tk_adjacency *out,
+                                             int32_t *valence, int32_t *detached_faces);
 #ifdef __cplusplus
 }
 #endif
