@@ -20,7 +20,7 @@ target_compile_definitions(texkit_cpu_obj PRIVATE TK_SIMD_KERNELS=$<BOOL:${simd_
 add_library(texkit_core_obj OBJECT
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
   core/simd_avx2.c core/simd_avx512.c
-  mesh/mesh.c mesh/halfedge.c
+  mesh/mesh.c mesh/halfedge.c mesh/normals.c
   mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
   mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c
   texture/texture.c

@@ -19,18 +19,6 @@ void tk_adjacency_free(const tk_ctx *ctx, tk_adjacency *adj) {
   memset(adj, 0, sizeof *adj);
 }
 
-void tk__face_normal(const tk_mesh *m, int32_t f, double n[3]) {
-  n[0] = n[1] = n[2] = 0;
-  const int32_t a = m->face_start[f], b = m->face_start[f + 1];
-  for (int32_t c = a; c < b; c++) { /* Newell's normal: exact for planar polygons */
-    const float *p = &m->positions[3 * (size_t)m->corner_vertex[c]];
-    const float *q = &m->positions[3 * (size_t)m->corner_vertex[c + 1 < b ? c + 1 : a]];
-    n[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
-    n[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
-    n[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
-  }
-}
-
 /* ---- edges by vertex pair --------------------------------------------- */
 
 /* Open addressing: slot_key[i] the pair (lo << 32 | hi), slot_edge[i] its

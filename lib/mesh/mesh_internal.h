@@ -37,7 +37,17 @@ static inline tk_status tk__mesh_degenerate_faces(const tk_ctx *ctx, const tk_me
 
 /* Newell's normal of face f, not normalized: its length is twice the area of
  * a planar polygon. */
-TK_INTERNAL void tk__face_normal(const tk_mesh *mesh, int32_t f, double n[3]);
+static inline void tk__face_normal(const tk_mesh *m, int32_t f, double n[3]) {
+  n[0] = n[1] = n[2] = 0;
+  const int32_t a = m->face_start[f], b = m->face_start[f + 1];
+  for (int32_t c = a; c < b; c++) {
+    const float *p = &m->positions[3 * (size_t)m->corner_vertex[c]];
+    const float *q = &m->positions[3 * (size_t)m->corner_vertex[c + 1 < b ? c + 1 : a]];
+    n[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
+    n[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
+    n[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
+  }
+}
 
 #ifdef __cplusplus
 }

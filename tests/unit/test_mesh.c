@@ -574,6 +574,206 @@ TEST(adjacency_matches_openmesh_on_shared_meshes) {
   CHECK(each_file("obj", ".obj", adjacency_against_openmesh) >= 7);
 }
 
+/* ---- vertex normals ----------------------------------------------------- */
+
+static const char cube_obj[] =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+    "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 3 4 8 7\nf 2 3 7 6\nf 1 5 8 4\n";
+
+/* The unit normal of triangle f, in double. */
+static void tri_normal(const tk_mesh *m, int f, double n[3]) {
+  const float *a = &m->positions[3 * m->corner_vertex[3 * f]];
+  const float *b = &m->positions[3 * m->corner_vertex[3 * f + 1]];
+  const float *c = &m->positions[3 * m->corner_vertex[3 * f + 2]];
+  double u[3], v[3];
+  for (int k = 0; k < 3; k++) u[k] = (double)b[k] - a[k], v[k] = (double)c[k] - a[k];
+  n[0] = u[1] * v[2] - u[2] * v[1], n[1] = u[2] * v[0] - u[0] * v[2], n[2] = u[0] * v[1] - u[1] * v[0];
+  double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (int k = 0; k < 3; k++) n[k] /= len;
+}
+
+/* The angle in degrees between float normal a and double direction b. */
+static double angle_deg(const float *a, const double *b) {
+  double la = sqrt((double)a[0] * a[0] + (double)a[1] * a[1] + (double)a[2] * a[2]);
+  double lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  double d = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (la * lb);
+  return acos(d > 1 ? 1 : d < -1 ? -1 : d) * 180.0 / M_PI;
+}
+
+TEST(normals_cube_keeps_its_edges_hard) {
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("ncube.obj", cube_obj, &m, 1, &log)); /* 12 triangles */
+  for (int w = 0; w < 2; w++) {
+    tk_normals_opts o = {0}; /* zero means the defaults: 30 degrees, by angle */
+    o.weight = w ? TK_NORMALS_BY_AREA : TK_NORMALS_BY_ANGLE;
+    CHECK_OK(tk_mesh_normals(NULL, &m, &o));
+    int exact = 0;
+    for (int f = 0; f < m.num_faces; f++) {
+      double n[3];
+      tri_normal(&m, f, n);
+      for (int k = 0; k < 3; k++) {
+        const float *c = &m.corner_normal[3 * (3 * f + k)];
+        exact += c[0] == (float)n[0] && c[1] == (float)n[1] && c[2] == (float)n[2];
+      }
+    }
+    CHECK_INT(exact, 36);
+  }
+  /* at 180 degrees every edge is smooth: a corner's normal leans off its face */
+  tk_normals_opts o;
+  tk_normals_opts_init(&o);
+  o.crease_angle = 180;
+  CHECK_OK(tk_mesh_normals(NULL, &m, &o));
+  double n[3];
+  tri_normal(&m, 0, n);
+  CHECK_NEAR(angle_deg(&m.corner_normal[0], n), 54.7356, 1e-3); /* the diagonal (1,1,1) */
+  tk_mesh_free(NULL, &m);
+}
+
+/* A UV sphere of radius 1: `slices` around, `stacks` from pole to pole;
+ * triangles at the poles, quads between. */
+static tk_mesh uv_sphere(int slices, int stacks) {
+  tk_mesh m = {0};
+  m.num_vertices = 2 + slices * (stacks - 1);
+  m.num_faces = slices * stacks;
+  m.num_corners = 2 * 3 * slices + 4 * slices * (stacks - 2);
+  m.positions = tk_alloc(NULL, sizeof(float) * 3 * (size_t)m.num_vertices);
+  m.face_start = tk_alloc(NULL, sizeof(int32_t) * ((size_t)m.num_faces + 1));
+  m.corner_vertex = tk_alloc(NULL, sizeof(int32_t) * (size_t)m.num_corners);
+  float *p = m.positions;
+  p[0] = 0, p[1] = 0, p[2] = 1; /* north pole: vertex 0 */
+  for (int i = 1; i < stacks; i++)
+    for (int j = 0; j < slices; j++) {
+      double th = M_PI * i / stacks, ph = 2 * M_PI * j / slices;
+      float *q = &p[3 * (1 + (i - 1) * slices + j)];
+      q[0] = (float)(sin(th) * cos(ph)), q[1] = (float)(sin(th) * sin(ph)), q[2] = (float)cos(th);
+    }
+  const int south = m.num_vertices - 1;
+  p[3 * south] = 0, p[3 * south + 1] = 0, p[3 * south + 2] = -1;
+  int f = 0, c = 0;
+#define RING(i, j) (1 + ((i)-1) * slices + ((j) % slices))
+  for (int i = 0; i < stacks; i++)
+    for (int j = 0; j < slices; j++) {
+      m.face_start[f++] = c;
+      if (i == 0) {
+        m.corner_vertex[c++] = 0, m.corner_vertex[c++] = RING(1, j), m.corner_vertex[c++] = RING(1, j + 1);
+      } else if (i == stacks - 1) {
+        m.corner_vertex[c++] = RING(i, j), m.corner_vertex[c++] = south, m.corner_vertex[c++] = RING(i, j + 1);
+      } else {
+        m.corner_vertex[c++] = RING(i, j), m.corner_vertex[c++] = RING(i + 1, j);
+        m.corner_vertex[c++] = RING(i + 1, j + 1), m.corner_vertex[c++] = RING(i, j + 1);
+      }
+    }
+#undef RING
+  m.face_start[f] = c;
+  return m;
+}
+
+TEST(normals_uv_sphere_radial) {
+  tk_mesh m = uv_sphere(48, 24);
+  CHECK_OK(tk_mesh_validate(NULL, &m));
+  for (int w = 0; w < 2; w++) {
+    tk_normals_opts o = {0};
+    o.weight = w ? TK_NORMALS_BY_AREA : TK_NORMALS_BY_ANGLE;
+    CHECK_OK(tk_mesh_normals(NULL, &m, &o));
+    /* area weights lean toward the larger faces, and a UV sphere's faces
+     * grow from the poles to the equator (1.9 degrees on the rings next to
+     * the poles, 0.9 elsewhere): angle weights, the default, have no such
+     * bias and are held to 0.5 degrees */
+    double worst = 0;
+    for (int c = 0; c < m.num_corners; c++) {
+      const float *p = &m.positions[3 * m.corner_vertex[c]];
+      const double radial[3] = {p[0], p[1], p[2]};
+      double a = angle_deg(&m.corner_normal[3 * c], radial);
+      if (a > worst) worst = a;
+    }
+    fprintf(stderr, "  %s weights: worst %.4f degrees from radial\n", w ? "area" : "angle", worst);
+    CHECK(worst < (w ? 2.0 : 0.5));
+  }
+  tk_mesh_free(NULL, &m);
+}
+
+static void normals_against_openmesh(const char *path) {
+  tk_mesh m;
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  CHECK_OK(tk_mesh_read(&c, path, NULL, &m));
+  float *om = malloc(sizeof(float) * 3 * ((size_t)m.num_vertices + 1));
+  tk_normals_opts o = {0};
+  o.crease_angle = 180; /* all smooth: one normal per vertex, as OpenMesh's */
+  o.weight = TK_NORMALS_BY_AREA; /* on triangles, OpenMesh's sector weights */
+  CHECK_OK(tk_mesh_normals(&c, &m, &o));
+  CHECK_OK(tk__openmesh_vertex_normals(&c, &m, om));
+  double worst = 0;
+  for (int32_t k = 0; k < m.num_corners; k++) {
+    const float *p = &om[3 * m.corner_vertex[k]];
+    const double ref[3] = {p[0], p[1], p[2]};
+    double a = angle_deg(&m.corner_normal[3 * k], ref);
+    if (a > worst) worst = a;
+  }
+  fprintf(stderr, "  %s: worst %.2g degrees from OpenMesh's\n", strrchr(path, '/') + 1, worst);
+  CHECK(worst < 1e-3);
+  free(om);
+  tk_mesh_free(NULL, &m);
+}
+
+TEST(normals_by_angle_ignore_how_a_face_is_cut) {
+  /* a leaning pyramid; then the same with one side cut into three
+   * triangles through the apex (the base a hexagon): angle weights give the
+   * apex the same normal, uniform weights would not */
+  float pos[] = {0.2f, 0.1f, 1, -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0,
+                 -1.0f / 3, -1, 0, 1.0f / 3, -1, 0};
+  int32_t whole[] = {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1, 1, 4, 3, 2};
+  int32_t whole_fs[] = {0, 3, 6, 9, 12, 16};
+  int32_t cut[] = {0, 1, 5, 0, 5, 6, 0, 6, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1, 1, 4, 3, 2, 6, 5};
+  int32_t cut_fs[] = {0, 3, 6, 9, 12, 15, 18, 24};
+  tk_mesh a = make_mesh(pos, 5, whole_fs, 5, whole), b = make_mesh(pos, 7, cut_fs, 7, cut);
+  tk_normals_opts o = {0};
+  o.crease_angle = 180;
+  CHECK_OK(tk_mesh_normals(NULL, &a, &o));
+  CHECK_OK(tk_mesh_normals(NULL, &b, &o));
+  const double apex[3] = {a.corner_normal[0], a.corner_normal[1], a.corner_normal[2]};
+  for (int c = 0; c < 18; c += 3) CHECK(angle_deg(&b.corner_normal[3 * c], apex) < 1e-4);
+  CHECK(apex[2] > 0.5 && fabs(apex[0]) > 1e-3); /* up, and leaning */
+  tk_free(NULL, a.corner_normal);
+  tk_free(NULL, b.corner_normal);
+}
+
+TEST(normals_match_openmesh_on_shared_meshes) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh (the reference)");
+  CHECK(each_file("mesh", ".off", normals_against_openmesh) >= 5);
+}
+
+TEST(normals_options) {
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  tk_mesh m;
+  static const char obj[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\nvn 0 0 2\n"
+                            "f 1//1 2//1 3//1\nf 2 4 3\n";
+  CHECK_OK(read_obj_text("nopts.obj", obj, &m, 1, &log));
+  tk_normals_opts o;
+  tk_normals_opts_init(&o);
+  o.crease_angle = NAN;
+  CHECK_STATUS(tk_mesh_normals(&c, &m, &o), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "crease_angle nan") != NULL);
+  o.crease_angle = 0;
+  o.weight = (tk_normal_weight)7;
+  CHECK_STATUS(tk_mesh_normals(&c, &m, &o), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "weight 7") != NULL);
+  /* the file's normals kept when asked; the corners without one filled */
+  o.weight = TK_NORMALS_BY_ANGLE;
+  o.keep_file_normals = 1;
+  CHECK_OK(tk_mesh_normals(&c, &m, &o));
+  CHECK(m.corner_normal[2] == 2.0f && m.corner_normal[8] == 2.0f);
+  double n[3];
+  tri_normal(&m, 1, n);
+  CHECK(angle_deg(&m.corner_normal[9], n) < 1e-4); /* 35 degrees off the first: hard */
+  /* and replaced when not */
+  CHECK_OK(tk_mesh_normals(&c, &m, NULL));
+  CHECK(m.corner_normal[2] == 1.0f);
+  tk_mesh_free(NULL, &m);
+}
+
 TEST(mesh_validate) {
   int32_t fs[2] = {0, 2}, cv[2] = {0, 1};
   float pos[6] = {0};

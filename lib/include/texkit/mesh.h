@@ -154,6 +154,41 @@ static inline int32_t tk_corner_ring_next(const tk_mesh *m, const tk_adjacency *
 
 TK_API void tk_adjacency_free(const tk_ctx *ctx, tk_adjacency *adj);
 
+/* ---- vertex normals -----------------------------------------------------
+ *
+ * A normal per corner, averaged from the faces around the corner's vertex
+ * that are joined to it by smooth edges: an edge whose two faces' normals
+ * differ by more than the crease angle is kept hard, and so are boundary and
+ * non-manifold edges (the fans of the adjacency, split at hard edges). Each
+ * face counts by the angle of its corner at the vertex (Thürmer and Wüthrich's
+ * angle weighting: a vertex's normal does not change when a face next to it
+ * is cut into more triangles), or by its area when asked. Face normals are
+ * Newell's (exact for planar polygons). A corner whose faces have no area
+ * gets its own face's normal, or (0,0,0) when that has none either; corners
+ * of degenerate faces (a vertex named twice) get their face's normal. */
+typedef enum tk_normal_weight {
+  TK_NORMALS_BY_ANGLE = 0, /* the corner's angle (default) */
+  TK_NORMALS_BY_AREA = 1   /* the face's area (OpenMesh's calc_vertex_normal_correct) */
+} tk_normal_weight;
+
+typedef struct tk_normals_opts {
+  uint32_t size;          /* sizeof(tk_normals_opts), set by tk_normals_opts_init */
+  double crease_angle;    /* degrees, 0..180: faces meeting at more keep a hard
+                           * edge; 0 means the default, 30 (to keep every edge
+                           * between non-coplanar faces hard, use a tiny value) */
+  tk_normal_weight weight;
+  int keep_file_normals;  /* 1: the mesh's own corner normals stay; only corners
+                           * without one (0,0,0) get computed ones */
+} tk_normals_opts;
+
+TK_API void tk_normals_opts_init(tk_normals_opts *opts);
+
+/* Computes unit corner normals into mesh->corner_normal (allocated through
+ * ctx when the mesh has none; replaced otherwise). opts may be NULL (the
+ * defaults). Refuses an invalid mesh, non-finite positions and bad options
+ * (TK_ERR_INVALID_ARG, with a message naming the option). Deterministic. */
+TK_API tk_status tk_mesh_normals(const tk_ctx *ctx, tk_mesh *mesh, const tk_normals_opts *opts);
+
 #ifdef __cplusplus
 }
 #endif

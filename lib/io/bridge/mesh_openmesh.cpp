@@ -292,6 +292,29 @@ tk_status adjacency_impl(const tk_ctx *ctx, const tk_mesh *m, double feature_ang
   return TK_OK;
 }
 
+// The reference vertex normals of the tests: OpenMesh's sector-weighted
+// calc_vertex_normal_correct (cross products of the edges at each corner).
+tk_status vertex_normals_impl(const tk_ctx *ctx, const tk_mesh *m, float *out) {
+  tk_status st = tk_mesh_validate(ctx, m);
+  if (st) return st;
+  Mesh mesh;
+  std::vector<Mesh::VertexHandle> vh(m->num_vertices), corners;
+  for (int32_t v = 0; v < m->num_vertices; v++)
+    vh[v] = mesh.add_vertex(Mesh::Point(m->positions[3 * v], m->positions[3 * v + 1], m->positions[3 * v + 2]));
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    corners.clear();
+    for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) corners.push_back(vh[m->corner_vertex[c]]);
+    if (!mesh.add_face(corners).is_valid())
+      return tk__fail(ctx, TK_ERR_UNSUPPORTED, "normals: OpenMesh refuses face %d", f);
+  }
+  for (int32_t v = 0; v < m->num_vertices; v++) {
+    Mesh::Normal n;
+    mesh.calc_vertex_normal_correct(vh[v], n);
+    for (int k = 0; k < 3; k++) out[3 * v + k] = n[k];
+  }
+  return TK_OK;
+}
+
 template <class F> tk_status guarded(const tk_ctx *ctx, const char *what, F &&f) {
   try {
     return f();
@@ -320,6 +343,11 @@ tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double 
   std::memset(out, 0, sizeof *out);
   return guarded(ctx, "adjacency",
                  [&] { return adjacency_impl(ctx, mesh, feature_angle, out, valence, detached_faces); });
+}
+
+tk_status tk__openmesh_vertex_normals(const tk_ctx *ctx, const tk_mesh *mesh, float *out) {
+  if (!mesh || !out) return TK_ERR_INVALID_ARG;
+  return guarded(ctx, "normals", [&] { return vertex_normals_impl(ctx, mesh, out); });
 }
 
 } // extern "C"
