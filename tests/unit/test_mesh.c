@@ -8,6 +8,7 @@
 #include <dirent.h>
 #include <stdint.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 static const char *tmp_dir(void) {
@@ -772,6 +773,38 @@ TEST(normals_options) {
   CHECK_OK(tk_mesh_normals(&c, &m, NULL));
   CHECK(m.corner_normal[2] == 1.0f);
   tk_mesh_free(NULL, &m);
+}
+
+static double seconds(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + t.tv_nsec * 1e-9;
+}
+
+TEST(obj_many_materials_linear) {
+  /* 100,000 usemtl lines naming materials no MTL defines (each a new
+   * placeholder), then the first again: the lookup is a hash, not a scan
+   * (it was quadratic: over 60 s). The bound is loose for sanitizer builds;
+   * a quiet machine reads it in about 0.1 s. */
+  enum { N = 100000 };
+  size_t cap = (size_t)N * 32 + 64, n = 0;
+  char *text = malloc(cap);
+  n += (size_t)snprintf(text + n, cap - n, "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  for (int i = 0; i < N; i++) n += (size_t)snprintf(text + n, cap - n, "usemtl m%d\nf 1 2 3\n", i);
+  n += (size_t)snprintf(text + n, cap - n, "usemtl m0\nf 1 2 3\n");
+  tk_test_log log = {0};
+  tk_mesh m;
+  double t0 = seconds();
+  CHECK_OK(read_obj_text("materials.obj", text, &m, 0, &log));
+  double t = seconds() - t0;
+  fprintf(stderr, "  %d materials read in %.3f s\n", N, t);
+  CHECK(t < 5.0);
+  CHECK_INT(m.num_materials, N);
+  CHECK_INT(m.face_material[N], 0);
+  CHECK_INT(m.face_material[N - 1], N - 1);
+  CHECK(!strcmp(m.materials[12345].name, "m12345"));
+  tk_mesh_free(NULL, &m);
+  free(text);
 }
 
 TEST(mesh_validate) {

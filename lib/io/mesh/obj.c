@@ -28,13 +28,53 @@ typedef struct obj_state {
   int32_t current_mat;
   int any_uv, any_nrm, junk_numbers, short_faces, unknown_mats;
   char *mtllib;
+  /* material names -> index: open addressing, slot = index + 1 (0 empty);
+   * mats[0 .. named) are in it (the first of equal names wins) */
+  int32_t *name_slots;
+  size_t name_cap, named;
 } obj_state;
 
+static size_t name_hash(const char *p) {
+  size_t h = 14695981039346656037ull;
+  for (; *p; p++) h = (h ^ (unsigned char)*p) * 1099511628211ull;
+  return h;
+}
+
+/* The slot of name: the one holding it, or the empty one where it goes. */
+static int32_t *name_slot(obj_state *s, const char *name) {
+  const tk_material *m = s->mats.data;
+  size_t i = name_hash(name) & (s->name_cap - 1);
+  while (s->name_slots[i] && strcmp(m[s->name_slots[i] - 1].name, name)) i = (i + 1) & (s->name_cap - 1);
+  return &s->name_slots[i];
+}
+
+/* Enters the materials added since the last call (an MTL file's, or a
+ * placeholder) into the name table, growing it to stay under half full. */
+static tk_status index_materials(obj_state *s) {
+  if (s->named == s->mats.count) return TK_OK;
+  if (2 * s->mats.count >= s->name_cap) {
+    size_t cap = s->name_cap ? s->name_cap : 64;
+    while (2 * s->mats.count >= cap) cap *= 2;
+    int32_t *slots = tk_calloc(s->ctx, cap, sizeof(int32_t));
+    if (!slots) return TK_ERR_NO_MEMORY;
+    tk_free(s->ctx, s->name_slots);
+    s->name_slots = slots;
+    s->name_cap = cap;
+    s->named = 0;
+  }
+  const tk_material *m = s->mats.data;
+  for (; s->named < s->mats.count; s->named++) {
+    int32_t *slot = name_slot(s, m[s->named].name);
+    if (!*slot) *slot = (int32_t)s->named + 1;
+  }
+  return TK_OK;
+}
+
+/* The index of the first material called name, -1 when none is; -2 when
+ * out of memory. */
 static int find_material(obj_state *s, const char *name) {
-  tk_material *m = s->mats.data;
-  for (size_t i = 0; i < s->mats.count; i++)
-    if (!strcmp(m[i].name, name)) return (int)i;
-  return -1;
+  if (index_materials(s)) return -2;
+  return s->name_cap ? *name_slot(s, name) - 1 : -1;
 }
 
 static tk_status read_floats(obj_state *s, char *p, int n, int min, tk__vec *dst, int line) {
@@ -171,6 +211,7 @@ static void state_free(obj_state *s) {
     for (size_t k = 0; k < sizeof strs / sizeof strs[0]; k++) tk_free(s->ctx, *strs[k]);
   }
   tk__vec_free(s->ctx, &s->mats);
+  tk_free(s->ctx, s->name_slots);
   tk_free(s->ctx, s->mtllib);
 }
 
@@ -245,7 +286,8 @@ tk_status tk__obj_parse(const tk_ctx *ctx, const char *path, char *text, size_t 
     else if (!strcmp(key, "usemtl")) {
       const char *name = tk__rest(rest);
       int idx = find_material(&s, name);
-      if (idx < 0) {
+      if (idx == -2) st = TK_ERR_NO_MEMORY;
+      else if (idx < 0) {
         if (read_materials && !s.unknown_mats++)
           tk_log(ctx, TK_LOG_WARNING, "%s:%d: material '%s' is not defined; defaults used", path,
                  line_no, name);
