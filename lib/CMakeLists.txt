@@ -73,7 +73,7 @@ endif()
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/io.c io/file.c
-  io/mesh/text.c io/mesh/obj.c io/mesh/mtl.c
+  io/mesh/text.c io/mesh/obj.c io/mesh/mtl.c io/mesh/offply.c
   io/codec/dds.c io/codec/tiff_write.c io/codec/png.c io/codec/sha1.c io/codec/attr.c
   io/bridge/oiio_load.c)
 # The OpenImageIO bridge: a module loaded when a file first needs it (its

@@ -807,6 +807,88 @@ TEST(obj_many_materials_linear) {
   free(text);
 }
 
+/* ---- OFF and PLY checked before OpenMesh ---------------------------------- */
+
+/* Writes a mesh file and reads it; *log gets the messages. */
+static tk_status read_file_bytes(const char *name, const void *bytes, size_t n, tk_mesh *m,
+                                 tk_test_log *log) {
+  const char *p = tmp_path(name);
+  tk_test_write(p, bytes, n);
+  tk_ctx c = tk_test_ctx(log);
+  tk_status s = tk_mesh_read(&c, p, NULL, m);
+  unlink(p);
+  return s;
+}
+
+#define READ_TEXT(name, text, m, log) read_file_bytes(name, text, sizeof text - 1, m, log)
+
+TEST(off_ply_headers_checked_whole) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh (OFF and PLY go to it)");
+  tk_test_log log = {0};
+  tk_mesh m;
+  /* a PLY header without end_header: OpenMesh's reader loops forever on it */
+  static const char no_end[] = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n";
+  CHECK_STATUS(READ_TEXT("noend.ply", no_end, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "noend.ply: the PLY header has no end_header") != NULL);
+  static const char data_in_header[] = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n0\n";
+  CHECK_STATUS(READ_TEXT("nodata.ply", data_in_header, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "nodata.ply: unknown PLY header line '0'") != NULL);
+  /* an OFF that is just the keyword: OpenMesh reads an uninitialised count */
+  CHECK_STATUS(READ_TEXT("bare.off", "OFF\n", &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "bare.off: no vertex and face counts") != NULL);
+  static const char bad_format[] = "ply\nformat ascii 2.0\nend_header\n";
+  CHECK_STATUS(READ_TEXT("format.ply", bad_format, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "format.ply: unknown PLY format line") != NULL);
+  static const char huge[] = "ply\nformat ascii 1.0\nelement junk 99999999999\nproperty uchar a\nend_header\n1\n";
+  CHECK_STATUS(READ_TEXT("huge.ply", huge, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "huge.ply: element 0 claims 99999999999 items") != NULL);
+  CHECK(m.positions == NULL);
+}
+
+TEST(off_ply_face_indices_checked) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh (OFF and PLY go to it)");
+  tk_test_log log = {0};
+  tk_mesh m;
+  static const char off_far[] = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 9\n";
+  CHECK_STATUS(READ_TEXT("far.off", off_far, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "far.off: face 1: vertex index 9 out of range (3 defined)") != NULL);
+  static const char off_neg[] = "OFF\n# comment\n3 1 0\n0 0 0\n1 0 0 # x\n0 1 0\n3 0 -1 2\n";
+  CHECK_STATUS(READ_TEXT("neg.off", off_neg, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "neg.off: face 0: vertex index -1 out of range") != NULL);
+  static const char ply_far[] =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n";
+  CHECK_STATUS(READ_TEXT("far.ply", ply_far, &m, &log), TK_ERR_BAD_FILE);
+  CHECK(strstr(log.text, "far.ply: face 0: vertex index 3 out of range (3 defined)") != NULL);
+  /* binary, both byte orders: a good triangle is read, index -1 refused */
+  for (int big = 0; big < 2; big++) {
+    char bin[512];
+    int n = snprintf(bin, sizeof bin,
+                     "ply\nformat binary_%s_endian 1.0\ncomment made by hand\nelement vertex 3\n"
+                     "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+                     "property list uchar int vertex_indices\nend_header\n", big ? "big" : "little");
+    const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    for (int k = 0; k < 9; k++) {
+      uint32_t u;
+      memcpy(&u, &xyz[k], 4);
+      for (int b = 0; b < 4; b++) bin[n++] = (char)(u >> (big ? 24 - 8 * b : 8 * b));
+    }
+    bin[n++] = 3;
+    const int32_t idx[3] = {0, 1, 2};
+    for (int k = 0; k < 3; k++)
+      for (int b = 0; b < 4; b++) bin[n++] = (char)((uint32_t)idx[k] >> (big ? 24 - 8 * b : 8 * b));
+    CHECK_OK(read_file_bytes("good.ply", bin, (size_t)n, &m, &log));
+    CHECK_INT(m.num_faces, 1);
+    CHECK(m.num_vertices == 3 && m.positions[3] == 1.0f);
+    tk_mesh_free(NULL, &m);
+    for (int b = 0; b < 4; b++) bin[n - 4 + b] = (char)0xff; /* the last index: -1 */
+    CHECK_STATUS(read_file_bytes("neg.ply", bin, (size_t)n, &m, &log), TK_ERR_BAD_FILE);
+    CHECK(strstr(log.text, "neg.ply: face 0: vertex index -1 out of range") != NULL);
+    CHECK_STATUS(read_file_bytes("cut.ply", bin, (size_t)n - 2, &m, &log), TK_ERR_BAD_FILE);
+    CHECK(strstr(log.text, "cut.ply: element 1, item 0 of 1: data missing") != NULL);
+  }
+}
+
 TEST(mesh_validate) {
   int32_t fs[2] = {0, 2}, cv[2] = {0, 1};
   float pos[6] = {0};

@@ -2,6 +2,7 @@
 // adjacency as the tests' reference for lib/mesh/halfedge.c. C++ stays in
 // this file; every entry point catches every exception.
 #include "mesh_internal.h"
+#include "offply.h"
 #include "openmesh_bridge.h"
 #include "texkit/io.h"
 
@@ -32,8 +33,9 @@ void quiet_openmesh() {
   (void)done;
 }
 
-// Refuses a header that claims more elements than the file can hold, before
-// OpenMesh reserves memory for them.
+// Refuses a bad header (OFF and PLY: a bad file, checked whole), or one
+// that claims more elements than the file can hold, before OpenMesh
+// reserves memory for them.
 tk_status precheck(const tk_ctx *ctx, const char *path, long long *declared_vertices,
                    bool *ascii_off) {
   *declared_vertices = -1;
@@ -47,45 +49,20 @@ tk_status precheck(const tk_ctx *ctx, const char *path, long long *declared_vert
   tk__extension(path, ext, sizeof ext);
   long long nv = 0, nf = 0;
   std::string line;
-  if (!std::strcmp(ext, "off")) {
-    std::getline(in, line);
-    if (line.find("OFF") == std::string::npos)
-      return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: no OFF header", path);
-    bool binary = line.find("BINARY") != std::string::npos;
-    while (std::getline(in, line)) {
-      size_t b = line.find_first_not_of(" \t\r");
-      if (b == std::string::npos || line[b] == '#') continue;
-      std::istringstream ss(line);
-      if (!(ss >> nv >> nf) || nv < 0 || nf < 0)
-        return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: bad OFF counts line '%s'", path, line.c_str());
-      break;
-    }
-    *ascii_off = !binary;
-    // every vertex needs at least "0 0 0\n", every face "3 0 0 0\n" (ASCII);
-    // binary needs 12 and 16 bytes
-    long long need = binary ? nv * 12 + nf * 16 : nv * 6 + nf * 8;
-    if (need > size)
-      return tk__fail(ctx, TK_ERR_BAD_FILE,
-                      "%s: header claims %lld vertices and %lld faces, more than its %lld bytes hold",
-                      path, nv, nf, size);
-  } else if (!std::strcmp(ext, "ply")) {
-    std::getline(in, line);
-    if (line.compare(0, 3, "ply") != 0) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: no PLY header", path);
-    while (std::getline(in, line) && line.compare(0, 10, "end_header") != 0) {
-      std::istringstream ss(line);
-      std::string a, b;
-      long long n = 0;
-      if (ss >> a >> b >> n && a == "element") {
-        if (n < 0) return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: negative element count", path);
-        if (b == "vertex") nv = n;
-        if (b == "face") nf = n;
-      }
-    }
-    if (nv * 3 + nf * 4 > size)
-      return tk__fail(ctx, TK_ERR_BAD_FILE,
-                      "%s: header claims %lld vertices and %lld faces, more than its %lld bytes hold",
-                      path, nv, nf, size);
-  } else if (!std::strcmp(ext, "stl")) {
+  if (!std::strcmp(ext, "off") || !std::strcmp(ext, "ply")) {
+    // the whole file checked by our own code (offply.c) first
+    char *data;
+    size_t n;
+    tk_status st = tk__read_file(ctx, path, &data, &n);
+    if (st) return st;
+    tk__mesh_counts counts;
+    st = !std::strcmp(ext, "off") ? tk__off_check(ctx, path, data, n, &counts)
+                                  : tk__ply_check(ctx, path, data, n, &counts);
+    tk_free(ctx, data);
+    if (st) return st;
+    nv = counts.vertices;
+    nf = counts.faces;
+    *ascii_off = !std::strcmp(ext, "off") && !counts.binary;  } else if (!std::strcmp(ext, "stl")) {
     char head[84] = {0};
     in.read(head, 84);
     bool ascii = std::strncmp(head, "solid", 5) == 0;
