@@ -155,17 +155,16 @@ tk_status tk_texture_read(const tk_ctx *ctx, const char *path, const tk_texture_
 
 void tk_mesh_read_opts_init(tk_mesh_read_opts *opts) {
   if (!opts) return;
-  opts->triangulate = 1;
-  opts->read_materials = 1;
+  memset(opts, 0, sizeof *opts);
+  opts->size = sizeof *opts;
 }
 
 tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_opts *opts,
                        tk_mesh *out) {
   if (!path || !out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
-  tk_mesh_read_opts defaults;
-  tk_mesh_read_opts_init(&defaults);
-  if (!opts) opts = &defaults;
+  tk_mesh_read_opts o;
+  tk__opts_take(&o, sizeof o, opts, sizeof o);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
   tk_status st;
@@ -177,7 +176,7 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
       tk_free(ctx, text);
       return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: empty file", path);
     }
-    st = tk__obj_parse(ctx, path, text, size, opts->read_materials, out);
+    st = tk__obj_parse(ctx, path, text, size, !o.skip_materials, out);
     tk_free(ctx, text);
   } else if (!strcmp(ext, "off") || !strcmp(ext, "ply") || !strcmp(ext, "stl")) {
     if ((st = tk__check_readable(ctx, path))) return st;
@@ -192,7 +191,7 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
   }
   if (!st && out->num_faces == 0)
     tk_log(ctx, TK_LOG_WARNING, "%s: no faces", path);
-  if (!st && opts->triangulate) st = tk_mesh_triangulate(ctx, out, out);
+  if (!st && !o.keep_polygons) st = tk_mesh_triangulate(ctx, out, out);
   int32_t degenerate = 0;
   if (!st) st = tk__mesh_degenerate_faces(ctx, out, NULL, &degenerate);
   if (!st && degenerate)

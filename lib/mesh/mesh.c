@@ -7,11 +7,11 @@
 #include <math.h>
 #include <string.h>
 
-static void material_free(const tk_ctx *ctx, tk_material *m) {
-  char **maps[] = {&m->name, &m->map_diffuse, &m->map_specular, &m->map_ambient,
-                   &m->map_shininess, &m->map_opacity, &m->map_bump,
-                   &m->map_normal, &m->map_displacement, &m->map_reflection};
-  for (size_t i = 0; i < sizeof maps / sizeof maps[0]; i++) tk_free(ctx, *maps[i]);
+void tk__material_free_strings(const tk_ctx *ctx, tk_material *m) {
+  tk_free(ctx, m->name);
+#define FREE_MAP_(field, key, alias1, alias2) tk_free(ctx, m->field);
+  TK_MATERIAL_MAPS(FREE_MAP_)
+#undef FREE_MAP_
 }
 
 void tk_mesh_free(const tk_ctx *ctx, tk_mesh *mesh) {
@@ -24,7 +24,7 @@ void tk_mesh_free(const tk_ctx *ctx, tk_mesh *mesh) {
   tk_free(ctx, mesh->face_material);
   tk_free(ctx, mesh->face_polygon);
   for (int32_t i = 0; i < mesh->num_materials; i++)
-    material_free(ctx, &mesh->materials[i]);
+    tk__material_free_strings(ctx, &mesh->materials[i]);
   tk_free(ctx, mesh->materials);
   tk_free(ctx, mesh->mtllib);
   memset(mesh, 0, sizeof *mesh);
@@ -75,15 +75,16 @@ static tk_status copy_materials(const tk_ctx *ctx, const tk_mesh *from, tk_mesh 
     const tk_material *a = &from->materials[i];
     tk_material *b = &to->materials[i];
     *b = *a;
-    char **dst[] = {&b->name, &b->map_diffuse, &b->map_specular, &b->map_ambient,
-                    &b->map_shininess, &b->map_opacity, &b->map_bump,
-                    &b->map_normal, &b->map_displacement, &b->map_reflection};
-    for (size_t k = 0; k < sizeof dst / sizeof dst[0]; k++) *dst[k] = NULL;
-    char *const src[] = {a->name, a->map_diffuse, a->map_specular, a->map_ambient,
-                         a->map_shininess, a->map_opacity, a->map_bump,
-                         a->map_normal, a->map_displacement, a->map_reflection};
-    for (size_t k = 0; k < sizeof dst / sizeof dst[0]; k++)
-      if (src[k] && !(*dst[k] = tk__strdup(ctx, src[k]))) return TK_ERR_NO_MEMORY;
+    b->name = NULL;
+#define CLEAR_MAP_(field, key, alias1, alias2) b->field = NULL;
+    TK_MATERIAL_MAPS(CLEAR_MAP_)
+#undef CLEAR_MAP_
+    /* b owns its copies from here: tk_mesh_free frees them on failure */
+    if (a->name && !(b->name = tk__strdup(ctx, a->name))) return TK_ERR_NO_MEMORY;
+#define COPY_MAP_(field, key, alias1, alias2) \
+    if (a->field && !(b->field = tk__strdup(ctx, a->field))) return TK_ERR_NO_MEMORY;
+    TK_MATERIAL_MAPS(COPY_MAP_)
+#undef COPY_MAP_
   }
   return TK_OK;
 }

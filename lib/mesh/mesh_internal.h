@@ -35,6 +35,9 @@ static inline tk_status tk__mesh_degenerate_faces(const tk_ctx *ctx, const tk_me
   return TK_OK;
 }
 
+/* Frees a material's name and map paths (not the struct). */
+TK_INTERNAL void tk__material_free_strings(const tk_ctx *ctx, tk_material *m);
+
 /* Newell's normal of face f, not normalized: its length is twice the area of
  * a planar polygon. */
 static inline void tk__face_normal(const tk_mesh *m, int32_t f, double n[3]) {

@@ -31,7 +31,7 @@ static tk_status read_obj_text(const char *name, const char *text, tk_mesh *m, i
   tk_ctx c = tk_test_ctx(log);
   tk_mesh_read_opts o;
   tk_mesh_read_opts_init(&o);
-  o.triangulate = triangulate;
+  o.keep_polygons = !triangulate;
   tk_status s = tk_mesh_read(&c, p, &o, m);
   unlink(p);
   return s;
@@ -235,7 +235,7 @@ TEST(obj_write_round_trip) {
   CHECK_OK(tk_mesh_write_obj(NULL, out, &a));
   tk_mesh_read_opts o;
   tk_mesh_read_opts_init(&o);
-  o.triangulate = 0;
+  o.keep_polygons = 1;
   CHECK_OK(tk_mesh_read(NULL, out, &o, &b));
   CHECK_INT(b.num_vertices, a.num_vertices);
   CHECK_INT(b.num_faces, a.num_faces);
@@ -887,6 +887,85 @@ TEST(off_ply_face_indices_checked) {
     CHECK_STATUS(read_file_bytes("cut.ply", bin, (size_t)n - 2, &m, &log), TK_ERR_BAD_FILE);
     CHECK(strstr(log.text, "cut.ply: element 1, item 0 of 1: data missing") != NULL);
   }
+}
+
+TEST(mesh_read_opts_zero_means_defaults) {
+  char obj[256];
+  int n = snprintf(obj, sizeof obj, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl red\nf 1 2 3 4\n",
+                   strrchr(tmp_path("zero.mtl"), '/') + 1);
+  tk_test_write(tmp_path("zero.mtl"), "newmtl red\nKd 1 0 0\n", 20);
+  const char *p = tmp_path("zero.obj");
+  tk_test_write(p, obj, (size_t)n);
+  tk_mesh_read_opts z = {0}; /* no init: triangles, materials read */
+  tk_mesh m;
+  CHECK_OK(tk_mesh_read(NULL, p, &z, &m));
+  CHECK_INT(m.num_faces, 2);
+  CHECK(m.num_materials == 1 && m.materials[0].diffuse[1] == 0.0f);
+  tk_mesh_free(NULL, &m);
+  tk_mesh_read_opts o;
+  tk_mesh_read_opts_init(&o);
+  CHECK_INT(o.size, sizeof o);
+  o.keep_polygons = 1;
+  o.skip_materials = 1;
+  CHECK_OK(tk_mesh_read(NULL, p, &o, &m));
+  CHECK_INT(m.num_faces, 1);
+  CHECK(m.num_materials == 1 && m.materials[0].diffuse[1] == 0.8f); /* a placeholder */
+  tk_mesh_free(NULL, &m);
+  unlink(p);
+  unlink(tmp_path("zero.mtl"));
+}
+
+TEST(mtl_every_map_read_written_read) {
+  /* each map keyword MTL files use, aliases included; written back under
+   * the main keyword, the bump map with its scale */
+  static const char *keys[] = {"map_Kd", "map_Ks", "map_Ka", "map_Ns", "map_d", "bump",
+                               "map_Kn", "map_disp", "map_refl"};
+  char mtl[1024];
+  size_t n = (size_t)snprintf(mtl, sizeof mtl, "newmtl all\n");
+  for (int k = 0; k < 9; k++)
+    n += (size_t)snprintf(mtl + n, sizeof mtl - n, "%s %s%s.png\n", keys[k], k == 5 ? "-bm 0.5 " : "",
+                          keys[k]);
+  tk_test_write(tmp_path("all.mtl"), mtl, n);
+  char obj[256];
+  snprintf(obj, sizeof obj, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl all\nf 1 2 3\n",
+           strrchr(tmp_path("all.mtl"), '/') + 1);
+  tk_test_log log = {0};
+  tk_mesh a, b;
+  CHECK_OK(read_obj_text("all.obj", obj, &a, 1, &log));
+  const char *out = tmp_path("all_copy.obj");
+  CHECK_OK(tk_mesh_write_obj(NULL, out, &a));
+  CHECK_OK(tk_mesh_read(NULL, out, NULL, &b));
+  for (int pass = 0; pass < 2; pass++) {
+    const tk_material *t = pass ? &b.materials[0] : &a.materials[0];
+    const char *got[9] = {t->map_diffuse, t->map_specular, t->map_ambient, t->map_shininess,
+                          t->map_opacity, t->map_bump, t->map_normal, t->map_displacement,
+                          t->map_reflection};
+    for (int k = 0; k < 9; k++) {
+      char want[64];
+      snprintf(want, sizeof want, "/%s.png", keys[k]);
+      const size_t lg = got[k] ? strlen(got[k]) : 0, lw = strlen(want);
+      if (!(lg >= lw && !strcmp(got[k] + lg - lw, want))) {
+        fprintf(stderr, "  pass %d: %s gave %s\n", pass, keys[k], got[k] ? got[k] : "(none)");
+        CHECK(0);
+      }
+    }
+    CHECK(t->bump_scale == 0.5f);
+  }
+  /* the copy's MTL uses the keywords other readers know */
+  char text[2048] = {0};
+  FILE *f = fopen(tmp_path("all_copy.mtl"), "r");
+  if (f) {
+    CHECK(fread(text, 1, sizeof text - 1, f) > 0);
+    fclose(f);
+  }
+  static const char *written[] = {"\nmap_Kd ", "\nmap_Ks ", "\nmap_Ka ", "\nmap_Ns ", "\nmap_d ",
+                                  "\nmap_Bump -bm 0.5 ", "\nnorm ", "\ndisp ", "\nrefl "};
+  for (int k = 0; k < 9; k++) CHECK(strstr(text, written[k]) != NULL);
+  tk_mesh_free(NULL, &a);
+  tk_mesh_free(NULL, &b);
+  unlink(out);
+  unlink(tmp_path("all_copy.mtl"));
+  unlink(tmp_path("all.mtl"));
 }
 
 TEST(mesh_validate) {

@@ -120,7 +120,7 @@ static void mesh_round_trip(const char *file) {
   CHECK_OK(tk_mesh_validate(NULL, &a));
   const char *p = tmp_file("obj");
   CHECK_OK(tk_mesh_write_obj(NULL, p, &a));
-  o.read_materials = 0; /* the copy names the MTL by file name only */
+  o.skip_materials = 1; /* the copy names the MTL by file name only */
   CHECK_OK(tk_mesh_read(NULL, p, &o, &b));
   CHECK_INT(b.num_vertices, a.num_vertices);
   CHECK_INT(b.num_faces, a.num_faces);

@@ -131,9 +131,11 @@ TK_API const char *tk_color_config_name(void);
 
 /* ---- meshes ------------------------------------------------------------ */
 
+/* Options of tk_mesh_read; zero (or NULL) means the defaults. */
 typedef struct tk_mesh_read_opts {
-  int triangulate;     /* 1: every face a triangle (default 1) */
-  int read_materials;  /* 1: read the OBJ's MTL files (default 1) */
+  uint32_t size;       /* sizeof(tk_mesh_read_opts), set by tk_mesh_read_opts_init */
+  int keep_polygons;   /* 1: faces as the file has them; 0 (default): triangles */
+  int skip_materials;  /* 1: do not read the OBJ's MTL files; 0 (default): read them */
 } tk_mesh_read_opts;
 
 TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);

@@ -21,6 +21,21 @@
 extern "C" {
 #endif
 
+/* The texture maps of a material, listed once: X(field, MTL keyword
+ * written, another keyword read, a third keyword read), "" for none. Paths
+ * are resolved against the MTL file's folder ('\' read as '/'), NULL when
+ * absent. */
+#define TK_MATERIAL_MAPS(X)                                                     \
+  X(map_diffuse, "map_Kd", "", "")                                              \
+  X(map_specular, "map_Ks", "", "")                                             \
+  X(map_ambient, "map_Ka", "", "")                                              \
+  X(map_shininess, "map_Ns", "", "")                                            \
+  X(map_opacity, "map_d", "", "")                                               \
+  X(map_bump, "map_Bump", "map_bump", "bump")                                   \
+  X(map_normal, "norm", "map_Kn", "")          /* a tangent-space normal map */ \
+  X(map_displacement, "disp", "map_disp", "")                                   \
+  X(map_reflection, "refl", "map_refl", "")    /* sphere or cube environment */
+
 typedef struct tk_material {
   char *name;            /* as after `newmtl` (may be empty, may hold spaces) */
   float ambient[3];      /* Ka, linear 0..1 */
@@ -32,17 +47,9 @@ typedef struct tk_material {
   float ior;             /* Ni */
   int illum;             /* illumination model number */
   float bump_scale;      /* -bm of the bump map; 1 when not given */
-  /* texture paths, resolved against the MTL file's folder ('\' read as '/'),
-   * NULL when absent */
-  char *map_diffuse;     /* map_Kd */
-  char *map_specular;    /* map_Ks */
-  char *map_ambient;     /* map_Ka */
-  char *map_shininess;   /* map_Ns */
-  char *map_opacity;     /* map_d */
-  char *map_bump;        /* map_Bump, bump */
-  char *map_normal;      /* norm (a tangent-space normal map) */
-  char *map_displacement;/* disp */
-  char *map_reflection;  /* refl (sphere or cube environment map) */
+#define TK_MATERIAL_MAP_FIELD_(field, key, alias1, alias2) char *field;
+  TK_MATERIAL_MAPS(TK_MATERIAL_MAP_FIELD_)
+#undef TK_MATERIAL_MAP_FIELD_
 } tk_material;
 
 typedef struct tk_mesh {

@@ -1,6 +1,7 @@
 /* The MTL reader: Wavefront material libraries. */
 #include "mtl.h"
 
+#include <stddef.h>
 #include <string.h>
 
 static void material_defaults(tk_material *m) {
@@ -96,6 +97,16 @@ static tk_status read_map(const tk_ctx *ctx, const char *dir, char *p, char **ds
   return *dst ? TK_OK : TK_ERR_NO_MEMORY;
 }
 
+/* The map keywords (mesh.h's list) and where each map goes. */
+static const struct {
+  const char *key, *alias1, *alias2;
+  size_t offset;
+} maps[] = {
+#define MAP_ENTRY_(field, key, alias1, alias2) {key, alias1, alias2, offsetof(tk_material, field)},
+    TK_MATERIAL_MAPS(MAP_ENTRY_)
+#undef MAP_ENTRY_
+};
+
 tk_status tk__mtl_parse(const tk_ctx *ctx, const char *path, char *text, size_t size,
                         tk__vec *mats) {
   int owned = 0;
@@ -137,19 +148,14 @@ tk_status tk__mtl_parse(const tk_ctx *ctx, const char *path, char *text, size_t 
     } else if (!strcmp(key, "Tr") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0) m->opacity = 1.0f - f;
     else if (!strcmp(key, "illum") && (w = tk__word(&rest)) && tk__parse_float(w, &f) >= 0)
       m->illum = f >= 0 && f <= 100 ? (int)f : 0; /* models are 0..10 */
-    else if (!strcmp(key, "map_Kd")) st = read_map(ctx, dir, rest, &m->map_diffuse, NULL);
-    else if (!strcmp(key, "map_Ks")) st = read_map(ctx, dir, rest, &m->map_specular, NULL);
-    else if (!strcmp(key, "map_Ka")) st = read_map(ctx, dir, rest, &m->map_ambient, NULL);
-    else if (!strcmp(key, "map_Ns")) st = read_map(ctx, dir, rest, &m->map_shininess, NULL);
-    else if (!strcmp(key, "map_d")) st = read_map(ctx, dir, rest, &m->map_opacity, NULL);
-    else if (!strcmp(key, "map_Bump") || !strcmp(key, "map_bump") || !strcmp(key, "bump"))
-      st = read_map(ctx, dir, rest, &m->map_bump, &m->bump_scale);
-    else if (!strcmp(key, "norm") || !strcmp(key, "map_Kn"))
-      st = read_map(ctx, dir, rest, &m->map_normal, NULL);
-    else if (!strcmp(key, "disp") || !strcmp(key, "map_disp"))
-      st = read_map(ctx, dir, rest, &m->map_displacement, NULL);
-    else if (!strcmp(key, "refl") || !strcmp(key, "map_refl"))
-      st = read_map(ctx, dir, rest, &m->map_reflection, NULL);
+    else {
+      for (size_t k = 0; k < sizeof maps / sizeof maps[0]; k++)
+        if (!strcmp(key, maps[k].key) || !strcmp(key, maps[k].alias1) || !strcmp(key, maps[k].alias2)) {
+          char **dst = (char **)((char *)m + maps[k].offset);
+          st = read_map(ctx, dir, rest, dst, dst == &m->map_bump ? &m->bump_scale : NULL);
+          break;
+        }
+    }
   }
   if (orphans)
     tk_log(ctx, TK_LOG_WARNING, "%s: %d statements before the first newmtl ignored", path, orphans);

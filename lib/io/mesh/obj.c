@@ -5,6 +5,7 @@
  * continuations, UTF-16 and UTF-8 BOMs, lines of any length, and numbers with
  * trailing junk (read as their numeric prefix, with a warning). */
 #define _XOPEN_SOURCE 700
+#include "mesh_internal.h"
 #include "mtl.h"
 #include "texkit/io.h"
 
@@ -203,13 +204,7 @@ static void state_free(obj_state *s) {
   tk__vec_free(s->ctx, &s->face_start);
   tk__vec_free(s->ctx, &s->face_mat);
   tk_material *m = s->mats.data;
-  for (size_t i = 0; i < s->mats.count; i++) {
-    /* the strings only: the array itself is the vector's */
-    char **strs[] = {&m[i].name, &m[i].map_diffuse, &m[i].map_specular, &m[i].map_ambient,
-                     &m[i].map_shininess, &m[i].map_opacity, &m[i].map_bump,
-                     &m[i].map_normal, &m[i].map_displacement, &m[i].map_reflection};
-    for (size_t k = 0; k < sizeof strs / sizeof strs[0]; k++) tk_free(s->ctx, *strs[k]);
-  }
+  for (size_t i = 0; i < s->mats.count; i++) tk__material_free_strings(s->ctx, &m[i]); /* the array is the vector's */
   tk__vec_free(s->ctx, &s->mats);
   tk_free(s->ctx, s->name_slots);
   tk_free(s->ctx, s->mtllib);
@@ -394,10 +389,12 @@ static char *relative_path(const tk_ctx *ctx, const char *target, const char *fr
   return out ? out : tk__strdup(ctx, target);
 }
 
-static void write_map(const tk_ctx *ctx, FILE *f, const char *key, const char *path, const char *dir) {
+static void write_map(const tk_ctx *ctx, FILE *f, const char *key, const char *path, const char *dir,
+                      float bm) {
   if (!path) return;
   char *rel = relative_path(ctx, path, dir);
-  fprintf(f, "%s %s\n", key, rel ? rel : path);
+  if (bm != 1.0f) fprintf(f, "%s -bm %.9g %s\n", key, bm, rel ? rel : path);
+  else fprintf(f, "%s %s\n", key, rel ? rel : path);
   tk_free(ctx, rel);
 }
 
@@ -415,23 +412,11 @@ static tk_status write_mtl(const tk_ctx *ctx, const char *tmp, const char *dir, 
     if (t->emission[0] || t->emission[1] || t->emission[2])
       fprintf(f, "Ke %.9g %.9g %.9g\n", t->emission[0], t->emission[1], t->emission[2]);
     fprintf(f, "Ns %.9g\nNi %.9g\nd %.9g\nillum %d\n", t->shininess, t->ior, t->opacity, t->illum);
-    write_map(ctx, f, "map_Kd", t->map_diffuse, dir);
-    write_map(ctx, f, "map_Ks", t->map_specular, dir);
-    write_map(ctx, f, "map_Ka", t->map_ambient, dir);
-    write_map(ctx, f, "map_Ns", t->map_shininess, dir);
-    write_map(ctx, f, "map_d", t->map_opacity, dir);
-    if (t->map_bump) {
-      if (t->bump_scale != 1.0f) {
-        char *rel = relative_path(ctx, t->map_bump, dir);
-        fprintf(f, "map_Bump -bm %.9g %s\n", t->bump_scale, rel ? rel : t->map_bump);
-        tk_free(ctx, rel);
-      } else {
-        write_map(ctx, f, "map_Bump", t->map_bump, dir);
-      }
-    }
-    write_map(ctx, f, "norm", t->map_normal, dir);
-    write_map(ctx, f, "disp", t->map_displacement, dir);
-    write_map(ctx, f, "refl", t->map_reflection, dir);
+    /* every map as `key path`; the bump map with its -bm scale when not 1 */
+#define WRITE_MAP_(field, key, alias1, alias2) \
+    write_map(ctx, f, key, t->field, dir, &t->field == &t->map_bump ? t->bump_scale : 1.0f);
+    TK_MATERIAL_MAPS(WRITE_MAP_)
+#undef WRITE_MAP_
   }
   int bad = ferror(f);
   bad |= fclose(f) != 0;
