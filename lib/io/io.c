@@ -210,6 +210,11 @@ tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double 
   if (out) memset(out, 0, sizeof *out);
   return tk__fail(ctx, TK_ERR_NO_BRIDGE, "adjacency: texkit was built without OpenMesh");
 }
+tk_status tk__openmesh_read_obj(const tk_ctx *ctx, const char *path, tk_mesh *out) {
+  (void)path;
+  if (out) memset(out, 0, sizeof *out);
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "OBJ through OpenMesh: texkit was built without OpenMesh");
+}
 tk_status tk__openmesh_vertex_normals(const tk_ctx *ctx, const tk_mesh *mesh, float *out) {
   (void)mesh, (void)out;
   return tk__fail(ctx, TK_ERR_NO_BRIDGE, "normals: texkit was built without OpenMesh");

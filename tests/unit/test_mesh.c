@@ -213,6 +213,49 @@ TEST(obj_missing_mtl) {
   tk_mesh_free(NULL, &m);
 }
 
+/* Reads the OBJ at path with OpenMesh's reader (not ours) and checks it
+ * holds mesh a: the same positions bit for bit, the same faces (OpenMesh
+ * may start a face at another corner) with the same u-v at each corner.
+ * Returns 0 when OpenMesh changed the mesh's vertices (it gives faces it
+ * refuses vertices of their own), so that the faces cannot be compared. */
+static int check_with_openmesh(const tk_mesh *a, const char *path) {
+  tk_mesh om;
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  CHECK_OK(tk__openmesh_read_obj(&c, path, &om));
+  if (om.num_vertices < a->num_vertices) {
+    CHECK_INT(om.num_vertices, a->num_vertices);
+    tk_mesh_free(NULL, &om);
+    return 0;
+  }
+  CHECK(!memcmp(om.positions, a->positions, sizeof(float) * 3 * (size_t)a->num_vertices));
+  int compared = om.num_vertices == a->num_vertices;
+  if (compared) {
+    CHECK_INT(om.num_faces, a->num_faces);
+    CHECK_INT(om.num_corners, a->num_corners);
+    CHECK((om.corner_uv != NULL) == (a->corner_uv != NULL));
+  }
+  int bad = 0;
+  for (int f = 0; compared && f < a->num_faces && f < om.num_faces; f++) {
+    const int32_t s0 = a->face_start[f], n = a->face_start[f + 1] - s0, t0 = om.face_start[f];
+    if (om.face_start[f + 1] - t0 != n) {
+      bad++;
+      continue;
+    }
+    int r = 0; /* the rotation that puts a's first corner first */
+    while (r < n && om.corner_vertex[t0 + r] != a->corner_vertex[s0]) r++;
+    for (int k = 0; k < n; k++) {
+      const int32_t ca = s0 + k, cb = t0 + (r + k) % n;
+      bad += r == n || om.corner_vertex[cb] != a->corner_vertex[ca];
+      if (a->corner_uv && om.corner_uv)
+        bad += om.corner_uv[2 * cb] != a->corner_uv[2 * ca] || om.corner_uv[2 * cb + 1] != a->corner_uv[2 * ca + 1];
+    }
+  }
+  CHECK_INT(bad, 0);
+  tk_mesh_free(NULL, &om);
+  return compared;
+}
+
 TEST(obj_write_round_trip) {
   /* per-corner u-v seams and normals survive a write and a read */
   static const char obj[] =
@@ -258,6 +301,7 @@ TEST(obj_write_round_trip) {
   if (f) fclose(f);
   CHECK_INT(vt, 6);
   CHECK_INT(vn, 2);
+  if (tk_io_has_openmesh()) CHECK(check_with_openmesh(&a, out)); /* and a reader not ours agrees */
   tk_mesh_free(NULL, &a);
   tk_mesh_free(NULL, &b);
   unlink(out);
@@ -966,6 +1010,30 @@ TEST(mtl_every_map_read_written_read) {
   unlink(out);
   unlink(tmp_path("all_copy.mtl"));
   unlink(tmp_path("all.mtl"));
+}
+
+static void round_trip_through_openmesh(const char *path) {
+  tk_mesh a;
+  tk_test_log log = {0};
+  tk_ctx c = tk_test_ctx(&log);
+  CHECK_OK(tk_mesh_read(&c, path, NULL, &a));
+  const char *out = tmp_path("om_round.obj");
+  CHECK_OK(tk_mesh_write_obj(&c, out, &a));
+  int whole = check_with_openmesh(&a, out);
+  fprintf(stderr, "  %s: %s\n", strrchr(path, '/') + 1,
+          whole ? "OpenMesh reads the same mesh" : "OpenMesh split vertices (non-manifold): positions only");
+  tk_mesh_free(NULL, &a);
+  unlink(out);
+  char mtl[1100];
+  snprintf(mtl, sizeof mtl, "%s", out);
+  strcpy(strrchr(mtl, '.'), ".mtl");
+  unlink(mtl);
+}
+
+TEST(obj_round_trips_read_by_openmesh) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh (the independent reader)");
+  CHECK(each_file("mesh", ".off", round_trip_through_openmesh) >= 5);
+  CHECK(each_file("obj", ".obj", round_trip_through_openmesh) >= 7);
 }
 
 TEST(mesh_validate) {

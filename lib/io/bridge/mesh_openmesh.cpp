@@ -87,6 +87,9 @@ template <class T> T *alloc_n(const tk_ctx *ctx, size_t n) {
   return static_cast<T *>(tk_alloc(ctx, sizeof(T) * (n ? n : 1)));
 }
 
+tk_status to_tk_mesh(const tk_ctx *ctx, const char *path, Mesh &mesh, OpenMesh::IO::Options opt,
+                     bool halfedge_uv, tk_mesh *out);
+
 tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   quiet_openmesh();
   long long declared;
@@ -120,6 +123,13 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   if (declared >= 0 && (long long)mesh.n_vertices() != declared)
     return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: the header declares %lld vertices but %zu were read",
                     path, declared, mesh.n_vertices());
+  return to_tk_mesh(ctx, path, mesh, opt, false, out);
+}
+
+// OpenMesh's mesh as a tk_mesh: normals per vertex when read; u-v per
+// vertex, or per corner (the halfedges') when halfedge_uv.
+tk_status to_tk_mesh(const tk_ctx *ctx, const char *path, Mesh &mesh, OpenMesh::IO::Options opt,
+                     bool halfedge_uv, tk_mesh *out) {
   size_t nv = mesh.n_vertices(), nf = mesh.n_faces(), nc = 0;
   for (auto f : mesh.faces()) nc += mesh.valence(f);
   if (nv > INT32_MAX || nf > INT32_MAX || nc > INT32_MAX)
@@ -134,7 +144,7 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   out->face_polygon = alloc_n<int32_t>(ctx, nf);
   out->corner_vertex = alloc_n<int32_t>(ctx, nc);
   bool normals = opt.check(OpenMesh::IO::Options::VertexNormal);
-  bool uvs = opt.check(OpenMesh::IO::Options::VertexTexCoord);
+  bool uvs = opt.check(halfedge_uv ? OpenMesh::IO::Options::FaceTexCoord : OpenMesh::IO::Options::VertexTexCoord);
   if (normals) out->corner_normal = alloc_n<float>(ctx, 3 * nc);
   if (uvs) out->corner_uv = alloc_n<float>(ctx, 2 * nc);
   if (!out->positions || !out->face_start || !out->face_polygon || !out->corner_vertex ||
@@ -150,14 +160,15 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   for (auto f : mesh.faces()) {
     out->face_start[f.idx()] = c;
     out->face_polygon[f.idx()] = f.idx();
-    for (auto v : mesh.fv_range(f)) {
+    for (auto h : mesh.fh_range(f)) { // the corner at each halfedge's end
+      const auto v = mesh.to_vertex_handle(h);
       out->corner_vertex[c] = v.idx();
       if (normals) {
         const auto &n = mesh.normal(v);
         for (int k = 0; k < 3; k++) out->corner_normal[3 * c + k] = n[k];
       }
       if (uvs) {
-        const auto &t = mesh.texcoord2D(v);
+        const auto &t = halfedge_uv ? mesh.texcoord2D(h) : mesh.texcoord2D(v);
         out->corner_uv[2 * c] = t[0];
         out->corner_uv[2 * c + 1] = t[1];
       }
@@ -166,6 +177,17 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   }
   out->face_start[nf] = c;
   return TK_OK;
+}
+
+// The tests' independent OBJ reader (tk__openmesh_read_obj).
+tk_status read_obj_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
+  quiet_openmesh();
+  Mesh mesh;
+  mesh.request_halfedge_texcoords2D();
+  OpenMesh::IO::Options opt = OpenMesh::IO::Options::FaceTexCoord;
+  if (!OpenMesh::IO::read_mesh(mesh, path, opt))
+    return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: OpenMesh cannot read it", path);
+  return to_tk_mesh(ctx, path, mesh, opt, true, out);
 }
 
 // The reference adjacency of the tests (tk__openmesh_adjacency).
@@ -320,6 +342,12 @@ tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double 
   std::memset(out, 0, sizeof *out);
   return guarded(ctx, "adjacency",
                  [&] { return adjacency_impl(ctx, mesh, feature_angle, out, valence, detached_faces); });
+}
+
+tk_status tk__openmesh_read_obj(const tk_ctx *ctx, const char *path, tk_mesh *out) {
+  if (!path || !out) return TK_ERR_INVALID_ARG;
+  std::memset(out, 0, sizeof *out);
+  return guarded(ctx, path, [&] { return read_obj_impl(ctx, path, out); });
 }
 
 tk_status tk__openmesh_vertex_normals(const tk_ctx *ctx, const tk_mesh *mesh, float *out) {

@@ -18,6 +18,11 @@ TK_INTERNAL tk_status tk__openmesh_read(const tk_ctx *ctx, const char *path, tk_
 TK_INTERNAL tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh,
                                              double feature_angle, tk_adjacency *out,
                                              int32_t *valence, int32_t *detached_faces);
+/* For the tests: an OBJ read by OpenMesh's own reader (positions, faces,
+ * u-v per corner from its halfedge texture coordinates), to check our
+ * writer with a reader that is not ours. TK_ERR_NO_BRIDGE without OpenMesh. */
+TK_INTERNAL tk_status tk__openmesh_read_obj(const tk_ctx *ctx, const char *path, tk_mesh *out);
+
 /* For the tests: OpenMesh's area (sector) weighted unit normal of each
  * vertex (3 floats per vertex into out) of a mesh whose every face it
  * accepts (else TK_ERR_UNSUPPORTED). TK_ERR_NO_BRIDGE without OpenMesh. */
