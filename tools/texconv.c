@@ -186,7 +186,7 @@ int main(int argc, char **argv) {
     case OPT_ANGLE: {
       char *end;
       o.feature_angle = strtod(optarg, &end);
-      if (*end || end == optarg || o.feature_angle < 0 || o.feature_angle > 180)
+      if (*end || end == optarg || !(o.feature_angle >= 0 && o.feature_angle <= 180))
         cli_usage_error(&c, "--feature-angle wants degrees from 0 to 180, not '%s'", optarg);
       break;
     }

@@ -17,6 +17,7 @@ expect 2 -- "$tool" a.png b.png -o c.png; has "$err" "-o takes one input"
 expect 2 -- "$tool" a.png;           has "$err" "either -o OUTPUT or --out-dir"
 expect 2 -- "$tool" -j x a.png -o b.png; has "$err" "-j wants a whole number"
 expect 2 -- "$tool" --format u9 a.png -o b.png; has "$err" "--format wants"
+expect 2 -- "$tool" --feature-angle nan a.obj -o b.obj; has "$err" "--feature-angle wants degrees"
 expect 2 -- "$tool" "$tmp/same.png" -o "$tmp/same.png"; has "$err" "would overwrite the input"
 
 # a good image: converted, reported, tagged
