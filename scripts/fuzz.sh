@@ -8,15 +8,14 @@ secs=${1:-60}
 shared=${TK_SHARED_DATA:-$(cd .. && pwd)/shared/data}
 out=build-fuzz
 mkdir -p "$out"
-flags="-g -O1 -std=c11 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib/include -Ilib/core -Ilib/io -Ilib/io/mesh -Ilib/io/codec -Ilib/io/bridge"
+flags="-g -O1 -std=c11 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Ilib/include -Ilib/core -Ilib/mesh -Ilib/io -Ilib/io/mesh -Ilib/io/codec -Ilib/io/bridge"
 srcs="lib/core/*.c lib/mesh/*.c lib/io/file.c lib/io/mesh/text.c lib/io/mesh/obj.c lib/io/mesh/mtl.c"
 for t in obj mtl; do
   # the parsers need no bridge: compile them alone, with stand-ins for the rest
-  clang $flags -DTK_HAVE_OIIO=0 -DTK_HAVE_OCIO=0 -DTK_HAVE_OPENMESH=0 $srcs lib/io/io.c \
-        tests/fuzz/fuzz_$t.c -lm -o "$out/fuzz_$t"
+  clang $flags $srcs tests/fuzz/fuzz_$t.c -lm -o "$out/fuzz_$t"
   corpus="$out/corpus_$t"
   mkdir -p "$corpus"
-  cp "$shared"/obj/*."$t" data/*."$t" "$corpus"/ 2>/dev/null || true
+  cp "$shared"/obj/*."$t" data/*."$t" tests/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
   "$out/fuzz_$t" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 "$corpus"
 done
 # the PNG reader, from the project's own PNG files

@@ -50,8 +50,10 @@ file(GLOB own_png ${PROJECT_SOURCE_DIR}/data/*.png)
 add_test(NAME fuzz.png_replay COMMAND fuzz_png_replay ${own_png})
 file(GLOB shared_obj ${TEXKIT_SHARED_DATA}/obj/*.obj)
 file(GLOB shared_mtl ${TEXKIT_SHARED_DATA}/obj/*.mtl)
-add_test(NAME fuzz.obj_replay COMMAND fuzz_obj_replay ${shared_obj} ${PROJECT_SOURCE_DIR}/data/cube.obj)
-add_test(NAME fuzz.mtl_replay COMMAND fuzz_mtl_replay ${shared_mtl} ${PROJECT_SOURCE_DIR}/data/cube.mtl)
+file(GLOB kept_obj ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/obj/*)
+file(GLOB kept_mtl ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/mtl/*)
+add_test(NAME fuzz.obj_replay COMMAND fuzz_obj_replay ${shared_obj} ${PROJECT_SOURCE_DIR}/data/cube.obj ${kept_obj})
+add_test(NAME fuzz.mtl_replay COMMAND fuzz_mtl_replay ${shared_mtl} ${PROJECT_SOURCE_DIR}/data/cube.mtl ${kept_mtl})
 
 # the tools, run as users run them
 if(TARGET texconv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENMESH)
