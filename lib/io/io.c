@@ -8,6 +8,7 @@
 #include "texkit/io.h"
 
 #include <fcntl.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -198,6 +199,15 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
     tk_log(ctx, TK_LOG_WARNING,
            "%s: %d of %d faces name a vertex twice (degenerate): kept, but left out of the adjacency",
            path, degenerate, out->num_faces);
+  int32_t nonfinite = 0, first = -1;
+  for (int32_t v = 0; !st && v < out->num_vertices; v++) {
+    const float *p = &out->positions[3 * (size_t)v];
+    if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) nonfinite++, first = first < 0 ? v : first;
+  }
+  if (nonfinite)
+    tk_log(ctx, TK_LOG_WARNING,
+           "%s: %d vertices are not finite points (the first: vertex %d); adjacency and normals refuse them",
+           path, nonfinite, first + 1);
   if (st) tk_mesh_free(ctx, out);
   return st;
 }

@@ -528,6 +528,14 @@ TEST(adjacency_nonmanifold_fans) {
   tk_adjacency_free(NULL, &a);
 }
 
+TEST(nonfinite_positions_warned_by_the_reader) {
+  tk_test_log log = {0};
+  tk_mesh m;
+  CHECK_OK(read_obj_text("nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 inf\nf 1 2 3\n", &m, 1, &log));
+  CHECK(strstr(log.text, "nan.obj: 2 vertices are not finite points (the first: vertex 2)") != NULL);
+  tk_mesh_free(NULL, &m);
+}
+
 TEST(adjacency_refuses_bad_input) {
   float pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   int32_t cv[] = {0, 1, 2}, fs[] = {0, 3};

@@ -142,7 +142,10 @@ TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);
 
 /* Reads OBJ (texkit's own reader: polygons, per-corner u-v and normals,
  * materials from MTL, negative indices, UTF-8/UTF-16 text) or OFF, PLY and
- * STL (through OpenMesh), chosen by the extension. opts may be NULL.
+ * STL (through OpenMesh; OFF and PLY checked whole by texkit first: header,
+ * counts, face indices), chosen by the extension. Faces naming a vertex
+ * twice are kept, with a warning naming the file and their count (the
+ * adjacency leaves them out). opts may be NULL (copied; zero = defaults).
  * *out is allocated; the caller frees it with tk_mesh_free(). */
 TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
                               const tk_mesh_read_opts *opts, tk_mesh *out);
