@@ -7,13 +7,6 @@
 #include <math.h>
 #include <string.h>
 
-void tk__material_free_strings(const tk_ctx *ctx, tk_material *m) {
-  tk_free(ctx, m->name);
-#define FREE_MAP_(field, key, alias1, alias2) tk_free(ctx, m->field);
-  TK_MATERIAL_MAPS(FREE_MAP_)
-#undef FREE_MAP_
-}
-
 void tk_mesh_free(const tk_ctx *ctx, tk_mesh *mesh) {
   if (!mesh) return;
   tk_free(ctx, mesh->positions);

@@ -36,7 +36,12 @@ static inline tk_status tk__mesh_degenerate_faces(const tk_ctx *ctx, const tk_me
 }
 
 /* Frees a material's name and map paths (not the struct). */
-TK_INTERNAL void tk__material_free_strings(const tk_ctx *ctx, tk_material *m);
+static inline void tk__material_free_strings(const tk_ctx *ctx, tk_material *m) {
+  tk_free(ctx, m->name);
+#define TK_FREE_MAP_(field, key, alias1, alias2) tk_free(ctx, m->field);
+  TK_MATERIAL_MAPS(TK_FREE_MAP_)
+#undef TK_FREE_MAP_
+}
 
 /* Newell's normal of face f, not normalized: its length is twice the area of
  * a planar polygon. */
