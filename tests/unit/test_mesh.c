@@ -1044,6 +1044,17 @@ TEST(obj_round_trips_read_by_openmesh) {
   CHECK(each_file("obj", ".obj", round_trip_through_openmesh) >= 7);
 }
 
+TEST(off_degenerate_faces_warned) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "built without OpenMesh (OFF goes to it)");
+  tk_test_log log = {0};
+  tk_mesh m;
+  static const char off[] = "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n3 0 1 1\n";
+  CHECK_OK(READ_TEXT("degenerate.off", off, &m, &log));
+  CHECK_INT(m.num_faces, 2);
+  CHECK(strstr(log.text, "degenerate.off: 1 of 3 faces left out by OpenMesh") != NULL);
+  tk_mesh_free(NULL, &m);
+}
+
 TEST(mesh_validate) {
   int32_t fs[2] = {0, 2}, cv[2] = {0, 1};
   float pos[6] = {0};

@@ -37,8 +37,8 @@ void quiet_openmesh() {
 // that claims more elements than the file can hold, before OpenMesh
 // reserves memory for them.
 tk_status precheck(const tk_ctx *ctx, const char *path, long long *declared_vertices,
-                   bool *ascii_off) {
-  *declared_vertices = -1;
+                   long long *declared_faces, bool *ascii_off) {
+  *declared_vertices = *declared_faces = -1;
   *ascii_off = false;
   std::ifstream in(path, std::ios::binary);
   in.seekg(0, std::ios::end);
@@ -75,7 +75,7 @@ tk_status precheck(const tk_ctx *ctx, const char *path, long long *declared_vert
       nf = ascii ? size / 64 : n;
     }
   }
-  if (std::strcmp(ext, "stl")) *declared_vertices = nv;
+  if (std::strcmp(ext, "stl")) *declared_vertices = nv, *declared_faces = nf;
   const tk_ctx *c = tk__ctx(ctx);
   if ((unsigned long long)(nv * 24 + nf * 64) > tk__max_bytes(c) || nv > INT32_MAX || nf > INT32_MAX)
     return tk__fail(ctx, TK_ERR_TOO_LARGE, "%s: %lld vertices and %lld faces are over the limits",
@@ -92,9 +92,9 @@ tk_status to_tk_mesh(const tk_ctx *ctx, const char *path, Mesh &mesh, OpenMesh::
 
 tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   quiet_openmesh();
-  long long declared;
+  long long declared, declared_faces;
   bool ascii_off;
-  tk_status st = precheck(ctx, path, &declared, &ascii_off);
+  tk_status st = precheck(ctx, path, &declared, &declared_faces, &ascii_off);
   if (st) return st;
   Mesh mesh;
   mesh.request_vertex_normals();
@@ -123,6 +123,10 @@ tk_status read_impl(const tk_ctx *ctx, const char *path, tk_mesh *out) {
   if (declared >= 0 && (long long)mesh.n_vertices() != declared)
     return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: the header declares %lld vertices but %zu were read",
                     path, declared, mesh.n_vertices());
+  // the indices were checked: what OpenMesh leaves out is degenerate
+  if (declared_faces >= 0 && (long long)mesh.n_faces() < declared_faces)
+    tk_log(ctx, TK_LOG_WARNING, "%s: %lld of %lld faces left out by OpenMesh (a vertex named twice)",
+           path, declared_faces - (long long)mesh.n_faces(), declared_faces);
   return to_tk_mesh(ctx, path, mesh, opt, false, out);
 }
 
