@@ -836,8 +836,9 @@ static double seconds(void) {
 TEST(obj_many_materials_linear) {
   /* 100,000 usemtl lines naming materials no MTL defines (each a new
    * placeholder), then the first again: the lookup is a hash, not a scan
-   * (it was quadratic: over 60 s). The bound is loose for sanitizer builds;
-   * a quiet machine reads it in about 0.1 s. */
+   * (it was quadratic: 37 s in a release build). The bound is loose for
+   * sanitizer builds on a loaded machine (0.4-1.4 s under ASan, once over 5 s
+   * beside other tests at a load of 10); a release build takes about 0.15 s. */
   enum { N = 100000 };
   size_t cap = (size_t)N * 32 + 64, n = 0;
   char *text = malloc(cap);
@@ -850,7 +851,7 @@ TEST(obj_many_materials_linear) {
   CHECK_OK(read_obj_text("materials.obj", text, &m, 0, &log));
   double t = seconds() - t0;
   fprintf(stderr, "  %d materials read in %.3f s\n", N, t);
-  CHECK(t < 5.0);
+  CHECK(t < 10.0);
   CHECK_INT(m.num_materials, N);
   CHECK_INT(m.face_material[N], 0);
   CHECK_INT(m.face_material[N - 1], N - 1);
