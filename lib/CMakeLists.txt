@@ -20,7 +20,7 @@ target_compile_definitions(texkit_cpu_obj PRIVATE TK_SIMD_KERNELS=$<BOOL:${simd_
 add_library(texkit_core_obj OBJECT
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
   core/simd_avx2.c core/simd_avx512.c
-  mesh/mesh.c
+  mesh/mesh.c mesh/halfedge.c mesh/normals.c
   mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
   mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c
   texture/texture.c
@@ -28,7 +28,7 @@ add_library(texkit_core_obj OBJECT
   env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
-target_include_directories(texkit_core_obj PRIVATE core)
+target_include_directories(texkit_core_obj PRIVATE core mesh)
 # sqrtf and friends vectorize only without errno (no value changes: the
 # stages' loops are written to be vectorized, as the mip engine's)
 set_source_files_properties(bump/bump.c bump/integrate.c env/layout.c env/convert.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
@@ -73,7 +73,7 @@ endif()
 
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/io.c io/file.c
-  io/mesh/text.c io/mesh/obj.c io/mesh/mtl.c
+  io/mesh/text.c io/mesh/obj.c io/mesh/mtl.c io/mesh/offply.c
   io/codec/dds.c io/codec/dds_read.c io/codec/tiff_write.c io/codec/png.c io/codec/sha1.c io/codec/attr.c
   io/bridge/oiio_load.c)
 # The OpenImageIO bridge: a module loaded when a file first needs it (its
@@ -98,7 +98,7 @@ if(TEXKIT_WITH_OPENMESH)
   list(APPEND io_sources io/bridge/mesh_openmesh.cpp)
 endif()
 add_library(texkit_io_obj OBJECT ${io_sources})
-target_include_directories(texkit_io_obj PRIVATE include core io io/codec io/mesh io/bridge)
+target_include_directories(texkit_io_obj PRIVATE include core mesh io io/codec io/mesh io/bridge)
 if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang") # the PNG and EXR loops, as the core's
   set_source_files_properties(io/codec/png.c io/codec/exr_read.c io/codec/exr_core.c PROPERTIES COMPILE_OPTIONS
     "$<$<OR:$<CONFIG:Release>,$<CONFIG:RelWithDebInfo>>:-O3>")

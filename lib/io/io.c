@@ -2,11 +2,13 @@
  * codec (images by their first bytes, mip files and meshes by extension),
  * and the stand-ins answer when a bridge is not built. */
 #include "internal_io.h"
+#include "mesh_internal.h"
 #include "mtl.h"
 #include "openmesh_bridge.h"
 #include "texkit/io.h"
 
 #include <fcntl.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -157,17 +159,16 @@ tk_status tk_texture_read(const tk_ctx *ctx, const char *path, const tk_texture_
 
 void tk_mesh_read_opts_init(tk_mesh_read_opts *opts) {
   if (!opts) return;
-  opts->triangulate = 1;
-  opts->read_materials = 1;
+  memset(opts, 0, sizeof *opts);
+  opts->size = sizeof *opts;
 }
 
 tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_opts *opts,
                        tk_mesh *out) {
   if (!path || !out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
-  tk_mesh_read_opts defaults;
-  tk_mesh_read_opts_init(&defaults);
-  if (!opts) opts = &defaults;
+  tk_mesh_read_opts o;
+  tk__opts_take(&o, sizeof o, opts, sizeof o);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
   tk_status st;
@@ -179,7 +180,7 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
       tk_free(ctx, text);
       return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: empty file", path);
     }
-    st = tk__obj_parse(ctx, path, text, size, opts->read_materials, out);
+    st = tk__obj_parse(ctx, path, text, size, !o.skip_materials, out);
     tk_free(ctx, text);
   } else if (!strcmp(ext, "off") || !strcmp(ext, "ply") || !strcmp(ext, "stl")) {
     if ((st = tk__check_readable(ctx, path))) return st;
@@ -194,18 +195,42 @@ tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_o
   }
   if (!st && out->num_faces == 0)
     tk_log(ctx, TK_LOG_WARNING, "%s: no faces", path);
-  if (!st && opts->triangulate) st = tk_mesh_triangulate(ctx, out, out);
+  if (!st && !o.keep_polygons) st = tk_mesh_triangulate(ctx, out, out);
+  int32_t degenerate = 0;
+  if (!st) st = tk__mesh_degenerate_faces(ctx, out, NULL, &degenerate);
+  if (!st && degenerate)
+    tk_log(ctx, TK_LOG_WARNING,
+           "%s: %d of %d faces name a vertex twice (degenerate): kept, but left out of the adjacency",
+           path, degenerate, out->num_faces);
+  int32_t nonfinite = 0, first = -1;
+  for (int32_t v = 0; !st && v < out->num_vertices; v++) {
+    const float *p = &out->positions[3 * (size_t)v];
+    if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) nonfinite++, first = first < 0 ? v : first;
+  }
+  if (nonfinite)
+    tk_log(ctx, TK_LOG_WARNING,
+           "%s: %d vertices are not finite points (the first: vertex %d); adjacency and normals refuse them",
+           path, nonfinite, first + 1);
   if (st) tk_mesh_free(ctx, out);
   return st;
 }
 
 #if !TK_HAVE_OPENMESH
 int tk_io_has_openmesh(void) { return 0; }
-tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
-                            tk_adjacency *out) {
-  (void)mesh, (void)feature_angle;
+tk_status tk__openmesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh, double feature_angle,
+                                 tk_adjacency *out, int32_t *valence, int32_t *detached_faces) {
+  (void)mesh, (void)feature_angle, (void)valence, (void)detached_faces;
   if (out) memset(out, 0, sizeof *out);
   return tk__fail(ctx, TK_ERR_NO_BRIDGE, "adjacency: texkit was built without OpenMesh");
+}
+tk_status tk__openmesh_read_obj(const tk_ctx *ctx, const char *path, tk_mesh *out) {
+  (void)path;
+  if (out) memset(out, 0, sizeof *out);
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "OBJ through OpenMesh: texkit was built without OpenMesh");
+}
+tk_status tk__openmesh_vertex_normals(const tk_ctx *ctx, const tk_mesh *mesh, float *out) {
+  (void)mesh, (void)out;
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "normals: texkit was built without OpenMesh");
 }
 #endif
 

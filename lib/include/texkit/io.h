@@ -131,16 +131,21 @@ TK_API const char *tk_color_config_name(void);
 
 /* ---- meshes ------------------------------------------------------------ */
 
+/* Options of tk_mesh_read; zero (or NULL) means the defaults. */
 typedef struct tk_mesh_read_opts {
-  int triangulate;     /* 1: every face a triangle (default 1) */
-  int read_materials;  /* 1: read the OBJ's MTL files (default 1) */
+  uint32_t size;       /* sizeof(tk_mesh_read_opts), set by tk_mesh_read_opts_init */
+  int keep_polygons;   /* 1: faces as the file has them; 0 (default): triangles */
+  int skip_materials;  /* 1: do not read the OBJ's MTL files; 0 (default): read them */
 } tk_mesh_read_opts;
 
 TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);
 
 /* Reads OBJ (texkit's own reader: polygons, per-corner u-v and normals,
  * materials from MTL, negative indices, UTF-8/UTF-16 text) or OFF, PLY and
- * STL (through OpenMesh), chosen by the extension. opts may be NULL.
+ * STL (through OpenMesh; OFF and PLY checked whole by texkit first: header,
+ * counts, face indices), chosen by the extension. Faces naming a vertex
+ * twice are kept, with a warning naming the file and their count (the
+ * adjacency leaves them out). opts may be NULL (copied; zero = defaults).
  * *out is allocated; the caller frees it with tk_mesh_free(). */
 TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
                               const tk_mesh_read_opts *opts, tk_mesh *out);
@@ -152,14 +157,6 @@ TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
  * temporary files renamed only when both are complete. Borrows mesh. */
 TK_API tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path,
                                    const tk_mesh *mesh);
-
-/* Face adjacency and feature edges from OpenMesh's half-edge structure (see
- * tk_adjacency in mesh.h). feature_angle in degrees. Faces that would make
- * an edge non-manifold are attached by duplicating their vertices, as
- * OpenMesh's readers do, and their edges are reported as non-manifold.
- * *out is allocated; free it with tk_adjacency_free(). */
-TK_API tk_status tk_mesh_adjacency(const tk_ctx *ctx, const tk_mesh *mesh,
-                                   double feature_angle, tk_adjacency *out);
 
 #ifdef __cplusplus
 }

@@ -5,6 +5,7 @@
  * continuations, UTF-16 and UTF-8 BOMs, lines of any length, and numbers with
  * trailing junk (read as their numeric prefix, with a warning). */
 #define _XOPEN_SOURCE 700
+#include "mesh_internal.h"
 #include "mtl.h"
 #include "texkit/io.h"
 
@@ -28,13 +29,53 @@ typedef struct obj_state {
   int32_t current_mat;
   int any_uv, any_nrm, junk_numbers, short_faces, unknown_mats;
   char *mtllib;
+  /* material names -> index: open addressing, slot = index + 1 (0 empty);
+   * mats[0 .. named) are in it (the first of equal names wins) */
+  int32_t *name_slots;
+  size_t name_cap, named;
 } obj_state;
 
+static size_t name_hash(const char *p) {
+  size_t h = 14695981039346656037ull;
+  for (; *p; p++) h = (h ^ (unsigned char)*p) * 1099511628211ull;
+  return h;
+}
+
+/* The slot of name: the one holding it, or the empty one where it goes. */
+static int32_t *name_slot(obj_state *s, const char *name) {
+  const tk_material *m = s->mats.data;
+  size_t i = name_hash(name) & (s->name_cap - 1);
+  while (s->name_slots[i] && strcmp(m[s->name_slots[i] - 1].name, name)) i = (i + 1) & (s->name_cap - 1);
+  return &s->name_slots[i];
+}
+
+/* Enters the materials added since the last call (an MTL file's, or a
+ * placeholder) into the name table, growing it to stay under half full. */
+static tk_status index_materials(obj_state *s) {
+  if (s->named == s->mats.count) return TK_OK;
+  if (2 * s->mats.count >= s->name_cap) {
+    size_t cap = s->name_cap ? s->name_cap : 64;
+    while (2 * s->mats.count >= cap) cap *= 2;
+    int32_t *slots = tk_calloc(s->ctx, cap, sizeof(int32_t));
+    if (!slots) return TK_ERR_NO_MEMORY;
+    tk_free(s->ctx, s->name_slots);
+    s->name_slots = slots;
+    s->name_cap = cap;
+    s->named = 0;
+  }
+  const tk_material *m = s->mats.data;
+  for (; s->named < s->mats.count; s->named++) {
+    int32_t *slot = name_slot(s, m[s->named].name);
+    if (!*slot) *slot = (int32_t)s->named + 1;
+  }
+  return TK_OK;
+}
+
+/* The index of the first material called name, -1 when none is; -2 when
+ * out of memory. */
 static int find_material(obj_state *s, const char *name) {
-  tk_material *m = s->mats.data;
-  for (size_t i = 0; i < s->mats.count; i++)
-    if (!strcmp(m[i].name, name)) return (int)i;
-  return -1;
+  if (index_materials(s)) return -2;
+  return s->name_cap ? *name_slot(s, name) - 1 : -1;
 }
 
 static tk_status read_floats(obj_state *s, char *p, int n, int min, tk__vec *dst, int line) {
@@ -163,14 +204,9 @@ static void state_free(obj_state *s) {
   tk__vec_free(s->ctx, &s->face_start);
   tk__vec_free(s->ctx, &s->face_mat);
   tk_material *m = s->mats.data;
-  for (size_t i = 0; i < s->mats.count; i++) {
-    /* the strings only: the array itself is the vector's */
-    char **strs[] = {&m[i].name, &m[i].map_diffuse, &m[i].map_specular, &m[i].map_ambient,
-                     &m[i].map_shininess, &m[i].map_opacity, &m[i].map_bump,
-                     &m[i].map_normal, &m[i].map_displacement, &m[i].map_reflection};
-    for (size_t k = 0; k < sizeof strs / sizeof strs[0]; k++) tk_free(s->ctx, *strs[k]);
-  }
+  for (size_t i = 0; i < s->mats.count; i++) tk__material_free_strings(s->ctx, &m[i]); /* the array is the vector's */
   tk__vec_free(s->ctx, &s->mats);
+  tk_free(s->ctx, s->name_slots);
   tk_free(s->ctx, s->mtllib);
 }
 
@@ -245,7 +281,8 @@ tk_status tk__obj_parse(const tk_ctx *ctx, const char *path, char *text, size_t 
     else if (!strcmp(key, "usemtl")) {
       const char *name = tk__rest(rest);
       int idx = find_material(&s, name);
-      if (idx < 0) {
+      if (idx == -2) st = TK_ERR_NO_MEMORY;
+      else if (idx < 0) {
         if (read_materials && !s.unknown_mats++)
           tk_log(ctx, TK_LOG_WARNING, "%s:%d: material '%s' is not defined; defaults used", path,
                  line_no, name);
@@ -352,10 +389,12 @@ static char *relative_path(const tk_ctx *ctx, const char *target, const char *fr
   return out ? out : tk__strdup(ctx, target);
 }
 
-static void write_map(const tk_ctx *ctx, FILE *f, const char *key, const char *path, const char *dir) {
+static void write_map(const tk_ctx *ctx, FILE *f, const char *key, const char *path, const char *dir,
+                      float bm) {
   if (!path) return;
   char *rel = relative_path(ctx, path, dir);
-  fprintf(f, "%s %s\n", key, rel ? rel : path);
+  if (bm != 1.0f) fprintf(f, "%s -bm %.9g %s\n", key, bm, rel ? rel : path);
+  else fprintf(f, "%s %s\n", key, rel ? rel : path);
   tk_free(ctx, rel);
 }
 
@@ -373,23 +412,11 @@ static tk_status write_mtl(const tk_ctx *ctx, const char *tmp, const char *dir, 
     if (t->emission[0] || t->emission[1] || t->emission[2])
       fprintf(f, "Ke %.9g %.9g %.9g\n", t->emission[0], t->emission[1], t->emission[2]);
     fprintf(f, "Ns %.9g\nNi %.9g\nd %.9g\nillum %d\n", t->shininess, t->ior, t->opacity, t->illum);
-    write_map(ctx, f, "map_Kd", t->map_diffuse, dir);
-    write_map(ctx, f, "map_Ks", t->map_specular, dir);
-    write_map(ctx, f, "map_Ka", t->map_ambient, dir);
-    write_map(ctx, f, "map_Ns", t->map_shininess, dir);
-    write_map(ctx, f, "map_d", t->map_opacity, dir);
-    if (t->map_bump) {
-      if (t->bump_scale != 1.0f) {
-        char *rel = relative_path(ctx, t->map_bump, dir);
-        fprintf(f, "map_Bump -bm %.9g %s\n", t->bump_scale, rel ? rel : t->map_bump);
-        tk_free(ctx, rel);
-      } else {
-        write_map(ctx, f, "map_Bump", t->map_bump, dir);
-      }
-    }
-    write_map(ctx, f, "norm", t->map_normal, dir);
-    write_map(ctx, f, "disp", t->map_displacement, dir);
-    write_map(ctx, f, "refl", t->map_reflection, dir);
+    /* every map as `key path`; the bump map with its -bm scale when not 1 */
+#define WRITE_MAP_(field, key, alias1, alias2) \
+    write_map(ctx, f, key, t->field, dir, &t->field == &t->map_bump ? t->bump_scale : 1.0f);
+    TK_MATERIAL_MAPS(WRITE_MAP_)
+#undef WRITE_MAP_
   }
   int bad = ferror(f);
   bad |= fclose(f) != 0;
