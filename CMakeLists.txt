@@ -28,6 +28,11 @@ set(CMAKE_CXX_VISIBILITY_PRESET hidden)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 include(GNUInstallDirs)
+# Installed binaries find texkit's libraries relative to where they are, from
+# any prefix (cmake --install --prefix P): the libraries and the OpenImageIO
+# module look beside themselves, the tools in ../lib (tools/CMakeLists.txt).
+set(CMAKE_INSTALL_RPATH "$ORIGIN")
+file(RELATIVE_PATH TEXKIT_BIN_TO_LIB "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
 
 # Determinism (DESIGN.md): no fast-math, no contraction of a*b+c into fma.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
