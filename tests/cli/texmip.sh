@@ -41,6 +41,9 @@ if command -v iinfo >/dev/null; then
   has "$info" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
   has "$info" "half openexr"
   expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/cutout.dds"
+  # the storage asked for is the storage written: half .tx files are half
+  expect 0 -- "$tool" --format f16 "$data/checker.png" -o "$tmp/half.tx"; has "$out" "f16"
+  has "$(iinfo -v "$tmp/half.tx")" "half tiff"
   has "$(iinfo -v "$tmp/cutout.dds")" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
 fi
 # the compression: none is larger than zip, zip:1 than zip:12; the same pixels

@@ -242,16 +242,18 @@ TEST(exr_same_bytes_any_thread_count) {
 }
 
 TEST(tx_formats_channels_and_threads) {
-  /* our TIFF writer: 8/16-bit and float (through the two predictors), 1 to
-   * 4 channels, odd sizes (edge tiles), every level read back by
-   * OpenImageIO with the same values; the same bytes on 1 and 2 threads */
+  /* our TIFF writer: 8/16-bit, half and float (through the two
+   * predictors), 1 to 4 channels, odd sizes (edge tiles), every level read
+   * back by OpenImageIO with the same values and storage (half as half: 16
+   * bits, SampleFormat 3); the same bytes on 1 and 2 threads */
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
-  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32};
-  for (int fi = 0; fi < 3; fi++)
+  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32, TK_FORMAT_F16};
+  for (int fi = 0; fi < 4; fi++)
     for (int nc = 1; nc <= 4; nc++) {
+      const int half = formats[fi] == TK_FORMAT_F16;
       tk_image img;
-      CHECK_OK(tk_image_alloc(NULL, &img, 131, 70, nc, formats[fi]));
-      img.colorspace = formats[fi] == TK_FORMAT_F32 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
+      CHECK_OK(tk_image_alloc(NULL, &img, 131, 70, nc, half ? TK_FORMAT_F32 : formats[fi]));
+      img.colorspace = formats[fi] >= TK_FORMAT_F16 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
       img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
       size_t n = (size_t)131 * 70 * nc;
       for (size_t i = 0; i < n; i++) {
@@ -259,6 +261,12 @@ TEST(tx_formats_channels_and_threads) {
         if (formats[fi] == TK_FORMAT_U8) ((uint8_t *)img.data)[i] = (uint8_t)(i % 131 + (h >> 28));
         else if (formats[fi] == TK_FORMAT_U16) ((uint16_t *)img.data)[i] = (uint16_t)(i * 97 + (h >> 24));
         else ((float *)img.data)[i] = (float)(h >> 8) / 16777216.0f * 3.0f - 0.5f;
+      }
+      if (half) {
+        tk_image h;
+        CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F16, nc, img.colorspace, img.alpha, &h));
+        tk_image_free(NULL, &img);
+        img = h;
       }
       tk_mip_chain c, r;
       CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
@@ -480,6 +488,32 @@ TEST(bad_mip_outputs) {
   wo.tile_size = 40; /* TIFF tiles are multiples of 16 */
   CHECK_STATUS(tk_mip_write(&ctx, tmp_file("t40.tx"), &c, &wo), TK_ERR_INVALID_ARG);
   CHECK(access(tmp_file("t40.tx"), F_OK) != 0);
+  tk_mip_chain_free(NULL, &c);
+}
+
+TEST(formats_as_asked_or_said) {
+  /* a storage the file format cannot hold is said, never silently swapped:
+   * EXR asked for 8 bits warns that it writes half; half asked of EXR and of
+   * a .tx is written without a word */
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
+  tk_mip_chain c;
+  chain_of(20, 12, 3, TK_ALPHA_NONE, &c);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.format = TK_FORMAT_U8;
+  const char *p = tmp_file("u8.exr");
+  CHECK_OK(tk_mip_write(&ctx, p, &c, &wo));
+  CHECK_INT(log.warnings, 1);
+  CHECK(strstr(log.text, p) && strstr(log.text, "written as half"));
+  log.text[0] = 0, log.warnings = 0;
+  wo.format = TK_FORMAT_F16;
+  CHECK_OK(tk_mip_write(&ctx, p, &c, &wo));
+  CHECK_OK(tk_mip_write(&ctx, tmp_file("h.tx"), &c, &wo));
+  CHECK_INT(log.warnings, 0);
+  unlink(p);
+  unlink(tmp_file("h.tx"));
   tk_mip_chain_free(NULL, &c);
 }
 

@@ -87,9 +87,10 @@ TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
 
 /* Writes every level of the chain as one mip-mapped file, chosen by the
  * extension: .tx, .tif, .tiff (our tiled TIFF writer, deflate through
- * libdeflate; half is stored as float; other compressions through
+ * libdeflate; half as 16-bit floats; other compressions through
  * OpenImageIO) and .exr (through OpenEXR's C API; half for 8/16-bit and half
- * chains, float for float, premultiplied) are tiled and mip-mapped as
+ * chains, float for float, premultiplied; an 8/16-bit opts.format is
+ * written as half, with a warning) are tiled and mip-mapped as
  * OpenImageIO's texture system
  * reads them, with "textureformat", "wrapmodes", "oiio:AverageColor", the
  * SHA-1 of level 0's pixels and the colour-space tag; .dds is uncompressed

@@ -121,7 +121,11 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   const tk_image *l0 = &chain->levels[0];
   const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE, ncol = nc - has_alpha;
   tk_format fmt = opts->format ? opts->format : l0->format == TK_FORMAT_F32 ? TK_FORMAT_F32 : TK_FORMAT_F16;
-  if (fmt != TK_FORMAT_F32) fmt = TK_FORMAT_F16; /* EXR holds half and float */
+  if (fmt != TK_FORMAT_F32 && fmt != TK_FORMAT_F16) { /* EXR holds half and float */
+    if (opts->format) tk_log(ctx, TK_LOG_WARNING, "%s: EXR holds half or float, not %s: written as half", path,
+                             tk_format_name(opts->format));
+    fmt = TK_FORMAT_F16;
+  }
   const exr_pixel_type_t ptype = fmt == TK_FORMAT_F32 ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
   const int elem = fmt == TK_FORMAT_F32 ? 4 : 2;
   const int tile = opts->tile_size > 0 ? opts->tile_size : 64;

@@ -2,7 +2,7 @@
  * level (the reduced-resolution subimages OpenImageIO's texture system reads
  * as MIP levels, as maketx writes them), 64x64 tiles compressed with deflate
  * (libdeflate) after TIFF's predictor (horizontal differencing for 8/16-bit, the
- * floating-point predictor for float), the tiles of a row compressed in
+ * floating-point predictor for half and float), the tiles of a row compressed in
  * parallel and written in order (the same bytes on any thread count, and no
  * date stamp, so the same input and options give the same file). The texture
  * metadata is in the tags OpenImageIO reads: PixarTextureFormat,
@@ -211,10 +211,10 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
                          const tk_mip_write_opts *opts) {
   const tk_image *l0 = &chain->levels[0];
   const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE;
-  /* storage: the chain's, half as float (TIFF readers rarely take half) */
-  tk_format fmt = opts->format ? opts->format : l0->format;
-  if (fmt == TK_FORMAT_F16) fmt = TK_FORMAT_F32;
-  const int bps = (int)tk_format_size(fmt), is_float = fmt == TK_FORMAT_F32;
+  /* storage: as asked, else the chain's; half as 16-bit IEEE floats
+   * (SampleFormat 3, as OpenImageIO reads and writes them) */
+  const tk_format fmt = opts->format ? opts->format : l0->format;
+  const int bps = (int)tk_format_size(fmt), is_float = fmt == TK_FORMAT_F32 || fmt == TK_FORMAT_F16;
   const int compress = !tk__compression_none(opts->compression);
   const int tile = opts->tile_size > 0 ? opts->tile_size : 64;
   if (tile % 16)
