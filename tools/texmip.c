@@ -100,7 +100,7 @@ static int up_to_date(cli *c, const opts *o, const char *in, const char *out) {
   tk_ctx quiet = c->ctx;
   quiet.log = tk_log_discard;
   if (tk_image_read_attribute(&quiet, out, "Software", sig, sizeof sig)) return 0;
-  snprintf(want, sizeof want, "texkit %s : %s", tk_version(), o->signature);
+  snprintf(want, sizeof want, "maketx-compatible texkit %s : %s", tk_version(), o->signature);
   return !strcmp(sig, want);
 }
 

@@ -3,6 +3,7 @@
 #define TEXKIT_INTERNAL_IO_H
 
 #include "internal.h"
+#include "texkit/texture.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -62,6 +63,28 @@ TK_INTERNAL tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const 
  * compression (exr_core.c): premultiplied half, or float for float. */
 TK_INTERNAL tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,
                                           const struct tk_write_opts *opts);
+
+/* The texture metadata of a mip file (attr.c), made by this one piece for
+ * every writer (TIFF, EXR, OpenImageIO) under the names OpenImageIO and
+ * maketx use. */
+typedef struct tk__tex_meta {
+  char wrapmodes[32];     /* "wrapmodes": "periodic,clamp" */
+  char average[160];      /* "oiio:AverageColor": level 0's mean as stored, a value a channel */
+  char sha1[41];          /* "oiio:SHA-1" of level 0 as stored; "" when not asked */
+  char description[400];  /* TIFF's ImageDescription: "oiio:SHA-1=... oiio:AverageColor=... oiio:ColorSpace=..." */
+  char software[640];     /* "Software": "maketx-compatible texkit VERSION : opts.options" */
+  const char *colorspace; /* "oiio:ColorSpace" (sRGB, Linear, ACEScg, Raw); NULL when not known */
+} tk__tex_meta;
+/* The metadata of a chain whose level 0, as the file stores it, is level0
+ * (borrowed); pixels: also the average and SHA-1 of its pixels (0: only
+ * wrap modes, Software and colour space, for plain images). No ctx: it may
+ * run on a thread of its own. */
+TK_INTERNAL void tk__tex_meta_make(const tk_image *level0, const struct tk_mip_write_opts *opts, int pixels,
+                                   tk__tex_meta *m);
+/* OpenImageIO's names: of a wrap mode ("periodic"), of a colour space
+ * ("Linear"; NULL for UNKNOWN). */
+TK_INTERNAL const char *tk__wrap_oiio_name(tk_wrap w);
+TK_INTERNAL const char *tk__colorspace_oiio_name(tk_colorspace cs);
 
 /* A TIFF's or EXR's "Software" string without OpenImageIO (attr.c): 1 when
  * found. */

@@ -90,10 +90,16 @@ TEST(tx_every_level) {
   char h1[41], h2[41];
   CHECK(file_sha1(p, h1));
   CHECK_OK(tk_image_read_attribute(NULL, p, "oiio:AverageColor", buf, sizeof buf));
+  /* the average of level 0 as stored (8-bit sRGB codes / 255, not linear
+   * light), colour times alpha as texture systems hand it out */
   float avg[5];
   CHECK(sscanf(buf, "%f,%f,%f,%f,%f", &avg[0], &avg[1], &avg[2], &avg[3], &avg[4]) == 4); /* RGBA: 4 */
-  CHECK_NEAR(avg[3], c.info.average[3], 1e-5);
-  CHECK_NEAR(avg[0], c.info.average[0], 1e-5);
+  double want[4] = {0};
+  const uint8_t *px = c.levels[0].data;
+  const int texels = c.levels[0].width * c.levels[0].height;
+  for (int i = 0; i < texels; i++)
+    for (int ch = 0; ch < 4; ch++) want[ch] += ch < 3 ? px[4 * i + ch] * px[4 * i + 3] / 65025.0 : px[4 * i + 3] / 255.0;
+  for (int ch = 0; ch < 4; ch++) CHECK_NEAR(avg[ch], want[ch] / texels, 2e-6);
   CHECK_STATUS(tk_image_read_attribute(NULL, p, "no-such-thing", buf, sizeof buf), TK_ERR_NOT_FOUND);
   /* the hash follows the pixels */
   ((uint8_t *)c.levels[0].data)[5] ^= 1;
@@ -359,7 +365,7 @@ TEST(software_read_without_openimageio) {
     CHECK_OK(tk_mip_write(NULL, path, &c, &wo));
     unsetenv("TK_TIFF_BIGTIFF");
     char ours[700], want[700];
-    snprintf(want, sizeof want, "texkit %s : texmip filter=box a test", tk_version());
+    snprintf(want, sizeof want, "maketx-compatible texkit %s : texmip filter=box a test", tk_version());
     CHECK(tk__read_software(path, ours, sizeof ours) == 1);
     CHECK(!strcmp(ours, want));
     char ref[700];
@@ -489,6 +495,44 @@ TEST(bad_mip_outputs) {
   CHECK_STATUS(tk_mip_write(&ctx, tmp_file("t40.tx"), &c, &wo), TK_ERR_INVALID_ARG);
   CHECK(access(tmp_file("t40.tx"), F_OK) != 0);
   tk_mip_chain_free(NULL, &c);
+}
+
+TEST(colorspace_tags_of_every_space) {
+  /* linear and ACEScg .tx files name their space (TIFF has no tag: the
+   * description holds oiio:ColorSpace=, which our reader takes back); EXRs
+   * name it and carry the primaries (chromaticities: Rec.709 or AP1) */
+  SKIP_UNLESS(tk_io_has_images() && tk_io_has_openexr(), "built without OpenImageIO or OpenEXR");
+  const tk_colorspace spaces[2] = {TK_COLOR_LINEAR, TK_COLOR_ACESCG};
+  const float red_x[2] = {0.64f, 0.713f};
+  for (int i = 0; i < 2; i++) {
+    tk_image img;
+    CHECK_OK(tk_image_alloc(NULL, &img, 24, 16, 3, TK_FORMAT_F32));
+    img.colorspace = spaces[i];
+    for (int k = 0; k < 24 * 16 * 3; k++) ((float *)img.data)[k] = (float)(k % 13) / 8;
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+    const char *names[2] = {"cs.tx", "cs.exr"};
+    for (int e = 0; e < 2; e++) {
+      char path[1024];
+      snprintf(path, sizeof path, "%s", tmp_file(names[e]));
+      CHECK_OK(tk_mip_write(NULL, path, &c, NULL));
+      tk_image back;
+      CHECK_OK(tk_image_read_info(NULL, path, &back));
+      if (back.colorspace != spaces[i])
+        fprintf(stderr, "  %s: read back as %s\n", path, tk_colorspace_name(back.colorspace));
+      CHECK_INT(back.colorspace, spaces[i]);
+      if (e == 1) {
+        char buf[256];
+        float x = 0;
+        CHECK_OK(tk_image_read_attribute(NULL, path, "chromaticities", buf, sizeof buf));
+        CHECK(sscanf(buf, "%f", &x) == 1);
+        CHECK_NEAR(x, red_x[i], 1e-6);
+      }
+      unlink(path);
+    }
+    tk_mip_chain_free(NULL, &c);
+    tk_image_free(NULL, &img);
+  }
 }
 
 TEST(formats_as_asked_or_said) {

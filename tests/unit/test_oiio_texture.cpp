@@ -24,9 +24,34 @@ static int failures = 0;
     }                                                                          \
   } while (0)
 
+// A renderer's "averagecolor" query agrees with its own lookups: the
+// texture system's averagecolor and averagealpha equal the mean of the
+// texels it returns for level 0 (as floats, alpha associated as it hands
+// them out).
+static void check_average(TextureSystem *ts, const char *path, const tk_image &l0) {
+  ustring name(path);
+  const int nc = l0.channels;
+  std::vector<float> texels((size_t)l0.width * l0.height * nc);
+  TextureOpt opt;
+  EXPECT(ts->get_texels(name, opt, 0, 0, l0.width, 0, l0.height, 0, 1, 0, nc, TypeDesc::FLOAT, texels.data()));
+  double mean[4] = {0};
+  for (size_t i = 0; i < texels.size(); i++) mean[i % nc] += texels[i];
+  for (int ch = 0; ch < nc; ch++) mean[ch] /= (double)l0.width * l0.height;
+  float avg[4] = {-1, -1, -1, -1};
+  const int ncol = nc - (l0.alpha != TK_ALPHA_NONE);
+  EXPECT(ts->get_texture_info(name, 0, ustring("averagecolor"), TypeDesc(TypeDesc::FLOAT, ncol), avg));
+  if (ncol < nc) EXPECT(ts->get_texture_info(name, 0, ustring("averagealpha"), TypeDesc::FLOAT, &avg[ncol]));
+  for (int ch = 0; ch < nc; ch++) {
+    if (std::abs(avg[ch] - mean[ch]) > 1e-4)
+      std::fprintf(stderr, "  %s: averagecolor[%d] %g, mean of the lookups %g\n", path, ch, avg[ch], mean[ch]);
+    EXPECT(std::abs(avg[ch] - mean[ch]) <= 1e-4);
+  }
+}
+
 static int check_file(const char *path, const tk_mip_chain &c, const char *wraps) {
   TextureSystem *ts = TextureSystem::create(false);
   ustring name(path);
+  check_average(ts, path, c.levels[0]);
   int nlevels = 0;
   // the levels the texture system sees, and their texels
   for (int k = 0; k < c.num_levels; k++) {
@@ -122,8 +147,26 @@ int main() {
   }
   ustring w;
   EXPECT(ts->get_texture_info(name, 0, ustring("wrapmodes"), TypeDesc::STRING, &w) && w == "periodic,mirror");
+  check_average(ts, exr.c_str(), c.levels[0]);
   TextureSystem::destroy(ts);
   unlink(exr.c_str());
+  tk_mip_chain_free(nullptr, &c);
+  tk_image_free(nullptr, &img);
+  // 8-bit sRGB with straight alpha, partly transparent: the average is of
+  // the stored codes (not linear light), colour associated with alpha as the
+  // texture system hands it out
+  if (tk_image_alloc(nullptr, &img, 80, 40, 4, TK_FORMAT_U8)) return 1;
+  img.colorspace = TK_COLOR_SRGB;
+  img.alpha = TK_ALPHA_STRAIGHT;
+  p = static_cast<unsigned char *>(img.data);
+  for (int i = 0; i < 80 * 40; i++)
+    for (int ch = 0; ch < 4; ch++) p[4 * i + ch] = (unsigned char)(ch == 3 ? 60 + (i % 3) * 90 : 40 + (i * (3 + ch)) % 200);
+  if (tk_mip_build(nullptr, &img, nullptr, &c)) return 1;
+  EXPECT(tk_mip_write(nullptr, path.c_str(), &c, nullptr) == TK_OK);
+  ts = TextureSystem::create(false);
+  check_average(ts, path.c_str(), c.levels[0]);
+  TextureSystem::destroy(ts);
+  unlink(path.c_str());
   tk_mip_chain_free(nullptr, &c);
   tk_image_free(nullptr, &img);
   std::fprintf(stderr, "oiio texture system: %s\n", failures ? "FAILED" : "ok");

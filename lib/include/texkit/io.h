@@ -78,7 +78,7 @@ typedef struct tk_mip_write_opts {
                               whose files are as small as maketx's (zlib's level
                               6) and made 1.3x as fast as at level 6 */
   int tile_size;           /* 0: 64 */
-  const char *options;     /* recorded in "Software" as "texkit VERSION : options"
+  const char *options;     /* recorded in "Software" as "maketx-compatible texkit VERSION : options"
                               (as maketx records its command line), for
                               up-to-date checks */
 } tk_mip_write_opts;
@@ -91,9 +91,11 @@ TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
  * OpenImageIO) and .exr (through OpenEXR's C API; half for 8/16-bit and half
  * chains, float for float, premultiplied; an 8/16-bit opts.format is
  * written as half, with a warning) are tiled and mip-mapped as
- * OpenImageIO's texture system
- * reads them, with "textureformat", "wrapmodes", "oiio:AverageColor", the
- * SHA-1 of level 0's pixels and the colour-space tag; .dds is uncompressed
+ * OpenImageIO's texture system reads them, with "textureformat",
+ * "wrapmodes", the SHA-1 of level 0's pixels, the colour-space tag (EXR:
+ * also "chromaticities") and "oiio:AverageColor": the mean of level 0 as
+ * the file stores it (8-bit sRGB: codes / 255, not linear light; straight
+ * colour times alpha), which is what a renderer's lookups return; .dds is uncompressed
  * 8-bit with a mip count (L8, LA8 or RGBA8; other formats are converted). Through a temporary file
  * renamed on success. Borrows chain. */
 TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,

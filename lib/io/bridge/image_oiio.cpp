@@ -84,6 +84,14 @@ tk_status spec_to_view(const tk_ctx *ctx, const char *path, const ImageSpec &spe
              spec.alpha_channel);
   }
   std::string cs = spec.get_string_attribute("oiio:ColorSpace");
+  // TIFF has no tag for linear or ACEScg: mip files keep the name in their
+  // description, beside maketx's keys ("oiio:ColorSpace=ACEScg")
+  const std::string desc = spec.get_string_attribute("ImageDescription");
+  const size_t at = desc.find("oiio:ColorSpace=");
+  if (at != std::string::npos && (cs.empty() || cs == "sRGB")) {
+    const size_t from = at + 16, end = desc.find(' ', from);
+    cs = desc.substr(from, end == std::string::npos ? std::string::npos : end - from);
+  }
   tk_colorspace tag = TK_COLOR_UNKNOWN;
   if (!cs.empty() && tk_colorspace_parse(cs.c_str(), &tag) != TK_OK) tag = TK_COLOR_UNKNOWN;
   v->colorspace = tag;
@@ -326,30 +334,12 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
     return tk__fail(ctx, TK_ERR_UNSUPPORTED,
                     "%s: mip-mapped files are .tx, .tif, .tiff, .exr or .dds, not '.%s'", path, ext);
   }
-  static const char *wrap_oiio[] = {"clamp", "periodic", "mirror"};
-  std::string wraps = std::string(wrap_oiio[opts->wrap_s]) + "," + wrap_oiio[opts->wrap_t];
-  const tk_mip_info &info = chain->info;
-  // one value per channel, as maketx writes it (grey: its value; alpha last)
-  const tk_image &l0c = chain->levels[0];
-  const int ncol = l0c.channels - (l0c.alpha != TK_ALPHA_NONE);
-  std::string avg;
-  for (int c = 0; c < l0c.channels; c++) {
-    float v = c < ncol ? info.average[ncol == 1 ? 0 : c] : info.average[3];
-    char num[32];
-    std::snprintf(num, sizeof num, "%s%.6g", c ? "," : "", v);
-    avg += num;
-  }
   std::vector<prepared> preps(chain->num_levels);
   tk_status s = TK_OK;
   for (int k = 0; k < chain->num_levels && !s; k++)
     s = prepare(ctx, path, ext, &chain->levels[k], opts->format, true, &preps[k]);
-  std::string hash;
-  if (!s) { // SHA-1 of level 0's pixels, as maketx records it
-    const tk_image *l0 = preps[0].img;
-    ImageSpec hs(l0->width, l0->height, l0->channels, to_typedesc(l0->format));
-    ImageBuf buf(hs, l0->data);
-    hash = ImageBufAlgo::computePixelHashSHA1(buf);
-  }
+  tk__tex_meta meta; // the texture metadata every mip writer records (attr.c)
+  if (!s) tk__tex_meta_make(preps[0].img, opts, 1, &meta);
   char *tmp = nullptr;
   if (!s) s = tk__tmp_create(ctx, path, &tmp);
   bool ok = !s, cancelled = false;
@@ -358,13 +348,12 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
     ImageSpec spec = make_spec(preps[k].img, preps[k].file_format, ext, opts->compression, 0);
     spec.tile_width = spec.tile_height = tile;
     spec.attribute("textureformat", "Plain Texture");
-    spec.attribute("wrapmodes", wraps);
-    spec.attribute("oiio:AverageColor", avg);
-    spec.attribute("oiio:SHA-1", hash);
-    spec.attribute("ImageDescription", "oiio:SHA-1=" + hash + " oiio:AverageColor=" + avg);
+    spec.attribute("wrapmodes", meta.wrapmodes);
+    spec.attribute("oiio:AverageColor", meta.average);
+    spec.attribute("oiio:SHA-1", meta.sha1);
+    spec.attribute("ImageDescription", meta.description);
     // the options go where maketx keeps its command line, which TIFF and EXR both hold
-    spec.attribute("Software", std::string("texkit ") + tk_version() +
-                                   (opts->options ? std::string(" : ") + opts->options : std::string()));
+    spec.attribute("Software", meta.software);
     ok = out->open(tmp, spec, k == 0 ? ImageOutput::Create
                               : as_subimages ? ImageOutput::AppendSubimage : ImageOutput::AppendMIPLevel) &&
          write_rows(ctx, out.get(), spec, preps[k].img, (double)k / chain->num_levels,
@@ -380,7 +369,10 @@ tk_status attribute_impl(const tk_ctx *ctx, const char *path, const char *name, 
   auto in = open_input(ctx, path, &s);
   if (!in) return s;
   const ParamValue *p = in->spec().find_attribute(name);
-  std::string v = p ? std::string(in->spec().get_string_attribute(name)) : std::string();
+  // strings as they are, other types as OpenImageIO prints them ("0.64, 0.33, ...")
+  std::string v = !p ? std::string()
+                     : p->type() == TypeDesc::STRING ? std::string(in->spec().get_string_attribute(name))
+                                                     : p->get_string();
   in->close();
   if (!p) return TK_ERR_NOT_FOUND;
   if (size) {

@@ -119,7 +119,7 @@ static int channel_offset(const char *name, int channels, int has_alpha) {
 static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                            const tk_mip_write_opts *opts, int plain) {
   const tk_image *l0 = &chain->levels[0];
-  const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE, ncol = nc - has_alpha;
+  const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE;
   tk_format fmt = opts->format ? opts->format : l0->format == TK_FORMAT_F32 ? TK_FORMAT_F32 : TK_FORMAT_F16;
   if (fmt != TK_FORMAT_F32 && fmt != TK_FORMAT_F16) { /* EXR holds half and float */
     if (opts->format) tk_log(ctx, TK_LOG_WARNING, "%s: EXR holds half or float, not %s: written as half", path,
@@ -151,42 +151,32 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     const char *name = nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
     r = exr_add_channel(ex, part, name, ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
   }
-  /* the metadata, as OpenImageIO and maketx name it */
-  static const char *wrap[] = {"clamp", "periodic", "mirror"};
-  char wraps[32], avg[160] = "", sha[41] = "", desc[256], software[600];
-  snprintf(wraps, sizeof wraps, "%s,%s", wrap[opts->wrap_s], wrap[opts->wrap_t]);
-  for (int c = 0; c < nc; c++) {
-    float v = c < ncol ? chain->info.average[ncol == 1 ? 0 : c] : chain->info.average[3];
-    size_t n = strlen(avg);
-    snprintf(avg + n, sizeof avg - n, "%s%.6g", c ? "," : "", v);
-  }
-  static const char *cs_names[] = {NULL, "Raw", "sRGB", "Linear", "ACEScg"};
   /* each level as stored: premultiplied half or float (converted unless the
    * chain holds it so already) */
   const tk_alpha want_alpha = has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
   tk_image first = {0};
   const tk_image *level0 = &first;
+  tk__tex_meta meta; /* the metadata, as OpenImageIO and maketx name it */
   if (!r) {
     if (l0->format == fmt && l0->alpha == want_alpha) level0 = l0;
     else st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, want_alpha, &first);
-    if (!st && !plain) tk__pixels_sha1(ctx, level0, sha);
+    if (!st) tk__tex_meta_make(level0, opts, !plain, &meta);
   }
-  snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
-  snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",
-           opts->options ? opts->options : "");
-  if (!r && !st && plain) {
-    r = exr_attr_set_string(ex, part, "Software", software);
-    if (!r && l0->colorspace != TK_COLOR_UNKNOWN)
-      r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
-  } else if (!r && !st) {
+  if (!r && !st && !plain) {
     r = exr_attr_set_string(ex, part, "textureformat", "Plain Texture");
-    if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", wraps);
-    if (!r) r = exr_attr_set_string(ex, part, "oiio:AverageColor", avg);
-    if (!r && *sha) r = exr_attr_set_string(ex, part, "oiio:SHA-1", sha);
-    if (!r) r = exr_attr_set_string(ex, part, "comments", desc);
-    if (!r) r = exr_attr_set_string(ex, part, "Software", software);
-    if (!r && l0->colorspace != TK_COLOR_UNKNOWN)
-      r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
+    if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", meta.wrapmodes);
+    if (!r) r = exr_attr_set_string(ex, part, "oiio:AverageColor", meta.average);
+    if (!r) r = exr_attr_set_string(ex, part, "oiio:SHA-1", meta.sha1);
+    if (!r) r = exr_attr_set_string(ex, part, "comments", meta.description);
+  }
+  if (!r && !st) r = exr_attr_set_string(ex, part, "Software", meta.software);
+  if (!r && !st && meta.colorspace) r = exr_attr_set_string(ex, part, "oiio:ColorSpace", meta.colorspace);
+  if (!r && !st && (l0->colorspace == TK_COLOR_LINEAR || l0->colorspace == TK_COLOR_SRGB ||
+                    l0->colorspace == TK_COLOR_ACESCG)) {
+    /* the primaries and white point: Rec.709 / sRGB, or ACES AP1 (as color.c) */
+    static const exr_attr_chromaticities_t rec709 = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+    static const exr_attr_chromaticities_t ap1 = {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f};
+    r = exr_attr_set_chromaticities(ex, part, "chromaticities", l0->colorspace == TK_COLOR_ACESCG ? &ap1 : &rec709);
   }
   if (!r && !st) r = exr_write_header(ex);
   /* a ZIP compressor per thread */

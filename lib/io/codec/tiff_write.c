@@ -180,29 +180,30 @@ static void make_tile(const tk_ctx *ctx, const tk_image *img, int tx, int ty, in
   if (!out->data || !(out->size = libdeflate_zlib_compress(z, buf, bytes, out->data, n))) out->failed = 1;
 }
 
-/* Level 0's SHA-1, made beside its tiles: the IFD that records it is
- * written after them. */
-typedef struct sha_job {
+/* The texture metadata (the SHA-1 and mean of level 0 as stored), made
+ * beside level 0's tiles: the IFD that records it is written after them. */
+typedef struct meta_job {
   const tk_image *img;
-  char *out;
+  const tk_mip_write_opts *opts;
+  tk__tex_meta *out;
   pthread_t thread;
   int running;
-} sha_job;
+} meta_job;
 
-static void *sha_main(void *p) {
-  sha_job *j = p;
-  tk__pixels_sha1(NULL, j->img, j->out);
+static void *meta_main(void *p) {
+  meta_job *j = p;
+  tk__tex_meta_make(j->img, j->opts, 1, j->out);
   return NULL;
 }
 
-static void sha_start(const tk_ctx *ctx, sha_job *j, const tk_image *img, char out[41]) {
-  j->img = img, j->out = out;
+static void meta_start(meta_job *j, const tk_image *img, const tk_mip_write_opts *opts, tk__tex_meta *out) {
+  j->img = img, j->opts = opts, j->out = out;
   const int big = tk_image_row_bytes(img) * (size_t)img->height >= ((size_t)1 << 22); /* else not worth a thread */
-  j->running = big && pthread_create(&j->thread, NULL, sha_main, j) == 0;
-  if (!j->running) tk__pixels_sha1(ctx, img, out);
+  j->running = big && pthread_create(&j->thread, NULL, meta_main, j) == 0;
+  if (!j->running) meta_main(j);
 }
 
-static void sha_wait(sha_job *j) {
+static void meta_wait(meta_job *j) {
   if (j->running) pthread_join(j->thread, NULL);
   j->running = 0;
 }
@@ -236,18 +237,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
     tk__tmp_discard(ctx, tmp);
     return tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
   }
-  /* the metadata */
-  static const char *wrap[] = {"clamp", "periodic", "mirror"};
-  char wraps[32], avg[160] = "", sha[41] = "", desc[256], software[600];
-  snprintf(wraps, sizeof wraps, "%s,%s", wrap[opts->wrap_s], wrap[opts->wrap_t]);
-  const int ncol = nc - has_alpha;
-  for (int c = 0; c < nc; c++) {
-    float v = c < ncol ? chain->info.average[ncol == 1 ? 0 : c] : chain->info.average[3];
-    size_t n = strlen(avg);
-    snprintf(avg + n, sizeof avg - n, "%s%.6g", c ? "," : "", v);
-  }
-  snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",
-           opts->options ? opts->options : "");
+  tk__tex_meta meta; /* made from level 0 as stored, below */
   /* the header */
   uint64_t link_at;
   if (o.big) {
@@ -278,8 +268,8 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       if ((st = tk_image_convert_new(ctx, l, fmt, nc, l->colorspace, l->alpha, &conv))) break;
       l = &conv;
     }
-    sha_job sj = {0};
-    if (k == 0) sha_start(ctx, &sj, l, sha); /* of level 0 as stored, as maketx records it */
+    meta_job mj = {0};
+    if (k == 0) meta_start(&mj, l, opts, &meta); /* of level 0 as stored, as maketx records it */
     const int tx_count = (l->width + tile - 1) / tile, ty_count = (l->height + tile - 1) / tile;
     const size_t ntiles = (size_t)tx_count * ty_count;
     uint64_t *offsets = tk_calloc(ctx, ntiles, sizeof(uint64_t));
@@ -311,9 +301,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
         memset(&row[tx], 0, sizeof row[tx]);
       }
     }
-    sha_wait(&sj);
-    if (k == 0)
-      snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
+    meta_wait(&mj);
     uint32_t *off32 = NULL, *cnt32 = NULL; /* classic TIFF: 32-bit offsets */
     if (!st && !o.bad && !o.big) {
       off32 = tk_calloc(ctx, ntiles, sizeof(uint32_t));
@@ -345,11 +333,11 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       e[n++] = (entry){258, T_SHORT, (uint64_t)nc, bits};
       e[n++] = (entry){259, T_SHORT, 1, &comp};
       e[n++] = (entry){262, T_SHORT, 1, &photo};
-      e[n++] = (entry){270, T_ASCII, strlen(desc) + 1, desc};
+      e[n++] = (entry){270, T_ASCII, strlen(meta.description) + 1, meta.description};
       e[n++] = (entry){274, T_SHORT, 1, &orient};
       e[n++] = (entry){277, T_SHORT, 1, &spp};
       e[n++] = (entry){284, T_SHORT, 1, &planar};
-      e[n++] = (entry){305, T_ASCII, strlen(software) + 1, software};
+      e[n++] = (entry){305, T_ASCII, strlen(meta.software) + 1, meta.software};
       if (compress) e[n++] = (entry){317, T_SHORT, 1, &pred};
       e[n++] = (entry){322, T_SHORT, 1, &tw};
       e[n++] = (entry){323, T_SHORT, 1, &th};
@@ -358,7 +346,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       if (extra_n) e[n++] = (entry){338, T_SHORT, extra_n, extra};
       e[n++] = (entry){339, T_SHORT, (uint64_t)nc, sfmt};
       e[n++] = (entry){33302, T_ASCII, strlen("Plain Texture") + 1, "Plain Texture"};
-      e[n++] = (entry){33303, T_ASCII, strlen(wraps) + 1, wraps};
+      e[n++] = (entry){33303, T_ASCII, strlen(meta.wrapmodes) + 1, meta.wrapmodes};
       if (srgb) e[n++] = o.big ? (entry){34665, T_LONG8, 1, &exif_at} : (entry){34665, T_LONG, 1, &exif32};
       uint64_t next_at, ifd = write_ifd(&o, e, n, &next_at);
       set_link(&o, link_at, ifd);
