@@ -7,6 +7,7 @@
 #include "texkit/io.h"
 
 #include <fcntl.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -73,16 +74,47 @@ tk_status tk_image_read_info(const tk_ctx *ctx, const char *path, tk_image *info
 /* ---- mip-mapped files ---------------------------------------------------- */
 
 void tk_mip_write_opts_init(tk_mip_write_opts *o) {
-  if (o) memset(o, 0, sizeof *o);
+  if (!o) return;
+  memset(o, 0, sizeof *o);
+  o->size = sizeof *o;
 }
+
+/* The first published layout of tk_mip_write_opts (with its size field),
+ * which a zero-initialised struct (size 0) is read as. */
+#define MIP_WRITE_OPTS_FIRST (offsetof(tk_mip_write_opts, options) + sizeof(const char *))
 
 int tk__compression_none(const char *c) { return c && !strcmp(c, "none"); }
 
 int tk__compression_ours(const char *c) { return !c || !strcmp(c, "zip") || tk__compression_none(c); }
 
 int tk__zip_level(const tk_mip_write_opts *opts) {
-  const int l = opts ? opts->zip_level : 0;
-  return l <= 0 ? 4 : l > 12 ? 12 : l;
+  return opts && opts->zip_level > 0 ? opts->zip_level : 4; /* checked by tk_mip_write */
+}
+
+/* Every option of a mip write checked, the refused one named. */
+static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const char *ext,
+                                      const tk_mip_write_opts *o) {
+  const tk_wrap wraps[2] = {o->wrap_s, o->wrap_t};
+  for (int i = 0; i < 2; i++)
+    if ((unsigned)wraps[i] > TK_WRAP_MIRROR)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.wrap_%c %d is not a wrap mode (clamp, repeat, mirror)",
+                      path, i ? 't' : 's', (int)wraps[i]);
+  if ((unsigned)o->format > TK_FORMAT_F32)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.format %d is not a storage format (u8, u16, f16, f32)",
+                    path, (int)o->format);
+  if (o->zip_level < 0 || o->zip_level > 12)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.zip_level %d is not 1 to 12 (0: the default, 4)", path,
+                    o->zip_level);
+  if (o->tile_size < 0 || o->tile_size > 4096)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.tile_size %d is not 1 to 4096 (0: the default, 64)",
+                    path, o->tile_size);
+  if (o->compression && !tk__compression_ours(o->compression) && strcmp(ext, "tx") && strcmp(ext, "tif") &&
+      strcmp(ext, "tiff"))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.compression '%s': .%s files are written with zip or none",
+                    path, o->compression, ext);
+  if (!strcmp(ext, "dds") && (o->compression || o->zip_level))
+    tk_log(ctx, TK_LOG_WARNING, "%s: DDS files are written uncompressed; opts.compression ignored", path);
+  return TK_OK;
 }
 
 tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
@@ -92,21 +124,21 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   for (int32_t k = 0; k < chain->num_levels; k++)
     if (tk_image_validate(&chain->levels[k]))
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: level %d is not a valid image", path, k);
-  tk_mip_write_opts defaults;
-  tk_mip_write_opts_init(&defaults);
-  if (!opts) opts = &defaults;
+  tk_mip_write_opts o; /* the caller's options, in this library's layout */
+  tk__opts_take(&o, sizeof o, opts, MIP_WRITE_OPTS_FIRST);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
+  tk_status st = check_mip_write_opts(ctx, path, ext, &o);
+  if (st) return st;
   if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain);
 #if TK_HAVE_OPENEXR
-  if (!strcmp(ext, "exr")) return tk__exr_write(ctx, path, chain, opts);
+  if (!strcmp(ext, "exr")) return tk__exr_write(ctx, path, chain, &o);
 #endif
   /* TIFF with deflate or nothing: our own writer (parallel compression);
    * other compressions through OpenImageIO */
-  if ((!strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff")) &&
-      tk__compression_ours(opts->compression))
-    return tk__tiff_write(ctx, path, chain, opts);
-  return tk__mip_write_oiio(ctx, path, chain, opts); /* OpenImageIO, when it is there */
+  if ((!strcmp(ext, "tx") || !strcmp(ext, "tif") || !strcmp(ext, "tiff")) && tk__compression_ours(o.compression))
+    return tk__tiff_write(ctx, path, chain, &o);
+  return tk__mip_write_oiio(ctx, path, chain, &o); /* OpenImageIO, when it is there */
 }
 
 /* ---- textures straight from files ----------------------------------------- */

@@ -497,6 +497,69 @@ TEST(bad_mip_outputs) {
   tk_mip_chain_free(NULL, &c);
 }
 
+TEST(mip_write_opts_checked) {
+  /* every option checked at the boundary, the refused one named with the
+   * file, nothing written; a zero-initialised struct means the defaults */
+  tk_mip_chain c;
+  chain_of(20, 12, 3, TK_ALPHA_NONE, &c);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  const char *exts[3] = {"tx", "exr", "dds"};
+  for (int e = 0; e < 3; e++) {
+    if (e == 1 && !tk_io_has_openexr()) continue;
+    char path[1024], name[16];
+    snprintf(name, sizeof name, "o.%s", exts[e]);
+    snprintf(path, sizeof path, "%s", tmp_file(name));
+    struct {
+      int field, value;
+      const char *says;
+    } bad[] = {{0, 7, "opts.wrap_s 7 is not a wrap mode"}, {1, -1, "opts.wrap_t -1 is not a wrap mode"},
+               {2, 9, "opts.format 9 is not"}, {3, 13, "opts.zip_level 13"}, {4, -64, "opts.tile_size -64"}};
+    for (int i = 0; i < 5; i++) {
+      tk_mip_write_opts wo;
+      tk_mip_write_opts_init(&wo);
+      if (bad[i].field == 0) wo.wrap_s = (tk_wrap)bad[i].value;
+      if (bad[i].field == 1) wo.wrap_t = (tk_wrap)bad[i].value;
+      if (bad[i].field == 2) wo.format = (tk_format)bad[i].value;
+      if (bad[i].field == 3) wo.zip_level = bad[i].value;
+      if (bad[i].field == 4) wo.tile_size = bad[i].value;
+      log.text[0] = 0;
+      CHECK_STATUS(tk_mip_write(&ctx, path, &c, &wo), TK_ERR_INVALID_ARG);
+      if (!strstr(log.text, bad[i].says) || strncmp(log.text, path, strlen(path)))
+        fprintf(stderr, "  .%s: '%s' not in: %s", exts[e], bad[i].says, log.text);
+      CHECK(strstr(log.text, bad[i].says) && !strncmp(log.text, path, strlen(path)));
+      CHECK(access(path, F_OK) != 0);
+    }
+    /* zero-initialised: the defaults, the bytes of NULL options */
+    tk_mip_write_opts zero;
+    memset(&zero, 0, sizeof zero);
+    unsigned char *a = NULL, *b = NULL;
+    CHECK_OK(tk_mip_write(&ctx, path, &c, NULL));
+    long na = file_bytes(path, &a);
+    CHECK_OK(tk_mip_write(&ctx, path, &c, &zero));
+    long nb = file_bytes(path, &b);
+    CHECK(na > 0 && na == nb && !memcmp(a, b, (size_t)na));
+    free(a);
+    free(b);
+    unlink(path);
+  }
+  /* EXR takes zip or none only; DDS is uncompressed and says so */
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.compression = "piz";
+  if (tk_io_has_openexr()) {
+    log.text[0] = 0;
+    CHECK_STATUS(tk_mip_write(&ctx, tmp_file("p.exr"), &c, &wo), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, "opts.compression 'piz'") != NULL);
+  }
+  wo.compression = "zip";
+  log.text[0] = 0, log.warnings = 0;
+  CHECK_OK(tk_mip_write(&ctx, tmp_file("w.dds"), &c, &wo));
+  CHECK(log.warnings == 1 && strstr(log.text, "uncompressed"));
+  unlink(tmp_file("w.dds"));
+  tk_mip_chain_free(NULL, &c);
+}
+
 TEST(colorspace_tags_of_every_space) {
   /* linear and ACEScg .tx files name their space (TIFF has no tag: the
    * description holds oiio:ColorSpace=, which our reader takes back); EXRs

@@ -70,14 +70,19 @@ TK_API tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, co
 
 /* ---- mip-mapped files --------------------------------------------------- */
 
+/* The options rule (base.h): tk_mip_write_opts_init sets size, and a
+ * zero-initialised struct means the defaults; tk_mip_write checks every
+ * field and names the one it refuses. */
 typedef struct tk_mip_write_opts {
-  tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes */
+  uint32_t size;           /* sizeof(tk_mip_write_opts), set by _init; 0: the first layout */
+  tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes; default CLAMP */
   tk_format format;        /* storage; NONE: the chain's (EXR: half for 8/16-bit) */
-  const char *compression; /* NULL: zip (EXR, TIFF) */
+  const char *compression; /* NULL: zip (EXR, TIFF); "zip" or "none"; TIFF also takes
+                              OpenImageIO's other names ("lzw") */
   int zip_level;           /* deflate effort, 1 (fastest) to 12 (smallest); 0: 4,
                               whose files are as small as maketx's (zlib's level
                               6) and made 1.3x as fast as at level 6 */
-  int tile_size;           /* 0: 64 */
+  int tile_size;           /* 0: 64; TIFF: a multiple of 16 */
   const char *options;     /* recorded in "Software" as "maketx-compatible texkit VERSION : options"
                               (as maketx records its command line), for
                               up-to-date checks */
