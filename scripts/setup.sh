@@ -8,7 +8,7 @@ shift || true
 
 packages=(build-essential cmake pkg-config
           libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libkissfft-dev
-          openimageio-tools)
+          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr)  # the last four: readers the tests check our files with
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -46,6 +46,25 @@ if command -v iinfo >/dev/null; then
   has "$(iinfo -v "$tmp/half.tx")" "half tiff"
   has "$(iinfo -v "$tmp/cutout.dds")" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
 fi
+# DDS as every reader reads it: ImageMagick 6 and nvdecompress decode level
+# 0 to the input's bytes (RGB, RGBA), and grey the same in both
+im=$(command -v convert-im6.q16 || command -v convert)
+if [ -n "$im" ] && command -v nvdecompress >/dev/null; then
+  for f in checker cutout height; do
+    expect 0 -- "$tool" -q "$data/$f.png" -o "$tmp/r_$f.dds"
+    (cd "$tmp" && nvdecompress "r_$f.dds" >/dev/null 2>&1) || fail "nvdecompress r_$f.dds"
+    a=$("$im" "$tmp/r_$f.dds[0]" -depth 8 rgba:- | md5sum) b=$("$im" "$tmp/r_$f.tga" -depth 8 rgba:- | md5sum)
+    [ "$a" = "$b" ] && ok || fail "$f.dds: ImageMagick and nvdecompress decode it differently"
+    if [ "$f" != height ]; then
+      c=$("$im" "$data/$f.png" -depth 8 rgba:- | md5sum)
+      [ "$a" = "$c" ] && ok || fail "$f.dds: ImageMagick's level 0 is not the input"
+    fi
+  done
+  # grey: R = G = B
+  [ "$("$im" "$tmp/r_height.tga" -depth 8 -colorspace gray rgb:- | md5sum)" = "$("$im" "$tmp/r_height.tga" -depth 8 rgb:- | md5sum)" ] && ok || fail "grey .dds not R = G = B"
+else
+  fail "ImageMagick (convert) and nvdecompress are needed: scripts/setup.sh installs them"
+fi
 # the compression: none is larger than zip, zip:1 than zip:12; the same pixels
 expect 0 -- "$tool" --compression none "$data/height.png" -o "$tmp/c0.tx"
 expect 0 -- "$tool" --compression zip:1 "$data/height.png" -o "$tmp/c1.tx"

@@ -430,8 +430,12 @@ TEST(dds_layout) {
   CHECK_INT(v, 5);   /* 16x8 8x4 4x2 2x1 1x1 */
   memcpy(&v, h + 88, 4);
   CHECK_INT(v, 32);  /* bits per pixel */
-  memcpy(&v, h + 104, 4);
-  CHECK_INT(v, 0xff000000u); /* alpha mask */
+  /* A8R8G8B8: B, G, R, A in memory */
+  const uint32_t masks[4] = {0x00ff0000u, 0x0000ff00u, 0x000000ffu, 0xff000000u};
+  for (int m = 0; m < 4; m++) {
+    memcpy(&v, h + 92 + 4 * m, 4);
+    CHECK_INT(v, masks[m]);
+  }
   CHECK_INT(size, 128 + 4 * (16 * 8 + 8 * 4 + 4 * 2 + 2 * 1 + 1));
   if (tk_io_has_images()) {
     tk_mip_chain r;
@@ -450,27 +454,34 @@ TEST(dds_layout) {
   }
   unlink(p);
   tk_mip_chain_free(NULL, &c);
-  /* RGB: opaque RGBA, the colour bytes as stored */
-  chain_of(600, 500, 3, TK_ALPHA_NONE, &c); /* level 0 as RGBA: 1.2 MB, two bands of rows */
-  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
-  f = fopen(p, "rb");
-  size_t levels_bytes = 0;
-  for (int k = 0; k < c.num_levels; k++) levels_bytes += (size_t)c.levels[k].width * c.levels[k].height * 4;
-  uint8_t *all = malloc(128 + levels_bytes + 1);
-  CHECK(f && all && fread(all, 1, 128 + levels_bytes + 1, f) == 128 + levels_bytes); /* nothing more */
-  if (f) fclose(f);
-  int same = all != NULL;
-  size_t at = 128;
-  for (int k = 0; same && k < c.num_levels; k++)
-    for (int32_t y = 0; y < c.levels[k].height; y++)
-      for (int32_t x = 0; x < c.levels[k].width; x++, at += 4) {
-        const uint8_t *s = (const uint8_t *)tk_image_row(&c.levels[k], y) + 3 * x;
-        same &= all[at] == s[0] && all[at + 1] == s[1] && all[at + 2] == s[2] && all[at + 3] == 255;
-      }
-  CHECK(same);
-  free(all);
-  unlink(p);
-  tk_mip_chain_free(NULL, &c);
+  /* RGBA, RGB (opaque), grey and grey + alpha: every level as B, G, R, A
+   * (grey as R = G = B), the bytes as stored, by bands of rows */
+  const int channels[4] = {4, 3, 1, 2};
+  for (int t = 0; t < 4; t++) {
+    const int nc = channels[t], alpha = nc == 2 || nc == 4;
+    chain_of(600, 500, nc, alpha ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE, &c); /* level 0: 1.2 MB, two bands */
+    CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+    f = fopen(p, "rb");
+    size_t levels_bytes = 0;
+    for (int k = 0; k < c.num_levels; k++) levels_bytes += (size_t)c.levels[k].width * c.levels[k].height * 4;
+    uint8_t *all = malloc(128 + levels_bytes + 1);
+    CHECK(f && all && fread(all, 1, 128 + levels_bytes + 1, f) == 128 + levels_bytes); /* nothing more */
+    if (f) fclose(f);
+    int same = all != NULL;
+    size_t at = 128;
+    for (int k = 0; same && k < c.num_levels; k++)
+      for (int32_t y = 0; y < c.levels[k].height; y++)
+        for (int32_t x = 0; x < c.levels[k].width; x++, at += 4) {
+          const uint8_t *s = (const uint8_t *)tk_image_row(&c.levels[k], y) + nc * x;
+          const uint8_t r = s[0], g = nc >= 3 ? s[1] : r, b = nc >= 3 ? s[2] : r, a = alpha ? s[nc - 1] : 255;
+          same &= all[at] == b && all[at + 1] == g && all[at + 2] == r && all[at + 3] == a;
+        }
+    if (!same) fprintf(stderr, "  %d channels: bytes differ\n", nc);
+    CHECK(same);
+    free(all);
+    unlink(p);
+    tk_mip_chain_free(NULL, &c);
+  }
 }
 
 TEST(bad_mip_outputs) {

@@ -100,9 +100,11 @@ TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
  * "wrapmodes", the SHA-1 of level 0's pixels, the colour-space tag (EXR:
  * also "chromaticities") and "oiio:AverageColor": the mean of level 0 as
  * the file stores it (8-bit sRGB: codes / 255, not linear light; straight
- * colour times alpha), which is what a renderer's lookups return; .dds is uncompressed
- * 8-bit with a mip count (L8, LA8 or RGBA8; other formats are converted). Through a temporary file
- * renamed on success. Borrows chain. */
+ * colour times alpha), which is what a renderer's lookups return; .dds is
+ * uncompressed 8-bit A8R8G8B8 with a mip count, the layout every reader
+ * reads (grey as R = G = B; other formats are converted; no sRGB flag: the
+ * DX10 header that has one is read by none of them). Through a temporary
+ * file renamed on success. Borrows chain. */
 TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                               const tk_mip_write_opts *opts);
 

@@ -1,5 +1,11 @@
-/* DDS output: uncompressed 8-bit mip chains (L8, L8A8, R8G8B8A8), the
- * layout Direct3D and every DDS reader understand without extensions. */
+/* DDS output: uncompressed 8-bit mip chains, every level as A8R8G8B8 (B, G,
+ * R, A in memory), the one layout every reader tried reads right:
+ * ImageMagick 6 (which swaps red and blue of A8B8G8R8), nvdecompress (which
+ * shows L8 and L8A8 black), OpenImageIO and Direct3D. Grey is stored as
+ * R = G = B; no alpha as A = 255. The legacy header only: none of those
+ * readers takes the DX10 header (OpenImageIO 2.4 and ImageMagick 6 refuse it,
+ * nvdecompress decodes its uncompressed formats black), so sRGB
+ * (B8G8R8A8_UNORM_SRGB) cannot be recorded in a file they read. */
 #include "internal_io.h"
 #include "texkit/io.h"
 
@@ -10,19 +16,25 @@ static void put32(uint8_t *p, uint32_t v) {
   p[0] = (uint8_t)v, p[1] = (uint8_t)(v >> 8), p[2] = (uint8_t)(v >> 16), p[3] = (uint8_t)(v >> 24);
 }
 
-/* An 8-bit RGB level written as opaque RGBA, a band of rows at a time
- * through buf (cap bytes, at least one RGBA row). */
-static int write_rgb_as_rgba(const tk_image *l, uint8_t *buf, size_t cap, FILE *f) {
+/* A row of 8-bit texels (1 to 4 channels; alpha, when there is one, last)
+ * as B, G, R, A. Two channels without alpha are R, G (B = 0). */
+static void row_to_bgra(const uint8_t *s, int32_t w, int nc, int has_alpha, uint8_t *d) {
+  for (int32_t x = 0; x < w; x++, s += nc, d += 4) {
+    const int ncol = nc - has_alpha;
+    const uint8_t r = s[0], g = ncol >= 2 ? s[1] : r, b = ncol >= 3 ? s[2] : ncol == 2 ? 0 : r;
+    d[0] = b, d[1] = g, d[2] = r, d[3] = has_alpha ? s[nc - 1] : 255;
+  }
+}
+
+/* An 8-bit level written as BGRA, a band of rows at a time through buf (cap
+ * bytes, at least one BGRA row). */
+static int write_level(const tk_image *l, int has_alpha, uint8_t *buf, size_t cap, FILE *f) {
   const size_t row = (size_t)l->width * 4;
   const int32_t band = (int32_t)(cap / row);
   for (int32_t y0 = 0; y0 < l->height; y0 += band) {
     const int32_t n = l->height - y0 < band ? l->height - y0 : band;
-    for (int32_t y = 0; y < n; y++) {
-      const uint8_t *s = tk_image_row(l, y0 + y);
-      uint8_t *d = buf + (size_t)y * row;
-      for (int32_t x = 0; x < l->width; x++)
-        d[4 * x] = s[3 * x], d[4 * x + 1] = s[3 * x + 1], d[4 * x + 2] = s[3 * x + 2], d[4 * x + 3] = 255;
-    }
+    for (int32_t y = 0; y < n; y++)
+      row_to_bgra(tk_image_row(l, y0 + y), l->width, l->channels, has_alpha, buf + (size_t)y * row);
     if (fwrite(buf, 1, row * (size_t)n, f) != row * (size_t)n) return 0;
   }
   return 1;
@@ -30,9 +42,7 @@ static int write_rgb_as_rgba(const tk_image *l, uint8_t *buf, size_t cap, FILE *
 
 tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain) {
   const tk_image *l0 = &chain->levels[0];
-  int has_alpha = l0->alpha != TK_ALPHA_NONE;
-  int grey = l0->channels - has_alpha == 1;
-  int out_ch = grey ? 1 + has_alpha : 4; /* RGB without alpha is stored as opaque RGBA */
+  const int has_alpha = l0->alpha != TK_ALPHA_NONE;
   if (l0->format != TK_FORMAT_U8)
     tk_log(ctx, TK_LOG_WARNING, "%s: DDS output is 8-bit; %s values are converted", path,
            tk_format_name(l0->format));
@@ -42,23 +52,16 @@ tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
   put32(h + 8, 0x1 | 0x2 | 0x4 | 0x8 | 0x1000 | 0x20000); /* CAPS HEIGHT WIDTH PITCH PIXELFORMAT MIPMAPCOUNT */
   put32(h + 12, (uint32_t)l0->height);
   put32(h + 16, (uint32_t)l0->width);
-  put32(h + 20, (uint32_t)(l0->width * out_ch));         /* pitch of level 0 */
+  put32(h + 20, (uint32_t)l0->width * 4);                /* pitch of level 0 */
   put32(h + 28, (uint32_t)chain->num_levels);
-  uint8_t *pf = h + 76;                                  /* DDS_PIXELFORMAT */
+  uint8_t *pf = h + 76;                                  /* DDS_PIXELFORMAT: A8R8G8B8 */
   put32(pf, 32);
-  if (grey) {
-    put32(pf + 4, 0x20000 | (has_alpha ? 0x1 : 0));     /* LUMINANCE (| ALPHAPIXELS) */
-    put32(pf + 12, (uint32_t)(8 * out_ch));
-    put32(pf + 16, 0xff);
-    if (has_alpha) put32(pf + 28, 0xff00);
-  } else {
-    put32(pf + 4, 0x40 | 0x1);                           /* RGB | ALPHAPIXELS */
-    put32(pf + 12, 32);
-    put32(pf + 16, 0x000000ff);
-    put32(pf + 20, 0x0000ff00);
-    put32(pf + 24, 0x00ff0000);
-    put32(pf + 28, 0xff000000);
-  }
+  put32(pf + 4, 0x40 | 0x1);                             /* RGB | ALPHAPIXELS */
+  put32(pf + 12, 32);
+  put32(pf + 16, 0x00ff0000);                            /* R */
+  put32(pf + 20, 0x0000ff00);                            /* G */
+  put32(pf + 24, 0x000000ff);                            /* B */
+  put32(pf + 28, 0xff000000);                            /* A */
   put32(h + 108, 0x1000 | 0x8 | (chain->num_levels > 1 ? 0x400000 : 0)); /* TEXTURE COMPLEX MIPMAP */
   char *tmp = NULL;
   tk_status st = tk__tmp_create(ctx, path, &tmp);
@@ -68,38 +71,25 @@ tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const tk_mip_chain 
     tk__tmp_discard(ctx, tmp);
     return tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
   }
-  int bad = fwrite(h, 1, 128, f) != 128;
+  const size_t cap = (size_t)l0->width * 4 > (1u << 20) ? (size_t)l0->width * 4 : 1u << 20;
+  uint8_t *buf = tk_alloc(ctx, cap);
+  int bad = !buf || fwrite(h, 1, 128, f) != 128;
+  if (!buf) st = TK_ERR_NO_MEMORY;
+  /* straight alpha, values as stored (sRGB stays sRGB-encoded): levels of
+   * another kind converted to that first */
+  const tk_alpha alpha = has_alpha ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
   for (int32_t k = 0; k < chain->num_levels && !bad && !st; k++) {
     const tk_image *l = &chain->levels[k];
     tk_image c = {0};
-    /* straight alpha, values as stored (sRGB stays sRGB-encoded): converted
-     * unless the level is so already */
-    const tk_alpha alpha = has_alpha || out_ch == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
-    const tk_image *from = l;
-    if (l->format == TK_FORMAT_U8 && l->channels == 3 && out_ch == 4) { /* the common RGB: expanded by bands */
-      const size_t cap = (size_t)l->width * 4 > (1u << 20) ? (size_t)l->width * 4 : 1u << 20;
-      uint8_t *buf = tk_alloc(ctx, cap);
-      if (!buf) {
-        st = TK_ERR_NO_MEMORY;
-        break;
-      }
-      bad = !write_rgb_as_rgba(l, buf, cap, f);
-      tk_free(ctx, buf);
-      if (!bad && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
-      continue;
+    if (l->format != TK_FORMAT_U8 || l->alpha != alpha) {
+      if ((st = tk_image_convert_new(ctx, l, TK_FORMAT_U8, l->channels, l->colorspace, alpha, &c))) break;
+      l = &c;
     }
-    if (l->format != TK_FORMAT_U8 || l->channels != out_ch || l->alpha != alpha) {
-      if ((st = tk_image_convert_new(ctx, l, TK_FORMAT_U8, out_ch, l->colorspace, alpha, &c))) break;
-      from = &c;
-    }
-    size_t row = (size_t)from->width * (size_t)out_ch;
-    if (tk_image_stride(from) == row) /* packed: the level in one write */
-      bad = fwrite(from->data, 1, row * (size_t)from->height, f) != row * (size_t)from->height;
-    else
-      for (int32_t y = 0; y < from->height && !bad; y++) bad = fwrite(tk_image_row(from, y), 1, row, f) != row;
+    bad = !write_level(l, has_alpha, buf, cap, f);
     tk_image_free(ctx, &c);
-    if (!st && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
+    if (!bad) st = tk__progress(ctx, (double)(k + 1) / chain->num_levels);
   }
+  tk_free(ctx, buf);
   bad |= fclose(f) != 0;
   if (st || bad) {
     tk__tmp_discard(ctx, tmp);
