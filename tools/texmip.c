@@ -20,7 +20,8 @@ static const char usage[] =
     "\n"
     "  -o, --output FILE        the output, for one input\n"
     "      --out-dir DIR        write DIR/NAME.EXT for every input (EXT from -t)\n"
-    "  -t, --type EXT           output type with --out-dir: tx (default), tif, exr, dds\n"
+    "  -t, --type EXT           output type with --out-dir: tx (default), tif, exr, dds;\n"
+    "                           with --separate also png (or any image type)\n"
     "      --separate           with --out-dir: DIR/NAME_LEVEL.EXT, one file per level\n"
     "      --filter F           box (default), triangle, kaiser, lanczos3, mitchell, min, max\n"
     "      --wrap W             clamp (default), repeat, mirror: used by the filter and\n"
@@ -37,7 +38,9 @@ static const char usage[] =
     "                           smallest; default 4, as small as maketx's files) or none\n"
     "      --contact-sheet FILE a picture of every level side by side\n"
     "  -u, --update             skip outputs newer than their input, made with the same options\n"
-    "      --json               one JSON object a line per input\n";
+    "      --json               one JSON object a line per input\n"
+    "  -v, --verbose            also the options used, each level's size and the\n"
+    "                           seconds of reading, filtering and writing\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *sheet;
@@ -132,6 +135,8 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     return 1;
   }
   t[2] = cli_now();
+  if (mo.alpha_coverage > 0 && ch.info.opaque)
+    tk_log(&c->ctx, TK_LOG_WARNING, "%s: --alpha-coverage has no effect: the image is opaque", in);
   cli_phase(c, "writing");
   if (has_pattern(out)) {
     for (int k = 0; k < ch.num_levels && !rc; k++) {
@@ -151,6 +156,12 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   }
   if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
   t[3] = cli_now();
+  if (!rc && c->verbose && !o->json) {
+    printf("%s: options: %s\n", in, o->signature);
+    for (int k = 0; k < ch.num_levels; k++)
+      printf("%s: level %d: %dx%d\n", in, k, ch.levels[k].width, ch.levels[k].height);
+    printf("%s: read %.3f s, filter %.3f s, write %.3f s\n", in, t[1] - t[0], t[2] - t[1], t[3] - t[2]);
+  }
   if (!rc && !c->quiet) {
     const tk_image *l0 = &ch.levels[0];
     const tk_mip_info *i = &ch.info;
@@ -220,7 +231,12 @@ int main(int argc, char **argv) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
     case 'o': o.output = optarg; break;
-    case O_OUT_DIR: o.out_dir = optarg; break;
+    case O_OUT_DIR: { /* "tex/" names tex/x.tx, not tex//x.tx */
+      size_t len = strlen(optarg);
+      while (len > 1 && optarg[len - 1] == '/') optarg[--len] = 0;
+      o.out_dir = optarg;
+      break;
+    }
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
     case O_SEP: o.separate = 1; break;
     case O_FILTER:

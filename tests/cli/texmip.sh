@@ -74,6 +74,17 @@ s0=$(stat -c %s "$tmp/c0.tx") s1=$(stat -c %s "$tmp/c1.tx") s12=$(stat -c %s "$t
 if command -v idiff >/dev/null; then
   expect 0 -- idiff -a "$tmp/c0.tx" "$tmp/c12.tx"
 fi
+# what is ignored is said: --alpha-coverage of an opaque image, a
+# compression of an uncompressed format
+expect 0 -- "$tool" --alpha-coverage 0.5 "$data/checker.png" -o "$tmp/cov.tx"; has "$err" "--alpha-coverage has no effect"
+expect 0 -- "$tool" --alpha-coverage 0.5 "$data/cutout.png" -o "$tmp/cov.tx"; lacks "$err" "no effect"
+expect 0 -- "$tool" --compression zip:9 "$data/checker.png" -o "$tmp/z.dds"; has "$err" "$tmp/z.dds: DDS files are written uncompressed"
+# -v: the options, each level's size, the stage times
+expect 0 -- "$tool" -v --filter kaiser "$data/cutout.png" -o "$tmp/v.tx"
+has "$out" "options: texmip filter=kaiser"; has "$out" "level 6: 1x1"; has "$out" "s, filter "
+# --out-dir with a trailing slash: no double slash in what it says
+expect 0 -- "$tool" --out-dir "$tmp/slash/" "$data/checker.png"; has "$out" "$tmp/slash/checker.tx"; lacks "$out" "//"
+expect 0 -- "$tool" --help; has "$out" "also png"
 # separate level files, a contact sheet, JSON
 expect 0 -- "$tool" --data "$data/height.png" -o "$tmp/h_%d.png" --contact-sheet "$tmp/sheet.png"
 [ -s "$tmp/h_0.png" ] && [ -s "$tmp/h_7.png" ] && [ ! -e "$tmp/h_8.png" ] && ok || fail "separate levels not 0..7"

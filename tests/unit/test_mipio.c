@@ -508,6 +508,37 @@ TEST(bad_mip_outputs) {
   tk_mip_chain_free(NULL, &c);
 }
 
+TEST(plain_exr_is_scanline) {
+  /* tk_image_write's EXR (texconv x.jpg -o x.exr) is a scanline image, as
+   * EXR writers make one; the mip writer's is tiled. OpenImageIO reads the
+   * pixels back. */
+  SKIP_UNLESS(tk_io_has_openexr() && tk_io_has_images(), "built without OpenEXR or OpenImageIO");
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 70, 37, 3, TK_FORMAT_F32)); /* 37 rows: a short last chunk */
+  img.colorspace = TK_COLOR_LINEAR;
+  for (int i = 0; i < 70 * 37 * 3; i++) ((float *)img.data)[i] = (float)(i % 29) / 7;
+  const char *p = tmp_file("plain.exr");
+  CHECK_OK(tk_image_write(NULL, p, &img, NULL));
+  unsigned char *d = NULL;
+  long n = file_bytes(p, &d);
+  CHECK(n > 8 && d[0] == 0x76 && d[4] == 2 && (d[5] & 0x02) == 0); /* version 2, not single-tile */
+  free(d);
+  tk_mip_chain r;
+  CHECK_OK(tk_mip_read(NULL, p, &r)); /* OpenImageIO */
+  CHECK_INT(r.num_levels, 1);
+  CHECK(same_pixels(&img, &r.levels[0]));
+  tk_mip_chain_free(NULL, &r);
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  n = file_bytes(p, &d);
+  CHECK(n > 8 && (d[5] & 0x02) != 0); /* tiled */
+  free(d);
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
 TEST(mip_write_opts_checked) {
   /* every option checked at the boundary, the refused one named with the
    * file, nothing written; a zero-initialised struct means the defaults */

@@ -114,8 +114,8 @@ static int channel_offset(const char *name, int channels, int has_alpha) {
   return -1;
 }
 
-/* The chain's levels as one tiled part; plain: one image (one level, no
- * texture metadata), as tk_image_write writes an EXR. */
+/* The chain's levels as one tiled part; plain: one image as a scanline
+ * part (no texture metadata), as tk_image_write writes an EXR. */
 static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                            const tk_mip_write_opts *opts, int plain) {
   const tk_image *l0 = &chain->levels[0];
@@ -140,11 +140,11 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   exr_context_t ex = NULL;
   exr_result_t r = exr_start_write(&ex, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
   int part = 0;
-  if (!r) r = exr_add_part(ex, "", EXR_STORAGE_TILED, &part);
+  if (!r) r = exr_add_part(ex, "", plain ? EXR_STORAGE_SCANLINE : EXR_STORAGE_TILED, &part);
   if (!r) r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
                                                    zip ? EXR_COMPRESSION_ZIP : EXR_COMPRESSION_NONE);
-  if (!r) r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile,
-                                      plain ? EXR_TILE_ONE_LEVEL : EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
+  if (!r && !plain)
+    r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile, EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
   static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
   static const char *data2[2] = {"R", "G"}; /* two data channels without alpha */
   for (int c = 0; c < nc && !r; c++) {
@@ -188,7 +188,10 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   if (!zips) st = TK_ERR_NO_MEMORY;
   for (int i = 0; zip && !st && i < max_threads; i++)
     if (!(zips[i].c = libdeflate_alloc_compressor(tk__zip_level(opts)))) st = TK_ERR_NO_MEMORY;
-  /* every tile of every level */
+  /* a chunk: a tile, or (plain) the rows of a scanline chunk (16 for ZIP) */
+  int32_t lines = 1;
+  if (!r && !st && plain) r = exr_get_scanlines_per_chunk(ex, part, &lines);
+  /* every chunk of every level */
   for (int32_t k = 0; k < chain->num_levels && !r && !st; k++) {
     tk_image lvl = {0};
     const tk_image *src = level0;
@@ -201,7 +204,8 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
       }
     }
     const size_t stride = tk_image_stride(src);
-    const int tx_count = (src->width + tile - 1) / tile, ty_count = (src->height + tile - 1) / tile;
+    const int cw = plain ? src->width : tile, chh = plain ? lines : tile;
+    const int tx_count = (src->width + cw - 1) / cw, ty_count = (src->height + chh - 1) / chh;
     const int total = tx_count * ty_count;
     int nthreads = 1;
 #ifdef _OPENMP
@@ -220,18 +224,19 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
       tile_job job = {ctx, NULL, 0, 0, NULL}, *j = &job;
       if (r || st) goto write; /* failed before this level */
       exr_chunk_info_t ci;
-      j->r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
+      j->r = plain ? exr_write_scanline_chunk_info(ex, part, ty * chh, &ci)
+                   : exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
       if (j->r) goto write;
       /* OpenEXRCore 3.1 gives edge tiles of MIP levels >= 1 the full tile
        * size (a 150-wide level's third tile comes back 64 wide, not 22),
        * and would encode pixels from beyond the level: clip them here */
-      ci.width = tile < src->width - tx * tile ? tile : src->width - tx * tile;
-      ci.height = tile < src->height - ty * tile ? tile : src->height - ty * tile;
+      ci.width = cw < src->width - tx * cw ? cw : src->width - tx * cw;
+      ci.height = chh < src->height - ty * chh ? chh : src->height - ty * chh;
       ci.unpacked_size = (uint64_t)ci.width * (uint64_t)ci.height * (uint64_t)nc * (uint64_t)elem;
       exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
       j->r = exr_encoding_initialize(ex, part, &ci, &enc);
       if (j->r) goto write;
-      const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * tile) * stride + (size_t)(tx * tile) * nc * elem;
+      const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * chh) * stride + (size_t)(tx * cw) * nc * elem;
       for (int c = 0; c < enc.channel_count; c++) {
         int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
         if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
@@ -266,7 +271,9 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
 #endif
       {
         if (!lr) lr = j->r;
-        if (!lr && !r && !st) lr = exr_write_tile_chunk(ex, part, tx, ty, k, k, j->data, j->size);
+        if (!lr && !r && !st)
+          lr = plain ? exr_write_scanline_chunk(ex, part, ty * chh, j->data, j->size)
+                     : exr_write_tile_chunk(ex, part, tx, ty, k, k, j->data, j->size);
       }
       tk_free(ctx, j->data);
     }
