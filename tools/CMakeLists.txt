@@ -1,5 +1,5 @@
 find_package(OpenMP COMPONENTS C)
-add_library(texkit_cli STATIC cli.c)
+add_library(texkit_cli STATIC cli.c uptodate.c)
 target_link_libraries(texkit_cli PUBLIC texkit::texkit)
 target_include_directories(texkit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 if(OpenMP_C_FOUND)

@@ -2,6 +2,7 @@
  * read. The foundation's end-to-end path: file -> tk_image / tk_mesh -> file. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "uptodate.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,13 +25,17 @@ static const char usage[] =
     "      --from CS         the inputs' colour space, overriding their tags\n"
     "      --feature-angle A dihedral angle (degrees) above which a mesh edge\n"
     "                        counts as a feature edge in the report (default 30)\n"
-    "      --json            the report as one JSON object a line\n";
+    "      --json            the report as one JSON object a line\n"
+    "  -u, --update          skip images whose output is newer than the input and made\n"
+    "                        with the same options (recorded in its Software: EXR,\n"
+    "                        TIFF, ...; a PNG or mesh output is always remade)\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *colorspace, *from;
   tk_format format;
   double feature_angle;
-  int json;
+  int json, update;
+  char stamp[40]; /* the options stamp (uptodate.h), recorded in each output */
 } opts;
 
 static int is_mesh(const char *path) {
@@ -87,6 +92,10 @@ static int convert_image(cli *c, const opts *o, const char *in, const char *out)
   tk_write_opts wo;
   tk_write_opts_init(&wo);
   wo.format = fmt;
+  char record[600];
+  snprintf(record, sizeof record, "texconv format=%s cs=%s%s", tk_format_name(fmt), tk_colorspace_name(work.colorspace),
+           o->stamp);
+  wo.options = record;
   if (!rc && tk_image_write(&c->ctx, out, &work, &wo)) rc = 1;
   if (!rc && !c->quiet) {
     static const char *layout[] = {"", "grey", "grey+alpha", "RGB", "RGBA"};
@@ -160,7 +169,7 @@ int main(int argc, char **argv) {
   cli_passive_threads(argv);
   cli_init(&c, "texconv", usage);
   opts o = {.feature_angle = 30.0};
-  enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE };
+  enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE, OPT_UPDATE };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'},
@@ -171,9 +180,10 @@ int main(int argc, char **argv) {
       {"from", required_argument, 0, OPT_FROM},
       {"feature-angle", required_argument, 0, OPT_ANGLE},
       {"json", no_argument, 0, OPT_JSON},
+      {"update", no_argument, 0, 'u'},
       {0, 0, 0, 0}};
   int opt;
-  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:u", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
     case 'o': o.output = optarg; break;
@@ -183,6 +193,7 @@ int main(int argc, char **argv) {
     case OPT_CS: o.colorspace = optarg; break;
     case OPT_FROM: o.from = optarg; break;
     case OPT_JSON: o.json = 1; break;
+    case 'u': o.update = 1; break;
     case OPT_ANGLE: {
       char *end;
       o.feature_angle = strtod(optarg, &end);
@@ -200,6 +211,11 @@ int main(int argc, char **argv) {
   if (o.output && !strcmp(o.output, argv[optind]))
     cli_usage_error(&c, "the output would overwrite the input %s", argv[optind]);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
+  /* the options that change an image's output, whose stamp -u compares */
+  char given[600];
+  snprintf(given, sizeof given, "texconv format=%s colorspace=%s from=%s", tk_format_name(o.format),
+           o.colorspace ? o.colorspace : "-", o.from ? o.from : "-");
+  uptodate_stamp(given, o.stamp, sizeof o.stamp);
   int failed = 0;
   for (int i = 0; i < n; i++) {
     const char *in = argv[optind + i];
@@ -224,7 +240,13 @@ int main(int argc, char **argv) {
     }
     if (!out) return CLI_EXIT_FAIL;
     cli_task(&c, in, i + 1, n);
-    int rc = mesh ? convert_mesh(&c, &o, in, out) : convert_image(&c, &o, in, out);
+    int rc;
+    if (o.update && !mesh && uptodate_check(&c.ctx, &in, 1, out, given)) {
+      if (!c.quiet) printf("%s: up to date (%s)\n", in, out);
+      rc = 0;
+    } else {
+      rc = mesh ? convert_mesh(&c, &o, in, out) : convert_image(&c, &o, in, out);
+    }
     cli_done(&c);
     failed += rc;
     free(out);

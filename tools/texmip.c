@@ -2,6 +2,7 @@
  * DDS files, or as one file per level. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "uptodate.h"
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -96,19 +97,28 @@ static int contact_sheet(cli *c, const tk_mip_chain *ch, const char *path) {
   return rc;
 }
 
-static int up_to_date(cli *c, const opts *o, const char *in, const char *out) {
-  struct stat si, so;
-  if (stat(in, &si) || stat(out, &so) || so.st_mtime < si.st_mtime) return 0;
-  char sig[600], want[600];
-  tk_ctx quiet = c->ctx;
-  quiet.log = tk_log_discard;
-  if (tk_image_read_attribute(&quiet, out, "Software", sig, sizeof sig)) return 0;
-  snprintf(want, sizeof want, "maketx-compatible texkit %s : %s", tk_version(), o->signature);
-  return !strcmp(sig, want);
+/* What was done, as recorded in the output's Software (as maketx records its
+ * command line): the options with the values they took for this input, and
+ * the options stamp that -u compares (uptodate.h). */
+static void describe(const opts *o, const tk_mip_chain *ch, const char *out, char *buf, size_t size) {
+  const tk_image *l0 = &ch->levels[0];
+  const char *ext = strrchr(out, '.');
+  const int dds = ext && !strcmp(ext, ".dds"), none = o->compression && !strcmp(o->compression, "none");
+  char comp[16], stamp[40];
+  if (dds || none || has_pattern(out)) snprintf(comp, sizeof comp, "%s", has_pattern(out) ? "default" : "none");
+  else snprintf(comp, sizeof comp, "zip:%d", o->zip_level ? o->zip_level : 4);
+  uptodate_stamp(o->signature, stamp, sizeof stamp);
+  snprintf(buf, size,
+           "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
+           "compression=%s%s",
+           tk_mip_filter_name(o->mip.filter), tk_wrap_name(o->mip.wrap_s), tk_wrap_name(o->mip.wrap_t),
+           tk_colorspace_name(l0->colorspace), o->mip.data, o->mip.normal_map, (double)o->mip.alpha_coverage,
+           ch->num_levels, o->mip.min_size ? o->mip.min_size : 1, o->mip.from_level0,
+           tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp, stamp);
 }
 
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
-  if (o->update && !has_pattern(out) && up_to_date(c, o, in, out)) {
+  if (o->update && !has_pattern(out) && uptodate_check(&c->ctx, &in, 1, out, o->signature)) {
     if (o->json) printf("{\"input\":\"%s\",\"output\":\"%s\",\"skipped\":\"up to date\"}\n", in, out);
     else if (!c->quiet) printf("%s: up to date (%s)\n", in, out);
     return 0;
@@ -135,6 +145,8 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     return 1;
   }
   t[2] = cli_now();
+  char record[700];
+  describe(o, &ch, out, record, sizeof record);
   if (mo.alpha_coverage > 0 && ch.info.opaque)
     tk_log(&c->ctx, TK_LOG_WARNING, "%s: --alpha-coverage has no effect: the image is opaque", in);
   cli_phase(c, "writing");
@@ -149,7 +161,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     tk_mip_write_opts_init(&wo);
     wo.wrap_s = mo.wrap_s;
     wo.wrap_t = mo.wrap_t;
-    wo.options = o->signature;
+    wo.options = record;
     wo.compression = o->compression;
     wo.zip_level = o->zip_level;
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
@@ -157,7 +169,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
   t[3] = cli_now();
   if (!rc && c->verbose && !o->json) {
-    printf("%s: options: %s\n", in, o->signature);
+    printf("%s: options: %s\n", in, record);
     for (int k = 0; k < ch.num_levels; k++)
       printf("%s: level %d: %dx%d\n", in, k, ch.levels[k].width, ch.levels[k].height);
     printf("%s: read %.3f s, filter %.3f s, write %.3f s\n", in, t[1] - t[0], t[2] - t[1], t[3] - t[2]);
@@ -287,6 +299,8 @@ int main(int argc, char **argv) {
   if (o.sheet && n > 1) cli_usage_error(&c, "--contact-sheet takes one input");
   if (o.separate && !o.out_dir) cli_usage_error(&c, "--separate goes with --out-dir; with -o, put %%d in the name");
   const char *type = o.type ? o.type : "tx";
+  /* the options as given, whose stamp -u compares (the output records the
+   * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
            "compression=%s:%d",

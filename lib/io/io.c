@@ -15,7 +15,9 @@
 /* ---- images ------------------------------------------------------------ */
 
 void tk_write_opts_init(tk_write_opts *opts) {
-  if (opts) memset(opts, 0, sizeof *opts);
+  if (!opts) return;
+  memset(opts, 0, sizeof *opts);
+  opts->size = sizeof *opts;
 }
 
 int tk__is_exr(const void *head, size_t n) {

@@ -55,5 +55,16 @@ expect 1 -- "$tool" --out-dir "$tmp/batch" "$data/obj/SpiderTex.jpg" "$tmp/missi
 [ -s "$tmp/batch/SpiderTex.png" ] && [ -s "$tmp/batch/knot.obj" ] && ok || fail "batch did not convert the good inputs"
 has "$err" "1 of 3 inputs failed"
 ls -a "$tmp" "$tmp/batch" | grep -q '\.tmp-' && fail "temporary files left behind" || ok
+# -u (tools/uptodate.c, as texmip's): a second run skips an EXR or TIFF made
+# with the same options; other options, or a PNG (no options recorded), are
+# made again
+in="$data/obj/SpiderTex.jpg"
+for ext in exr tif; do
+  expect 0 -- "$tool" -u "$in" -o "$tmp/u.$ext"; lacks "$out" "up to date"
+  expect 0 -- "$tool" -u "$in" -o "$tmp/u.$ext"; has "$out" "up to date"
+  expect 0 -- "$tool" -u --format f32 "$in" -o "$tmp/u.$ext"; lacks "$out" "up to date"
+done
+expect 0 -- "$tool" -u "$in" -o "$tmp/u.png"
+expect 0 -- "$tool" -u "$in" -o "$tmp/u.png"; lacks "$out" "up to date"
 
 finish "texconv cli"

@@ -97,6 +97,22 @@ python3 -c 'import json,sys; s=json.loads(sys.argv[1])["seconds"]; assert sorted
 expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"
 expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "up to date"
 expect 0 -- "$tool" -u --filter kaiser "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "7 levels"
+# the output records what was done (the real colour space, format and
+# compression) and the options stamp -u compares (tools/uptodate.h)
+if command -v iinfo >/dev/null; then
+  sw=$(iinfo -v "$tmp/u.tx" | grep Software)
+  has "$sw" "filter=kaiser"; has "$sw" "cs=sRGB"; has "$sw" "format=u8"; has "$sw" "compression=zip:4"; has "$sw" "[options "
+  lacks "$sw" "format=?"
+fi
+# a newer input is made again; so is a format that records no options (DDS);
+# EXR outputs are skipped as TIFF ones are
+cp "$data/cutout.png" "$tmp/touched.png"
+expect 0 -- "$tool" -u "$tmp/touched.png" -o "$tmp/t.exr"
+expect 0 -- "$tool" -u "$tmp/touched.png" -o "$tmp/t.exr"; has "$out" "up to date"
+touch -d "+2 seconds" "$tmp/touched.png"
+expect 0 -- "$tool" -u "$tmp/touched.png" -o "$tmp/t.exr"; lacks "$out" "up to date"
+expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.dds"
+expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.dds"; lacks "$out" "up to date"
 # a batch into a folder
 expect 0 -- "$tool" -q --out-dir "$tmp/batch" -t dds "$data/checker.png" "$data/cutout.png"
 [ -s "$tmp/batch/checker.dds" ] && [ -s "$tmp/batch/cutout.dds" ] && ok || fail "batch outputs missing"

@@ -45,11 +45,16 @@ TK_API tk_status tk_image_read_info(const tk_ctx *ctx, const char *path,
                                     tk_image *info);
 
 typedef struct tk_write_opts {
+  uint32_t size;     /* sizeof(tk_write_opts), set by _init; 0: the first layout */
   tk_format format;  /* storage in the file; NONE: the image's own, or the
                         nearest the file format holds */
   int quality;       /* JPEG quality 1..100; 0: 95 */
   const char *compression; /* OpenImageIO compression name; NULL: default
                               (zip for EXR and TIFF) */
+  const char *options;     /* recorded in "Software" (after "... texkit VERSION
+                              : ") where the format keeps it (EXR, TIFF and the
+                              other formats OpenImageIO writes with metadata;
+                              not PNG yet), for up-to-date checks; NULL: none */
 } tk_write_opts;
 
 TK_API void tk_write_opts_init(tk_write_opts *opts);

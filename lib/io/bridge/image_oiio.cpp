@@ -309,6 +309,14 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
   tk_status s = prepare(ctx, path, ext, image, opts->format, out->supports("alpha"), &p);
   if (s) return s;
   ImageSpec spec = make_spec(p.img, p.file_format, ext, opts->compression, opts->quality);
+  if (opts->options) { // the same Software as the mip writers record (attr.c)
+    tk_mip_write_opts mo;
+    tk_mip_write_opts_init(&mo);
+    mo.options = opts->options;
+    tk__tex_meta meta;
+    tk__tex_meta_make(p.img, &mo, 0, &meta);
+    spec.attribute("Software", meta.software);
+  }
   char *tmp = nullptr;
   if ((s = tk__tmp_create(ctx, path, &tmp))) {
     tk_image_free(ctx, &p.conv);

@@ -313,5 +313,6 @@ tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_imag
   tk_mip_write_opts_init(&o);
   o.format = wopts ? wopts->format : TK_FORMAT_NONE;
   o.compression = wopts ? wopts->compression : NULL;
+  o.options = wopts ? wopts->options : NULL;
   return write_exr(ctx, path, &one, &o, 1);
 }
