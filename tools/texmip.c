@@ -41,7 +41,16 @@ static const char usage[] =
     "  -u, --update             skip outputs newer than their input, made with the same options\n"
     "      --json               one JSON object a line per input\n"
     "  -v, --verbose            also the options used, each level's size and the\n"
-    "                           seconds of reading, filtering and writing\n";
+    "                           seconds of reading, filtering and writing\n"
+    "maketx's names (README has the table):\n"
+    "  -d uint8|uint16|half|float  as --format; --nomipmap: --levels 1; --runstats, --stats: -v;\n"
+    "                           --oiio: the defaults; --wrap periodic|clamp|mirror\n"
+    "      --tile W H           tile size (W = H, a multiple of 16; default 64)\n"
+    "      --nchannels N        write N channels (drop the last ones, or add opaque alpha)\n"
+    "      --checknan           a NaN or Inf in the input is a failure\n"
+    "      --constant-color-detect  a constant image becomes one tile (at most 64x64)\n"
+    "      --monochrome-detect  R = G = B everywhere: written as one channel (+ alpha)\n"
+    "      --opaque-detect      alpha 1 everywhere: written without alpha\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *sheet;
@@ -50,6 +59,10 @@ typedef struct opts {
   tk_format format;
   const char *compression; /* none or zip */
   int zip_level;
+  int tile;                 /* --tile W H (W == H); 0: the writer's 64 */
+  int nchannels;            /* --nchannels N; 0: the input's */
+  int checknan;             /* --checknan: NaN or Inf in the input is a failure */
+  int detect_constant, detect_mono, detect_opaque; /* maketx's --*-detect: act on them */
   char signature[512]; /* the options that change the output, for -u */
 } opts;
 
@@ -117,6 +130,46 @@ static void describe(const opts *o, const tk_mip_chain *ch, const char *out, cha
            tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp, stamp);
 }
 
+/* A copy of img with channels `map` (n of them, element bytes copied; the
+ * last one alpha when alpha is not NONE), w x h texels from the top-left
+ * (w, h no larger than img's; a constant image loses nothing). */
+static int pick(cli *c, const tk_image *img, const int *map, int n, tk_alpha alpha, int w, int h, tk_image *out) {
+  if (tk_image_alloc(&c->ctx, out, w, h, n, img->format)) return 1;
+  out->colorspace = img->colorspace;
+  out->alpha = alpha;
+  const size_t e = tk_format_size(img->format);
+  for (int y = 0; y < h; y++) {
+    const uint8_t *s = tk_image_row(img, y);
+    uint8_t *d = tk_image_row(out, y);
+    for (int x = 0; x < w; x++)
+      for (int k = 0; k < n; k++) memcpy(d + ((size_t)x * n + k) * e, s + ((size_t)x * img->channels + map[k]) * e, e);
+  }
+  return 0;
+}
+
+/* maketx's --nchannels, --checknan and --*-detect, acted on: *img (owned)
+ * is replaced by the reshaped image and *ch made again from it when they
+ * call for it. Returns 1 on failure (said). */
+static int reshape(cli *c, const opts *o, const char *in, tk_image *img, const tk_mip_opts *mo, tk_mip_chain *ch) {
+  if (o->checknan && ch->info.nonfinite > 0) {
+    cli_error(c, in, "%lld NaN or infinite values (--checknan)", (long long)ch->info.nonfinite);
+    return 1;
+  }
+  const int alpha = img->alpha != TK_ALPHA_NONE, ncol = img->channels - alpha;
+  int map[4] = {0, 1, 2, 3}, n = img->channels, w = img->width, h = img->height, a = alpha;
+  if (o->detect_opaque && alpha && ch->info.opaque) n--, a = 0;                  /* alpha dropped */
+  if (o->detect_mono && ncol == 3 && ch->info.monochrome) map[1] = map[3], n -= 2; /* R (+ alpha) */
+  if (o->detect_constant && ch->info.constant) w = w < 64 ? w : 64, h = h < 64 ? h : 64;
+  if (n == img->channels && w == img->width && h == img->height) return 0;
+  if (n == 2 && a) map[1] = img->channels - 1;
+  tk_image next;
+  if (pick(c, img, map, n, a ? img->alpha : TK_ALPHA_NONE, w, h, &next)) return 1;
+  tk_mip_chain_free(&c->ctx, ch);
+  tk_image_free(&c->ctx, img);
+  *img = next;
+  return tk_mip_build(&c->ctx, img, mo, ch) != TK_OK;
+}
+
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   if (o->update && !has_pattern(out) && uptodate_check(&c->ctx, &in, 1, out, o->signature)) {
     if (o->json) printf("{\"input\":\"%s\",\"output\":\"%s\",\"skipped\":\"up to date\"}\n", in, out);
@@ -139,7 +192,21 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   tk_mip_chain ch;
   cli_phase(c, "filtering");
   mo.borrow_level0 = 1; /* level 0 is img itself, freed after writing */
-  int rc = tk_mip_build(&c->ctx, &img, &mo, &ch) != TK_OK;
+  int rc = 0;
+  if (o->nchannels && o->nchannels != img.channels) { /* maketx's --nchannels */
+    tk_image n;
+    const tk_alpha a = o->nchannels == 2 || o->nchannels == 4 ? (img.alpha ? img.alpha : TK_ALPHA_STRAIGHT)
+                                                              : TK_ALPHA_NONE;
+    rc = tk_image_convert_new(&c->ctx, &img, img.format, o->nchannels, img.colorspace, a, &n) != TK_OK;
+    tk_image_free(&c->ctx, &img);
+    if (rc) return 1;
+    img = n;
+  }
+  rc = tk_mip_build(&c->ctx, &img, &mo, &ch) != TK_OK;
+  if (!rc && reshape(c, o, in, &img, &mo, &ch)) {
+    tk_mip_chain_free(&c->ctx, &ch);
+    rc = 1;
+  }
   if (rc) {
     tk_image_free(&c->ctx, &img);
     return 1;
@@ -164,6 +231,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     wo.options = record;
     wo.compression = o->compression;
     wo.zip_level = o->zip_level;
+    wo.tile_size = o->tile;
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
@@ -213,6 +281,7 @@ static int run_input(cli *c, const opts *o, const char *in, const char *type) {
 
 static tk_wrap parse_wrap(cli *c, const char *opt, const char *v) {
   tk_wrap w;
+  if (!strcmp(v, "periodic")) return TK_WRAP_REPEAT; /* maketx's and OpenImageIO's word */
   if (tk_wrap_parse(v, &w)) cli_usage_error(c, "%s wants clamp, repeat or mirror, not '%s'", opt, v);
   return w;
 }
@@ -225,7 +294,8 @@ int main(int argc, char **argv) {
   memset(&o, 0, sizeof o);
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
-         O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP };
+         O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -237,9 +307,14 @@ int main(int argc, char **argv) {
       {"levels", required_argument, 0, O_LEVELS}, {"min-size", required_argument, 0, O_MIN},
       {"from-level0", no_argument, 0, O_L0}, {"format", required_argument, 0, O_FORMAT},
       {"contact-sheet", required_argument, 0, O_SHEET}, {"update", no_argument, 0, 'u'},
-      {"json", no_argument, 0, O_JSON}, {"compression", required_argument, 0, O_COMP}, {0, 0, 0, 0}};
+      {"json", no_argument, 0, O_JSON}, {"compression", required_argument, 0, O_COMP},
+      {"nomipmap", no_argument, 0, O_NOMIP}, {"runstats", no_argument, 0, O_STATS},
+      {"stats", no_argument, 0, O_STATS}, {"oiio", no_argument, 0, O_OIIO}, {"tile", required_argument, 0, O_TILE},
+      {"nchannels", required_argument, 0, O_NCH}, {"checknan", no_argument, 0, O_CHECKNAN},
+      {"constant-color-detect", no_argument, 0, O_CONST}, {"monochrome-detect", no_argument, 0, O_MONO},
+      {"opaque-detect", no_argument, 0, O_OPAQUE}, {0, 0, 0, 0}};
   int opt;
-  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:u", longopts, NULL)) != -1) {
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
     case 'o': o.output = optarg; break;
@@ -276,6 +351,30 @@ int main(int argc, char **argv) {
     case O_MIN: o.mip.min_size = (int)cli_int(&c, "--min-size", optarg, 1, 65536); break;
     case O_L0: o.mip.from_level0 = 1; break;
     case O_FORMAT: o.format = cli_format(&c, "--format", optarg); break;
+    case 'd': { /* maketx -d */
+      static const char *names[] = {"uint8", "uint16", "half", "float"};
+      int i = 0;
+      while (i < 4 && strcmp(optarg, names[i])) i++;
+      if (i == 4) cli_usage_error(&c, "-d wants uint8, uint16, half or float, not '%s'", optarg);
+      o.format = (tk_format)(TK_FORMAT_U8 + i);
+      break;
+    }
+    case O_NOMIP: o.mip.max_levels = 1; break;
+    case O_STATS: c.verbose = 1; break;
+    case O_OIIO: break; /* maketx's OpenImageIO preset is texmip's defaults */
+    case O_TILE: {
+      const long w = cli_int(&c, "--tile", optarg, 16, 4096);
+      if (optind >= argc) cli_usage_error(&c, "--tile wants a width and a height");
+      const long h = cli_int(&c, "--tile", argv[optind++], 16, 4096);
+      if (w != h || w % 16) cli_usage_error(&c, "--tile: tiles are square, a multiple of 16 (not %ldx%ld)", w, h);
+      o.tile = (int)w;
+      break;
+    }
+    case O_NCH: o.nchannels = (int)cli_int(&c, "--nchannels", optarg, 1, 4); break;
+    case O_CHECKNAN: o.checknan = 1; break;
+    case O_CONST: o.detect_constant = 1; break;
+    case O_MONO: o.detect_mono = 1; break;
+    case O_OPAQUE: o.detect_opaque = 1; break;
     case O_SHEET: o.sheet = optarg; break;
     case 'u': o.update = 1; break;
     case O_JSON: o.json = 1; break;
@@ -303,11 +402,12 @@ int main(int argc, char **argv) {
    * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s:%d",
+           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
-           o.compression ? o.compression : "zip", o.zip_level);
+           o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
+           o.detect_mono, o.detect_opaque);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
   /* several inputs: as many at a time as there are threads (reading and

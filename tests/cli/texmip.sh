@@ -46,6 +46,29 @@ if command -v iinfo >/dev/null; then
   has "$(iinfo -v "$tmp/half.tx")" "half tiff"
   has "$(iinfo -v "$tmp/cutout.dds")" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
 fi
+# maketx's options under maketx's names: detections acted on (a constant
+# 512x512 RGBA becomes 64x64 RGB, as maketx writes it; grey RGB one channel),
+# -d, --nomipmap, --tile W H, --nchannels, --wrap periodic, --checknan
+if command -v oiiotool >/dev/null && command -v iinfo >/dev/null; then
+  oiiotool --pattern constant:color=0.2,0.4,0.6,1 512x512 4 -d uint8 -o "$tmp/const.png"
+  expect 0 -- "$tool" --constant-color-detect --opaque-detect "$tmp/const.png" -o "$tmp/const.tx"
+  has "$(iinfo "$tmp/const.tx")" "64 x   64, 3 channel, uint8"
+  expect 0 -- "$tool" "$tmp/const.png" -o "$tmp/const4.tx"; has "$(iinfo "$tmp/const4.tx")" "512 x  512, 4 channel"
+  oiiotool --pattern fill:top=0.1,0.1,0.1:bottom=0.9,0.9,0.9 64x32 3 -d uint8 -o "$tmp/grey3.png"
+  expect 0 -- "$tool" --monochrome-detect "$tmp/grey3.png" -o "$tmp/mono.tx"; has "$(iinfo "$tmp/mono.tx")" "1 channel"
+  expect 0 -- "$tool" -d half --nomipmap --tile 32 32 --wrap periodic "$data/checker.png" -o "$tmp/mk.tx"
+  info=$(iinfo -v "$tmp/mk.tx"); has "$info" "half tiff"; has "$info" "tile size: 32 x 32"; lacks "$info" "MIP-map"
+  has "$info" 'wrapmodes: "periodic,periodic"'
+  expect 0 -- "$tool" --nchannels 4 "$data/checker.png" -o "$tmp/n4.tx"; has "$(iinfo "$tmp/n4.tx")" "4 channel"
+  expect 0 -- "$tool" --runstats "$data/checker.png" -o "$tmp/rs.tx"; has "$out" "s, filter "
+fi
+expect 2 -- "$tool" --tile 32 16 "$data/checker.png" -o "$tmp/t.tx"; has "$err" "square"
+expect 2 -- "$tool" -d int8 "$data/checker.png" -o "$tmp/t.tx"; has "$err" "-d wants"
+python3 -c "
+import struct
+open('$tmp/nan.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f', float('nan') if i==5 else 0.5,0.5,0.5) for i in range(64)))"
+expect 1 -- "$tool" --checknan "$tmp/nan.pfm" -o "$tmp/nan.tx"; has "$err" "$tmp/nan.pfm: 1 NaN or infinite values (--checknan)"
+[ -e "$tmp/nan.tx" ] && fail "--checknan wrote an output" || ok
 # DDS as every reader reads it: ImageMagick 6 and nvdecompress decode level
 # 0 to the input's bytes (RGB, RGBA), and grey the same in both
 im=$(command -v convert-im6.q16 || command -v convert)
