@@ -50,7 +50,10 @@ static const char usage[] =
     "      --checknan           a NaN or Inf in the input is a failure\n"
     "      --constant-color-detect  a constant image becomes one tile (at most 64x64)\n"
     "      --monochrome-detect  R = G = B everywhere: written as one channel (+ alpha)\n"
-    "      --opaque-detect      alpha 1 everywhere: written without alpha\n";
+    "      --opaque-detect      alpha 1 everywhere: written without alpha\n"
+    "      --envlatl            a lat-long environment (textureformat \"LatLong Environment\",\n"
+    "                           wrap periodic in s, clamp in t)\n"
+    "      --no-compute-average no oiio:AverageColor in the file\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *sheet;
@@ -63,6 +66,7 @@ typedef struct opts {
   int nchannels;            /* --nchannels N; 0: the input's */
   int checknan;             /* --checknan: NaN or Inf in the input is a failure */
   int detect_constant, detect_mono, detect_opaque; /* maketx's --*-detect: act on them */
+  int envlatl, no_average;  /* --envlatl: a lat-long environment; --no-compute-average */
   char signature[512]; /* the options that change the output, for -u */
 } opts;
 
@@ -232,6 +236,8 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     wo.compression = o->compression;
     wo.zip_level = o->zip_level;
     wo.tile_size = o->tile;
+    wo.texture_format = o->envlatl ? TK_TEXTURE_LATLONG : TK_TEXTURE_PLAIN;
+    wo.no_average = o->no_average;
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   if (!rc && o->sheet) rc = contact_sheet(c, &ch, o->sheet);
@@ -295,7 +301,7 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -312,7 +318,8 @@ int main(int argc, char **argv) {
       {"stats", no_argument, 0, O_STATS}, {"oiio", no_argument, 0, O_OIIO}, {"tile", required_argument, 0, O_TILE},
       {"nchannels", required_argument, 0, O_NCH}, {"checknan", no_argument, 0, O_CHECKNAN},
       {"constant-color-detect", no_argument, 0, O_CONST}, {"monochrome-detect", no_argument, 0, O_MONO},
-      {"opaque-detect", no_argument, 0, O_OPAQUE}, {0, 0, 0, 0}};
+      {"opaque-detect", no_argument, 0, O_OPAQUE}, {"envlatl", no_argument, 0, O_ENVLATL},
+      {"no-compute-average", no_argument, 0, O_NOAVG}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -375,6 +382,8 @@ int main(int argc, char **argv) {
     case O_CONST: o.detect_constant = 1; break;
     case O_MONO: o.detect_mono = 1; break;
     case O_OPAQUE: o.detect_opaque = 1; break;
+    case O_ENVLATL: o.envlatl = 1, o.mip.wrap_s = TK_WRAP_REPEAT, o.mip.wrap_t = TK_WRAP_CLAMP; break;
+    case O_NOAVG: o.no_average = 1; break;
     case O_SHEET: o.sheet = optarg; break;
     case 'u': o.update = 1; break;
     case O_JSON: o.json = 1; break;
@@ -402,12 +411,12 @@ int main(int argc, char **argv) {
    * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d",
+           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
-           o.detect_mono, o.detect_opaque);
+           o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   int failed = 0;
   /* several inputs: as many at a time as there are threads (reading and

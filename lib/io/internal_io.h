@@ -68,8 +68,10 @@ TK_INTERNAL tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, c
  * every writer (TIFF, EXR, OpenImageIO) under the names OpenImageIO and
  * maketx use. */
 typedef struct tk__tex_meta {
+  const char *textureformat; /* "textureformat": "Plain Texture", "LatLong Environment" */
   char wrapmodes[32];     /* "wrapmodes": "periodic,clamp" */
-  char average[160];      /* "oiio:AverageColor": level 0's mean as stored, a value a channel */
+  char average[160];      /* "oiio:AverageColor": level 0's mean as stored, a value a channel;
+                             "" with opts.no_average */
   char sha1[41];          /* "oiio:SHA-1" of level 0 as stored; "" when not asked */
   char description[400];  /* TIFF's ImageDescription: "oiio:SHA-1=... oiio:AverageColor=... oiio:ColorSpace=..." */
   char software[640];     /* "Software": "maketx-compatible texkit VERSION : opts.options" */

@@ -104,6 +104,9 @@ static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const
   if ((unsigned)o->format > TK_FORMAT_F32)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.format %d is not a storage format (u8, u16, f16, f32)",
                     path, (int)o->format);
+  if ((unsigned)o->texture_format > TK_TEXTURE_LATLONG)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.texture_format %d is not a texture format (plain, latlong)",
+                    path, (int)o->texture_format);
   if (o->zip_level < 0 || o->zip_level > 12)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.zip_level %d is not 1 to 12 (0: the default, 4)", path,
                     o->zip_level);

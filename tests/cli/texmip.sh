@@ -61,6 +61,12 @@ if command -v oiiotool >/dev/null && command -v iinfo >/dev/null; then
   has "$info" 'wrapmodes: "periodic,periodic"'
   expect 0 -- "$tool" --nchannels 4 "$data/checker.png" -o "$tmp/n4.tx"; has "$(iinfo "$tmp/n4.tx")" "4 channel"
   expect 0 -- "$tool" --runstats "$data/checker.png" -o "$tmp/rs.tx"; has "$out" "s, filter "
+  for e in tx exr; do
+    expect 0 -- "$tool" --envlatl --no-compute-average "$data/checker.png" -o "$tmp/env.$e"
+    info=$(iinfo -v "$tmp/env.$e"); has "$info" 'textureformat: "LatLong Environment"'
+    has "$info" 'wrapmodes: "periodic,clamp"'; lacks "$info" "AverageColor"
+  done
+  has "$(iinfo -v "$tmp/rs.tx")" "oiio:AverageColor"
 fi
 expect 2 -- "$tool" --tile 32 16 "$data/checker.png" -o "$tmp/t.tx"; has "$err" "square"
 expect 2 -- "$tool" -d int8 "$data/checker.png" -o "$tmp/t.tx"; has "$err" "-d wants"

@@ -556,8 +556,9 @@ TEST(mip_write_opts_checked) {
       int field, value;
       const char *says;
     } bad[] = {{0, 7, "opts.wrap_s 7 is not a wrap mode"}, {1, -1, "opts.wrap_t -1 is not a wrap mode"},
-               {2, 9, "opts.format 9 is not"}, {3, 13, "opts.zip_level 13"}, {4, -64, "opts.tile_size -64"}};
-    for (int i = 0; i < 5; i++) {
+               {2, 9, "opts.format 9 is not"}, {3, 13, "opts.zip_level 13"}, {4, -64, "opts.tile_size -64"},
+               {5, 2, "opts.texture_format 2 is not"}};
+    for (int i = 0; i < 6; i++) {
       tk_mip_write_opts wo;
       tk_mip_write_opts_init(&wo);
       if (bad[i].field == 0) wo.wrap_s = (tk_wrap)bad[i].value;
@@ -565,6 +566,7 @@ TEST(mip_write_opts_checked) {
       if (bad[i].field == 2) wo.format = (tk_format)bad[i].value;
       if (bad[i].field == 3) wo.zip_level = bad[i].value;
       if (bad[i].field == 4) wo.tile_size = bad[i].value;
+      if (bad[i].field == 5) wo.texture_format = (tk_texture_format)bad[i].value;
       log.text[0] = 0;
       CHECK_STATUS(tk_mip_write(&ctx, path, &c, &wo), TK_ERR_INVALID_ARG);
       if (!strstr(log.text, bad[i].says) || strncmp(log.text, path, strlen(path)))

@@ -75,6 +75,12 @@ TK_API tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, co
 
 /* ---- mip-mapped files --------------------------------------------------- */
 
+/* What a mip file says it is ("textureformat", as OpenImageIO names it). */
+typedef enum tk_texture_format {
+  TK_TEXTURE_PLAIN = 0,  /* "Plain Texture" */
+  TK_TEXTURE_LATLONG = 1 /* "LatLong Environment": a lat-long panorama (+Y up, as OpenEXR's envmap) */
+} tk_texture_format;
+
 /* The options rule (base.h): tk_mip_write_opts_init sets size, and a
  * zero-initialised struct means the defaults; tk_mip_write checks every
  * field and names the one it refuses. */
@@ -91,6 +97,9 @@ typedef struct tk_mip_write_opts {
   const char *options;     /* recorded in "Software" as "maketx-compatible texkit VERSION : options"
                               (as maketx records its command line), for
                               up-to-date checks */
+  /* added after the first layout (zero for callers that predate them) */
+  tk_texture_format texture_format; /* recorded as "textureformat"; default PLAIN */
+  int no_average;          /* 1: no "oiio:AverageColor" (maketx --no-compute-average) */
 } tk_mip_write_opts;
 
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);

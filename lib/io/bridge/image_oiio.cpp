@@ -355,9 +355,9 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
   for (int k = 0; ok && k < chain->num_levels; k++) {
     ImageSpec spec = make_spec(preps[k].img, preps[k].file_format, ext, opts->compression, 0);
     spec.tile_width = spec.tile_height = tile;
-    spec.attribute("textureformat", "Plain Texture");
+    spec.attribute("textureformat", meta.textureformat);
     spec.attribute("wrapmodes", meta.wrapmodes);
-    spec.attribute("oiio:AverageColor", meta.average);
+    if (*meta.average) spec.attribute("oiio:AverageColor", meta.average);
     spec.attribute("oiio:SHA-1", meta.sha1);
     spec.attribute("ImageDescription", meta.description);
     // the options go where maketx keeps its command line, which TIFF and EXR both hold

@@ -87,24 +87,25 @@ static void stored_mean(const tk_image *img, double mean[4]) {
 
 void tk__tex_meta_make(const tk_image *level0, const tk_mip_write_opts *opts, int pixels, tk__tex_meta *m) {
   memset(m, 0, sizeof *m);
+  m->textureformat = opts->texture_format == TK_TEXTURE_LATLONG ? "LatLong Environment" : "Plain Texture";
   snprintf(m->wrapmodes, sizeof m->wrapmodes, "%s,%s", tk__wrap_oiio_name(opts->wrap_s),
            tk__wrap_oiio_name(opts->wrap_t));
-  if (pixels) {
+  if (pixels && !opts->no_average) {
     double mean[4];
     stored_mean(level0, mean);
     for (int c = 0; c < level0->channels; c++) {
       const size_t n = strlen(m->average);
       snprintf(m->average + n, sizeof m->average - n, "%s%.6g", c ? "," : "", mean[c]);
     }
-    tk__pixels_sha1(NULL, level0, m->sha1);
   }
+  if (pixels) tk__pixels_sha1(NULL, level0, m->sha1);
   m->colorspace = tk__colorspace_oiio_name(level0->colorspace);
   /* maketx's keys in the TIFF description, which OpenImageIO's TIFF reader
    * takes back as attributes; the colour space too, since TIFF has no tag
    * for linear or ACEScg */
-  snprintf(m->description, sizeof m->description, "%s%s%soiio:AverageColor=%s%s%s", *m->sha1 ? "oiio:SHA-1=" : "",
-           m->sha1, *m->sha1 ? " " : "", m->average, m->colorspace ? " oiio:ColorSpace=" : "",
-           m->colorspace ? m->colorspace : "");
+  snprintf(m->description, sizeof m->description, "%s%s%s%s%s%s%s", *m->sha1 ? "oiio:SHA-1=" : "", m->sha1,
+           *m->sha1 && *m->average ? " " : "", *m->average ? "oiio:AverageColor=" : "", m->average,
+           m->colorspace ? " oiio:ColorSpace=" : "", m->colorspace ? m->colorspace : "");
   /* OpenImageIO's texture system trusts the oiio:* hints (average colour,
    * SHA-1) only of files whose Software starts with "maketx" or
    * "OpenImageIO": ours follow maketx's conventions and say so first */

@@ -163,9 +163,9 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     if (!st) tk__tex_meta_make(level0, opts, !plain, &meta);
   }
   if (!r && !st && !plain) {
-    r = exr_attr_set_string(ex, part, "textureformat", "Plain Texture");
+    r = exr_attr_set_string(ex, part, "textureformat", meta.textureformat);
     if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", meta.wrapmodes);
-    if (!r) r = exr_attr_set_string(ex, part, "oiio:AverageColor", meta.average);
+    if (!r && *meta.average) r = exr_attr_set_string(ex, part, "oiio:AverageColor", meta.average);
     if (!r) r = exr_attr_set_string(ex, part, "oiio:SHA-1", meta.sha1);
     if (!r) r = exr_attr_set_string(ex, part, "comments", meta.description);
   }

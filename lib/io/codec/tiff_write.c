@@ -345,7 +345,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       e[n++] = (entry){325, (uint16_t)(o.big ? T_LONG8 : T_LONG), ntiles, o.big ? (void *)counts : (void *)cnt32};
       if (extra_n) e[n++] = (entry){338, T_SHORT, extra_n, extra};
       e[n++] = (entry){339, T_SHORT, (uint64_t)nc, sfmt};
-      e[n++] = (entry){33302, T_ASCII, strlen("Plain Texture") + 1, "Plain Texture"};
+      e[n++] = (entry){33302, T_ASCII, strlen(meta.textureformat) + 1, meta.textureformat};
       e[n++] = (entry){33303, T_ASCII, strlen(meta.wrapmodes) + 1, meta.wrapmodes};
       if (srgb) e[n++] = o.big ? (entry){34665, T_LONG8, 1, &exif_at} : (entry){34665, T_LONG, 1, &exif32};
       uint64_t next_at, ifd = write_ifd(&o, e, n, &next_at);
