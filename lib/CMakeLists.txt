@@ -74,7 +74,7 @@ endif()
 # texkit::io - the edges: files, colour spaces, meshes. C++ only in the bridges.
 set(io_sources io/io.c io/file.c
   io/mesh/text.c io/mesh/obj.c io/mesh/mtl.c
-  io/codec/dds.c io/codec/tiff_write.c io/codec/png.c io/codec/sha1.c io/codec/attr.c
+  io/codec/dds.c io/codec/tiff_write.c io/codec/png.c io/codec/sha1.c io/codec/attr.c io/codec/meta.c
   io/bridge/oiio_load.c)
 # The OpenImageIO bridge: a module loaded when a file first needs it (its
 # ~260 shared libraries cost every process 0.25 s at start), or linked in
@@ -118,7 +118,7 @@ if(oiio_module)
   list(APPEND io_libs ${CMAKE_DL_LIBS} Threads::Threads)
   # the module has its own hidden copy of file.c (temporary outputs), the
   # one part of texkit_io it calls
-  add_library(texkit_oiio MODULE io/bridge/image_oiio.cpp io/file.c)
+  add_library(texkit_oiio MODULE io/bridge/image_oiio.cpp io/file.c io/codec/meta.c io/codec/sha1.c)
   target_include_directories(texkit_oiio PRIVATE core io io/codec io/mesh io/bridge)
   target_link_libraries(texkit_oiio PRIVATE texkit_io texkit_core PkgConfig::OIIO)
   target_compile_definitions(texkit_oiio PRIVATE TK_OIIO_MODULE=1)

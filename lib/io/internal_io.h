@@ -64,7 +64,7 @@ TK_INTERNAL tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const 
 TK_INTERNAL tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,
                                           const struct tk_write_opts *opts);
 
-/* The texture metadata of a mip file (attr.c), made by this one piece for
+/* The texture metadata of a mip file (meta.c), made by this one piece for
  * every writer (TIFF, EXR, OpenImageIO) under the names OpenImageIO and
  * maketx use. */
 typedef struct tk__tex_meta {

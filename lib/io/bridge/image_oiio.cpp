@@ -309,7 +309,7 @@ tk_status write_impl(const tk_ctx *ctx, const char *path, const tk_image *image,
   tk_status s = prepare(ctx, path, ext, image, opts->format, out->supports("alpha"), &p);
   if (s) return s;
   ImageSpec spec = make_spec(p.img, p.file_format, ext, opts->compression, opts->quality);
-  if (opts->options) { // the same Software as the mip writers record (attr.c)
+  if (opts->options) { // the same Software as the mip writers record (meta.c)
     tk_mip_write_opts mo;
     tk_mip_write_opts_init(&mo);
     mo.options = opts->options;
@@ -346,7 +346,7 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
   tk_status s = TK_OK;
   for (int k = 0; k < chain->num_levels && !s; k++)
     s = prepare(ctx, path, ext, &chain->levels[k], opts->format, true, &preps[k]);
-  tk__tex_meta meta; // the texture metadata every mip writer records (attr.c)
+  tk__tex_meta meta; // the texture metadata every mip writer records (meta.c)
   if (!s) tk__tex_meta_make(preps[0].img, opts, 1, &meta);
   char *tmp = nullptr;
   if (!s) s = tk__tmp_create(ctx, path, &tmp);
