@@ -2,6 +2,7 @@
  * read. The foundation's end-to-end path: file -> tk_image / tk_mesh -> file. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "uptodate.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,13 +25,17 @@ static const char usage[] =
     "      --from CS         the inputs' colour space, overriding their tags\n"
     "      --feature-angle A dihedral angle (degrees) above which a mesh edge\n"
     "                        counts as a feature edge in the report (default 30)\n"
-    "      --json            the report as one JSON object a line\n";
+    "      --json            the report as one JSON object a line\n"
+    "  -u, --update          skip images whose output is newer than the input and made\n"
+    "                        with the same options (recorded in its Software: EXR,\n"
+    "                        TIFF, ...; a PNG or mesh output is always remade)\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *colorspace, *from;
   tk_format format;
   double feature_angle;
-  int json;
+  int json, update;
+  char stamp[40]; /* the options stamp (uptodate.h), recorded in each output */
 } opts;
 
 static int is_mesh(const char *path) {
@@ -77,6 +82,10 @@ static int convert_image(cli *c, const opts *o, const char *in, const char *out)
   tk_write_opts wo;
   tk_write_opts_init(&wo);
   wo.format = fmt;
+  char record[600];
+  snprintf(record, sizeof record, "texconv format=%s cs=%s%s", tk_format_name(fmt), tk_colorspace_name(work.colorspace),
+           o->stamp);
+  wo.options = record;
   if (!rc && tk_image_write(&c->ctx, out, &work, &wo)) rc = 1;
   if (!rc && !c->quiet) {
     static const char *layout[] = {"", "grey", "grey+alpha", "RGB", "RGBA"};
@@ -187,7 +196,7 @@ int main(int argc, char **argv) {
   cli_init(&c, "texconv", usage);
   argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {.feature_angle = 30.0};
-  enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE };
+  enum { OPT_OUT_DIR = 256, OPT_FORMAT, OPT_CS, OPT_FROM, OPT_JSON, OPT_ANGLE, OPT_UPDATE };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'},
@@ -198,9 +207,10 @@ int main(int argc, char **argv) {
       {"from", required_argument, 0, OPT_FROM},
       {"feature-angle", required_argument, 0, OPT_ANGLE},
       {"json", no_argument, 0, OPT_JSON},
+      {"update", no_argument, 0, 'u'},
       {0, 0, 0, 0}};
   int opt;
-  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:u", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
     case 'o': o.output = optarg; break;
@@ -219,6 +229,7 @@ int main(int argc, char **argv) {
       break;
     }
     case OPT_JSON: o.json = 1; break;
+    case 'u': o.update = 1; break;
     case OPT_ANGLE: {
       char *end;
       o.feature_angle = strtod(optarg, &end);
@@ -234,6 +245,11 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
+  /* the options that change an image's output, whose stamp -u compares */
+  char given[600];
+  snprintf(given, sizeof given, "texconv format=%s colorspace=%s from=%s", tk_format_name(o.format),
+           o.colorspace ? o.colorspace : "-", o.from ? o.from : "-");
+  uptodate_stamp(given, o.stamp, sizeof o.stamp);
   /* every output planned (a mesh's MTL beside its OBJ included) and checked
    * against every input before anything is written */
   const char **in = calloc((size_t)n, sizeof *in);
@@ -258,7 +274,13 @@ int main(int argc, char **argv) {
     if (!in[i]) continue;
     cli_task(&c, in[i], i + 1, n);
     cli_files(&c, in[i], out[i]);
-    failed += is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i]) : convert_image(&c, &o, in[i], out[i]);
+    if (o.update && !is_mesh(in[i]) && uptodate_check(&c.ctx, &in[i], 1, out[i], given)) {
+      cli_out_begin(&c);
+      if (!c.quiet) printf("%s: up to date (%s)\n", in[i], out[i]);
+      cli_out_end(&c);
+    } else {
+      failed += is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i]) : convert_image(&c, &o, in[i], out[i]);
+    }
     cli_files(&c, NULL, NULL);
     cli_done(&c);
   }

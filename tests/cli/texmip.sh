@@ -41,7 +41,58 @@ if command -v iinfo >/dev/null; then
   has "$info" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
   has "$info" "half openexr"
   expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/cutout.dds"
+  # the storage asked for is the storage written: half .tx files are half
+  expect 0 -- "$tool" --format f16 "$data/checker.png" -o "$tmp/half.tx"; has "$out" "f16"
+  has "$(iinfo -v "$tmp/half.tx")" "half tiff"
   has "$(iinfo -v "$tmp/cutout.dds")" "MIP-map levels: 96x96 48x48 24x24 12x12 6x6 3x3 1x1"
+fi
+# maketx's options under maketx's names: detections acted on (a constant
+# 512x512 RGBA becomes 64x64 RGB, as maketx writes it; grey RGB one channel),
+# -d, --nomipmap, --tile W H, --nchannels, --wrap periodic, --checknan
+if command -v oiiotool >/dev/null && command -v iinfo >/dev/null; then
+  oiiotool --pattern constant:color=0.2,0.4,0.6,1 512x512 4 -d uint8 -o "$tmp/const.png"
+  expect 0 -- "$tool" --constant-color-detect --opaque-detect "$tmp/const.png" -o "$tmp/const.tx"
+  has "$(iinfo "$tmp/const.tx")" "64 x   64, 3 channel, uint8"
+  expect 0 -- "$tool" "$tmp/const.png" -o "$tmp/const4.tx"; has "$(iinfo "$tmp/const4.tx")" "512 x  512, 4 channel"
+  oiiotool --pattern fill:top=0.1,0.1,0.1:bottom=0.9,0.9,0.9 64x32 3 -d uint8 -o "$tmp/grey3.png"
+  expect 0 -- "$tool" --monochrome-detect "$tmp/grey3.png" -o "$tmp/mono.tx"; has "$(iinfo "$tmp/mono.tx")" "1 channel"
+  expect 0 -- "$tool" -d half --nomipmap --tile 32 32 --wrap periodic "$data/checker.png" -o "$tmp/mk.tx"
+  info=$(iinfo -v "$tmp/mk.tx"); has "$info" "half tiff"; has "$info" "tile size: 32 x 32"; lacks "$info" "MIP-map"
+  has "$info" 'wrapmodes: "periodic,periodic"'
+  expect 0 -- "$tool" --nchannels 4 "$data/checker.png" -o "$tmp/n4.tx"; has "$(iinfo "$tmp/n4.tx")" "4 channel"
+  expect 0 -- "$tool" --runstats "$data/checker.png" -o "$tmp/rs.tx"; has "$out" "s, filter "
+  for e in tx exr; do
+    expect 0 -- "$tool" --envlatl --no-compute-average "$data/checker.png" -o "$tmp/env.$e"
+    info=$(iinfo -v "$tmp/env.$e"); has "$info" 'textureformat: "LatLong Environment"'
+    has "$info" 'wrapmodes: "periodic,clamp"'; lacks "$info" "AverageColor"
+  done
+  has "$(iinfo -v "$tmp/rs.tx")" "oiio:AverageColor"
+fi
+expect 2 -- "$tool" --tile 32 16 "$data/checker.png" -o "$tmp/t.tx"; has "$err" "square"
+expect 2 -- "$tool" -d int8 "$data/checker.png" -o "$tmp/t.tx"; has "$err" "-d wants"
+python3 -c "
+import struct
+open('$tmp/nan.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f', float('nan') if i==5 else 0.5,0.5,0.5) for i in range(64)))"
+expect 1 -- "$tool" --checknan "$tmp/nan.pfm" -o "$tmp/nan.tx"; has "$err" "$tmp/nan.pfm: 1 NaN or infinite values (--checknan)"
+[ -e "$tmp/nan.tx" ] && fail "--checknan wrote an output" || ok
+# DDS as every reader reads it: ImageMagick 6 and nvdecompress decode level
+# 0 to the input's bytes (RGB, RGBA), and grey the same in both
+im=$(command -v convert-im6.q16 || command -v convert)
+if [ -n "$im" ] && command -v nvdecompress >/dev/null; then
+  for f in checker cutout height; do
+    expect 0 -- "$tool" -q "$data/$f.png" -o "$tmp/r_$f.dds"
+    (cd "$tmp" && nvdecompress "r_$f.dds" >/dev/null 2>&1) || fail "nvdecompress r_$f.dds"
+    a=$("$im" "$tmp/r_$f.dds[0]" -depth 8 rgba:- | md5sum) b=$("$im" "$tmp/r_$f.tga" -depth 8 rgba:- | md5sum)
+    [ "$a" = "$b" ] && ok || fail "$f.dds: ImageMagick and nvdecompress decode it differently"
+    if [ "$f" != height ]; then
+      c=$("$im" "$data/$f.png" -depth 8 rgba:- | md5sum)
+      [ "$a" = "$c" ] && ok || fail "$f.dds: ImageMagick's level 0 is not the input"
+    fi
+  done
+  # grey: R = G = B
+  [ "$("$im" "$tmp/r_height.tga" -depth 8 -colorspace gray rgb:- | md5sum)" = "$("$im" "$tmp/r_height.tga" -depth 8 rgb:- | md5sum)" ] && ok || fail "grey .dds not R = G = B"
+else
+  fail "ImageMagick (convert) and nvdecompress are needed: scripts/setup.sh installs them"
 fi
 # the compression: none is larger than zip, zip:1 than zip:12; the same pixels
 expect 0 -- "$tool" --compression none "$data/height.png" -o "$tmp/c0.tx"
@@ -52,6 +103,17 @@ s0=$(stat -c %s "$tmp/c0.tx") s1=$(stat -c %s "$tmp/c1.tx") s12=$(stat -c %s "$t
 if command -v idiff >/dev/null; then
   expect 0 -- idiff -a "$tmp/c0.tx" "$tmp/c12.tx"
 fi
+# what is ignored is said: --alpha-coverage of an opaque image, a
+# compression of an uncompressed format
+expect 0 -- "$tool" --alpha-coverage 0.5 "$data/checker.png" -o "$tmp/cov.tx"; has "$err" "--alpha-coverage has no effect"
+expect 0 -- "$tool" --alpha-coverage 0.5 "$data/cutout.png" -o "$tmp/cov.tx"; lacks "$err" "no effect"
+expect 0 -- "$tool" --compression zip:9 "$data/checker.png" -o "$tmp/z.dds"; has "$err" "$tmp/z.dds: DDS files are written uncompressed"
+# -v: the options, each level's size, the stage times
+expect 0 -- "$tool" -v --filter kaiser "$data/cutout.png" -o "$tmp/v.tx"
+has "$out" "options: texmip filter=kaiser"; has "$out" "level 6: 1x1"; has "$out" "s, filter "
+# --out-dir with a trailing slash: no double slash in what it says
+expect 0 -- "$tool" --out-dir "$tmp/slash/" "$data/checker.png"; has "$out" "$tmp/slash/checker.tx"; lacks "$out" "//"
+expect 0 -- "$tool" --help; has "$out" "also png"
 # separate level files, a contact sheet, JSON
 expect 0 -- "$tool" --data "$data/height.png" -o "$tmp/h_%d.png" --contact-sheet "$tmp/sheet.png"
 [ -s "$tmp/h_0.png" ] && [ -s "$tmp/h_7.png" ] && [ ! -e "$tmp/h_8.png" ] && ok || fail "separate levels not 0..7"
@@ -64,6 +126,22 @@ python3 -c 'import json,sys; s=json.loads(sys.argv[1])["seconds"]; assert sorted
 expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"
 expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "up to date"
 expect 0 -- "$tool" -u --filter kaiser "$data/cutout.png" -o "$tmp/u.tx"; has "$out" "7 levels"
+# the output records what was done (the real colour space, format and
+# compression) and the options stamp -u compares (tools/uptodate.h)
+if command -v iinfo >/dev/null; then
+  sw=$(iinfo -v "$tmp/u.tx" | grep Software)
+  has "$sw" "filter=kaiser"; has "$sw" "cs=sRGB"; has "$sw" "format=u8"; has "$sw" "compression=zip:4"; has "$sw" "[options "
+  lacks "$sw" "format=?"
+fi
+# a newer input is made again; so is a format that records no options (DDS);
+# EXR outputs are skipped as TIFF ones are
+cp "$data/cutout.png" "$tmp/touched.png"
+expect 0 -- "$tool" -u "$tmp/touched.png" -o "$tmp/t.exr"
+expect 0 -- "$tool" -u "$tmp/touched.png" -o "$tmp/t.exr"; has "$out" "up to date"
+touch -d "+2 seconds" "$tmp/touched.png"
+expect 0 -- "$tool" -u "$tmp/touched.png" -o "$tmp/t.exr"; lacks "$out" "up to date"
+expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.dds"
+expect 0 -- "$tool" -u "$data/cutout.png" -o "$tmp/u.dds"; lacks "$out" "up to date"
 # a batch into a folder
 expect 0 -- "$tool" -q --out-dir "$tmp/batch" -t dds "$data/checker.png" "$data/cutout.png"
 [ -s "$tmp/batch/checker.dds" ] && [ -s "$tmp/batch/cutout.dds" ] && ok || fail "batch outputs missing"

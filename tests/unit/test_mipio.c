@@ -90,10 +90,16 @@ TEST(tx_every_level) {
   char h1[41], h2[41];
   CHECK(file_sha1(p, h1));
   CHECK_OK(tk_image_read_attribute(NULL, p, "oiio:AverageColor", buf, sizeof buf));
+  /* the average of level 0 as stored (8-bit sRGB codes / 255, not linear
+   * light), colour times alpha as texture systems hand it out */
   float avg[5];
   CHECK(sscanf(buf, "%f,%f,%f,%f,%f", &avg[0], &avg[1], &avg[2], &avg[3], &avg[4]) == 4); /* RGBA: 4 */
-  CHECK_NEAR(avg[3], c.info.average[3], 1e-5);
-  CHECK_NEAR(avg[0], c.info.average[0], 1e-5);
+  double want[4] = {0};
+  const uint8_t *px = c.levels[0].data;
+  const int texels = c.levels[0].width * c.levels[0].height;
+  for (int i = 0; i < texels; i++)
+    for (int ch = 0; ch < 4; ch++) want[ch] += ch < 3 ? px[4 * i + ch] * px[4 * i + 3] / 65025.0 : px[4 * i + 3] / 255.0;
+  for (int ch = 0; ch < 4; ch++) CHECK_NEAR(avg[ch], want[ch] / texels, 2e-6);
   CHECK_STATUS(tk_image_read_attribute(NULL, p, "no-such-thing", buf, sizeof buf), TK_ERR_NOT_FOUND);
   /* the hash follows the pixels */
   ((uint8_t *)c.levels[0].data)[5] ^= 1;
@@ -242,16 +248,18 @@ TEST(exr_same_bytes_any_thread_count) {
 }
 
 TEST(tx_formats_channels_and_threads) {
-  /* our TIFF writer: 8/16-bit and float (through the two predictors), 1 to
-   * 4 channels, odd sizes (edge tiles), every level read back by
-   * OpenImageIO with the same values; the same bytes on 1 and 2 threads */
+  /* our TIFF writer: 8/16-bit, half and float (through the two
+   * predictors), 1 to 4 channels, odd sizes (edge tiles), every level read
+   * back by OpenImageIO with the same values and storage (half as half: 16
+   * bits, SampleFormat 3); the same bytes on 1 and 2 threads */
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
-  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32};
-  for (int fi = 0; fi < 3; fi++)
+  const tk_format formats[] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F32, TK_FORMAT_F16};
+  for (int fi = 0; fi < 4; fi++)
     for (int nc = 1; nc <= 4; nc++) {
+      const int half = formats[fi] == TK_FORMAT_F16;
       tk_image img;
-      CHECK_OK(tk_image_alloc(NULL, &img, 131, 70, nc, formats[fi]));
-      img.colorspace = formats[fi] == TK_FORMAT_F32 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
+      CHECK_OK(tk_image_alloc(NULL, &img, 131, 70, nc, half ? TK_FORMAT_F32 : formats[fi]));
+      img.colorspace = formats[fi] >= TK_FORMAT_F16 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
       img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
       size_t n = (size_t)131 * 70 * nc;
       for (size_t i = 0; i < n; i++) {
@@ -259,6 +267,12 @@ TEST(tx_formats_channels_and_threads) {
         if (formats[fi] == TK_FORMAT_U8) ((uint8_t *)img.data)[i] = (uint8_t)(i % 131 + (h >> 28));
         else if (formats[fi] == TK_FORMAT_U16) ((uint16_t *)img.data)[i] = (uint16_t)(i * 97 + (h >> 24));
         else ((float *)img.data)[i] = (float)(h >> 8) / 16777216.0f * 3.0f - 0.5f;
+      }
+      if (half) {
+        tk_image h;
+        CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F16, nc, img.colorspace, img.alpha, &h));
+        tk_image_free(NULL, &img);
+        img = h;
       }
       tk_mip_chain c, r;
       CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
@@ -351,7 +365,7 @@ TEST(software_read_without_openimageio) {
     CHECK_OK(tk_mip_write(NULL, path, &c, &wo));
     unsetenv("TK_TIFF_BIGTIFF");
     char ours[700], want[700];
-    snprintf(want, sizeof want, "texkit %s : texmip filter=box a test", tk_version());
+    snprintf(want, sizeof want, "maketx-compatible texkit %s : texmip filter=box a test", tk_version());
     CHECK(tk__read_software(path, ours, sizeof ours) == 1);
     CHECK(!strcmp(ours, want));
     char ref[700];
@@ -416,8 +430,12 @@ TEST(dds_layout) {
   CHECK_INT(v, 5);   /* 16x8 8x4 4x2 2x1 1x1 */
   memcpy(&v, h + 88, 4);
   CHECK_INT(v, 32);  /* bits per pixel */
-  memcpy(&v, h + 104, 4);
-  CHECK_INT(v, 0xff000000u); /* alpha mask */
+  /* A8R8G8B8: B, G, R, A in memory */
+  const uint32_t masks[4] = {0x00ff0000u, 0x0000ff00u, 0x000000ffu, 0xff000000u};
+  for (int m = 0; m < 4; m++) {
+    memcpy(&v, h + 92 + 4 * m, 4);
+    CHECK_INT(v, masks[m]);
+  }
   CHECK_INT(size, 128 + 4 * (16 * 8 + 8 * 4 + 4 * 2 + 2 * 1 + 1));
   if (tk_io_has_images()) {
     tk_mip_chain r;
@@ -436,27 +454,34 @@ TEST(dds_layout) {
   }
   unlink(p);
   tk_mip_chain_free(NULL, &c);
-  /* RGB: opaque RGBA, the colour bytes as stored */
-  chain_of(600, 500, 3, TK_ALPHA_NONE, &c); /* level 0 as RGBA: 1.2 MB, two bands of rows */
-  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
-  f = fopen(p, "rb");
-  size_t levels_bytes = 0;
-  for (int k = 0; k < c.num_levels; k++) levels_bytes += (size_t)c.levels[k].width * c.levels[k].height * 4;
-  uint8_t *all = malloc(128 + levels_bytes + 1);
-  CHECK(f && all && fread(all, 1, 128 + levels_bytes + 1, f) == 128 + levels_bytes); /* nothing more */
-  if (f) fclose(f);
-  int same = all != NULL;
-  size_t at = 128;
-  for (int k = 0; same && k < c.num_levels; k++)
-    for (int32_t y = 0; y < c.levels[k].height; y++)
-      for (int32_t x = 0; x < c.levels[k].width; x++, at += 4) {
-        const uint8_t *s = (const uint8_t *)tk_image_row(&c.levels[k], y) + 3 * x;
-        same &= all[at] == s[0] && all[at + 1] == s[1] && all[at + 2] == s[2] && all[at + 3] == 255;
-      }
-  CHECK(same);
-  free(all);
-  unlink(p);
-  tk_mip_chain_free(NULL, &c);
+  /* RGBA, RGB (opaque), grey and grey + alpha: every level as B, G, R, A
+   * (grey as R = G = B), the bytes as stored, by bands of rows */
+  const int channels[4] = {4, 3, 1, 2};
+  for (int t = 0; t < 4; t++) {
+    const int nc = channels[t], alpha = nc == 2 || nc == 4;
+    chain_of(600, 500, nc, alpha ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE, &c); /* level 0: 1.2 MB, two bands */
+    CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+    f = fopen(p, "rb");
+    size_t levels_bytes = 0;
+    for (int k = 0; k < c.num_levels; k++) levels_bytes += (size_t)c.levels[k].width * c.levels[k].height * 4;
+    uint8_t *all = malloc(128 + levels_bytes + 1);
+    CHECK(f && all && fread(all, 1, 128 + levels_bytes + 1, f) == 128 + levels_bytes); /* nothing more */
+    if (f) fclose(f);
+    int same = all != NULL;
+    size_t at = 128;
+    for (int k = 0; same && k < c.num_levels; k++)
+      for (int32_t y = 0; y < c.levels[k].height; y++)
+        for (int32_t x = 0; x < c.levels[k].width; x++, at += 4) {
+          const uint8_t *s = (const uint8_t *)tk_image_row(&c.levels[k], y) + nc * x;
+          const uint8_t r = s[0], g = nc >= 3 ? s[1] : r, b = nc >= 3 ? s[2] : r, a = alpha ? s[nc - 1] : 255;
+          same &= all[at] == b && all[at + 1] == g && all[at + 2] == r && all[at + 3] == a;
+        }
+    if (!same) fprintf(stderr, "  %d channels: bytes differ\n", nc);
+    CHECK(same);
+    free(all);
+    unlink(p);
+    tk_mip_chain_free(NULL, &c);
+  }
 }
 
 TEST(bad_mip_outputs) {
@@ -480,6 +505,166 @@ TEST(bad_mip_outputs) {
   wo.tile_size = 40; /* TIFF tiles are multiples of 16 */
   CHECK_STATUS(tk_mip_write(&ctx, tmp_file("t40.tx"), &c, &wo), TK_ERR_INVALID_ARG);
   CHECK(access(tmp_file("t40.tx"), F_OK) != 0);
+  tk_mip_chain_free(NULL, &c);
+}
+
+TEST(plain_exr_is_scanline) {
+  /* tk_image_write's EXR (texconv x.jpg -o x.exr) is a scanline image, as
+   * EXR writers make one; the mip writer's is tiled. OpenImageIO reads the
+   * pixels back. */
+  SKIP_UNLESS(tk_io_has_openexr() && tk_io_has_images(), "built without OpenEXR or OpenImageIO");
+  tk_image img;
+  CHECK_OK(tk_image_alloc(NULL, &img, 70, 37, 3, TK_FORMAT_F32)); /* 37 rows: a short last chunk */
+  img.colorspace = TK_COLOR_LINEAR;
+  for (int i = 0; i < 70 * 37 * 3; i++) ((float *)img.data)[i] = (float)(i % 29) / 7;
+  const char *p = tmp_file("plain.exr");
+  CHECK_OK(tk_image_write(NULL, p, &img, NULL));
+  unsigned char *d = NULL;
+  long n = file_bytes(p, &d);
+  CHECK(n > 8 && d[0] == 0x76 && d[4] == 2 && (d[5] & 0x02) == 0); /* version 2, not single-tile */
+  free(d);
+  tk_mip_chain r;
+  CHECK_OK(tk_mip_read(NULL, p, &r)); /* OpenImageIO */
+  CHECK_INT(r.num_levels, 1);
+  CHECK(same_pixels(&img, &r.levels[0]));
+  tk_mip_chain_free(NULL, &r);
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+  CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+  n = file_bytes(p, &d);
+  CHECK(n > 8 && (d[5] & 0x02) != 0); /* tiled */
+  free(d);
+  unlink(p);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+TEST(mip_write_opts_checked) {
+  /* every option checked at the boundary, the refused one named with the
+   * file, nothing written; a zero-initialised struct means the defaults */
+  tk_mip_chain c;
+  chain_of(20, 12, 3, TK_ALPHA_NONE, &c);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  const char *exts[3] = {"tx", "exr", "dds"};
+  for (int e = 0; e < 3; e++) {
+    if (e == 1 && !tk_io_has_openexr()) continue;
+    char path[1024], name[16];
+    snprintf(name, sizeof name, "o.%s", exts[e]);
+    snprintf(path, sizeof path, "%s", tmp_file(name));
+    struct {
+      int field, value;
+      const char *says;
+    } bad[] = {{0, 7, "opts.wrap_s 7 is not a wrap mode"}, {1, -1, "opts.wrap_t -1 is not a wrap mode"},
+               {2, 9, "opts.format 9 is not"}, {3, 13, "opts.zip_level 13"}, {4, -64, "opts.tile_size -64"},
+               {5, 2, "opts.texture_format 2 is not"}};
+    for (int i = 0; i < 6; i++) {
+      tk_mip_write_opts wo;
+      tk_mip_write_opts_init(&wo);
+      if (bad[i].field == 0) wo.wrap_s = (tk_wrap)bad[i].value;
+      if (bad[i].field == 1) wo.wrap_t = (tk_wrap)bad[i].value;
+      if (bad[i].field == 2) wo.format = (tk_format)bad[i].value;
+      if (bad[i].field == 3) wo.zip_level = bad[i].value;
+      if (bad[i].field == 4) wo.tile_size = bad[i].value;
+      if (bad[i].field == 5) wo.texture_format = (tk_texture_format)bad[i].value;
+      log.text[0] = 0;
+      CHECK_STATUS(tk_mip_write(&ctx, path, &c, &wo), TK_ERR_INVALID_ARG);
+      if (!strstr(log.text, bad[i].says) || strncmp(log.text, path, strlen(path)))
+        fprintf(stderr, "  .%s: '%s' not in: %s", exts[e], bad[i].says, log.text);
+      CHECK(strstr(log.text, bad[i].says) && !strncmp(log.text, path, strlen(path)));
+      CHECK(access(path, F_OK) != 0);
+    }
+    /* zero-initialised: the defaults, the bytes of NULL options */
+    tk_mip_write_opts zero;
+    memset(&zero, 0, sizeof zero);
+    unsigned char *a = NULL, *b = NULL;
+    CHECK_OK(tk_mip_write(&ctx, path, &c, NULL));
+    long na = file_bytes(path, &a);
+    CHECK_OK(tk_mip_write(&ctx, path, &c, &zero));
+    long nb = file_bytes(path, &b);
+    CHECK(na > 0 && na == nb && !memcmp(a, b, (size_t)na));
+    free(a);
+    free(b);
+    unlink(path);
+  }
+  /* EXR takes zip or none only; DDS is uncompressed and says so */
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.compression = "piz";
+  if (tk_io_has_openexr()) {
+    log.text[0] = 0;
+    CHECK_STATUS(tk_mip_write(&ctx, tmp_file("p.exr"), &c, &wo), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, "opts.compression 'piz'") != NULL);
+  }
+  wo.compression = "zip";
+  log.text[0] = 0, log.warnings = 0;
+  CHECK_OK(tk_mip_write(&ctx, tmp_file("w.dds"), &c, &wo));
+  CHECK(log.warnings == 1 && strstr(log.text, "uncompressed"));
+  unlink(tmp_file("w.dds"));
+  tk_mip_chain_free(NULL, &c);
+}
+
+TEST(colorspace_tags_of_every_space) {
+  /* linear and ACEScg .tx files name their space (TIFF has no tag: the
+   * description holds oiio:ColorSpace=, which our reader takes back); EXRs
+   * name it and carry the primaries (chromaticities: Rec.709 or AP1) */
+  SKIP_UNLESS(tk_io_has_images() && tk_io_has_openexr(), "built without OpenImageIO or OpenEXR");
+  const tk_colorspace spaces[2] = {TK_COLOR_LINEAR, TK_COLOR_ACESCG};
+  const float red_x[2] = {0.64f, 0.713f};
+  for (int i = 0; i < 2; i++) {
+    tk_image img;
+    CHECK_OK(tk_image_alloc(NULL, &img, 24, 16, 3, TK_FORMAT_F32));
+    img.colorspace = spaces[i];
+    for (int k = 0; k < 24 * 16 * 3; k++) ((float *)img.data)[k] = (float)(k % 13) / 8;
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+    const char *names[2] = {"cs.tx", "cs.exr"};
+    for (int e = 0; e < 2; e++) {
+      char path[1024];
+      snprintf(path, sizeof path, "%s", tmp_file(names[e]));
+      CHECK_OK(tk_mip_write(NULL, path, &c, NULL));
+      tk_image back;
+      CHECK_OK(tk_image_read_info(NULL, path, &back));
+      if (back.colorspace != spaces[i])
+        fprintf(stderr, "  %s: read back as %s\n", path, tk_colorspace_name(back.colorspace));
+      CHECK_INT(back.colorspace, spaces[i]);
+      if (e == 1) {
+        char buf[256];
+        float x = 0;
+        CHECK_OK(tk_image_read_attribute(NULL, path, "chromaticities", buf, sizeof buf));
+        CHECK(sscanf(buf, "%f", &x) == 1);
+        CHECK_NEAR(x, red_x[i], 1e-6);
+      }
+      unlink(path);
+    }
+    tk_mip_chain_free(NULL, &c);
+    tk_image_free(NULL, &img);
+  }
+}
+
+TEST(formats_as_asked_or_said) {
+  /* a storage the file format cannot hold is said, never silently swapped:
+   * EXR asked for 8 bits warns that it writes half; half asked of EXR and of
+   * a .tx is written without a word */
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
+  tk_mip_chain c;
+  chain_of(20, 12, 3, TK_ALPHA_NONE, &c);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.format = TK_FORMAT_U8;
+  const char *p = tmp_file("u8.exr");
+  CHECK_OK(tk_mip_write(&ctx, p, &c, &wo));
+  CHECK_INT(log.warnings, 1);
+  CHECK(strstr(log.text, p) && strstr(log.text, "written as half"));
+  log.text[0] = 0, log.warnings = 0;
+  wo.format = TK_FORMAT_F16;
+  CHECK_OK(tk_mip_write(&ctx, p, &c, &wo));
+  CHECK_OK(tk_mip_write(&ctx, tmp_file("h.tx"), &c, &wo));
+  CHECK_INT(log.warnings, 0);
+  unlink(p);
+  unlink(tmp_file("h.tx"));
   tk_mip_chain_free(NULL, &c);
 }
 

@@ -45,11 +45,16 @@ TK_API tk_status tk_image_read_info(const tk_ctx *ctx, const char *path,
                                     tk_image *info);
 
 typedef struct tk_write_opts {
+  uint32_t size;     /* sizeof(tk_write_opts), set by _init; 0: the first layout */
   tk_format format;  /* storage in the file; NONE: the image's own, or the
                         nearest the file format holds */
   int quality;       /* JPEG quality 1..100; 0: 95 */
   const char *compression; /* OpenImageIO compression name; NULL: default
                               (zip for EXR and TIFF) */
+  const char *options;     /* recorded in "Software" (after "... texkit VERSION
+                              : ") where the format keeps it (EXR, TIFF and the
+                              other formats OpenImageIO writes with metadata;
+                              not PNG yet), for up-to-date checks; NULL: none */
 } tk_write_opts;
 
 TK_API void tk_write_opts_init(tk_write_opts *opts);
@@ -70,31 +75,50 @@ TK_API tk_status tk_image_read_attribute(const tk_ctx *ctx, const char *path, co
 
 /* ---- mip-mapped files --------------------------------------------------- */
 
+/* What a mip file says it is ("textureformat", as OpenImageIO names it). */
+typedef enum tk_texture_format {
+  TK_TEXTURE_PLAIN = 0,  /* "Plain Texture" */
+  TK_TEXTURE_LATLONG = 1 /* "LatLong Environment": a lat-long panorama (+Y up, as OpenEXR's envmap) */
+} tk_texture_format;
+
+/* The options rule (base.h): tk_mip_write_opts_init sets size, and a
+ * zero-initialised struct means the defaults; tk_mip_write checks every
+ * field and names the one it refuses. */
 typedef struct tk_mip_write_opts {
-  tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes */
+  uint32_t size;           /* sizeof(tk_mip_write_opts), set by _init; 0: the first layout */
+  tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes; default CLAMP */
   tk_format format;        /* storage; NONE: the chain's (EXR: half for 8/16-bit) */
-  const char *compression; /* NULL: zip (EXR, TIFF) */
+  const char *compression; /* NULL: zip (EXR, TIFF); "zip" or "none"; TIFF also takes
+                              OpenImageIO's other names ("lzw") */
   int zip_level;           /* deflate effort, 1 (fastest) to 12 (smallest); 0: 4,
                               whose files are as small as maketx's (zlib's level
                               6) and made 1.3x as fast as at level 6 */
-  int tile_size;           /* 0: 64 */
-  const char *options;     /* recorded in "Software" as "texkit VERSION : options"
+  int tile_size;           /* 0: 64; TIFF: a multiple of 16 */
+  const char *options;     /* recorded in "Software" as "maketx-compatible texkit VERSION : options"
                               (as maketx records its command line), for
                               up-to-date checks */
+  /* added after the first layout (zero for callers that predate them) */
+  tk_texture_format texture_format; /* recorded as "textureformat"; default PLAIN */
+  int no_average;          /* 1: no "oiio:AverageColor" (maketx --no-compute-average) */
 } tk_mip_write_opts;
 
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
 
 /* Writes every level of the chain as one mip-mapped file, chosen by the
  * extension: .tx, .tif, .tiff (our tiled TIFF writer, deflate through
- * libdeflate; half is stored as float; other compressions through
+ * libdeflate; half as 16-bit floats; other compressions through
  * OpenImageIO) and .exr (through OpenEXR's C API; half for 8/16-bit and half
- * chains, float for float, premultiplied) are tiled and mip-mapped as
- * OpenImageIO's texture system
- * reads them, with "textureformat", "wrapmodes", "oiio:AverageColor", the
- * SHA-1 of level 0's pixels and the colour-space tag; .dds is uncompressed
- * 8-bit with a mip count (L8, LA8 or RGBA8; other formats are converted). Through a temporary file
- * renamed on success. Borrows chain. */
+ * chains, float for float, premultiplied; an 8/16-bit opts.format is
+ * written as half, with a warning) are tiled and mip-mapped as
+ * OpenImageIO's texture system reads them, with "textureformat",
+ * "wrapmodes", the SHA-1 of level 0's pixels, the colour-space tag (EXR:
+ * also "chromaticities") and "oiio:AverageColor": the mean of level 0 as
+ * the file stores it (8-bit sRGB: codes / 255, not linear light; straight
+ * colour times alpha), which is what a renderer's lookups return; .dds is
+ * uncompressed 8-bit A8R8G8B8 with a mip count, the layout every reader
+ * reads (grey as R = G = B; other formats are converted; no sRGB flag: the
+ * DX10 header that has one is read by none of them). Through a temporary
+ * file renamed on success. Borrows chain. */
 TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                               const tk_mip_write_opts *opts);
 

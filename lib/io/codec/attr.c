@@ -1,17 +1,23 @@
-/* A file's "Software" string read without OpenImageIO: the TIFF tag 305 of
- * the first IFD (classic and BigTIFF, either byte order), or the EXR header
+/* A file's "Software" string read back without OpenImageIO (meta.c makes
+ * it, with the rest of the texture metadata): the TIFF tag 305 of the
+ * first IFD (classic and BigTIFF, either byte order), or the EXR header
  * attribute (OpenEXRCore). texmip -u asks it of every output it may skip;
- * loading OpenImageIO for that cost 0.27 s a process. 1 when found. */
+ * loading OpenImageIO for that cost 0.27 s a process. */
 #define _POSIX_C_SOURCE 200809L /* pread */
 #include "internal_io.h"
 
+#include "texkit/io.h"
+
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 #if TK_HAVE_OPENEXR
 #include "exr_common.h"
 #endif
+
+/* ---- the Software string, read back ---------------------------------------- */
 
 static int read_at(int fd, uint64_t at, void *buf, size_t n) {
   return pread(fd, buf, n, (off_t)at) == (ssize_t)n;

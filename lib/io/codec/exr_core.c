@@ -114,14 +114,18 @@ static int channel_offset(const char *name, int channels, int has_alpha) {
   return -1;
 }
 
-/* The chain's levels as one tiled part; plain: one image (one level, no
- * texture metadata), as tk_image_write writes an EXR. */
+/* The chain's levels as one tiled part; plain: one image as a scanline
+ * part (no texture metadata), as tk_image_write writes an EXR. */
 static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                            const tk_mip_write_opts *opts, int plain) {
   const tk_image *l0 = &chain->levels[0];
-  const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE, ncol = nc - has_alpha;
+  const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE;
   tk_format fmt = opts->format ? opts->format : l0->format == TK_FORMAT_F32 ? TK_FORMAT_F32 : TK_FORMAT_F16;
-  if (fmt != TK_FORMAT_F32) fmt = TK_FORMAT_F16; /* EXR holds half and float */
+  if (fmt != TK_FORMAT_F32 && fmt != TK_FORMAT_F16) { /* EXR holds half and float */
+    if (opts->format) tk_log(ctx, TK_LOG_WARNING, "%s: EXR holds half or float, not %s: written as half", path,
+                             tk_format_name(opts->format));
+    fmt = TK_FORMAT_F16;
+  }
   const exr_pixel_type_t ptype = fmt == TK_FORMAT_F32 ? EXR_PIXEL_FLOAT : EXR_PIXEL_HALF;
   const int elem = fmt == TK_FORMAT_F32 ? 4 : 2;
   const int tile = opts->tile_size > 0 ? opts->tile_size : 64;
@@ -136,53 +140,43 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   exr_context_t ex = NULL;
   exr_result_t r = exr_start_write(&ex, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
   int part = 0;
-  if (!r) r = exr_add_part(ex, "", EXR_STORAGE_TILED, &part);
+  if (!r) r = exr_add_part(ex, "", plain ? EXR_STORAGE_SCANLINE : EXR_STORAGE_TILED, &part);
   if (!r) r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
                                                    zip ? EXR_COMPRESSION_ZIP : EXR_COMPRESSION_NONE);
-  if (!r) r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile,
-                                      plain ? EXR_TILE_ONE_LEVEL : EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
+  if (!r && !plain)
+    r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile, EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
   static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
   static const char *data2[2] = {"R", "G"}; /* two data channels without alpha */
   for (int c = 0; c < nc && !r; c++) {
     const char *name = nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
     r = exr_add_channel(ex, part, name, ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
   }
-  /* the metadata, as OpenImageIO and maketx name it */
-  static const char *wrap[] = {"clamp", "periodic", "mirror"};
-  char wraps[32], avg[160] = "", sha[41] = "", desc[256], software[600];
-  snprintf(wraps, sizeof wraps, "%s,%s", wrap[opts->wrap_s], wrap[opts->wrap_t]);
-  for (int c = 0; c < nc; c++) {
-    float v = c < ncol ? chain->info.average[ncol == 1 ? 0 : c] : chain->info.average[3];
-    size_t n = strlen(avg);
-    snprintf(avg + n, sizeof avg - n, "%s%.6g", c ? "," : "", v);
-  }
-  static const char *cs_names[] = {NULL, "Raw", "sRGB", "Linear", "ACEScg"};
   /* each level as stored: premultiplied half or float (converted unless the
    * chain holds it so already) */
   const tk_alpha want_alpha = has_alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
   tk_image first = {0};
   const tk_image *level0 = &first;
+  tk__tex_meta meta; /* the metadata, as OpenImageIO and maketx name it */
   if (!r) {
     if (l0->format == fmt && l0->alpha == want_alpha) level0 = l0;
     else st = tk_image_convert_new(ctx, l0, fmt, nc, l0->colorspace, want_alpha, &first);
-    if (!st && !plain) tk__pixels_sha1(ctx, level0, sha);
+    if (!st) tk__tex_meta_make(level0, opts, !plain, &meta);
   }
-  snprintf(desc, sizeof desc, "%s%s%soiio:AverageColor=%s", *sha ? "oiio:SHA-1=" : "", sha, *sha ? " " : "", avg);
-  snprintf(software, sizeof software, "texkit %s%s%s", tk_version(), opts->options ? " : " : "",
-           opts->options ? opts->options : "");
-  if (!r && !st && plain) {
-    r = exr_attr_set_string(ex, part, "Software", software);
-    if (!r && l0->colorspace != TK_COLOR_UNKNOWN)
-      r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
-  } else if (!r && !st) {
-    r = exr_attr_set_string(ex, part, "textureformat", "Plain Texture");
-    if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", wraps);
-    if (!r) r = exr_attr_set_string(ex, part, "oiio:AverageColor", avg);
-    if (!r && *sha) r = exr_attr_set_string(ex, part, "oiio:SHA-1", sha);
-    if (!r) r = exr_attr_set_string(ex, part, "comments", desc);
-    if (!r) r = exr_attr_set_string(ex, part, "Software", software);
-    if (!r && l0->colorspace != TK_COLOR_UNKNOWN)
-      r = exr_attr_set_string(ex, part, "oiio:ColorSpace", cs_names[l0->colorspace]);
+  if (!r && !st && !plain) {
+    r = exr_attr_set_string(ex, part, "textureformat", meta.textureformat);
+    if (!r) r = exr_attr_set_string(ex, part, "wrapmodes", meta.wrapmodes);
+    if (!r && *meta.average) r = exr_attr_set_string(ex, part, "oiio:AverageColor", meta.average);
+    if (!r) r = exr_attr_set_string(ex, part, "oiio:SHA-1", meta.sha1);
+    if (!r) r = exr_attr_set_string(ex, part, "comments", meta.description);
+  }
+  if (!r && !st) r = exr_attr_set_string(ex, part, "Software", meta.software);
+  if (!r && !st && meta.colorspace) r = exr_attr_set_string(ex, part, "oiio:ColorSpace", meta.colorspace);
+  if (!r && !st && (l0->colorspace == TK_COLOR_LINEAR || l0->colorspace == TK_COLOR_SRGB ||
+                    l0->colorspace == TK_COLOR_ACESCG)) {
+    /* the primaries and white point: Rec.709 / sRGB, or ACES AP1 (as color.c) */
+    static const exr_attr_chromaticities_t rec709 = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+    static const exr_attr_chromaticities_t ap1 = {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f};
+    r = exr_attr_set_chromaticities(ex, part, "chromaticities", l0->colorspace == TK_COLOR_ACESCG ? &ap1 : &rec709);
   }
   if (!r && !st) r = exr_write_header(ex);
   /* a ZIP compressor per thread */
@@ -194,7 +188,10 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   if (!zips) st = TK_ERR_NO_MEMORY;
   for (int i = 0; zip && !st && i < max_threads; i++)
     if (!(zips[i].c = libdeflate_alloc_compressor(tk__zip_level(opts)))) st = TK_ERR_NO_MEMORY;
-  /* every tile of every level */
+  /* a chunk: a tile, or (plain) the rows of a scanline chunk (16 for ZIP) */
+  int32_t lines = 1;
+  if (!r && !st && plain) r = exr_get_scanlines_per_chunk(ex, part, &lines);
+  /* every chunk of every level */
   for (int32_t k = 0; k < chain->num_levels && !r && !st; k++) {
     tk_image lvl = {0};
     const tk_image *src = level0;
@@ -207,7 +204,8 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
       }
     }
     const size_t stride = tk_image_stride(src);
-    const int tx_count = (src->width + tile - 1) / tile, ty_count = (src->height + tile - 1) / tile;
+    const int cw = plain ? src->width : tile, chh = plain ? lines : tile;
+    const int tx_count = (src->width + cw - 1) / cw, ty_count = (src->height + chh - 1) / chh;
     const int total = tx_count * ty_count;
     int nthreads = 1;
 #ifdef _OPENMP
@@ -226,18 +224,19 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
       tile_job job = {ctx, NULL, 0, 0, NULL}, *j = &job;
       if (r || st) goto write; /* failed before this level */
       exr_chunk_info_t ci;
-      j->r = exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
+      j->r = plain ? exr_write_scanline_chunk_info(ex, part, ty * chh, &ci)
+                   : exr_write_tile_chunk_info(ex, part, tx, ty, k, k, &ci);
       if (j->r) goto write;
       /* OpenEXRCore 3.1 gives edge tiles of MIP levels >= 1 the full tile
        * size (a 150-wide level's third tile comes back 64 wide, not 22),
        * and would encode pixels from beyond the level: clip them here */
-      ci.width = tile < src->width - tx * tile ? tile : src->width - tx * tile;
-      ci.height = tile < src->height - ty * tile ? tile : src->height - ty * tile;
+      ci.width = cw < src->width - tx * cw ? cw : src->width - tx * cw;
+      ci.height = chh < src->height - ty * chh ? chh : src->height - ty * chh;
       ci.unpacked_size = (uint64_t)ci.width * (uint64_t)ci.height * (uint64_t)nc * (uint64_t)elem;
       exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
       j->r = exr_encoding_initialize(ex, part, &ci, &enc);
       if (j->r) goto write;
-      const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * tile) * stride + (size_t)(tx * tile) * nc * elem;
+      const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * chh) * stride + (size_t)(tx * cw) * nc * elem;
       for (int c = 0; c < enc.channel_count; c++) {
         int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
         if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
@@ -272,7 +271,9 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
 #endif
       {
         if (!lr) lr = j->r;
-        if (!lr && !r && !st) lr = exr_write_tile_chunk(ex, part, tx, ty, k, k, j->data, j->size);
+        if (!lr && !r && !st)
+          lr = plain ? exr_write_scanline_chunk(ex, part, ty * chh, j->data, j->size)
+                     : exr_write_tile_chunk(ex, part, tx, ty, k, k, j->data, j->size);
       }
       tk_free(ctx, j->data);
     }
@@ -312,5 +313,6 @@ tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_imag
   tk_mip_write_opts_init(&o);
   o.format = wopts ? wopts->format : TK_FORMAT_NONE;
   o.compression = wopts ? wopts->compression : NULL;
+  o.options = wopts ? wopts->options : NULL;
   return write_exr(ctx, path, &one, &o, 1);
 }
