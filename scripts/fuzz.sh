@@ -34,4 +34,9 @@ clang $flags lib/core/*.c lib/io/file.c lib/io/codec/dds_read.c tests/fuzz/fuzz_
 mkdir -p "$out/corpus_dds"
 cp tests/fuzz/corpus/dds/* "$out/corpus_dds"/
 "$out/fuzz_dds" -max_total_time="$secs" -max_len=512 "$out/corpus_dds"
+# the TIFF header reading of attr.c (-u's Software tag), from our own .tx files
+clang $flags -DTK_HAVE_OPENEXR=0 lib/core/*.c lib/io/file.c lib/io/codec/attr.c tests/fuzz/fuzz_attr.c -lm -o "$out/fuzz_attr"
+mkdir -p "$out/corpus_attr"
+cp tests/fuzz/corpus/attr/* "$out/corpus_attr"/
+"$out/fuzz_attr" -max_total_time="$secs" -max_len=4096 "$out/corpus_attr"
 echo "fuzz: no crash in ${secs}s per target"
