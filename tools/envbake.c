@@ -103,16 +103,6 @@ static int layout_by_shape(const tk_image *p) {
 }
 
 
-static void json_str(const char *s) {
-  putchar('"');
-  for (; *s; s++) {
-    const unsigned char ch = (unsigned char)*s;
-    if (ch == '"' || ch == '\\') printf("\\%c", ch);
-    else if (ch < 0x20) printf("\\u%04x", ch);
-    else putchar(ch);
-  }
-  putchar('"');
-}
 
 static int run(cli *c, const opts *o, const char *in, const char *out) {
   const double t0 = cli_now();
@@ -187,18 +177,20 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
     }
   }
   if (!rc && !c->quiet) {
+    cli_out_begin(c);
     const tk_image *p = &dst.faces[0];
     if (o->json) {
       printf("{\"input\":");
-      json_str(in);
+      cli_json_str(in);
       printf(",\"output\":");
-      json_str(out);
+      cli_json_str(out);
       printf(",\"from\":\"%s\",\"to\":\"%s\",\"width\":%d,\"height\":%d,\"seconds\":%.3f}\n",
              tk_env_layout_name(src.layout), tk_env_layout_name(to), p->width, p->height, cli_now() - t0);
     } else {
       printf("%s: %s -> %s %s (%dx%d%s)\n", in, tk_env_layout_name(src.layout), tk_env_layout_name(to), out,
              p->width, p->height, to == TK_ENV_FACES ? " each" : "");
     }
+    cli_out_end(c);
   }
   for (int f = 0; f < 6; f++) tk_image_free(&c->ctx, &src.faces[f]);
   tk_env_free(&c->ctx, &dst);

@@ -95,16 +95,6 @@ static void normalize(tk_image *h, float *lo_out, float *hi_out) {
   *lo_out = lo, *hi_out = hi;
 }
 
-static void json_str(const char *s) {
-  putchar('"');
-  for (; *s; s++) {
-    const unsigned char ch = (unsigned char)*s;
-    if (ch == '"' || ch == '\\') printf("\\%c", ch);
-    else if (ch < 0x20) printf("\\u%04x", ch);
-    else putchar(ch);
-  }
-  putchar('"');
-}
 
 /* The library's messages about one input, each starting with its name. */
 typedef struct file_log {
@@ -178,12 +168,13 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
     if (!rc) rc = write_preview(c, &shown, o->preview);
   }
   if (!rc && !c->quiet) {
+    cli_out_begin(c);
     const double secs = cli_now() - t0;
     if (o->json) {
       printf("{\"input\":");
-      json_str(in);
+      cli_json_str(in);
       printf(",\"output\":");
-      json_str(out);
+      cli_json_str(out);
       printf(",\"to\":\"%s\",\"width\":%d,\"height\":%d,\"filter\":\"%s\",\"seconds\":%.3f", to_names[o->to],
              src.width, src.height, tk_bump_filter_name(o->bump.filter), secs);
       if (o->to == TO_HEIGHT && !flt) printf(",\"height_min\":%g,\"height_max\":%g", lo, hi);
@@ -194,6 +185,7 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
       if (o->to == TO_HEIGHT && !flt) printf(", heights %g..%g stored as 0..1", lo, hi);
       printf("\n");
     }
+    cli_out_end(c);
   }
   tk_image_free(&c->ctx, &src);
   tk_image_free(&c->ctx, &result);

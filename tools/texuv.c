@@ -62,16 +62,6 @@ static void look_at(const double e[3], const double t[3], double m[16]) {
   m[15] = 1;
 }
 
-static void json_str(const char *s) {
-  putchar('"');
-  for (; *s; s++) {
-    const unsigned char ch = (unsigned char)*s;
-    if (ch == '"' || ch == '\\') printf("\\%c", ch);
-    else if (ch < 0x20) printf("\\u%04x", ch);
-    else putchar(ch);
-  }
-  putchar('"');
-}
 
 static int run(cli *c, const opts *o, const char *in, const char *out) {
   const double t0 = cli_now();
@@ -81,20 +71,22 @@ static int run(cli *c, const opts *o, const char *in, const char *out) {
   if (rc) cli_error(c, in, "no u-v coordinates made");
   if (!rc && tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
   if (!rc && !c->quiet) {
+    cli_out_begin(c);
     float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
     for (int32_t k = 0; k < m.num_corners; k++)
       for (int j = 0; j < 2; j++) lo[j] = fminf(lo[j], m.corner_uv[2 * k + j]), hi[j] = fmaxf(hi[j], m.corner_uv[2 * k + j]);
     if (o->json) {
       printf("{\"input\":");
-      json_str(in);
+      cli_json_str(in);
       printf(",\"output\":");
-      json_str(out);
+      cli_json_str(out);
       printf(",\"projection\":\"%s\",\"faces\":%d,\"u\":[%g,%g],\"v\":[%g,%g],\"seconds\":%.3f}\n",
              tk_uv_projection_name(o->uv.projection), m.num_faces, lo[0], hi[0], lo[1], hi[1], cli_now() - t0);
     } else {
       printf("%s: %d faces, %s projection, u %g..%g, v %g..%g -> %s\n", in, m.num_faces,
              tk_uv_projection_name(o->uv.projection), lo[0], hi[0], lo[1], hi[1], out);
     }
+    cli_out_end(c);
   }
   tk_mesh_free(&c->ctx, &m);
   return rc;

@@ -4,6 +4,7 @@
  * as 2D textures (the lat-long wrapping around), each with its box mip chain
  * so that coarser outputs are filtered over their footprint. */
 #include "internal.h"
+#include "env_internal.h"
 #include "texkit/env.h"
 #include "texkit/mip.h"
 #include "texkit/texture.h"
@@ -32,17 +33,6 @@ void tk_env_free(const tk_ctx *ctx, tk_env *env) {
 
 static int is_cube(tk_env_layout l) { return tk_env_faces(l) == 6; }
 
-/* Threads for `work` texels: 1 when small, else ctx's (0: all). */
-static int threads_for(const tk_ctx *ctx, int64_t work) {
-  const int t = tk__ctx(ctx)->threads;
-  if (work < 65536) return 1;
-#ifdef _OPENMP
-  return t > 0 ? t : omp_get_max_threads();
-#else
-  (void)t;
-  return 1;
-#endif
-}
 
 /* The face size (cube layouts), height (lat-long) or side (sphere,
  * octahedral) of a source picture; 0 when its shape does not fit. */
@@ -272,7 +262,7 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
     tk_env_face_rect(to, f, m, &fx, &fy, &fw, &fh);
     const int32_t side = nfaces == 6 ? m : 0, cw = side ? side : fw, chh = side ? side : fh;
     if (to == TK_ENV_FACES) fx = fy = 0;
-#pragma omp parallel for schedule(dynamic, 8) num_threads(threads_for(ctx, (int64_t)cw * chh))
+#pragma omp parallel for schedule(dynamic, 8) num_threads(tk__env_threads(ctx, (int64_t)cw * chh))
     for (int32_t j = 0; j < chh; j++) {
       float *row = (float *)tk_image_row(pic, fy + j) + (size_t)fx * nc;
       for (int32_t i = 0; i < cw; i++) {
