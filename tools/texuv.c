@@ -158,11 +158,14 @@ int main(int argc, char **argv) {
       continue;
     }
     out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, "_uv.obj");
-    /* the OBJ and the MTL written beside it */
+    refused = !out[i] || cli_batch_output(&b, out[i], in);
+  }
+  for (int i = 0; i < n && !refused; i++) { /* then the MTL written beside each OBJ */
+    if (!out[i]) continue;
     char mtl[4096];
-    const char *dot = out[i] ? strrchr(out[i], '.') : NULL;
-    if (out[i]) snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out[i]) : (int)strlen(out[i]), out[i]);
-    refused = !out[i] || cli_batch_output(&b, out[i], in) || cli_batch_output(&b, mtl, in);
+    const char *dot = strrchr(out[i], '.');
+    snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out[i]) : (int)strlen(out[i]), out[i]);
+    refused = cli_batch_output(&b, mtl, argv[optind + i]);
   }
   if (!refused) refused = cli_batch_check(&c, &b);
   for (int i = 0; i < n && !refused; i++) {

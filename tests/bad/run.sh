@@ -18,14 +18,18 @@ rm -rf "$tmp"; mkdir -p "$tmp"
 # THE TABLE: one line per tool (each new tool adds its line): its name, the
 # output type of its runs, whether it takes -u, what it does with a valid
 # image of NaN and infinite values (done: with warnings naming it; refused:
-# exit 1 naming it), what --out-dir adds to an input's name (- nothing), an
-# output type it writes slowly enough to be caught mid-write (for the signal
-# tests; - none), the output types tried under a file-size limit.
-#   tool     output  -u   NaN      suffix   signals  file-size limit
+# exit 1 naming it), what --out-dir adds to an input's name (- nothing), the
+# kind of good input it takes (image, pano: a lat-long panorama, mesh), the
+# options every run of it needs (commas for spaces; - none), an output type
+# it writes slowly enough to be caught mid-write (for the signal tests; -
+# none), the output types tried under a file-size limit (- none).
+#   tool     output  -u   NaN      suffix   kind   options        signals  file-size limit
 tools="
-texconv    png     no   done     -        tif      png jpg tif exr
-texmip     tx      yes  done     -        tx       tx exr dds
-texbump    png     no   refused  _normal  -        png exr
+texconv    png     no   done     -        image  -              tif      png jpg tif exr
+texmip     tx      yes  done     -        image  -              tx       tx exr dds
+texbump    png     no   refused  _normal  image  -              -        png exr
+envbake    exr     no   refused  _env     pano   -              -        -
+texuv      obj     no   refused  _uv      mesh   --project,box  -        -
 "
 
 # ---- helpers -----------------------------------------------------------------
@@ -77,10 +81,18 @@ open(sys.argv[1], "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(
     + chunk(b"IDAT", zlib.compress(rows, 0)) + chunk(b"IEND", b""))
 PY
 
-while read -r tool ext has_u nan suffix slow limited; do
-  [ "$suffix" = - ] && suffix=
+while read -r tool ext has_u nan suffix kind args slow limited; do
   [ -z "$tool" ] && continue
+  [ "$suffix" = - ] && suffix=
+  [ "$limited" = - ] && limited=
+  # the options every run needs, through a wrapper that execs the tool (its
+  # name in its messages and its process id stay the tool's)
   T=$bin/$tool
+  if [ "$args" != - ]; then
+    T=$tmp/run-$tool
+    printf '#!/bin/sh\nexec "%s" %s "$@"\n' "$bin/$tool" "${args//,/ }" > "$T"; chmod +x "$T"
+  fi
+  case $kind in image) good_in=$data/checker.png ;; pano) good_in=$data/sky.exr ;; mesh) good_in=$data/cube.obj ;; esac
   # ---- every bad input: exit 1, the input named, nothing written -------------
   for in in $inputs; do
     o=$tmp/w/$tool/out.$ext
@@ -103,12 +115,16 @@ while read -r tool ext has_u nan suffix slow limited; do
     bad_lines=$(grep -v "^$tool: warning: $in: " "$tmp/err")
     [ -z "$bad_lines" ] && ok || fail "$tool $in: a line not naming the file: $bad_lines"
   done
-  # --lenient reads a truncated JPEG with a warning naming it
-  run 0 "" "$tool --lenient" -- "$T" --lenient "$bad/cut_50pct.jpg" -o "$tmp/w/$tool/lenient.$ext"
-  grep -q "^$tool: warning: $bad/cut_50pct.jpg: " "$tmp/err" && ok || fail "$tool --lenient: no warning: $(cat "$tmp/err")"
+  # --lenient reads a truncated JPEG with a warning naming it (tools of images of any shape)
+  if [ "$kind" = image ]; then
+    run 0 "" "$tool --lenient" -- "$T" --lenient "$bad/cut_50pct.jpg" -o "$tmp/w/$tool/lenient.$ext"
+    grep -q "^$tool: warning: $bad/cut_50pct.jpg: " "$tmp/err" && ok || fail "$tool --lenient: no warning: $(cat "$tmp/err")"
+  fi
   # --max-pixels below a good image's size refuses it, naming it
-  run 1 "$good/good.png" "$tool --max-pixels" -- "$T" --max-pixels 1000 "$good/good.png" -o "$tmp/w/$tool/mp.$ext"
-  grep -q "over the limit of 1000 pixels" "$tmp/err" && ok || fail "$tool --max-pixels: $(cat "$tmp/err")"
+  if [ "$kind" != mesh ]; then
+    run 1 "$good/good.png" "$tool --max-pixels" -- "$T" --max-pixels 1000 "$good/good.png" -o "$tmp/w/$tool/mp.$ext"
+    grep -q "over the limit of 1000 pixels" "$tmp/err" && ok || fail "$tool --max-pixels: $(cat "$tmp/err")"
+  fi
   run 2 "" "$tool --max-pixels x" -- "$T" --max-pixels x "$good/good.png" -o "$tmp/w/$tool/mp.$ext"
   # getopt's messages name the tool, not its path
   run 2 "" "$tool --bogus" -- "$T" --bogus
@@ -116,7 +132,7 @@ while read -r tool ext has_u nan suffix slow limited; do
 
   # ---- overwrites: the same file under other names -----------------------------
   w=$tmp/ow/$tool; mkdir -p "$w"
-  "$T" -q "$data/checker.png" -o "$w/in.$ext" || fail "$tool: cannot make its own output"
+  "$T" -q "$good_in" -o "$w/in.$ext" || fail "$tool: cannot make its own output"
   ln -s in.$ext "$w/link.$ext"; ln "$w/in.$ext" "$w/hard.$ext"; ln -s "$w" "$tmp/ow/$tool-folder"
   keep=$(sum "$w/in.$ext")
   for o in in.$ext ./in.$ext link.$ext hard.$ext "$tmp/ow/$tool-folder/in.$ext" "$w/../$tool/in.$ext"; do
@@ -138,7 +154,9 @@ while read -r tool ext has_u nan suffix slow limited; do
   [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool -o IN.$ext: the input changed"
   # two inputs of one batch with one output: refused, nothing written
   mkdir -p "$w/a" "$w/b"; cp "$w/in.$ext" "$w/a/x.$ext"; cp "$w/in.$ext" "$w/b/x.$ext"
-  run 1 "$w/o/x$suffix.$ext" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$ext" "$w/b/x.$ext"
+  # (a mesh tool's first colliding output, in sorted order, is the MTL beside its OBJ)
+  clash=$w/o/x$suffix.$ext; [ "$kind" = mesh ] && clash=$w/o/x$suffix.mtl
+  run 1 "$clash" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$ext" "$w/b/x.$ext"
   grep -q "both $w/a/x.$ext and $w/b/x.$ext would write it" "$tmp/err" && ok || fail "$tool collision: $(cat "$tmp/err")"
   [ -z "$(ls -A "$w/o")" ] && ok || fail "$tool collision: written: $(ls -A "$w/o")"
   # an existing output that is a FIFO (with -u too, which reads outputs): refused, no hang

@@ -18,9 +18,10 @@ bad=$(grep '^vt' "$tmp/cube.obj" | awk '{ if (($2 != 0 && $2 != 1) || ($3 != 0 &
 grep -q '^f .*/.*/' "$tmp/cube.obj" && ok || fail "faces lost their normals"
 grep -q '^mtllib' "$tmp/cube.obj" && ok || fail "the material library was dropped"
 # the real meshes: box and sphere, several inputs with --out-dir and --json
-expect 0 -- "$tool" --json --project sphere --out-dir "$tmp/outdir" "$shared/mesh/fandisk.off" "$shared/obj/spider.obj"
-has "$out" '"projection":"sphere","faces":12946'
-[ -s "$tmp/outdir/fandisk_uv.obj" ] && [ -s "$tmp/outdir/spider_uv.obj" ] && ok || fail "--out-dir outputs"
+# (OBJ files: the build without OpenMesh runs this too)
+expect 0 -- "$tool" --json --project sphere --out-dir "$tmp/outdir" "$data/cube.obj" "$shared/obj/spider.obj"
+has "$out" '"projection":"sphere","faces":12'
+[ -s "$tmp/outdir/cube_uv.obj" ] && [ -s "$tmp/outdir/spider_uv.obj" ] && ok || fail "--out-dir outputs"
 u=$(grep '^vt' "$tmp/outdir/spider_uv.obj" | awk 'BEGIN{lo=9;hi=-9} {if($2<lo)lo=$2; if($2>hi)hi=$2} END {print (lo >= 0 && hi < 2) ? "ok" : lo" "hi}')
 [ "$u" = ok ] && ok || fail "sphere u outside [0, 2): $u"
 # bad input named

@@ -797,11 +797,14 @@ TEST(bridges_off_say_so) {
   tk_ctx c = tk_test_ctx(&log);
   if (!tk_io_has_images()) {
     tk_image img;
-    CHECK_STATUS(tk_image_read(&c, "any.png", &img), TK_ERR_NO_BRIDGE);
+    /* a file of a kind only OpenImageIO reads (not PNG, not EXR) */
+    const char *tga = in_dir(d, "any.tga");
+    tk_test_write(tga, "\0\0\2\0\0\0\0\0\0\0\0\0\2\0\2\0\x18\0", 18);
+    CHECK_STATUS(tk_image_read(&c, tga, &img), TK_ERR_NO_BRIDGE);
     CHECK(img.data == NULL);
     CHECK_OK(tk_image_alloc(NULL, &img, 2, 2, 3, TK_FORMAT_U8));
     CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.jpg"), &img, NULL), TK_ERR_NO_BRIDGE);
-    CHECK_INT(count_files(d, NULL), 0);
+    CHECK_INT(count_files(d, NULL), 1); /* any.tga alone */
     CHECK(strstr(log.text, "without OpenImageIO") != NULL);
     /* PNG is ours: written and read without OpenImageIO */
     fill_pattern(&img);
