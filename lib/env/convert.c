@@ -34,20 +34,6 @@ void tk_env_free(const tk_ctx *ctx, tk_env *env) {
 static int is_cube(tk_env_layout l) { return tk_env_faces(l) == 6; }
 
 
-/* The face size (cube layouts), height (lat-long) or side (sphere,
- * octahedral) of a source picture; 0 when its shape does not fit. */
-static int32_t source_n(tk_env_layout l, const tk_image *p) {
-  const int32_t w = p->width, h = p->height;
-  switch (l) {
-  case TK_ENV_LATLONG: return w == 2 * h ? h : 0;
-  case TK_ENV_CUBE: return h == 6 * w ? w : 0;
-  case TK_ENV_FACES: return w == h ? w : 0;
-  case TK_ENV_STRIP: return w == 6 * h ? h : 0;
-  case TK_ENV_HCROSS: return 3 * w == 4 * h && w % 4 == 0 ? w / 4 : 0;
-  case TK_ENV_VCROSS: return 4 * w == 3 * h && w % 3 == 0 ? w / 3 : 0;
-  default: return w == h ? w : 0;
-  }
-}
 
 /* The resolution of a layout as a cube face size, and back. */
 static int32_t as_face(tk_env_layout l, int32_t n) {
@@ -56,7 +42,7 @@ static int32_t as_face(tk_env_layout l, int32_t n) {
 static int32_t from_face(tk_env_layout l, int32_t n) { return is_cube(l) ? n : 2 * n; }
 
 int32_t tk_env_default_size(tk_env_layout from, const tk_image *src_face0, tk_env_layout to) {
-  const int32_t n = src_face0 ? source_n(from, src_face0) : 0;
+  const int32_t n = src_face0 ? tk__env_n(from, src_face0) : 0;
   return n ? from_face(to, as_face(from, n)) : 0;
 }
 
@@ -222,7 +208,7 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
   for (int f = 0; f < nsrc; f++)
     if (tk_image_validate(&src->faces[f]) || src->faces[f].channels > 4)
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: face %d of the source is not a valid image", f);
-  const int32_t n = source_n(src->layout, &src->faces[0]);
+  const int32_t n = tk__env_n(src->layout, &src->faces[0]);
   if (!n) {
     const tk_image *p = &src->faces[0];
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: a %dx%d picture is not a %s map (%s)", (int)p->width,

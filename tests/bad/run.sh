@@ -162,6 +162,7 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
   # an existing output that is a FIFO (with -u too, which reads outputs): refused, no hang
   mkfifo "$w/fifo.$ext"
   run 1 "$w/fifo.$ext" "$tool -o FIFO" -- "$T" "$w/in.$ext" -o "$w/fifo.$ext"
+  # (-u reads existing outputs through tools/uptodate.c, shared by the tools that take it)
   if [ "$has_u" = yes ]; then run 1 "$w/fifo.$ext" "$tool -u -o FIFO" -- "$T" -u "$w/in.$ext" -o "$w/fifo.$ext"; fi
   no_tmp "$w" "$tool overwrites"
 
