@@ -36,6 +36,8 @@ file(RELATIVE_PATH TEXKIT_BIN_TO_LIB "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INS
 
 # Determinism (DESIGN.md): no fast-math, no contraction of a*b+c into fma.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
+# Mistakes a C compiler only warns about: a call with its arguments in the wrong order, a missing prototype.
+add_compile_options($<$<COMPILE_LANGUAGE:C>:-Werror=int-conversion> $<$<COMPILE_LANGUAGE:C>:-Werror=incompatible-pointer-types> $<$<COMPILE_LANGUAGE:C>:-Werror=implicit-function-declaration>)
 if(TEXKIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

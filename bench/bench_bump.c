@@ -52,7 +52,7 @@ int main(int argc, char **argv) {
   tk_image_free(&ctx, &back);
   /* the I/O floor: the height map read, an RGB8 PNG of its size written */
   tk_image rgb8, again = {0};
-  tk_image_alloc(&ctx, &rgb8, h.width, h.height, 3, TK_FORMAT_U8);
+  tk_image_alloc(&ctx, h.width, h.height, 3, TK_FORMAT_U8, &rgb8);
   rgb8.colorspace = TK_COLOR_DATA;
   double tr, tw;
   BENCH_BEST(3, tr, { tk_image_free(&ctx, &again); tk_image_read(&ctx, argv[1], &again); });

@@ -29,7 +29,7 @@ int main(int argc, char **argv) {
   }
   ctx.threads = 2;
   tk_image all, again = {0};
-  tk_image_alloc(&ctx, &all, n, 6 * n, img.channels, TK_FORMAT_F32);
+  tk_image_alloc(&ctx, n, 6 * n, img.channels, TK_FORMAT_F32, &all);
   all.colorspace = TK_COLOR_LINEAR;
   double tr, tw;
   BENCH_BEST(3, tr, { tk_image_free(&ctx, &again); tk_image_read(&ctx, argv[1], &again); });

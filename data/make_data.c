@@ -25,7 +25,7 @@ static int save(const char *dir, const char *name, const tk_image *img) {
  * lower left). */
 static int checker(const char *dir) {
   tk_image img;
-  if (tk_image_alloc(NULL, &img, 128, 128, 3, TK_FORMAT_U8)) return 1;
+  if (tk_image_alloc(NULL, 128, 128, 3, TK_FORMAT_U8, &img)) return 1;
   img.colorspace = TK_COLOR_SRGB;
   uint8_t *p = img.data;
   for (int y = 0; y < 128; y++)
@@ -45,7 +45,7 @@ static int checker(const char *dir) {
  * texels whose colour is bright green, so colour bleeding shows at once. */
 static int cutout(const char *dir) {
   tk_image img;
-  if (tk_image_alloc(NULL, &img, 96, 96, 4, TK_FORMAT_U8)) return 1;
+  if (tk_image_alloc(NULL, 96, 96, 4, TK_FORMAT_U8, &img)) return 1;
   img.colorspace = TK_COLOR_SRGB;
   img.alpha = TK_ALPHA_STRAIGHT;
   uint8_t *p = img.data;
@@ -69,7 +69,7 @@ static int cutout(const char *dir) {
  * in both axes), for the bump and normal-map stages. */
 static int height(const char *dir) {
   tk_image img;
-  if (tk_image_alloc(NULL, &img, 128, 128, 1, TK_FORMAT_U16)) return 1;
+  if (tk_image_alloc(NULL, 128, 128, 1, TK_FORMAT_U16, &img)) return 1;
   img.colorspace = TK_COLOR_DATA;
   uint16_t *p = img.data;
   for (int y = 0; y < 128; y++)
@@ -87,7 +87,7 @@ static int height(const char *dir) {
  * brown ground, for environment-map stages. */
 static int sky(const char *dir) {
   tk_image img;
-  if (tk_image_alloc(NULL, &img, 256, 128, 3, TK_FORMAT_F32)) return 1;
+  if (tk_image_alloc(NULL, 256, 128, 3, TK_FORMAT_F32, &img)) return 1;
   img.colorspace = TK_COLOR_LINEAR;
   float *p = img.data;
   for (int y = 0; y < 128; y++)

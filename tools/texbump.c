@@ -62,7 +62,7 @@ static int float_file(const char *path) { return ext_is(path, "exr") || ext_is(p
  * left, 25 degrees above the surface: what a person checks a map by. */
 static int write_preview(cli *c, const tk_image *n, const char *path) {
   tk_image img;
-  if (tk_image_alloc(&c->ctx, &img, n->width, n->height, 1, TK_FORMAT_U8)) return 1;
+  if (tk_image_alloc(&c->ctx, n->width, n->height, 1, TK_FORMAT_U8, &img)) return 1;
   img.colorspace = TK_COLOR_SRGB;
   const double el = 25 * 3.14159265358979 / 180, az = 135 * 3.14159265358979 / 180;
   const float l[3] = {(float)(cos(el) * cos(az)), (float)(cos(el) * sin(az)), (float)sin(el)};

@@ -85,7 +85,7 @@ static int contact_sheet(cli *c, const tk_mip_chain *ch, const char *path) {
   int gap = 4, w = gap, h = ch->levels[0].height + 2 * gap;
   for (int k = 0; k < ch->num_levels; k++) w += ch->levels[k].width + gap;
   tk_image sheet;
-  if (tk_image_alloc(&c->ctx, &sheet, w, h, 3, TK_FORMAT_U8)) return 1;
+  if (tk_image_alloc(&c->ctx, w, h, 3, TK_FORMAT_U8, &sheet)) return 1;
   sheet.colorspace = TK_COLOR_SRGB;
   memset(sheet.data, 48, tk_image_row_bytes(&sheet) * (size_t)h);
   int x0 = gap, rc = 0;
@@ -138,7 +138,7 @@ static void describe(const opts *o, const tk_mip_chain *ch, const char *out, cha
  * last one alpha when alpha is not NONE), w x h texels from the top-left
  * (w, h no larger than img's; a constant image loses nothing). */
 static int pick(cli *c, const tk_image *img, const int *map, int n, tk_alpha alpha, int w, int h, tk_image *out) {
-  if (tk_image_alloc(&c->ctx, out, w, h, n, img->format)) return 1;
+  if (tk_image_alloc(&c->ctx, w, h, n, img->format, out)) return 1;
   out->colorspace = img->colorspace;
   out->alpha = alpha;
   const size_t e = tk_format_size(img->format);

@@ -124,7 +124,7 @@ tk_status tk_bump_height(const tk_ctx *ctx, const tk_image *src, const tk_bump_o
   if (s) return s;
   if (!src || tk_image_validate(src)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: not a valid image");
   if ((s = height_channel(ctx, src, o.channel, &ch))) return s;
-  if ((s = tk__image_alloc(ctx, out, src->width, src->height, 1, TK_FORMAT_F32, 0))) return s;
+  if ((s = tk__image_alloc(ctx, src->width, src->height, 1, TK_FORMAT_F32, 0, out))) return s;
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
   int64_t bad = 0;
@@ -275,7 +275,7 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: format %s cannot hold this encoding", tk_format_name(format));
   if ((s = height_channel(ctx, src, o.channel, &ch))) return s;
   const int nc = make == MAKE_SLOPES ? 2 : enc == TK_NORMAL_XY ? 2 : 3;
-  if ((s = tk__image_alloc(ctx, out, src->width, src->height, nc, format, 0))) return s;
+  if ((s = tk__image_alloc(ctx, src->width, src->height, nc, format, 0, out))) return s;
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
   const int32_t w = src->width, h = src->height;
@@ -352,7 +352,7 @@ tk_status tk_normals_encode(const tk_ctx *ctx, const tk_image *n, tk_normal_enco
   if (format < TK_FORMAT_U8 || format > TK_FORMAT_F32 || (enc == TK_NORMAL_SIGNED && format < TK_FORMAT_F16))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "normals: format %s cannot hold this encoding", tk_format_name(format));
   const int nc = enc == TK_NORMAL_XY ? 2 : 3;
-  tk_status s = tk__image_alloc(ctx, out, n->width, n->height, nc, format, 0);
+  tk_status s = tk__image_alloc(ctx, n->width, n->height, nc, format, 0, out);
   if (s) return s;
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
@@ -437,7 +437,7 @@ tk_status tk_normals_decode(const tk_ctx *ctx, const tk_image *src, tk_image *ou
   tk_status s = tk__normals_check(ctx, src);
   if (s) return s;
   const int is_signed = tk__normals_signed(src);
-  if ((s = tk__image_alloc(ctx, out, src->width, src->height, 3, TK_FORMAT_F32, 0))) return s;
+  if ((s = tk__image_alloc(ctx, src->width, src->height, 3, TK_FORMAT_F32, 0, out))) return s;
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
 #pragma omp parallel for schedule(static) num_threads(tk__bump_threads(ctx, src))

@@ -175,7 +175,7 @@ tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk
   }
   tk_free(ctx, tx.s1);
   tk_free(ctx, ty.s1);
-  if ((s = fft2(ctx, d, ew, eh, 1, threads)) || (s = tk__image_alloc(ctx, out, w, h, 1, TK_FORMAT_F32, 0))) {
+  if ((s = fft2(ctx, d, ew, eh, 1, threads)) || (s = tk__image_alloc(ctx, w, h, 1, TK_FORMAT_F32, 0, out))) {
     tk_free(ctx, d);
     return s;
   }

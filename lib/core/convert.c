@@ -509,7 +509,7 @@ tk_status tk_image_convert_new(const tk_ctx *ctx, const tk_image *src,
   if (tk_image_validate(src))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "convert: invalid image view");
   /* every byte is written by the conversion: no need to zero it first */
-  tk_status st = tk__image_alloc(ctx, out, src->width, src->height, channels, format, 0);
+  tk_status st = tk__image_alloc(ctx, src->width, src->height, channels, format, 0, out);
   if (st) return st;
   out->colorspace = colorspace;
   out->alpha = alpha;

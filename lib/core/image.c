@@ -81,9 +81,9 @@ tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width, int64_t height,
   return tk__image_check_size_of(ctx, NULL, width, height, channels, format, bytes);
 }
 
-tk_status tk_image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width, int32_t height,
-                         int32_t channels, tk_format format) {
-  return tk__image_alloc(ctx, out, width, height, channels, format, 1);
+tk_status tk_image_alloc(const tk_ctx *ctx, int32_t width, int32_t height,
+                         int32_t channels, tk_format format, tk_image *out) {
+  return tk__image_alloc(ctx, width, height, channels, format, 1, out);
 }
 
 void tk_image_free(const tk_ctx *ctx, tk_image *image) {

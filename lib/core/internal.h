@@ -92,8 +92,8 @@ static inline char *tk__strdup(const tk_ctx *ctx, const char *s) {
 
 /* tk_image_alloc, leaving the pixels uninitialized unless zeroed: for
  * callers that overwrite every byte. */
-static inline tk_status tk__image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width, int32_t height,
-                                        int32_t channels, tk_format format, int zeroed) {
+static inline tk_status tk__image_alloc(const tk_ctx *ctx, int32_t width, int32_t height,
+                                        int32_t channels, tk_format format, int zeroed, tk_image *out) {
   if (!out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
   size_t bytes;

@@ -95,7 +95,7 @@ static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, in
      * same n x n grid of directions, flipped or turned) */
     for (int f = 0; f < 6 && !st; f++) {
       tk_image face;
-      if ((st = tk_image_alloc(ctx, &face, n, n, env->faces[0].channels, TK_FORMAT_F32))) break;
+      if ((st = tk_image_alloc(ctx, n, n, env->faces[0].channels, TK_FORMAT_F32, &face))) break;
       face.colorspace = TK_COLOR_DATA, face.alpha = TK_ALPHA_NONE;
       tk_image src_faces[6];
       for (int g = 0; g < 6; g++) {
@@ -229,7 +229,7 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
   int32_t pw, ph, x0, y0;
   tk_env_face_rect(to, 0, m, &x0, &y0, &pw, &ph);
   for (int k = 0; k < nout && !st; k++) {
-    st = tk_image_alloc(ctx, &out->faces[k], pw, ph, nc, TK_FORMAT_F32); /* zeroed: the sphere's corners */
+    st = tk_image_alloc(ctx, pw, ph, nc, TK_FORMAT_F32, &out->faces[k]); /* zeroed: the sphere's corners */
     out->faces[k].colorspace = src->faces[0].colorspace;
     out->faces[k].alpha = src->faces[0].alpha;
   }

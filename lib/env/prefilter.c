@@ -202,7 +202,7 @@ tk_status tk_env_prefilter(const tk_ctx *ctx, const tk_env *src, const tk_env_pr
    * texels, a fifth of the centre's solid angle, as much as the centre. */
   for (int f = 0; f < 6 && !st; f++) {
     tk_image wf;
-    if ((st = tk_image_alloc(ctx, &wf, ssize, ssize, 4, TK_FORMAT_F32))) break;
+    if ((st = tk_image_alloc(ctx, ssize, ssize, 4, TK_FORMAT_F32, &wf))) break;
     wf.colorspace = TK_COLOR_DATA, wf.alpha = TK_ALPHA_NONE;
     const int cn = cube.faces[f].channels;
     for (int32_t j = 0; j < ssize; j++) {
@@ -240,7 +240,7 @@ tk_status tk_env_prefilter(const tk_ctx *ctx, const tk_env *src, const tk_env_pr
     out[f].num_levels = 0;
     for (int k = 0; k < levels && !st; k++) {
       const int32_t nk = size >> k > 1 ? size >> k : 1;
-      st = tk_image_alloc(ctx, &out[f].levels[k], nk, nk, 3, TK_FORMAT_F32);
+      st = tk_image_alloc(ctx, nk, nk, 3, TK_FORMAT_F32, &out[f].levels[k]);
       out[f].levels[k].colorspace =
           src->faces[0].colorspace == TK_COLOR_UNKNOWN ? TK_COLOR_LINEAR : src->faces[0].colorspace;
       out[f].levels[k].alpha = TK_ALPHA_NONE;

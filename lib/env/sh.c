@@ -340,7 +340,7 @@ tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_i
   const int32_t m = o.face_size ? o.face_size : 32;
   out->layout = TK_ENV_FACES;
   for (int f = 0; f < 6 && !st; f++) {
-    st = tk_image_alloc(ctx, &out->faces[f], m, m, 3, TK_FORMAT_F32);
+    st = tk_image_alloc(ctx, m, m, 3, TK_FORMAT_F32, &out->faces[f]);
     out->faces[f].colorspace = src->faces[0].colorspace == TK_COLOR_UNKNOWN ? TK_COLOR_LINEAR
                                                                             : src->faces[0].colorspace;
     out->faces[f].alpha = TK_ALPHA_NONE;

@@ -137,7 +137,7 @@ static tk_status working_level(const tk_ctx *ctx, const chain_plan *p, int32_t w
                                tk_image *img) {
   memset(img, 0, sizeof *img);
   if (with_data) {
-    const tk_status st = tk__image_alloc(ctx, img, w, h, p->w.nc, TK_FORMAT_F32, 0);
+    const tk_status st = tk__image_alloc(ctx, w, h, p->w.nc, TK_FORMAT_F32, 0, img);
     if (st) return st;
   } else {
     img->width = w, img->height = h, img->channels = p->w.nc, img->format = TK_FORMAT_F32;
@@ -152,7 +152,7 @@ static tk_status stored_level(const tk_ctx *ctx, const tk_image *src, const chai
   int32_t w, h;
   tk_mip_level_size(src->width, src->height, k, &w, &h);
   tk_image *l = &out->levels[k];
-  const tk_status st = tk__image_alloc(ctx, l, w, h, p->like.channels, p->like.format, 0);
+  const tk_status st = tk__image_alloc(ctx, w, h, p->like.channels, p->like.format, 0, l);
   l->colorspace = p->like.colorspace, l->alpha = p->like.alpha;
   return st;
 }
@@ -278,7 +278,7 @@ static tk_status level0_make(const tk_ctx *ctx, const tk_image *src, const chain
   tk_image from = p->as_input ? *src : p->in, fixed = {0};
   tk_status st;
   if (fix) {
-    if ((st = tk__image_alloc(ctx, &fixed, src->width, src->height, src->channels, src->format, 0))) return st;
+    if ((st = tk__image_alloc(ctx, src->width, src->height, src->channels, src->format, 0, &fixed))) return st;
     for (int32_t y = 0; y < src->height; y++)
       memcpy(tk_image_row(&fixed, y), tk_image_row(src, y), tk_image_row_bytes(src));
     zero_nonfinite(&fixed);

@@ -111,8 +111,8 @@ void tk_mip_level_size(int32_t w, int32_t h, int32_t level, int32_t *ow, int32_t
   *ow = w, *oh = h;
 }
 
-tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src, tk_image *dst,
-                            tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t) {
+tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src,
+                            tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t, tk_image *dst) {
   if (tk_image_validate(src) || tk_image_validate(dst) || src->format != TK_FORMAT_F32 ||
       dst->format != TK_FORMAT_F32 || src->channels != dst->channels ||
       dst->width > src->width || dst->height > src->height)

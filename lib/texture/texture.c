@@ -80,7 +80,7 @@ static tk_status take_level(const tk_ctx *ctx, const tk_image *src, int borrow, 
     *dst = *src;
     return TK_OK;
   }
-  tk_status s = tk__image_alloc(ctx, dst, src->width, src->height, src->channels, src->format, 0);
+  tk_status s = tk__image_alloc(ctx, src->width, src->height, src->channels, src->format, 0, dst);
   if (s) return s;
   dst->colorspace = src->colorspace;
   dst->alpha = src->alpha;

@@ -9,7 +9,7 @@ int main(int argc, char **argv) {
    * from the installed prefix */
   const int want_images = argc > 1 && argv[1][0] == '1';
   tk_image img;
-  if (tk_image_alloc(NULL, &img, 4, 4, 4, TK_FORMAT_U8) != TK_OK) return 1;
+  if (tk_image_alloc(NULL, 4, 4, 4, TK_FORMAT_U8, &img) != TK_OK) return 1;
   tk_image lin;
   img.colorspace = TK_COLOR_SRGB;
   if (tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT, &lin)) return 1;

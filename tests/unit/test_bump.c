@@ -14,7 +14,7 @@
 
 static tk_image make_f32(int w, int h, int ch) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, w, h, ch, TK_FORMAT_F32, &img));
   img.colorspace = TK_COLOR_DATA;
   img.alpha = TK_ALPHA_NONE;
   return img;
@@ -223,8 +223,8 @@ TEST(sixteen_bit_keeps_precision) {
   const int n = 128;
   const double w = 2 * M_PI / 64;
   tk_image f = make_f32(n, n, 1), h8, h16;
-  CHECK_OK(tk_image_alloc(NULL, &h8, n, n, 1, TK_FORMAT_U8));
-  CHECK_OK(tk_image_alloc(NULL, &h16, n, n, 1, TK_FORMAT_U16));
+  CHECK_OK(tk_image_alloc(NULL, n, n, 1, TK_FORMAT_U8, &h8));
+  CHECK_OK(tk_image_alloc(NULL, n, n, 1, TK_FORMAT_U16, &h16));
   for (int y = 0; y < n; y++)
     for (int x = 0; x < n; x++) {
       const double v = 0.5 + 0.4 * sin(w * x) * sin(w * y);
@@ -396,7 +396,7 @@ TEST(encodings_round_trip) {
 /* The height channel: luminance of RGB by default, a named channel, inverted. */
 TEST(height_channels) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 2, 1, 4, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 2, 1, 4, TK_FORMAT_U8, &img));
   uint8_t *p = img.data;
   p[0] = 255, p[1] = 0, p[2] = 0, p[3] = 51, p[4] = 0, p[5] = 255, p[6] = 0, p[7] = 102;
   tk_bump_opts o;

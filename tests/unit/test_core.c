@@ -82,7 +82,7 @@ TEST(custom_allocator) {
   c.user = &k;
   c.log = tk_log_discard;
   tk_image img;
-  CHECK_OK(tk_image_alloc(&c, &img, 7, 5, 3, TK_FORMAT_U16));
+  CHECK_OK(tk_image_alloc(&c, 7, 5, 3, TK_FORMAT_U16, &img));
   CHECK_INT(k.allocs, 1);
   CHECK_INT(k.bytes, 7 * 5 * 3 * 2);
   tk_image out;
@@ -143,7 +143,7 @@ TEST(size_limits) {
   c.user = &k;
   c.log = tk_log_discard;
   tk_image img;
-  CHECK_STATUS(tk_image_alloc(&c, &img, 70000, 10, 1, TK_FORMAT_U8), TK_ERR_TOO_LARGE);
+  CHECK_STATUS(tk_image_alloc(&c, 70000, 10, 1, TK_FORMAT_U8, &img), TK_ERR_TOO_LARGE);
   CHECK_INT(k.allocs, 0);
   CHECK(img.data == NULL);
 }
@@ -463,7 +463,7 @@ TEST(u8_to_half_premultiplied_as_through_float) {
    * SIMD */
   for (int nc = 2; nc <= 4; nc += 2) {
     tk_image src, f32, f16;
-    CHECK_OK(tk_image_alloc(NULL, &src, 256, 256, nc, TK_FORMAT_U8));
+    CHECK_OK(tk_image_alloc(NULL, 256, 256, nc, TK_FORMAT_U8, &src));
     src.colorspace = TK_COLOR_SRGB;
     src.alpha = TK_ALPHA_STRAIGHT;
     uint8_t *p = src.data;
@@ -647,7 +647,7 @@ TEST(table_lookups_same_at_every_simd_level) {
   tk__simd_set(was);
   enum { W = 300 };
   tk_image src;
-  CHECK_OK(tk_image_alloc(NULL, &src, W, 64, 4, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, W, 64, 4, TK_FORMAT_U8, &src));
   uint8_t *p = src.data;
   for (size_t i = 0; i < (size_t)W * 64 * 4; i++) p[i] = (uint8_t)((i * 2654435761u) >> 24 ^ i);
   for (int kind = 0; kind < 3; kind++) {
@@ -688,8 +688,8 @@ TEST(opaque_blocks_same_at_every_simd_level) {
   tk__simd_set(was);
   enum { W = 320, H = 16 };
   tk_image u8, f32;
-  CHECK_OK(tk_image_alloc(NULL, &u8, W, H, 4, TK_FORMAT_U8));
-  CHECK_OK(tk_image_alloc(NULL, &f32, W, H, 4, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, W, H, 4, TK_FORMAT_U8, &u8));
+  CHECK_OK(tk_image_alloc(NULL, W, H, 4, TK_FORMAT_F32, &f32));
   u8.colorspace = TK_COLOR_SRGB, u8.alpha = TK_ALPHA_STRAIGHT;
   f32.colorspace = TK_COLOR_LINEAR, f32.alpha = TK_ALPHA_PREMULTIPLIED;
   const float odd[] = {NAN, INFINITY, -INFINITY, -0.0f, 1.5f, -0.25f, 0x1p-140f};

@@ -17,7 +17,7 @@
 
 static tk_image make_f32(int w, int h, int ch) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, w, h, ch, TK_FORMAT_F32, &img));
   img.colorspace = TK_COLOR_LINEAR, img.alpha = TK_ALPHA_NONE;
   return img;
 }

@@ -68,7 +68,7 @@ static size_t image_bytes(const tk_image *img) {
 static void round_trip_exact(const char *dir, const char *name, int channels, tk_format fmt,
                              tk_colorspace cs, tk_alpha alpha) {
   tk_image a, b;
-  CHECK_OK(tk_image_alloc(NULL, &a, 37, 23, channels, fmt));
+  CHECK_OK(tk_image_alloc(NULL, 37, 23, channels, fmt, &a));
   a.colorspace = cs;
   a.alpha = alpha;
   fill_pattern(&a);
@@ -149,7 +149,7 @@ TEST(exr_round_trip) {
   /* a plain EXR (ours, through OpenEXRCore): one level, as OpenImageIO sees it */
   {
     tk_image img;
-    CHECK_OK(tk_image_alloc(NULL, &img, 150, 70, 3, TK_FORMAT_F32));
+    CHECK_OK(tk_image_alloc(NULL, 150, 70, 3, TK_FORMAT_F32, &img));
     img.colorspace = TK_COLOR_LINEAR;
     fill_pattern(&img);
     const char *pp = in_dir(d, "plain.exr");
@@ -222,7 +222,7 @@ TEST(exr_reader_matches_openimageio) {
         const int w = nc == 3 ? 613 : 37, h = nc == 3 ? 301 : 23;
         if (ci >= 6 && fi == 1) continue; /* B44 of float: OpenImageIO's (below) */
         tk_image img;
-        CHECK_OK(tk_image_alloc(NULL, &img, w, h, nc, fmts[fi]));
+        CHECK_OK(tk_image_alloc(NULL, w, h, nc, fmts[fi], &img));
         img.colorspace = TK_COLOR_LINEAR;
         img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
         fill_pattern(&img);
@@ -241,7 +241,7 @@ TEST(exr_reader_matches_openimageio) {
   /* a kind handed to OpenImageIO (B44 of float): read as it reads it */
   {
     tk_image f32;
-    CHECK_OK(tk_image_alloc(NULL, &f32, 40, 20, 3, TK_FORMAT_F32));
+    CHECK_OK(tk_image_alloc(NULL, 40, 20, 3, TK_FORMAT_F32, &f32));
     f32.colorspace = TK_COLOR_LINEAR;
     fill_pattern(&f32);
     tk_write_opts wo;
@@ -262,7 +262,7 @@ TEST(exr_reader_matches_openimageio) {
   }
   /* tiled and mip-mapped (our .exr): level 0 */
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 200, 130, 4, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 200, 130, 4, TK_FORMAT_U8, &img));
   img.colorspace = TK_COLOR_SRGB;
   img.alpha = TK_ALPHA_STRAIGHT;
   fill_pattern(&img);
@@ -325,7 +325,7 @@ TEST(sha1_of_pixels) {
   for (int f = 0; f < 3; f++)
     for (int nc = 1; nc <= 4; nc += 3) {
       tk_image img;
-      CHECK_OK(tk_image_alloc(NULL, &img, 67, 29, nc, fmts[f]));
+      CHECK_OK(tk_image_alloc(NULL, 67, 29, nc, fmts[f], &img));
       fill_pattern(&img);
       char ours[41], theirs[41];
       CHECK_OK(tk__pixels_sha1(NULL, &img, ours));
@@ -337,7 +337,7 @@ TEST(sha1_of_pixels) {
       view.width = 30;
       view.stride = tk_image_stride(&img);
       tk_image copy;
-      CHECK_OK(tk_image_alloc(NULL, &copy, 30, 29, nc, fmts[f]));
+      CHECK_OK(tk_image_alloc(NULL, 30, 29, nc, fmts[f], &copy));
       for (int y = 0; y < 29; y++) memcpy(tk_image_row(&copy, y), tk_image_row(&view, y), tk_image_row_bytes(&copy));
       char a[41], b[41];
       CHECK_OK(tk__pixels_sha1(NULL, &view, a));
@@ -352,7 +352,7 @@ TEST(hdr_and_jpeg) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("lossy");
   tk_image a, b;
-  CHECK_OK(tk_image_alloc(NULL, &a, 64, 32, 3, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 64, 32, 3, TK_FORMAT_F32, &a));
   a.colorspace = TK_COLOR_LINEAR;
   float *f = a.data;
   for (int i = 0; i < 64 * 32 * 3; i++) f[i] = (float)(0.01 + (i % 97) * 0.37);
@@ -377,7 +377,7 @@ TEST(hdr_and_jpeg) {
   tk_image_free(NULL, &b);
   tk_image_free(NULL, &a);
   /* JPEG: lossy but close on a smooth image; PSNR > 35 dB */
-  CHECK_OK(tk_image_alloc(NULL, &a, 64, 64, 3, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 64, 64, 3, TK_FORMAT_U8, &a));
   uint8_t *u = a.data;
   for (int y = 0; y < 64; y++)
     for (int x = 0; x < 64; x++)
@@ -477,7 +477,7 @@ TEST(bad_image_files) {
   expect_bad(big, TK_ERR_TOO_LARGE, "over the limit of 268435456 pixels"); /* ctx.max_pixels, 2^28 */
   /* truncated: the first half of a real PNG */
   tk_image a;
-  CHECK_OK(tk_image_alloc(NULL, &a, 200, 100, 3, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 200, 100, 3, TK_FORMAT_U8, &a));
   fill_pattern(&a);
   const char *good = in_dir(d, "good.png");
   CHECK_OK(tk_image_write(NULL, good, &a, NULL));
@@ -518,13 +518,13 @@ TEST(write_is_atomic) {
   tk_ctx c = tk_test_ctx(&log);
   /* an extension nothing writes: refused, the old file untouched */
   tk_image a;
-  CHECK_OK(tk_image_alloc(NULL, &a, 4, 4, 3, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 4, 4, 3, TK_FORMAT_U8, &a));
   CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.nosuchformat"), &a, NULL), TK_ERR_UNSUPPORTED);
   CHECK(strstr(log.text, "x.nosuchformat") != NULL);
   tk_image_free(NULL, &a);
   /* a write stopped inside the writer (cancelled after its first band):
    * the temporary file is removed and the old destination kept */
-  CHECK_OK(tk_image_alloc(NULL, &a, 300, 400, 3, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 300, 400, 3, TK_FORMAT_U8, &a));
   const char *jp = in_dir(d, "stopped.png");
   tk_test_write(jp, "old png!", 8);
   c.progress = cancel_at_once;
@@ -532,7 +532,7 @@ TEST(write_is_atomic) {
   c.progress = NULL;
   tk_image_free(NULL, &a);
   /* libjpeg would end the process on JPEGs over 65500 pixels: refused first */
-  CHECK_OK(tk_image_alloc(NULL, &a, 65536, 1, 1, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 65536, 1, 1, TK_FORMAT_U8, &a));
   CHECK_STATUS(tk_image_write(&c, in_dir(d, "wide.jpg"), &a, NULL), TK_ERR_UNSUPPORTED);
   CHECK(strstr(log.text, "65500") != NULL);
   tk_image_free(NULL, &a);
@@ -541,7 +541,7 @@ TEST(write_is_atomic) {
   CHECK(stat(p, &st) == 0 && st.st_size == 11);
   CHECK_INT(count_files(d, ".tmp-"), 0);
   /* a folder that does not exist */
-  CHECK_OK(tk_image_alloc(NULL, &a, 4, 4, 3, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 4, 4, 3, TK_FORMAT_U8, &a));
   CHECK_STATUS(tk_image_write(&c, "/nonexistent-dir/a.png", &a, NULL), TK_ERR_NOT_FOUND);
   /* a successful overwrite replaces the file whole */
   CHECK_OK(tk_image_write(&c, p, &a, NULL));
@@ -557,7 +557,7 @@ TEST(read_info) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("info");
   tk_image a, i;
-  CHECK_OK(tk_image_alloc(NULL, &a, 9, 7, 2, TK_FORMAT_U16));
+  CHECK_OK(tk_image_alloc(NULL, 9, 7, 2, TK_FORMAT_U16, &a));
   a.colorspace = TK_COLOR_SRGB;
   const char *p = in_dir(d, "ga.png");
   CHECK_OK(tk_image_write(NULL, p, &a, NULL));
@@ -571,7 +571,7 @@ TEST(read_cancel) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   const char *d = case_dir("cancel");
   tk_image a, r;
-  CHECK_OK(tk_image_alloc(NULL, &a, 256, 256, 3, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 256, 256, 3, TK_FORMAT_F32, &a));
   const char *p = in_dir(d, "c.exr");
   CHECK_OK(tk_image_write(NULL, p, &a, NULL));
   tk_image_free(NULL, &a);
@@ -802,7 +802,7 @@ TEST(bridges_off_say_so) {
     tk_test_write(tga, "\0\0\2\0\0\0\0\0\0\0\0\0\2\0\2\0\x18\0", 18);
     CHECK_STATUS(tk_image_read(&c, tga, &img), TK_ERR_NO_BRIDGE);
     CHECK(img.data == NULL);
-    CHECK_OK(tk_image_alloc(NULL, &img, 2, 2, 3, TK_FORMAT_U8));
+    CHECK_OK(tk_image_alloc(NULL, 2, 2, 3, TK_FORMAT_U8, &img));
     CHECK_STATUS(tk_image_write(&c, in_dir(d, "x.jpg"), &img, NULL), TK_ERR_NO_BRIDGE);
     CHECK_INT(count_files(d, NULL), 1); /* any.tga alone */
     CHECK(strstr(log.text, "without OpenImageIO") != NULL);

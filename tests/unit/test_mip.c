@@ -8,7 +8,7 @@
 
 static tk_image make(int w, int h, int ch, tk_format f, tk_colorspace cs, tk_alpha a) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, f));
+  CHECK_OK(tk_image_alloc(NULL, w, h, ch, f, &img));
   img.colorspace = cs;
   img.alpha = a;
   return img;
@@ -153,16 +153,16 @@ TEST(filter_weights) {
   tk_image r = {row, 8, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
   float out[4];
   tk_image d = {out, 4, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
-  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_TRIANGLE, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_OK(tk_mip_downsample(NULL, &r, TK_MIP_TRIANGLE, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &d));
   CHECK_NEAR(out[0], 0.0, 1e-7);
   CHECK_NEAR(out[1], 3.0 / 8, 1e-7);
   CHECK_NEAR(out[2], 1.0 / 8, 1e-7);
   CHECK_NEAR(out[3], 0.0, 1e-7);
-  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_OK(tk_mip_downsample(NULL, &r, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &d));
   CHECK_NEAR(out[1], 0.5, 1e-7);
   CHECK_NEAR(out[2], 0.0, 1e-7);
   /* Lanczos-3 at 2:1: the centre taps sinc(1/4) sinc(1/12), normalized */
-  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_LANCZOS3, TK_WRAP_REPEAT, TK_WRAP_REPEAT));
+  CHECK_OK(tk_mip_downsample(NULL, &r, TK_MIP_LANCZOS3, TK_WRAP_REPEAT, TK_WRAP_REPEAT, &d));
   double k[12], s = 0;
   for (int t = 0; t < 12; t++) {
     double x = (t - 5.5) / 2, a = 3.14159265358979323846 * x;
@@ -178,7 +178,7 @@ TEST(filter_weights) {
   imp[11] = 1;
   tk_image ri = {imp, 23, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
   tk_image ro = {o11, 11, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
-  CHECK_OK(tk_mip_downsample(NULL, &ri, &ro, TK_MIP_LANCZOS3, TK_WRAP_REPEAT, TK_WRAP_REPEAT));
+  CHECK_OK(tk_mip_downsample(NULL, &ri, TK_MIP_LANCZOS3, TK_WRAP_REPEAT, TK_WRAP_REPEAT, &ro));
   for (int i = 0; i < 11; i++) {
     const double sc = 23.0 / 11, c = (i + 0.5) * sc;
     double sum = 0, at11 = 0;
@@ -191,10 +191,10 @@ TEST(filter_weights) {
     CHECK_NEAR(o11[i], at11 / sum, 1e-6);
   }
   /* min and max over the footprint */
-  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_MAX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_OK(tk_mip_downsample(NULL, &r, TK_MIP_MAX, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &d));
   CHECK(out[0] == 0 && out[1] == 1 && out[2] == 0);
   row[2] = 0.5f;
-  CHECK_OK(tk_mip_downsample(NULL, &r, &d, TK_MIP_MIN, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_OK(tk_mip_downsample(NULL, &r, TK_MIP_MIN, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &d));
   CHECK(out[1] == 0.5f);
   /* every filter keeps a constant image constant (weights sum to 1) */
   float flat[7 * 5];
@@ -203,7 +203,7 @@ TEST(filter_weights) {
   float small[3 * 2];
   tk_image g = {small, 3, 2, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
   for (int ft = 0; ft <= TK_MIP_MAX; ft++) {
-    CHECK_OK(tk_mip_downsample(NULL, &f, &g, (tk_mip_filter)ft, TK_WRAP_MIRROR, TK_WRAP_CLAMP));
+    CHECK_OK(tk_mip_downsample(NULL, &f, (tk_mip_filter)ft, TK_WRAP_MIRROR, TK_WRAP_CLAMP, &g));
     for (int i = 0; i < 6; i++) CHECK_NEAR(small[i], 0.625, 1e-6);
   }
 }
@@ -472,9 +472,9 @@ TEST(from_level0_filters_level0) {
   for (int k = 1; k <= 3; k++) {
     const tk_image *l = &from0.levels[k];
     tk_image want;
-    CHECK_OK(tk_image_alloc(NULL, &want, l->width, l->height, 1, TK_FORMAT_F32));
+    CHECK_OK(tk_image_alloc(NULL, l->width, l->height, 1, TK_FORMAT_F32, &want));
     want.colorspace = TK_COLOR_DATA;
-    CHECK_OK(tk_mip_downsample(NULL, &img, &want, o.filter, o.wrap_s, o.wrap_t));
+    CHECK_OK(tk_mip_downsample(NULL, &img, o.filter, o.wrap_s, o.wrap_t, &want));
     const size_t bytes = (size_t)l->width * l->height * sizeof(float);
     if (memcmp(want.data, l->data, bytes)) fprintf(stderr, "  level %d is not level 0 filtered\n", k);
     CHECK(!memcmp(want.data, l->data, bytes));
@@ -660,7 +660,7 @@ TEST(bad_options_named) {
   tk_image d = {b, 2, 2, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
   tk_test_log log = {0};
   tk_ctx ctx = tk_test_ctx(&log);
-  CHECK_STATUS(tk_mip_downsample(&ctx, &s, &d, TK_MIP_BOX, (tk_wrap)4, TK_WRAP_CLAMP), TK_ERR_INVALID_ARG);
+  CHECK_STATUS(tk_mip_downsample(&ctx, &s, TK_MIP_BOX, (tk_wrap)4, TK_WRAP_CLAMP, &d), TK_ERR_INVALID_ARG);
   CHECK(strstr(log.text, "wrap_s 4 is not a wrap mode") != NULL);
   tk_image_free(NULL, &img);
 }
@@ -814,9 +814,9 @@ TEST(fused_box_matches_general_path) {
   CHECK_OK(tk_mip_build(NULL, &img, NULL, &ch));
   tk_image work, half, enc;
   CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 4, TK_COLOR_LINEAR, TK_ALPHA_PREMULTIPLIED, &work));
-  CHECK_OK(tk_image_alloc(NULL, &half, 32, 19, 4, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 32, 19, 4, TK_FORMAT_F32, &half));
   half.colorspace = TK_COLOR_LINEAR, half.alpha = TK_ALPHA_PREMULTIPLIED;
-  CHECK_OK(tk_mip_downsample(NULL, &work, &half, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+  CHECK_OK(tk_mip_downsample(NULL, &work, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &half));
   CHECK_OK(tk_image_convert_new(NULL, &half, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &enc));
   CHECK(!memcmp(enc.data, ch.levels[1].data, 32 * 19 * 4));
   tk_image_free(NULL, &enc);
@@ -831,11 +831,11 @@ TEST(fused_box_matches_general_path) {
     tk_alpha wa = img2.alpha ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_NONE;
     tk_image w0, w1, w2, e1, e2;
     CHECK_OK(tk_image_convert_new(NULL, &img2, TK_FORMAT_F32, nc, TK_COLOR_LINEAR, wa, &w0));
-    CHECK_OK(tk_image_alloc(NULL, &w1, 32, 20, nc, TK_FORMAT_F32));
-    CHECK_OK(tk_image_alloc(NULL, &w2, 16, 10, nc, TK_FORMAT_F32));
+    CHECK_OK(tk_image_alloc(NULL, 32, 20, nc, TK_FORMAT_F32, &w1));
+    CHECK_OK(tk_image_alloc(NULL, 16, 10, nc, TK_FORMAT_F32, &w2));
     w1.colorspace = w2.colorspace = TK_COLOR_LINEAR, w1.alpha = w2.alpha = wa;
-    CHECK_OK(tk_mip_downsample(NULL, &w0, &w1, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
-    CHECK_OK(tk_mip_downsample(NULL, &w1, &w2, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP));
+    CHECK_OK(tk_mip_downsample(NULL, &w0, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &w1));
+    CHECK_OK(tk_mip_downsample(NULL, &w1, TK_MIP_BOX, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &w2));
     CHECK_OK(tk_image_convert_new(NULL, &w1, TK_FORMAT_U8, nc, TK_COLOR_SRGB, img2.alpha, &e1));
     CHECK_OK(tk_image_convert_new(NULL, &w2, TK_FORMAT_U8, nc, TK_COLOR_SRGB, img2.alpha, &e2));
     if (memcmp(e1.data, ch2.levels[1].data, (size_t)32 * 20 * nc) ||
@@ -929,17 +929,17 @@ TEST(streamed_levels_match_general_path) {
       int32_t lw, lh, lw2, lh2;
       tk_mip_level_size(w, h, 1, &lw, &lh);
       tk_mip_level_size(w, h, 2, &lw2, &lh2);
-      CHECK_OK(tk_image_alloc(NULL, &w1, lw, lh, 4, TK_FORMAT_F32));
-      CHECK_OK(tk_image_alloc(NULL, &w2, lw2, lh2, 4, TK_FORMAT_F32));
+      CHECK_OK(tk_image_alloc(NULL, lw, lh, 4, TK_FORMAT_F32, &w1));
+      CHECK_OK(tk_image_alloc(NULL, lw2, lh2, 4, TK_FORMAT_F32, &w2));
       w1.colorspace = w2.colorspace = TK_COLOR_LINEAR, w1.alpha = w2.alpha = TK_ALPHA_PREMULTIPLIED;
-      CHECK_OK(tk_mip_downsample(NULL, &w0, &w1, o.filter, o.wrap_s, o.wrap_t));
+      CHECK_OK(tk_mip_downsample(NULL, &w0, o.filter, o.wrap_s, o.wrap_t, &w1));
       if (o.filter == TK_MIP_KAISER || o.filter == TK_MIP_LANCZOS3 || o.filter == TK_MIP_MITCHELL)
         for (int32_t y = 0; y < lh; y++)
           for (int32_t x = 0; x < lw; x++) {
             float *q = fpx(&w1, x, y);
             for (int c = 0; c < 4; c++) q[c] = q[c] < 0 ? 0 : c == 3 && q[c] > 1 ? 1 : q[c];
           }
-      CHECK_OK(tk_mip_downsample(NULL, &w1, &w2, o.filter, o.wrap_s, o.wrap_t));
+      CHECK_OK(tk_mip_downsample(NULL, &w1, o.filter, o.wrap_s, o.wrap_t, &w2));
       CHECK_OK(tk_image_convert_new(NULL, &w2, TK_FORMAT_U8, 4, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT, &e2));
       for (int threads = 1; threads <= 2; threads++) {
         tk_ctx ctx;

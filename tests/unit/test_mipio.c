@@ -40,7 +40,7 @@ static int file_sha1(const char *path, char out[41]) {
 
 static void chain_of(int w, int h, int ch, tk_alpha a, tk_mip_chain *c) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, w, h, ch, TK_FORMAT_U8, &img));
   img.colorspace = TK_COLOR_SRGB;
   img.alpha = a;
   uint8_t *p = img.data;
@@ -129,7 +129,7 @@ TEST(exr_every_level) {
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   /* a linear float chain: EXR keeps every level, premultiplied, in float */
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 33, 20, 4, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 33, 20, 4, TK_FORMAT_F32, &img));
   img.colorspace = TK_COLOR_LINEAR;
   img.alpha = TK_ALPHA_STRAIGHT;
   float *f = img.data;
@@ -181,7 +181,7 @@ TEST(exr_edge_tiles_of_every_level) {
   /* 300x200: levels 1 and 2 have several 64x64 tiles and partial edge
    * tiles (OpenEXRCore 3.1 sizes those wrongly; we clip them) */
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 300, 200, 4, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 300, 200, 4, TK_FORMAT_F32, &img));
   img.colorspace = TK_COLOR_LINEAR;
   img.alpha = TK_ALPHA_PREMULTIPLIED;
   float *f = img.data;
@@ -212,7 +212,7 @@ TEST(exr_edge_tiles_of_every_level) {
 TEST(exr_same_bytes_any_thread_count) {
   /* tiles are compressed in parallel and written in order */
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 300, 200, 4, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 300, 200, 4, TK_FORMAT_F32, &img));
   img.colorspace = TK_COLOR_LINEAR;
   float *f = img.data;
   for (int i = 0; i < 300 * 200 * 4; i++) f[i] = (float)((i * 2654435761u) >> 20) / 4096.0f;
@@ -258,7 +258,7 @@ TEST(tx_formats_channels_and_threads) {
     for (int nc = 1; nc <= 4; nc++) {
       const int half = formats[fi] == TK_FORMAT_F16;
       tk_image img;
-      CHECK_OK(tk_image_alloc(NULL, &img, 131, 70, nc, half ? TK_FORMAT_F32 : formats[fi]));
+      CHECK_OK(tk_image_alloc(NULL, 131, 70, nc, half ? TK_FORMAT_F32 : formats[fi], &img));
       img.colorspace = formats[fi] >= TK_FORMAT_F16 ? TK_COLOR_LINEAR : TK_COLOR_SRGB;
       img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
       size_t n = (size_t)131 * 70 * nc;
@@ -514,7 +514,7 @@ TEST(plain_exr_is_scanline) {
    * pixels back. */
   SKIP_UNLESS(tk_io_has_openexr() && tk_io_has_images(), "built without OpenEXR or OpenImageIO");
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 70, 37, 3, TK_FORMAT_F32)); /* 37 rows: a short last chunk */
+  CHECK_OK(tk_image_alloc(NULL, 70, 37, 3, TK_FORMAT_F32, &img)); /* 37 rows: a short last chunk */
   img.colorspace = TK_COLOR_LINEAR;
   for (int i = 0; i < 70 * 37 * 3; i++) ((float *)img.data)[i] = (float)(i % 29) / 7;
   const char *p = tmp_file("plain.exr");
@@ -613,7 +613,7 @@ TEST(colorspace_tags_of_every_space) {
   const float red_x[2] = {0.64f, 0.713f};
   for (int i = 0; i < 2; i++) {
     tk_image img;
-    CHECK_OK(tk_image_alloc(NULL, &img, 24, 16, 3, TK_FORMAT_F32));
+    CHECK_OK(tk_image_alloc(NULL, 24, 16, 3, TK_FORMAT_F32, &img));
     img.colorspace = spaces[i];
     for (int k = 0; k < 24 * 16 * 3; k++) ((float *)img.data)[k] = (float)(k % 13) / 8;
     tk_mip_chain c;

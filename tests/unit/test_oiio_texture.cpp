@@ -86,7 +86,7 @@ static int check_file(const char *path, const tk_mip_chain &c, const char *wraps
 int main() {
   // a 90x60 RGBA image with straight alpha: 7 levels down to 1x1
   tk_image img;
-  if (tk_image_alloc(nullptr, &img, 90, 60, 4, TK_FORMAT_U8)) return 1;
+  if (tk_image_alloc(nullptr, 90, 60, 4, TK_FORMAT_U8, &img)) return 1;
   img.colorspace = TK_COLOR_SRGB;
   img.alpha = TK_ALPHA_STRAIGHT;
   auto *p = static_cast<unsigned char *>(img.data);
@@ -112,7 +112,7 @@ int main() {
 
   // a float, premultiplied chain as EXR (OpenEXR's C API): the texture
   // system's texels of every level match ours to half precision
-  if (tk_image_alloc(nullptr, &img, 70, 50, 4, TK_FORMAT_F32)) return 1;
+  if (tk_image_alloc(nullptr, 70, 50, 4, TK_FORMAT_F32, &img)) return 1;
   img.colorspace = TK_COLOR_LINEAR;
   img.alpha = TK_ALPHA_PREMULTIPLIED;
   auto *f = static_cast<float *>(img.data);
@@ -155,7 +155,7 @@ int main() {
   // 8-bit sRGB with straight alpha, partly transparent: the average is of
   // the stored codes (not linear light), colour associated with alpha as the
   // texture system hands it out
-  if (tk_image_alloc(nullptr, &img, 80, 40, 4, TK_FORMAT_U8)) return 1;
+  if (tk_image_alloc(nullptr, 80, 40, 4, TK_FORMAT_U8, &img)) return 1;
   img.colorspace = TK_COLOR_SRGB;
   img.alpha = TK_ALPHA_STRAIGHT;
   p = static_cast<unsigned char *>(img.data);

@@ -296,7 +296,7 @@ TEST(colour_space_text_of_openimageio) {
   /* what OpenImageIO writes: its colour-space text, read back */
   SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
   tk_image a, b = {0};
-  CHECK_OK(tk_image_alloc(NULL, &a, 5, 3, 3, TK_FORMAT_U16));
+  CHECK_OK(tk_image_alloc(NULL, 5, 3, 3, TK_FORMAT_U16, &a));
   a.colorspace = TK_COLOR_LINEAR;
   const char *path = tmp_path("linear16.png");
   CHECK_OK(tk_image_write(NULL, path, &a, NULL));
@@ -468,7 +468,7 @@ TEST(written_and_read_back) {
     for (int nc = 1; nc <= 4; nc++)
       for (size_t si = 0; si < sizeof sizes / sizeof sizes[0]; si++) {
         tk_image img, back = {0}, ref = {0};
-        CHECK_OK(tk_image_alloc(NULL, &img, sizes[si][0], sizes[si][1], nc, fmts[fi]));
+        CHECK_OK(tk_image_alloc(NULL, sizes[si][0], sizes[si][1], nc, fmts[fi], &img));
         img.alpha = nc == 2 || nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE;
         img.colorspace = TK_COLOR_SRGB;
         fill_mixed(&img, (unsigned)(files * 7919));
@@ -493,7 +493,7 @@ TEST(written_and_read_back) {
   /* float and premultiplied: stored as 16-bit straight alpha, as
    * tk_image_convert makes them */
   tk_image f, want, back = {0};
-  CHECK_OK(tk_image_alloc(NULL, &f, 50, 20, 4, TK_FORMAT_F32));
+  CHECK_OK(tk_image_alloc(NULL, 50, 20, 4, TK_FORMAT_F32, &f));
   f.alpha = TK_ALPHA_PREMULTIPLIED;
   f.colorspace = TK_COLOR_DATA;
   fill_mixed(&f, 5);
@@ -513,7 +513,7 @@ TEST(written_colour_space_read_by_both) {
   const tk_colorspace spaces[5] = {TK_COLOR_UNKNOWN, TK_COLOR_DATA, TK_COLOR_SRGB, TK_COLOR_LINEAR, TK_COLOR_ACESCG};
   for (int i = 0; i < 5; i++) {
     tk_image img, back = {0}, ref = {0};
-    CHECK_OK(tk_image_alloc(NULL, &img, 3, 3, 3, TK_FORMAT_U16));
+    CHECK_OK(tk_image_alloc(NULL, 3, 3, 3, TK_FORMAT_U16, &img));
     img.colorspace = spaces[i];
     const char *path = tmp_path("cs.png");
     CHECK_OK(tk_image_write(NULL, path, &img, NULL));
@@ -533,7 +533,7 @@ TEST(written_colour_space_read_by_both) {
 
 TEST(write_refusals_leave_nothing) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, 4, 4, 3, TK_FORMAT_U8));
+  CHECK_OK(tk_image_alloc(NULL, 4, 4, 3, TK_FORMAT_U8, &img));
   tk_test_log log = {0};
   tk_ctx ctx = tk_test_ctx(&log);
   CHECK_STATUS(tk_image_write(&ctx, "/nonexistent-folder/x.png", &img, NULL), TK_ERR_NOT_FOUND);

@@ -8,7 +8,7 @@
 
 static tk_image make(int w, int h, int ch, tk_format f, tk_colorspace cs, tk_alpha a) {
   tk_image img;
-  CHECK_OK(tk_image_alloc(NULL, &img, w, h, ch, f));
+  CHECK_OK(tk_image_alloc(NULL, w, h, ch, f, &img));
   img.colorspace = cs;
   img.alpha = a;
   return img;

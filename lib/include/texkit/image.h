@@ -90,9 +90,9 @@ TK_API tk_status tk_image_check_size(const tk_ctx *ctx, int64_t width,
 /* Allocates a packed, zeroed image. Sets colorspace to UNKNOWN and alpha to
  * STRAIGHT for 2 and 4 channels, NONE otherwise; the caller may change
  * both. The caller frees it with tk_image_free(). */
-TK_API tk_status tk_image_alloc(const tk_ctx *ctx, tk_image *out, int32_t width,
+TK_API tk_status tk_image_alloc(const tk_ctx *ctx, int32_t width,
                                 int32_t height, int32_t channels,
-                                tk_format format);
+                                tk_format format, tk_image *out);
 
 /* Frees what tk_image_alloc() (or a texkit reader) allocated and clears the
  * view. Accepts NULL and an already cleared view. Never call it on a view

@@ -143,8 +143,8 @@ TK_API void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain);
 /* The piece that makes one level: filters src (float32, premultiplied if it
  * has alpha, in the space it is to be filtered in) into dst (float32, same
  * channels, the size of the next level), with the given filter and wraps. */
-TK_API tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src, tk_image *dst,
-                                   tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t);
+TK_API tk_status tk_mip_downsample(const tk_ctx *ctx, const tk_image *src,
+                                   tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t, tk_image *dst);
 
 /* "box", "triangle", ...; tk_mip_filter_parse is its inverse. */
 TK_API const char *tk_mip_filter_name(tk_mip_filter f);

@@ -128,7 +128,7 @@ tk_status read_level(const tk_ctx *ctx, const char *path, ImageInput *in, int le
     return s;
   }
   tk_image img;
-  s = tk_image_alloc(ctx, &img, v.width, v.height, v.channels, v.format);
+  s = tk_image_alloc(ctx, v.width, v.height, v.channels, v.format, &img);
   if (s) return s;
   img.alpha = v.alpha;
   img.colorspace = v.colorspace;

@@ -256,7 +256,7 @@ tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
     *out = img;
     return TK_OK;
   }
-  if ((st = tk__image_alloc(ctx, &img, L.width, L.height, L.channels, fmt, 0))) { /* the chunks cover it */
+  if ((st = tk__image_alloc(ctx, L.width, L.height, L.channels, fmt, 0, &img))) { /* the chunks cover it */
     exr_finish(&ex);
     return st;
   }

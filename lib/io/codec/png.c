@@ -630,7 +630,7 @@ tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, 
   if (!s && is_direct(&h)) { /* unfiltered where it lies */
     header_view(&h, &img);
     img.data = raw, raw = NULL;
-  } else if (!s && !(s = tk__image_alloc(ctx, &img, (int32_t)h.width, (int32_t)h.height, h.channels, h.format, 0))) {
+  } else if (!s && !(s = tk__image_alloc(ctx, (int32_t)h.width, (int32_t)h.height, h.channels, h.format, 0, &img))) {
     header_view(&h, out);
     img.colorspace = out->colorspace, img.alpha = out->alpha;
   }
