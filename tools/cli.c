@@ -488,3 +488,31 @@ void cli_batch_free(cli_batch *b) {
   free(b->out), free(b->owner), free(b->in);
   memset(b, 0, sizeof *b);
 }
+
+int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
+  cli_batch b = {0};
+  char **out = calloc((size_t)n, sizeof *out);
+  int failed = 0, refused = !out;
+  for (int i = 0; i < n && !refused; i++) {
+    const int r = job->plan(c, &b, inputs[i], &out[i], job->user);
+    failed += r == CLI_PLAN_SKIP;
+    refused = r == CLI_PLAN_REFUSE || (r == CLI_PLAN_OK && !out[i]);
+  }
+  for (int i = 0; i < n && !refused && job->sides; i++)
+    if (out[i]) refused = job->sides(c, &b, inputs[i], out[i], job->user) != CLI_PLAN_OK;
+  if (!refused) refused = cli_batch_check(c, &b);
+  for (int i = 0; i < n && !refused; i++) {
+    if (!out[i]) continue;
+    cli_task(c, inputs[i], i + 1, n);
+    cli_files(c, inputs[i], out[i]);
+    failed += job->run(c, inputs[i], out[i], job->user) != 0;
+    cli_files(c, NULL, NULL);
+    cli_done(c);
+  }
+  for (int i = 0; out && i < n; i++) free(out[i]);
+  free(out);
+  cli_batch_free(&b);
+  if (refused) return CLI_EXIT_FAIL;
+  if (failed && n > 1) cli_error(c, NULL, "%d of %d inputs failed", failed, n);
+  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+}

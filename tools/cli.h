@@ -129,4 +129,24 @@ int cli_batch_output(cli_batch *b, const char *path, const char *owner);
 int cli_batch_check(cli *c, const cli_batch *b);
 void cli_batch_free(cli_batch *b);
 
+/* One output (and side files) an input: the batch is planned and checked
+ * before anything is written, then each input runs in turn between
+ * cli_task and cli_done, its names in the messages.
+ *  plan  adds the input(s) of `in` (cli_batch_input) and returns its main
+ *        output in *out (malloc'd) with the outputs it makes (cli_batch_output):
+ *        CLI_PLAN_OK, CLI_PLAN_SKIP (an input refused, said: a failure, the
+ *        others go on) or CLI_PLAN_REFUSE (nothing is written: out of memory);
+ *  sides optional, a second pass over the planned inputs (outputs written
+ *        beside the main one, checked after every main output);
+ *  run   makes `out` from `in`: 0, or 1 when it failed (said).
+ * Returns the exit status ("N of M inputs failed" when some did). */
+enum { CLI_PLAN_OK = 0, CLI_PLAN_SKIP = 1, CLI_PLAN_REFUSE = 2 };
+typedef struct cli_job {
+  int (*plan)(cli *c, cli_batch *b, const char *in, char **out, void *user);
+  int (*sides)(cli *c, cli_batch *b, const char *in, const char *out, void *user);
+  int (*run)(cli *c, const char *in, const char *out, void *user);
+  void *user;
+} cli_job;
+int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job);
+
 #endif

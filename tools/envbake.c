@@ -104,7 +104,43 @@ static int layout_by_shape(const tk_image *p) {
 
 
 
-static int run(cli *c, const opts *o, const char *in, const char *out) {
+/* The plan of one input (six with %s): its outputs (six faces, the levels,
+ * --sh, --irradiance) checked with the others'. */
+static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
+  const opts *o = user;
+  for (int f = 0; f < (strstr(in, "%s") ? 6 : 1); f++) {
+    char *p = strstr(in, "%s") ? with_face(in, face_names[f]) : NULL;
+    const int bad = cli_batch_input(c, b, p ? p : in);
+    free(p);
+    if (bad) return CLI_PLAN_SKIP;
+  }
+  if (o->output) {
+    *out = strdup(o->output);
+  } else {
+    char suffix[64];
+    snprintf(suffix, sizeof suffix, "_%s%s.%s", o->to >= 0 ? tk_env_layout_name((tk_env_layout)o->to) : "env",
+             o->to == TK_ENV_FACES ? "_%s" : "", o->type ? o->type : "exr");
+    char *base = strstr(in, "%s") ? with_face(in, "") : strdup(in); /* NAME without its face pattern */
+    *out = base ? cli_out_path(o->out_dir, base, suffix) : NULL;
+    free(base);
+  }
+  if (!*out) return CLI_PLAN_REFUSE;
+  for (int k = 0; k < (o->specular >= 0 ? 16 : 1); k++) {
+    char *lv = o->specular >= 0 ? with_level(*out, k) : strdup(*out);
+    int refused = !lv;
+    for (int f = 0; lv && f < (strstr(lv, "%s") ? 6 : 1) && !refused; f++) {
+      char *p = strstr(lv, "%s") ? with_face(lv, face_names[f]) : NULL;
+      refused = cli_batch_output(b, p ? p : lv, in);
+      free(p);
+    }
+    free(lv);
+    if (refused) return CLI_PLAN_REFUSE;
+  }
+  return cli_batch_output(b, o->sh, in) || cli_batch_output(b, o->irradiance, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+}
+
+static int run(cli *c, const char *in, const char *out, void *user) {
+  const opts *o = user;
   const double t0 = cli_now();
   tk_env src = {TK_ENV_LATLONG, {{0}}}, dst = {TK_ENV_LATLONG, {{0}}};
   const int six = strstr(in, "%s") != NULL;
@@ -244,64 +280,6 @@ int main(int argc, char **argv) {
     cli_usage_error(&c, "--specular writes a file a level: give -o with %%d in its name (sky_ggx_%%d.exr)");
   if ((o.sh || o.irradiance) && n > 1) cli_usage_error(&c, "--sh and --irradiance take one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  /* every input (six with %s) and output (six faces, the levels, --sh,
-   * --irradiance) checked before anything is written */
-  cli_batch b = {0};
-  char **outs = calloc((size_t)n, sizeof *outs);
-  int failed = 0, refused = !outs;
-  for (int i = 0; i < n && !refused; i++) {
-    const char *in = argv[optind + i];
-    int bad = 0;
-    for (int f = 0; f < (strstr(in, "%s") ? 6 : 1) && !bad; f++) {
-      char *p = strstr(in, "%s") ? with_face(in, face_names[f]) : NULL;
-      bad = cli_batch_input(&c, &b, p ? p : in);
-      free(p);
-    }
-    if (bad) {
-      failed++;
-      continue;
-    }
-    if (o.output) {
-      outs[i] = strdup(o.output);
-    } else {
-      char suffix[64];
-      const int to = o.to >= 0 ? o.to : -1;
-      snprintf(suffix, sizeof suffix, "_%s%s.%s", to >= 0 ? tk_env_layout_name((tk_env_layout)to) : "env",
-               to == TK_ENV_FACES ? "_%s" : "", o.type ? o.type : "exr");
-      char *base = strstr(in, "%s") ? with_face(in, "") : strdup(in); /* NAME without its face pattern */
-      outs[i] = base ? cli_out_path(o.out_dir, base, suffix) : NULL;
-      free(base);
-    }
-    if (!outs[i]) {
-      refused = 1;
-      break;
-    }
-    for (int k = 0; k < (o.specular >= 0 ? 16 : 1) && !refused; k++) {
-      char *lv = o.specular >= 0 ? with_level(outs[i], k) : strdup(outs[i]);
-      for (int f = 0; lv && f < (strstr(lv, "%s") ? 6 : 1) && !refused; f++) {
-        char *p = strstr(lv, "%s") ? with_face(lv, face_names[f]) : NULL;
-        refused = cli_batch_output(&b, p ? p : lv, in);
-        free(p);
-      }
-      refused |= !lv;
-      free(lv);
-    }
-    refused = refused || cli_batch_output(&b, o.sh, in) || cli_batch_output(&b, o.irradiance, in);
-  }
-  if (!refused) refused = cli_batch_check(&c, &b);
-  for (int i = 0; i < n && !refused; i++) {
-    if (!outs[i]) continue;
-    const char *in = argv[optind + i];
-    cli_task(&c, in, i + 1, n);
-    cli_files(&c, in, outs[i]);
-    failed += run(&c, &o, in, outs[i]);
-    cli_files(&c, NULL, NULL);
-    cli_done(&c);
-  }
-  for (int i = 0; outs && i < n; i++) free(outs[i]);
-  free(outs);
-  cli_batch_free(&b);
-  if (refused) return CLI_EXIT_FAIL;
-  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
-  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+  const cli_job job = {.plan = plan, .run = run, .user = &o};
+  return cli_run_batch(&c, argv + optind, n, &job);
 }

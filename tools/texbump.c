@@ -114,7 +114,18 @@ static void log_with_file(void *user, tk_log_level level, const char *msg) {
   f->c->ctx.log(f->c, level, buf);
 }
 
-static int run(cli *c, const opts *o, const char *in, const char *out) {
+/* The plan of one input: its output (and the preview) checked with the others'. */
+static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
+  const opts *o = user;
+  if (cli_batch_input(c, b, in)) return CLI_PLAN_SKIP;
+  char suffix[32];
+  snprintf(suffix, sizeof suffix, "_%s.%s", to_names[o->to], o->type);
+  *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, suffix);
+  return !*out || cli_batch_output(b, *out, in) || cli_batch_output(b, o->preview, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+}
+
+static int run(cli *c, const char *in, const char *out, void *user) {
+  const opts *o = user;
   const double t0 = cli_now();
   file_log fl = {c, in};
   tk_ctx ctx = c->ctx; /* the stage's messages name the input */
@@ -279,41 +290,13 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.preview && n > 1) cli_usage_error(&c, "--preview takes one input");
-  const char *type = o.type ? o.type : o.to == TO_NORMAL ? "png" : "exr";
+  if (!o.type) o.type = o.to == TO_NORMAL ? "png" : "exr";
   const char *dot = o.output ? strrchr(o.output, '.') : NULL;
-  const char *out_ext = o.output ? (dot ? dot + 1 : "") : type;
+  const char *out_ext = o.output ? (dot ? dot + 1 : "") : o.type;
   if (o.to == TO_SLOPES && strcasecmp(out_ext, "exr") && strcasecmp(out_ext, "tif") && strcasecmp(out_ext, "tiff"))
     cli_usage_error(&c, "slopes are signed: write them as .exr or .tif, not .%s", out_ext);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   /* every input and output checked before anything is written */
-  cli_batch b = {0};
-  char **out = calloc((size_t)n, sizeof *out);
-  int failed = 0, refused = !out;
-  for (int i = 0; i < n && !refused; i++) {
-    const char *in = argv[optind + i];
-    if (cli_batch_input(&c, &b, in)) {
-      failed++;
-      continue;
-    }
-    char suffix[32];
-    snprintf(suffix, sizeof suffix, "_%s.%s", to_names[o.to], type);
-    out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, suffix);
-    refused = !out[i] || cli_batch_output(&b, out[i], in) || cli_batch_output(&b, o.preview, in);
-  }
-  if (!refused) refused = cli_batch_check(&c, &b);
-  for (int i = 0; i < n && !refused; i++) {
-    if (!out[i]) continue;
-    const char *in = argv[optind + i];
-    cli_task(&c, in, i + 1, n);
-    cli_files(&c, in, out[i]);
-    failed += run(&c, &o, in, out[i]);
-    cli_files(&c, NULL, NULL);
-    cli_done(&c);
-  }
-  for (int i = 0; out && i < n; i++) free(out[i]);
-  free(out);
-  cli_batch_free(&b);
-  if (refused) return CLI_EXIT_FAIL;
-  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
-  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+  const cli_job job = {.plan = plan, .run = run, .user = &o};
+  return cli_run_batch(&c, argv + optind, n, &job);
 }

@@ -63,7 +63,24 @@ static void look_at(const double e[3], const double t[3], double m[16]) {
 }
 
 
-static int run(cli *c, const opts *o, const char *in, const char *out) {
+static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
+  const opts *o = user;
+  if (cli_batch_input(c, b, in)) return CLI_PLAN_SKIP;
+  *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, "_uv.obj");
+  return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+}
+
+/* The MTL written beside each OBJ, checked after every OBJ. */
+static int plan_mtl(cli *c, cli_batch *b, const char *in, const char *out, void *user) {
+  (void)c, (void)user;
+  char mtl[4096];
+  const char *dot = strrchr(out, '.');
+  snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out) : (int)strlen(out), out);
+  return cli_batch_output(b, mtl, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+}
+
+static int run(cli *c, const char *in, const char *out, void *user) {
+  const opts *o = user;
   const double t0 = cli_now();
   tk_mesh m;
   if (tk_mesh_read(&c->ctx, in, NULL, &m)) return 1;
@@ -148,39 +165,7 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.obj or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  cli_batch b = {0};
-  char **out = calloc((size_t)n, sizeof *out);
-  int failed = 0, refused = !out;
-  for (int i = 0; i < n && !refused; i++) {
-    const char *in = argv[optind + i];
-    if (cli_batch_input(&c, &b, in)) {
-      failed++;
-      continue;
-    }
-    out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, "_uv.obj");
-    refused = !out[i] || cli_batch_output(&b, out[i], in);
-  }
-  for (int i = 0; i < n && !refused; i++) { /* then the MTL written beside each OBJ */
-    if (!out[i]) continue;
-    char mtl[4096];
-    const char *dot = strrchr(out[i], '.');
-    snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out[i]) : (int)strlen(out[i]), out[i]);
-    refused = cli_batch_output(&b, mtl, argv[optind + i]);
-  }
-  if (!refused) refused = cli_batch_check(&c, &b);
-  for (int i = 0; i < n && !refused; i++) {
-    if (!out[i]) continue;
-    const char *in = argv[optind + i];
-    cli_task(&c, in, i + 1, n);
-    cli_files(&c, in, out[i]);
-    failed += run(&c, &o, in, out[i]);
-    cli_files(&c, NULL, NULL);
-    cli_done(&c);
-  }
-  for (int i = 0; out && i < n; i++) free(out[i]);
-  free(out);
-  cli_batch_free(&b);
-  if (refused) return CLI_EXIT_FAIL;
-  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
-  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+  /* every input and output checked before anything is written */
+  const cli_job job = {.plan = plan, .sides = plan_mtl, .run = run, .user = &o};
+  return cli_run_batch(&c, argv + optind, n, &job);
 }
