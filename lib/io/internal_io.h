@@ -73,6 +73,9 @@ TK_INTERNAL tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const s
                                     const struct tk_mip_write_opts *opts);
 TK_INTERNAL tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
                                      const struct tk_mip_write_opts *opts);
+/* Nonzero: tk__tiff_write writes BigTIFF whatever the size (the tests of
+ * that layout set it; files past 4 GB are BigTIFF anyway). */
+TK_INTERNAL extern int tk__tiff_force_big;
 
 /* An image as a plain (scanline) EXR through OpenEXRCore, ZIP or no
  * compression (exr_core.c): premultiplied half, or float for float. */

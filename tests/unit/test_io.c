@@ -6,6 +6,7 @@
 #include "tk_test.h"
 
 #include <dirent.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -296,6 +297,38 @@ TEST(exr_reader_matches_openimageio) {
   fprintf(stderr, "  %d scanline files and a tiled one read alike\n", files);
 }
 
+
+/* tk_image_write takes its options by the rule of base.h: checked, with the
+ * option named, and read only as far as the caller's size says. */
+TEST(write_opts_checked_and_copied) {
+  const char *d = case_dir("wopts");
+  tk_image a;
+  CHECK_OK(tk_image_alloc(NULL, 8, 8, 3, TK_FORMAT_U8, &a));
+  fill_pattern(&a);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_write_opts o;
+  tk_write_opts_init(&o);
+  o.format = (tk_format)9;
+  CHECK_STATUS(tk_image_write(&ctx, in_dir(d, "a.png"), &a, &o), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "a.png: write opts.format 9") != NULL);
+  tk_write_opts_init(&o);
+  o.quality = 101;
+  CHECK_STATUS(tk_image_write(&ctx, in_dir(d, "a.png"), &a, &o), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.quality 101") != NULL);
+  CHECK_INT(count_files(d, NULL), 0);
+  /* a caller of an older layout, whose struct ends before `options`: what
+   * lies after its size is not read (here a pointer that would crash) */
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
+  tk_write_opts_init(&o);
+  o.size = (uint32_t)offsetof(tk_write_opts, options);
+  memcpy(&o.options, &(uintptr_t){1}, sizeof o.options);
+  CHECK_OK(tk_image_write(&ctx, in_dir(d, "a.exr"), &a, &o));
+  char sw[512];
+  CHECK_OK(tk_image_read_attribute(NULL, in_dir(d, "a.exr"), "Software", sw, sizeof sw));
+  CHECK(strstr(sw, "texkit") != NULL);
+  tk_image_free(NULL, &a);
+}
 
 TEST(sha1_of_pixels) {
   /* FIPS 180's examples in plain C and with the SHA instructions (when the

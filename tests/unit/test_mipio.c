@@ -1,6 +1,7 @@
 /* Mip-mapped files: every level written is read back by OpenImageIO with
  * its size and values, and the texture metadata is there. */
 #define _POSIX_C_SOURCE 200809L
+#include "internal_io.h"
 #include "texkit/texkit.h"
 #include "tk_test.h"
 
@@ -14,7 +15,6 @@ static const char *tmp_file(const char *name) {
   return p;
 }
 
-tk_status tk__pixels_sha1(const tk_ctx *ctx, const tk_image *img, char out[41]); /* texkit_io internal */
 
 /* Finds "SHA-1=" and 40 hex digits in a file's bytes. */
 static int file_sha1(const char *path, char out[41]) {
@@ -346,7 +346,6 @@ TEST(zip_level_trades_size_for_time) {
   tk_mip_chain_free(NULL, &c);
 }
 
-int tk__read_software(const char *path, char *buf, size_t size);
 
 TEST(software_read_without_openimageio) {
   /* texmip -u reads the Software string of .tx / .tif (classic and BigTIFF)
@@ -361,9 +360,9 @@ TEST(software_read_without_openimageio) {
     wo.options = "texmip filter=box a test";
     char path[1024];
     snprintf(path, sizeof path, "%s", tmp_file(names[i]));
-    if (i == 1) setenv("TK_TIFF_BIGTIFF", "1", 1);
+    tk__tiff_force_big = i == 1;
     CHECK_OK(tk_mip_write(NULL, path, &c, &wo));
-    unsetenv("TK_TIFF_BIGTIFF");
+    tk__tiff_force_big = 0;
     char ours[700], want[700];
     snprintf(want, sizeof want, "maketx-compatible texkit %s : texmip filter=box a test", tk_version());
     CHECK(tk__read_software(path, ours, sizeof ours) == 1);
@@ -386,9 +385,9 @@ TEST(tx_bigtiff_layout) {
   tk_mip_chain c, r;
   chain_of(150, 70, 3, TK_ALPHA_NONE, &c);
   const char *p = tmp_file("big.tx");
-  setenv("TK_TIFF_BIGTIFF", "1", 1);
+  tk__tiff_force_big = 1;
   tk_status s = tk_mip_write(NULL, p, &c, NULL);
-  unsetenv("TK_TIFF_BIGTIFF");
+  tk__tiff_force_big = 0;
   CHECK_OK(s);
   unsigned char *d = NULL;
   long n = file_bytes(p, &d);

@@ -84,9 +84,16 @@ tk_status tk__oiio_write(const tk_ctx *ctx, const char *path, const tk_image *im
 
 /* PNG by our own writer (png.c) in every build, EXR (ZIP or none) through
  * OpenEXRCore, the others by OpenImageIO */
-tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *opts) {
+tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *image, const tk_write_opts *caller) {
   if (!path || !image) return TK_ERR_INVALID_ARG;
   if (tk_image_validate(image)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: invalid image view", path);
+  tk_write_opts o; /* the caller's options in this library's layout, checked */
+  tk__opts_take(&o, sizeof o, caller, sizeof o);
+  const tk_write_opts *opts = &o;
+  if ((unsigned)o.format > TK_FORMAT_F32)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: write opts.format %d is not a format", path, (int)o.format);
+  if (o.quality < 0 || o.quality > 100)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: write opts.quality %d is not within 1..100 (0: 95)", path, o.quality);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
   if (!strcmp(ext, "png")) return tk__png_write(ctx, path, image);

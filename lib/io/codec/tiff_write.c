@@ -22,6 +22,8 @@
 #include <libdeflate.h>
 #ifdef _OPENMP
 #include <omp.h>
+
+int tk__tiff_force_big;
 #endif
 
 
@@ -230,9 +232,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   char *tmp = NULL;
   tk_status st = tk__tmp_create(ctx, path, &tmp);
   if (st) return st;
-  /* TK_TIFF_BIGTIFF=1 forces BigTIFF (for the tests of that layout) */
-  const char *force_big = getenv("TK_TIFF_BIGTIFF");
-  out_file o = {fopen(tmp, "wb"), worst > 4000000000ull || (force_big && !strcmp(force_big, "1")), 0};
+  out_file o = {fopen(tmp, "wb"), worst > 4000000000ull || tk__tiff_force_big, 0};
   if (!o.f) {
     tk__tmp_discard(ctx, tmp);
     return tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
