@@ -22,10 +22,9 @@
 #include <libdeflate.h>
 #ifdef _OPENMP
 #include <omp.h>
-
-int tk__tiff_force_big;
 #endif
 
+int tk__tiff_force_big;
 
 enum { T_ASCII = 2, T_SHORT = 3, T_LONG = 4, T_LONG8 = 16 };
 
