@@ -136,7 +136,10 @@ endif()
 if(TEXKIT_WITH_OPENEXR)
   list(APPEND io_libs OpenEXR::OpenEXRCore)
 endif()
-# deflate for the TIFF writer, the EXR ZIP codec and the PNG reader
+# libtiff for the TIFF container (tiles compressed by us); deflate for the
+# TIFF tiles, the EXR ZIP codec and the PNG reader
+pkg_check_modules(TIFF REQUIRED IMPORTED_TARGET libtiff-4)
+list(APPEND io_libs PkgConfig::TIFF)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET GLOBAL libdeflate) # GLOBAL: the PNG fuzz target too
 list(APPEND io_libs PkgConfig::DEFLATE)
 if(OpenMP_C_FOUND)

@@ -7,7 +7,7 @@ build=${1:-build}
 shift || true
 
 packages=(build-essential cmake pkg-config
-          libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libkissfft-dev
+          libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libtiff-dev libkissfft-dev
           openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr)  # the last four: readers the tests check our files with
 missing=()
 for p in "${packages[@]}"; do

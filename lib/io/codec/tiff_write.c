@@ -8,8 +8,10 @@
  * metadata is in the tags OpenImageIO reads: PixarTextureFormat,
  * PixarWrapModes, ImageDescription (SHA-1 and average colour), Software (the
  * options, for up-to-date checks), and EXIF ColorSpace 1 for sRGB.
- * Little-endian classic TIFF, BigTIFF when the file could pass 4 GB. Written
- * to a temporary file renamed on success. */
+ * Classic TIFF, BigTIFF when the file could pass 4 GB. The container is
+ * libtiff's (TIFFWriteRawTile: the tiles arrive compressed); it was written
+ * by hand before, and a trial measured the two the same speed (ARCHITECTURE).
+ * Written to a temporary file renamed on success. */
 #define _FILE_OFFSET_BITS 64
 #define _POSIX_C_SOURCE 200809L
 #include "internal_io.h"
@@ -20,113 +22,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <libdeflate.h>
+#include <stdarg.h>
+#include <tiffio.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 int tk__tiff_force_big;
-
-enum { T_ASCII = 2, T_SHORT = 3, T_LONG = 4, T_LONG8 = 16 };
-
-/* The file being written, and whether any write failed. */
-typedef struct out_file {
-  FILE *f;
-  int big, bad;
-} out_file;
-
-static void put(out_file *o, const void *p, size_t n) {
-  if (!o->bad && fwrite(p, 1, n, o->f) != n) o->bad = 1;
-}
-static void put16(out_file *o, uint32_t v) {
-  uint8_t b[2] = {(uint8_t)v, (uint8_t)(v >> 8)};
-  put(o, b, 2);
-}
-static void put32(out_file *o, uint64_t v) {
-  uint8_t b[4] = {(uint8_t)v, (uint8_t)(v >> 8), (uint8_t)(v >> 16), (uint8_t)(v >> 24)};
-  put(o, b, 4);
-}
-static void put64(out_file *o, uint64_t v) {
-  put32(o, v & 0xffffffffu);
-  put32(o, v >> 32);
-}
-/* An offset or count: 4 bytes in classic TIFF, 8 in BigTIFF. */
-static void put_off(out_file *o, uint64_t v) {
-  if (o->big) put64(o, v);
-  else put32(o, v);
-}
-static uint64_t here(out_file *o) {
-  off_t p = ftello(o->f);
-  if (p < 0) o->bad = 1;
-  return p < 0 ? 0 : (uint64_t)p;
-}
-static void seek(out_file *o, uint64_t at) {
-  if (fseeko(o->f, (off_t)at, SEEK_SET)) o->bad = 1;
-}
-
-/* One directory entry, its values inline or in the block after the IFD. */
-typedef struct entry {
-  uint16_t tag, type;
-  uint64_t count;
-  const void *data; /* count values of the type, host order (ASCII: bytes) */
-} entry;
-
-static size_t type_size(uint16_t t) { return t == T_SHORT ? 2 : t == T_LONG ? 4 : t == T_LONG8 ? 8 : 1; }
-
-static void put_value(out_file *o, uint16_t type, const void *data, uint64_t i) {
-  switch (type) {
-  case T_SHORT: put16(o, ((const uint16_t *)data)[i]); break;
-  case T_LONG: put32(o, ((const uint32_t *)data)[i]); break;
-  case T_LONG8: put64(o, ((const uint64_t *)data)[i]); break;
-  default: put(o, (const uint8_t *)data + i, 1); break;
-  }
-}
-
-/* Writes an IFD at the end of the file (entries sorted by tag) with its
- * out-of-line values after it; returns its offset. *next_at: where its
- * next-IFD link is, for the next level to fill in. */
-static uint64_t write_ifd(out_file *o, const entry *e, int n, uint64_t *next_at) {
-  if (fseeko(o->f, 0, SEEK_END)) o->bad = 1;
-  uint64_t at = here(o);
-  if (at & 1) { /* IFDs start on a word boundary */
-    put(o, "", 1);
-    at++;
-  }
-  const size_t inline_max = o->big ? 8 : 4, entry_size = o->big ? 20 : 12;
-  uint64_t extra = at + (o->big ? 8 : 2) + (uint64_t)n * entry_size + (o->big ? 8 : 4);
-  if (o->big) put64(o, (uint64_t)n);
-  else put16(o, (uint32_t)n);
-  uint64_t ext = extra;
-  for (int i = 0; i < n; i++) {
-    size_t bytes = type_size(e[i].type) * e[i].count;
-    put16(o, e[i].tag);
-    put16(o, e[i].type);
-    put_off(o, e[i].count);
-    if (bytes <= inline_max) {
-      for (uint64_t k = 0; k < e[i].count; k++) put_value(o, e[i].type, e[i].data, k);
-      for (size_t k = bytes; k < inline_max; k++) put(o, "", 1);
-    } else {
-      put_off(o, ext);
-      ext += (bytes + 1) & ~(uint64_t)1;
-    }
-  }
-  *next_at = here(o);
-  put_off(o, 0); /* no next IFD (yet) */
-  for (int i = 0; i < n; i++) {
-    size_t bytes = type_size(e[i].type) * e[i].count;
-    if (bytes <= inline_max) continue;
-    for (uint64_t k = 0; k < e[i].count; k++) put_value(o, e[i].type, e[i].data, k);
-    if (bytes & 1) put(o, "", 1);
-  }
-  return at;
-}
-
-/* Points the link at `link_at` (the header's first-IFD field or an IFD's
- * next field) to `ifd`. */
-static void set_link(out_file *o, uint64_t link_at, uint64_t ifd) {
-  seek(o, link_at);
-  put_off(o, ifd);
-  if (fseeko(o->f, 0, SEEK_END)) o->bad = 1; /* the next tiles go at the end */
-}
 
 /* One level's tile, made contiguous (the edge padded with zeros), through
  * the predictor, and deflated. */
@@ -209,10 +111,50 @@ static void meta_wait(meta_job *j) {
   j->running = 0;
 }
 
+/* libtiff's messages, per file: the first error kept for ours. */
+typedef struct tiff_said {
+  char first[256];
+} tiff_said;
+
+static int tiff_error(TIFF *t, void *user, const char *module, const char *fmt, va_list ap) {
+  (void)t, (void)module;
+  tiff_said *s = user;
+  if (s && !s->first[0]) vsnprintf(s->first, sizeof s->first, fmt, ap);
+  return 1;
+}
+
+static int tiff_warning(TIFF *t, void *user, const char *module, const char *fmt, va_list ap) {
+  (void)t, (void)user, (void)module, (void)fmt, (void)ap;
+  return 1;
+}
+
+/* The tags of one level's directory (its tiles are written after these). */
+static void set_level_tags(TIFF *t, const tk_image *l, int k, int bps, int is_float, int compress, int tile) {
+  const int nc = l->channels;
+  const uint16_t base = nc >= 3 ? 3 : 1, extra_n = (uint16_t)(nc - base);
+  uint16_t extra[4] = {0};
+  if (l->alpha != TK_ALPHA_NONE && extra_n) /* the last channel */
+    extra[extra_n - 1] = l->alpha == TK_ALPHA_PREMULTIPLIED ? EXTRASAMPLE_ASSOCALPHA : EXTRASAMPLE_UNASSALPHA;
+  TIFFSetField(t, TIFFTAG_SUBFILETYPE, k > 0 ? FILETYPE_REDUCEDIMAGE : 0);
+  TIFFSetField(t, TIFFTAG_IMAGEWIDTH, (uint32_t)l->width);
+  TIFFSetField(t, TIFFTAG_IMAGELENGTH, (uint32_t)l->height);
+  TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, bps * 8);
+  TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, nc);
+  TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, is_float ? SAMPLEFORMAT_IEEEFP : SAMPLEFORMAT_UINT);
+  if (extra_n) TIFFSetField(t, TIFFTAG_EXTRASAMPLES, extra_n, extra);
+  TIFFSetField(t, TIFFTAG_PHOTOMETRIC, nc >= 3 ? PHOTOMETRIC_RGB : PHOTOMETRIC_MINISBLACK);
+  TIFFSetField(t, TIFFTAG_ORIENTATION, ORIENTATION_TOPLEFT);
+  TIFFSetField(t, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+  TIFFSetField(t, TIFFTAG_COMPRESSION, compress ? COMPRESSION_ADOBE_DEFLATE : COMPRESSION_NONE);
+  if (compress) TIFFSetField(t, TIFFTAG_PREDICTOR, is_float ? PREDICTOR_FLOATINGPOINT : PREDICTOR_HORIZONTAL);
+  TIFFSetField(t, TIFFTAG_TILEWIDTH, tile);
+  TIFFSetField(t, TIFFTAG_TILELENGTH, tile);
+}
+
 tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                          const tk_mip_write_opts *opts) {
   const tk_image *l0 = &chain->levels[0];
-  const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE;
+  const int nc = l0->channels;
   /* storage: as asked, else the chain's; half as 16-bit IEEE floats
    * (SampleFormat 3, as OpenImageIO reads and writes them) */
   const tk_format fmt = opts->format ? opts->format : l0->format;
@@ -231,23 +173,21 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   char *tmp = NULL;
   tk_status st = tk__tmp_create(ctx, path, &tmp);
   if (st) return st;
-  out_file o = {fopen(tmp, "wb"), worst > 4000000000ull || tk__tiff_force_big, 0};
-  if (!o.f) {
+  tiff_said said = {{0}};
+  TIFFOpenOptions *oo = TIFFOpenOptionsAlloc();
+  TIFF *t = NULL;
+  if (oo) {
+    TIFFOpenOptionsSetErrorHandlerExtR(oo, tiff_error, &said);
+    TIFFOpenOptionsSetWarningHandlerExtR(oo, tiff_warning, NULL);
+    t = TIFFOpenExt(tmp, worst > 4000000000ull || tk__tiff_force_big ? "w8" : "w", oo);
+    TIFFOpenOptionsFree(oo);
+  }
+  if (!t) {
     tk__tmp_discard(ctx, tmp);
-    return tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
+    return tk__fail(ctx, TK_ERR_IO, "%s: cannot write%s%s", path, said.first[0] ? ": " : "", said.first);
   }
+  int bad = 0;
   tk__tex_meta meta; /* made from level 0 as stored, below */
-  /* the header */
-  uint64_t link_at;
-  if (o.big) {
-    put(&o, "II", 2), put16(&o, 43), put16(&o, 8), put16(&o, 0);
-    link_at = 8;
-    put64(&o, 0);
-  } else {
-    put(&o, "II", 2), put16(&o, 42);
-    link_at = 4;
-    put32(&o, 0);
-  }
   int nthreads = 1;
 #ifdef _OPENMP
   nthreads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();
@@ -260,7 +200,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   if (!work || !zs) st = TK_ERR_NO_MEMORY;
   for (int i = 0; !st && i < nthreads; i++)
     if (!(zs[i] = libdeflate_alloc_compressor(tk__zip_level(opts)))) st = TK_ERR_NO_MEMORY;
-  for (int32_t k = 0; k < chain->num_levels && !st && !o.bad; k++) {
+  for (int32_t k = 0; k < chain->num_levels && !st && !bad; k++) {
     const tk_image *l = &chain->levels[k];
     tk_image conv = {0};
     if (l->format != fmt) {
@@ -269,14 +209,18 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
     }
     meta_job mj = {0};
     if (k == 0) meta_start(&mj, l, opts, &meta); /* of level 0 as stored, as maketx records it */
+    uint64_t exif_at = 0;
+    if (l->colorspace == TK_COLOR_SRGB) { /* an EXIF directory before the level's: ColorSpace = sRGB */
+      bad |= TIFFCreateEXIFDirectory(t) != 0 || !TIFFSetField(t, EXIFTAG_COLORSPACE, 1) ||
+             !TIFFWriteCustomDirectory(t, &exif_at) || TIFFCreateDirectory(t) != 0;
+    }
+    set_level_tags(t, l, k, bps, is_float, compress, tile);
+    if (exif_at) TIFFSetField(t, TIFFTAG_EXIFIFD, exif_at);
     const int tx_count = (l->width + tile - 1) / tile, ty_count = (l->height + tile - 1) / tile;
-    const size_t ntiles = (size_t)tx_count * ty_count;
-    uint64_t *offsets = tk_calloc(ctx, ntiles, sizeof(uint64_t));
-    uint64_t *counts = tk_calloc(ctx, ntiles, sizeof(uint64_t));
     tile_out *row = tk_calloc(ctx, (size_t)tx_count, sizeof(tile_out));
-    if (!offsets || !counts || !row) st = TK_ERR_NO_MEMORY;
+    if (!row) st = TK_ERR_NO_MEMORY;
     int nt = nthreads < tx_count ? nthreads : tx_count;
-    for (int ty = 0; ty < ty_count && !st && !o.bad; ty++) {
+    for (int ty = 0; ty < ty_count && !st && !bad; ty++) {
 #ifdef _OPENMP
 #pragma omp parallel for schedule(dynamic) num_threads(nt) if (nt > 1)
 #endif
@@ -288,85 +232,36 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
         uint8_t *buf = work + (size_t)me * 2 * tile_bytes;
         make_tile(ctx, l, tx, ty, tile, bps, is_float, compress, zs[me], buf, buf + tile_bytes, &row[tx]);
       }
-      for (int tx = 0; tx < tx_count; tx++) {
+      for (int tx = 0; tx < tx_count; tx++) { /* in order: the same file on any thread count */
         if (row[tx].failed) st = TK_ERR_NO_MEMORY;
-        if (!st) {
-          size_t i = (size_t)ty * tx_count + tx;
-          offsets[i] = here(&o);
-          counts[i] = row[tx].size;
-          put(&o, row[tx].data, row[tx].size);
-        }
+        if (!st && !bad)
+          bad = TIFFWriteRawTile(t, (uint32_t)(ty * tx_count + tx), row[tx].data, (tmsize_t)row[tx].size) < 0;
         tk_free(ctx, row[tx].data);
         memset(&row[tx], 0, sizeof row[tx]);
       }
     }
     meta_wait(&mj);
-    uint32_t *off32 = NULL, *cnt32 = NULL; /* classic TIFF: 32-bit offsets */
-    if (!st && !o.bad && !o.big) {
-      off32 = tk_calloc(ctx, ntiles, sizeof(uint32_t));
-      cnt32 = tk_calloc(ctx, ntiles, sizeof(uint32_t));
-      if (!off32 || !cnt32) st = TK_ERR_NO_MEMORY;
-      for (size_t i = 0; !st && i < ntiles; i++) off32[i] = (uint32_t)offsets[i], cnt32[i] = (uint32_t)counts[i];
+    if (!st && !bad) { /* the metadata tags, then the directory */
+      TIFFSetField(t, TIFFTAG_IMAGEDESCRIPTION, meta.description);
+      TIFFSetField(t, TIFFTAG_SOFTWARE, meta.software);
+      TIFFSetField(t, TIFFTAG_PIXAR_TEXTUREFORMAT, meta.textureformat);
+      TIFFSetField(t, TIFFTAG_PIXAR_WRAPMODES, meta.wrapmodes);
+      bad = !TIFFWriteDirectory(t);
     }
-    if (!st && !o.bad) {
-      const uint16_t base = nc >= 3 ? 3 : 1, extra_n = (uint16_t)(nc - base);
-      uint16_t bits[4], sfmt[4], extra[4];
-      for (int c = 0; c < nc; c++) bits[c] = (uint16_t)(bps * 8), sfmt[c] = is_float ? 3 : 1;
-      for (int c = 0; c < extra_n; c++)
-        extra[c] = has_alpha && base + c == nc - 1 ? (l->alpha == TK_ALPHA_PREMULTIPLIED ? 1 : 2) : 0;
-      uint32_t subfile = k > 0, width = (uint32_t)l->width, height = (uint32_t)l->height;
-      uint16_t comp = compress ? 8 : 1, photo = nc >= 3 ? 2 : 1, orient = 1, spp = (uint16_t)nc, planar = 1;
-      uint16_t pred = is_float ? 3 : 2, tw = (uint16_t)tile, th = (uint16_t)tile, exif_cs = 1;
-      const int srgb = l->colorspace == TK_COLOR_SRGB;
-      uint64_t exif_at = 0, exif_next;
-      if (srgb) { /* a one-entry EXIF directory: ColorSpace = sRGB */
-        entry ex[1] = {{40961, T_SHORT, 1, &exif_cs}};
-        exif_at = write_ifd(&o, ex, 1, &exif_next);
-      }
-      uint32_t exif32 = (uint32_t)exif_at;
-      entry e[24];
-      int n = 0;
-      e[n++] = (entry){254, T_LONG, 1, &subfile};
-      e[n++] = (entry){256, T_LONG, 1, &width};
-      e[n++] = (entry){257, T_LONG, 1, &height};
-      e[n++] = (entry){258, T_SHORT, (uint64_t)nc, bits};
-      e[n++] = (entry){259, T_SHORT, 1, &comp};
-      e[n++] = (entry){262, T_SHORT, 1, &photo};
-      e[n++] = (entry){270, T_ASCII, strlen(meta.description) + 1, meta.description};
-      e[n++] = (entry){274, T_SHORT, 1, &orient};
-      e[n++] = (entry){277, T_SHORT, 1, &spp};
-      e[n++] = (entry){284, T_SHORT, 1, &planar};
-      e[n++] = (entry){305, T_ASCII, strlen(meta.software) + 1, meta.software};
-      if (compress) e[n++] = (entry){317, T_SHORT, 1, &pred};
-      e[n++] = (entry){322, T_SHORT, 1, &tw};
-      e[n++] = (entry){323, T_SHORT, 1, &th};
-      e[n++] = (entry){324, (uint16_t)(o.big ? T_LONG8 : T_LONG), ntiles, o.big ? (void *)offsets : (void *)off32};
-      e[n++] = (entry){325, (uint16_t)(o.big ? T_LONG8 : T_LONG), ntiles, o.big ? (void *)counts : (void *)cnt32};
-      if (extra_n) e[n++] = (entry){338, T_SHORT, extra_n, extra};
-      e[n++] = (entry){339, T_SHORT, (uint64_t)nc, sfmt};
-      e[n++] = (entry){33302, T_ASCII, strlen(meta.textureformat) + 1, meta.textureformat};
-      e[n++] = (entry){33303, T_ASCII, strlen(meta.wrapmodes) + 1, meta.wrapmodes};
-      if (srgb) e[n++] = o.big ? (entry){34665, T_LONG8, 1, &exif_at} : (entry){34665, T_LONG, 1, &exif32};
-      uint64_t next_at, ifd = write_ifd(&o, e, n, &next_at);
-      set_link(&o, link_at, ifd);
-      link_at = next_at;
-    }
-    tk_free(ctx, offsets);
-    tk_free(ctx, counts);
-    tk_free(ctx, off32);
-    tk_free(ctx, cnt32);
     tk_free(ctx, row);
     tk_image_free(ctx, &conv);
-    if (!st && !o.bad && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
+    if (!st && !bad && (st = tk__progress(ctx, (double)(k + 1) / chain->num_levels))) break;
   }
   for (int i = 0; zs && i < nthreads; i++)
     if (zs[i]) libdeflate_free_compressor(zs[i]);
   tk_free(ctx, zs);
   tk_free(ctx, work);
-  o.bad |= fclose(o.f) != 0;
-  if (st || o.bad) {
+  bad |= !st && !bad && !TIFFFlush(t);
+  TIFFClose(t);
+  if (st || bad) {
     tk__tmp_discard(ctx, tmp);
-    return st ? st : tk__fail(ctx, TK_ERR_IO, "%s: write failed (disk full?)", path);
+    return st ? st
+              : tk__fail(ctx, TK_ERR_IO, "%s: write failed (%s)", path, said.first[0] ? said.first : "disk full?");
   }
   return tk__tmp_commit(ctx, tmp, path);
 }
