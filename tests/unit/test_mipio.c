@@ -603,6 +603,33 @@ TEST(mip_write_opts_checked) {
   tk_mip_chain_free(NULL, &c);
 }
 
+TEST(tx_exif_colorspace_of_srgb) {
+  /* an sRGB .tx carries EXIF ColorSpace 1 in every level (a sub-directory
+   * of its own, as maketx writes it); a linear one has none */
+  SKIP_UNLESS(tk_io_has_images(), "built without OpenImageIO");
+  for (int srgb = 0; srgb < 2; srgb++) {
+    tk_image img;
+    CHECK_OK(tk_image_alloc(NULL, 40, 24, 3, TK_FORMAT_U8, &img));
+    img.colorspace = srgb ? TK_COLOR_SRGB : TK_COLOR_LINEAR;
+    for (int k = 0; k < 40 * 24 * 3; k++) ((uint8_t *)img.data)[k] = (uint8_t)(k * 7);
+    tk_mip_chain c;
+    CHECK_OK(tk_mip_build(NULL, &img, NULL, &c));
+    const char *p = tmp_file("exif.tx");
+    CHECK_OK(tk_mip_write(NULL, p, &c, NULL));
+    char buf[64] = "";
+    tk_status s = tk_image_read_attribute(NULL, p, "Exif:ColorSpace", buf, sizeof buf);
+    if (srgb) {
+      CHECK_OK(s);
+      CHECK(!strcmp(buf, "1"));
+    } else {
+      CHECK(s != TK_OK || !buf[0]);
+    }
+    unlink(p);
+    tk_mip_chain_free(NULL, &c);
+    tk_image_free(NULL, &img);
+  }
+}
+
 TEST(colorspace_tags_of_every_space) {
   /* linear and ACEScg .tx files name their space (TIFF has no tag: the
    * description holds oiio:ColorSpace=, which our reader takes back); EXRs
