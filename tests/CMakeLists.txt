@@ -118,6 +118,12 @@ if(TARGET texuv)
   set_tests_properties(cli.texuv PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+if(TARGET texpreview)
+  add_test(NAME cli.texpreview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texpreview.sh
+           $<TARGET_FILE:texpreview> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # every tool over every bad input, overwrite attempt and fault (tests/bad)
 if(TARGET texconv AND TARGET texmip AND TEXKIT_WITH_OIIO)
   add_test(NAME bad.inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad/run.sh
@@ -140,6 +146,7 @@ tk_unit_test(test_bump texkit_core_static)
 tk_unit_test(test_env texkit_io_static)
 tk_unit_test(test_env_prefilter texkit_io_static)
 tk_unit_test(test_uv texkit_core_static)
+tk_unit_test(test_raster texkit_io_static)
 tk_unit_test(test_mipio texkit_io_static)
 
 # the environment layouts agree with OpenEXR's envmap functions (its C++ API)

@@ -6,7 +6,7 @@ if(OpenMP_C_FOUND)
   target_link_libraries(texkit_cli PUBLIC OpenMP::OpenMP_C) # cli_passive_threads; several files at a time
 endif()
 
-foreach(tool texconv texmip texbump envbake texuv)
+foreach(tool texconv texmip texbump envbake texuv texpreview)
   add_executable(${tool} ${tool}.c)
   target_link_libraries(${tool} PRIVATE texkit_cli m)
   set_target_properties(${tool} PROPERTIES INSTALL_RPATH "$ORIGIN/${TEXKIT_BIN_TO_LIB}")

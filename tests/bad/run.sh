@@ -30,6 +30,7 @@ texmip     tx      yes  done     -        image  -              tx       tx exr 
 texbump    png     no   refused  _normal  image  -              -        png exr
 envbake    exr     no   refused  _env     pano   -              -        -
 texuv      obj     no   refused  _uv      mesh   --project,box  -        -
+texpreview png     no   refused  -        mesh   --size,32x32   -        -
 "
 
 # ---- helpers -----------------------------------------------------------------
@@ -135,6 +136,12 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
   "$T" -q "$good_in" -o "$w/in.$ext" || fail "$tool: cannot make its own output"
   ln -s in.$ext "$w/link.$ext"; ln "$w/in.$ext" "$w/hard.$ext"; ln -s "$w" "$tmp/ow/$tool-folder"
   keep=$(sum "$w/in.$ext")
+  # what the runs below that must succeed read: the output itself, or (a tool
+  # whose outputs are not of its kind: texpreview's images of meshes) a good input
+  src=$w/in.$ext iext=$ext
+  if [ "$kind" = mesh ] && [ "$ext" != obj ]; then
+    iext=obj src=$w/src.obj; cp "$good_in" "$src"; cp "$data/cube.mtl" "$data/checker.png" "$w/"
+  fi
   for o in in.$ext ./in.$ext link.$ext hard.$ext "$tmp/ow/$tool-folder/in.$ext" "$w/../$tool/in.$ext"; do
     cd "$w"; run 1 "$o" "$tool in.$ext -o $o" -- "$T" in.$ext -o "$o"; cd - > /dev/null
     grep -q "would overwrite the input" "$tmp/err" && ok || fail "$tool -o $o: $(cat "$tmp/err")"
@@ -150,14 +157,14 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
   # a case variant: the same file where the file system folds case, another where not
   : > "$w/probe"; if [ -e "$w/PROBE" ]; then folds=1; else folds=0; fi
   if [ $folds = 1 ]; then run 1 "IN.$ext" "$tool -o IN.$ext" -- "$T" "$w/in.$ext" -o "$w/IN.$ext"
-  else run 0 "" "$tool -o IN.$ext" -- "$T" -q "$w/in.$ext" -o "$w/IN.$ext"; [ -s "$w/IN.$ext" ] && ok || fail "$tool: IN.$ext not written"; fi
+  else run 0 "" "$tool -o IN.$ext" -- "$T" -q "$src" -o "$w/IN.$ext"; [ -s "$w/IN.$ext" ] && ok || fail "$tool: IN.$ext not written"; fi
   [ "$(sum "$w/in.$ext")" = "$keep" ] && ok || fail "$tool -o IN.$ext: the input changed"
   # two inputs of one batch with one output: refused, nothing written
-  mkdir -p "$w/a" "$w/b"; cp "$w/in.$ext" "$w/a/x.$ext"; cp "$w/in.$ext" "$w/b/x.$ext"
+  mkdir -p "$w/a" "$w/b"; cp "$src" "$w/a/x.$iext"; cp "$src" "$w/b/x.$iext"
   # (a mesh tool's first colliding output, in sorted order, is the MTL beside its OBJ)
-  clash=$w/o/x$suffix.$ext; [ "$kind" = mesh ] && clash=$w/o/x$suffix.mtl
-  run 1 "$clash" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$ext" "$w/b/x.$ext"
-  grep -q "both $w/a/x.$ext and $w/b/x.$ext would write it" "$tmp/err" && ok || fail "$tool collision: $(cat "$tmp/err")"
+  clash=$w/o/x$suffix.$ext; [ "$kind" = mesh ] && [ "$ext" = obj ] && clash=$w/o/x$suffix.mtl
+  run 1 "$clash" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$iext" "$w/b/x.$iext"
+  grep -q "both $w/a/x.$iext and $w/b/x.$iext would write it" "$tmp/err" && ok || fail "$tool collision: $(cat "$tmp/err")"
   [ -z "$(ls -A "$w/o")" ] && ok || fail "$tool collision: written: $(ls -A "$w/o")"
   # an existing output that is a FIFO (with -u too, which reads outputs): refused, no hang
   mkfifo "$w/fifo.$ext"

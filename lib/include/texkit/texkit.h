@@ -8,6 +8,7 @@
  *   bump.h   height maps to normal and slope maps, normals back to height
  *   env.h    environment maps: lat-long, cube, cross, sphere, octahedral
  *   uv.h     u-v coordinates from positions: texgen planes, box, cylinder, sphere
+ *   raster.h the reference rasterizer: meshes lit, shaded and textured by GL's rules
  *   io.h     image and mesh files, colour spaces (texkit::io)
  *
  * The conventions (texture space, mip sizes, colour, cube-face order) are
@@ -22,5 +23,6 @@
 #include "bump.h"
 #include "env.h"
 #include "uv.h"
+#include "raster.h"
 #include "io.h"
 #endif

@@ -1,0 +1,191 @@
+/* texkit/raster.h - the reference rasterizer: meshes lit, shaded and
+ * textured into an image, by the rules of fixed-function OpenGL.
+ *
+ * COORDINATES AND RULES
+ *   Object positions go through the object's model matrix (world from
+ *   object), the camera's view (gluLookAt) and projection (gluPerspective or
+ *   glOrtho) into clip space; every triangle is clipped against the six
+ *   planes of the view volume (near and far included), divided by w and
+ *   mapped to the viewport: x_win = (x/w + 1) W/2, y_win = (y/w + 1) H/2
+ *   (y up, as GL), z_win = (z/w + 1)/2. Image row 0 is the top row (y_win
+ *   = H). Pixel centres are at (i + 0.5, j + 0.5). Vertices are snapped to
+ *   1/256 of a pixel (TK_RASTER_SUBPIXEL_BITS) and coverage is decided
+ *   there exactly, by integer edge functions, with the top-left rule in the
+ *   image (row 0 at the top): a centre on an edge belongs to the triangle
+ *   whose edge is a top edge (horizontal, the triangle below it) or a left
+ *   edge. So triangles that share edges cover every pixel once. The depth
+ *   test is GL_LESS on z_win interpolated linearly in the window; every
+ *   other attribute is interpolated perspective-correctly (through 1/w).
+ *   Front faces are counter-clockwise in the window (GL's default).
+ *
+ * LIGHTING (in eye space)
+ *   The Phong model summed over the lights, per RGB channel:
+ *     c = ke + ka Ia(global) + sum_i att_i [ka Ia_i + kd Id_i max(N.L, 0)
+ *         + ks Is_i s_i]
+ *   s_i = max(R.V, 0)^n (classic Phong, R the reflection of L about N) or
+ *   max(N.H, 0)^n (TK_SPECULAR_BLINN, H = normalize(L + V): what GL
+ *   computes), and 0 where N.L <= 0. att = 1/(c1 + c2 d + c3 d^2) for
+ *   positional lights, clamped to at most 1 unless opts.gl (GL does not
+ *   clamp); directional lights (w = 0) have att = 1. V points to the eye
+ *   (local viewer) or is (0, 0, 1) (infinite viewer, GL's default).
+ *   Two-sided lighting is off, as in GL: back faces are lit with their own
+ *   normal.
+ *   Shading: FLAT lights once per face (default: the face normal at the
+ *   face's centroid; opts.gl: the last vertex of the triangle, GL's
+ *   provoking vertex, with its normal); GOURAUD lights the vertices and
+ *   interpolates colour; PHONG interpolates the normal and eye position and
+ *   lights every pixel.
+ *
+ * TEXTURES AND COLOUR
+ *   A material's diffuse map is sampled through the sampler (texture.h) at
+ *   the interpolated u-v, lambda from the analytic derivatives of the
+ *   perspective mapping at the pixel centre, then combined with the lit
+ *   colour by the texture environment: REPLACE c = ct; MODULATE c = cf ct;
+ *   DECAL c = cf (1 - at) + ct at (alpha cf's). By default everything is in
+ *   linear light: material colours are linear, textures must be made with
+ *   TK_VALUES_LINEAR (their premultiplied samples are divided by alpha), the
+ *   specular term is added after texturing (GL's SEPARATE_SPECULAR_COLOR)
+ *   and the frame is encoded to sRGB. With opts.gl the pipeline is
+ *   fixed-function GL 1.x: textures made with TK_VALUES_STORED, colours
+ *   clamped to [0, 1] per vertex (and after lighting per pixel), specular
+ *   included before texturing (SINGLE_COLOR), and 8-bit output round(255 c)
+ *   with no curve.
+ *
+ * OUTPUT
+ *   An RGBA 8-bit image (sRGB-tagged), straight alpha: covered pixels have
+ *   the fragment's alpha, others the background's.
+ *
+ * THREADS AND OWNERSHIP
+ *   tk_raster_render borrows the scene (meshes, textures) for the call and
+ *   allocates the output, which the caller frees with tk_image_free. The
+ *   frame is cut into tiles rendered on up to ctx->threads threads; every
+ *   pixel sees its triangles in the scene's order whatever the thread
+ *   count, so the bytes do not depend on it.
+ */
+#ifndef TEXKIT_RASTER_H
+#define TEXKIT_RASTER_H
+
+#include "mesh.h"
+#include "texture.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TK_RASTER_SUBPIXEL_BITS 8
+#define TK_RASTER_MAX_LIGHTS 8
+
+typedef enum tk_shading {
+  TK_SHADING_PHONG = 0,   /* normal interpolated, lit per pixel (default) */
+  TK_SHADING_GOURAUD = 1, /* lit per vertex, colour interpolated */
+  TK_SHADING_FLAT = 2,    /* lit once per face */
+  TK_SHADING_UNLIT = 3    /* the material's diffuse colour (times texture), no lights */
+} tk_shading;
+#define TK_SHADING_COUNT 4
+
+/* "phong", "gouraud", "flat" (also "constant"), "unlit"; and the inverse. */
+TK_API const char *tk_shading_name(tk_shading s);
+TK_API tk_status tk_shading_parse(const char *name, tk_shading *out);
+
+typedef enum tk_specular {
+  TK_SPECULAR_PHONG = 0, /* (R.V)^n, the classic model (default) */
+  TK_SPECULAR_BLINN = 1  /* (N.H)^n, as fixed-function GL */
+} tk_specular;
+
+typedef enum tk_tex_env {
+  TK_TEX_ENV_MODULATE = 0, /* GL's default */
+  TK_TEX_ENV_REPLACE = 1,
+  TK_TEX_ENV_DECAL = 2
+} tk_tex_env;
+#define TK_TEX_ENV_COUNT 3
+
+/* "modulate", "replace", "decal"; and the inverse. */
+TK_API const char *tk_tex_env_name(tk_tex_env e);
+TK_API tk_status tk_tex_env_parse(const char *name, tk_tex_env *out);
+
+/* A light, as GL's glLight state. position is in world space, or in eye
+ * space when eye_space is 1 (a light that moves with the camera). */
+typedef struct tk_raster_light {
+  float position[4];     /* w = 0: a direction toward the light; w != 0: a point */
+  float ambient[3], diffuse[3], specular[3];
+  float attenuation[3];  /* c1, c2, c3; all zero means 1, 0, 0 */
+  int eye_space;
+} tk_raster_light;
+
+/* A material, as GL's glMaterial (front and back alike). */
+typedef struct tk_raster_material {
+  float ambient[3], diffuse[3], specular[3], emission[3];
+  float alpha;           /* 0..1 */
+  float shininess;       /* Phong exponent, 0..128 in GL */
+} tk_raster_material;
+
+/* A material from an MTL one: Ka Kd Ks Ke, Ns, d. */
+TK_API tk_raster_material tk_raster_material_from_mtl(const tk_material *m);
+
+typedef struct tk_raster_camera {
+  /* eye equal to target (all zero: the default) frames the scene's bounding
+   * sphere: eye, target, up, near and far computed, fovy kept (0: 40),
+   * looking along `direction` */
+  double eye[3], target[3], up[3]; /* up zero: +Y */
+  double direction[3];   /* automatic: from the target toward the eye; zero:
+                            (0.4, 0.3, 1) */
+  double fovy;           /* degrees, perspective; 0: 40 */
+  double near_plane, far_plane;    /* > 0; 0 0 for automatic: from the bounds */
+  int orthographic;      /* 1: glOrtho with half-height ortho_height */
+  double ortho_height;
+} tk_raster_camera;
+
+/* One object of a scene. A triangle mesh with corner normals (the lit
+ * shading modes need them: tk_mesh_normals); u-v when textured. */
+typedef struct tk_raster_object {
+  const tk_mesh *mesh;
+  double model[16];      /* world from object, rows first; all zero: identity */
+  /* the material of faces with none (face_material -1), and of every face
+   * when use_override is 1 */
+  tk_raster_material material;
+  int use_override;
+  /* per material of the mesh (mesh->num_materials entries, each may be
+   * NULL), or NULL: the diffuse maps */
+  const tk_texture *const *diffuse_maps;
+  const tk_texture *texture; /* when not NULL: every face's diffuse map */
+  tk_sampler sampler;
+  tk_tex_env tex_env;
+} tk_raster_object;
+
+typedef struct tk_raster_opts {
+  uint32_t size;               /* sizeof, set by tk_raster_opts_init; 0 ok */
+  int32_t width, height;       /* pixels; 0: 512 */
+  tk_raster_camera camera;     /* all zero: automatic */
+  float background[4];         /* straight RGBA, linear (gl: as stored); zero: transparent */
+  tk_shading shading;
+  tk_specular specular;
+  int infinite_viewer;         /* 1: V = (0, 0, 1) (GL's default); 0: local viewer */
+  int num_lights;              /* 0..TK_RASTER_MAX_LIGHTS; 0 with no_default_light 0:
+                                  one white light over the camera's right shoulder */
+  int no_default_light;
+  tk_raster_light lights[TK_RASTER_MAX_LIGHTS];
+  float global_ambient[3];     /* GL's LIGHT_MODEL_AMBIENT; zero: 0.2 0.2 0.2 */
+  int no_global_ambient;       /* 1: zero global ambient */
+  int cull_back;               /* 1: back faces are not drawn */
+  int gl;                      /* 1: fixed-function GL (above) */
+} tk_raster_opts;
+
+TK_API void tk_raster_opts_init(tk_raster_opts *opts);
+
+/* Renders the objects into *out (allocated: RGBA u8, width x height; freed
+ * by the caller with tk_image_free). Borrows objects and everything they
+ * point at. Refuses bad options (naming them), invalid meshes, non-finite
+ * positions and a camera with no view (eye at the target, near >= far). */
+TK_API tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, int32_t num_objects,
+                                  const tk_raster_opts *opts, tk_image *out);
+
+/* The camera tk_raster_render uses: an automatic one (eye == target) made
+ * to frame the scene's bounds for the aspect ratio width / height; any
+ * other copied, with its zero fields given their defaults. */
+TK_API tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *objects, int32_t num_objects,
+                                 const tk_raster_camera *camera, double aspect, tk_raster_camera *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

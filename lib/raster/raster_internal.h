@@ -1,0 +1,89 @@
+/* What the rasterizer's files share: the frame's state, the vertex and the
+ * set-up triangle. raster.c makes the frame (options, camera, vertices,
+ * clipping, set-up), shade.c lights, tri.c fills the pixels of a tile. */
+#ifndef TK_RASTER_INTERNAL_H
+#define TK_RASTER_INTERNAL_H
+
+#include "internal.h"
+#include "texkit/raster.h"
+
+/* The attributes a vertex carries and clipping interpolates: eye-space
+ * position and normal (Phong), u-v, and the lit colours (Gouraud, flat). */
+enum {
+  A_EYE = 0,   /* 3 */
+  A_NORMAL = 3, /* 3 */
+  A_UV = 6,    /* 2 */
+  A_COLOR = 8, /* 4: primary colour, alpha */
+  A_SPEC = 12, /* 3: the specular colour kept apart (default mode) */
+  A_COUNT = 15
+};
+
+typedef struct tk__rvert {
+  double clip[4];
+  float a[A_COUNT];
+} tk__rvert;
+
+/* A light in eye space, ready for the formula. */
+typedef struct tk__elight {
+  float pos[4]; /* eye space; w 0: a unit direction toward the light */
+  float ambient[3], diffuse[3], specular[3], att[3];
+} tk__elight;
+
+/* What a face is drawn with: its material and diffuse map. */
+typedef struct tk__draw {
+  tk_raster_material mat;
+  const tk_texture *tex;
+  const tk_sampler *sampler;
+  tk_tex_env env;
+} tk__draw;
+
+/* A triangle set up for the pixels: fixed-point window vertices (image
+ * rows, y down), ordered so that the edge functions are positive inside,
+ * depth and 1/w at the vertices, attributes divided by w, its bounds. */
+typedef struct tk__rtri {
+  int64_t x[3], y[3];
+  int64_t e0[3];          /* each edge function at the bounds' first pixel centre */
+  int64_t ex[3], ey[3];   /* its steps per pixel in x and in y */
+  int32_t bias[3];        /* 0 for top-left edges, -1 for the others */
+  double inv_area;
+  float z[3], q[3];       /* z_win, 1/w */
+  float aq[3][A_COUNT];   /* attributes times 1/w */
+  int32_t x0, y0, x1, y1; /* pixel bounds, inclusive */
+  int32_t draw;           /* index into the frame's draws */
+} tk__rtri;
+
+typedef struct tk__frame {
+  tk_raster_opts o;
+  int32_t width, height;
+  tk__elight lights[TK_RASTER_MAX_LIGHTS];
+  int num_lights;
+  float global_ambient[3];
+  int phong_pixels;   /* lighting per pixel */
+  tk__draw *draws;
+  int32_t num_draws;
+  tk__rtri *tris;
+  int64_t num_tris, cap_tris;
+  float *depth;
+  uint8_t *rgba;      /* the output's pixels */
+  uint8_t background[4];
+} tk__frame;
+
+/* Lights a point (eye space, unit normal): the primary colour and alpha in
+ * prim, the specular colour in spec; in GL mode both summed, clamped, in
+ * prim (spec 0). */
+TK_INTERNAL void tk__raster_light(const tk__frame *f, const tk_raster_material *m, const float pos[3],
+                                  const float normal[3], float prim[4], float spec[3]);
+/* The final colour of a fragment: texture environment, specular, encoding. */
+TK_INTERNAL void tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUNT],
+                                  const float grad_uv[4], uint8_t out[4]);
+/* Fills the pixels of triangle t inside the tile [tx0, tx1) x [ty0, ty1). */
+TK_INTERNAL void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t ty0, int32_t tx1,
+                                int32_t ty1);
+/* A linear colour value to 8 bits: sRGB-encoded, or round(255 c) in GL mode. */
+static inline uint8_t tk__raster_encode(int gl, float c) {
+  c = c > 0 ? (c < 1 ? c : 1) : 0;
+  if (!gl) c = tk_linear_to_srgb(c);
+  return (uint8_t)(c * 255.0f + 0.5f);
+}
+
+#endif

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# texpreview run as a user runs it; its images read back by OpenImageIO
+# (iinfo, oiiotool). usage: texpreview.sh TEXPREVIEW DATA_DIR SHARED_DATA TMP
+set -u
+tool=$1 data=$2 shared=$3 tmp=$4/cli-texpreview.$$
+rm -rf "$tmp"; mkdir -p "$tmp"
+. "$(dirname "$0")/lib.sh"
+# the value of channel C (0-based) of pixel X Y (row 0 at the top), 0..1
+pixel() { oiiotool "$1" --crop "1x1+$2+$3" --printstats 2>/dev/null | awk -v c="$4" '/Stats Min/ { print $(3 + c) }'; }
+
+expect 0 -- "$tool" --help; has "$out" "usage: texpreview"; has "$out" "--shading"
+expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --size 0x10;        has "$err" "--size wants"
+expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --shading glossy;   has "$err" "--shading wants"
+expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --filter cubic;     has "$err" "--filter"
+expect 2 -- "$tool" "$data/cube.obj";                                    has "$err" "give either -o"
+[ ! -e "$tmp/x.png" ] && ok || fail "an output was written on a usage error"
+
+# the bundled cube with its MTL and checker texture, framed automatically
+expect 0 -- "$tool" --size 200x120 "$data/cube.obj" -o "$tmp/cube.png"
+has "$out" "12 triangles"
+has "$(iinfo "$tmp/cube.png")" "200 x  120, 4 channel"
+[ "$(pixel "$tmp/cube.png" 100 60 3)" = 1.000000 ] && ok || fail "the cube is not at the centre"
+[ "$(pixel "$tmp/cube.png" 2 2 3)" = 0.000000 ] && ok || fail "the corner is not background"
+# --json, and a mesh OpenMesh reads with a colour given (unlit: that colour exactly)
+if [ -e "$shared/mesh/bunny00.off" ]; then
+  expect 0 -- "$tool" --json --shading unlit --gl --color 1 0.5 0 --size 64x64 "$shared/mesh/bunny00.off" -o "$tmp/bunny.png"
+  has "$out" '"shading":"unlit"'; has "$out" '"width":64'
+  [ "$(pixel "$tmp/bunny.png" 32 32 1)" = 0.501961 ] && ok || fail "unlit --gl colour: $(pixel "$tmp/bunny.png" 32 32 1), wanted 128/255"
+fi
+# a missing texture: a warning naming the mesh and the map, the material's colour; --strict refuses
+sed 's/checker.png/missing.png/' "$data/cube.mtl" > "$tmp/cube.mtl"; cp "$data/cube.obj" "$tmp/cube.obj"
+expect 0 -- "$tool" "$tmp/cube.obj" -o "$tmp/nomap.png"; has "$err" "texpreview: warning: $tmp/cube.obj: texture $tmp/missing.png not read"
+expect 1 -- "$tool" --strict "$tmp/cube.obj" -o "$tmp/strict.png"; has "$err" "$tmp/cube.obj"
+[ ! -e "$tmp/strict.png" ] && ok || fail "--strict wrote an output"
+# bad meshes named, nothing written
+printf 'v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n' > "$tmp/nan.obj"
+expect 1 -- "$tool" "$tmp/nan.obj" -o "$tmp/nan.png"; has "$err" "nan.obj"
+[ ! -e "$tmp/nan.png" ] && ok || fail "an output was written for a NaN mesh"
+finish texpreview

@@ -1,0 +1,319 @@
+/* texpreview: a mesh lit, shaded and textured into an image by the
+ * reference rasterizer (lib/raster). */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "usage: texpreview [options] MESH... (-o OUTPUT.png | --out-dir DIR)\n"
+    "Renders a mesh (OBJ with its MTL materials and diffuse maps, OFF, PLY, STL) with\n"
+    "the reference rasterizer: Phong lighting, flat/Gouraud/Phong shading, mip-mapped\n"
+    "textures, by OpenGL's rules.\n"
+    "\n"
+    "  -o, --output FILE      the output image (PNG, EXR, ...), for one input\n"
+    "      --out-dir DIR      write DIR/NAME.png for every input\n"
+    "      --size WxH         image size (default 512x512)\n"
+    "      --camera EX EY EZ TX TY TZ   eye and target (default: framed automatically)\n"
+    "      --fov DEGREES      vertical field of view (default 40)\n"
+    "      --shading S        phong (default), gouraud, flat (constant), unlit\n"
+    "      --specular S       phong ((R.V)^n, default) or blinn ((N.H)^n, as GL)\n"
+    "      --light X Y Z W    a white light (W 0: direction toward it; 1: a point);\n"
+    "                         give several; default: one over the camera's shoulder\n"
+    "      --attenuation C1 C2 C3  of the lights given so far (default 1 0 0)\n"
+    "      --ambient R G B    global ambient light (default 0.2 0.2 0.2)\n"
+    "      --infinite-viewer  V = (0, 0, 1) (GL's default); default: a local viewer\n"
+    "      --color R G B      material of every face (diffuse; linear 0..1)\n"
+    "      --texture FILE     diffuse map of every face (default: the MTL's map_Kd)\n"
+    "      --filter F         min filter: nearest, linear, nearest_mipmap_nearest,\n"
+    "                         linear_mipmap_nearest, nearest_mipmap_linear,\n"
+    "                         linear_mipmap_linear (trilinear, default)\n"
+    "      --mag-filter F     nearest or linear (default)\n"
+    "      --wrap W           repeat (default), clamp, mirror\n"
+    "      --tex-env E        modulate (default), replace, decal\n"
+    "      --crease DEGREES   normals: edges sharper than this stay hard (default 30)\n"
+    "      --background R G B A  (default 0 0 0 0: transparent)\n"
+    "      --cull             do not draw back faces\n"
+    "      --gl               fixed-function OpenGL exactly: stored texture values,\n"
+    "                         Blinn specular, infinite viewer, round(255 c) output\n"
+    "      --strict           a missing texture is an error (default: a warning)\n"
+    "      --json             one JSON object a line per input\n" CLI_COMMON_HELP;
+
+typedef struct opts {
+  const char *output, *out_dir, *texture;
+  tk_raster_opts r;
+  tk_raster_material material;
+  int use_material;
+  tk_sampler sampler;
+  tk_tex_env env;
+  double crease;
+  int strict, json, specular_set, viewer_set;
+} opts;
+
+/* Reads n numbers for option `opt`: its argument and the n - 1 after it. */
+static void numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n) {
+  for (int i = 0; i < n; i++) {
+    const char *a = i == 0 ? optarg : optind < argc ? argv[optind++] : NULL;
+    char *end;
+    out[i] = a ? strtod(a, &end) : 0;
+    if (!a || *end || end == a || !isfinite(out[i])) cli_usage_error(c, "%s wants %d numbers", opt, n);
+  }
+}
+
+typedef struct loaded {
+  tk_mesh mesh;
+  tk_texture *maps;        /* one per material, or the --texture one */
+  const tk_texture **ptrs;
+  int32_t num_maps;
+} loaded;
+
+static void loaded_free(cli *c, loaded *l) {
+  for (int32_t i = 0; l->maps && i < l->num_maps; i++) tk_texture_free(&c->ctx, &l->maps[i]);
+  free(l->maps);
+  free(l->ptrs);
+  tk_mesh_free(&c->ctx, &l->mesh);
+}
+
+/* The mesh, its normals and its diffuse maps. */
+static int load(cli *c, const opts *o, const char *in, loaded *l) {
+  memset(l, 0, sizeof *l);
+  if (tk_mesh_read(&c->ctx, in, NULL, &l->mesh)) return 1;
+  tk_normals_opts no;
+  tk_normals_opts_init(&no);
+  no.crease_angle = o->crease;
+  no.keep_file_normals = o->crease == 0;
+  if (tk_mesh_normals(&c->ctx, &l->mesh, &no)) return 1;
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.values = o->r.gl ? TK_VALUES_STORED : TK_VALUES_LINEAR;
+  l->num_maps = o->texture ? 1 : l->mesh.num_materials;
+  l->maps = calloc((size_t)(l->num_maps ? l->num_maps : 1), sizeof *l->maps);
+  l->ptrs = calloc((size_t)(l->num_maps ? l->num_maps : 1), sizeof *l->ptrs);
+  if (!l->maps || !l->ptrs) return cli_error(c, in, "out of memory"), 1;
+  for (int32_t i = 0; i < l->num_maps; i++) {
+    const char *path = o->texture ? o->texture : l->mesh.materials[i].map_diffuse;
+    if (!path) continue;
+    if (tk_texture_read(&c->ctx, path, &to, &l->maps[i])) {
+      if (o->strict || o->texture) return cli_error(c, in, "cannot read the texture %s", path), 1;
+      if (!c->quiet)
+        tk_log(&c->ctx, TK_LOG_WARNING, "%s: texture %s not read: the material's colour is used", in, path);
+      continue;
+    }
+    l->ptrs[i] = &l->maps[i];
+  }
+  return 0;
+}
+
+static int run(cli *c, const opts *o, const char *in, const char *out) {
+  const double t0 = cli_now();
+  loaded l;
+  int rc = load(c, o, in, &l);
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &l.mesh;
+  ob.material = o->material;
+  ob.use_override = o->use_material;
+  ob.sampler = o->sampler;
+  ob.tex_env = o->env;
+  if (o->texture) ob.texture = l.ptrs[0];
+  else ob.diffuse_maps = l.ptrs;
+  tk_image img = {0};
+  double t1 = t0;
+  if (!rc) {
+    t1 = cli_now();
+    rc = tk_raster_render(&c->ctx, &ob, 1, &o->r, &img) != TK_OK;
+    if (rc) cli_error(c, in, "not rendered");
+  }
+  const double t2 = cli_now();
+  if (!rc && tk_image_write(&c->ctx, out, &img, NULL)) rc = 1;
+  if (!rc && !c->quiet) {
+    cli_out_begin(c);
+    if (o->json) {
+      printf("{\"input\":");
+      cli_json_str(in);
+      printf(",\"output\":");
+      cli_json_str(out);
+      printf(",\"width\":%d,\"height\":%d,\"triangles\":%d,\"shading\":\"%s\",\"render_seconds\":%.3f,"
+             "\"seconds\":%.3f}\n",
+             (int)img.width, (int)img.height, (int)l.mesh.num_faces, tk_shading_name(o->r.shading), t2 - t1,
+             cli_now() - t0);
+    } else {
+      printf("%s: %d triangles, %s shading, %dx%d in %.3f s -> %s\n", in, (int)l.mesh.num_faces,
+             tk_shading_name(o->r.shading), (int)img.width, (int)img.height, t2 - t1, out);
+    }
+    cli_out_end(c);
+  }
+  tk_image_free(&c->ctx, &img);
+  loaded_free(c, &l);
+  return rc;
+}
+
+static void filter_opt(cli *c, const char *opt, const char *arg, tk_sample_filter *f, int mag) {
+  if (tk_sample_filter_parse(arg, f) || (mag && *f > TK_SAMPLE_LINEAR))
+    cli_usage_error(c, "%s: '%s' is not a%s filter", opt, arg, mag ? " magnification" : "");
+}
+
+int main(int argc, char **argv) {
+  cli c;
+  cli_passive_threads(argv);
+  cli_init(&c, "texpreview", usage);
+  argv[0] = (char *)c.prog;
+  opts o;
+  memset(&o, 0, sizeof o);
+  tk_raster_opts_init(&o.r);
+  o.sampler = tk_sampler_gl();
+  o.sampler.min_filter = TK_SAMPLE_LINEAR_MIPMAP_LINEAR;
+  o.crease = 30;
+  enum {
+    O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
+    O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON
+  };
+  static const struct option longopts[] = {
+      CLI_LONG_OPTS,
+      {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
+      {"size", required_argument, 0, O_SIZE}, {"camera", required_argument, 0, O_CAMERA},
+      {"fov", required_argument, 0, O_FOV}, {"shading", required_argument, 0, O_SHADING},
+      {"specular", required_argument, 0, O_SPECULAR}, {"light", required_argument, 0, O_LIGHT},
+      {"attenuation", required_argument, 0, O_ATT}, {"ambient", required_argument, 0, O_AMBIENT},
+      {"infinite-viewer", no_argument, 0, O_INF}, {"color", required_argument, 0, O_COLOR},
+      {"texture", required_argument, 0, O_TEXTURE}, {"filter", required_argument, 0, O_FILTER},
+      {"mag-filter", required_argument, 0, O_MAG}, {"wrap", required_argument, 0, O_WRAP},
+      {"tex-env", required_argument, 0, O_ENV}, {"crease", required_argument, 0, O_CREASE},
+      {"background", required_argument, 0, O_BG}, {"cull", no_argument, 0, O_CULL},
+      {"gl", no_argument, 0, O_GL}, {"strict", no_argument, 0, O_STRICT}, {"json", no_argument, 0, O_JSON},
+      {0, 0, 0, 0}};
+  int opt;
+  double v[6];
+  while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
+    if (cli_common(&c, opt, optarg)) continue;
+    switch (opt) {
+    case 'o': o.output = optarg; break;
+    case O_OUT_DIR: o.out_dir = optarg; break;
+    case O_SIZE: {
+      long w, h;
+      char tail;
+      if (sscanf(optarg, "%ldx%ld%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 65536 || h > 65536)
+        cli_usage_error(&c, "--size wants WxH (1..65536 each), not '%s'", optarg);
+      o.r.width = (int32_t)w, o.r.height = (int32_t)h;
+      break;
+    }
+    case O_CAMERA:
+      numbers(&c, "--camera", argc, argv, v, 6);
+      if (v[0] == v[3] && v[1] == v[4] && v[2] == v[5]) cli_usage_error(&c, "--camera: the eye is its own target");
+      memcpy(o.r.camera.eye, v, 3 * sizeof *v);
+      memcpy(o.r.camera.target, v + 3, 3 * sizeof *v);
+      break;
+    case O_FOV:
+      numbers(&c, "--fov", argc, argv, v, 1);
+      if (!(v[0] > 0 && v[0] < 180)) cli_usage_error(&c, "--fov wants degrees in (0, 180)");
+      o.r.camera.fovy = v[0];
+      break;
+    case O_SHADING:
+      if (tk_shading_parse(optarg, &o.r.shading))
+        cli_usage_error(&c, "--shading wants phong, gouraud, flat or unlit, not '%s'", optarg);
+      break;
+    case O_SPECULAR:
+      if (!strcmp(optarg, "phong")) o.r.specular = TK_SPECULAR_PHONG;
+      else if (!strcmp(optarg, "blinn")) o.r.specular = TK_SPECULAR_BLINN;
+      else cli_usage_error(&c, "--specular wants phong or blinn, not '%s'", optarg);
+      o.specular_set = 1;
+      break;
+    case O_LIGHT: {
+      if (o.r.num_lights == TK_RASTER_MAX_LIGHTS) cli_usage_error(&c, "at most %d --light", TK_RASTER_MAX_LIGHTS);
+      numbers(&c, "--light", argc, argv, v, 4);
+      tk_raster_light *l = &o.r.lights[o.r.num_lights++];
+      for (int k = 0; k < 4; k++) l->position[k] = (float)v[k];
+      for (int k = 0; k < 3; k++) l->diffuse[k] = l->specular[k] = 1;
+      break;
+    }
+    case O_ATT:
+      numbers(&c, "--attenuation", argc, argv, v, 3);
+      if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] + v[1] + v[2] == 0)
+        cli_usage_error(&c, "--attenuation wants three numbers >= 0, not all 0");
+      for (int i = 0; i < o.r.num_lights; i++)
+        for (int k = 0; k < 3; k++) o.r.lights[i].attenuation[k] = (float)v[k];
+      break;
+    case O_AMBIENT:
+      numbers(&c, "--ambient", argc, argv, v, 3);
+      for (int k = 0; k < 3; k++) o.r.global_ambient[k] = (float)v[k];
+      o.r.no_global_ambient = v[0] == 0 && v[1] == 0 && v[2] == 0;
+      break;
+    case O_INF: o.r.infinite_viewer = 1, o.viewer_set = 1; break;
+    case O_COLOR:
+      numbers(&c, "--color", argc, argv, v, 3);
+      for (int k = 0; k < 3; k++) o.material.diffuse[k] = (float)v[k];
+      o.use_material = 1;
+      break;
+    case O_TEXTURE: o.texture = optarg; break;
+    case O_FILTER: filter_opt(&c, "--filter", optarg, &o.sampler.min_filter, 0); break;
+    case O_MAG: filter_opt(&c, "--mag-filter", optarg, &o.sampler.mag_filter, 1); break;
+    case O_WRAP:
+      if (tk_wrap_parse(optarg, &o.sampler.wrap_s)) cli_usage_error(&c, "--wrap wants repeat, clamp or mirror, not '%s'", optarg);
+      o.sampler.wrap_t = o.sampler.wrap_s;
+      break;
+    case O_ENV:
+      if (tk_tex_env_parse(optarg, &o.env)) cli_usage_error(&c, "--tex-env wants modulate, replace or decal, not '%s'", optarg);
+      break;
+    case O_CREASE:
+      numbers(&c, "--crease", argc, argv, v, 1);
+      if (!(v[0] > 0 && v[0] <= 180)) cli_usage_error(&c, "--crease wants degrees in (0, 180]");
+      o.crease = v[0];
+      break;
+    case O_BG: {
+      numbers(&c, "--background", argc, argv, v, 4);
+      for (int k = 0; k < 4; k++) o.r.background[k] = (float)v[k];
+      break;
+    }
+    case O_CULL: o.r.cull_back = 1; break;
+    case O_GL: o.r.gl = 1; break;
+    case O_STRICT: o.strict = 1; break;
+    case O_JSON: o.json = 1; break;
+    }
+  }
+  cli_ready(&c);
+  /* a material given on the command line: GL's defaults besides its diffuse colour */
+  for (int k = 0; k < 3; k++) o.material.ambient[k] = 0.2f, o.material.specular[k] = 0.5f;
+  if (!o.use_material) o.material.diffuse[0] = o.material.diffuse[1] = o.material.diffuse[2] = 0.8f;
+  o.material.alpha = 1, o.material.shininess = 32;
+  if (o.r.gl) {
+    if (!o.specular_set) o.r.specular = TK_SPECULAR_BLINN;
+    if (!o.viewer_set) o.r.infinite_viewer = 1;
+  }
+  const int n = argc - optind;
+  if (n < 1) cli_usage_error(&c, "no input");
+  if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.png or --out-dir DIR");
+  if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
+  cli_batch b = {0};
+  char **out = calloc((size_t)n, sizeof *out);
+  int failed = 0, refused = !out;
+  for (int i = 0; i < n && !refused; i++) {
+    const char *in = argv[optind + i];
+    if (cli_batch_input(&c, &b, in)) {
+      failed++;
+      continue;
+    }
+    out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, ".png");
+    refused = !out[i] || cli_batch_output(&b, out[i], in);
+  }
+  if (!refused && o.texture) refused = cli_batch_input(&c, &b, o.texture);
+  if (!refused) refused = cli_batch_check(&c, &b);
+  for (int i = 0; i < n && !refused; i++) {
+    if (!out[i]) continue;
+    const char *in = argv[optind + i];
+    cli_task(&c, in, i + 1, n);
+    cli_files(&c, in, out[i]);
+    failed += run(&c, &o, in, out[i]);
+    cli_files(&c, NULL, NULL);
+    cli_done(&c);
+  }
+  for (int i = 0; out && i < n; i++) free(out[i]);
+  free(out);
+  cli_batch_free(&b);
+  if (refused) return CLI_EXIT_FAIL;
+  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
+  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+}
