@@ -567,3 +567,225 @@ TEST(flat_shading_lights_the_face_or_the_provoking_vertex) {
   }
   free(s);
 }
+
+/* ---- texturing ------------------------------------------------------------------- */
+
+/* A floor y = 0 seen from (0, 1, 2) looking at (0, 0, -4), u = x / 2,
+ * v = -z / 2 on it (so that perspective-correct interpolation gives the
+ * exact mapping), textured, unlit, replace, GL mode (stored values). */
+static void floor_scene(scene_mesh **s, tk_raster_opts *o) {
+  *s = mesh_new();
+  scene_mesh *m = *s;
+  m->m.corner_uv = m->uv;
+  const double x0 = -30, x1 = 30, z0 = 1.5, z1 = -60;
+  const int32_t a = add_vertex(m, x0, 0, z0), b = add_vertex(m, x1, 0, z0), c = add_vertex(m, x1, 0, z1),
+                d = add_vertex(m, x0, 0, z1);
+  add_tri(m, a, b, c);
+  add_tri(m, a, c, d);
+  for (int32_t k = 0; k < m->m.num_corners; k++) {
+    const float *p = m->pos + 3 * m->corner[k];
+    m->uv[2 * k] = p[0] / 2, m->uv[2 * k + 1] = -p[2] / 2;
+  }
+  tk_raster_opts_init(o);
+  o->width = 160, o->height = 120, o->gl = 1, o->shading = TK_SHADING_UNLIT;
+  o->camera.eye[1] = 1, o->camera.eye[2] = 2, o->camera.target[2] = -4;
+  o->camera.fovy = 60, o->camera.near_plane = 0.1, o->camera.far_plane = 200;
+}
+
+/* The floor's (u, v) at window position (x, y) (continuous, y up): the ray
+ * through it met with y = 0; 0 when it misses the floor. */
+static int floor_uv(const tk_raster_opts *o, double x, double y, double uv[2]) {
+  const double *e = o->camera.eye, *t = o->camera.target;
+  double f[3] = {t[0] - e[0], t[1] - e[1], t[2] - e[2]}, s[3], u[3];
+  double up[3] = {o->camera.up[0], o->camera.up[1], o->camera.up[2]};
+  if (up[0] == 0 && up[1] == 0 && up[2] == 0) up[1] = 1;
+  unit3d(f);
+  s[0] = f[1] * up[2] - f[2] * up[1], s[1] = f[2] * up[0] - f[0] * up[2], s[2] = f[0] * up[1] - f[1] * up[0];
+  unit3d(s);
+  u[0] = s[1] * f[2] - s[2] * f[1], u[1] = s[2] * f[0] - s[0] * f[2], u[2] = s[0] * f[1] - s[1] * f[0];
+  const double k = tan(o->camera.fovy * M_PI / 360), a = (double)o->width / o->height;
+  const double nx = (x / o->width * 2 - 1) * k * a, ny = (y / o->height * 2 - 1) * k;
+  double d[3];
+  for (int c = 0; c < 3; c++) d[c] = f[c] + nx * s[c] + ny * u[c];
+  if (d[1] >= -1e-9) return 0;
+  const double r = -e[1] / d[1];
+  const double px_ = e[0] + r * d[0], pz = e[2] + r * d[2];
+  if (pz < -60 || pz > 1.5 || fabs(px_) > 30) return 0;
+  uv[0] = px_ / 2, uv[1] = -pz / 2;
+  return r * sqrt(dot3d(d, d)) * 1.0 < 150; /* inside the far plane, with room */
+}
+
+/* A 2 x 2 checker, NEAREST, repeat: every pixel's texel is the one the
+ * analytic perspective mapping puts under its centre (pixels within 2% of
+ * a texel's width from a texel edge left out). An affine interpolation
+ * fails this by whole texels across the floor. */
+TEST(perspective_checker_floor_against_the_mapping) {
+  scene_mesh *s;
+  tk_raster_opts o;
+  floor_scene(&s, &o);
+  tk_image tex;
+  CHECK_OK(tk_image_alloc(NULL, 2, 2, 4, TK_FORMAT_U8, &tex));
+  uint8_t *t = tex.data;
+  for (int k = 0; k < 4; k++) { /* row 0 on top: texel (i, j) from the bottom is row 1 - j */
+    const int i = k % 2, row = k / 2, j = 1 - row, white = (i + j) % 2;
+    t[4 * k] = t[4 * k + 1] = t[4 * k + 2] = white ? 255 : 0, t[4 * k + 3] = 255;
+  }
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.values = TK_VALUES_STORED;
+  tk_texture tx;
+  CHECK_OK(tk_texture_from_image(NULL, &tex, &to, &tx));
+  tk_raster_object ob = unlit(&s->m, 1, 1, 1);
+  ob.texture = &tx, ob.tex_env = TK_TEX_ENV_REPLACE;
+  ob.sampler.min_filter = ob.sampler.mag_filter = TK_SAMPLE_NEAREST;
+  ob.sampler.wrap_s = ob.sampler.wrap_t = TK_WRAP_REPEAT;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  int n = 0, bad = 0;
+  for (int32_t j = 0; j < o.height; j++)
+    for (int32_t i = 0; i < o.width; i++) {
+      double uv[2];
+      if (!floor_uv(&o, i + 0.5, j + 0.5, uv)) continue;
+      const double a = uv[0] * 2, b = uv[1] * 2; /* in texels */
+      if (fabs(a - floor(a + 0.5)) < 0.02 || fabs(b - floor(b + 0.5)) < 0.02) continue;
+      const int white = (((long)floor(a) + (long)floor(b)) % 2 + 2) % 2;
+      bad += px(&im, i, j)[0] != (white ? 255 : 0);
+      n++;
+    }
+  CHECK(n > 5000);
+  CHECK_INT(bad, 0);
+  tk_image_free(NULL, &im);
+  tk_texture_free(NULL, &tx);
+  tk_image_free(NULL, &tex);
+  free(s);
+}
+
+/* lambda = log2 rho, rho the longer of d(u w, v h)/dx and /dy, from the
+ * analytic mapping by central differences. */
+static double floor_lambda(const tk_raster_opts *o, int32_t i, int32_t j, int32_t size) {
+  const double h = 1e-3;
+  double a[2], b[2], c[2], d[2];
+  if (!floor_uv(o, i + 0.5 - h, j + 0.5, a) || !floor_uv(o, i + 0.5 + h, j + 0.5, b) ||
+      !floor_uv(o, i + 0.5, j + 0.5 - h, c) || !floor_uv(o, i + 0.5, j + 0.5 + h, d))
+    return NAN;
+  const double ux = (b[0] - a[0]) / (2 * h) * size, vx = (b[1] - a[1]) / (2 * h) * size;
+  const double uy = (d[0] - c[0]) / (2 * h) * size, vy = (d[1] - c[1]) / (2 * h) * size;
+  return log2(fmax(sqrt(ux * ux + vx * vx), sqrt(uy * uy + vy * vy)));
+}
+
+/* A 64 x 64 chain whose level k is the constant red 20 k: the colour tells
+ * which levels a pixel used. NEAREST_MIPMAP_NEAREST must pick level
+ * ceil(lambda + 0.5) - 1 (0 when magnified), LINEAR_MIPMAP_LINEAR must give
+ * red 20 lambda (clamped to 0 and the last level), with lambda from the
+ * analytic mapping's derivatives at the pixel. */
+TEST(lambda_and_filter_choice_on_a_receding_floor) {
+  scene_mesh *s;
+  tk_raster_opts o;
+  floor_scene(&s, &o);
+  tk_mip_chain chain;
+  memset(&chain, 0, sizeof chain);
+  chain.num_levels = tk_mip_level_count(64, 64, 1);
+  for (int32_t k = 0; k < chain.num_levels; k++) {
+    int32_t w, h;
+    tk_mip_level_size(64, 64, k, &w, &h);
+    CHECK_OK(tk_image_alloc(NULL, w, h, 4, TK_FORMAT_U8, &chain.levels[k]));
+    uint8_t *p = chain.levels[k].data;
+    for (int32_t q = 0; q < w * h; q++) p[4 * q] = (uint8_t)(20 * k), p[4 * q + 3] = 255;
+  }
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.values = TK_VALUES_STORED;
+  tk_texture tx;
+  CHECK_OK(tk_texture_from_chain(NULL, &chain, &to, &tx));
+  const int last = chain.num_levels - 1;
+  for (int mode = 0; mode < 4; mode++) {
+    /* modes 2, 3: the camera rolled (up +X), the floor receding along the window's x */
+    o.camera.up[0] = mode >= 2, o.camera.up[1] = mode < 2;
+    o.camera.eye[0] = mode >= 2 ? 0.8 : 0;
+    tk_raster_object ob = unlit(&s->m, 1, 1, 1);
+    ob.texture = &tx, ob.tex_env = TK_TEX_ENV_REPLACE;
+    ob.sampler.min_filter = mode % 2 ? TK_SAMPLE_LINEAR_MIPMAP_LINEAR : TK_SAMPLE_NEAREST_MIPMAP_NEAREST;
+    ob.sampler.mag_filter = TK_SAMPLE_NEAREST;
+    ob.sampler.wrap_s = ob.sampler.wrap_t = TK_WRAP_REPEAT;
+    tk_image im;
+    CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+    int n = 0, bad = 0, levels_seen = 0;
+    for (int32_t j = 0; j < o.height; j++)
+      for (int32_t i = 0; i < o.width; i++) {
+        const double l = floor_lambda(&o, i, j, 64);
+        if (!isfinite(l)) continue;
+        const int got = px(&im, i, j)[0];
+        if (mode % 2 == 0) {
+          if (fabs(l + 0.5 - floor(l + 0.5 + 0.5)) < 0.02 || fabs(l) < 0.02) continue; /* at a switch */
+          int want = l <= 0 ? 0 : (int)ceil(l + 0.5) - 1;
+          want = want > last ? last : want;
+          bad += got != 20 * want;
+          levels_seen |= 1 << want;
+        } else {
+          const double want = 20 * (l < 0 ? 0 : l > last ? last : l);
+          bad += fabs(got - want) > 1.5; /* rounding, and lambda in float */
+        }
+        n++;
+      }
+    CHECK(n > 3000);
+    if (mode % 2 == 0) CHECK_INT(levels_seen & 0x3f, 0x3f); /* levels 0..5 all chosen somewhere */
+    if (bad) fprintf(stderr, "mode %d: %d of %d pixels off\n", mode, bad, n);
+    CHECK_INT(bad, 0);
+    tk_image_free(NULL, &im);
+  }
+  tk_texture_free(NULL, &tx);
+  for (int32_t k = 0; k < chain.num_levels; k++) tk_image_free(NULL, &chain.levels[k]);
+  free(s);
+}
+
+/* The texture environments on a window-filling square, one texel of
+ * (200, 100, 50, 128) under material colour (0.5, 0.25, 1, 0.8): GL mode
+ * computes on stored values /255, the default mode decodes the texel from
+ * sRGB to linear, combines in linear light and encodes the result. */
+TEST(texture_environments_in_both_colour_modes) {
+  enum { W = 8, H = 8 };
+  scene_mesh *s = mesh_new();
+  s->m.corner_uv = s->uv;
+  const int32_t a = add_vertex(s, -1, -1, 0), b = add_vertex(s, W + 1, -1, 0), c = add_vertex(s, W + 1, H + 1, 0),
+                d = add_vertex(s, -1, H + 1, 0);
+  add_tri(s, a, b, c);
+  add_tri(s, a, c, d);
+  for (int k = 0; k < s->m.num_corners; k++) s->uv[2 * k] = s->uv[2 * k + 1] = 0.5f;
+  tk_image tex;
+  CHECK_OK(tk_image_alloc(NULL, 1, 1, 4, TK_FORMAT_U8, &tex));
+  const uint8_t texel[4] = {200, 100, 50, 128};
+  memcpy(tex.data, texel, 4);
+  tex.colorspace = TK_COLOR_SRGB;
+  const float mat[4] = {0.5f, 0.25f, 1, 0.8f};
+  for (int gl = 0; gl < 2; gl++) {
+    tk_texture_opts to;
+    tk_texture_opts_init(&to);
+    to.values = gl ? TK_VALUES_STORED : TK_VALUES_LINEAR;
+    tk_texture tx;
+    CHECK_OK(tk_texture_from_image(NULL, &tex, &to, &tx));
+    for (int env = 0; env < TK_TEX_ENV_COUNT; env++) {
+      tk_raster_opts o;
+      window_camera(&o, W, H);
+      o.gl = gl;
+      tk_raster_object ob = unlit(&s->m, mat[0], mat[1], mat[2]);
+      ob.material.alpha = mat[3];
+      ob.texture = &tx, ob.tex_env = (tk_tex_env)env;
+      tk_image im;
+      CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+      const double at = texel[3] / 255.0;
+      for (int k = 0; k < 4; k++) {
+        double t = texel[k] / 255.0;
+        if (!gl && k < 3) t = tk_srgb_to_linear((float)t);
+        double want = env == TK_TEX_ENV_REPLACE ? t
+                      : env == TK_TEX_ENV_MODULATE ? mat[k] * t
+                      : k < 3 ? mat[k] * (1 - at) + t * at : mat[3];
+        if (!gl && k < 3) want = tk_linear_to_srgb((float)want);
+        CHECK_NEAR(px(&im, 3, 4)[k], want * 255, 0.51);
+      }
+      tk_image_free(NULL, &im);
+    }
+    tk_texture_free(NULL, &tx);
+  }
+  tk_image_free(NULL, &tex);
+  free(s);
+}
