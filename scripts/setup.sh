@@ -8,7 +8,8 @@ shift || true
 
 packages=(build-essential cmake pkg-config
           libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libtiff-dev libkissfft-dev
-          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr)  # the last four: readers the tests check our files with
+          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr  # the last four: readers the tests check our files with
+          libosmesa6-dev)  # Mesa's llvmpipe and softpipe: the rasterizer's conformance tests and bench (never linked into the library)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,6 +10,8 @@ cd "$(dirname "$0")/.."
 shared=${TK_SHARED_DATA:-$(cd .. && pwd)/shared/data}
 [ -d "$shared" ] || { echo "test: $shared not found (the tests read ../shared/data)"; exit 1; }
 jobs=$(nproc)
+# setup.sh installs libosmesa6-dev: a build without it fails the GL conformance tests here instead of skipping them
+export TK_REQUIRE_OSMESA=1
 status=0
 results=()
 

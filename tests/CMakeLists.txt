@@ -124,6 +124,29 @@ if(TARGET texpreview)
   set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+# conformance with Mesa's software OpenGL through OSMesa (tests/gl): every
+# scene drawn by llvmpipe and by softpipe and by lib/raster in GL mode. When
+# scripts/test.sh runs (TK_REQUIRE_OSMESA=1: it installs libosmesa6-dev) a
+# build without OSMesa fails here instead of skipping.
+pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+if(OSMESA_FOUND)
+  add_executable(gl_conformance gl/conformance.c)
+  target_link_libraries(gl_conformance PRIVATE texkit_io_static PkgConfig::OSMESA m)
+  set_target_properties(gl_conformance PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
+  foreach(driver llvmpipe softpipe)
+    add_test(NAME gl.conformance.${driver} COMMAND gl_conformance)
+    set_tests_properties(gl.conformance.${driver} PROPERTIES ENVIRONMENT "GALLIUM_DRIVER=${driver};${TK_SANITIZER_ENV}")
+  endforeach()
+else()
+  if("$ENV{TK_REQUIRE_OSMESA}")
+    set(osmesa_missing 1)
+  else()
+    set(osmesa_missing 77)
+  endif()
+  add_test(NAME gl.conformance COMMAND sh -c "echo 'OSMesa (Debian libosmesa6-dev) was not found when this build was configured'; exit ${osmesa_missing}")
+  set_tests_properties(gl.conformance PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 # every tool over every bad input, overwrite attempt and fault (tests/bad)
 if(TARGET texconv AND TARGET texmip AND TEXKIT_WITH_OIIO)
   add_test(NAME bad.inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad/run.sh

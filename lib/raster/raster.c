@@ -281,7 +281,7 @@ static tk_status push_tri(const tk_ctx *ctx, tk__frame *f, const tk__rtri *t) {
  * has no area. */
 static tk_status setup(const tk_ctx *ctx, tk__frame *f, const tk__rvert *v[3], int32_t draw) {
   const double sub = (double)(1 << TK_RASTER_SUBPIXEL_BITS);
-  double wx[3], wy[3];
+  double wx[3], wy[3], fx[3], fy[3];
   tk__rtri t;
   for (int i = 0; i < 3; i++)
     if (!(v[i]->clip[3] > 0)) return TK_OK; /* only a point at the eye: nothing to draw */
@@ -289,8 +289,9 @@ static tk_status setup(const tk_ctx *ctx, tk__frame *f, const tk__rvert *v[3], i
     const double iw = 1 / v[i]->clip[3];
     wx[i] = (v[i]->clip[0] * iw + 1) * 0.5 * f->width;
     wy[i] = (v[i]->clip[1] * iw + 1) * 0.5 * f->height; /* GL's y, up */
-    t.x[i] = llround(wx[i] * sub);
-    t.y[i] = llround((f->height - wy[i]) * sub); /* image rows, down */
+    fx[i] = wx[i], fy[i] = f->height - wy[i]; /* image rows, down */
+    t.x[i] = llround(fx[i] * sub);
+    t.y[i] = llround(fy[i] * sub);
     t.z[i] = (float)((v[i]->clip[2] * iw + 1) * 0.5);
     t.q[i] = (float)iw;
     for (int k = 0; k < A_COUNT; k++) t.aq[i][k] = (float)(v[i]->a[k] * iw);
@@ -304,6 +305,8 @@ static tk_status setup(const tk_ctx *ctx, tk__frame *f, const tk__rvert *v[3], i
     int64_t s;
     s = t.x[1], t.x[1] = t.x[2], t.x[2] = s;
     s = t.y[1], t.y[1] = t.y[2], t.y[2] = s;
+    double d = fx[1];
+    fx[1] = fx[2], fx[2] = d, d = fy[1], fy[1] = fy[2], fy[2] = d;
     float g = t.z[1];
     t.z[1] = t.z[2], t.z[2] = g;
     g = t.q[1], t.q[1] = t.q[2], t.q[2] = g;
@@ -332,7 +335,19 @@ static tk_status setup(const tk_ctx *ctx, tk__frame *f, const tk__rvert *v[3], i
     t.ex[i] = -dy * one, t.ey[i] = dx * one;
     t.bias[i] = (dy < 0 || (dy == 0 && dx > 0)) ? 0 : -1; /* top-left edges keep their centres */
   }
-  t.inv_area = 1.0 / (double)(area < 0 ? -area : area);
+  /* the weights: edge functions of the unsnapped vertices over their area
+   * (the snapped ones when a sliver's unsnapped area has no sign) */
+  double fa = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fy[1] - fy[0]) * (fx[2] - fx[0]);
+  const int snapped = !(fa > 1e-9);
+  if (snapped) fa = (double)(area < 0 ? -area : area) / (sub * sub);
+  const double px = (double)px0 + 0.5, py = (double)py0 + 0.5;
+  for (int i = 0; i < 3; i++) {
+    const int a = (i + 1) % 3, b = (i + 2) % 3;
+    const double ax = snapped ? t.x[a] / sub : fx[a], ay = snapped ? t.y[a] / sub : fy[a];
+    const double dx = (snapped ? t.x[b] / sub : fx[b]) - ax, dy = (snapped ? t.y[b] / sub : fy[b]) - ay;
+    t.w0[i] = (dx * (py - ay) - dy * (px - ax)) / fa;
+    t.wx[i] = -dy / fa, t.wy[i] = dx / fa;
+  }
   t.draw = draw;
   return push_tri(ctx, f, &t);
 }

@@ -38,14 +38,19 @@ typedef struct tk__draw {
 } tk__draw;
 
 /* A triangle set up for the pixels: fixed-point window vertices (image
- * rows, y down), ordered so that the edge functions are positive inside,
- * depth and 1/w at the vertices, attributes divided by w, its bounds. */
+ * rows, y down) for coverage, ordered so that the edge functions are
+ * positive inside, the weights' planes, depth and 1/w at the vertices,
+ * attributes divided by w, its bounds. */
 typedef struct tk__rtri {
   int64_t x[3], y[3];
   int64_t e0[3];          /* each edge function at the bounds' first pixel centre */
   int64_t ex[3], ey[3];   /* its steps per pixel in x and in y */
   int32_t bias[3];        /* 0 for top-left edges, -1 for the others */
-  double inv_area;
+  /* the barycentric weights over the window, from the unsnapped vertices
+   * (as GL implementations set up their attribute planes): weight i is
+   * w0[i] at the bounds' first pixel centre, plus wx[i] a pixel in x and
+   * wy[i] a pixel in y */
+  double w0[3], wx[3], wy[3];
   float z[3], q[3];       /* z_win, 1/w */
   float aq[3][A_COUNT];   /* attributes times 1/w */
   int32_t x0, y0, x1, y1; /* pixel bounds, inclusive */

@@ -1,8 +1,9 @@
 /* The pixels of one set-up triangle inside one tile: integer edge
- * functions at the pixel centres (exact: the vertices are on the 1/256
- * grid, the products fit in 64 bits for windows of up to 2^20 pixels a
- * side), the top-left rule through each edge's bias, the depth test, and
- * perspective-correct attributes with their screen derivatives. */
+ * functions at the pixel centres decide coverage (exact: the vertices are
+ * on the 1/256 grid, the products fit in 64 bits for windows of up to 2^20
+ * pixels a side), the top-left rule through each edge's bias; then the
+ * depth test and perspective-correct attributes with their screen
+ * derivatives, from the weights' planes. */
 #include "raster_internal.h"
 
 void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t ty0, int32_t tx1, int32_t ty1) {
@@ -15,7 +16,7 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
    * barycentric weight of vertex i is E_i / area, E_i the edge opposite it */
   float qx = 0, qy = 0, ux = 0, uy = 0, vx = 0, vy = 0;
   for (int i = 0; i < 3; i++) {
-    const float wx = (float)(t->ex[i] * t->inv_area), wy = (float)(t->ey[i] * t->inv_area);
+    const float wx = (float)t->wx[i], wy = (float)t->wy[i];
     qx += wx * t->q[i], qy += wy * t->q[i];
     ux += wx * t->aq[i][A_UV], uy += wy * t->aq[i][A_UV];
     vx += wx * t->aq[i][A_UV + 1], vy += wy * t->aq[i][A_UV + 1];
@@ -28,7 +29,10 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
     uint8_t *rgba = f->rgba + (size_t)y * f->width * 4;
     for (int32_t x = x0; x <= x1; x++) {
       if ((e[0] + t->bias[0]) >= 0 && (e[1] + t->bias[1]) >= 0 && (e[2] + t->bias[2]) >= 0) {
-        const float b[3] = {(float)(e[0] * t->inv_area), (float)(e[1] * t->inv_area), (float)(e[2] * t->inv_area)};
+        const double ox = x - t->x0, oy = y - t->y0;
+        const float b[3] = {(float)(t->w0[0] + t->wx[0] * ox + t->wy[0] * oy),
+                            (float)(t->w0[1] + t->wx[1] * ox + t->wy[1] * oy),
+                            (float)(t->w0[2] + t->wx[2] * ox + t->wy[2] * oy)};
         const float z = b[0] * t->z[0] + b[1] * t->z[1] + b[2] * t->z[2];
         if (z < depth[x]) {
           depth[x] = z;
@@ -36,9 +40,16 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
           float a[A_COUNT];
           for (int k = 0; k < A_COUNT; k++) a[k] = (b[0] * t->aq[0][k] + b[1] * t->aq[1][k] + b[2] * t->aq[2][k]) / q;
           float grad[4] = {0, 0, 0, 0};
-          if (textured) { /* d(u/w / (1/w)) = (d(u/w) - u d(1/w)) / (1/w) */
-            grad[0] = (ux - a[A_UV] * qx) / q, grad[1] = (vx - a[A_UV + 1] * qx) / q;
-            grad[2] = (uy - a[A_UV] * qy) / q, grad[3] = (vy - a[A_UV + 1] * qy) / q;
+          if (textured) { /* d(u/w / (1/w)) = (d(u/w) - u d(1/w)) / (1/w), at the pixel's centre or
+                           * (GL mode) at the centre of its 2x2 quad, as GL implementations take them */
+            float qc = q, u = a[A_UV], v = a[A_UV + 1];
+            if (f->o.gl) {
+              const float ox = (x & 1) ? -0.5f : 0.5f, oy = (y & 1) ? -0.5f : 0.5f;
+              qc = q + qx * ox + qy * oy;
+              u = (u * q + ux * ox + uy * oy) / qc, v = (v * q + vx * ox + vy * oy) / qc;
+            }
+            grad[0] = (ux - u * qx) / qc, grad[1] = (vx - v * qx) / qc;
+            grad[2] = (uy - u * qy) / qc, grad[3] = (vy - v * qy) / qc;
           }
           tk__raster_shade(f, d, a, grad, rgba + 4 * (size_t)x);
         }

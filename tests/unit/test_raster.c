@@ -661,12 +661,17 @@ TEST(perspective_checker_floor_against_the_mapping) {
 }
 
 /* lambda = log2 rho, rho the longer of d(u w, v h)/dx and /dy, from the
- * analytic mapping by central differences. */
+ * analytic mapping by central differences: at the pixel's centre, or in GL
+ * mode at the centre of its 2x2 quad (quads aligned in the image's rows;
+ * the window's height is even, so in GL's too). */
 static double floor_lambda(const tk_raster_opts *o, int32_t i, int32_t j, int32_t size) {
   const double h = 1e-3;
-  double a[2], b[2], c[2], d[2];
-  if (!floor_uv(o, i + 0.5 - h, j + 0.5, a) || !floor_uv(o, i + 0.5 + h, j + 0.5, b) ||
-      !floor_uv(o, i + 0.5, j + 0.5 - h, c) || !floor_uv(o, i + 0.5, j + 0.5 + h, d))
+  double x = i + 0.5, y = j + 0.5, a[2], b[2], c[2], d[2];
+  if (o->gl) {
+    const int32_t row = o->height - 1 - j;
+    x = (i & ~1) + 1, y = o->height - ((row & ~1) + 1);
+  }
+  if (!floor_uv(o, x - h, y, a) || !floor_uv(o, x + h, y, b) || !floor_uv(o, x, y - h, c) || !floor_uv(o, x, y + h, d))
     return NAN;
   const double ux = (b[0] - a[0]) / (2 * h) * size, vx = (b[1] - a[1]) / (2 * h) * size;
   const double uy = (d[0] - c[0]) / (2 * h) * size, vy = (d[1] - c[1]) / (2 * h) * size;
@@ -698,10 +703,14 @@ TEST(lambda_and_filter_choice_on_a_receding_floor) {
   tk_texture tx;
   CHECK_OK(tk_texture_from_chain(NULL, &chain, &to, &tx));
   const int last = chain.num_levels - 1;
-  for (int mode = 0; mode < 4; mode++) {
-    /* modes 2, 3: the camera rolled (up +X), the floor receding along the window's x */
-    o.camera.up[0] = mode >= 2, o.camera.up[1] = mode < 2;
-    o.camera.eye[0] = mode >= 2 ? 0.8 : 0;
+  for (int mode = 0; mode < 8; mode++) {
+    /* modes 2, 3: the camera rolled (up +X), the floor receding along the
+     * window's x; modes 4-7 the same with lambda per pixel (not GL mode: the
+     * texel values as stored all the same, the output encoded to sRGB,
+     * which the check decodes) */
+    o.gl = mode < 4;
+    o.camera.up[0] = mode % 4 >= 2, o.camera.up[1] = mode % 4 < 2;
+    o.camera.eye[0] = mode % 4 >= 2 ? 0.8 : 0;
     tk_raster_object ob = unlit(&s->m, 1, 1, 1);
     ob.texture = &tx, ob.tex_env = TK_TEX_ENV_REPLACE;
     ob.sampler.min_filter = mode % 2 ? TK_SAMPLE_LINEAR_MIPMAP_LINEAR : TK_SAMPLE_NEAREST_MIPMAP_NEAREST;
@@ -712,18 +721,21 @@ TEST(lambda_and_filter_choice_on_a_receding_floor) {
     int n = 0, bad = 0, levels_seen = 0;
     for (int32_t j = 0; j < o.height; j++)
       for (int32_t i = 0; i < o.width; i++) {
+        double on_floor[2];
         const double l = floor_lambda(&o, i, j, 64);
-        if (!isfinite(l)) continue;
-        const int got = px(&im, i, j)[0];
+        if (!isfinite(l) || !floor_uv(&o, i + 0.5, j + 0.5, on_floor)) continue;
+        const int code = px(&im, i, j)[0];
+        const double got = o.gl ? code : tk_srgb_to_linear(code / 255.0f) * 255; /* the stored value */
         if (mode % 2 == 0) {
           if (fabs(l + 0.5 - floor(l + 0.5 + 0.5)) < 0.02 || fabs(l) < 0.02) continue; /* at a switch */
           int want = l <= 0 ? 0 : (int)ceil(l + 0.5) - 1;
           want = want > last ? last : want;
-          bad += got != 20 * want;
+          const int want_code = o.gl ? 20 * want : (int)(tk_linear_to_srgb(20.0f * want / 255) * 255 + 0.5f);
+          bad += code != want_code;
           levels_seen |= 1 << want;
         } else {
           const double want = 20 * (l < 0 ? 0 : l > last ? last : l);
-          bad += fabs(got - want) > 1.5; /* rounding, and lambda in float */
+          bad += fabs(got - want) > (o.gl ? 1.5 : 2.3); /* rounding (of sRGB codes too), lambda in float */
         }
         n++;
       }

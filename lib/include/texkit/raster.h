@@ -16,6 +16,8 @@
  *   edge. So triangles that share edges cover every pixel once. The depth
  *   test is GL_LESS on z_win interpolated linearly in the window; every
  *   other attribute is interpolated perspective-correctly (through 1/w).
+ *   Attributes come from planes through the unsnapped window vertices (as
+ *   GL implementations set them up), coverage from the snapped ones.
  *   Front faces are counter-clockwise in the window (GL's default).
  *
  * LIGHTING (in eye space)
@@ -39,7 +41,9 @@
  * TEXTURES AND COLOUR
  *   A material's diffuse map is sampled through the sampler (texture.h) at
  *   the interpolated u-v, lambda from the analytic derivatives of the
- *   perspective mapping at the pixel centre, then combined with the lit
+ *   perspective mapping at the pixel centre (GL mode: at the centre of the
+ *   pixel's 2x2 quad, where GL implementations' quad differences take
+ *   them; quads aligned to even image rows and columns), then combined with the lit
  *   colour by the texture environment: REPLACE c = ct; MODULATE c = cf ct;
  *   DECAL c = cf (1 - at) + ct at (alpha cf's). By default everything is in
  *   linear light: material colours are linear, textures must be made with
