@@ -14,3 +14,11 @@ if(EXISTS /usr/include/stb/stb_image_resize.h)
   target_link_libraries(bench_stb PRIVATE texkit::texkit m)
   target_compile_options(bench_stb PRIVATE -w)
 endif()
+add_executable(bench_raster bench_raster.c)
+target_link_libraries(bench_raster PRIVATE texkit::texkit m)
+pkg_check_modules(OSMESA_BENCH IMPORTED_TARGET osmesa)
+if(OSMESA_BENCH_FOUND) # the peer: Mesa's llvmpipe and softpipe
+  target_link_libraries(bench_raster PRIVATE PkgConfig::OSMESA_BENCH)
+  target_compile_definitions(bench_raster PRIVATE TK_BENCH_OSMESA=1)
+endif()
+target_compile_options(bench_raster PRIVATE -Wno-unused-function) # bench_util.h

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmarks, side by side with the peers Debian ships, in one run.
-# usage: bench/run.sh [io|mip|bump|env|uv]   (default: everything)
+# usage: bench/run.sh [io|mip|bump|env|uv|raster]   (default: everything)
 # Inputs are generated from ../shared/data/photo into build/bench-data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -154,4 +154,25 @@ if [ "$what" = all ] || [ "$what" = uv ]; then
     printf "%-14s %8s %9.3f %9.3f\n" "$(basename "$m" .off)" "$faces" "$t_box" "$t_sph"
   done
   rm -f /tmp/b_uv.obj
+fi
+
+if [ "$what" = all ] || [ "$what" = raster ]; then
+  echo
+  echo "== rasterizer: a 1024^2 frame of 100352 textured trilinear triangles (~10 px each), depth test"
+  echo "   (lib/raster in GL mode against Mesa through OSMesa, the same arrays and texel chain; best of 7 frames)"
+  b=build/bench/bench_raster
+  t1=$($b texkit 1) t2=$($b texkit 2)
+  l1=$(LP_NUM_THREADS=1 $b mesa) l2=$(LP_NUM_THREADS=2 $b mesa) sp=$(GALLIUM_DRIVER=softpipe $b mesa)
+  printf '%s\n' "$t1" "$t2" "$l1" "$l2" "$sp"
+  ms() { sed 's/.*: \([0-9.]*\) ms.*/\1/' <<< "$1"; }
+  awk -v t1="$(ms "$t1")" -v t2="$(ms "$t2")" -v l1="$(ms "$l1")" -v l2="$(ms "$l2")" -v sp="$(ms "$sp")" 'BEGIN {
+    printf "ratios (above 1: texkit faster): llvmpipe/texkit 1 thread %.2f, 2 threads %.2f; softpipe/texkit (1 thread) %.2f\n",
+      l1 / t1, l2 / t2, sp / t1 }'
+  echo "-- a 1024^2 Phong-shaded render of the largest mesh of ../shared/data/mesh (texpreview --json render_seconds)"
+  big=$(ls -S "$shared"/mesh/*.off | head -1)
+  for j in 1 2; do
+    printf "%s, -j %d: " "$(basename "$big")" "$j"
+    build/tools/texpreview -j "$j" --json --size 1024x1024 "$big" -o /tmp/b_raster.png | sed 's/.*"triangles":\([0-9]*\).*"render_seconds":\([0-9.]*\).*/\1 triangles, \2 s/'
+  done
+  rm -f /tmp/b_raster.png
 fi

@@ -801,3 +801,46 @@ TEST(texture_environments_in_both_colour_modes) {
   tk_image_free(NULL, &tex);
   free(s);
 }
+
+/* ---- threads ----------------------------------------------------------------------- */
+
+/* Tiles rendered in parallel: the same bytes on 1, 2 and 3 threads, for a
+ * frame of many tiles (a lit, textured sphere in front of a floor). */
+TEST(same_bytes_on_any_thread_count) {
+  scene_mesh *s = sphere(24, 48), *fl;
+  tk_raster_opts o, of;
+  tk_raster_material m;
+  sphere_scene(&o, &m);
+  floor_scene(&fl, &of);
+  o.width = 300, o.height = 260; /* tiles of 64: 5 x 5, the last ones cut */
+  tk_image tex;
+  CHECK_OK(tk_image_alloc(NULL, 16, 16, 4, TK_FORMAT_U8, &tex));
+  for (int k = 0; k < 16 * 16 * 4; k++) ((uint8_t *)tex.data)[k] = (uint8_t)(k * 37);
+  tk_texture tx;
+  CHECK_OK(tk_texture_from_image(NULL, &tex, NULL, &tx));
+  tk_raster_object ob[2];
+  memset(ob, 0, sizeof ob);
+  ob[0].mesh = &s->m, ob[0].material = m, ob[0].texture = &tx;
+  ob[0].sampler.min_filter = TK_SAMPLE_LINEAR, ob[0].sampler.mag_filter = TK_SAMPLE_LINEAR;
+  ob[1] = ob[0], ob[1].mesh = &fl->m;
+  for (int k = 0; k < 4; k++) fl->pos[3 * k + 1] = -1.2f; /* under the sphere */
+  fl->m.corner_normal = fl->normal;
+  for (int k = 0; k < fl->m.num_corners; k++) fl->normal[3 * k + 1] = 1;
+  tk_image im[3];
+  for (int t = 0; t < 3; t++) {
+    tk_ctx ctx;
+    tk_ctx_init(&ctx);
+    ctx.threads = t + 1;
+    CHECK_OK(tk_raster_render(&ctx, ob, 2, &o, &im[t]));
+  }
+  const size_t n = (size_t)o.width * o.height * 4;
+  CHECK(im[0].data && im[1].data && im[2].data);
+  if (im[0].data && im[1].data && im[2].data) {
+    CHECK(memcmp(im[0].data, im[1].data, n) == 0);
+    CHECK(memcmp(im[0].data, im[2].data, n) == 0);
+  }
+  for (int t = 0; t < 3; t++) tk_image_free(NULL, &im[t]);
+  tk_texture_free(NULL, &tx);
+  tk_image_free(NULL, &tex);
+  free(s), free(fl);
+}
