@@ -17,6 +17,15 @@ enum { TILE = 64 };
 
 static const char *const shading_names[TK_SHADING_COUNT] = {"phong", "gouraud", "flat", "unlit"};
 static const char *const env_names[TK_TEX_ENV_COUNT] = {"modulate", "replace", "decal"};
+static const char *const texgen_names[TK_TEXGEN_COUNT] = {"none", "object-linear", "eye-linear", "sphere-map"};
+
+const char *tk_texgen_name(tk_texgen_mode m) { return (unsigned)m < TK_TEXGEN_COUNT ? texgen_names[m] : "?"; }
+
+tk_status tk_texgen_parse(const char *name, tk_texgen_mode *out) {
+  for (int i = 0; name && i < TK_TEXGEN_COUNT; i++)
+    if (!strcmp(name, texgen_names[i])) return *out = (tk_texgen_mode)i, TK_OK;
+  return TK_ERR_UNSUPPORTED;
+}
 
 const char *tk_shading_name(tk_shading s) { return (unsigned)s < TK_SHADING_COUNT ? shading_names[s] : "?"; }
 
@@ -254,6 +263,10 @@ static tk_status check_object(const tk_ctx *ctx, const tk_raster_object *ob, int
     if ((unsigned)s->wrap_s >= TK_WRAP_COUNT || (unsigned)s->wrap_t >= TK_WRAP_COUNT)
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: objects[%d].sampler: wrap %d / %d is not a wrap mode", (int)i,
                       (int)s->wrap_s, (int)s->wrap_t);
+    for (int c = 0; c < 2; c++)
+      if ((unsigned)ob->texgen[c].mode >= TK_TEXGEN_COUNT || !finite_n(ob->texgen[c].plane, 4))
+        return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: objects[%d].texgen[%d]: mode %d is not a texgen mode, or its "
+                        "plane is not finite", (int)i, c, (int)ob->texgen[c].mode);
     if ((unsigned)ob->tex_env >= TK_TEX_ENV_COUNT)
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: objects[%d].tex_env %d is not a texture environment", (int)i,
                       (int)ob->tex_env);
@@ -404,6 +417,28 @@ static void light_vertex(const tk__frame *f, const tk_raster_material *m, tk__rv
   tk__raster_light(f, m, v->a + A_EYE, v->a + A_NORMAL, v->a + A_COLOR, v->a + A_SPEC);
 }
 
+/* glTexGen at a vertex whose eye position and normal are set */
+static void texgen(const tk_texgen g[2], const double p[4], tk__rvert *v) {
+  const float *e = v->a + A_EYE, *n = v->a + A_NORMAL;
+  float r[3] = {0, 0, 0}, m = 1;
+  if (g[0].mode == TK_TEXGEN_SPHERE_MAP || g[1].mode == TK_TEXGEN_SPHERE_MAP) {
+    const float l = sqrtf(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    const float u[3] = {l > 0 ? e[0] / l : 0, l > 0 ? e[1] / l : 0, l > 0 ? e[2] / l : 0};
+    const float nu = n[0] * u[0] + n[1] * u[1] + n[2] * u[2];
+    for (int k = 0; k < 3; k++) r[k] = u[k] - 2 * n[k] * nu;
+    m = 2 * sqrtf(r[0] * r[0] + r[1] * r[1] + (r[2] + 1) * (r[2] + 1));
+  }
+  for (int c = 0; c < 2; c++) {
+    const float *q = g[c].plane;
+    switch (g[c].mode) {
+    case TK_TEXGEN_OBJECT_LINEAR: v->a[A_UV + c] = (float)(q[0] * p[0] + q[1] * p[1] + q[2] * p[2] + q[3]); break;
+    case TK_TEXGEN_EYE_LINEAR: v->a[A_UV + c] = q[0] * e[0] + q[1] * e[1] + q[2] * e[2] + q[3]; break;
+    case TK_TEXGEN_SPHERE_MAP: v->a[A_UV + c] = m > 0 ? r[c] / m + 0.5f : 0.5f; break;
+    default: break;
+    }
+  }
+}
+
 static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_object *ob, const double view[16],
                              const double proj[16], int32_t first_draw) {
   const tk_mesh *m = ob->mesh;
@@ -433,6 +468,7 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
         for (int k = 0; k < 3; k++) v[i].a[A_NORMAL + k] = (float)en[k];
       }
       if (m->corner_uv) v[i].a[A_UV] = m->corner_uv[2 * c], v[i].a[A_UV + 1] = m->corner_uv[2 * c + 1];
+      if (ob->texgen[0].mode || ob->texgen[1].mode) texgen(ob->texgen, p, &v[i]);
       if (lit_vertices) light_vertex(f, &d->mat, &v[i]);
     }
     if (f->o.shading == TK_SHADING_FLAT) { /* once per face, the result on every vertex */
@@ -549,7 +585,7 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
       tk__draw *d = &f.draws[nd++];
       d->mat = k < 0 ? ob->material : tk_raster_material_from_mtl(&ob->mesh->materials[k]);
       d->tex = ob->texture ? ob->texture : (k >= 0 && ob->diffuse_maps) ? ob->diffuse_maps[k] : NULL;
-      if (d->tex && !ob->mesh->corner_uv) d->tex = NULL;
+      if (d->tex && !ob->mesh->corner_uv && !ob->texgen[0].mode && !ob->texgen[1].mode) d->tex = NULL;
       d->sampler = &ob->sampler;
       d->env = ob->tex_env;
     }

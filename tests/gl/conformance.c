@@ -43,6 +43,7 @@ typedef struct scene {
   tk_wrap wrap;
   tk_tex_env env;
   int tex_size;
+  tk_texgen texgen[2];
 } scene;
 
 static float *corner_buf(int ntri, int n) { return calloc((size_t)ntri * 3 * n, sizeof(float)); }
@@ -203,6 +204,7 @@ static void draw_mesa(const scene *s, const chain *c, uint8_t *rgba) {
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);
   glDisable(GL_DITHER);
+  glEnable(GL_NORMALIZE);
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
   if (s->ortho) glOrtho(-s->ortho_h * W / H, s->ortho_h * W / H, -s->ortho_h, s->ortho_h, s->near_plane, s->far_plane);
@@ -263,6 +265,24 @@ static void draw_mesa(const scene *s, const chain *c, uint8_t *rgba) {
     glEnable(GL_TEXTURE_2D);
   } else {
     glDisable(GL_TEXTURE_2D);
+  }
+  for (int c = 0; c < 2; c++) { /* eye planes are given here, under the view alone... */
+    const GLenum coord = c ? GL_T : GL_S, on = c ? GL_TEXTURE_GEN_T : GL_TEXTURE_GEN_S;
+    const tk_texgen *g = &s->texgen[c];
+    if (!g->mode) {
+      glDisable(on);
+      continue;
+    }
+    const GLint mode = g->mode == TK_TEXGEN_OBJECT_LINEAR ? GL_OBJECT_LINEAR : g->mode == TK_TEXGEN_EYE_LINEAR ? GL_EYE_LINEAR : GL_SPHERE_MAP;
+    glTexGeni(coord, GL_TEXTURE_GEN_MODE, mode);
+    if (g->mode == TK_TEXGEN_OBJECT_LINEAR) glTexGenfv(coord, GL_OBJECT_PLANE, g->plane);
+    if (g->mode == TK_TEXGEN_EYE_LINEAR) { /* ...so in eye space: under an identity modelview */
+      glPushMatrix();
+      glLoadIdentity();
+      glTexGenfv(coord, GL_EYE_PLANE, g->plane);
+      glPopMatrix();
+    }
+    glEnable(on);
   }
   model_matrix(s, m);
   load_gl(m);
@@ -343,6 +363,7 @@ static int draw_texkit(const scene *s, const chain *c, tk_image *out) {
     ob.sampler.min_filter = s->min_f, ob.sampler.mag_filter = s->mag_f;
     ob.sampler.wrap_s = ob.sampler.wrap_t = s->wrap;
     ob.tex_env = s->env;
+    memcpy(ob.texgen, s->texgen, sizeof s->texgen);
   }
   if (!rc) rc = tk_raster_render(NULL, &ob, 1, &o, out) != TK_OK;
   tk_texture_free(NULL, &tx);
@@ -419,6 +440,17 @@ static int make_scene(int i, scene *s, char *name, size_t nsize) {
     s->textured = 1, s->min_f = TK_SAMPLE_LINEAR, s->mag_f = TK_SAMPLE_LINEAR, s->wrap = TK_WRAP_CLAMP;
     s->env = TK_TEX_ENV_REPLACE, s->tex_size = 8;
     snprintf(name, nsize, "bilinear_magnification");
+  } else if (i >= 22 && i < 25) { /* texgen on a sphere */
+    base_lit(s);
+    s->lit = 0, s->kd[0] = s->kd[1] = s->kd[2] = 1;
+    sphere(s, 24, 48);
+    s->textured = 1, s->min_f = TK_SAMPLE_LINEAR, s->mag_f = TK_SAMPLE_LINEAR, s->wrap = TK_WRAP_REPEAT;
+    s->env = TK_TEX_ENV_REPLACE;
+    const tk_texgen_mode mode = i == 22 ? TK_TEXGEN_OBJECT_LINEAR : i == 23 ? TK_TEXGEN_EYE_LINEAR : TK_TEXGEN_SPHERE_MAP;
+    const float ps[4] = {0.6f, 0, 0.25f, 0.5f}, pt[4] = {0.1f, 0.7f, 0, 0.45f};
+    s->texgen[0].mode = s->texgen[1].mode = mode;
+    memcpy(s->texgen[0].plane, ps, sizeof ps), memcpy(s->texgen[1].plane, pt, sizeof pt);
+    snprintf(name, nsize, "texgen_%s", tk_texgen_name(mode));
   } else {
     return 0;
   }

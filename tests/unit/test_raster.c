@@ -844,3 +844,54 @@ TEST(same_bytes_on_any_thread_count) {
   tk_image_free(NULL, &tex);
   free(s), free(fl);
 }
+
+/* GL's texgen planes on a window-filling square: object-linear u = x / W,
+ * v = y / H, and eye-linear with the same planes moved to eye space (the
+ * eye at the window's centre), through a 16 x 16 texture whose texel (i,
+ * j) holds (16 i, 16 j) and NEAREST: each pixel shows the texel under
+ * (x / W, y / H). */
+TEST(texgen_object_and_eye_linear_planes) {
+  enum { W = 64, H = 48, T = 16 };
+  scene_mesh *s = mesh_new();
+  const int32_t a = add_vertex(s, -1, -1, 0), b = add_vertex(s, W + 1, -1, 0), c = add_vertex(s, W + 1, H + 1, 0),
+                d = add_vertex(s, -1, H + 1, 0);
+  add_tri(s, a, b, c);
+  add_tri(s, a, c, d);
+  tk_image tex;
+  CHECK_OK(tk_image_alloc(NULL, T, T, 4, TK_FORMAT_U8, &tex));
+  for (int r = 0; r < T; r++)
+    for (int i = 0; i < T; i++) {
+      uint8_t *p = (uint8_t *)tex.data + 4 * (r * T + i);
+      p[0] = (uint8_t)(16 * i), p[1] = (uint8_t)(16 * (T - 1 - r)), p[2] = 0, p[3] = 255;
+    }
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.values = TK_VALUES_STORED;
+  tk_texture tx;
+  CHECK_OK(tk_texture_from_image(NULL, &tex, &to, &tx));
+  for (int eye = 0; eye < 2; eye++) {
+    tk_raster_opts o;
+    window_camera(&o, W, H);
+    tk_raster_object ob = unlit(&s->m, 1, 1, 1);
+    ob.texture = &tx, ob.tex_env = TK_TEX_ENV_REPLACE;
+    for (int k = 0; k < 2; k++) {
+      ob.texgen[k].mode = eye ? TK_TEXGEN_EYE_LINEAR : TK_TEXGEN_OBJECT_LINEAR;
+      ob.texgen[k].plane[k] = 1.0f / (k ? H : W);
+      if (eye) ob.texgen[k].plane[3] = 0.5f; /* eye x = x - W/2: u = (x - W/2) / W + 1/2 */
+    }
+    tk_image im;
+    CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+    int bad = 0;
+    for (int32_t j = 0; j < H; j++)
+      for (int32_t i = 0; i < W; i++) {
+        const double u = (i + 0.5) / W * T, v = (j + 0.5) / H * T;
+        if (fabs(u - floor(u + 0.5)) < 0.01 || fabs(v - floor(v + 0.5)) < 0.01) continue;
+        bad += px(&im, i, j)[0] != 16 * (int)floor(u) || px(&im, i, j)[1] != 16 * (int)floor(v);
+      }
+    CHECK_INT(bad, 0);
+    tk_image_free(NULL, &im);
+  }
+  tk_texture_free(NULL, &tx);
+  tk_image_free(NULL, &tex);
+  free(s);
+}

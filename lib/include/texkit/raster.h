@@ -139,6 +139,31 @@ typedef struct tk_raster_camera {
   double ortho_height;
 } tk_raster_camera;
 
+/* Texture coordinates generated from positions, per coordinate (s: u,
+ * t: v), as GL's glTexGen at each vertex: OBJECT_LINEAR plane . (x, y, z,
+ * 1) of the object position; EYE_LINEAR plane . (x, y, z, 1) of the eye
+ * position, the plane given in eye space (as GL's EYE_PLANE given under an
+ * identity modelview); SPHERE_MAP GL's sphere map: r = u - 2 n (n . u)
+ * with u the unit vector from the eye to the vertex and n the eye-space
+ * normal, m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2), s = rx / m + 1/2, t = ry /
+ * m + 1/2. */
+typedef enum tk_texgen_mode {
+  TK_TEXGEN_NONE = 0, /* the mesh's u-v */
+  TK_TEXGEN_OBJECT_LINEAR = 1,
+  TK_TEXGEN_EYE_LINEAR = 2,
+  TK_TEXGEN_SPHERE_MAP = 3
+} tk_texgen_mode;
+#define TK_TEXGEN_COUNT 4
+
+/* "none", "object-linear", "eye-linear", "sphere-map"; and the inverse. */
+TK_API const char *tk_texgen_name(tk_texgen_mode m);
+TK_API tk_status tk_texgen_parse(const char *name, tk_texgen_mode *out);
+
+typedef struct tk_texgen {
+  tk_texgen_mode mode;
+  float plane[4];
+} tk_texgen;
+
 /* One object of a scene. A triangle mesh with corner normals (the lit
  * shading modes need them: tk_mesh_normals); u-v when textured. */
 typedef struct tk_raster_object {
@@ -154,6 +179,7 @@ typedef struct tk_raster_object {
   const tk_texture *texture; /* when not NULL: every face's diffuse map */
   tk_sampler sampler;
   tk_tex_env tex_env;
+  tk_texgen texgen[2];   /* s (u) and t (v); mode NONE: the mesh's u-v */
 } tk_raster_object;
 
 typedef struct tk_raster_opts {
