@@ -19,29 +19,29 @@ static const char *const shading_names[TK_SHADING_COUNT] = {"phong", "gouraud", 
 static const char *const env_names[TK_TEX_ENV_COUNT] = {"modulate", "replace", "decal"};
 static const char *const texgen_names[TK_TEXGEN_COUNT] = {"none", "object-linear", "eye-linear", "sphere-map"};
 
-const char *tk_texgen_name(tk_texgen_mode m) { return (unsigned)m < TK_TEXGEN_COUNT ? texgen_names[m] : "?"; }
-
-tk_status tk_texgen_parse(const char *name, tk_texgen_mode *out) {
-  for (int i = 0; name && i < TK_TEXGEN_COUNT; i++)
-    if (!strcmp(name, texgen_names[i])) return *out = (tk_texgen_mode)i, TK_OK;
-  return TK_ERR_UNSUPPORTED;
+/* an enum's name from its table, and back (-1: not there) */
+static const char *name_of(const char *const *names, int n, int v) { return v >= 0 && v < n ? names[v] : "?"; }
+static int index_of(const char *const *names, int n, const char *name) {
+  for (int i = 0; name && i < n; i++)
+    if (!strcmp(name, names[i])) return i;
+  return -1;
 }
 
-const char *tk_shading_name(tk_shading s) { return (unsigned)s < TK_SHADING_COUNT ? shading_names[s] : "?"; }
+const char *tk_shading_name(tk_shading s) { return name_of(shading_names, TK_SHADING_COUNT, (int)s); }
+const char *tk_tex_env_name(tk_tex_env e) { return name_of(env_names, TK_TEX_ENV_COUNT, (int)e); }
+const char *tk_texgen_name(tk_texgen_mode m) { return name_of(texgen_names, TK_TEXGEN_COUNT, (int)m); }
 
 tk_status tk_shading_parse(const char *name, tk_shading *out) {
-  for (int i = 0; name && i < TK_SHADING_COUNT; i++)
-    if (!strcmp(name, shading_names[i])) return *out = (tk_shading)i, TK_OK;
-  if (name && !strcmp(name, "constant")) return *out = TK_SHADING_FLAT, TK_OK;
-  return TK_ERR_UNSUPPORTED;
+  const int i = name && !strcmp(name, "constant") ? TK_SHADING_FLAT : index_of(shading_names, TK_SHADING_COUNT, name);
+  return i < 0 ? TK_ERR_UNSUPPORTED : (*out = (tk_shading)i, TK_OK);
 }
-
-const char *tk_tex_env_name(tk_tex_env e) { return (unsigned)e < TK_TEX_ENV_COUNT ? env_names[e] : "?"; }
-
 tk_status tk_tex_env_parse(const char *name, tk_tex_env *out) {
-  for (int i = 0; name && i < TK_TEX_ENV_COUNT; i++)
-    if (!strcmp(name, env_names[i])) return *out = (tk_tex_env)i, TK_OK;
-  return TK_ERR_UNSUPPORTED;
+  const int i = index_of(env_names, TK_TEX_ENV_COUNT, name);
+  return i < 0 ? TK_ERR_UNSUPPORTED : (*out = (tk_tex_env)i, TK_OK);
+}
+tk_status tk_texgen_parse(const char *name, tk_texgen_mode *out) {
+  const int i = index_of(texgen_names, TK_TEXGEN_COUNT, name);
+  return i < 0 ? TK_ERR_UNSUPPORTED : (*out = (tk_texgen_mode)i, TK_OK);
 }
 
 void tk_raster_opts_init(tk_raster_opts *opts) {
