@@ -107,10 +107,27 @@ static int load(cli *c, const opts *o, const char *in, loaded *l) {
   return 0;
 }
 
-static int run(cli *c, const opts *o, const char *in, const char *out) {
+/* The image of each mesh; --texture is an input of every run. */
+static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
+  const opts *o = user;
+  if (cli_batch_input(c, b, in) || (o->texture && cli_batch_input(c, b, o->texture))) return CLI_PLAN_SKIP;
+  *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, ".png");
+  return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+}
+
+static int run(cli *c, const char *in, const char *out, void *user) {
+  const opts *o = user;
   const double t0 = cli_now();
   loaded l;
   int rc = load(c, o, in, &l);
+  if (!rc) { /* the MTL's maps are inputs too: the image may not overwrite one */
+    const char **maps = calloc((size_t)l.mesh.num_materials + 1, sizeof *maps);
+    int k = 0;
+    for (int32_t i = 0; maps && i < l.mesh.num_materials; i++)
+      if (l.mesh.materials[i].map_diffuse) maps[k++] = l.mesh.materials[i].map_diffuse;
+    rc = !maps || cli_check_outputs(c, maps, k, &out, &in, 1);
+    free(maps);
+  }
   tk_raster_object ob;
   memset(&ob, 0, sizeof ob);
   ob.mesh = &l.mesh;
@@ -287,33 +304,6 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.png or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  cli_batch b = {0};
-  char **out = calloc((size_t)n, sizeof *out);
-  int failed = 0, refused = !out;
-  for (int i = 0; i < n && !refused; i++) {
-    const char *in = argv[optind + i];
-    if (cli_batch_input(&c, &b, in)) {
-      failed++;
-      continue;
-    }
-    out[i] = o.output ? strdup(o.output) : cli_out_path(o.out_dir, in, ".png");
-    refused = !out[i] || cli_batch_output(&b, out[i], in);
-  }
-  if (!refused && o.texture) refused = cli_batch_input(&c, &b, o.texture);
-  if (!refused) refused = cli_batch_check(&c, &b);
-  for (int i = 0; i < n && !refused; i++) {
-    if (!out[i]) continue;
-    const char *in = argv[optind + i];
-    cli_task(&c, in, i + 1, n);
-    cli_files(&c, in, out[i]);
-    failed += run(&c, &o, in, out[i]);
-    cli_files(&c, NULL, NULL);
-    cli_done(&c);
-  }
-  for (int i = 0; out && i < n; i++) free(out[i]);
-  free(out);
-  cli_batch_free(&b);
-  if (refused) return CLI_EXIT_FAIL;
-  if (failed && n > 1) cli_error(&c, NULL, "%d of %d inputs failed", failed, n);
-  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
+  const cli_job job = {.plan = plan, .run = run, .user = &o};
+  return cli_run_batch(&c, argv + optind, n, &job);
 }

@@ -32,6 +32,10 @@ sed 's/checker.png/missing.png/' "$data/cube.mtl" > "$tmp/cube.mtl"; cp "$data/c
 expect 0 -- "$tool" "$tmp/cube.obj" -o "$tmp/nomap.png"; has "$err" "texpreview: warning: $tmp/cube.obj: texture $tmp/missing.png not read"
 expect 1 -- "$tool" --strict "$tmp/cube.obj" -o "$tmp/strict.png"; has "$err" "$tmp/cube.obj"
 [ ! -e "$tmp/strict.png" ] && ok || fail "--strict wrote an output"
+# the image may not overwrite a texture the MTL names
+cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
+expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"
+[ "$(cksum < "$tmp/checker.png")" = "$keep" ] && ok || fail "the texture was overwritten"
 # bad meshes named, nothing written
 printf 'v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n' > "$tmp/nan.obj"
 expect 1 -- "$tool" "$tmp/nan.obj" -o "$tmp/nan.png"; has "$err" "nan.obj"
