@@ -27,7 +27,7 @@ add_library(texkit_core_obj OBJECT
   bump/bump.c bump/integrate.c
   env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c
-  raster/raster.c raster/shade.c raster/tri.c)
+  raster/raster.c raster/shade.c raster/tri.c raster/scene.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core mesh)
 # sqrtf and friends vectorize only without errno (no value changes: the

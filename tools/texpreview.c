@@ -10,6 +10,7 @@
 
 static const char usage[] =
     "usage: texpreview [options] MESH... (-o OUTPUT.png | --out-dir DIR)\n"
+    "       texpreview [options] --scene SCENE... (-o OUTPUT.png | --out-dir DIR)\n"
     "Renders a mesh (OBJ with its MTL materials and diffuse maps, OFF, PLY, STL) with\n"
     "the reference rasterizer: Phong lighting, flat/Gouraud/Phong shading, mip-mapped\n"
     "textures, by OpenGL's rules.\n"
@@ -40,10 +41,14 @@ static const char usage[] =
     "      --gl               fixed-function OpenGL exactly: stored texture values,\n"
     "                         Blinn specular, infinite viewer, round(255 c) output\n"
     "      --strict           a missing texture is an error (default: a warning)\n"
+    "      --scene            the inputs are scene files (lib/include/texkit/raster.h\n"
+    "                         documents them); the options above are their defaults\n"
+    "      --texgen G         u-v from positions: object-linear (u = x, v = y), sphere-map\n"
     "      --json             one JSON object a line per input\n" CLI_COMMON_HELP;
 
 typedef struct opts {
   const char *output, *out_dir, *texture;
+  int scene;                /* the inputs are scene files */
   tk_raster_opts r;
   tk_raster_material material;
   int use_material;
@@ -51,6 +56,7 @@ typedef struct opts {
   tk_tex_env env;
   double crease;
   int strict, json, specular_set, viewer_set;
+  tk_texgen_mode texgen;    /* --texgen, both coordinates */
 } opts;
 
 /* Reads n numbers for option `opt`: its argument and the n - 1 after it. */
@@ -65,7 +71,7 @@ static void numbers(cli *c, const char *opt, int argc, char **argv, double *out,
 
 typedef struct loaded {
   tk_mesh mesh;
-  tk_texture *maps;        /* one per material, or the --texture one */
+  tk_texture *maps;        /* one per material, or the object's one */
   const tk_texture **ptrs;
   int32_t num_maps;
 } loaded;
@@ -77,27 +83,27 @@ static void loaded_free(cli *c, loaded *l) {
   tk_mesh_free(&c->ctx, &l->mesh);
 }
 
-/* The mesh, its normals and its diffuse maps. */
-static int load(cli *c, const opts *o, const char *in, loaded *l) {
+/* An object's mesh, its normals and its diffuse maps (the object's texture,
+ * or the MTL's); `in` is the input named in messages. */
+static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_object *so, int gl, loaded *l) {
   memset(l, 0, sizeof *l);
-  if (tk_mesh_read(&c->ctx, in, NULL, &l->mesh)) return 1;
+  if (tk_mesh_read(&c->ctx, so->mesh_path, NULL, &l->mesh)) return 1;
   tk_normals_opts no;
   tk_normals_opts_init(&no);
   no.crease_angle = o->crease;
-  no.keep_file_normals = o->crease == 0;
   if (tk_mesh_normals(&c->ctx, &l->mesh, &no)) return 1;
   tk_texture_opts to;
   tk_texture_opts_init(&to);
-  to.values = o->r.gl ? TK_VALUES_STORED : TK_VALUES_LINEAR;
-  l->num_maps = o->texture ? 1 : l->mesh.num_materials;
+  to.values = gl ? TK_VALUES_STORED : TK_VALUES_LINEAR;
+  l->num_maps = so->texture_path ? 1 : l->mesh.num_materials;
   l->maps = calloc((size_t)(l->num_maps ? l->num_maps : 1), sizeof *l->maps);
   l->ptrs = calloc((size_t)(l->num_maps ? l->num_maps : 1), sizeof *l->ptrs);
   if (!l->maps || !l->ptrs) return cli_error(c, in, "out of memory"), 1;
   for (int32_t i = 0; i < l->num_maps; i++) {
-    const char *path = o->texture ? o->texture : l->mesh.materials[i].map_diffuse;
+    const char *path = so->texture_path ? so->texture_path : l->mesh.materials[i].map_diffuse;
     if (!path) continue;
     if (tk_texture_read(&c->ctx, path, &to, &l->maps[i])) {
-      if (o->strict || o->texture) return cli_error(c, in, "cannot read the texture %s", path), 1;
+      if (o->strict || so->texture_path) return cli_error(c, in, "cannot read the texture %s", path), 1;
       if (!c->quiet)
         tk_log(&c->ctx, TK_LOG_WARNING, "%s: texture %s not read: the material's colour is used", in, path);
       continue;
@@ -107,7 +113,7 @@ static int load(cli *c, const opts *o, const char *in, loaded *l) {
   return 0;
 }
 
-/* The image of each mesh; --texture is an input of every run. */
+/* The image of each mesh or scene; --texture is an input of every run. */
 static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   const opts *o = user;
   if (cli_batch_input(c, b, in) || (o->texture && cli_batch_input(c, b, o->texture))) return CLI_PLAN_SKIP;
@@ -115,33 +121,104 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
 }
 
+/* The scene of a scene file (over the command line's options), or of one
+ * mesh with the command line's material, texture and sampler. */
+static int scene_of(cli *c, const opts *o, const char *in, tk_raster_scene *s) {
+  memset(s, 0, sizeof *s);
+  if (o->scene) {
+    FILE *f = fopen(in, "rb");
+    if (!f) return cli_error(c, in, "cannot open"), 1;
+    char *text = NULL;
+    size_t n = 0, cap = 0;
+    for (;;) {
+      if (n == cap) {
+        char *t = cap < (1u << 24) ? realloc(text, cap = cap ? 2 * cap : 4096) : NULL;
+        if (!t) {
+          free(text), fclose(f);
+          return cli_error(c, in, "a scene file of more than 16 MB"), 1;
+        }
+        text = t;
+      }
+      const size_t got = fread(text + n, 1, cap - n, f);
+      n += got;
+      if (!got) break;
+    }
+    const int err = ferror(f);
+    fclose(f);
+    if (err) return free(text), cli_error(c, in, "read failed"), 1;
+    const int rc = tk_raster_scene_parse(&c->ctx, in, text, n, &o->r, s) != TK_OK;
+    free(text);
+    return rc;
+  }
+  s->opts = o->r;
+  s->objects = calloc(1, sizeof *s->objects);
+  if (!s->objects) return cli_error(c, in, "out of memory"), 1;
+  s->num_objects = 1;
+  tk_raster_scene_object *so = &s->objects[0];
+  so->mesh_path = strdup(in);
+  so->texture_path = o->texture ? strdup(o->texture) : NULL;
+  if (!so->mesh_path || (o->texture && !so->texture_path)) return cli_error(c, in, "out of memory"), 1;
+  so->object.material = o->material;
+  so->object.use_override = o->use_material;
+  so->object.sampler = o->sampler;
+  so->object.tex_env = o->env;
+  for (int k = 0; k < 2; k++) {
+    so->object.texgen[k].mode = o->texgen;
+    so->object.texgen[k].plane[k] = 1; /* object-linear: GL's default planes, u = x, v = y */
+  }
+  return 0;
+}
+
+static void scene_free(cli *c, const opts *o, tk_raster_scene *s) {
+  if (o->scene) {
+    tk_raster_scene_free(&c->ctx, s);
+    return;
+  }
+  for (int32_t i = 0; i < s->num_objects; i++) free(s->objects[i].mesh_path), free(s->objects[i].texture_path);
+  free(s->objects);
+}
+
+/* Every object loaded; the files read are inputs too: the image may not
+ * overwrite one (an MTL's map, a scene's mesh). */
+static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_raster_scene *s, loaded *l,
+                    tk_raster_object *obs, int64_t *triangles) {
+  int rc = 0;
+  for (int32_t i = 0; i < s->num_objects && !rc; i++) {
+    tk_raster_scene_object *so = &s->objects[i];
+    rc = load(c, o, in, so, s->opts.gl, &l[i]);
+    if (rc) break;
+    const int32_t nm = l[i].mesh.num_materials;
+    const char **files = calloc((size_t)nm + 2, sizeof *files);
+    int k = 0;
+    if (files) files[k++] = so->mesh_path;
+    for (int32_t m = 0; files && m < nm; m++)
+      if (l[i].mesh.materials[m].map_diffuse) files[k++] = l[i].mesh.materials[m].map_diffuse;
+    rc = !files || cli_check_outputs(c, files, k, &out, &in, 1);
+    free(files);
+    obs[i] = so->object;
+    obs[i].mesh = &l[i].mesh;
+    if (so->texture_path) obs[i].texture = l[i].ptrs[0];
+    else obs[i].diffuse_maps = l[i].ptrs;
+    *triangles += l[i].mesh.num_faces;
+  }
+  return rc;
+}
+
 static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
   const double t0 = cli_now();
-  loaded l;
-  int rc = load(c, o, in, &l);
-  if (!rc) { /* the MTL's maps are inputs too: the image may not overwrite one */
-    const char **maps = calloc((size_t)l.mesh.num_materials + 1, sizeof *maps);
-    int k = 0;
-    for (int32_t i = 0; maps && i < l.mesh.num_materials; i++)
-      if (l.mesh.materials[i].map_diffuse) maps[k++] = l.mesh.materials[i].map_diffuse;
-    rc = !maps || cli_check_outputs(c, maps, k, &out, &in, 1);
-    free(maps);
-  }
-  tk_raster_object ob;
-  memset(&ob, 0, sizeof ob);
-  ob.mesh = &l.mesh;
-  ob.material = o->material;
-  ob.use_override = o->use_material;
-  ob.sampler = o->sampler;
-  ob.tex_env = o->env;
-  if (o->texture) ob.texture = l.ptrs[0];
-  else ob.diffuse_maps = l.ptrs;
+  tk_raster_scene s;
+  int rc = scene_of(c, o, in, &s);
+  loaded *l = rc ? NULL : calloc((size_t)s.num_objects + 1, sizeof *l);
+  tk_raster_object *obs = rc ? NULL : calloc((size_t)s.num_objects + 1, sizeof *obs);
+  if (!rc && (!l || !obs)) rc = 1, cli_error(c, in, "out of memory");
+  int64_t triangles = 0;
+  if (!rc) rc = load_all(c, o, in, out, &s, l, obs, &triangles);
   tk_image img = {0};
   double t1 = t0;
   if (!rc) {
     t1 = cli_now();
-    rc = tk_raster_render(&c->ctx, &ob, 1, &o->r, &img) != TK_OK;
+    rc = tk_raster_render(&c->ctx, obs, s.num_objects, &s.opts, &img) != TK_OK;
     if (rc) cli_error(c, in, "not rendered");
   }
   const double t2 = cli_now();
@@ -153,18 +230,20 @@ static int run(cli *c, const char *in, const char *out, void *user) {
       cli_json_str(in);
       printf(",\"output\":");
       cli_json_str(out);
-      printf(",\"width\":%d,\"height\":%d,\"triangles\":%d,\"shading\":\"%s\",\"render_seconds\":%.3f,"
+      printf(",\"width\":%d,\"height\":%d,\"objects\":%d,\"triangles\":%lld,\"shading\":\"%s\",\"render_seconds\":%.3f,"
              "\"seconds\":%.3f}\n",
-             (int)img.width, (int)img.height, (int)l.mesh.num_faces, tk_shading_name(o->r.shading), t2 - t1,
-             cli_now() - t0);
+             (int)img.width, (int)img.height, (int)s.num_objects, (long long)triangles, tk_shading_name(s.opts.shading),
+             t2 - t1, cli_now() - t0);
     } else {
-      printf("%s: %d triangles, %s shading, %dx%d in %.3f s -> %s\n", in, (int)l.mesh.num_faces,
-             tk_shading_name(o->r.shading), (int)img.width, (int)img.height, t2 - t1, out);
+      printf("%s: %lld triangles, %s shading, %dx%d in %.3f s -> %s\n", in, (long long)triangles,
+             tk_shading_name(s.opts.shading), (int)img.width, (int)img.height, t2 - t1, out);
     }
     cli_out_end(c);
   }
   tk_image_free(&c->ctx, &img);
-  loaded_free(c, &l);
+  for (int32_t i = 0; l && i < s.num_objects; i++) loaded_free(c, &l[i]);
+  free(l), free(obs);
+  scene_free(c, o, &s);
   return rc;
 }
 
@@ -186,7 +265,7 @@ int main(int argc, char **argv) {
   o.crease = 30;
   enum {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
-    O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON
+    O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -201,6 +280,7 @@ int main(int argc, char **argv) {
       {"tex-env", required_argument, 0, O_ENV}, {"crease", required_argument, 0, O_CREASE},
       {"background", required_argument, 0, O_BG}, {"cull", no_argument, 0, O_CULL},
       {"gl", no_argument, 0, O_GL}, {"strict", no_argument, 0, O_STRICT}, {"json", no_argument, 0, O_JSON},
+      {"scene", no_argument, 0, O_SCENE}, {"texgen", required_argument, 0, O_TEXGEN},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -288,6 +368,14 @@ int main(int argc, char **argv) {
     case O_GL: o.r.gl = 1; break;
     case O_STRICT: o.strict = 1; break;
     case O_JSON: o.json = 1; break;
+    case O_SCENE: o.scene = 1; break;
+    case O_TEXGEN: {
+      tk_texgen_mode m;
+      if (tk_texgen_parse(optarg, &m) || m == TK_TEXGEN_EYE_LINEAR)
+        cli_usage_error(&c, "--texgen wants object-linear (u = x, v = y) or sphere-map, not '%s'", optarg);
+      o.texgen = m;
+      break;
+    }
     }
   }
   cli_ready(&c);

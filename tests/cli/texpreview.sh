@@ -36,6 +36,32 @@ expect 1 -- "$tool" --strict "$tmp/cube.obj" -o "$tmp/strict.png"; has "$err" "$
 cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
 expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"
 [ "$(cksum < "$tmp/checker.png")" = "$keep" ] && ok || fail "the texture was overwritten"
+# a scene file: two cubes, unlit, GL mode, in front of a camera looking down -Z: red on
+# the left, green on the right (its meshes relative to its folder)
+mkdir -p "$tmp/sc/m"; cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/sc/m/"
+cat > "$tmp/sc/two.scene" <<'SCENE'
+size 160 80
+gl on
+lighting off
+camera eye 0 0 6 target 0 0 0 fovy 30 near 1 far 20
+object m/cube.obj   # the unit cube from (0, 0, 0) to (1, 1, 1)
+  translate -1.5 0 0
+  translate -0.5 -0.5 -0.5
+  color 1 0 0
+object m/cube.obj
+  translate 1 0 0
+  rotate 30 0 1 0
+  scale 1 1 1
+  translate -0.5 -0.5 -0.5
+  color 0 1 0
+SCENE
+expect 0 -- "$tool" --scene --json "$tmp/sc/two.scene" -o "$tmp/sc/two.png"; has "$out" '"objects":2'; has "$out" '"triangles":24'
+[ "$(pixel "$tmp/sc/two.png" 40 40 0)" = 1.000000 ] && [ "$(pixel "$tmp/sc/two.png" 40 40 1)" = 0.000000 ] && ok || fail "no red cube on the left"
+[ "$(pixel "$tmp/sc/two.png" 120 40 1)" = 1.000000 ] && [ "$(pixel "$tmp/sc/two.png" 120 40 0)" = 0.000000 ] && ok || fail "no green cube on the right"
+[ "$(pixel "$tmp/sc/two.png" 80 5 3)" = 0.000000 ] && ok || fail "the background is covered"
+printf 'size 10 10\nobject m/cube.obj\n  spin 3\n' > "$tmp/sc/bad.scene"
+expect 1 -- "$tool" --scene "$tmp/sc/bad.scene" -o "$tmp/sc/bad.png"; has "$err" "$tmp/sc/bad.scene:3: unknown keyword 'spin'"
+[ ! -e "$tmp/sc/bad.png" ] && ok || fail "a bad scene wrote an output"
 # bad meshes named, nothing written
 printf 'v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n' > "$tmp/nan.obj"
 expect 1 -- "$tool" "$tmp/nan.obj" -o "$tmp/nan.png"; has "$err" "nan.obj"

@@ -895,3 +895,88 @@ TEST(texgen_object_and_eye_linear_planes) {
   tk_image_free(NULL, &tex);
   free(s);
 }
+
+/* ---- scene files ------------------------------------------------------------------- */
+
+TEST(scene_file_parsed_and_bad_lines_named) {
+  const char text[] =
+      "# a scene\n"
+      "size 320 200\n"
+      "background 0.1 0.2 0.3 1\n"
+      "camera eye 0 1 5 target 0 0 0 fovy 30 near 0.5 far 50\n"
+      "shading gouraud   # comment after\n"
+      "specular blinn\n"
+      "viewer infinite\n"
+      "ambient 0.05 0.05 0.05\n"
+      "light position 1 2 3 1 diffuse 0.5 0.6 0.7 attenuation 1 0.1 0.01\n"
+      "light position 0 0 1 0 eye\n"
+      "object meshes/a.obj\n"
+      "  translate 1 0 0\n"
+      "  rotate 90 0 1 0\n"
+      "  scale 2 2 2\n"
+      "  color 1 0 0\n"
+      "  texture /abs/t.png\n"
+      "  filter nearest_mipmap_linear nearest\n"
+      "  wrap mirror clamp\n"
+      "  env decal\n"
+      "  texgen s object-linear 1 0 0 0.5\n"
+      "  texgen t sphere-map\n"
+      "object b.off\n";
+  tk_raster_scene s;
+  CHECK_OK(tk_raster_scene_parse(NULL, "dir/x.scene", text, sizeof text - 1, NULL, &s));
+  CHECK_INT(s.opts.width, 320);
+  CHECK_INT(s.opts.height, 200);
+  CHECK_NEAR(s.opts.background[2], 0.3, 1e-6);
+  CHECK_NEAR(s.opts.camera.eye[2], 5, 0);
+  CHECK_NEAR(s.opts.camera.fovy, 30, 0);
+  CHECK_NEAR(s.opts.camera.far_plane, 50, 0);
+  CHECK_INT(s.opts.shading, TK_SHADING_GOURAUD);
+  CHECK_INT(s.opts.specular, TK_SPECULAR_BLINN);
+  CHECK_INT(s.opts.infinite_viewer, 1);
+  CHECK_INT(s.opts.num_lights, 2);
+  CHECK_NEAR(s.opts.lights[0].diffuse[2], 0.7, 1e-6);
+  CHECK_NEAR(s.opts.lights[0].specular[0], 1, 0);
+  CHECK_NEAR(s.opts.lights[0].attenuation[2], 0.01, 1e-6);
+  CHECK_INT(s.opts.lights[1].eye_space, 1);
+  CHECK_INT(s.num_objects, 2);
+  if (s.num_objects == 2) {
+    const tk_raster_object *a = &s.objects[0].object;
+    CHECK(!strcmp(s.objects[0].mesh_path, "dir/meshes/a.obj"));
+    CHECK(!strcmp(s.objects[0].texture_path, "/abs/t.png"));
+    CHECK(!strcmp(s.objects[1].mesh_path, "dir/b.off"));
+    /* T R S: (1, 0, 0) -> scaled (2, 0, 0) -> rotated 90 about Y (0, 0, -2) -> translated (1, 0, -2) */
+    const double p[4] = {1, 0, 0, 1};
+    double q[3];
+    for (int r = 0; r < 3; r++) q[r] = a->model[4 * r] * p[0] + a->model[4 * r + 1] * p[1] + a->model[4 * r + 2] * p[2] + a->model[4 * r + 3];
+    CHECK_NEAR(q[0], 1, 1e-6);
+    CHECK_NEAR(q[1], 0, 1e-6);
+    CHECK_NEAR(q[2], -2, 1e-6);
+    CHECK_INT(a->use_override, 1);
+    CHECK_NEAR(a->material.diffuse[0], 1, 0);
+    CHECK_INT(a->sampler.min_filter, TK_SAMPLE_NEAREST_MIPMAP_LINEAR);
+    CHECK_INT(a->sampler.mag_filter, TK_SAMPLE_NEAREST);
+    CHECK_INT(a->sampler.wrap_s, TK_WRAP_MIRROR);
+    CHECK_INT(a->sampler.wrap_t, TK_WRAP_CLAMP);
+    CHECK_INT(a->tex_env, TK_TEX_ENV_DECAL);
+    CHECK_INT(a->texgen[0].mode, TK_TEXGEN_OBJECT_LINEAR);
+    CHECK_NEAR(a->texgen[0].plane[3], 0.5, 0);
+    CHECK_INT(a->texgen[1].mode, TK_TEXGEN_SPHERE_MAP);
+    CHECK_INT(s.objects[1].object.use_override, 0);
+  }
+  tk_raster_scene_free(NULL, &s);
+  /* bad lines: refused, named by file and line */
+  const char *const bad[] = {"size 10\n", "shading glossy\n", "translate 1 2 3\n", "object a.obj\nwrap sideways\n",
+                             "light diffuse 1 1 1\n", "camera eye 1 2\n", "size 4 4 4\n", "object\n",
+                             "object a.obj\nrotate 10 0 0 0\n", "gl maybe\n", "background 0 0 nan 1\n"};
+  const int line[] = {1, 1, 1, 2, 1, 1, 1, 1, 2, 1, 1};
+  for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+    tk_test_log log = {{0}, 0, 0};
+    tk_ctx ctx = tk_test_ctx(&log);
+    CHECK_STATUS(tk_raster_scene_parse(&ctx, "bad.scene", bad[i], strlen(bad[i]), NULL, &s), TK_ERR_BAD_FILE);
+    char want[32];
+    snprintf(want, sizeof want, "bad.scene:%d: ", line[i]);
+    if (strncmp(log.text, want, strlen(want))) fprintf(stderr, "case %zu: %s", i, log.text);
+    CHECK(strncmp(log.text, want, strlen(want)) == 0);
+    CHECK_INT(s.num_objects, 0);
+  }
+}

@@ -215,6 +215,50 @@ TK_API tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *obj
 TK_API tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *objects, int32_t num_objects,
                                  const tk_raster_camera *camera, double aspect, tk_raster_camera *out);
 
+/* ---- scene files ------------------------------------------------------------
+ *
+ * A text file stating a frame, a line each ('#' starts a comment; words
+ * separated by blanks; a path may not hold blanks). Frame lines:
+ *   size W H                      background R G B A
+ *   camera [eye X Y Z] [target X Y Z] [up X Y Z] [fovy DEG] [near N] [far F]
+ *   ortho HALF_HEIGHT             (orthographic; camera auto frames the scene)
+ *   camera auto                   (the default)
+ *   shading phong|gouraud|flat|unlit    lighting on|off (off: unlit)
+ *   specular phong|blinn          viewer local|infinite
+ *   ambient R G B                 (the global ambient)
+ *   cull on|off                   gl on|off
+ *   light position X Y Z W [ambient R G B] [diffuse R G B] [specular R G B]
+ *         [attenuation C1 C2 C3] [eye]   (diffuse and specular default to 1)
+ * Object lines, after `object MESHFILE` (which starts one):
+ *   translate X Y Z | rotate DEG X Y Z | scale X Y Z   (GL's order: each
+ *                                 multiplies the model matrix on the right)
+ *   material [ambient R G B] [diffuse R G B] [specular R G B] [emission R G B]
+ *            [shininess N] [alpha A]   (every face; default: the MTL's)
+ *   color R G B                   (a material of that diffuse colour)
+ *   texture FILE                  (every face's diffuse map; default: map_Kd)
+ *   filter MIN [MAG]              (texture.h's names) wrap S [T]
+ *   env modulate|replace|decal    texgen s|t MODE [A B C D]
+ * Paths are relative to the scene file's folder. */
+typedef struct tk_raster_scene_object {
+  char *mesh_path;          /* resolved; allocated */
+  char *texture_path;       /* NULL: the MTL's maps */
+  tk_raster_object object;  /* mesh and textures NULL: the caller loads them */
+} tk_raster_scene_object;
+
+typedef struct tk_raster_scene {
+  tk_raster_opts opts;
+  int32_t num_objects;
+  tk_raster_scene_object *objects;
+} tk_raster_scene;
+
+/* Parses a scene file's text (name: its path, for messages and folders)
+ * over `defaults` (NULL: tk_raster_opts_init's). A bad line is refused with
+ * "NAME:LINE: what is wrong" (TK_ERR_BAD_FILE). Borrows text; *out is
+ * allocated, freed with tk_raster_scene_free. */
+TK_API tk_status tk_raster_scene_parse(const tk_ctx *ctx, const char *name, const char *text, size_t size,
+                                       const tk_raster_opts *defaults, tk_raster_scene *out);
+TK_API void tk_raster_scene_free(const tk_ctx *ctx, tk_raster_scene *scene);
+
 #ifdef __cplusplus
 }
 #endif
