@@ -8,6 +8,9 @@
 
 #include <stdarg.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -74,6 +77,18 @@ TK_INTERNAL int tk__have_avx512_kernels(void);
  * `return tk__fail(ctx, TK_ERR_BAD_FILE, "%s: truncated", path);` */
 #define tk__fail(ctx, status, ...) (tk_log((ctx), TK_LOG_ERROR, __VA_ARGS__), (status))
 TK_INTERNAL void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt, va_list ap);
+
+/* Worker threads for `work` units: 1 under `least`, else ctx's (0: all). */
+static inline int tk__threads_for(const tk_ctx *ctx, int64_t work, int64_t least) {
+  const int t = tk__ctx(ctx)->threads;
+  if (work < least) return 1;
+#ifdef _OPENMP
+  return t > 0 ? t : omp_get_max_threads();
+#else
+  (void)t;
+  return 1;
+#endif
+}
 
 /* TK_ERR_CANCELLED (logged) when the progress callback asks to stop. */
 static inline tk_status tk__progress(const tk_ctx *ctx, double fraction) {

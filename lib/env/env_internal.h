@@ -29,16 +29,7 @@ static inline int32_t tk__env_n(tk_env_layout l, const tk_image *p) {
 }
 
 /* Threads for `work` units: 1 when small, else ctx's (0: all). */
-static inline int tk__env_threads(const tk_ctx *ctx, int64_t work) {
-  const int t = tk__ctx(ctx)->threads;
-  if (work < 65536) return 1;
-#ifdef _OPENMP
-  return t > 0 ? t : omp_get_max_threads();
-#else
-  (void)t;
-  return 1;
-#endif
-}
+static inline int tk__env_threads(const tk_ctx *ctx, int64_t work) { return tk__threads_for(ctx, work, 65536); }
 
 /* Checks an environment as tk_env_convert does (layout, images, shape,
  * faces alike); its n in *n. `what` names the call in messages. */

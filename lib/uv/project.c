@@ -1,7 +1,6 @@
 /* u-v coordinates from positions (uv.h): GL's texgen planes, and the box,
  * cylinder and sphere projections with their seams unwrapped per face. */
-#include "internal.h"
-#include "texkit/uv.h"
+#include "uv_internal.h"
 
 #include <math.h>
 #include <string.h>
@@ -63,9 +62,7 @@ tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *m, const tk_uv_project_opts 
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.s_plane / t_plane must be finite");
   tk_status s = tk_mesh_validate(ctx, m);
   if (s) return s;
-  for (int32_t v = 0; v < 3 * m->num_vertices; v++)
-    if (!isfinite(m->positions[v]))
-      return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: vertex %d has a NaN or infinite position", (int)(v / 3));
+  if ((s = tk__uv_check_positions(ctx, m))) return s;
   if (!m->corner_uv) {
     m->corner_uv = tk_calloc(ctx, (size_t)m->num_corners * 2, sizeof(float));
     if (!m->corner_uv && m->num_corners) return TK_ERR_NO_MEMORY;

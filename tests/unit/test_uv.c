@@ -1,9 +1,14 @@
 /* u-v projections (lib/uv): the texgen planes exactly, eye space, a box
  * projection's six flat unstretched charts, the cylinder's and sphere's
- * seams unwrapped per face. */
+ * seams unwrapped per face. Atlases by invariants, checked here by code of
+ * the test's own (charts from shared corners, conservative rasterization):
+ * inside [0,1], no overlap, padding kept, no flips, bounded stretch, the
+ * same bytes on any thread count, degenerate input survived. */
 #include "tk_test.h"
 
 #include "texkit/texkit.h"
+
+#include <stdlib.h>
 
 #include <stdint.h>
 
@@ -157,6 +162,258 @@ TEST(bad_input) {
   tk_uv_projection p;
   CHECK_OK(tk_uv_projection_parse("planar", &p));
   CHECK_INT(p, TK_UV_OBJECT_LINEAR);
+}
+
+/* ---- atlases ---- */
+
+/* A torus (radii 2 and 0.7, a bump on it) of n x k quads cut in triangles:
+ * genus one, curved everywhere, big enough to be split among threads. */
+static tk_mesh torus(int n, int k) {
+  tk_mesh m = mesh_alloc(n * k, 2 * n * k, 3);
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < k; j++) {
+      const double a = 2 * M_PI * i / n, b = 2 * M_PI * j / k, r = 0.7 + 0.1 * sin(3 * a) * cos(2 * b);
+      float *p = m.positions + 3 * (i * k + j);
+      p[0] = (float)((2 + r * cos(b)) * cos(a)), p[1] = (float)(r * sin(b)), p[2] = (float)((2 + r * cos(b)) * sin(a));
+    }
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < k; j++) {
+      const int32_t v00 = i * k + j, v10 = ((i + 1) % n) * k + j, v01 = i * k + (j + 1) % k, v11 = ((i + 1) % n) * k + (j + 1) % k;
+      const int32_t t[6] = {v00, v01, v11, v00, v11, v10};
+      memcpy(m.corner_vertex + 6 * (i * k + j), t, sizeof t);
+    }
+  return m;
+}
+
+static int32_t uf_find(int32_t *p, int32_t x) {
+  while (p[x] != x) p[x] = p[p[x]], x = p[x];
+  return x;
+}
+
+static const tk_mesh *sort_mesh; /* qsort's comparison has no user pointer */
+static int cmp_corner(const void *a, const void *b) {
+  const int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+  const int32_t vx = sort_mesh->corner_vertex[x], vy = sort_mesh->corner_vertex[y];
+  if (vx != vy) return vx < vy ? -1 : 1;
+  for (int j = 0; j < 2; j++) {
+    const float ux = sort_mesh->corner_uv[2 * x + j], uy = sort_mesh->corner_uv[2 * y + j];
+    if (ux != uy) return ux < uy ? -1 : 1;
+  }
+  return 0;
+}
+
+/* Charts as the test sees them: faces joined by a corner of the same vertex
+ * and the same u-v. chart[f] in 0..returned-1. */
+static int32_t charts_of(const tk_mesh *m, int32_t *chart) {
+  int32_t *order = malloc(sizeof(int32_t) * (size_t)m->num_corners), *face = malloc(sizeof(int32_t) * (size_t)m->num_corners);
+  int32_t *parent = malloc(sizeof(int32_t) * (size_t)m->num_faces);
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    parent[f] = f;
+    for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) face[c] = f;
+  }
+  for (int32_t c = 0; c < m->num_corners; c++) order[c] = c;
+  sort_mesh = m;
+  qsort(order, (size_t)m->num_corners, sizeof *order, cmp_corner);
+  for (int32_t i = 1; i < m->num_corners; i++)
+    if (!cmp_corner(&order[i - 1], &order[i])) {
+      const int32_t a = uf_find(parent, face[order[i - 1]]), b = uf_find(parent, face[order[i]]);
+      if (a != b) parent[a] = b;
+    }
+  int32_t n = 0;
+  for (int32_t f = 0; f < m->num_faces; f++) chart[f] = -1;
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    const int32_t r = uf_find(parent, f);
+    if (chart[r] < 0) chart[r] = n++;
+    chart[f] = chart[r];
+  }
+  free(order), free(face), free(parent);
+  return n;
+}
+
+/* The invariants of an atlas at res texels a side with pad texels of
+ * padding: u-v in [0,1], no triangle turned clockwise, and every texel a
+ * chart's triangle's bounding box touches at least pad + 1 texels (in x or
+ * y) from any texel of another chart. Returns the charts. */
+static int32_t check_atlas(const tk_mesh *m, int32_t res, int pad) {
+  int32_t *chart = malloc(sizeof(int32_t) * (size_t)m->num_faces), *own = malloc(sizeof(int32_t) * (size_t)res * res);
+  const int32_t n = charts_of(m, chart);
+  for (size_t i = 0; i < (size_t)res * res; i++) own[i] = -1;
+  int outside = 0, flips = 0, clash = 0;
+  for (int32_t f = 0; f < m->num_faces; f++) {
+    const int32_t c0 = m->face_start[f];
+    const float *t = m->corner_uv + 2 * c0;
+    double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+    for (int k = 0; k < 3; k++)
+      for (int j = 0; j < 2; j++) {
+        const double x = t[2 * k + j];
+        outside += !(x >= 0 && x <= 1);
+        lo[j] = fmin(lo[j], x), hi[j] = fmax(hi[j], x);
+      }
+    const float *p0 = m->positions + 3 * m->corner_vertex[c0], *p1 = m->positions + 3 * m->corner_vertex[c0 + 1],
+                *p2 = m->positions + 3 * m->corner_vertex[c0 + 2];
+    double e[3];
+    e[0] = (p1[1] - p0[1]) * (p2[2] - p0[2]) - (p1[2] - p0[2]) * (p2[1] - p0[1]);
+    e[1] = (p1[2] - p0[2]) * (p2[0] - p0[0]) - (p1[0] - p0[0]) * (p2[2] - p0[2]);
+    e[2] = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
+    const double a2 = (t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1]);
+    if (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > 1e-12 && !(a2 > 0)) flips++;
+    const int32_t x0 = (int32_t)fmax(0, floor(lo[0] * res)), x1 = (int32_t)fmin(res - 1, floor(hi[0] * res));
+    const int32_t y0 = (int32_t)fmax(0, floor(lo[1] * res)), y1 = (int32_t)fmin(res - 1, floor(hi[1] * res));
+    for (int32_t y = y0; y <= y1; y++)
+      for (int32_t x = x0; x <= x1; x++) own[(size_t)y * res + x] = own[(size_t)y * res + x] == -1 || own[(size_t)y * res + x] == chart[f] ? chart[f] : -2;
+  }
+  for (int32_t y = 0; y < res; y++)
+    for (int32_t x = 0; x < res; x++) {
+      const int32_t a = own[(size_t)y * res + x];
+      if (a == -1) continue;
+      for (int32_t dy = -pad; dy <= pad; dy++)
+        for (int32_t dx = -pad; dx <= pad; dx++) {
+          const int32_t xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= res || yy >= res) continue;
+          const int32_t b = own[(size_t)yy * res + xx];
+          clash += a == -2 || (b != -1 && b != a);
+        }
+    }
+  CHECK_INT(outside, 0);
+  CHECK_INT(flips, 0);
+  CHECK_INT(clash, 0);
+  free(chart), free(own);
+  return n;
+}
+
+/* The cube: six flat charts, none stretched (Sander's L2 and max both 1),
+ * each a square of the same size (one texel density). */
+TEST(atlas_cube_six_flat_charts) {
+  tk_mesh m = cube();
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 256, o.padding = 4;
+  tk_uv_atlas_info info;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  CHECK_INT(info.charts, 6);
+  CHECK_INT(check_atlas(&m, 256, 4), 6);
+  tk_uv_metrics me;
+  CHECK_OK(tk_uv_measure(NULL, &m, 256, &me));
+  CHECK_INT(me.charts, 6);
+  CHECK_NEAR(me.l2_stretch, 1, 1e-5);
+  CHECK_NEAR(me.max_stretch, 1, 1e-5);
+  CHECK_INT(me.flips, 0);
+  CHECK_INT((int)me.overlaps, 0);
+  for (int32_t f = 0; f < m.num_faces; f++) { /* each triangle: a right isosceles one, legs = the cube's side */
+    const float *t = m.corner_uv + 6 * f;
+    const double a = fabs((t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1])) / 2;
+    CHECK_NEAR(a, 0.5 * info.texel_density * info.texel_density / (256.0 * 256.0), 1e-6);
+  }
+  tk_mesh_free(NULL, &m);
+}
+
+/* A curved genus-one surface: the invariants at two paddings, stretch
+ * bounded, metrics that agree with the test's own count of charts. */
+TEST(atlas_torus_invariants) {
+  tk_mesh m = torus(48, 24);
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 512;
+  for (int pad = 1; pad <= 3; pad += 2) {
+    o.padding = pad;
+    tk_uv_atlas_info info;
+    CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+    const int32_t n = check_atlas(&m, 512, pad);
+    CHECK_INT(n, info.charts);
+    tk_uv_metrics me;
+    CHECK_OK(tk_uv_measure(NULL, &m, 512, &me));
+    CHECK_INT(me.charts, n);
+    CHECK_INT((int)me.overlaps, 0);
+    CHECK_INT(me.flips, 0);
+    CHECK(me.l2_stretch >= 1 && me.l2_stretch <= 1.02);
+    CHECK(me.utilization > 0.3);
+  }
+  /* a narrower normal cone: more charts */
+  tk_uv_atlas_info wide, narrow;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &wide));
+  o.cone_angle = 20;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &narrow));
+  CHECK(narrow.charts > wide.charts);
+  check_atlas(&m, 512, o.padding);
+  tk_mesh_free(NULL, &m);
+}
+
+/* The same bytes on 1, 2 and 3 threads and on a second run. */
+TEST(atlas_same_bytes_on_any_thread_count) {
+  float *first = NULL;
+  for (int threads = 1; threads <= 4; threads++) {
+    tk_ctx ctx = {0};
+    ctx.size = sizeof ctx, ctx.threads = threads == 4 ? 1 : threads;
+    tk_mesh m = torus(96, 48);
+    CHECK_OK(tk_uv_atlas(&ctx, &m, NULL, NULL));
+    if (!first) {
+      first = malloc(sizeof(float) * 2 * (size_t)m.num_corners);
+      memcpy(first, m.corner_uv, sizeof(float) * 2 * (size_t)m.num_corners);
+    } else {
+      CHECK(memcmp(first, m.corner_uv, sizeof(float) * 2 * (size_t)m.num_corners) == 0);
+    }
+    tk_mesh_free(NULL, &m);
+  }
+  free(first);
+}
+
+/* Degenerate input: a face of no area (collinear), a face naming a vertex
+ * twice, a duplicated face, three faces on one edge, an isolated vertex:
+ * an atlas all the same, every corner inside, nothing flipped or
+ * overlapping. NaN is refused naming the vertex; bad options name the
+ * option. */
+TEST(atlas_degenerate_input) {
+  tk_mesh m = mesh_alloc(8, 7, 3);
+  const float P[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}, {0.5f, 0.5f, 1}, {9, 9, 9}, {0.5f, 0, 0}};
+  memcpy(m.positions, P, sizeof P);
+  const int32_t F[7][3] = {{0, 1, 2}, {0, 2, 3}, {0, 7, 1}, {1, 4, 4}, {0, 2, 3}, {0, 2, 5}, {1, 2, 5}};
+  memcpy(m.corner_vertex, F, sizeof F); /* 0 7 1 collinear; 1 4 4; 0 2 3 twice; edge 0-2 in three faces; 6 unused */
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 128;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, NULL));
+  check_atlas(&m, 128, 2);
+  tk_uv_metrics me;
+  CHECK_OK(tk_uv_measure(NULL, &m, 128, &me));
+  CHECK_INT((int)me.overlaps, 0);
+  CHECK_INT(me.flips, 0);
+  CHECK_INT(me.outside, 0);
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  o.cone_angle = 95;
+  CHECK_STATUS(tk_uv_atlas(&ctx, &m, &o, NULL), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.cone_angle 95") != NULL);
+  o.cone_angle = 0, o.max_stretch = 0.5;
+  CHECK_STATUS(tk_uv_atlas(&ctx, &m, &o, NULL), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.max_stretch") != NULL);
+  o.max_stretch = 0;
+  m.positions[3 * 5 + 2] = NAN;
+  CHECK_STATUS(tk_uv_atlas(&ctx, &m, &o, NULL), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "vertex 5") != NULL);
+  tk_mesh_free(NULL, &m);
+}
+
+/* keep_seams: a flat square whose two triangles have u-v apart is one
+ * chart by default, two when its seams are kept. */
+TEST(atlas_keep_seams) {
+  tk_mesh m = mesh_alloc(4, 2, 3);
+  const float P[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  memcpy(m.positions, P, sizeof P);
+  const int32_t F[2][3] = {{0, 1, 2}, {0, 2, 3}};
+  memcpy(m.corner_vertex, F, sizeof F);
+  m.corner_uv = tk_calloc(NULL, 12, sizeof(float));
+  for (int k = 0; k < 6; k++) m.corner_uv[6 + k] = 0.5f; /* the second triangle elsewhere */
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 64, o.keep_seams = 1;
+  tk_uv_atlas_info info;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  CHECK_INT(info.charts, 2);
+  CHECK_INT(check_atlas(&m, 64, 2), 2);
+  o.keep_seams = 0;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  CHECK_INT(info.charts, 1);
+  tk_mesh_free(NULL, &m);
 }
 
 TEST_MAIN()

@@ -1,5 +1,5 @@
-/* texkit/uv.h - u-v coordinates computed from positions: OpenGL's texgen
- * planes and the box, cylinder and sphere projections.
+/* texkit/uv.h - u-v coordinates: OpenGL's texgen planes, the box, cylinder
+ * and sphere projections, and atlases (charts cut, flattened and packed).
  *
  * COORDINATES
  *   u to the right, v up (mesh.h). Every projection writes the mesh's
@@ -73,6 +73,86 @@ TK_API void tk_uv_project_opts_init(tk_uv_project_opts *opts);
  * projection's; everything else is kept. Refuses NaN or infinite
  * positions. */
 TK_API tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_project_opts *opts);
+
+/* ---- atlases ------------------------------------------------------------
+ *
+ * tk_uv_atlas cuts the mesh into charts, flattens each and packs them into
+ * one square texture:
+ *   CHARTS   grown face by face from seeds (the lowest free face first),
+ *            the face closest in normal to the chart's mean taken next;
+ *            growth stops at feature edges (boundaries, non-manifold edges,
+ *            dihedral angle over feature_angle), at existing u-v seams when
+ *            keep_seams is set, and at faces whose normal is over
+ *            cone_angle from the chart's mean normal.
+ *   FLATTEN  least-squares conformal maps (Levy et al. 2002) with two
+ *            pinned vertices, solved per chart by Jacobi-preconditioned
+ *            conjugate gradients started from the projection onto the
+ *            chart's mean plane; a chart that comes out with a flipped
+ *            triangle or an L2 stretch over max_stretch is cut in two across
+ *            its longest axis and each part flattened again.
+ *   PACK     every chart scaled to its surface area, turned to its smallest
+ *            bounding rectangle, then the rectangles (largest first, each
+ *            tried upright and turned a quarter) placed bottom-left on a
+ *            skyline of texels, padding texels apart; the scale is the
+ *            largest that fits resolution x resolution (or texel_density,
+ *            the atlas then as large as it needs).
+ * Faces of zero area ride along in their chart without weight; faces naming
+ * a vertex twice are charts of their own. Corners of one vertex in one chart
+ * share their u-v: the mesh is split only at seams. Deterministic: the same
+ * bytes on every run and thread count. */
+typedef struct tk_uv_atlas_opts {
+  uint32_t size;          /* sizeof, set by _init; 0 is fine */
+  double feature_angle;   /* degrees, 0..180: edges sharper cut charts; 0: 60 */
+  double cone_angle;      /* degrees, 0..90: a face's normal from its chart's
+                           * mean at most this; 0: 60 */
+  int keep_seams;         /* 1: the mesh's own u-v seams also cut charts */
+  int32_t resolution;     /* texels a side; 0: 1024 */
+  int32_t padding;        /* texels between charts; 0: 2; negative: none */
+  double texel_density;   /* texels per unit of length; 0: the largest that
+                           * fits resolution (the atlas grows to fit otherwise) */
+  double max_stretch;     /* a chart's L2 stretch over this is split; 0: 1.02 */
+} tk_uv_atlas_opts;
+
+TK_API void tk_uv_atlas_opts_init(tk_uv_atlas_opts *opts);
+
+typedef struct tk_uv_atlas_info {
+  int32_t charts;         /* after splitting */
+  int32_t width, height;  /* the atlas in texels (equal: square) */
+  double texel_density;   /* texels per unit of length used */
+  int32_t splits;         /* charts cut again after flattening */
+} tk_uv_atlas_info;
+
+/* Triangulates the mesh (tk_mesh_triangulate) when it has polygons, then
+ * replaces its corner_uv (allocated if there was none) with an atlas in
+ * [0, 1]; positions, normals and materials are kept. info may be NULL.
+ * Refuses NaN or infinite positions and bad options, naming them. */
+TK_API tk_status tk_uv_atlas(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_atlas_opts *opts,
+                             tk_uv_atlas_info *info);
+
+/* ---- metrics ------------------------------------------------------------
+ *
+ * Of any mesh with u-v (an atlas or not), measured the same way for every
+ * generator: charts are the groups of faces joined by edges whose two
+ * corners' u-v agree on both sides; utilization is the share of
+ * resolution^2 texels (centres in [0,1]^2) whose centre some triangle
+ * covers; overlaps the texels covered by two charts or more; flips the
+ * triangles of non-zero area whose u-v turns clockwise; stretch as Sander
+ * et al. (2001), scaled so that u-v area equals surface area: L2 the
+ * root-mean-square over the surface, max the largest singular value's
+ * worst. Polygons are measured as fans. */
+typedef struct tk_uv_metrics {
+  int32_t charts;
+  double utilization;     /* 0..1 */
+  int64_t overlaps;       /* texels */
+  int32_t flips;          /* triangles */
+  double l2_stretch, max_stretch; /* 1 = none */
+  int32_t outside;        /* corners with u or v outside [0, 1] */
+} tk_uv_metrics;
+
+/* Measures the mesh's corner_uv at resolution x resolution texels (0:
+ * 2048). Borrows mesh. */
+TK_API tk_status tk_uv_measure(const tk_ctx *ctx, const tk_mesh *mesh, int32_t resolution,
+                               tk_uv_metrics *out);
 
 #ifdef __cplusplus
 }
