@@ -1,8 +1,10 @@
 /* Packing charts (uv_internal.h): each turned to its smallest bounding
- * rectangle (one of its convex hull's edges lies on a side of it), the
- * rectangles placed largest first on a skyline of texel columns, each where
- * its top comes lowest (upright or turned a quarter), padding texels from
- * the others; the scale is found by bisection. */
+ * rectangle (one of its convex hull's edges lies on a side of it), then
+ * dropped, largest first, onto a skyline of texel columns as in Tetris: its
+ * lowest texel per column against the highest taken, padding texels apart
+ * (its bottom widened by the padding), at the x and in the quarter turn
+ * where its top comes lowest; holes under overhangs stay empty. The scale
+ * is the largest that fits, by bisection. */
 #include "uv_internal.h"
 
 #include <stdlib.h>
@@ -14,7 +16,7 @@ typedef struct box {
   double w, h;     /* its size, in units of length */
   int32_t chart;
   int32_t px, py;  /* placement: texel of the low corner */
-  int turned;      /* 1: a quarter turn counter-clockwise */
+  int turned;      /* quarter turns counter-clockwise: 0..3 */
 } box;
 
 typedef struct pt {
@@ -73,44 +75,123 @@ static int cmp_box(const void *a, const void *b) {
   return (p->chart > q->chart) - (p->chart < q->chart);
 }
 
-/* Texels a chart of `len` units covers at `scale` texels a unit, placed half
- * a texel in. */
-static int64_t texels(double len, double scale) { return (int64_t)floor(0.5 + len * scale) + 1; }
-
-/* Lowest place for a w-wide rectangle on the skyline sky[0..width-1]:
- * returns the x (or -1) and its base in *y. A sliding maximum (a deque of
- * columns with falling heights). */
-static int32_t lowest(const int32_t *sky, int32_t width, int64_t w, int32_t *dq, int64_t *y) {
-  if (w > width) return -1;
-  int32_t head = 0, tail = 0, best = -1;
-  int64_t base = INT64_MAX;
-  for (int32_t x = 0; x < width; x++) {
-    while (tail > head && sky[dq[tail - 1]] <= sky[x]) tail--;
-    dq[tail++] = x;
-    if (dq[head] <= x - w) head++;
-    if (x + 1 >= w && sky[dq[head]] < base) base = sky[dq[head]], best = (int32_t)(x + 1 - w);
+/* A chart point in the frame of orientation o (quarter turns
+ * counter-clockwise) of its w x h rectangle. */
+static void orient(const box *b, int o, double u, double v, double *X, double *Y) {
+  const double x = b->c * u + b->s * v - b->x0, y = -b->s * u + b->c * v - b->y0;
+  switch (o) {
+  case 0: *X = x, *Y = y; break;
+  case 1: *X = b->h - y, *Y = x; break;
+  case 2: *X = b->w - x, *Y = b->h - y; break;
+  default: *X = y, *Y = b->w - x; break;
   }
-  *y = base;
-  return best;
 }
 
-/* Places every box at `scale` on a width-wide skyline; returns the height
- * used, or INT64_MAX when a box is wider than the atlas. */
-static int64_t place(box *b, int32_t n, double scale, int32_t pad, int32_t width, int32_t *sky, int32_t *dq) {
-  memset(sky, 0, (size_t)width * sizeof *sky);
+/* The texel a coordinate of `len` units from the chart's edge falls in,
+ * the chart placed half a texel in; eps makes the reservation a hair larger
+ * than the float u-v can reach. */
+static int32_t texel(double len, double scale, double eps) { return (int32_t)floor(0.5 + len * scale + eps); }
+
+typedef struct packer {
+  const tk__uv_charts *ch;
+  const double *uv;
+  int32_t width, pad;
+  int32_t *sky;        /* per column: the highest row taken, or very low */
+  int32_t *lo, *hi;    /* a chart's lowest and highest row per column */
+  int32_t *blo;        /* lo widened by the padding: pad + width + pad */
+} packer;
+
+/* The columns of chart b in orientation o at `scale`: lo/hi per column
+ * (conservative: every texel a triangle's bounding box touches); returns
+ * the number of columns, or -1 when wider or taller than the atlas. */
+static int32_t profile(packer *p, const box *b, int o, double scale) {
+  const double w = (o & 1) ? b->h : b->w, h = (o & 1) ? b->w : b->h;
+  const int32_t nc = texel(w, scale, 1e-6) + 1;
+  if (nc > p->width || texel(h, scale, 1e-6) + 1 > p->width) return -1;
+  for (int32_t i = 0; i < nc; i++) p->lo[i] = INT32_MAX, p->hi[i] = -1;
+  for (int32_t k = p->ch->start[b->chart]; k < p->ch->start[b->chart + 1]; k++) {
+    const double *t = p->uv + 6 * (size_t)p->ch->faces[k];
+    double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+    for (int j = 0; j < 3; j++) {
+      double X, Y;
+      orient(b, o, t[2 * j], t[2 * j + 1], &X, &Y);
+      lx = fmin(lx, X), hx = fmax(hx, X), ly = fmin(ly, Y), hy = fmax(hy, Y);
+    }
+    const int32_t c0 = texel(fmax(lx, 0), scale, -1e-6), c1 = texel(fmin(hx, w), scale, 1e-6);
+    const int32_t r0 = texel(fmax(ly, 0), scale, -1e-6), r1 = texel(fmin(hy, h), scale, 1e-6);
+    for (int32_t c = c0 < 0 ? 0 : c0; c <= c1 && c < nc; c++) {
+      if (r0 < p->lo[c]) p->lo[c] = r0 < 0 ? 0 : r0;
+      if (r1 > p->hi[c]) p->hi[c] = r1;
+    }
+  }
+  for (int32_t i = 0; i < nc; i++)
+    if (p->hi[i] < 0) p->lo[i] = 0, p->hi[i] = 0; /* no triangle reached it (rounding): reserve a texel */
+  return nc;
+}
+
+/* Drops a chart of nc columns (its profile in p) at every x and keeps the
+ * lowest top: *x, *y of its first column's row 0; returns the top row, or
+ * INT64_MAX when it fits nowhere. */
+static int64_t drop(packer *p, int32_t nc, int32_t *bx, int32_t *by) {
+  const int32_t pad = p->pad, W = p->width;
+  int32_t top = 0;
+  for (int32_t i = 0; i < nc; i++) top = p->hi[i] > top ? p->hi[i] : top;
+  for (int32_t k = -pad; k < nc + pad; k++) { /* lo's minimum within pad columns */
+    int32_t m = INT32_MAX;
+    for (int32_t i = k - pad; i <= k + pad; i++)
+      if (i >= 0 && i < nc && p->lo[i] < m) m = p->lo[i];
+    p->blo[k + pad] = m;
+  }
+  int64_t best = INT64_MAX;
+  for (int32_t x = 0; x + nc <= W; x++) {
+    int64_t y = 0;
+    const int32_t k0 = x - pad < 0 ? -x : -pad, k1 = x + nc + pad > W ? W - x : nc + pad;
+    for (int32_t k = k0; k < k1 && y + top < best; k++) { /* stop once it cannot be better */
+      const int64_t need = (int64_t)p->sky[x + k] + pad + 1 - p->blo[k + pad];
+      if (need > y) y = need;
+    }
+    if (y + top < best) best = y + top, *bx = x, *by = (int32_t)y;
+  }
+  return best < W ? best : INT64_MAX;
+}
+
+static void packer_free(const tk_ctx *ctx, packer *p) {
+  tk_free(ctx, p->sky), tk_free(ctx, p->lo), tk_free(ctx, p->hi), tk_free(ctx, p->blo);
+  p->sky = p->lo = p->hi = p->blo = NULL;
+}
+
+static tk_status packer_alloc(const tk_ctx *ctx, packer *p, int32_t width) {
+  packer_free(ctx, p);
+  p->width = width;
+  p->sky = tk_alloc(ctx, (size_t)width * sizeof *p->sky);
+  p->lo = tk_alloc(ctx, ((size_t)width + 1) * sizeof *p->lo);
+  p->hi = tk_alloc(ctx, ((size_t)width + 1) * sizeof *p->hi);
+  p->blo = tk_alloc(ctx, ((size_t)width + 2 * (size_t)p->pad + 1) * sizeof *p->blo);
+  return p->sky && p->lo && p->hi && p->blo ? TK_OK : TK_ERR_NO_MEMORY;
+}
+
+/* Places every box at `scale`, each in the orientation whose top comes
+ * lowest; returns the highest row used + 1, or INT64_MAX when one does not
+ * fit. */
+static int64_t place(packer *p, box *b, int32_t n, double scale) {
+  for (int32_t x = 0; x < p->width; x++) p->sky[x] = INT32_MIN / 2;
   int64_t top = 0;
   for (int32_t i = 0; i < n; i++) {
-    const int64_t w = texels(b[i].w, scale) + pad, h = texels(b[i].h, scale) + pad;
-    int64_t y0, y1;
-    const int32_t x0 = lowest(sky, width, w, dq, &y0), x1 = lowest(sky, width, h, dq, &y1);
-    if (x0 < 0 && x1 < 0) return INT64_MAX;
-    const int turn = x0 < 0 || (x1 >= 0 && y1 + w < y0 + h);
-    const int32_t x = turn ? x1 : x0;
-    const int64_t y = turn ? y1 : y0, bw = turn ? h : w, bh = turn ? w : h;
-    if (y + bh > INT32_MAX) return INT64_MAX;
-    for (int64_t k = x; k < x + bw; k++) sky[k] = (int32_t)(y + bh);
-    b[i].px = x, b[i].py = (int32_t)y, b[i].turned = turn;
-    top = y + bh - pad > top ? y + bh - pad : top;
+    int64_t best = INT64_MAX;
+    int bo = 0;
+    int32_t bx = 0, by = 0;
+    for (int o = 0; o < 4; o++) {
+      const int32_t nc = profile(p, &b[i], o, scale);
+      int32_t x, y;
+      const int64_t t = nc < 0 ? INT64_MAX : drop(p, nc, &x, &y);
+      if (t < best) best = t, bo = o, bx = x, by = y;
+    }
+    if (best == INT64_MAX) return INT64_MAX;
+    const int32_t nc = profile(p, &b[i], bo, scale);
+    for (int32_t c = 0; c < nc; c++)
+      if (by + p->hi[c] > p->sky[bx + c]) p->sky[bx + c] = by + p->hi[c];
+    b[i].px = bx, b[i].py = by, b[i].turned = bo;
+    top = best + 1 > top ? best + 1 : top;
   }
   return top;
 }
@@ -123,7 +204,8 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
     if (ch->start[k + 1] - ch->start[k] > most) most = ch->start[k + 1] - ch->start[k];
   box *b = tk_calloc(ctx, (size_t)n + 1, sizeof *b);
   pt *p = tk_alloc(ctx, 3 * (size_t)most * sizeof *p), *h = tk_alloc(ctx, (6 * (size_t)most + 1) * sizeof *h);
-  int32_t width = o->resolution, *sky = NULL, *dq = NULL;
+  int32_t width = o->resolution;
+  packer pk = {ch, uv, 0, o->padding, NULL, NULL, NULL, NULL};
   tk_status st = b && p && h ? TK_OK : TK_ERR_NO_MEMORY;
   double area = 0;
   for (int32_t k = 0; !st && k < n; k++) {
@@ -138,16 +220,12 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
   double scale = o->texel_density;
   if (!st && scale > 0) { /* the atlas as large as it needs: grow a square until it fits */
     double need = 0;
-    for (int32_t i = 0; i < n; i++) need += (double)(texels(b[i].w, scale) + o->padding) * (texels(b[i].h, scale) + o->padding);
+    for (int32_t i = 0; i < n; i++)
+      need += (double)(texel(b[i].w, scale, 0) + 1 + o->padding) * (texel(b[i].h, scale, 0) + 1 + o->padding);
     width = (int32_t)fmin(ceil(sqrt(need)), (double)tk__max_dimension(ctx));
     for (;;) {
-      tk_free(ctx, sky), tk_free(ctx, dq);
-      sky = tk_alloc(ctx, (size_t)width * sizeof *sky), dq = tk_alloc(ctx, (size_t)width * sizeof *dq);
-      if (!sky || !dq) {
-        st = TK_ERR_NO_MEMORY;
-        break;
-      }
-      if (place(b, n, scale, o->padding, width, sky, dq) <= width) break;
+      if ((st = packer_alloc(ctx, &pk, width))) break;
+      if (place(&pk, b, n, scale) <= width) break;
       if (width >= tk__max_dimension(ctx)) {
         st = tk__fail(ctx, TK_ERR_TOO_LARGE, "uv: at opts.texel_density %g the atlas is over %d texels a side", scale,
                       (int)tk__max_dimension(ctx));
@@ -156,21 +234,20 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
       width = (int32_t)fmin(fmax(width + 1.0, ceil(width * 1.02)), (double)tk__max_dimension(ctx));
     }
   } else if (!st) { /* the largest scale that fits: bisection */
-    sky = tk_alloc(ctx, (size_t)width * sizeof *sky), dq = tk_alloc(ctx, (size_t)width * sizeof *dq);
-    if (!sky || !dq) st = TK_ERR_NO_MEMORY;
-    else if (place(b, n, 0, o->padding, width, sky, dq) > width)
+    if ((st = packer_alloc(ctx, &pk, width))) {
+    } else if (place(&pk, b, n, 0) > width) {
       st = tk__fail(ctx, TK_ERR_TOO_LARGE, "uv: %d charts do not fit in %dx%d texels with padding %d; raise opts.resolution",
                     (int)n, (int)width, (int)width, (int)o->padding);
-    else {
+    } else {
       double lo = 0, hi = area > 0 ? sqrt((double)width * width / area) : 1;
-      for (int it = 0; it < 60 && place(b, n, hi, o->padding, width, sky, dq) <= width; it++) lo = hi, hi *= 2;
-      for (int it = 0; it < 20; it++) {
+      for (int it = 0; it < 60 && place(&pk, b, n, hi) <= width; it++) lo = hi, hi *= 2;
+      for (int it = 0; it < 12; it++) {
         const double mid = 0.5 * (lo + hi);
-        if (place(b, n, mid, o->padding, width, sky, dq) <= width) lo = mid;
+        if (place(&pk, b, n, mid) <= width) lo = mid;
         else hi = mid;
       }
       scale = lo;
-      place(b, n, scale, o->padding, width, sky, dq);
+      place(&pk, b, n, scale);
     }
   }
   if (!st && !m->corner_uv) {
@@ -183,11 +260,8 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
       const int32_t face = ch->faces[f];
       for (int j = 0; j < 3; j++) {
         const double u0 = uv[6 * (size_t)face + 2 * j], v0 = uv[6 * (size_t)face + 2 * j + 1];
-        double X = x->c * u0 + x->s * v0 - x->x0, Y = -x->s * u0 + x->c * v0 - x->y0;
-        if (x->turned) {
-          const double t = X;
-          X = x->h - Y, Y = t;
-        }
+        double X, Y;
+        orient(x, x->turned, u0, v0, &X, &Y);
         float *out = m->corner_uv + 2 * (size_t)(m->face_start[face] + j);
         out[0] = (float)((x->px + 0.5 + X * scale) / width);
         out[1] = (float)((x->py + 0.5 + Y * scale) / width);
@@ -196,6 +270,6 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
   }
   info->width = info->height = width;
   info->texel_density = scale;
-  tk_free(ctx, b), tk_free(ctx, p), tk_free(ctx, h), tk_free(ctx, sky), tk_free(ctx, dq);
+  tk_free(ctx, b), tk_free(ctx, p), tk_free(ctx, h), packer_free(ctx, &pk);
   return st;
 }

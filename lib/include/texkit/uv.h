@@ -91,11 +91,12 @@ TK_API tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_pro
  *            triangle or an L2 stretch over max_stretch is cut in two across
  *            its longest axis and each part flattened again.
  *   PACK     every chart scaled to its surface area, turned to its smallest
- *            bounding rectangle, then the rectangles (largest first, each
- *            tried upright and turned a quarter) placed bottom-left on a
- *            skyline of texels, padding texels apart; the scale is the
- *            largest that fits resolution x resolution (or texel_density,
- *            the atlas then as large as it needs).
+ *            bounding rectangle, then dropped (largest first, in the quarter
+ *            turn and at the x where its top comes lowest) onto a skyline of
+ *            texel columns, its lowest texel in each column padding texels
+ *            above what is there; the scale is the largest that fits
+ *            resolution x resolution (or texel_density, the atlas then as
+ *            large as it needs).
  * Faces of zero area ride along in their chart without weight; faces naming
  * a vertex twice are charts of their own. Corners of one vertex in one chart
  * share their u-v: the mesh is split only at seams. Deterministic: the same
