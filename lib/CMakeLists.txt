@@ -26,7 +26,7 @@ add_library(texkit_core_obj OBJECT
   texture/texture.c
   bump/bump.c bump/integrate.c
   env/layout.c env/convert.c env/sh.c env/prefilter.c
-  uv/project.c uv/atlas.c uv/param.c uv/pack.c uv/metrics.c)
+  uv/project.c uv/atlas.c uv/param.c uv/pack.c uv/metrics.c uv/layout.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core mesh)
 # sqrtf and friends vectorize only without errno (no value changes: the

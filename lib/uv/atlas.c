@@ -49,17 +49,11 @@ static int crossable(const tk_adjacency *adj, const uint8_t *seam, int32_t c) {
   return adj->edge_face[c] >= 0 && !adj->edge_feature[c] && !(seam && seam[c]);
 }
 
-/* Corner seams of the mesh's own u-v: the two sides of the edge disagree. */
+/* Corner seams of the mesh's own u-v (edges without an opposite are cut
+ * anyway). */
 static uint8_t *find_seams(const tk_ctx *ctx, const tk_mesh *m, const tk_adjacency *adj) {
   uint8_t *seam = tk_calloc(ctx, (size_t)m->num_corners + 1, 1);
-  if (!seam) return NULL;
-  for (int32_t c = 0; c < m->num_corners; c++) {
-    const int32_t o = adj->opposite[c];
-    if (o < 0) continue;
-    const float *uc = m->corner_uv + 2 * (size_t)c, *un = m->corner_uv + 2 * (size_t)tk_corner_next(m, adj, c);
-    const float *uo = m->corner_uv + 2 * (size_t)o, *uon = m->corner_uv + 2 * (size_t)tk_corner_next(m, adj, o);
-    seam[c] = uc[0] != uon[0] || uc[1] != uon[1] || un[0] != uo[0] || un[1] != uo[1];
-  }
+  for (int32_t c = 0; seam && c < m->num_corners; c++) seam[c] = (uint8_t)tk__uv_seam(m, adj, c);
   return seam;
 }
 

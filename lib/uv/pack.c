@@ -132,7 +132,7 @@ static int32_t profile(packer *p, const box *b, int o, double scale) {
 /* Drops a chart of nc columns (its profile in p) at every x and keeps the
  * lowest top: *x, *y of its first column's row 0; returns the top row, or
  * INT64_MAX when it fits nowhere. */
-static int64_t drop(packer *p, int32_t nc, int32_t *bx, int32_t *by) {
+static int64_t drop(packer *p, int32_t nc, int32_t *bx, int32_t *by, int64_t *wasted) {
   const int32_t pad = p->pad, W = p->width;
   int32_t top = 0;
   for (int32_t i = 0; i < nc; i++) top = p->hi[i] > top ? p->hi[i] : top;
@@ -142,16 +142,24 @@ static int64_t drop(packer *p, int32_t nc, int32_t *bx, int32_t *by) {
       if (i >= 0 && i < nc && p->lo[i] < m) m = p->lo[i];
     p->blo[k + pad] = m;
   }
-  int64_t best = INT64_MAX;
+  int64_t best = INT64_MAX, best_waste = INT64_MAX;
   for (int32_t x = 0; x + nc <= W; x++) {
     int64_t y = 0;
     const int32_t k0 = x - pad < 0 ? -x : -pad, k1 = x + nc + pad > W ? W - x : nc + pad;
-    for (int32_t k = k0; k < k1 && y + top < best; k++) { /* stop once it cannot be better */
+    for (int32_t k = k0; k < k1; k++) {
       const int64_t need = (int64_t)p->sky[x + k] + pad + 1 - p->blo[k + pad];
       if (need > y) y = need;
     }
-    if (y + top < best) best = y + top, *bx = x, *by = (int32_t)y;
+    if (y + top >= W) continue;
+    int64_t waste = 0; /* texels left empty under the chart */
+    for (int32_t i = 0; i < nc && waste <= best_waste; i++) {
+      const int64_t floor_ = p->sky[x + i] < 0 ? 0 : (int64_t)p->sky[x + i] + 1;
+      waste += y + p->lo[i] - floor_;
+    }
+    if (waste < best_waste || (waste == best_waste && y + top < best))
+      best_waste = waste, best = y + top, *bx = x, *by = (int32_t)y;
   }
+  *wasted = best_waste;
   return best < W ? best : INT64_MAX;
 }
 
@@ -177,14 +185,16 @@ static int64_t place(packer *p, box *b, int32_t n, double scale) {
   for (int32_t x = 0; x < p->width; x++) p->sky[x] = INT32_MIN / 2;
   int64_t top = 0;
   for (int32_t i = 0; i < n; i++) {
-    int64_t best = INT64_MAX;
+    int64_t best = INT64_MAX, best_waste = INT64_MAX;
     int bo = 0;
     int32_t bx = 0, by = 0;
     for (int o = 0; o < 4; o++) {
       const int32_t nc = profile(p, &b[i], o, scale);
       int32_t x, y;
-      const int64_t t = nc < 0 ? INT64_MAX : drop(p, nc, &x, &y);
-      if (t < best) best = t, bo = o, bx = x, by = y;
+      int64_t waste = INT64_MAX;
+      const int64_t t = nc < 0 ? INT64_MAX : drop(p, nc, &x, &y, &waste);
+      if (t < INT64_MAX && (waste < best_waste || (waste == best_waste && t < best)))
+        best = t, best_waste = waste, bo = o, bx = x, by = y;
     }
     if (best == INT64_MAX) return INT64_MAX;
     const int32_t nc = profile(p, &b[i], bo, scale);

@@ -62,6 +62,35 @@ TK_INTERNAL tk_status tk__uv_flatten(const tk_ctx *ctx, const tk_mesh *m, const 
 TK_INTERNAL tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *charts, const double *uv,
                                   const tk_uv_atlas_opts *o, tk_uv_atlas_info *info);
 
+/* 1 when corner c's edge is a u-v seam: no opposite half-edge, or the two
+ * sides' corners disagree in u-v. The mesh has corner_uv. */
+static inline int tk__uv_seam(const tk_mesh *m, const tk_adjacency *adj, int32_t c) {
+  const int32_t o = adj->opposite[c];
+  if (o < 0) return 1;
+  const float *uc = m->corner_uv + 2 * (size_t)c, *un = m->corner_uv + 2 * (size_t)tk_corner_next(m, adj, c);
+  const float *uo = m->corner_uv + 2 * (size_t)o, *uon = m->corner_uv + 2 * (size_t)tk_corner_next(m, adj, o);
+  return uc[0] != uon[0] || uc[1] != uon[1] || un[0] != uo[0] || un[1] != uo[1];
+}
+
+/* The metrics' pieces (metrics.c), shared with the layout picture:
+ * chart[f] for every face, the u-v charts (faces joined across edges that
+ * are no seam) numbered in face order, *count of them; */
+TK_INTERNAL tk_status tk__uv_chart_labels(const tk_ctx *ctx, const tk_mesh *m, const tk_adjacency *adj, int32_t *chart,
+                                          int32_t *count);
+/* face_at (res x res, rows from v = 0 up) the last face whose triangles
+ * cover each texel's centre, -1 for none; clash 1 where two charts do,
+ * counted in *overlaps; */
+TK_INTERNAL tk_status tk__uv_cover(const tk_mesh *m, int32_t res, const int32_t *chart, int32_t *face_at,
+                                   uint8_t *clash, int64_t *overlaps);
+/* a face's surface and u-v areas, area-weighted squared L2 stretch and
+ * largest squared singular value over its fan (faces of no surface area
+ * left out), *flips counting its clockwise triangles; */
+TK_INTERNAL tk_status tk__uv_face_stretch(const tk_mesh *m, int32_t f, double *a3, double *a2, double *l2sq,
+                                          double *maxsq, int32_t *flips);
+/* and the checks both make (a valid mesh with u-v, finite positions, res
+ * within the ctx's limits). */
+TK_INTERNAL tk_status tk__uv_check_measurable(const tk_ctx *ctx, const tk_mesh *m, int32_t res);
+
 /* Finite positions, else a message naming the vertex ("uv: vertex 3 has a
  * NaN or infinite position"). */
 static inline tk_status tk__uv_check_positions(const tk_ctx *ctx, const tk_mesh *m) {

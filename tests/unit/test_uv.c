@@ -416,4 +416,34 @@ TEST(atlas_keep_seams) {
   tk_mesh_free(NULL, &m);
 }
 
+/* The layout picture: v up (the image's bottom row is v = 0), chart
+ * interiors grey (green for no stretch with fill_stretch), outlines white,
+ * the rest dark, texels two charts cover magenta. */
+TEST(layout_picture) {
+  tk_mesh m = mesh_alloc(6, 2, 3);
+  const float P[6][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
+  memcpy(m.positions, P, sizeof P);
+  const int32_t F[2][3] = {{0, 1, 2}, {3, 4, 5}};
+  memcpy(m.corner_vertex, F, sizeof F);
+  m.corner_uv = tk_calloc(NULL, 12, sizeof(float));
+  const float T[6][2] = {{0.1f, 0.1f}, {0.6f, 0.1f}, {0.1f, 0.6f}, {0.3f, 0.3f}, {0.8f, 0.3f}, {0.3f, 0.8f}};
+  memcpy(m.corner_uv, T, sizeof T); /* two charts, the second over the first's hypotenuse */
+  tk_image im;
+  for (int fill = 0; fill <= 1; fill++) {
+    CHECK_OK(tk_uv_layout(NULL, &m, 100, fill, &im));
+    CHECK_INT(im.width, 100);
+    CHECK_INT(im.channels, 3);
+    const uint8_t *px = im.data;
+#define PX(i, j) (px + 3 * ((size_t)(99 - (j)) * 100 + (i))) /* texel i, j counted from v = 0 */
+    CHECK(PX(95, 95)[0] == 32);                                   /* background */
+    CHECK(PX(15, 15)[1] == (fill ? 200 : 150) && PX(15, 15)[0] == (fill ? 60 : 150)); /* inside chart 1 only */
+    CHECK(PX(15, 80)[0] == 32);                                   /* above chart 1: v up */
+    CHECK(PX(34, 32)[0] == 255 && PX(34, 32)[1] == 0);            /* both charts: magenta */
+    CHECK(PX(30, 10)[0] == 255 && PX(30, 10)[1] == 255 && PX(30, 10)[2] == 255); /* chart 1's lower edge */
+#undef PX
+    tk_image_free(NULL, &im);
+  }
+  tk_mesh_free(NULL, &m);
+}
+
 TEST_MAIN()

@@ -36,6 +36,7 @@
 #ifndef TEXKIT_UV_H
 #define TEXKIT_UV_H
 
+#include "image.h"
 #include "mesh.h"
 
 #ifdef __cplusplus
@@ -154,6 +155,17 @@ typedef struct tk_uv_metrics {
  * 2048). Borrows mesh. */
 TK_API tk_status tk_uv_measure(const tk_ctx *ctx, const tk_mesh *mesh, int32_t resolution,
                                tk_uv_metrics *out);
+
+/* ---- layout picture ------------------------------------------------------
+ *
+ * The u-v square drawn as a size x size RGB 8-bit image (sRGB; v up, so the
+ * image's top row is v = 1): the background dark, each triangle's texels
+ * (centres inside it) grey, or with fill_stretch coloured by its Sander L2
+ * stretch relative to the mesh's (green 1, yellow 1.5, red 2 or more), the
+ * chart outlines (u-v seams and boundaries) white, and texels covered by two
+ * charts magenta. Borrows mesh; *out is allocated (tk_image_free). */
+TK_API tk_status tk_uv_layout(const tk_ctx *ctx, const tk_mesh *mesh, int32_t size, int fill_stretch,
+                              tk_image *out);
 
 #ifdef __cplusplus
 }
