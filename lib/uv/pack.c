@@ -102,10 +102,15 @@ typedef struct packer {
 } packer;
 
 /* The columns of chart b in orientation o at `scale`: lo/hi per column
- * (conservative: every texel a triangle's bounding box touches); returns
- * the number of columns, or -1 when wider or taller than the atlas. */
-static int32_t profile(packer *p, const box *b, int o, double scale) {
-  const double w = (o & 1) ? b->h : b->w, h = (o & 1) ? b->w : b->h;
+ * (conservative: every texel a triangle's bounding box touches); with
+ * `rows`, the rows instead, lo/hi their lowest and highest column. Returns
+ * the number of columns (rows), or -1 when wider or taller than the atlas. */
+static int32_t profile(packer *p, const box *b, int o, double scale, int rows) {
+  double w = (o & 1) ? b->h : b->w, h = (o & 1) ? b->w : b->h;
+  if (rows) {
+    const double t = w;
+    w = h, h = t;
+  }
   const int32_t nc = texel(w, scale, 1e-6) + 1;
   if (nc > p->width || texel(h, scale, 1e-6) + 1 > p->width) return -1;
   for (int32_t i = 0; i < nc; i++) p->lo[i] = INT32_MAX, p->hi[i] = -1;
@@ -114,7 +119,8 @@ static int32_t profile(packer *p, const box *b, int o, double scale) {
     double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
     for (int j = 0; j < 3; j++) {
       double X, Y;
-      orient(b, o, t[2 * j], t[2 * j + 1], &X, &Y);
+      if (rows) orient(b, o, t[2 * j], t[2 * j + 1], &Y, &X);
+      else orient(b, o, t[2 * j], t[2 * j + 1], &X, &Y);
       lx = fmin(lx, X), hx = fmax(hx, X), ly = fmin(ly, Y), hy = fmax(hy, Y);
     }
     const int32_t c0 = texel(fmax(lx, 0), scale, -1e-6), c1 = texel(fmin(hx, w), scale, 1e-6);
@@ -189,7 +195,7 @@ static int64_t place(packer *p, box *b, int32_t n, double scale) {
     int bo = 0;
     int32_t bx = 0, by = 0;
     for (int o = 0; o < 4; o++) {
-      const int32_t nc = profile(p, &b[i], o, scale);
+      const int32_t nc = profile(p, &b[i], o, scale, 0);
       int32_t x, y;
       int64_t waste = INT64_MAX;
       const int64_t t = nc < 0 ? INT64_MAX : drop(p, nc, &x, &y, &waste);
@@ -197,13 +203,195 @@ static int64_t place(packer *p, box *b, int32_t n, double scale) {
         best = t, best_waste = waste, bo = o, bx = x, by = y;
     }
     if (best == INT64_MAX) return INT64_MAX;
-    const int32_t nc = profile(p, &b[i], bo, scale);
+    const int32_t nc = profile(p, &b[i], bo, scale, 0);
     for (int32_t c = 0; c < nc; c++)
       if (by + p->hi[c] > p->sky[bx + c]) p->sky[bx + c] = by + p->hi[c];
     b[i].px = bx, b[i].py = by, b[i].turned = bo;
     top = best + 1 > top ? best + 1 : top;
   }
   return top;
+}
+
+
+/* ---- the raster packer: charts by their rows' spans into the free texels
+ * of the atlas, holes included, the lowest row first ---- */
+
+/* free run lengths of row y: run[x] = free texels from x rightwards */
+static int32_t row_runs(const uint8_t *occ, int32_t *run, int32_t W) {
+  int32_t n = 0, most = 0;
+  for (int32_t x = W - 1; x >= 0; x--) n = occ[x] ? 0 : n + 1, run[x] = n, most = n > most ? n : most;
+  return most;
+}
+
+/* A chart's texels in one orientation as spans of rows: span k is row
+ * row[k], columns a[k]..b[k]; the chart's own (not widened) in the first
+ * `own` spans, those widened by the padding after them. */
+typedef struct spans {
+  int32_t n, own, ncol, nrow;
+  int32_t *row, *a, *b;
+  uint8_t *bits, *wide; /* scratch bitmaps */
+} spans;
+
+/* Fills s with chart b in orientation o at `scale`; -1 when it does not fit
+ * the atlas at all. */
+static int chart_spans(packer *p, const box *b, int o, double scale, spans *s) {
+  const int32_t W = p->width, pad = p->pad;
+  const double w = (o & 1) ? b->h : b->w, h = (o & 1) ? b->w : b->h;
+  const int32_t nc = texel(w, scale, 1e-6) + 1, nr = texel(h, scale, 1e-6) + 1;
+  if (nc > W || nr > W) return -1;
+  const int32_t wc = nc + 2 * pad, wr = nr + 2 * pad; /* the widened bitmap, pad all round */
+  memset(s->bits, 0, (size_t)wc * wr);
+  for (int32_t k = p->ch->start[b->chart]; k < p->ch->start[b->chart + 1]; k++) {
+    const double *t = p->uv + 6 * (size_t)p->ch->faces[k];
+    double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+    for (int j = 0; j < 3; j++) {
+      double X, Y;
+      orient(b, o, t[2 * j], t[2 * j + 1], &X, &Y);
+      lx = fmin(lx, X), hx = fmax(hx, X), ly = fmin(ly, Y), hy = fmax(hy, Y);
+    }
+    int32_t c0 = texel(fmax(lx, 0), scale, -1e-6), c1 = texel(fmin(hx, w), scale, 1e-6);
+    int32_t r0 = texel(fmax(ly, 0), scale, -1e-6), r1 = texel(fmin(hy, h), scale, 1e-6);
+    c0 = c0 < 0 ? 0 : c0, r0 = r0 < 0 ? 0 : r0, c1 = c1 >= nc ? nc - 1 : c1, r1 = r1 >= nr ? nr - 1 : r1;
+    for (int32_t r = r0; r <= r1; r++) memset(s->bits + (size_t)(r + pad) * wc + pad + c0, 1, (size_t)(c1 - c0 + 1));
+  }
+  /* widen: pad columns each way, then pad rows */
+  for (int32_t r = 0; r < wr; r++)
+    for (int32_t c = 0; c < wc; c++) {
+      uint8_t v = 0;
+      for (int32_t d = -pad; d <= pad && !v; d++) v = c + d >= 0 && c + d < wc && s->bits[(size_t)r * wc + c + d];
+      s->wide[(size_t)r * wc + c] = v;
+    }
+  s->n = 0;
+  for (int pass = 0; pass < 2; pass++) {
+    if (pass == 1) s->own = s->n;
+    for (int32_t r = 0; r < wr; r++) {
+      for (int32_t c = 0; c < wc;) {
+        int on;
+        if (pass == 0) on = s->bits[(size_t)r * wc + c];
+        else {
+          on = 0;
+          for (int32_t d = -pad; d <= pad && !on; d++) on = r + d >= 0 && r + d < wr && s->wide[(size_t)(r + d) * wc + c];
+        }
+        if (!on) {
+          c++;
+          continue;
+        }
+        const int32_t c0 = c;
+        for (;;) {
+          c++;
+          if (c >= wc) break;
+          int more;
+          if (pass == 0) more = s->bits[(size_t)r * wc + c];
+          else {
+            more = 0;
+            for (int32_t d = -pad; d <= pad && !more; d++) more = r + d >= 0 && r + d < wr && s->wide[(size_t)(r + d) * wc + c];
+          }
+          if (!more) break;
+        }
+        s->row[s->n] = r - pad, s->a[s->n] = c0 - pad, s->b[s->n] = c - 1 - pad, s->n++;
+      }
+    }
+  }
+  s->ncol = nc, s->nrow = nr;
+  return 0;
+}
+
+/* The first place (lowest row, then column) where the widened spans find
+ * free texels; returns 0 and *bx, *by, or -1. */
+static int first_fit(const packer *p, const int32_t *run, const int32_t *maxrun, const spans *s, int32_t *bx,
+                     int32_t *by) {
+  const int32_t W = p->width;
+  int32_t widest = 0; /* the chart's widest own span: a row without that much room is skipped at once */
+  for (int32_t k = 1; k < s->own; k++)
+    if (s->b[k] - s->a[k] > s->b[widest] - s->a[widest]) widest = k;
+  for (int32_t y = 0; y + s->nrow <= W; y++) {
+    if (s->own > 0 && maxrun[y + s->row[widest]] < s->b[widest] - s->a[widest] + 1) continue;
+    for (int32_t x = 0; x + s->ncol <= W;) {
+      int32_t next = -1;
+      for (int32_t k = s->own; k < s->n; k++) {
+        const int32_t yy = y + s->row[k];
+        if (yy < 0 || yy >= W) continue;
+        const int32_t lo = x + s->a[k] < 0 ? 0 : x + s->a[k], hi = x + s->b[k] >= W ? W - 1 : x + s->b[k];
+        if (lo > hi) continue;
+        const int32_t free_ = run[(size_t)yy * W + lo];
+        if (free_ < hi - lo + 1) { /* blocked at lo + free_: move past it */
+          const int32_t past = lo + free_ + 1 - s->a[k];
+          next = past > x + 1 ? past : x + 1;
+          break;
+        }
+      }
+      if (next < 0) return *bx = x, *by = y, 0;
+      x = next;
+    }
+  }
+  return -1;
+}
+
+/* Places every box at `scale` by first_fit, each in the quarter turn that
+ * fits lowest; 0 when all fit, -1 otherwise. */
+static int place_raster(packer *p, box *b, int32_t n, double scale, uint8_t *occ, int32_t *run, int32_t *maxrun,
+                        spans *s, spans *kept) {
+  const int32_t W = p->width;
+  memset(occ, 0, (size_t)W * W);
+  for (int32_t y = 0; y < W; y++) maxrun[y] = row_runs(occ + (size_t)y * W, run + (size_t)y * W, W);
+  for (int32_t i = 0; i < n; i++) {
+    int32_t best_y = INT32_MAX, best_x = 0, bo = -1;
+    for (int o = 0; o < 4; o++) {
+      int32_t x, y;
+      if (chart_spans(p, &b[i], o, scale, s) || first_fit(p, run, maxrun, s, &x, &y)) continue;
+      if (y < best_y || (y == best_y && x < best_x)) {
+        best_y = y, best_x = x, bo = o;
+        const spans t = *kept; /* keep this orientation's spans */
+        *kept = *s, *s = t;
+      }
+    }
+    if (bo < 0) return -1;
+    const spans *c = kept;
+    for (int32_t k = 0; k < c->own; k++) {
+      const int32_t yy = best_y + c->row[k];
+      memset(occ + (size_t)yy * W + best_x + c->a[k], 1, (size_t)(c->b[k] - c->a[k] + 1));
+      if (k + 1 == c->own || c->row[k + 1] != c->row[k]) maxrun[yy] = row_runs(occ + (size_t)yy * W, run + (size_t)yy * W, W);
+    }
+    b[i].px = best_x, b[i].py = best_y, b[i].turned = bo;
+  }
+  return 0;
+}
+
+/* Tries the raster packer at the skyline's scale and a little above, keeping
+ * the largest scale it fits (the boxes' places with it); leaves the boxes
+ * as they were when it fits none. */
+static tk_status raster_improve(const tk_ctx *ctx, packer *p, box *b, int32_t n, double *scale) {
+  const int32_t W = p->width;
+  const size_t wide = ((size_t)W + 2 * (size_t)p->pad) * ((size_t)W + 2 * (size_t)p->pad);
+  uint8_t *occ = tk_alloc(ctx, (size_t)W * W);
+  int32_t *run = tk_alloc(ctx, (size_t)W * W * sizeof *run), *maxrun = tk_alloc(ctx, (size_t)W * sizeof *maxrun);
+  spans sp[2];
+  for (int i = 0; i < 2; i++)
+    sp[i] = (spans){0, 0, 0, 0, tk_alloc(ctx, 2 * wide * sizeof(int32_t)), tk_alloc(ctx, 2 * wide * sizeof(int32_t)),
+                    tk_alloc(ctx, 2 * wide * sizeof(int32_t)), tk_alloc(ctx, wide), tk_alloc(ctx, wide)};
+  box *keep = tk_alloc(ctx, ((size_t)n + 1) * sizeof *keep);
+  tk_status st = occ && run && maxrun && keep ? TK_OK : TK_ERR_NO_MEMORY;
+  for (int i = 0; i < 2; i++)
+    if (!sp[i].row || !sp[i].a || !sp[i].b || !sp[i].bits || !sp[i].wide) st = TK_ERR_NO_MEMORY;
+  if (!st) {
+    double best = -1, step = 0.04;
+    for (double f = 1; f < 2 && step > 0.01;) { /* up by 4% while it fits, then by 2%, 1% */
+      const double sc = *scale * f;
+      if (place_raster(p, b, n, sc, occ, run, maxrun, &sp[0], &sp[1])) {
+        if (best < 0) break;
+        f -= step, step /= 2, f += step;
+        continue;
+      }
+      best = sc, f += step;
+      memcpy(keep, b, (size_t)n * sizeof *b);
+    }
+    if (best > 0) memcpy(b, keep, (size_t)n * sizeof *b), *scale = best;
+    else place(p, b, n, *scale); /* the skyline's places back */
+  }
+  tk_free(ctx, occ), tk_free(ctx, run), tk_free(ctx, maxrun), tk_free(ctx, keep);
+  for (int i = 0; i < 2; i++)
+    tk_free(ctx, sp[i].row), tk_free(ctx, sp[i].a), tk_free(ctx, sp[i].b), tk_free(ctx, sp[i].bits), tk_free(ctx, sp[i].wide);
+  return st;
 }
 
 tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, const double *uv,
@@ -251,13 +439,14 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
     } else {
       double lo = 0, hi = area > 0 ? sqrt((double)width * width / area) : 1;
       for (int it = 0; it < 60 && place(&pk, b, n, hi) <= width; it++) lo = hi, hi *= 2;
-      for (int it = 0; it < 12; it++) {
+      for (int it = 0; it < 8; it++) { /* to 0.4%: the raster packer refines it */
         const double mid = 0.5 * (lo + hi);
         if (place(&pk, b, n, mid) <= width) lo = mid;
         else hi = mid;
       }
       scale = lo;
       place(&pk, b, n, scale);
+      st = raster_improve(ctx, &pk, b, n, &scale);
     }
   }
   if (!st && !m->corner_uv) {
