@@ -304,11 +304,15 @@ static int first_fit(const packer *p, const int32_t *run, const int32_t *maxrun,
   int32_t widest = 0; /* the chart's widest own span: a row without that much room is skipped at once */
   for (int32_t k = 1; k < s->own; k++)
     if (s->b[k] - s->a[k] > s->b[widest] - s->a[widest]) widest = k;
+  int32_t first = s->own; /* the span that blocked last is tried first */
   for (int32_t y = 0; y + s->nrow <= W; y++) {
     if (s->own > 0 && maxrun[y + s->row[widest]] < s->b[widest] - s->a[widest] + 1) continue;
     for (int32_t x = 0; x + s->ncol <= W;) {
       int32_t next = -1;
-      for (int32_t k = s->own; k < s->n; k++) {
+      for (int32_t i = s->own - 1; i < s->n; i++) {
+        const int32_t k = i < s->own ? first : i; /* first, then the others in order */
+        if (i >= s->own && k == first) continue;
+        if (k >= s->n) break;
         const int32_t yy = y + s->row[k];
         if (yy < 0 || yy >= W) continue;
         const int32_t lo = x + s->a[k] < 0 ? 0 : x + s->a[k], hi = x + s->b[k] >= W ? W - 1 : x + s->b[k];
@@ -317,6 +321,7 @@ static int first_fit(const packer *p, const int32_t *run, const int32_t *maxrun,
         if (free_ < hi - lo + 1) { /* blocked at lo + free_: move past it */
           const int32_t past = lo + free_ + 1 - s->a[k];
           next = past > x + 1 ? past : x + 1;
+          first = k;
           break;
         }
       }
