@@ -14,3 +14,6 @@ if(EXISTS /usr/include/stb/stb_image_resize.h)
   target_link_libraries(bench_stb PRIVATE texkit::texkit m)
   target_compile_options(bench_stb PRIVATE -w)
 endif()
+add_executable(bench_uv bench_uv.c)
+target_link_libraries(bench_uv PRIVATE texkit::texkit)
+target_compile_options(bench_uv PRIVATE -Wno-unused-function) # bench_util.h helpers it does not use

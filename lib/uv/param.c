@@ -67,7 +67,7 @@ static void solve(const tri *t, int32_t nt, int32_t nv, const double *diag, cons
   for (int32_t i = 0; i < n; i++) r[i] = fixed[i] ? 0 : -r[i], z[i] = fixed[i] ? 0 : r[i] / diag[i], p[i] = z[i];
   double rz = dot(r, z, n);
   const double stop = rz * 1e-12;
-  const int max_iter = 100 + 5 * (int)sqrt((double)nv);
+  const int max_iter = (int)fmin(100 + 5 * sqrt((double)nv), 300);
   for (int it = 0; it < max_iter && rz > stop && rz > 0; it++) {
     apply(t, nt, p, q, nv);
     for (int32_t i = 0; i < n; i++)
