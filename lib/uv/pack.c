@@ -9,6 +9,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <stdlib.h>
 
 typedef struct box {
   double c, s;     /* rotation taking the chart's u-v to the rectangle's frame */
@@ -51,9 +52,9 @@ static int32_t hull(pt *p, int32_t n, pt *h) {
 static void fit_box(const pt *h, int32_t n, box *b) {
   double best = INFINITY;
   b->c = 1, b->s = 0, b->x0 = b->y0 = b->w = b->h = 0;
-  for (int32_t e = 0; e < (n > 1 ? n : 1); e++) {
+  for (int32_t e = -1; e < n; e++) { /* e = -1: upright, for a hull of one point or of no length */
     double c = 1, s = 0;
-    if (n > 1) {
+    if (e >= 0) {
       const double dx = h[(e + 1) % n].x - h[e].x, dy = h[(e + 1) % n].y - h[e].y, l = sqrt(dx * dx + dy * dy);
       if (!(l > 0)) continue;
       c = dx / l, s = dy / l;
@@ -216,10 +217,13 @@ static int64_t place(packer *p, box *b, int32_t n, double scale) {
 /* ---- the raster packer: charts by their rows' spans into the free texels
  * of the atlas, holes included, the lowest row first ---- */
 
-/* free run lengths of row y: run[x] = free texels from x rightwards */
+/* The runs of row y: free texels from x rightwards, or taken ones (negative) */
 static int32_t row_runs(const uint8_t *occ, int32_t *run, int32_t W) {
-  int32_t n = 0, most = 0;
-  for (int32_t x = W - 1; x >= 0; x--) n = occ[x] ? 0 : n + 1, run[x] = n, most = n > most ? n : most;
+  int32_t n = 0, t = 0, most = 0; /* run[x]: the free texels from x on, or minus the taken ones */
+  for (int32_t x = W - 1; x >= 0; x--) {
+    if (occ[x]) n = 0, t++, run[x] = -t;
+    else t = 0, n++, run[x] = n, most = n > most ? n : most;
+  }
   return most;
 }
 
@@ -296,30 +300,27 @@ static int chart_spans(packer *p, const box *b, int o, double scale, spans *s) {
   return 0;
 }
 
-/* The first place (lowest row, then column) where the widened spans find
- * free texels; returns 0 and *bx, *by, or -1. */
+/* The first place (lowest row, then column) where the chart's own spans
+ * meet only free texels (the others' texels are marked widened by the
+ * padding, which keeps them padding apart); returns 0 and *bx, *by, or -1. */
 static int first_fit(const packer *p, const int32_t *run, const int32_t *maxrun, const spans *s, int32_t *bx,
                      int32_t *by) {
   const int32_t W = p->width;
-  int32_t widest = 0; /* the chart's widest own span: a row without that much room is skipped at once */
+  int32_t widest = 0; /* the chart's widest span: a row without that much room is skipped at once */
   for (int32_t k = 1; k < s->own; k++)
     if (s->b[k] - s->a[k] > s->b[widest] - s->a[widest]) widest = k;
-  int32_t first = s->own; /* the span that blocked last is tried first */
+  int32_t first = 0; /* the span that blocked last is tried first */
   for (int32_t y = 0; y + s->nrow <= W; y++) {
-    if (s->own > 0 && maxrun[y + s->row[widest]] < s->b[widest] - s->a[widest] + 1) continue;
+    if (maxrun[y + s->row[widest]] < s->b[widest] - s->a[widest] + 1) continue;
     for (int32_t x = 0; x + s->ncol <= W;) {
       int32_t next = -1;
-      for (int32_t i = s->own - 1; i < s->n; i++) {
-        const int32_t k = i < s->own ? first : i; /* first, then the others in order */
-        if (i >= s->own && k == first) continue;
-        if (k >= s->n) break;
-        const int32_t yy = y + s->row[k];
-        if (yy < 0 || yy >= W) continue;
-        const int32_t lo = x + s->a[k] < 0 ? 0 : x + s->a[k], hi = x + s->b[k] >= W ? W - 1 : x + s->b[k];
-        if (lo > hi) continue;
-        const int32_t free_ = run[(size_t)yy * W + lo];
-        if (free_ < hi - lo + 1) { /* blocked at lo + free_: move past it */
-          const int32_t past = lo + free_ + 1 - s->a[k];
+      for (int32_t i = -1; i < s->own; i++) {
+        const int32_t k = i < 0 ? first : i; /* first, then the others in order */
+        if (i == first) continue;
+        const int32_t *row = run + (size_t)(y + s->row[k]) * W, lo = x + s->a[k];
+        const int32_t free_ = row[lo] > 0 ? row[lo] : 0;
+        if (free_ < s->b[k] - s->a[k] + 1) { /* blocked at lo + free_: move past what is taken there */
+          const int32_t past = lo + free_ - row[lo + free_] - s->a[k];
           next = past > x + 1 ? past : x + 1;
           first = k;
           break;
@@ -352,10 +353,12 @@ static int place_raster(packer *p, box *b, int32_t n, double scale, uint8_t *occ
     }
     if (bo < 0) return -1;
     const spans *c = kept;
-    for (int32_t k = 0; k < c->own; k++) {
+    for (int32_t k = c->own; k < c->n; k++) { /* the widened spans, clipped to the atlas */
       const int32_t yy = best_y + c->row[k];
-      memset(occ + (size_t)yy * W + best_x + c->a[k], 1, (size_t)(c->b[k] - c->a[k] + 1));
-      if (k + 1 == c->own || c->row[k + 1] != c->row[k]) maxrun[yy] = row_runs(occ + (size_t)yy * W, run + (size_t)yy * W, W);
+      if (yy < 0 || yy >= W) continue;
+      const int32_t lo = best_x + c->a[k] < 0 ? 0 : best_x + c->a[k], hi = best_x + c->b[k] >= W ? W - 1 : best_x + c->b[k];
+      memset(occ + (size_t)yy * W + lo, 1, (size_t)(hi - lo + 1));
+      if (k + 1 == c->n || c->row[k + 1] != c->row[k]) maxrun[yy] = row_runs(occ + (size_t)yy * W, run + (size_t)yy * W, W);
     }
     b[i].px = best_x, b[i].py = best_y, b[i].turned = bo;
   }

@@ -446,4 +446,54 @@ TEST(layout_picture) {
   tk_mesh_free(NULL, &m);
 }
 
+/* The meshes of ../shared/data/mesh (OFF: OpenMesh) and the odd OBJ files of
+ * ../shared/data/obj: every one the reader takes gets an atlas that keeps
+ * the invariants, with L2 stretch at most 1.02. */
+static void check_file_atlas(const char *path, int must_read) {
+  tk_mesh m;
+  if (tk_mesh_read(NULL, path, NULL, &m) != TK_OK) {
+    CHECK(!must_read);
+    return;
+  }
+  if (m.num_faces == 0) return tk_mesh_free(NULL, &m);
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  tk_uv_atlas_info info;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  CHECK_INT(check_atlas(&m, 1024, 2), info.charts);
+  tk_uv_metrics me;
+  CHECK_OK(tk_uv_measure(NULL, &m, 1024, &me));
+  CHECK_INT((int)me.overlaps, 0);
+  CHECK_INT(me.flips, 0);
+  CHECK(me.l2_stretch <= 1.02);
+  fprintf(stderr, "  %s: %d faces, %d charts, %.1f%% at 1024^2, L2 %.4f\n", path, m.num_faces, me.charts,
+          100 * me.utilization, me.l2_stretch);
+  tk_mesh_free(NULL, &m);
+}
+
+static const char *shared_dir(void) {
+  const char *d = getenv("TK_SHARED_DATA");
+  return d && *d ? d : "../shared/data";
+}
+
+TEST(atlas_shared_meshes) {
+  SKIP_UNLESS(tk_io_has_openmesh(), "OFF files are read through OpenMesh");
+  static const char *const names[] = {"fandisk", "turbine", "bunny00", "knot", "rotor"};
+  for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+    char path[1024];
+    snprintf(path, sizeof path, "%s/mesh/%s.off", shared_dir(), names[i]);
+    check_file_atlas(path, 1);
+  }
+}
+
+TEST(atlas_odd_obj_files) {
+  static const char *const names[] = {"box_UTF16BE", "box_longline", "concave_polygon", "empty_mat",
+                                      "number_formats", "space_in_material_name", "spider"};
+  for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+    char path[1024];
+    snprintf(path, sizeof path, "%s/obj/%s.obj", shared_dir(), names[i]);
+    check_file_atlas(path, 0);
+  }
+}
+
 TEST_MAIN()
