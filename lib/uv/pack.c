@@ -9,7 +9,6 @@
 
 #include <stdlib.h>
 #include <string.h>
-#include <stdlib.h>
 
 typedef struct box {
   double c, s;     /* rotation taking the chart's u-v to the rectangle's frame */
