@@ -22,3 +22,6 @@ if(OSMESA_BENCH_FOUND) # the peer: Mesa's llvmpipe and softpipe
   target_compile_definitions(bench_raster PRIVATE TK_BENCH_OSMESA=1)
 endif()
 target_compile_options(bench_raster PRIVATE -Wno-unused-function) # bench_util.h
+add_executable(bench_uv bench_uv.c)
+target_link_libraries(bench_uv PRIVATE texkit::texkit)
+target_compile_options(bench_uv PRIVATE -Wno-unused-function) # bench_util.h helpers it does not use
