@@ -24,7 +24,9 @@ static const char usage[] =
     "  -t, --type EXT           output type with --out-dir: tx (default), tif, exr, dds;\n"
     "                           with --separate also png (or any image type)\n"
     "      --separate           with --out-dir: DIR/NAME_LEVEL.EXT, one file per level\n"
-    "      --filter F           box (default), triangle, kaiser, lanczos3, mitchell, min, max\n"
+    "      --filter F           box (default), triangle, kaiser, lanczos3, mitchell, min, max,\n"
+    "                           gaussian, catmull-rom, blackman-harris, b-spline, cubic\n"
+    "                           (maketx's kernels and widths)\n"
     "      --wrap W             clamp (default), repeat, mirror: used by the filter and\n"
     "                           recorded in the file; --swrap / --twrap per axis\n"
     "      --colorspace CS      the input's colour space (default: its tag, else sRGB for\n"
@@ -383,7 +385,8 @@ int main(int argc, char **argv) {
     case O_SEP: o.separate = 1; break;
     case O_FILTER:
       if (tk_mip_filter_parse(optarg, &o.mip.filter))
-        cli_usage_error(&c, "--filter wants box, triangle, kaiser, lanczos3, mitchell, min or max, not '%s'", optarg);
+        cli_usage_error(&c, "--filter wants box, triangle, kaiser, lanczos3, mitchell, min, max, gaussian, "
+                            "catmull-rom, blackman-harris, b-spline or cubic, not '%s'", optarg);
       break;
     case O_WRAP: o.mip.wrap_s = o.mip.wrap_t = parse_wrap(&c, "--wrap", optarg); break;
     case O_SWRAP: o.mip.wrap_s = parse_wrap(&c, "--swrap", optarg); break;

@@ -40,7 +40,7 @@ static tk_status plan_chain(const tk_ctx *ctx, const tk_image *src, const tk_mip
   w->data = cs == TK_COLOR_DATA;
   w->premul = w->has_alpha && !w->normal; /* colour weighted by alpha */
   /* kernels with negative lobes can overshoot; box, triangle, min, max cannot */
-  w->clamp = !w->data && (o->filter == TK_MIP_KAISER || o->filter == TK_MIP_LANCZOS3 || o->filter == TK_MIP_MITCHELL);
+  w->clamp = !w->data && tk__filters[o->filter].negative_lobes;
   w->space = cs == TK_COLOR_SRGB ? TK_COLOR_LINEAR : cs;
   tk_image *like = &p->like; /* the output storage: the input's (or as asked), tagged */
   *like = *src;

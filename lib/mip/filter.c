@@ -23,29 +23,52 @@ static double bessel_i0(double x) {
   return sum;
 }
 
-static double radius_of(tk_mip_filter f) {
-  switch (f) {
-  case TK_MIP_TRIANGLE: return 1.0;
-  case TK_MIP_MITCHELL: return 2.0;
-  case TK_MIP_LANCZOS3: return 3.0;
-  case TK_MIP_KAISER: return 3.0;
-  default: return 0.5; /* box, min, max: the footprint */
-  }
+/* The filter table: each filter's name, its radius in output texels (half
+ * the width OpenImageIO gives it, so the shapes are maketx's) and whether it
+ * has negative lobes (its results are clamped to the stored range). Box,
+ * min and max use the footprint instead of a kernel. */
+const tk__filter_desc tk__filters[TK_MIP_FILTER_COUNT] = {
+    [TK_MIP_BOX] = {"box", 0.5, 0},
+    [TK_MIP_TRIANGLE] = {"triangle", 1.0, 0},
+    [TK_MIP_KAISER] = {"kaiser", 3.0, 1},
+    [TK_MIP_LANCZOS3] = {"lanczos3", 3.0, 1},
+    [TK_MIP_MITCHELL] = {"mitchell", 2.0, 1},
+    [TK_MIP_MIN] = {"min", 0.5, 0},
+    [TK_MIP_MAX] = {"max", 0.5, 0},
+    [TK_MIP_GAUSSIAN] = {"gaussian", 1.5, 0},
+    [TK_MIP_CATMULL_ROM] = {"catmull-rom", 2.0, 1},
+    [TK_MIP_BLACKMAN_HARRIS] = {"blackman-harris", 1.5, 0},
+    [TK_MIP_BSPLINE] = {"b-spline", 2.0, 0},
+    [TK_MIP_CUBIC] = {"cubic", 1.0, 0},
+};
+
+/* Mitchell-Netravali's cubic with parameters B and C, |x| < 2 (Keys' cubic
+ * with a = -C when B = 0, the B-spline when B = 1, C = 0). */
+static double bc_cubic(double a, double B, double C) {
+  if (a < 1) return ((12 - 9 * B - 6 * C) * a * a * a + (-18 + 12 * B + 6 * C) * a * a + (6 - 2 * B)) / 6;
+  if (a < 2)
+    return ((-B - 6 * C) * a * a * a + (6 * B + 30 * C) * a * a + (-12 * B - 48 * C) * a + (8 * B + 24 * C)) / 6;
+  return 0;
 }
 
-/* The kernel at x (in output texels). */
+/* The kernel at x (in output texels); its scale does not matter, the
+ * weights are normalized. */
 static double kernel(tk_mip_filter f, double x) {
   double a = fabs(x);
   switch (f) {
   case TK_MIP_TRIANGLE: return a < 1 ? 1 - a : 0;
-  case TK_MIP_MITCHELL: { /* B = C = 1/3 */
-    const double B = 1.0 / 3.0, C = 1.0 / 3.0;
-    if (a < 1)
-      return ((12 - 9 * B - 6 * C) * a * a * a + (-18 + 12 * B + 6 * C) * a * a + (6 - 2 * B)) / 6;
-    if (a < 2)
-      return ((-B - 6 * C) * a * a * a + (6 * B + 30 * C) * a * a + (-12 * B - 48 * C) * a +
-              (8 * B + 24 * C)) / 6;
-    return 0;
+  case TK_MIP_MITCHELL: return bc_cubic(a, 1.0 / 3.0, 1.0 / 3.0);
+  case TK_MIP_CATMULL_ROM: return bc_cubic(a, 0, 0.5);
+  case TK_MIP_BSPLINE: return bc_cubic(a, 1, 0);
+  case TK_MIP_CUBIC: return a < 1 ? (2 * a - 3) * a * a + 1 : 0;
+  case TK_MIP_GAUSSIAN: { /* OIIO: exp(-2 t^2) with t = x / radius */
+    const double t = a / 1.5;
+    return t < 1 ? exp(-2 * t * t) : 0;
+  }
+  case TK_MIP_BLACKMAN_HARRIS: { /* the window over [-1.5, 1.5] */
+    if (a >= 1.5) return 0;
+    const double u = 2 * PI * (x / 1.5 + 1) / 2;
+    return 0.35875 - 0.48829 * cos(u) + 0.14128 * cos(2 * u) - 0.01168 * cos(3 * u);
   }
   case TK_MIP_LANCZOS3: return a < 3 ? sinc(a) * sinc(a / 3) : 0;
   case TK_MIP_KAISER: {
@@ -69,7 +92,7 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
                         tk_mip_filter filter, tk_wrap wrap) {
   memset(a, 0, sizeof *a);
   double scale = (double)src / dst; /* source texels per output texel, >= 1 */
-  double support = radius_of(filter) * scale;
+  double support = tk__filters[filter].radius * scale;
   int taps = src == dst ? 1 : (int)ceil(2 * support) + 2;
   a->src = src, a->dst = dst, a->taps = taps;
   a->index = tk_alloc(ctx, sizeof(int32_t) * (size_t)dst * (size_t)taps);

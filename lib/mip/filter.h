@@ -20,6 +20,15 @@ typedef struct tk__axis {
                       the weights of output lo, bit for bit (2:1, any kernel) */
 } tk__axis;
 
+/* The filter table (filter.c): name, radius in output texels, whether
+ * the kernel has negative lobes (so the chain clamps what it makes). */
+typedef struct tk__filter_desc {
+  const char *name;
+  double radius;
+  int negative_lobes;
+} tk__filter_desc;
+extern const tk__filter_desc tk__filters[TK_MIP_FILTER_COUNT];
+
 tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst,
                         tk_mip_filter filter, tk_wrap wrap);
 void tk__axis_free(const tk_ctx *ctx, tk__axis *a);

@@ -20,7 +20,7 @@ void tk_mip_opts_init(tk_mip_opts *o) {
 /* The filter and wrap modes, checked; what names them in a message. */
 static tk_status check_filter_wraps(const tk_ctx *ctx, const char *what, tk_mip_filter filter, tk_wrap wrap_s,
                                     tk_wrap wrap_t) {
-  if ((unsigned)filter > TK_MIP_MAX)
+  if ((unsigned)filter >= TK_MIP_FILTER_COUNT)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: %sfilter %d is not a filter", what, (int)filter);
   if ((unsigned)wrap_s > TK_WRAP_MIRROR)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: %swrap_s %d is not a wrap mode", what, (int)wrap_s);
@@ -78,19 +78,20 @@ void tk__axes_free(const tk_ctx *ctx, tk__axes *a) {
   tk__axis_free(ctx, &a->y);
 }
 
-static const char *filter_names[] = {"box", "triangle", "kaiser", "lanczos3", "mitchell", "min", "max"};
-
 const char *tk_mip_filter_name(tk_mip_filter f) {
-  return (unsigned)f < 7 ? filter_names[f] : "?";
+  return (unsigned)f < TK_MIP_FILTER_COUNT ? tk__filters[f].name : "?";
 }
 
 tk_status tk_mip_filter_parse(const char *name, tk_mip_filter *out) {
-  for (int i = 0; i < 7; i++)
-    if (name && !strcmp(name, filter_names[i])) {
-      *out = (tk_mip_filter)i;
-      return TK_OK;
-    }
-  if (name && !strcmp(name, "lanczos")) return *out = TK_MIP_LANCZOS3, TK_OK;
+  /* OpenImageIO's other spellings */
+  static const struct {
+    const char *name;
+    tk_mip_filter f;
+  } aliases[] = {{"lanczos", TK_MIP_LANCZOS3}, {"catrom", TK_MIP_CATMULL_ROM}, {"bspline", TK_MIP_BSPLINE}};
+  for (int i = 0; name && i < TK_MIP_FILTER_COUNT; i++)
+    if (!strcmp(name, tk__filters[i].name)) return *out = (tk_mip_filter)i, TK_OK;
+  for (size_t i = 0; name && i < sizeof aliases / sizeof aliases[0]; i++)
+    if (!strcmp(name, aliases[i].name)) return *out = aliases[i].f, TK_OK;
   return TK_ERR_UNSUPPORTED;
 }
 

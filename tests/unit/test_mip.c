@@ -27,7 +27,8 @@ TEST(checkerboard_linear_light) {
   tk_image img = make(16, 16, 3, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE);
   for (int y = 0; y < 16; y++)
     for (int x = 0; x < 16; x++) memset((uint8_t *)tk_image_row(&img, y) + x * 3, ((x + y) & 1) ? 255 : 0, 3);
-  for (int f = TK_MIP_BOX; f <= TK_MIP_MITCHELL; f++) {
+  for (int f = 0; f < TK_MIP_FILTER_COUNT; f++) {
+    if (f == TK_MIP_MIN || f == TK_MIP_MAX) continue; /* kernels only */
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     o.filter = (tk_mip_filter)f;
@@ -68,7 +69,8 @@ TEST(alpha_does_not_bleed) {
       if ((x + y) & 1) p[0] = 0, p[1] = 255, p[2] = 0, p[3] = 0;
       else p[0] = 255, p[1] = 0, p[2] = 0, p[3] = 255;
     }
-  for (int f = TK_MIP_BOX; f <= TK_MIP_MITCHELL; f++) {
+  for (int f = 0; f < TK_MIP_FILTER_COUNT; f++) {
+    if (f == TK_MIP_MIN || f == TK_MIP_MAX) continue;
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     o.filter = (tk_mip_filter)f;
@@ -76,9 +78,12 @@ TEST(alpha_does_not_bleed) {
     tk_mip_chain c;
     CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
     const uint8_t *p = u8px(&c.levels[1], 2, 1);
-    if (p[0] != 255 || p[1] != 0 || p[2] != 0 || p[3] != 128)
+    /* alpha is 127.5, a rounding boundary: float weights that sum to 1 less
+     * an ulp (the Gaussian's) round it down */
+    const int a_ok = p[3] == 128 || (p[3] == 127 && f == TK_MIP_GAUSSIAN);
+    if (p[0] != 255 || p[1] != 0 || p[2] != 0 || !a_ok)
       fprintf(stderr, "  %s: (%d,%d,%d,%d)\n", tk_mip_filter_name(o.filter), p[0], p[1], p[2], p[3]);
-    CHECK(p[0] == 255 && p[1] == 0 && p[2] == 0 && p[3] == 128);
+    CHECK(p[0] == 255 && p[1] == 0 && p[2] == 0 && a_ok);
     CHECK_INT(c.levels[1].alpha, TK_ALPHA_STRAIGHT);
     tk_mip_chain_free(NULL, &c);
   }
@@ -202,10 +207,130 @@ TEST(filter_weights) {
   tk_image f = {flat, 7, 5, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
   float small[3 * 2];
   tk_image g = {small, 3, 2, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
-  for (int ft = 0; ft <= TK_MIP_MAX; ft++) {
+  for (int ft = 0; ft < TK_MIP_FILTER_COUNT; ft++) {
     CHECK_OK(tk_mip_downsample(NULL, &f, (tk_mip_filter)ft, TK_WRAP_MIRROR, TK_WRAP_CLAMP, &g));
     for (int i = 0; i < 6; i++) CHECK_NEAR(small[i], 0.625, 1e-6);
   }
+}
+
+/* OpenImageIO's kernels (src/libutil/filter.cpp) as its filter table
+ * defines them, at their default widths w (in output texels), written out
+ * here on their own: x is scaled to t = x * 2 / w as OIIO scales it. */
+static double oiio_gaussian(double x) { /* w 3 */
+  const double t = fabs(x * 2 / 3);
+  return t < 1 ? exp(-2 * t * t) : 0;
+}
+static double oiio_catmull_rom(double x) { /* w 4: 3t^3 - 5t^2 + 2, -t^3 + 5t^2 - 8t + 4 */
+  const double t = fabs(x * 4 / 4);
+  return t >= 2 ? 0 : t < 1 ? 3 * t * t * t - 5 * t * t + 2 : -t * t * t + 5 * t * t - 8 * t + 4;
+}
+static double oiio_blackman_harris(double x) { /* w 3 */
+  const double t = x * 2 / 3, pi = 3.14159265358979323846;
+  if (t < -1 || t > 1) return 0;
+  const double u = (t + 1) * 0.5;
+  return 0.35875 - 0.48829 * cos(2 * pi * u) + 0.14128 * cos(4 * pi * u) - 0.01168 * cos(6 * pi * u);
+}
+static double oiio_bspline(double x) { /* w 4: b1(1 - t) inside 1, b0(2 - t) to 2 */
+  const double t = fabs(x * 4 / 4);
+  if (t <= 1) {
+    const double u = 1 - t;
+    return 0.5 * u * (u * (1 - u) + 1) + 1.0 / 6;
+  }
+  return t < 2 ? (2 - t) * (2 - t) * (2 - t) / 6 : 0;
+}
+static double oiio_cubic(double x) { /* w 4, a = 0: x * 2 / w, outside 1 zero, then * 2 */
+  double t = fabs(x * 2 / 4);
+  if (t > 1) return 0;
+  t *= 2;
+  return t >= 1 ? 0 * (t * (t * (t - 5) + 8) - 4) : t * t * ((0 + 2) * t - (0 + 3)) + 1;
+}
+
+/* The weight output i of an axis src -> dst (repeat) gives source texel j:
+ * k((j' + 1/2 - c) / s) over the sum of the window, summed over the j'
+ * that wrap to j; c = (i + 1/2) s, s = src / dst. */
+static double axis_weight(double (*k)(double), int src, int dst, int i, int j) {
+  const double sc = (double)src / dst, c = (i + 0.5) * sc;
+  double sum = 0, at = 0;
+  for (int jj = (int)floor(c - 4 * sc) - 1; jj <= (int)ceil(c + 4 * sc) + 1; jj++) {
+    const double v = k((jj + 0.5 - c) / sc);
+    sum += v;
+    if (((jj % src) + src) % src == j) at += v;
+  }
+  return at / sum;
+}
+
+/* One filter against its formula: an impulse along an axis of 23 -> 11
+ * (every output its own phase) and 24 -> 12 (2:1) through
+ * tk_mip_downsample, then a chain of a 2D impulse: level 1 is the product
+ * of the two axes' weights, and every level keeps the mean (repeat). */
+static void filter_matches(tk_mip_filter f, double (*k)(double)) {
+  const int sizes[2][2] = {{23, 11}, {24, 12}};
+  for (int si = 0; si < 2; si++) {
+    const int n = sizes[si][0], m = sizes[si][1];
+    float imp[24] = {0}, out[12];
+    imp[11] = 1;
+    tk_image ri = {imp, n, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+    tk_image ro = {out, m, 1, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+    CHECK_OK(tk_mip_downsample(NULL, &ri, f, TK_WRAP_REPEAT, TK_WRAP_REPEAT, &ro));
+    for (int i = 0; i < m; i++)
+      if (fabs(out[i] - axis_weight(k, n, m, i, 11)) > 1e-6) {
+        fprintf(stderr, "  %s %d -> %d: output %d = %.8f, formula %.8f\n", tk_mip_filter_name(f), n, m, i, out[i],
+                axis_weight(k, n, m, i, 11));
+        CHECK(0);
+      }
+  }
+  tk_image img = make(32, 32, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  memset(img.data, 0, 32 * 32 * sizeof(float));
+  *fpx(&img, 13, 18) = 1024;
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.filter = f;
+  o.wrap_s = o.wrap_t = TK_WRAP_REPEAT;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+  for (int y = 0; y < 16; y++)
+    for (int x = 0; x < 16; x++) {
+      const double want = 1024 * axis_weight(k, 32, 16, x, 13) * axis_weight(k, 32, 16, y, 18);
+      if (fabs(*fpx(&c.levels[1], x, y) - want) > 1e-4) {
+        fprintf(stderr, "  %s chain level 1 (%d,%d) = %.6f, formula %.6f\n", tk_mip_filter_name(f), x, y,
+                *fpx(&c.levels[1], x, y), want);
+        CHECK(0);
+        x = y = 16;
+      }
+    }
+  for (int l = 1; l < c.num_levels; l++) {
+    double s = 0;
+    for (int y = 0; y < c.levels[l].height; y++)
+      for (int x = 0; x < c.levels[l].width; x++) s += *fpx(&c.levels[l], x, y);
+    CHECK_NEAR(s / ((double)c.levels[l].width * c.levels[l].height), 1.0, 1e-4);
+  }
+  /* the name goes both ways */
+  tk_mip_filter back = TK_MIP_BOX;
+  CHECK_OK(tk_mip_filter_parse(tk_mip_filter_name(f), &back));
+  CHECK_INT(back, f);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+TEST(filter_gaussian) { filter_matches(TK_MIP_GAUSSIAN, oiio_gaussian); }
+TEST(filter_catmull_rom) { filter_matches(TK_MIP_CATMULL_ROM, oiio_catmull_rom); }
+TEST(filter_blackman_harris) { filter_matches(TK_MIP_BLACKMAN_HARRIS, oiio_blackman_harris); }
+TEST(filter_bspline) { filter_matches(TK_MIP_BSPLINE, oiio_bspline); }
+TEST(filter_cubic) { filter_matches(TK_MIP_CUBIC, oiio_cubic); }
+
+TEST(filter_names_as_oiio_spells_them) {
+  static const char *const names[][2] = {{"gaussian", "gaussian"},      {"catmull-rom", "catmull-rom"},
+                                         {"catrom", "catmull-rom"},     {"blackman-harris", "blackman-harris"},
+                                         {"b-spline", "b-spline"},      {"bspline", "b-spline"},
+                                         {"cubic", "cubic"},            {"lanczos", "lanczos3"}};
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    tk_mip_filter f = TK_MIP_BOX;
+    CHECK_OK(tk_mip_filter_parse(names[i][0], &f));
+    CHECK(!strcmp(tk_mip_filter_name(f), names[i][1]));
+  }
+  tk_mip_filter f;
+  CHECK_INT(tk_mip_filter_parse("sharp-gaussian", &f), TK_ERR_UNSUPPORTED);
+  CHECK(!strcmp(tk_mip_filter_name((tk_mip_filter)TK_MIP_FILTER_COUNT), "?"));
 }
 
 /* img rolled by (dx, dy) texels, periodically */
@@ -237,7 +362,8 @@ TEST(tileable_stays_tileable) {
     for (int x = 0; x < 64; x++)
       for (int c = 0; c < 3; c++) fpx(&img, x, y)[c] = (float)((x * 7 + y * 13 + c * 5) % 23) / 23;
   tk_image sh = rolled(&img, 8, 8);
-  for (int filter = TK_MIP_BOX; filter <= TK_MIP_MITCHELL; filter++) {
+  for (int filter = 0; filter < TK_MIP_FILTER_COUNT; filter++) {
+    if (filter == TK_MIP_MIN || filter == TK_MIP_MAX) continue;
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     o.filter = (tk_mip_filter)filter;
@@ -425,32 +551,36 @@ static void colour_min_alpha_max(const tk_mip_chain *c, float *cmin, float *amax
 }
 
 TEST(negative_lobes_clamped) {
-  /* sharp edges under Lanczos-3: red 1 | 0 across x (undershoots below 0
-   * beside the edge), alpha 0.25 | 1 across y (overshoots above 1). Colour
-   * maps are clamped at every level, colour to >= 0 and alpha to <= 1; data
-   * maps keep the lobes, which shows the pattern makes them. */
+  /* sharp edges: red 1 | 0 across x (a kernel with negative lobes
+   * undershoots below 0 beside the edge), alpha 0.25 | 1 across y (and
+   * overshoots above 1). Colour maps are clamped at every level, colour to
+   * >= 0 and alpha to <= 1; data maps keep the lobes of the kernels that
+   * have them (Kaiser, Lanczos-3, Mitchell, Catmull-Rom), which shows the
+   * pattern makes them; the non-negative kernels make none. */
   tk_image img = make(64, 64, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
   for (int y = 0; y < 64; y++)
     for (int x = 0; x < 64; x++) {
       float *p = fpx(&img, x, y);
       p[0] = x < 29 ? 1.0f : 0.0f, p[1] = p[2] = 0.5f, p[3] = y < 35 ? 0.25f : 1.0f;
     }
-  for (int data = 0; data < 2; data++) {
-    tk_mip_opts o;
-    tk_mip_opts_init(&o);
-    o.filter = TK_MIP_LANCZOS3, o.premultiplied = 1, o.data = data;
-    tk_mip_chain c;
-    CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
-    float cmin, amax;
-    colour_min_alpha_max(&c, &cmin, &amax);
-    if (data) {
-      CHECK(cmin < -0.01f);
-      CHECK(amax > 1.01f);
-    } else {
-      CHECK(cmin >= 0.0f);
-      CHECK(amax <= 1.0f);
+  for (int f = 0; f < TK_MIP_FILTER_COUNT; f++) {
+    const int lobes = f == TK_MIP_KAISER || f == TK_MIP_LANCZOS3 || f == TK_MIP_MITCHELL || f == TK_MIP_CATMULL_ROM;
+    for (int data = 0; data < 2; data++) {
+      tk_mip_opts o;
+      tk_mip_opts_init(&o);
+      o.filter = (tk_mip_filter)f, o.premultiplied = 1, o.data = data;
+      tk_mip_chain c;
+      CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+      float cmin, amax;
+      colour_min_alpha_max(&c, &cmin, &amax);
+      const int in_range = cmin >= 0.0f && amax <= 1.0f;
+      if (data && lobes ? !(cmin < -1e-4f && amax > 1 + 1e-4f) : !in_range) {
+        fprintf(stderr, "  %s, data %d: colour min %g, alpha max %g\n", tk_mip_filter_name(o.filter), data,
+                (double)cmin, (double)amax);
+        CHECK(0);
+      }
+      tk_mip_chain_free(NULL, &c);
     }
-    tk_mip_chain_free(NULL, &c);
   }
   tk_image_free(NULL, &img);
 }
@@ -629,7 +759,7 @@ TEST(bad_options_named) {
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     switch (i) {
-    case 0: o.filter = (tk_mip_filter)9; break;
+    case 0: o.filter = (tk_mip_filter)TK_MIP_FILTER_COUNT; break;
     case 1: o.wrap_s = (tk_wrap)3; break;
     case 2: o.wrap_t = (tk_wrap)-1; break;
     case 3: o.colorspace = (tk_colorspace)5; break;
@@ -911,11 +1041,12 @@ TEST(streamed_levels_match_general_path) {
    * path: the working form, tk_mip_downsample twice (level 1 clamped as the
    * chain clamps kernels with negative lobes), encoded. Odd and even sizes,
    * every wrap, 1 and 2 threads. */
-  const tk_mip_filter filters[] = {TK_MIP_TRIANGLE, TK_MIP_KAISER, TK_MIP_LANCZOS3, TK_MIP_MITCHELL, TK_MIP_MIN,
-                                   TK_MIP_MAX, TK_MIP_BOX};
+  const tk_mip_filter filters[] = {TK_MIP_TRIANGLE, TK_MIP_KAISER,   TK_MIP_LANCZOS3,    TK_MIP_MITCHELL,
+                                   TK_MIP_MIN,      TK_MIP_MAX,      TK_MIP_BOX,         TK_MIP_GAUSSIAN,
+                                   TK_MIP_CATMULL_ROM, TK_MIP_BLACKMAN_HARRIS, TK_MIP_BSPLINE, TK_MIP_CUBIC};
   const int32_t sizes[][2] = {{64, 38}, {75, 41}, {130, 66}};
   for (int si = 0; si < 3; si++)
-    for (int fi = 0; fi < 7; fi++) {
+    for (int fi = 0; fi < (int)(sizeof filters / sizeof filters[0]); fi++) {
       const int32_t w = sizes[si][0], h = sizes[si][1];
       tk_image img = make(w, h, 4, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_STRAIGHT);
       uint8_t *p = img.data;
@@ -933,7 +1064,8 @@ TEST(streamed_levels_match_general_path) {
       CHECK_OK(tk_image_alloc(NULL, lw2, lh2, 4, TK_FORMAT_F32, &w2));
       w1.colorspace = w2.colorspace = TK_COLOR_LINEAR, w1.alpha = w2.alpha = TK_ALPHA_PREMULTIPLIED;
       CHECK_OK(tk_mip_downsample(NULL, &w0, o.filter, o.wrap_s, o.wrap_t, &w1));
-      if (o.filter == TK_MIP_KAISER || o.filter == TK_MIP_LANCZOS3 || o.filter == TK_MIP_MITCHELL)
+      if (o.filter == TK_MIP_KAISER || o.filter == TK_MIP_LANCZOS3 || o.filter == TK_MIP_MITCHELL ||
+          o.filter == TK_MIP_CATMULL_ROM)
         for (int32_t y = 0; y < lh; y++)
           for (int32_t x = 0; x < lw; x++) {
             float *q = fpx(&w1, x, y);
@@ -991,7 +1123,7 @@ TEST(same_bytes_with_and_without_simd) {
         default: ((float *)img.data)[i] = v; break;
         }
       }
-      for (int f = 0; f <= TK_MIP_MAX; f++) {
+      for (int f = 0; f < TK_MIP_FILTER_COUNT; f++) {
         tk_mip_opts o;
         tk_mip_opts_init(&o);
         o.filter = (tk_mip_filter)f;
@@ -1068,7 +1200,7 @@ TEST(names) {
   tk_mip_filter f;
   CHECK_OK(tk_mip_filter_parse("lanczos3", &f));
   CHECK_INT(f, TK_MIP_LANCZOS3);
-  CHECK_STATUS(tk_mip_filter_parse("gaussian", &f), TK_ERR_UNSUPPORTED);
+  CHECK_STATUS(tk_mip_filter_parse("gauss", &f), TK_ERR_UNSUPPORTED);
   tk_wrap w;
   CHECK_OK(tk_wrap_parse("periodic", &w));
   CHECK_INT(w, TK_WRAP_REPEAT);

@@ -61,12 +61,20 @@ typedef enum tk_mip_filter {
   TK_MIP_LANCZOS3 = 3,
   TK_MIP_MITCHELL = 4,
   TK_MIP_MIN = 5,
-  TK_MIP_MAX = 6
+  TK_MIP_MAX = 6,
+  /* the kernels of OpenImageIO's filter table (maketx --filter), at its
+   * default widths in output texels: */
+  TK_MIP_GAUSSIAN = 7,        /* exp(-2 (x / 1.5)^2), |x| < 1.5 */
+  TK_MIP_CATMULL_ROM = 8,     /* Catmull-Rom cubic (Keys a = -0.5), |x| < 2 */
+  TK_MIP_BLACKMAN_HARRIS = 9, /* the 4-term Blackman-Harris window, |x| < 1.5 */
+  TK_MIP_BSPLINE = 10,        /* the cubic B-spline, |x| < 2 */
+  TK_MIP_CUBIC = 11           /* 2|x|^3 - 3x^2 + 1, |x| < 1 (OIIO's cubic, a = 0) */
 } tk_mip_filter;
+#define TK_MIP_FILTER_COUNT 12
 
 /* Zero-initialised (or NULL) means the defaults; tk_mip_opts_init gives the
  * same and sets size. tk_mip_build checks every field and names the one it
- * refuses ("mip: opts.filter 9 is not a filter"). */
+ * refuses ("mip: opts.filter 12 is not a filter"). */
 typedef struct tk_mip_opts {
   uint32_t size;            /* sizeof(tk_mip_opts) as the caller knows it
                                (tk_mip_opts_init sets it); 0: this layout */
