@@ -22,7 +22,7 @@ add_library(texkit_core_obj OBJECT
   core/simd_avx2.c core/simd_avx512.c
   mesh/mesh.c mesh/halfedge.c mesh/normals.c
   mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
-  mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c
+  mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c mip/nonfinite.c mip/resize.c
   texture/texture.c
   bump/bump.c bump/integrate.c
   env/layout.c env/convert.c env/sh.c env/prefilter.c

@@ -50,6 +50,9 @@ static const char usage[] =
     "      --tile W H           tile size (W = H, a multiple of 16; default 64)\n"
     "      --nchannels N        write N channels (drop the last ones, or add opaque alpha)\n"
     "      --checknan           a NaN or Inf in the input is a failure\n"
+    "      --fixnan M           NaN and Inf: black (default: 0), box3 (the mean of the\n"
+    "                           finite ones of the 3x3 around), none (kept)\n"
+    "      --resize             resize up to powers of two (with --filter)\n"
     "      --constant-color-detect  a constant image becomes one tile (at most 64x64)\n"
     "      --monochrome-detect  R = G = B everywhere: written as one channel (+ alpha)\n"
     "      --opaque-detect      alpha 1 everywhere: written without alpha\n"
@@ -129,11 +132,12 @@ static void describe(const opts *o, const tk_mip_chain *ch, const char *out, cha
   uptodate_stamp(o->signature, stamp, sizeof stamp);
   snprintf(buf, size,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s%s",
+           "compression=%s fixnan=%s size=%dx%d%s",
            tk_mip_filter_name(o->mip.filter), tk_wrap_name(o->mip.wrap_s), tk_wrap_name(o->mip.wrap_t),
            tk_colorspace_name(l0->colorspace), o->mip.data, o->mip.normal_map, (double)o->mip.alpha_coverage,
            ch->num_levels, o->mip.min_size ? o->mip.min_size : 1, o->mip.from_level0,
-           tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp, stamp);
+           tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp,
+           o->mip.keep_nonfinite ? "none" : o->mip.nonfinite_box3 ? "box3" : "black", l0->width, l0->height, stamp);
 }
 
 /* A copy of img with channels `map` (n of them, element bytes copied; the
@@ -351,7 +355,7 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -369,7 +373,8 @@ int main(int argc, char **argv) {
       {"nchannels", required_argument, 0, O_NCH}, {"checknan", no_argument, 0, O_CHECKNAN},
       {"constant-color-detect", no_argument, 0, O_CONST}, {"monochrome-detect", no_argument, 0, O_MONO},
       {"opaque-detect", no_argument, 0, O_OPAQUE}, {"envlatl", no_argument, 0, O_ENVLATL},
-      {"no-compute-average", no_argument, 0, O_NOAVG}, {0, 0, 0, 0}};
+      {"no-compute-average", no_argument, 0, O_NOAVG}, {"fixnan", required_argument, 0, O_FIXNAN},
+      {"resize", no_argument, 0, O_RESIZE}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -430,6 +435,13 @@ int main(int argc, char **argv) {
     }
     case O_NCH: o.nchannels = (int)cli_int(&c, "--nchannels", optarg, 1, 4); break;
     case O_CHECKNAN: o.checknan = 1; break;
+    case O_FIXNAN: /* maketx's modes; texmip's default stays black */
+      if (strcmp(optarg, "none") && strcmp(optarg, "black") && strcmp(optarg, "box3"))
+        cli_usage_error(&c, "--fixnan wants none, black or box3, not '%s'", optarg);
+      o.mip.keep_nonfinite = !strcmp(optarg, "none");
+      o.mip.nonfinite_box3 = !strcmp(optarg, "box3");
+      break;
+    case O_RESIZE: o.mip.resize_pow2 = 1; break;
     case O_CONST: o.detect_constant = 1; break;
     case O_MONO: o.detect_mono = 1; break;
     case O_OPAQUE: o.detect_opaque = 1; break;
@@ -462,12 +474,13 @@ int main(int argc, char **argv) {
    * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d",
+           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d fixnan=%d%d resize=%d",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
-           o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average);
+           o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average, o.mip.keep_nonfinite, o.mip.nonfinite_box3,
+           o.mip.resize_pow2);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   if (check_outputs(&c, &o, (const char *const *)argv + optind, n, type)) return CLI_EXIT_FAIL;
   int failed = 0;

@@ -304,6 +304,72 @@ void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain) {
   memset(chain, 0, sizeof *chain);
 }
 
+/* The chain of `made` (owned, the input remade by an option), which
+ * becomes the chain's own level 0 when it is borrowed; the options with
+ * that option done. */
+static tk_status build_from(const tk_ctx *ctx, tk_image *made, const tk_mip_opts *o, tk_mip_chain *out) {
+  tk_status st = tk_mip_build(ctx, made, o, out);
+  if (!st && out->level0_borrowed) out->level0_borrowed = 0; /* the chain owns it */
+  else tk_image_free(ctx, made);
+  return st;
+}
+
+/* opts.nonfinite_box3 with `bad` NaN or Inf in src: the chain of the fixed
+ * copy. */
+static tk_status build_box3(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *o, int64_t bad,
+                            tk_mip_chain *out) {
+  tk_image fixed;
+  tk_status st = tk__box3_nonfinite(ctx, src, &fixed);
+  if (st) return st;
+  tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to the mean of their finite 3x3 neighbours",
+         (long long)bad);
+  tk_mip_opts fo = *o;
+  fo.nonfinite_box3 = 0;
+  st = build_from(ctx, &fixed, &fo, out);
+  if (!st) out->info.nonfinite = bad, out->info.constant = 0;
+  return st;
+}
+
+static int32_t pow2_up(int32_t n) {
+  int32_t p = 1;
+  while (p < n && p < (1 << 30)) p *= 2;
+  return p;
+}
+
+/* opts.resize_pow2: the chain of src resampled to w x h in its working form
+ * (NaN and Inf set to 0 first unless kept), clamped as the levels are, and
+ * stored as src is. */
+static tk_status build_resized(const tk_ctx *ctx, const tk_image *src, const chain_plan *p, int32_t w, int32_t h,
+                               tk_mip_chain *out) {
+  tk_image work = {0}, big = {0}, made = {0};
+  const int nc = src->channels;
+  int64_t bad = 0;
+  size_t bytes;
+  tk_status st = tk_image_check_size(ctx, w, h, nc, TK_FORMAT_F32, &bytes);
+  if (!st) st = tk_image_convert_new(ctx, &p->in, TK_FORMAT_F32, nc, p->working.colorspace, p->working.alpha, &work);
+  if (!st && !p->o.keep_nonfinite) {
+    bad = tk__image_nonfinite(&work);
+    if (bad) zero_nonfinite(&work);
+  }
+  if (!st) st = tk_image_alloc(ctx, w, h, nc, TK_FORMAT_F32, &big);
+  if (!st) {
+    big.colorspace = work.colorspace, big.alpha = work.alpha;
+    st = tk__resample(ctx, &work, p->o.filter, p->o.wrap_s, p->o.wrap_t, &big);
+  }
+  if (!st && p->w.clamp)
+    for (int32_t y = 0; y < h; y++) tk__clamp_row(tk_image_row(&big, y), w, &p->w);
+  if (!st) st = tk_image_convert_new(ctx, &big, src->format, nc, p->in.colorspace, src->alpha, &made);
+  tk_image_free(ctx, &work);
+  tk_image_free(ctx, &big);
+  if (st) return st;
+  if (bad) tk_log(ctx, TK_LOG_WARNING, "mip: %lld NaN or infinite values set to 0", (long long)bad);
+  tk_mip_opts fo = p->o;
+  fo.resize_pow2 = 0, fo.borrow_level0 = 1;
+  st = build_from(ctx, &made, &fo, out);
+  if (!st && bad) out->info.nonfinite = bad, out->info.constant = 0;
+  return st;
+}
+
 tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *opts, tk_mip_chain *out) {
   if (!out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
@@ -312,6 +378,14 @@ tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts
   chain_run r;
   memset(&r, 0, sizeof r);
   tk_status st = plan_chain(ctx, src, opts, &p);
+  if (!st && p.o.nonfinite_box3) {
+    const int64_t bad = tk__image_nonfinite(src);
+    if (bad) return build_box3(ctx, src, &p.o, bad, out);
+  }
+  if (!st && p.o.resize_pow2) {
+    const int32_t w = pow2_up(src->width), h = pow2_up(src->height);
+    if (w != src->width || h != src->height) return build_resized(ctx, src, &p, w, h, out);
+  }
   if (!st) st = run_start(ctx, src, &p, &r);
   if (!st) out->num_levels = p.levels; /* every level freed by tk_mip_chain_free from here on */
   for (int32_t k = 1, made = 0; !st && k < p.levels; k += made)

@@ -91,8 +91,11 @@ void tk__axis_free(const tk_ctx *ctx, tk__axis *a) {
 tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst,
                         tk_mip_filter filter, tk_wrap wrap) {
   memset(a, 0, sizeof *a);
-  double scale = (double)src / dst; /* source texels per output texel, >= 1 */
-  double support = tk__filters[filter].radius * scale;
+  double scale = (double)src / dst; /* source texels per output texel */
+  /* the kernel's unit: an output texel when shrinking, a source texel when
+   * enlarging (tk__resample), so that it interpolates */
+  const double unit = scale > 1 ? scale : 1;
+  double support = tk__filters[filter].radius * unit;
   int taps = src == dst ? 1 : (int)ceil(2 * support) + 2;
   a->src = src, a->dst = dst, a->taps = taps;
   a->index = tk_alloc(ctx, sizeof(int32_t) * (size_t)dst * (size_t)taps);
@@ -127,7 +130,7 @@ tk_status tk__axis_make(const tk_ctx *ctx, tk__axis *a, int32_t src, int32_t dst
     int same = 0;
     if (args) {
       double *arg = args + (size_t)(i & 1) * taps, *prev = args + (size_t)(~i & 1) * taps;
-      for (int t = 0; t < taps; t++) arg[t] = ((double)(first + t) + 0.5 - centre) / scale;
+      for (int t = 0; t < taps; t++) arg[t] = ((double)(first + t) + 0.5 - centre) / unit;
       same = have_prev && !memcmp(arg, prev, sizeof(double) * (size_t)taps);
       have_prev = 1;
     }

@@ -13,7 +13,9 @@
  *   stats.c      a decoded row of level 0: NaN/Inf, statistics, normals
  *   stats_avx2.c, stats_avx512.c   the hand-written RGBA statistics
  *   coverage.c   alpha coverage kept from level to level
- *   filter.c     the kernels' per-axis weights (filter.h) */
+ *   filter.c     the kernels' per-axis weights (filter.h)
+ *   nonfinite.c  NaN and Inf counted, and fixed from their 3x3 neighbours
+ *   resize.c     an image resampled to any size (opts.resize_pow2) */
 #ifndef TEXKIT_MIP_INTERNAL_H
 #define TEXKIT_MIP_INTERNAL_H
 
@@ -64,6 +66,20 @@ typedef struct tk__level_job {
                              made from pairs of dst's rows, which are then
                              never stored (dst holds only the size) */
 } tk__level_job;
+
+/* ---- nonfinite.c ---- */
+/* NaN and Inf values of a float or half image (0 for other formats). */
+int64_t tk__image_nonfinite(const tk_image *img);
+/* *out (allocated, the same format): src with every NaN and Inf the mean of
+ * the finite values of its channel among its 3x3 neighbours (0 if none). */
+tk_status tk__box3_nonfinite(const tk_ctx *ctx, const tk_image *src, tk_image *out);
+
+/* ---- resize.c ---- */
+/* src (float32) resampled into dst (float32, the same channels, any size)
+ * through the filter's axis tables (a kernel in source texels when
+ * enlarging). */
+tk_status tk__resample(const tk_ctx *ctx, const tk_image *src, tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t,
+                       tk_image *dst);
 
 /* ---- mip.c ---- */
 /* The caller's options (NULL: the defaults) copied into *o by the options
@@ -147,6 +163,9 @@ size_t tk__box2_floats(int32_t src_width, int32_t dst_width);
 void tk__box2_rows(const tk__level_job *j, int32_t y0, int32_t y1, int32_t own0, int32_t own1, float *mem);
 
 /* ---- post.c ---- */
+/* Kernels with negative lobes overshoot: n texels' alpha back to [0, 1],
+ * colour >= 0. */
+void tk__clamp_row(float *p, int32_t n, const tk__mip_work *w);
 /* Post-processing (clamp, renormalization) and encoding to out_row (when
  * j->encode) of one finished working row of n texels. tmp: n * channels
  * floats plus n * 8 of conversion scratch. */

@@ -66,7 +66,7 @@ TK_SIMD_VOID3(clamp_values, clamp_values_wide, (float *p, size_t nv, int nc, con
               (p, nv, nc, lo, hi))
 
 /* Kernels with negative lobes overshoot: alpha back to [0, 1], colour >= 0. */
-static void clamp_row(float *p, int32_t n, const tk__mip_work *w) {
+void tk__clamp_row(float *p, int32_t n, const tk__mip_work *w) {
   float lo[4] = {0, 0, 0, 0}, hi[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
   if (w->has_alpha) hi[w->nc - 1] = 1;
   clamp_values(p, (size_t)n * w->nc, w->nc, lo, hi);
@@ -75,7 +75,7 @@ static void clamp_row(float *p, int32_t n, const tk__mip_work *w) {
 /* Post-processing and encoding of one finished working row. tmp: the row's
  * values plus width * 8 floats of conversion scratch. */
 void tk__finish_row_at(const tk__level_job *j, float *row, int32_t n, void *out_row, float *tmp) {
-  if (j->w && j->w->clamp) clamp_row(row, n, j->w);
+  if (j->w && j->w->clamp) tk__clamp_row(row, n, j->w);
   if (j->w && j->w->normal) renormalize_row(row, n, j->w->nc);
   if (!j->encode) return;
   const float *from = row;

@@ -75,6 +75,27 @@ import struct
 open('$tmp/nan.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f', float('nan') if i==5 else 0.5,0.5,0.5) for i in range(64)))"
 expect 1 -- "$tool" --checknan "$tmp/nan.pfm" -o "$tmp/nan.tx"; has "$err" "$tmp/nan.pfm: 1 NaN or infinite values (--checknan)"
 [ -e "$tmp/nan.tx" ] && fail "--checknan wrote an output" || ok
+# --fixnan box3: R = i/64 in the file's order (PFM rows bottom up), a NaN at
+# i = 27, which is texel (3, 4) from the top: the mean of its 8 neighbours is
+# 27/64 = 0.421875; none keeps it; --resize makes a 96x96 input 128x128
+expect 2 -- "$tool" --fixnan zero "$data/checker.png" -o "$tmp/f.tx"; has "$err" "--fixnan wants"
+if command -v oiiotool >/dev/null && command -v iinfo >/dev/null; then
+  python3 -c "
+import struct
+open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f', float('nan') if i==27 else i/64,0.5,0.5) for i in range(64)))"
+  for e in exr tx; do
+    expect 0 -- "$tool" --fixnan box3 --format f32 "$tmp/nan27.pfm" -o "$tmp/box3.$e"
+    has "$err" "1 NaN or infinite values set to the mean of their finite 3x3 neighbours"
+    has "$(oiiotool "$tmp/box3.$e" --cut 1x1+3+4 --printstats)" "Stats Avg: 0.421875 0.500000 0.500000"
+    lacks "$(iinfo --stats "$tmp/box3.$e")" "NanCount: 1"
+  done
+  expect 0 -- "$tool" --fixnan none --format f32 "$tmp/nan27.pfm" -o "$tmp/none.tx"
+  has "$(iinfo --stats "$tmp/none.tx" | head -12)" "NanCount: 1 0 0"
+  expect 0 -- "$tool" --resize --filter triangle "$data/cutout.png" -o "$tmp/resize.tx"
+  info=$(iinfo -v "$tmp/resize.tx"); has "$info" "MIP-map levels: 128x128 64x64"; has "$info" "size=128x128"
+  expect 0 -- "$tool" --resize "$data/checker.png" -o "$tmp/resize2.tx"
+  has "$(iinfo -v "$tmp/resize2.tx")" "MIP-map levels: 128x128 64x64"
+fi
 # DDS as every reader reads it: ImageMagick 6 and nvdecompress decode level
 # 0 to the input's bytes (RGB, RGBA), and grey the same in both
 im=$(command -v convert-im6.q16 || command -v convert)

@@ -716,6 +716,119 @@ TEST(nan_fixed_in_every_level) {
   tk_image_free(NULL, &img);
 }
 
+TEST(nan_fixed_from_3x3_neighbours) {
+  /* maketx --fixnan box3: v = x + 10 y + 100 c (5x4, 2 channels), then in
+   * channel 0 a NaN at the corner (0,0): the mean of (1,0), (0,1), (1,1) =
+   * 22/3; a NaN at (2,1) beside an Inf at (3,1): the 9 texels around (2,1)
+   * sum to 108, less the two = 83/7; the Inf: 3x3 around (3,1) with (2,1)
+   * left out: (9 * 13 - 13 - 12) / 7 = 92/7 (neighbours read from the
+   * input). Channel 1 keeps its values. A texel with no finite neighbour
+   * becomes 0. The chain is the chain of the fixed image, every level. */
+  for (int half = 0; half < 2; half++) {
+    const tk_format fmt = half ? TK_FORMAT_F16 : TK_FORMAT_F32;
+    tk_image img = make(5, 4, 2, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE), want;
+    for (int y = 0; y < 4; y++)
+      for (int x = 0; x < 5; x++)
+        for (int c = 0; c < 2; c++) fpx(&img, x, y)[c] = (float)(x + 10 * y + 100 * c);
+    CHECK_OK(tk_image_convert_new(NULL, &img, TK_FORMAT_F32, 2, TK_COLOR_DATA, TK_ALPHA_NONE, &want));
+    fpx(&img, 0, 0)[0] = NAN, fpx(&img, 2, 1)[0] = NAN, fpx(&img, 3, 1)[0] = INFINITY;
+    fpx(&want, 0, 0)[0] = 22.0f / 3, fpx(&want, 2, 1)[0] = 83.0f / 7, fpx(&want, 3, 1)[0] = 92.0f / 7;
+    tk_image in, want_s;
+    CHECK_OK(tk_image_convert_new(NULL, &img, fmt, 2, TK_COLOR_DATA, TK_ALPHA_NONE, &in));
+    CHECK_OK(tk_image_convert_new(NULL, &want, fmt, 2, TK_COLOR_DATA, TK_ALPHA_NONE, &want_s));
+    for (int borrow = 0; borrow < 2; borrow++) {
+      tk_mip_opts o;
+      tk_mip_opts_init(&o);
+      o.nonfinite_box3 = 1, o.borrow_level0 = borrow;
+      tk_test_log log = {0};
+      tk_ctx ctx = tk_test_ctx(&log);
+      tk_mip_chain c, ref;
+      CHECK_OK(tk_mip_build(&ctx, &in, &o, &c));
+      CHECK_INT(c.info.nonfinite, 3);
+      CHECK_INT(c.level0_borrowed, 0);
+      CHECK(strstr(log.text, "3 NaN or infinite values set to the mean of their finite 3x3 neighbours") != NULL);
+      o.nonfinite_box3 = 0;
+      CHECK_OK(tk_mip_build(NULL, &want_s, &o, &ref));
+      ref.info.nonfinite = 3; /* the info but for the count is the fixed image's */
+      if (!same_chain_bytes(&c, &ref)) {
+        fprintf(stderr, "  half %d borrow %d: not the chain of the hand-fixed image\n", half, borrow);
+        CHECK(0);
+      }
+      tk_mip_chain_free(NULL, &c);
+      tk_mip_chain_free(NULL, &ref);
+    }
+    tk_image_free(NULL, &img);
+    tk_image_free(NULL, &want);
+    tk_image_free(NULL, &in);
+    tk_image_free(NULL, &want_s);
+  }
+  /* no finite neighbour: 0 */
+  float all[9];
+  for (int i = 0; i < 9; i++) all[i] = NAN;
+  tk_image nan3 = {all, 3, 3, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE, 0};
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.nonfinite_box3 = 1;
+  tk_ctx quiet;
+  tk_ctx_init(&quiet);
+  quiet.log = tk_log_discard;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(&quiet, &nan3, &o, &c));
+  CHECK(*fpx(&c.levels[0], 1, 1) == 0 && *fpx(&c.levels[0], 0, 2) == 0);
+  CHECK(isnan(all[4])); /* the input untouched */
+  tk_mip_chain_free(NULL, &c);
+  /* not with keep_nonfinite */
+  o.keep_nonfinite = 1;
+  CHECK_STATUS(tk_mip_build(&quiet, &nan3, &o, &c), TK_ERR_INVALID_ARG);
+}
+
+TEST(resize_up_to_powers_of_two) {
+  /* maketx --resize: 3x5 becomes 4x8. Through the triangle (bilinear in
+   * input texels, clamp) a ramp v = x + 10 y stays a ramp: output i of an
+   * axis of n -> m sits at u = (i + 1/2) n / m - 1/2 input texels, and its
+   * value is u clamped to [0, n - 1]. A side already a power of two stays
+   * (4x4: the chain without resizing, byte for byte); 8-bit sRGB colour is
+   * resized in linear light like the levels (a 1 | 0 | 1 row: level 0's
+   * texel 1 at u = 0.625 is 0.375 linear = 165, not the 96 of code values). */
+  tk_image img = make(3, 5, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  for (int y = 0; y < 5; y++)
+    for (int x = 0; x < 3; x++) *fpx(&img, x, y) = (float)(x + 10 * y);
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.resize_pow2 = 1, o.filter = TK_MIP_TRIANGLE;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+  CHECK_INT(c.levels[0].width, 4);
+  CHECK_INT(c.levels[0].height, 8);
+  CHECK_INT(c.num_levels, 4);
+  for (int y = 0; y < 8; y++)
+    for (int x = 0; x < 4; x++) {
+      const double ux = fmin(fmax((x + 0.5) * 3 / 4 - 0.5, 0), 2), uy = fmin(fmax((y + 0.5) * 5 / 8 - 0.5, 0), 4);
+      CHECK_NEAR(*fpx(&c.levels[0], x, y), ux + 10 * uy, 1e-5);
+    }
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+  tk_image sq = make(4, 4, 3, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE);
+  for (int i = 0; i < 48; i++) ((uint8_t *)sq.data)[i] = (uint8_t)(i * 37);
+  tk_mip_chain a, b;
+  CHECK_OK(tk_mip_build(NULL, &sq, &o, &a));
+  o.resize_pow2 = 0;
+  CHECK_OK(tk_mip_build(NULL, &sq, &o, &b));
+  CHECK(same_chain_bytes(&a, &b));
+  tk_mip_chain_free(NULL, &a);
+  tk_mip_chain_free(NULL, &b);
+  tk_image_free(NULL, &sq);
+  uint8_t row[3] = {255, 0, 255};
+  tk_image r = {row, 3, 1, 1, TK_FORMAT_U8, TK_COLOR_SRGB, TK_ALPHA_NONE, 0};
+  o.resize_pow2 = 1;
+  CHECK_OK(tk_mip_build(NULL, &r, &o, &c));
+  CHECK_INT(c.levels[0].width, 4);
+  CHECK_INT(u8px(&c.levels[0], 1, 0)[0], 165);
+  CHECK_INT(u8px(&c.levels[0], 2, 0)[0], 165); /* u = 1.375: the mirror image */
+  CHECK_INT(u8px(&c.levels[0], 0, 0)[0], 255);
+  tk_mip_chain_free(NULL, &c);
+}
+
 TEST(zero_options_are_the_defaults) {
   /* a zero-initialised struct, NULL and tk_mip_opts_init give the same
    * chain; size says which fields the caller knows: a struct whose size ends
@@ -754,8 +867,8 @@ TEST(bad_options_named) {
   memset(img.data, 200, 8 * 8 * 4);
   const char *names[] = {"filter", "wrap_s",    "wrap_t",    "colorspace",  "alpha_coverage", "alpha_coverage",
                          "max_levels", "min_size", "format", "data",        "normal_map",     "from_level0",
-                         "keep_nonfinite", "borrow_level0", "premultiplied"};
-  for (int i = 0; i < 15; i++) {
+                         "keep_nonfinite", "borrow_level0", "premultiplied", "nonfinite_box3"};
+  for (int i = 0; i < 16; i++) {
     tk_mip_opts o;
     tk_mip_opts_init(&o);
     switch (i) {
@@ -773,7 +886,8 @@ TEST(bad_options_named) {
     case 11: o.from_level0 = 7; break;
     case 12: o.keep_nonfinite = 2; break;
     case 13: o.borrow_level0 = 3; break;
-    default: o.premultiplied = 4; break;
+    case 14: o.premultiplied = 4; break;
+    default: o.nonfinite_box3 = 2; break;
     }
     tk_test_log log = {0};
     tk_ctx ctx = tk_test_ctx(&log);

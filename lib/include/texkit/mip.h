@@ -36,8 +36,10 @@
  *   that would be borrowed is then a copy of the input with them set to 0
  *   (the input itself is never written). With opts.keep_nonfinite they are
  *   filtered like any value (a NaN spreads over the footprints that hold
- *   it) and stored as one quiet NaN. An image that holds one is never
- *   called constant.
+ *   it) and stored as one quiet NaN. With opts.nonfinite_box3 each becomes
+ *   the mean of the finite values of its channel among the 3x3 texels
+ *   around it (0 if none is finite), as maketx --fixnan box3 does. An
+ *   image that holds one is never called constant.
  *
  * DETERMINISM
  *   The same input and options give the same bytes on any thread count.
@@ -105,6 +107,14 @@ typedef struct tk_mip_opts {
                                8 and 16 bits in sRGB */
   int premultiplied;        /* 1: levels with alpha stored premultiplied
                                (as OpenEXR keeps them); 0: the input's mode */
+  int nonfinite_box3;       /* 1: NaN and Inf become the mean of their
+                               finite 3x3 neighbours, not 0 (NON-FINITE
+                               VALUES); not with keep_nonfinite */
+  int resize_pow2;          /* 1: level 0 is the input resampled up to the
+                               next power of two in each axis that is not
+                               one (maketx --resize), with the filter and
+                               wraps, in the space it is filtered in (a
+                               kernel in input texels: triangle is bilinear) */
 } tk_mip_opts;
 
 TK_API void tk_mip_opts_init(tk_mip_opts *opts);
