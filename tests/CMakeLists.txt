@@ -90,7 +90,7 @@ endif()
 if(TARGET texmip AND TEXKIT_WITH_OIIO)
   add_test(NAME cli.texmip COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texmip.sh
            $<TARGET_FILE:texmip> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-  set_tests_properties(cli.texmip PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+  set_tests_properties(cli.texmip PROPERTIES ENVIRONMENT "TK_SHARED_DATA=${TEXKIT_SHARED_DATA};${TK_SANITIZER_ENV}")
 endif()
 
 # the shared libraries export the API alone

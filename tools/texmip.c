@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 static const char usage[] =
@@ -58,7 +59,13 @@ static const char usage[] =
     "      --opaque-detect      alpha 1 everywhere: written without alpha\n"
     "      --envlatl            a lat-long environment (textureformat \"LatLong Environment\",\n"
     "                           wrap periodic in s, clamp in t)\n"
-    "      --no-compute-average no oiio:AverageColor in the file\n";
+    "      --no-compute-average no oiio:AverageColor in the file\n"
+    "      --attrib NAME VALUE  a header attribute (an int or float when VALUE reads as\n"
+    "                           one, else a string); --sattrib NAME VALUE: a string.\n"
+    "                           EXR keeps any; TIFF those it has tags for (README)\n"
+    "The input's DateTime, Artist, Copyright, ImageDescription, resolution, Make,\n"
+    "Model and camera EXIF (exposure, f-number, ISO, focal length, dates) are copied\n"
+    "into .tx/.tif/.exr outputs, as maketx does (inputs OpenImageIO reads: JPEG, TIFF...).\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *sheet;
@@ -72,7 +79,9 @@ typedef struct opts {
   int checknan;             /* --checknan: NaN or Inf in the input is a failure */
   int detect_constant, detect_mono, detect_opaque; /* maketx's --*-detect: act on them */
   int envlatl, no_average;  /* --envlatl: a lat-long environment; --no-compute-average */
-  char signature[512]; /* the options that change the output, for -u */
+  tk_attr attrs[64];        /* --attrib / --sattrib NAME VALUE, in order */
+  int num_attrs;
+  char signature[2560]; /* the options that change the output, for -u */
 } opts;
 
 static int has_pattern(const char *s) { return strstr(s, "%d") != NULL; }
@@ -180,6 +189,43 @@ static int reshape(cli *c, const opts *o, const char *in, tk_image *img, const t
   return tk_mip_build(&c->ctx, img, mo, ch) != TK_OK;
 }
 
+/* A value's type as maketx's --attrib guesses it: an int, a float, else a
+ * string. */
+static tk_attr_type attr_type_of(const char *v) {
+  char *end;
+  (void)strtol(v, &end, 10);
+  if (*v && !*end) return TK_ATTR_INT;
+  (void)strtod(v, &end);
+  return *v && !*end ? TK_ATTR_FLOAT : TK_ATTR_STRING;
+}
+
+/* The input's metadata maketx copies, as OpenImageIO names it. */
+static const char *const copied_names[] = {
+    "DateTime",     "Artist",       "Copyright",      "ImageDescription", "XResolution",
+    "YResolution",  "ResolutionUnit", "Make",         "Model",            "ExposureTime",
+    "FNumber",      "Exif:PhotographicSensitivity",   "Exif:DateTimeOriginal", "Exif:DateTimeDigitized",
+    "Exif:FocalLength"};
+#define NCOPIED (sizeof copied_names / sizeof copied_names[0])
+
+/* The header attributes of out: the input's metadata (read through
+ * OpenImageIO, for the formats it reads; PNG and EXR, which our readers
+ * read, are not opened again) unless --attrib gives the name, then the
+ * user's. values: NCOPIED buffers of 256 bytes. Returns the count. */
+static int gather_attrs(cli *c, const opts *o, const char *in, tk_attr *all, char (*values)[256]) {
+  int n = 0;
+  const char *ext = strrchr(in, '.');
+  const int ours = ext && (!strcasecmp(ext, ".png") || !strcasecmp(ext, ".exr"));
+  for (size_t i = 0; !ours && i < NCOPIED; i++) {
+    int given = 0;
+    for (int k = 0; k < o->num_attrs; k++) given |= !strcmp(o->attrs[k].name, copied_names[i]);
+    if (given || tk_image_read_attribute(&c->ctx, in, copied_names[i], values[n], 256) || !*values[n]) continue;
+    all[n] = (tk_attr){copied_names[i], values[n], attr_type_of(values[n]), 1};
+    n++;
+  }
+  for (int k = 0; k < o->num_attrs; k++) all[n++] = o->attrs[k];
+  return n;
+}
+
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   if (o->update && !has_pattern(out) && uptodate_check(&c->ctx, &in, 1, out, o->signature)) {
     cli_out_begin(c);
@@ -253,6 +299,10 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     wo.tile_size = o->tile;
     wo.texture_format = o->envlatl ? TK_TEXTURE_LATLONG : TK_TEXTURE_PLAIN;
     wo.no_average = o->no_average;
+    tk_attr attrs[NCOPIED + 64];
+    char values[NCOPIED][256];
+    wo.num_attrs = gather_attrs(c, o, in, attrs, values);
+    wo.attrs = attrs;
     rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   t[3] = cli_now();
@@ -355,7 +405,7 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -374,7 +424,8 @@ int main(int argc, char **argv) {
       {"constant-color-detect", no_argument, 0, O_CONST}, {"monochrome-detect", no_argument, 0, O_MONO},
       {"opaque-detect", no_argument, 0, O_OPAQUE}, {"envlatl", no_argument, 0, O_ENVLATL},
       {"no-compute-average", no_argument, 0, O_NOAVG}, {"fixnan", required_argument, 0, O_FIXNAN},
-      {"resize", no_argument, 0, O_RESIZE}, {0, 0, 0, 0}};
+      {"resize", no_argument, 0, O_RESIZE}, {"attrib", required_argument, 0, O_ATTRIB},
+      {"sattrib", required_argument, 0, O_SATTRIB}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -442,6 +493,16 @@ int main(int argc, char **argv) {
       o.mip.nonfinite_box3 = !strcmp(optarg, "box3");
       break;
     case O_RESIZE: o.mip.resize_pow2 = 1; break;
+    case O_ATTRIB:
+    case O_SATTRIB: { /* NAME VALUE */
+      const char *opt_name = opt == O_ATTRIB ? "--attrib" : "--sattrib";
+      if (optind >= argc) cli_usage_error(&c, "%s wants a name and a value", opt_name);
+      if (o.num_attrs == 64) cli_usage_error(&c, "%s: at most 64 attributes", opt_name);
+      if (!*optarg) cli_usage_error(&c, "%s: an empty name", opt_name);
+      const char *v = argv[optind++];
+      o.attrs[o.num_attrs++] = (tk_attr){optarg, v, opt == O_ATTRIB ? attr_type_of(v) : TK_ATTR_STRING, 0};
+      break;
+    }
     case O_CONST: o.detect_constant = 1; break;
     case O_MONO: o.detect_mono = 1; break;
     case O_OPAQUE: o.detect_opaque = 1; break;
@@ -481,6 +542,13 @@ int main(int argc, char **argv) {
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
            o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average, o.mip.keep_nonfinite, o.mip.nonfinite_box3,
            o.mip.resize_pow2);
+  for (int k = 0; k < o.num_attrs; k++) { /* the attributes, by their stamp */
+    char both[8192], stamp[40];
+    snprintf(both, sizeof both, "%d %s=%s", (int)o.attrs[k].type, o.attrs[k].name, o.attrs[k].value);
+    uptodate_stamp(both, stamp, sizeof stamp);
+    const size_t len = strlen(o.signature);
+    snprintf(o.signature + len, sizeof o.signature - len, "%s", stamp);
+  }
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   if (check_outputs(&c, &o, (const char *const *)argv + optind, n, type)) return CLI_EXIT_FAIL;
   int failed = 0;

@@ -88,7 +88,8 @@ typedef struct tk__tex_meta {
   char average[160];      /* "oiio:AverageColor": level 0's mean as stored, a value a channel;
                              "" with opts.no_average */
   char sha1[41];          /* "oiio:SHA-1" of level 0 as stored; "" when not asked */
-  char description[400];  /* TIFF's ImageDescription: "oiio:SHA-1=... oiio:AverageColor=... oiio:ColorSpace=..." */
+  char description[1400]; /* TIFF's ImageDescription: the caller's (opts.attrs), then "oiio:SHA-1=...
+                             oiio:AverageColor=... oiio:ColorSpace=..." */
   char software[640];     /* "Software": "maketx-compatible texkit VERSION : opts.options" */
   const char *colorspace; /* "oiio:ColorSpace" (sRGB, Linear, ACEScg, Raw); NULL when not known */
 } tk__tex_meta;

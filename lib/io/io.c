@@ -122,6 +122,16 @@ static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const
       strcmp(ext, "tiff"))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.compression '%s': .%s files are written with zip or none",
                     path, o->compression, ext);
+  if (o->num_attrs < 0 || (o->num_attrs > 0 && !o->attrs))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.num_attrs %d without opts.attrs", path, o->num_attrs);
+  for (int i = 0; i < o->num_attrs; i++) {
+    const tk_attr *a = &o->attrs[i];
+    if (!a->name || !*a->name || !a->value)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.attrs[%d] has no name or no value", path, i);
+    if ((unsigned)a->type > TK_ATTR_FLOAT)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.attrs[%d].type %d is not a type (string, int, float)", path,
+                      i, (int)a->type);
+  }
   if (!strcmp(ext, "dds") && (o->compression || o->zip_level))
     tk_log(ctx, TK_LOG_WARNING, "%s: DDS files are written uncompressed; opts.compression ignored", path);
   return TK_OK;

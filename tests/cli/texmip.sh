@@ -93,6 +93,26 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
   has "$(iinfo --stats "$tmp/none.tx" | head -12)" "NanCount: 1 0 0"
   expect 0 -- "$tool" --resize --filter triangle "$data/cutout.png" -o "$tmp/resize.tx"
   info=$(iinfo -v "$tmp/resize.tx"); has "$info" "MIP-map levels: 128x128 64x64"; has "$info" "size=128x128"
+  # --attrib (typed as maketx guesses) and --sattrib (a string); the input's
+  # metadata copied as maketx copies it: Wood.jpg's camera EXIF and dates
+  wood=${TK_SHARED_DATA:-../shared/data}/photo/Wood.jpg
+  [ -f "$wood" ] || fail "no $wood (TK_SHARED_DATA)"
+  for e in tx exr; do
+    expect 0 -- "$tool" --attrib Artist "Ann Example" --sattrib Copyright 42 --attrib lens 7 "$data/checker.png" -o "$tmp/attr.$e"
+    info=$(iinfo -v "$tmp/attr.$e"); has "$info" 'Artist: "Ann Example"'; has "$info" 'Copyright: "42"'
+    if [ $e = exr ]; then has "$info" "lens: 7"; lacks "$info" 'lens: "7"'
+    else has "$err" "TIFF has no place for the attribute lens"; fi
+    if [ -f "$wood" ]; then
+      expect 0 -- "$tool" --attrib Artist "Ann Example" "$wood" -o "$tmp/wood.$e"
+      info=$(iinfo -v "$tmp/wood.$e")
+      has "$info" 'DateTime: "2008:04:19 13:43:16"'; has "$info" "ImageDescription: \"KONICA MINOLTA DIGITAL CAMERA"
+      has "$info" 'Model: "DiMAGE Z5"'; has "$info" "XResolution: 72"; has "$info" 'ResolutionUnit: "none"'
+      has "$info" "ExposureTime: 0.001"; has "$info" "FNumber: 3.2"; has "$info" 'Artist: "Ann Example"'
+      has "$info" 'Exif:DateTimeOriginal: "2008:04:19 13:43:16"'; has "$info" "Exif:FocalLength: 10.2768"
+      lacks "$info" "DiMAGE Z5 v1.01" # the input's Software is not ours
+    fi
+  done
+  expect 2 -- "$tool" --attrib Artist; has "$err" "--attrib wants a name and a value"
   expect 0 -- "$tool" --resize "$data/checker.png" -o "$tmp/resize2.tx"
   has "$(iinfo -v "$tmp/resize2.tx")" "MIP-map levels: 128x128 64x64"
 fi

@@ -557,8 +557,9 @@ TEST(mip_write_opts_checked) {
       const char *says;
     } bad[] = {{0, 7, "opts.wrap_s 7 is not a wrap mode"}, {1, -1, "opts.wrap_t -1 is not a wrap mode"},
                {2, 9, "opts.format 9 is not"}, {3, 13, "opts.zip_level 13"}, {4, -64, "opts.tile_size -64"},
-               {5, 2, "opts.texture_format 2 is not"}};
-    for (int i = 0; i < 6; i++) {
+               {5, 2, "opts.texture_format 2 is not"}, {6, 1, "opts.num_attrs 1 without opts.attrs"},
+               {7, 0, "opts.attrs[0] has no name or no value"}, {8, 3, "opts.attrs[0].type 3 is not a type"}};
+    for (int i = 0; i < 9; i++) {
       tk_mip_write_opts wo;
       tk_mip_write_opts_init(&wo);
       if (bad[i].field == 0) wo.wrap_s = (tk_wrap)bad[i].value;
@@ -567,6 +568,9 @@ TEST(mip_write_opts_checked) {
       if (bad[i].field == 3) wo.zip_level = bad[i].value;
       if (bad[i].field == 4) wo.tile_size = bad[i].value;
       if (bad[i].field == 5) wo.texture_format = (tk_texture_format)bad[i].value;
+      tk_attr attr = {"Artist", bad[i].field == 7 ? NULL : "A", TK_ATTR_STRING, 0};
+      if (bad[i].field == 8) attr.type = (tk_attr_type)bad[i].value;
+      if (bad[i].field >= 6) wo.num_attrs = 1, wo.attrs = bad[i].field == 6 ? NULL : &attr;
       log.text[0] = 0;
       CHECK_STATUS(tk_mip_write(&ctx, path, &c, &wo), TK_ERR_INVALID_ARG);
       if (!strstr(log.text, bad[i].says) || strncmp(log.text, path, strlen(path)))

@@ -84,6 +84,25 @@ typedef enum tk_texture_format {
 /* The options rule (base.h): tk_mip_write_opts_init sets size, and a
  * zero-initialised struct means the defaults; tk_mip_write checks every
  * field and names the one it refuses. */
+/* A header attribute a mip file records beside its own (maketx's --attrib
+ * and --sattrib, and the input's metadata): the name as OpenImageIO names
+ * it ("Copyright", "XResolution", "Exif:FNumber", "ExposureTime") and the
+ * value as text, stored as `type` says. EXR keeps every one (the standard
+ * EXR names for ImageDescription, Copyright, DateTime, ExposureTime and
+ * FNumber: comments, owner, capDate, expTime, aperture); TIFF the names it
+ * has tags for (ImageDescription, DateTime, Artist, Copyright, Make, Model,
+ * DocumentName, HostComputer, XResolution, YResolution, ResolutionUnit
+ * ("none", "in", "cm") and, in its EXIF directory, ExposureTime, FNumber,
+ * Exif:PhotographicSensitivity, Exif:DateTimeOriginal,
+ * Exif:DateTimeDigitized, Exif:FocalLength); a name it cannot hold is a
+ * warning unless `optional`. DDS keeps none. */
+typedef enum tk_attr_type { TK_ATTR_STRING = 0, TK_ATTR_INT = 1, TK_ATTR_FLOAT = 2 } tk_attr_type;
+typedef struct tk_attr {
+  const char *name, *value;
+  tk_attr_type type;
+  int optional; /* 1: dropped without a word where the file has no place for it */
+} tk_attr;
+
 typedef struct tk_mip_write_opts {
   uint32_t size;           /* sizeof(tk_mip_write_opts), set by _init; 0: the first layout */
   tk_wrap wrap_s, wrap_t;  /* recorded as the file's wrap modes; default CLAMP */
@@ -100,6 +119,8 @@ typedef struct tk_mip_write_opts {
   /* added after the first layout (zero for callers that predate them) */
   tk_texture_format texture_format; /* recorded as "textureformat"; default PLAIN */
   int no_average;          /* 1: no "oiio:AverageColor" (maketx --no-compute-average) */
+  const tk_attr *attrs;    /* num_attrs more header attributes (borrowed; see tk_attr) */
+  int num_attrs;
 } tk_mip_write_opts;
 
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);

@@ -11,6 +11,7 @@
 #include "exr_common.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -116,6 +117,32 @@ static int channel_offset(const char *name, int channels, int has_alpha) {
 
 /* The chain's levels as one tiled part; plain: one image as a scanline
  * part (no texture metadata), as tk_image_write writes an EXR. */
+/* The caller's attributes (tk_attr), under EXR's standard names where it
+ * has them (as OpenImageIO maps them); ImageDescription is in "comments"
+ * already, before the texture hints. */
+static exr_result_t exr_set_attrs(exr_context_t ex, int part, const tk_mip_write_opts *opts) {
+  static const struct {
+    const char *ours, *exr;
+    tk_attr_type type; /* the type EXR gives it */
+  } std_names[] = {{"Copyright", "owner", TK_ATTR_STRING},
+                   {"DateTime", "capDate", TK_ATTR_STRING},
+                   {"ExposureTime", "expTime", TK_ATTR_FLOAT},
+                   {"FNumber", "aperture", TK_ATTR_FLOAT}};
+  exr_result_t r = 0;
+  for (int i = 0; i < opts->num_attrs && !r; i++) {
+    const tk_attr *a = &opts->attrs[i];
+    const char *name = a->name;
+    tk_attr_type type = a->type;
+    if (!strcmp(name, "ImageDescription")) continue;
+    for (size_t k = 0; k < sizeof std_names / sizeof std_names[0]; k++)
+      if (!strcmp(name, std_names[k].ours)) name = std_names[k].exr, type = std_names[k].type;
+    if (type == TK_ATTR_INT) r = exr_attr_set_int(ex, part, name, (int32_t)strtol(a->value, NULL, 10));
+    else if (type == TK_ATTR_FLOAT) r = exr_attr_set_float(ex, part, name, strtof(a->value, NULL));
+    else r = exr_attr_set_string(ex, part, name, a->value);
+  }
+  return r;
+}
+
 static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                            const tk_mip_write_opts *opts, int plain) {
   const tk_image *l0 = &chain->levels[0];
@@ -178,6 +205,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     static const exr_attr_chromaticities_t ap1 = {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f};
     r = exr_attr_set_chromaticities(ex, part, "chromaticities", l0->colorspace == TK_COLOR_ACESCG ? &ap1 : &rec709);
   }
+  if (!r && !st) r = exr_set_attrs(ex, part, opts);
   if (!r && !st) r = exr_write_header(ex);
   /* a ZIP compressor per thread */
   int max_threads = 1;

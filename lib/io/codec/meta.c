@@ -91,7 +91,13 @@ void tk__tex_meta_make(const tk_image *level0, const tk_mip_write_opts *opts, in
   /* maketx's keys in the TIFF description, which OpenImageIO's TIFF reader
    * takes back as attributes; the colour space too, since TIFF has no tag
    * for linear or ACEScg */
-  snprintf(m->description, sizeof m->description, "%s%s%s%s%s%s%s", *m->sha1 ? "oiio:SHA-1=" : "", m->sha1,
+  const char *user = NULL; /* the caller's ImageDescription comes first (OpenImageIO takes the hints out) */
+  for (int i = 0; i < opts->num_attrs; i++)
+    if (!strcmp(opts->attrs[i].name, "ImageDescription")) user = opts->attrs[i].value;
+  const int un = user ? snprintf(m->description, sizeof m->description, "%s", user) : 0;
+  const size_t at = un < 0 ? 0 : (size_t)un < sizeof m->description ? (size_t)un : sizeof m->description - 1;
+  snprintf(m->description + at, sizeof m->description - at, "%s%s%s%s%s%s%s%s",
+           at && (*m->sha1 || *m->average) ? " " : "", *m->sha1 ? "oiio:SHA-1=" : "", m->sha1,
            *m->sha1 && *m->average ? " " : "", *m->average ? "oiio:AverageColor=" : "", m->average,
            m->colorspace ? " oiio:ColorSpace=" : "", m->colorspace ? m->colorspace : "");
   /* OpenImageIO's texture system trusts the oiio:* hints (average colour,

@@ -20,12 +20,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <libdeflate.h>
+#include <math.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 
-enum { T_ASCII = 2, T_SHORT = 3, T_LONG = 4, T_LONG8 = 16 };
+enum { T_ASCII = 2, T_SHORT = 3, T_LONG = 4, T_RATIONAL = 5, T_LONG8 = 16 };
 
 /* The file being written, and whether any write failed. */
 typedef struct out_file {
@@ -69,13 +70,16 @@ typedef struct entry {
   const void *data; /* count values of the type, host order (ASCII: bytes) */
 } entry;
 
-static size_t type_size(uint16_t t) { return t == T_SHORT ? 2 : t == T_LONG ? 4 : t == T_LONG8 ? 8 : 1; }
+static size_t type_size(uint16_t t) {
+  return t == T_SHORT ? 2 : t == T_LONG ? 4 : t == T_LONG8 || t == T_RATIONAL ? 8 : 1;
+}
 
 static void put_value(out_file *o, uint16_t type, const void *data, uint64_t i) {
   switch (type) {
   case T_SHORT: put16(o, ((const uint16_t *)data)[i]); break;
   case T_LONG: put32(o, ((const uint32_t *)data)[i]); break;
   case T_LONG8: put64(o, ((const uint64_t *)data)[i]); break;
+  case T_RATIONAL: put32(o, ((const uint32_t *)data)[2 * i]), put32(o, ((const uint32_t *)data)[2 * i + 1]); break;
   default: put(o, (const uint8_t *)data + i, 1); break;
   }
 }
@@ -83,7 +87,14 @@ static void put_value(out_file *o, uint16_t type, const void *data, uint64_t i) 
 /* Writes an IFD at the end of the file (entries sorted by tag) with its
  * out-of-line values after it; returns its offset. *next_at: where its
  * next-IFD link is, for the next level to fill in. */
-static uint64_t write_ifd(out_file *o, const entry *e, int n, uint64_t *next_at) {
+static uint64_t write_ifd(out_file *o, const entry *unsorted, int n, uint64_t *next_at) {
+  entry e[48]; /* sorted by tag, as TIFF wants them */
+  if (n > 48) n = 48;
+  for (int i = 0; i < n; i++) {
+    int j = i;
+    for (; j > 0 && e[j - 1].tag > unsorted[i].tag; j--) e[j] = e[j - 1];
+    e[j] = unsorted[i];
+  }
   if (fseeko(o->f, 0, SEEK_END)) o->bad = 1;
   uint64_t at = here(o);
   if (at & 1) { /* IFDs start on a word boundary */
@@ -129,6 +140,72 @@ static void set_link(out_file *o, uint64_t link_at, uint64_t ifd) {
 
 /* One level's tile, made contiguous (the edge padded with zeros), through
  * the predictor, and deflated. */
+/* The caller's attributes (tk_attr) that TIFF has tags for: level 0's IFD
+ * and its EXIF directory. Values converted here live in the struct. */
+typedef struct tiff_attrs {
+  entry main[12], exif[8];
+  int n_main, n_exif;
+  uint32_t rational[20][2];
+  uint16_t shorts[20];
+} tiff_attrs;
+
+static const struct {
+  const char *name;
+  uint16_t tag, type;
+  int exif;
+} tiff_names[] = {
+    {"DocumentName", 269, T_ASCII, 0},   {"Make", 271, T_ASCII, 0},
+    {"Model", 272, T_ASCII, 0},          {"XResolution", 282, T_RATIONAL, 0},
+    {"YResolution", 283, T_RATIONAL, 0}, {"ResolutionUnit", 296, T_SHORT, 0},
+    {"DateTime", 306, T_ASCII, 0},       {"Artist", 315, T_ASCII, 0},
+    {"HostComputer", 316, T_ASCII, 0},   {"Copyright", 33432, T_ASCII, 0},
+    {"ExposureTime", 33434, T_RATIONAL, 1}, {"FNumber", 33437, T_RATIONAL, 1},
+    {"Exif:PhotographicSensitivity", 34855, T_SHORT, 1}, {"Exif:DateTimeOriginal", 36867, T_ASCII, 1},
+    {"Exif:DateTimeDigitized", 36868, T_ASCII, 1},     {"Exif:FocalLength", 37386, T_RATIONAL, 1},
+};
+
+/* A non-negative value as a TIFF rational: the smallest power of ten below
+ * a million as denominator that holds it exactly. */
+static void to_rational(double v, uint32_t r[2]) {
+  uint32_t den = 1;
+  if (!(v >= 0)) v = 0;
+  while (den < 1000000 && fabs(v * den - floor(v * den + 0.5)) > 1e-9) den *= 10;
+  const double num = floor(v * den + 0.5);
+  r[0] = num > 4294967295.0 ? 4294967295u : (uint32_t)num, r[1] = den;
+}
+
+static void tiff_attrs_make(const tk_ctx *ctx, const char *path, const tk_mip_write_opts *opts, tiff_attrs *t) {
+  memset(t, 0, sizeof *t);
+  int nr = 0, ns = 0;
+  for (int i = 0; i < opts->num_attrs; i++) {
+    const tk_attr *a = &opts->attrs[i];
+    if (!strcmp(a->name, "ImageDescription")) continue; /* in the description (meta.c) */
+    size_t k = 0;
+    while (k < sizeof tiff_names / sizeof tiff_names[0] && strcmp(a->name, tiff_names[k].name)) k++;
+    if (k == sizeof tiff_names / sizeof tiff_names[0]) {
+      if (!a->optional)
+        tk_log(ctx, TK_LOG_WARNING, "%s: TIFF has no place for the attribute %s (EXR keeps any)", path, a->name);
+      continue;
+    }
+    const int exif = tiff_names[k].exif;
+    if (exif ? t->n_exif == 8 : t->n_main == 12) continue; /* a name given twice, many times */
+    entry *e = exif ? &t->exif[t->n_exif++] : &t->main[t->n_main++];
+    *e = (entry){tiff_names[k].tag, tiff_names[k].type, strlen(a->value) + 1, a->value};
+    if (tiff_names[k].type == T_RATIONAL) {
+      to_rational(strtod(a->value, NULL), t->rational[nr]);
+      e->count = 1, e->data = t->rational[nr++];
+    } else if (tiff_names[k].type == T_SHORT) {
+      const char *v = a->value; /* ResolutionUnit: OpenImageIO's words, or the number */
+      long n = !strcmp(v, "none")                     ? 1
+               : !strcmp(v, "in") || !strcmp(v, "inch") ? 2
+               : !strcmp(v, "cm")                       ? 3
+                                                        : strtol(v, NULL, 10);
+      t->shorts[ns] = (uint16_t)(n < 0 ? 0 : n > 65535 ? 65535 : n);
+      e->count = 1, e->data = &t->shorts[ns++];
+    }
+  }
+}
+
 typedef struct tile_out {
   uint8_t *data;
   uint64_t size;
@@ -238,6 +315,8 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
     return tk__fail(ctx, TK_ERR_IO, "%s: cannot write", path);
   }
   tk__tex_meta meta; /* made from level 0 as stored, below */
+  tiff_attrs attrs; /* the caller's, in level 0's IFD */
+  tiff_attrs_make(ctx, path, opts, &attrs);
   /* the header */
   uint64_t link_at;
   if (o.big) {
@@ -318,15 +397,19 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       uint32_t subfile = k > 0, width = (uint32_t)l->width, height = (uint32_t)l->height;
       uint16_t comp = compress ? 8 : 1, photo = nc >= 3 ? 2 : 1, orient = 1, spp = (uint16_t)nc, planar = 1;
       uint16_t pred = is_float ? 3 : 2, tw = (uint16_t)tile, th = (uint16_t)tile, exif_cs = 1;
-      const int srgb = l->colorspace == TK_COLOR_SRGB;
+      const int srgb = l->colorspace == TK_COLOR_SRGB, n_exif = k == 0 ? attrs.n_exif : 0;
       uint64_t exif_at = 0, exif_next;
-      if (srgb) { /* a one-entry EXIF directory: ColorSpace = sRGB */
-        entry ex[1] = {{40961, T_SHORT, 1, &exif_cs}};
-        exif_at = write_ifd(&o, ex, 1, &exif_next);
+      if (srgb || n_exif) { /* an EXIF directory: ColorSpace = sRGB, the caller's EXIF attributes */
+        entry ex[9];
+        int m = 0;
+        if (srgb) ex[m++] = (entry){40961, T_SHORT, 1, &exif_cs};
+        for (int i = 0; i < n_exif; i++) ex[m++] = attrs.exif[i];
+        exif_at = write_ifd(&o, ex, m, &exif_next);
       }
       uint32_t exif32 = (uint32_t)exif_at;
-      entry e[24];
+      entry e[40];
       int n = 0;
+      for (int i = 0; k == 0 && i < attrs.n_main; i++) e[n++] = attrs.main[i];
       e[n++] = (entry){254, T_LONG, 1, &subfile};
       e[n++] = (entry){256, T_LONG, 1, &width};
       e[n++] = (entry){257, T_LONG, 1, &height};
@@ -347,7 +430,7 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       e[n++] = (entry){339, T_SHORT, (uint64_t)nc, sfmt};
       e[n++] = (entry){33302, T_ASCII, strlen(meta.textureformat) + 1, meta.textureformat};
       e[n++] = (entry){33303, T_ASCII, strlen(meta.wrapmodes) + 1, meta.wrapmodes};
-      if (srgb) e[n++] = o.big ? (entry){34665, T_LONG8, 1, &exif_at} : (entry){34665, T_LONG, 1, &exif32};
+      if (exif_at) e[n++] = o.big ? (entry){34665, T_LONG8, 1, &exif_at} : (entry){34665, T_LONG, 1, &exif32};
       uint64_t next_at, ifd = write_ifd(&o, e, n, &next_at);
       set_link(&o, link_at, ifd);
       link_at = next_at;
