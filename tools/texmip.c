@@ -47,7 +47,8 @@ static const char usage[] =
     "                           seconds of reading, filtering and writing\n"
     "maketx's names (README has the table):\n"
     "  -d uint8|uint16|half|float  as --format; --nomipmap: --levels 1; --runstats, --stats: -v;\n"
-    "                           --oiio: the defaults; --wrap periodic|clamp|mirror\n"
+    "                           --oiio: the defaults; --wrap periodic|clamp|mirror;\n"
+    "                           --unpremult: always so (colour converted straight)\n"
     "      --tile W H           tile size (W = H, a multiple of 16; default 64)\n"
     "      --nchannels N        write N channels (drop the last ones, or add opaque alpha)\n"
     "      --checknan           a NaN or Inf in the input is a failure\n"
@@ -60,6 +61,7 @@ static const char usage[] =
     "      --envlatl            a lat-long environment (textureformat \"LatLong Environment\",\n"
     "                           wrap periodic in s, clamp in t)\n"
     "      --no-compute-average no oiio:AverageColor in the file\n"
+    "      --chnames A,B,...    .exr: the channels' names (one a channel; TIFF has none)\n"
     "      --attrib NAME VALUE  a header attribute (an int or float when VALUE reads as\n"
     "                           one, else a string); --sattrib NAME VALUE: a string.\n"
     "                           EXR keeps any; TIFF those it has tags for (README)\n"
@@ -81,6 +83,9 @@ typedef struct opts {
   int envlatl, no_average;  /* --envlatl: a lat-long environment; --no-compute-average */
   tk_attr attrs[64];        /* --attrib / --sattrib NAME VALUE, in order */
   int num_attrs;
+  char chbuf[256];          /* --chnames A,B,...: the names, split in place */
+  const char *chnames[4];   /* EXR's channel names, into chbuf */
+  int num_chnames;
   char signature[2560]; /* the options that change the output, for -u */
 } opts;
 
@@ -303,7 +308,16 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     char values[NCOPIED][256];
     wo.num_attrs = gather_attrs(c, o, in, attrs, values);
     wo.attrs = attrs;
-    rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
+    const char *ext_out = strrchr(out, '.');
+    if (o->num_chnames && ch.levels[0].channels != o->num_chnames) {
+      cli_error(c, in, "--chnames gives %d names for %d channels", o->num_chnames, ch.levels[0].channels);
+      rc = 1;
+    } else if (o->num_chnames && ext_out && !strcmp(ext_out, ".exr")) {
+      wo.channel_names = o->chnames;
+    } else if (o->num_chnames) {
+      tk_log(&c->ctx, TK_LOG_WARNING, "%s: --chnames: only EXR files name their channels", out);
+    }
+    if (!rc) rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   t[3] = cli_now();
   if (!rc && c->verbose && !o->json) {
@@ -405,7 +419,7 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB, O_CHNAMES, O_UNPREMULT };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -425,7 +439,8 @@ int main(int argc, char **argv) {
       {"opaque-detect", no_argument, 0, O_OPAQUE}, {"envlatl", no_argument, 0, O_ENVLATL},
       {"no-compute-average", no_argument, 0, O_NOAVG}, {"fixnan", required_argument, 0, O_FIXNAN},
       {"resize", no_argument, 0, O_RESIZE}, {"attrib", required_argument, 0, O_ATTRIB},
-      {"sattrib", required_argument, 0, O_SATTRIB}, {0, 0, 0, 0}};
+      {"sattrib", required_argument, 0, O_SATTRIB}, {"chnames", required_argument, 0, O_CHNAMES},
+      {"unpremult", no_argument, 0, O_UNPREMULT}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -476,6 +491,7 @@ int main(int argc, char **argv) {
     case O_NOMIP: o.mip.max_levels = 1; break;
     case O_STATS: c.verbose = 1; break;
     case O_OIIO: break; /* maketx's OpenImageIO preset is texmip's defaults */
+    case O_UNPREMULT: break; /* colour is converted straight and filtered weighted by alpha always */
     case O_TILE: {
       const long w = cli_int(&c, "--tile", optarg, 16, 4096);
       if (optind >= argc) cli_usage_error(&c, "--tile wants a width and a height");
@@ -493,6 +509,19 @@ int main(int argc, char **argv) {
       o.mip.nonfinite_box3 = !strcmp(optarg, "box3");
       break;
     case O_RESIZE: o.mip.resize_pow2 = 1; break;
+    case O_CHNAMES: { /* maketx's comma-separated names */
+      snprintf(o.chbuf, sizeof o.chbuf, "%s", optarg);
+      o.num_chnames = 0;
+      for (char *p = o.chbuf;;) {
+        char *comma = strchr(p, ',');
+        if (comma) *comma = 0;
+        if (o.num_chnames == 4 || !*p) cli_usage_error(&c, "--chnames wants 1 to 4 names, not '%s'", optarg);
+        o.chnames[o.num_chnames++] = p;
+        if (!comma) break;
+        p = comma + 1;
+      }
+      break;
+    }
     case O_ATTRIB:
     case O_SATTRIB: { /* NAME VALUE */
       const char *opt_name = opt == O_ATTRIB ? "--attrib" : "--sattrib";
@@ -542,6 +571,10 @@ int main(int argc, char **argv) {
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
            o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average, o.mip.keep_nonfinite, o.mip.nonfinite_box3,
            o.mip.resize_pow2);
+  for (int k = 0; k < o.num_chnames; k++) { /* the channel names */
+    const size_t len = strlen(o.signature);
+    snprintf(o.signature + len, sizeof o.signature - len, "%s%s", k ? "," : " chnames=", o.chnames[k]);
+  }
   for (int k = 0; k < o.num_attrs; k++) { /* the attributes, by their stamp */
     char both[8192], stamp[40];
     snprintf(both, sizeof both, "%d %s=%s", (int)o.attrs[k].type, o.attrs[k].name, o.attrs[k].value);

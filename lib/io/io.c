@@ -99,7 +99,7 @@ int tk__zip_level(const tk_mip_write_opts *opts) {
 }
 
 /* Every option of a mip write checked, the refused one named. */
-static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const char *ext,
+static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const char *ext, int nc,
                                       const tk_mip_write_opts *o) {
   const tk_wrap wraps[2] = {o->wrap_s, o->wrap_t};
   for (int i = 0; i < 2; i++)
@@ -132,6 +132,15 @@ static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.attrs[%d].type %d is not a type (string, int, float)", path,
                       i, (int)a->type);
   }
+  if (o->channel_names) /* checked for the chain's channels in tk_mip_write */
+    for (int i = 0; i < nc; i++) {
+      const char *n = o->channel_names[i];
+      int twice = 0;
+      for (int k = 0; n && k < i; k++) twice |= o->channel_names[k] && !strcmp(n, o->channel_names[k]);
+      if (!n || !*n || twice)
+        return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.channel_names[%d] is %s", path, i,
+                        !n || !*n ? "empty" : "given twice");
+    }
   if (!strcmp(ext, "dds") && (o->compression || o->zip_level))
     tk_log(ctx, TK_LOG_WARNING, "%s: DDS files are written uncompressed; opts.compression ignored", path);
   return TK_OK;
@@ -148,7 +157,7 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   tk__opts_take(&o, sizeof o, opts, MIP_WRITE_OPTS_FIRST);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
-  tk_status st = check_mip_write_opts(ctx, path, ext, &o);
+  tk_status st = check_mip_write_opts(ctx, path, ext, chain->levels[0].channels, &o);
   if (st) return st;
   if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain);
 #if TK_HAVE_OPENEXR

@@ -112,7 +112,25 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
       lacks "$info" "DiMAGE Z5 v1.01" # the input's Software is not ours
     fi
   done
+  expect 0 -- "$tool" --unpremult "$data/cutout.png" -o "$tmp/unp.tx"
+  expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/unp0.tx"
+  cmp -s "$tmp/unp.tx" "$tmp/unp0.tx" && ok || fail "--unpremult is texmip's way: the same file"
   expect 2 -- "$tool" --attrib Artist; has "$err" "--attrib wants a name and a value"
+  # --chnames: EXR's channels named as asked, each holding its own values
+  expect 0 -- "$tool" --chnames diffuse.R,diffuse.G,diffuse.B,diffuse.A "$data/cutout.png" -o "$tmp/chn.exr"
+  has "$(iinfo -v "$tmp/chn.exr")" "channel list: diffuse.R, diffuse.G, diffuse.B, diffuse.A"
+  expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/chn0.exr"
+  for c in R G B A; do
+    a=$(oiiotool "$tmp/chn.exr" --ch "diffuse.$c" --printstats | grep "Stats Avg")
+    b=$(oiiotool "$tmp/chn0.exr" --ch "$c" --printstats | grep "Stats Avg")
+    [ -n "$a" ] && [ "$a" = "$b" ] && ok || fail "--chnames: diffuse.$c $a, $c $b"
+  done
+  # and alpha is the input's alpha (no colour conversion: codes / 255)
+  a=$(oiiotool "$tmp/chn.exr" --ch diffuse.A --printstats | sed -n 's/.*Stats Avg: \([0-9.]*\).*/\1/p')
+  b=$(oiiotool "$data/cutout.png" --ch A --printstats | sed -n 's/.*Stats Avg: \([0-9.]*\).*/\1/p')
+  python3 -c "import sys; sys.exit(abs(float('$a') - float('$b')) > 1e-3)" && ok || fail "--chnames: diffuse.A $a, the input's A $b"
+  expect 1 -- "$tool" --chnames a,b "$data/cutout.png" -o "$tmp/chn2.exr"; has "$err" "--chnames gives 2 names for 4 channels"
+  expect 2 -- "$tool" --chnames a,,b "$data/cutout.png" -o "$tmp/chn2.exr"; has "$err" "--chnames wants 1 to 4 names"
   expect 0 -- "$tool" --resize "$data/checker.png" -o "$tmp/resize2.tx"
   has "$(iinfo -v "$tmp/resize2.tx")" "MIP-map levels: 128x128 64x64"
 fi

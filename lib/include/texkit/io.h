@@ -121,6 +121,8 @@ typedef struct tk_mip_write_opts {
   int no_average;          /* 1: no "oiio:AverageColor" (maketx --no-compute-average) */
   const tk_attr *attrs;    /* num_attrs more header attributes (borrowed; see tk_attr) */
   int num_attrs;
+  const char *const *channel_names; /* EXR: a name a channel, distinct (maketx --chnames);
+                              NULL: R G B A, Y A, R G. TIFF has no channel names */
 } tk_mip_write_opts;
 
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);

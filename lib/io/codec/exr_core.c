@@ -104,19 +104,13 @@ static exr_result_t keep_chunk(exr_encode_pipeline_t *enc) {
   return EXR_ERR_SUCCESS;
 }
 
-/* The index of channel `name` in our interleaved layout. */
-static int channel_offset(const char *name, int channels, int has_alpha) {
-  int ncol = channels - has_alpha;
-  if (!strcmp(name, "A")) return has_alpha ? channels - 1 : -1;
-  if (ncol == 1) return !strcmp(name, "Y") ? 0 : -1;
-  static const char *rgb[3] = {"R", "G", "B"};
-  for (int c = 0; c < ncol && c < 3; c++)
-    if (!strcmp(name, rgb[c])) return c;
+/* The index of channel `name` among the nc names the part was given. */
+static int channel_offset(const char *name, const char *const *names, int nc) {
+  for (int c = 0; c < nc; c++)
+    if (!strcmp(name, names[c])) return c;
   return -1;
 }
 
-/* The chain's levels as one tiled part; plain: one image as a scanline
- * part (no texture metadata), as tk_image_write writes an EXR. */
 /* The caller's attributes (tk_attr), under EXR's standard names where it
  * has them (as OpenImageIO maps them); ImageDescription is in "comments"
  * already, before the texture hints. */
@@ -143,6 +137,8 @@ static exr_result_t exr_set_attrs(exr_context_t ex, int part, const tk_mip_write
   return r;
 }
 
+/* The chain's levels as one tiled part; plain: one image as a scanline
+ * part (no texture metadata), as tk_image_write writes an EXR. */
 static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                            const tk_mip_write_opts *opts, int plain) {
   const tk_image *l0 = &chain->levels[0];
@@ -174,9 +170,10 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile, EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
   static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
   static const char *data2[2] = {"R", "G"}; /* two data channels without alpha */
+  const char *chn[4]; /* the channels' names: the caller's (opts.channel_names), else ours */
   for (int c = 0; c < nc && !r; c++) {
-    const char *name = nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
-    r = exr_add_channel(ex, part, name, ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
+    chn[c] = opts->channel_names ? opts->channel_names[c] : nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
+    r = exr_add_channel(ex, part, chn[c], ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
   }
   /* each level as stored: premultiplied half or float (converted unless the
    * chain holds it so already) */
@@ -266,8 +263,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
       if (j->r) goto write;
       const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * chh) * stride + (size_t)(tx * cw) * nc * elem;
       for (int c = 0; c < enc.channel_count; c++) {
-        int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
-        if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
+        const int off = channel_offset(enc.channels[c].channel_name, chn, nc);
         enc.channels[c].encode_from_ptr = base + (size_t)(off < 0 ? 0 : off) * elem;
         enc.channels[c].user_pixel_stride = nc * elem;
         enc.channels[c].user_line_stride = (int32_t)stride;
