@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 static const char usage[] =
@@ -24,7 +25,9 @@ static const char usage[] =
     "  -t, --type EXT           output type with --out-dir: tx (default), tif, exr, dds;\n"
     "                           with --separate also png (or any image type)\n"
     "      --separate           with --out-dir: DIR/NAME_LEVEL.EXT, one file per level\n"
-    "      --filter F           box (default), triangle, kaiser, lanczos3, mitchell, min, max\n"
+    "      --filter F           box (default), triangle, kaiser, lanczos3, mitchell, min, max,\n"
+    "                           gaussian, catmull-rom, blackman-harris, b-spline, cubic\n"
+    "                           (maketx's kernels and widths)\n"
     "      --wrap W             clamp (default), repeat, mirror: used by the filter and\n"
     "                           recorded in the file; --swrap / --twrap per axis\n"
     "      --colorspace CS      the input's colour space (default: its tag, else sRGB for\n"
@@ -44,16 +47,27 @@ static const char usage[] =
     "                           seconds of reading, filtering and writing\n"
     "maketx's names (README has the table):\n"
     "  -d uint8|uint16|half|float  as --format; --nomipmap: --levels 1; --runstats, --stats: -v;\n"
-    "                           --oiio: the defaults; --wrap periodic|clamp|mirror\n"
+    "                           --oiio: the defaults; --wrap periodic|clamp|mirror;\n"
+    "                           --unpremult: always so (colour converted straight)\n"
     "      --tile W H           tile size (W = H, a multiple of 16; default 64)\n"
     "      --nchannels N        write N channels (drop the last ones, or add opaque alpha)\n"
     "      --checknan           a NaN or Inf in the input is a failure\n"
+    "      --fixnan M           NaN and Inf: black (default: 0), box3 (the mean of the\n"
+    "                           finite ones of the 3x3 around), none (kept)\n"
+    "      --resize             resize up to powers of two (with --filter)\n"
     "      --constant-color-detect  a constant image becomes one tile (at most 64x64)\n"
     "      --monochrome-detect  R = G = B everywhere: written as one channel (+ alpha)\n"
     "      --opaque-detect      alpha 1 everywhere: written without alpha\n"
     "      --envlatl            a lat-long environment (textureformat \"LatLong Environment\",\n"
     "                           wrap periodic in s, clamp in t)\n"
-    "      --no-compute-average no oiio:AverageColor in the file\n";
+    "      --no-compute-average no oiio:AverageColor in the file\n"
+    "      --chnames A,B,...    .exr: the channels' names (one a channel; TIFF has none)\n"
+    "      --attrib NAME VALUE  a header attribute (an int or float when VALUE reads as\n"
+    "                           one, else a string); --sattrib NAME VALUE: a string.\n"
+    "                           EXR keeps any; TIFF those it has tags for (README)\n"
+    "The input's DateTime, Artist, Copyright, ImageDescription, resolution, Make,\n"
+    "Model and camera EXIF (exposure, f-number, ISO, focal length, dates) are copied\n"
+    "into .tx/.tif/.exr outputs, as maketx does (inputs OpenImageIO reads: JPEG, TIFF...).\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *sheet;
@@ -67,7 +81,12 @@ typedef struct opts {
   int checknan;             /* --checknan: NaN or Inf in the input is a failure */
   int detect_constant, detect_mono, detect_opaque; /* maketx's --*-detect: act on them */
   int envlatl, no_average;  /* --envlatl: a lat-long environment; --no-compute-average */
-  char signature[512]; /* the options that change the output, for -u */
+  tk_attr attrs[64];        /* --attrib / --sattrib NAME VALUE, in order */
+  int num_attrs;
+  char chbuf[256];          /* --chnames A,B,...: the names, split in place */
+  const char *chnames[4];   /* EXR's channel names, into chbuf */
+  int num_chnames;
+  char signature[2560]; /* the options that change the output, for -u */
 } opts;
 
 static int has_pattern(const char *s) { return strstr(s, "%d") != NULL; }
@@ -127,11 +146,12 @@ static void describe(const opts *o, const tk_mip_chain *ch, const char *out, cha
   uptodate_stamp(o->signature, stamp, sizeof stamp);
   snprintf(buf, size,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s%s",
+           "compression=%s fixnan=%s size=%dx%d%s",
            tk_mip_filter_name(o->mip.filter), tk_wrap_name(o->mip.wrap_s), tk_wrap_name(o->mip.wrap_t),
            tk_colorspace_name(l0->colorspace), o->mip.data, o->mip.normal_map, (double)o->mip.alpha_coverage,
            ch->num_levels, o->mip.min_size ? o->mip.min_size : 1, o->mip.from_level0,
-           tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp, stamp);
+           tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp,
+           o->mip.keep_nonfinite ? "none" : o->mip.nonfinite_box3 ? "box3" : "black", l0->width, l0->height, stamp);
 }
 
 /* A copy of img with channels `map` (n of them, element bytes copied; the
@@ -172,6 +192,43 @@ static int reshape(cli *c, const opts *o, const char *in, tk_image *img, const t
   tk_image_free(&c->ctx, img);
   *img = next;
   return tk_mip_build(&c->ctx, img, mo, ch) != TK_OK;
+}
+
+/* A value's type as maketx's --attrib guesses it: an int, a float, else a
+ * string. */
+static tk_attr_type attr_type_of(const char *v) {
+  char *end;
+  (void)strtol(v, &end, 10);
+  if (*v && !*end) return TK_ATTR_INT;
+  (void)strtod(v, &end);
+  return *v && !*end ? TK_ATTR_FLOAT : TK_ATTR_STRING;
+}
+
+/* The input's metadata maketx copies, as OpenImageIO names it. */
+static const char *const copied_names[] = {
+    "DateTime",     "Artist",       "Copyright",      "ImageDescription", "XResolution",
+    "YResolution",  "ResolutionUnit", "Make",         "Model",            "ExposureTime",
+    "FNumber",      "Exif:PhotographicSensitivity",   "Exif:DateTimeOriginal", "Exif:DateTimeDigitized",
+    "Exif:FocalLength"};
+#define NCOPIED (sizeof copied_names / sizeof copied_names[0])
+
+/* The header attributes of out: the input's metadata (read through
+ * OpenImageIO, for the formats it reads; PNG and EXR, which our readers
+ * read, are not opened again) unless --attrib gives the name, then the
+ * user's. values: NCOPIED buffers of 256 bytes. Returns the count. */
+static int gather_attrs(cli *c, const opts *o, const char *in, tk_attr *all, char (*values)[256]) {
+  int n = 0;
+  const char *ext = strrchr(in, '.');
+  const int ours = ext && (!strcasecmp(ext, ".png") || !strcasecmp(ext, ".exr"));
+  for (size_t i = 0; !ours && i < NCOPIED; i++) {
+    int given = 0;
+    for (int k = 0; k < o->num_attrs; k++) given |= !strcmp(o->attrs[k].name, copied_names[i]);
+    if (given || tk_image_read_attribute(&c->ctx, in, copied_names[i], values[n], 256) || !*values[n]) continue;
+    all[n] = (tk_attr){copied_names[i], values[n], attr_type_of(values[n]), 1};
+    n++;
+  }
+  for (int k = 0; k < o->num_attrs; k++) all[n++] = o->attrs[k];
+  return n;
 }
 
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
@@ -247,7 +304,20 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     wo.tile_size = o->tile;
     wo.texture_format = o->envlatl ? TK_TEXTURE_LATLONG : TK_TEXTURE_PLAIN;
     wo.no_average = o->no_average;
-    rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
+    tk_attr attrs[NCOPIED + 64];
+    char values[NCOPIED][256];
+    wo.num_attrs = gather_attrs(c, o, in, attrs, values);
+    wo.attrs = attrs;
+    const char *ext_out = strrchr(out, '.');
+    if (o->num_chnames && ch.levels[0].channels != o->num_chnames) {
+      cli_error(c, in, "--chnames gives %d names for %d channels", o->num_chnames, ch.levels[0].channels);
+      rc = 1;
+    } else if (o->num_chnames && ext_out && !strcmp(ext_out, ".exr")) {
+      wo.channel_names = o->chnames;
+    } else if (o->num_chnames) {
+      tk_log(&c->ctx, TK_LOG_WARNING, "%s: --chnames: only EXR files name their channels", out);
+    }
+    if (!rc) rc = tk_mip_write(&c->ctx, out, &ch, &wo) != TK_OK;
   }
   t[3] = cli_now();
   if (!rc && c->verbose && !o->json) {
@@ -349,7 +419,7 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB, O_CHNAMES, O_UNPREMULT };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -367,7 +437,10 @@ int main(int argc, char **argv) {
       {"nchannels", required_argument, 0, O_NCH}, {"checknan", no_argument, 0, O_CHECKNAN},
       {"constant-color-detect", no_argument, 0, O_CONST}, {"monochrome-detect", no_argument, 0, O_MONO},
       {"opaque-detect", no_argument, 0, O_OPAQUE}, {"envlatl", no_argument, 0, O_ENVLATL},
-      {"no-compute-average", no_argument, 0, O_NOAVG}, {0, 0, 0, 0}};
+      {"no-compute-average", no_argument, 0, O_NOAVG}, {"fixnan", required_argument, 0, O_FIXNAN},
+      {"resize", no_argument, 0, O_RESIZE}, {"attrib", required_argument, 0, O_ATTRIB},
+      {"sattrib", required_argument, 0, O_SATTRIB}, {"chnames", required_argument, 0, O_CHNAMES},
+      {"unpremult", no_argument, 0, O_UNPREMULT}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -383,7 +456,8 @@ int main(int argc, char **argv) {
     case O_SEP: o.separate = 1; break;
     case O_FILTER:
       if (tk_mip_filter_parse(optarg, &o.mip.filter))
-        cli_usage_error(&c, "--filter wants box, triangle, kaiser, lanczos3, mitchell, min or max, not '%s'", optarg);
+        cli_usage_error(&c, "--filter wants box, triangle, kaiser, lanczos3, mitchell, min, max, gaussian, "
+                            "catmull-rom, blackman-harris, b-spline or cubic, not '%s'", optarg);
       break;
     case O_WRAP: o.mip.wrap_s = o.mip.wrap_t = parse_wrap(&c, "--wrap", optarg); break;
     case O_SWRAP: o.mip.wrap_s = parse_wrap(&c, "--swrap", optarg); break;
@@ -417,6 +491,7 @@ int main(int argc, char **argv) {
     case O_NOMIP: o.mip.max_levels = 1; break;
     case O_STATS: c.verbose = 1; break;
     case O_OIIO: break; /* maketx's OpenImageIO preset is texmip's defaults */
+    case O_UNPREMULT: break; /* colour is converted straight and filtered weighted by alpha always */
     case O_TILE: {
       const long w = cli_int(&c, "--tile", optarg, 16, 4096);
       if (optind >= argc) cli_usage_error(&c, "--tile wants a width and a height");
@@ -427,6 +502,36 @@ int main(int argc, char **argv) {
     }
     case O_NCH: o.nchannels = (int)cli_int(&c, "--nchannels", optarg, 1, 4); break;
     case O_CHECKNAN: o.checknan = 1; break;
+    case O_FIXNAN: /* maketx's modes; texmip's default stays black */
+      if (strcmp(optarg, "none") && strcmp(optarg, "black") && strcmp(optarg, "box3"))
+        cli_usage_error(&c, "--fixnan wants none, black or box3, not '%s'", optarg);
+      o.mip.keep_nonfinite = !strcmp(optarg, "none");
+      o.mip.nonfinite_box3 = !strcmp(optarg, "box3");
+      break;
+    case O_RESIZE: o.mip.resize_pow2 = 1; break;
+    case O_CHNAMES: { /* maketx's comma-separated names */
+      snprintf(o.chbuf, sizeof o.chbuf, "%s", optarg);
+      o.num_chnames = 0;
+      for (char *p = o.chbuf;;) {
+        char *comma = strchr(p, ',');
+        if (comma) *comma = 0;
+        if (o.num_chnames == 4 || !*p) cli_usage_error(&c, "--chnames wants 1 to 4 names, not '%s'", optarg);
+        o.chnames[o.num_chnames++] = p;
+        if (!comma) break;
+        p = comma + 1;
+      }
+      break;
+    }
+    case O_ATTRIB:
+    case O_SATTRIB: { /* NAME VALUE */
+      const char *opt_name = opt == O_ATTRIB ? "--attrib" : "--sattrib";
+      if (optind >= argc) cli_usage_error(&c, "%s wants a name and a value", opt_name);
+      if (o.num_attrs == 64) cli_usage_error(&c, "%s: at most 64 attributes", opt_name);
+      if (!*optarg) cli_usage_error(&c, "%s: an empty name", opt_name);
+      const char *v = argv[optind++];
+      o.attrs[o.num_attrs++] = (tk_attr){optarg, v, opt == O_ATTRIB ? attr_type_of(v) : TK_ATTR_STRING, 0};
+      break;
+    }
     case O_CONST: o.detect_constant = 1; break;
     case O_MONO: o.detect_mono = 1; break;
     case O_OPAQUE: o.detect_opaque = 1; break;
@@ -459,12 +564,24 @@ int main(int argc, char **argv) {
    * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d",
+           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d fixnan=%d%d resize=%d",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
-           o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average);
+           o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average, o.mip.keep_nonfinite, o.mip.nonfinite_box3,
+           o.mip.resize_pow2);
+  for (int k = 0; k < o.num_chnames; k++) { /* the channel names */
+    const size_t len = strlen(o.signature);
+    snprintf(o.signature + len, sizeof o.signature - len, "%s%s", k ? "," : " chnames=", o.chnames[k]);
+  }
+  for (int k = 0; k < o.num_attrs; k++) { /* the attributes, by their stamp */
+    char both[8192], stamp[40];
+    snprintf(both, sizeof both, "%d %s=%s", (int)o.attrs[k].type, o.attrs[k].name, o.attrs[k].value);
+    uptodate_stamp(both, stamp, sizeof stamp);
+    const size_t len = strlen(o.signature);
+    snprintf(o.signature + len, sizeof o.signature - len, "%s", stamp);
+  }
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   if (check_outputs(&c, &o, (const char *const *)argv + optind, n, type)) return CLI_EXIT_FAIL;
   int failed = 0;

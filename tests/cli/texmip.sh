@@ -75,6 +75,65 @@ import struct
 open('$tmp/nan.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f', float('nan') if i==5 else 0.5,0.5,0.5) for i in range(64)))"
 expect 1 -- "$tool" --checknan "$tmp/nan.pfm" -o "$tmp/nan.tx"; has "$err" "$tmp/nan.pfm: 1 NaN or infinite values (--checknan)"
 [ -e "$tmp/nan.tx" ] && fail "--checknan wrote an output" || ok
+# --fixnan box3: R = i/64 in the file's order (PFM rows bottom up), a NaN at
+# i = 27, which is texel (3, 4) from the top: the mean of its 8 neighbours is
+# 27/64 = 0.421875; none keeps it; --resize makes a 96x96 input 128x128
+expect 2 -- "$tool" --fixnan zero "$data/checker.png" -o "$tmp/f.tx"; has "$err" "--fixnan wants"
+if command -v oiiotool >/dev/null && command -v iinfo >/dev/null; then
+  python3 -c "
+import struct
+open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f', float('nan') if i==27 else i/64,0.5,0.5) for i in range(64)))"
+  for e in exr tx; do
+    expect 0 -- "$tool" --fixnan box3 --format f32 "$tmp/nan27.pfm" -o "$tmp/box3.$e"
+    has "$err" "1 NaN or infinite values set to the mean of their finite 3x3 neighbours"
+    has "$(oiiotool "$tmp/box3.$e" --cut 1x1+3+4 --printstats)" "Stats Avg: 0.421875 0.500000 0.500000"
+    lacks "$(iinfo --stats "$tmp/box3.$e")" "NanCount: 1"
+  done
+  expect 0 -- "$tool" --fixnan none --format f32 "$tmp/nan27.pfm" -o "$tmp/none.tx"
+  has "$(iinfo --stats "$tmp/none.tx" | head -12)" "NanCount: 1 0 0"
+  expect 0 -- "$tool" --resize --filter triangle "$data/cutout.png" -o "$tmp/resize.tx"
+  info=$(iinfo -v "$tmp/resize.tx"); has "$info" "MIP-map levels: 128x128 64x64"; has "$info" "size=128x128"
+  # --attrib (typed as maketx guesses) and --sattrib (a string); the input's
+  # metadata copied as maketx copies it: Wood.jpg's camera EXIF and dates
+  wood=${TK_SHARED_DATA:-../shared/data}/photo/Wood.jpg
+  [ -f "$wood" ] || fail "no $wood (TK_SHARED_DATA)"
+  for e in tx exr; do
+    expect 0 -- "$tool" --attrib Artist "Ann Example" --sattrib Copyright 42 --attrib lens 7 "$data/checker.png" -o "$tmp/attr.$e"
+    info=$(iinfo -v "$tmp/attr.$e"); has "$info" 'Artist: "Ann Example"'; has "$info" 'Copyright: "42"'
+    if [ $e = exr ]; then has "$info" "lens: 7"; lacks "$info" 'lens: "7"'
+    else has "$err" "TIFF has no place for the attribute lens"; fi
+    if [ -f "$wood" ]; then
+      expect 0 -- "$tool" --attrib Artist "Ann Example" "$wood" -o "$tmp/wood.$e"
+      info=$(iinfo -v "$tmp/wood.$e")
+      has "$info" 'DateTime: "2008:04:19 13:43:16"'; has "$info" "ImageDescription: \"KONICA MINOLTA DIGITAL CAMERA"
+      has "$info" 'Model: "DiMAGE Z5"'; has "$info" "XResolution: 72"; has "$info" 'ResolutionUnit: "none"'
+      has "$info" "ExposureTime: 0.001"; has "$info" "FNumber: 3.2"; has "$info" 'Artist: "Ann Example"'
+      has "$info" 'Exif:DateTimeOriginal: "2008:04:19 13:43:16"'; has "$info" "Exif:FocalLength: 10.2768"
+      lacks "$info" "DiMAGE Z5 v1.01" # the input's Software is not ours
+    fi
+  done
+  expect 0 -- "$tool" --unpremult "$data/cutout.png" -o "$tmp/unp.tx"
+  expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/unp0.tx"
+  cmp -s "$tmp/unp.tx" "$tmp/unp0.tx" && ok || fail "--unpremult is texmip's way: the same file"
+  expect 2 -- "$tool" --attrib Artist; has "$err" "--attrib wants a name and a value"
+  # --chnames: EXR's channels named as asked, each holding its own values
+  expect 0 -- "$tool" --chnames diffuse.R,diffuse.G,diffuse.B,diffuse.A "$data/cutout.png" -o "$tmp/chn.exr"
+  has "$(iinfo -v "$tmp/chn.exr")" "channel list: diffuse.R, diffuse.G, diffuse.B, diffuse.A"
+  expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/chn0.exr"
+  for c in R G B A; do
+    a=$(oiiotool "$tmp/chn.exr" --ch "diffuse.$c" --printstats | grep "Stats Avg")
+    b=$(oiiotool "$tmp/chn0.exr" --ch "$c" --printstats | grep "Stats Avg")
+    [ -n "$a" ] && [ "$a" = "$b" ] && ok || fail "--chnames: diffuse.$c $a, $c $b"
+  done
+  # and alpha is the input's alpha (no colour conversion: codes / 255)
+  a=$(oiiotool "$tmp/chn.exr" --ch diffuse.A --printstats | sed -n 's/.*Stats Avg: \([0-9.]*\).*/\1/p')
+  b=$(oiiotool "$data/cutout.png" --ch A --printstats | sed -n 's/.*Stats Avg: \([0-9.]*\).*/\1/p')
+  python3 -c "import sys; sys.exit(abs(float('$a') - float('$b')) > 1e-3)" && ok || fail "--chnames: diffuse.A $a, the input's A $b"
+  expect 1 -- "$tool" --chnames a,b "$data/cutout.png" -o "$tmp/chn2.exr"; has "$err" "--chnames gives 2 names for 4 channels"
+  expect 2 -- "$tool" --chnames a,,b "$data/cutout.png" -o "$tmp/chn2.exr"; has "$err" "--chnames wants 1 to 4 names"
+  expect 0 -- "$tool" --resize "$data/checker.png" -o "$tmp/resize2.tx"
+  has "$(iinfo -v "$tmp/resize2.tx")" "MIP-map levels: 128x128 64x64"
+fi
 # DDS as every reader reads it: ImageMagick 6 and nvdecompress decode level
 # 0 to the input's bytes (RGB, RGBA), and grey the same in both
 im=$(command -v convert-im6.q16 || command -v convert)

@@ -36,8 +36,10 @@
  *   that would be borrowed is then a copy of the input with them set to 0
  *   (the input itself is never written). With opts.keep_nonfinite they are
  *   filtered like any value (a NaN spreads over the footprints that hold
- *   it) and stored as one quiet NaN. An image that holds one is never
- *   called constant.
+ *   it) and stored as one quiet NaN. With opts.nonfinite_box3 each becomes
+ *   the mean of the finite values of its channel among the 3x3 texels
+ *   around it (0 if none is finite), as maketx --fixnan box3 does. An
+ *   image that holds one is never called constant.
  *
  * DETERMINISM
  *   The same input and options give the same bytes on any thread count.
@@ -61,12 +63,20 @@ typedef enum tk_mip_filter {
   TK_MIP_LANCZOS3 = 3,
   TK_MIP_MITCHELL = 4,
   TK_MIP_MIN = 5,
-  TK_MIP_MAX = 6
+  TK_MIP_MAX = 6,
+  /* the kernels of OpenImageIO's filter table (maketx --filter), at its
+   * default widths in output texels: */
+  TK_MIP_GAUSSIAN = 7,        /* exp(-2 (x / 1.5)^2), |x| < 1.5 */
+  TK_MIP_CATMULL_ROM = 8,     /* Catmull-Rom cubic (Keys a = -0.5), |x| < 2 */
+  TK_MIP_BLACKMAN_HARRIS = 9, /* the 4-term Blackman-Harris window, |x| < 1.5 */
+  TK_MIP_BSPLINE = 10,        /* the cubic B-spline, |x| < 2 */
+  TK_MIP_CUBIC = 11           /* 2|x|^3 - 3x^2 + 1, |x| < 1 (OIIO's cubic, a = 0) */
 } tk_mip_filter;
+#define TK_MIP_FILTER_COUNT 12
 
 /* Zero-initialised (or NULL) means the defaults; tk_mip_opts_init gives the
  * same and sets size. tk_mip_build checks every field and names the one it
- * refuses ("mip: opts.filter 9 is not a filter"). */
+ * refuses ("mip: opts.filter 12 is not a filter"). */
 typedef struct tk_mip_opts {
   uint32_t size;            /* sizeof(tk_mip_opts) as the caller knows it
                                (tk_mip_opts_init sets it); 0: this layout */
@@ -97,6 +107,14 @@ typedef struct tk_mip_opts {
                                8 and 16 bits in sRGB */
   int premultiplied;        /* 1: levels with alpha stored premultiplied
                                (as OpenEXR keeps them); 0: the input's mode */
+  int nonfinite_box3;       /* 1: NaN and Inf become the mean of their
+                               finite 3x3 neighbours, not 0 (NON-FINITE
+                               VALUES); not with keep_nonfinite */
+  int resize_pow2;          /* 1: level 0 is the input resampled up to the
+                               next power of two in each axis that is not
+                               one (maketx --resize), with the filter and
+                               wraps, in the space it is filtered in (a
+                               kernel in input texels: triangle is bilinear) */
 } tk_mip_opts;
 
 TK_API void tk_mip_opts_init(tk_mip_opts *opts);

@@ -11,6 +11,7 @@
 #include "exr_common.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -103,15 +104,37 @@ static exr_result_t keep_chunk(exr_encode_pipeline_t *enc) {
   return EXR_ERR_SUCCESS;
 }
 
-/* The index of channel `name` in our interleaved layout. */
-static int channel_offset(const char *name, int channels, int has_alpha) {
-  int ncol = channels - has_alpha;
-  if (!strcmp(name, "A")) return has_alpha ? channels - 1 : -1;
-  if (ncol == 1) return !strcmp(name, "Y") ? 0 : -1;
-  static const char *rgb[3] = {"R", "G", "B"};
-  for (int c = 0; c < ncol && c < 3; c++)
-    if (!strcmp(name, rgb[c])) return c;
+/* The index of channel `name` among the nc names the part was given. */
+static int channel_offset(const char *name, const char *const *names, int nc) {
+  for (int c = 0; c < nc; c++)
+    if (!strcmp(name, names[c])) return c;
   return -1;
+}
+
+/* The caller's attributes (tk_attr), under EXR's standard names where it
+ * has them (as OpenImageIO maps them); ImageDescription is in "comments"
+ * already, before the texture hints. */
+static exr_result_t exr_set_attrs(exr_context_t ex, int part, const tk_mip_write_opts *opts) {
+  static const struct {
+    const char *ours, *exr;
+    tk_attr_type type; /* the type EXR gives it */
+  } std_names[] = {{"Copyright", "owner", TK_ATTR_STRING},
+                   {"DateTime", "capDate", TK_ATTR_STRING},
+                   {"ExposureTime", "expTime", TK_ATTR_FLOAT},
+                   {"FNumber", "aperture", TK_ATTR_FLOAT}};
+  exr_result_t r = 0;
+  for (int i = 0; i < opts->num_attrs && !r; i++) {
+    const tk_attr *a = &opts->attrs[i];
+    const char *name = a->name;
+    tk_attr_type type = a->type;
+    if (!strcmp(name, "ImageDescription")) continue;
+    for (size_t k = 0; k < sizeof std_names / sizeof std_names[0]; k++)
+      if (!strcmp(name, std_names[k].ours)) name = std_names[k].exr, type = std_names[k].type;
+    if (type == TK_ATTR_INT) r = exr_attr_set_int(ex, part, name, (int32_t)strtol(a->value, NULL, 10));
+    else if (type == TK_ATTR_FLOAT) r = exr_attr_set_float(ex, part, name, strtof(a->value, NULL));
+    else r = exr_attr_set_string(ex, part, name, a->value);
+  }
+  return r;
 }
 
 /* The chain's levels as one tiled part; plain: one image as a scanline
@@ -147,9 +170,10 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     r = exr_set_tile_descriptor(ex, part, (uint32_t)tile, (uint32_t)tile, EXR_TILE_MIPMAP_LEVELS, EXR_TILE_ROUND_DOWN);
   static const char *names[4][4] = {{"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
   static const char *data2[2] = {"R", "G"}; /* two data channels without alpha */
+  const char *chn[4]; /* the channels' names: the caller's (opts.channel_names), else ours */
   for (int c = 0; c < nc && !r; c++) {
-    const char *name = nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
-    r = exr_add_channel(ex, part, name, ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
+    chn[c] = opts->channel_names ? opts->channel_names[c] : nc == 2 && !has_alpha ? data2[c] : names[nc - 1][c];
+    r = exr_add_channel(ex, part, chn[c], ptype, EXR_PERCEPTUALLY_LINEAR, 1, 1) < 0;
   }
   /* each level as stored: premultiplied half or float (converted unless the
    * chain holds it so already) */
@@ -178,6 +202,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     static const exr_attr_chromaticities_t ap1 = {0.713f, 0.293f, 0.165f, 0.830f, 0.128f, 0.044f, 0.32168f, 0.33767f};
     r = exr_attr_set_chromaticities(ex, part, "chromaticities", l0->colorspace == TK_COLOR_ACESCG ? &ap1 : &rec709);
   }
+  if (!r && !st) r = exr_set_attrs(ex, part, opts);
   if (!r && !st) r = exr_write_header(ex);
   /* a ZIP compressor per thread */
   int max_threads = 1;
@@ -238,8 +263,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
       if (j->r) goto write;
       const uint8_t *base = (const uint8_t *)src->data + (size_t)(ty * chh) * stride + (size_t)(tx * cw) * nc * elem;
       for (int c = 0; c < enc.channel_count; c++) {
-        int off = channel_offset(enc.channels[c].channel_name, nc, has_alpha);
-        if (nc == 2 && !has_alpha) off = !strcmp(enc.channels[c].channel_name, "G");
+        const int off = channel_offset(enc.channels[c].channel_name, chn, nc);
         enc.channels[c].encode_from_ptr = base + (size_t)(off < 0 ? 0 : off) * elem;
         enc.channels[c].user_pixel_stride = nc * elem;
         enc.channels[c].user_line_stride = (int32_t)stride;

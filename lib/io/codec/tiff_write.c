@@ -30,6 +30,78 @@
 
 int tk__tiff_force_big;
 
+/* The caller's attributes (tk_attr) that TIFF has tags for, in level 0's
+ * directory and its EXIF directory. */
+typedef struct tiff_attr {
+  uint32_t tag;
+  int kind; /* 0 text, 1 rational (a double), 2 short, 3 a one-short array */
+  int exif;
+  const char *text;
+  double number;
+} tiff_attr;
+
+typedef struct tiff_attrs {
+  tiff_attr a[32];
+  int n, n_exif;
+} tiff_attrs;
+
+static const struct {
+  const char *name;
+  uint32_t tag;
+  int kind, exif;
+} tiff_names[] = {
+    {"DocumentName", TIFFTAG_DOCUMENTNAME, 0, 0},   {"Make", TIFFTAG_MAKE, 0, 0},
+    {"Model", TIFFTAG_MODEL, 0, 0},                 {"XResolution", TIFFTAG_XRESOLUTION, 1, 0},
+    {"YResolution", TIFFTAG_YRESOLUTION, 1, 0},     {"ResolutionUnit", TIFFTAG_RESOLUTIONUNIT, 2, 0},
+    {"DateTime", TIFFTAG_DATETIME, 0, 0},           {"Artist", TIFFTAG_ARTIST, 0, 0},
+    {"HostComputer", TIFFTAG_HOSTCOMPUTER, 0, 0},   {"Copyright", TIFFTAG_COPYRIGHT, 0, 0},
+    {"ExposureTime", EXIFTAG_EXPOSURETIME, 1, 1},   {"FNumber", EXIFTAG_FNUMBER, 1, 1},
+    {"Exif:PhotographicSensitivity", EXIFTAG_ISOSPEEDRATINGS, 3, 1},
+    {"Exif:DateTimeOriginal", EXIFTAG_DATETIMEORIGINAL, 0, 1},
+    {"Exif:DateTimeDigitized", EXIFTAG_DATETIMEDIGITIZED, 0, 1},
+    {"Exif:FocalLength", EXIFTAG_FOCALLENGTH, 1, 1},
+};
+
+static void tiff_attrs_make(const tk_ctx *ctx, const char *path, const tk_mip_write_opts *opts, tiff_attrs *t) {
+  memset(t, 0, sizeof *t);
+  const size_t names = sizeof tiff_names / sizeof tiff_names[0];
+  for (int i = 0; i < opts->num_attrs && t->n < 32; i++) {
+    const tk_attr *a = &opts->attrs[i];
+    if (!strcmp(a->name, "ImageDescription")) continue; /* in the description (meta.c) */
+    size_t k = 0;
+    while (k < names && strcmp(a->name, tiff_names[k].name)) k++;
+    if (k == names) {
+      if (!a->optional)
+        tk_log(ctx, TK_LOG_WARNING, "%s: TIFF has no place for the attribute %s (EXR keeps any)", path, a->name);
+      continue;
+    }
+    tiff_attr *e = &t->a[t->n++];
+    *e = (tiff_attr){tiff_names[k].tag, tiff_names[k].kind, tiff_names[k].exif, a->value, strtod(a->value, NULL)};
+    if (e->kind == 2) { /* ResolutionUnit: OpenImageIO's words, or the number */
+      const char *v = a->value;
+      e->number = !strcmp(v, "none") ? 1 : !strcmp(v, "in") || !strcmp(v, "inch") ? 2 : !strcmp(v, "cm") ? 3 : e->number;
+    }
+    if (!(e->number >= 0)) e->number = 0;
+    if (e->kind >= 2 && e->number > 65535) e->number = 65535;
+    t->n_exif += e->exif;
+  }
+}
+
+/* The attributes of one directory (exif: its EXIF directory's). */
+static void tiff_attrs_set(TIFF *t, const tiff_attrs *at, int exif) {
+  for (int i = 0; i < at->n; i++) {
+    const tiff_attr *e = &at->a[i];
+    if (e->exif != exif) continue;
+    uint16_t v = (uint16_t)e->number;
+    switch (e->kind) {
+    case 0: TIFFSetField(t, e->tag, e->text); break;
+    case 1: TIFFSetField(t, e->tag, e->number); break;
+    case 2: TIFFSetField(t, e->tag, (int)v); break;
+    default: TIFFSetField(t, e->tag, (uint16_t)1, &v); break;
+    }
+  }
+}
+
 /* One level's tile, made contiguous (the edge padded with zeros), through
  * the predictor, and deflated. */
 typedef struct tile_out {
@@ -188,6 +260,8 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
   }
   int bad = 0;
   tk__tex_meta meta; /* made from level 0 as stored, below */
+  tiff_attrs attrs; /* the caller's, in level 0's directories */
+  tiff_attrs_make(ctx, path, opts, &attrs);
   int nthreads = 1;
 #ifdef _OPENMP
   nthreads = tk__ctx(ctx)->threads > 0 ? tk__ctx(ctx)->threads : omp_get_max_threads();
@@ -210,11 +284,15 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
     meta_job mj = {0};
     if (k == 0) meta_start(&mj, l, opts, &meta); /* of level 0 as stored, as maketx records it */
     uint64_t exif_at = 0;
-    if (l->colorspace == TK_COLOR_SRGB) { /* an EXIF directory before the level's: ColorSpace = sRGB */
-      bad |= TIFFCreateEXIFDirectory(t) != 0 || !TIFFSetField(t, EXIFTAG_COLORSPACE, 1) ||
-             !TIFFWriteCustomDirectory(t, &exif_at) || TIFFCreateDirectory(t) != 0;
+    const int srgb = l->colorspace == TK_COLOR_SRGB, n_exif = k == 0 ? attrs.n_exif : 0;
+    if (srgb || n_exif) { /* an EXIF directory before the level's: ColorSpace = sRGB, the caller's EXIF */
+      bad |= TIFFCreateEXIFDirectory(t) != 0;
+      if (!bad && srgb) TIFFSetField(t, EXIFTAG_COLORSPACE, 1);
+      if (!bad && n_exif) tiff_attrs_set(t, &attrs, 1);
+      bad = bad || !TIFFWriteCustomDirectory(t, &exif_at) || TIFFCreateDirectory(t) != 0;
     }
     set_level_tags(t, l, k, bps, is_float, compress, tile);
+    if (k == 0) tiff_attrs_set(t, &attrs, 0);
     if (exif_at) TIFFSetField(t, TIFFTAG_EXIFIFD, exif_at);
     const int tx_count = (l->width + tile - 1) / tile, ty_count = (l->height + tile - 1) / tile;
     tile_out *row = tk_calloc(ctx, (size_t)tx_count, sizeof(tile_out));
