@@ -1,8 +1,9 @@
 /* Conversions between environment layouts (env.h): every output texel's
- * centre as a direction, sampled from the source through the sampler
- * (lib/texture): cube layouts as one seamless GL cube texture, the others
- * as 2D textures (the lat-long wrapping around), each with its box mip chain
- * so that coarser outputs are filtered over their footprint. */
+ * centre as a direction, sampled bilinearly from the source through the
+ * sampler (lib/texture): cube layouts as one seamless GL cube texture, the
+ * others as 2D textures (the lat-long wrapping around); an output texel
+ * wider than a source texel integrates its footprint, weighted by solid
+ * angle. */
 #include "internal.h"
 #include "env_internal.h"
 #include "texkit/env.h"
@@ -62,7 +63,8 @@ typedef struct source {
   tk_texture tex;
   tk_mip_chain chains[6];
   int nchains;
-  tk_sampler sampler;
+  tk_sampler sampler; /* bilinear (or nearest with opts.nearest) */
+  tk_sampler texels;  /* nearest: a footprint sums the texels under it */
 } source;
 
 static void source_free(const tk_ctx *ctx, source *s) {
@@ -71,21 +73,23 @@ static void source_free(const tk_ctx *ctx, source *s) {
   memset(s, 0, sizeof *s);
 }
 
-static tk_status chain_of(const tk_ctx *ctx, tk_image *img, tk_wrap ws, tk_wrap wt, tk_mip_chain *out) {
-  tk_mip_opts o;
-  tk_mip_opts_init(&o);
-  o.data = 1, o.wrap_s = ws, o.wrap_t = wt;
-  tk_status s = tk_mip_build(ctx, img, &o, out);
-  tk_image_free(ctx, img);
-  return s;
+/* A one-level "chain" holding img (taken: freed with the chain), so that a
+ * texture can borrow it. */
+static void chain_of(tk_image *img, tk_mip_chain *out) {
+  memset(out, 0, sizeof *out);
+  out->num_levels = 1;
+  out->levels[0] = *img;
+  memset(img, 0, sizeof *img);
 }
 
+/* The source as a texture of its level 0 alone (a footprint is integrated
+ * by the caller, not read from a mip chain: a box mip of a lat-long counts
+ * the thin texels near the poles as much as the equator's). */
 static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, int nearest, source *s) {
   memset(s, 0, sizeof *s);
   s->layout = env->layout;
-  const tk_sample_filter filt = nearest ? TK_SAMPLE_NEAREST : TK_SAMPLE_LINEAR_MIPMAP_LINEAR;
-  s->sampler.min_filter = filt;
-  s->sampler.mag_filter = nearest ? TK_SAMPLE_NEAREST : TK_SAMPLE_LINEAR;
+  s->sampler.min_filter = s->sampler.mag_filter = nearest ? TK_SAMPLE_NEAREST : TK_SAMPLE_LINEAR;
+  s->texels.min_filter = s->texels.mag_filter = TK_SAMPLE_NEAREST;
   tk_status st = TK_OK;
   tk_texture_opts to;
   tk_texture_opts_init(&to);
@@ -129,7 +133,7 @@ static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, in
           tk__conv_row(conv, px, (float *)tk_image_row(&face, j) + (size_t)i * face.channels, 1, scratch);
         }
       tk__conv_free(ctx, conv);
-      if ((st = chain_of(ctx, &face, TK_WRAP_CLAMP, TK_WRAP_CLAMP, &s->chains[f]))) break;
+      chain_of(&face, &s->chains[f]);
       s->nchains = f + 1;
     }
     const tk_mip_chain *faces[6] = {&s->chains[0], &s->chains[1], &s->chains[2],
@@ -139,11 +143,11 @@ static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, in
     tk_image pic;
     const tk_image *p = &env->faces[0];
     if (!(st = crop_float(ctx, p, 0, 0, p->width, p->height, &pic))) {
-      const int ll = env->layout == TK_ENV_LATLONG;
-      s->sampler.wrap_s = ll ? TK_WRAP_REPEAT : TK_WRAP_CLAMP;
+      s->sampler.wrap_s = env->layout == TK_ENV_LATLONG ? TK_WRAP_REPEAT : TK_WRAP_CLAMP;
       s->sampler.wrap_t = TK_WRAP_CLAMP;
-      st = chain_of(ctx, &pic, s->sampler.wrap_s, TK_WRAP_CLAMP, &s->chains[0]);
-      if (!st) s->nchains = 1, st = tk_texture_from_chain(ctx, &s->chains[0], &to, &s->tex);
+      s->texels.wrap_s = s->sampler.wrap_s, s->texels.wrap_t = TK_WRAP_CLAMP;
+      chain_of(&pic, &s->chains[0]);
+      s->nchains = 1, st = tk_texture_from_chain(ctx, &s->chains[0], &to, &s->tex);
     }
   }
   if (st) source_free(ctx, s);
@@ -157,14 +161,23 @@ static double angle3(const double a[3], const double b[3]) {
   return atan2(sqrt(cx * cx + cy * cy + cz * cz), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
 }
 
-/* The angle a source texel spans around direction d, along its coarser
- * axis (a lat-long's texels are tall and thin near the poles: their height
- * is the map's resolution there, pi / height everywhere; a cube face's are
- * at most 2 / n, at its centre). */
+/* The angle a source texel spans around direction d, along its finer axis
+ * where that matters (a lat-long's texels are thin near the poles, but so
+ * is what they hold: its rows, pi / height apart, are its resolution; a
+ * cube texel at (a, b) on its face spans 2 / n times the smaller of
+ * sqrt(1 + b^2) / (1 + a^2 + b^2) and sqrt(1 + a^2) / (1 + a^2 + b^2)). */
 static double source_texel_angle(const source *s, const double d[3]) {
   const tk_image *l0 = &s->tex.levels[0];
   if (s->layout == TK_ENV_LATLONG) return M_PI / l0->height;
-  if (is_cube(s->layout)) return 2.0 / l0->width;
+  if (is_cube(s->layout)) {
+    const double ax = fabs(d[0]), ay = fabs(d[1]), az = fabs(d[2]);
+    const double ma = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
+    double a = ax / ma, b = ay / ma;
+    if (ma == ax) a = az / ma;
+    else if (ma == ay) b = az / ma;
+    const double r = 1 + a * a + b * b;
+    return 2.0 / l0->width * sqrt(1 + (a > b ? b * b : a * a)) / r;
+  }
   int f;
   double u, t, e[3], g[3];
   tk_env_from_dir(s->layout, d, &f, &u, &t);
@@ -173,26 +186,106 @@ static double source_texel_angle(const source *s, const double d[3]) {
   const double a = angle3(e, g);
   tk_env_to_dir(s->layout, f, u, t + 1.0 / l0->height, g);
   const double b = angle3(e, g);
-  return a > b ? a : b;
+  return a < b ? a : b;
 }
 
-/* The source's value in direction d for an output texel spanning `span`
- * radians: bilinear on level 0 while the texel spans at most two source
- * texels (the bilinear footprint), else trilinear at the level where it
- * spans two. */
-static void sample_dir(const source *s, const double d[3], double span, float out[4]) {
-  const double r = span > 0 ? span / source_texel_angle(s, d) : 0;
-  const float lambda = r > 2 ? (float)log2(r / 2) : -INFINITY;
+/* The source's value in direction d through a sampler of level 0. */
+static void sample_dir(const source *s, const tk_sampler *smp, const double d[3], float out[4]) {
   if (is_cube(s->layout)) {
     const double l = norm3(d);
     const float df[3] = {(float)(d[0] / l), (float)(d[1] / l), (float)(d[2] / l)};
-    tk_texture_sample_cube(&s->tex, &s->sampler, df, lambda, out);
+    tk_texture_sample_cube(&s->tex, smp, df, -INFINITY, out);
     return;
   }
   int f;
   double u, t;
   tk_env_from_dir(s->layout, d, &f, &u, &t);
-  tk_texture_sample(&s->tex, &s->sampler, (float)u, (float)(1 - t), lambda, out); /* the texture's v is up */
+  tk_texture_sample(&s->tex, smp, (float)u, (float)(1 - t), -INFINITY, out); /* the texture's v is up */
+}
+
+/* The solid angle per unit area of (s, t) of a layout around the direction
+ * p it gives, up to a constant factor per layout: a cube face at distance 1
+ * (p scaled so that its major axis is 1) 1 / |p|^3; the octahedral map,
+ * linear onto |x| + |y| + |z| = 1, likewise with p scaled to that; a
+ * lat-long cos(latitude); the sphere map 4 everywhere in its disk. */
+static double density(tk_env_layout l, const double p[3]) {
+  const double ax = fabs(p[0]), ay = fabs(p[1]), az = fabs(p[2]);
+  if (l == TK_ENV_LATLONG) return sqrt(p[0] * p[0] + p[2] * p[2]) / norm3(p);
+  if (l == TK_ENV_SPHERE) return 1;
+  const double k = l == TK_ENV_OCTAHEDRAL ? ax + ay + az : ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
+  const double r = norm3(p) / k;
+  return 1 / (r * r * r);
+}
+
+/* The length, in source texels, of the step from direction d to a nearby
+ * e: along the larger of the source's axes when both lie on one face of it
+ * (so the lat-long's columns closing up toward the poles count), else its
+ * angle over a source texel's. */
+static double src_step(const source *s, const double d[3], const double e[3]) {
+  const tk_image *l0 = &s->tex.levels[0];
+  int f, g;
+  double u0, v0, u1, v1;
+  tk_env_from_dir(s->layout, d, &f, &u0, &v0);
+  tk_env_from_dir(s->layout, e, &g, &u1, &v1);
+  if (f != g) return angle3(d, e) / source_texel_angle(s, d);
+  double du = u1 - u0;
+  if (s->layout == TK_ENV_LATLONG) du -= floor(du + 0.5); /* around the seam */
+  du = fabs(du) * l0->width, v1 = fabs(v1 - v0) * l0->height;
+  return du > v1 ? du : v1;
+}
+
+static int is_zero(const double d[3]) { return d[0] == 0 && d[1] == 0 && d[2] == 0; }
+
+/* How many points along each axis of output texel (i, j) keep them half a
+ * source texel apart: the length, in source texels, of its middle line
+ * along that axis (from the midpoint of one side to the other's); 1 while
+ * the texel spans at most a source texel (bilinear at its centre is then
+ * the resampling), at most 1024. */
+static void footprint_points(const source *s, tk_env_layout to, int f, int32_t i, int32_t j, int32_t cw, int32_t chh,
+                             int *kx, int *ky) {
+  for (int axis = 0; axis < 2; axis++) {
+    double p[3], q[3], c[3];
+    tk_env_to_dir(to, f, (i + (axis ? 0.5 : 0)) / cw, (j + (axis ? 0 : 0.5)) / chh, p);
+    tk_env_to_dir(to, f, (i + (axis ? 0.5 : 1)) / cw, (j + (axis ? 1 : 0.5)) / chh, q);
+    tk_env_to_dir(to, f, (i + 0.5) / cw, (j + 0.5) / chh, c);
+    /* a side beyond the sphere map's rim: twice the half from the centre */
+    const double r = is_zero(p) ? 4 * src_step(s, c, q) : is_zero(q) ? 4 * src_step(s, p, c) : 2 * src_step(s, p, q);
+    *(axis ? ky : kx) = r > 2 ? (int)ceil(r > 1024 ? 1024 : r) : 1;
+  }
+}
+
+/* Output texel (i, j) of a cw x chh face f of layout `to`: the
+ * solid-angle-weighted mean of the source over the texel's footprint, from
+ * kx x ky points at the centres of as many equal parts of the texel (each
+ * weighted by its density), with kx, ky the number of source texels the
+ * texel spans along each axis (1: the bilinear value at its centre). */
+static void texel_value(const source *s, tk_env_layout to, int f, int32_t i, int32_t j, int32_t cw, int32_t chh,
+                        int footprint, int nc, float *out) {
+  const double s0 = (i + 0.5) / cw, t0 = (j + 0.5) / chh;
+  double d[3];
+  tk_env_to_dir(to, f, s0, t0, d);
+  if (is_zero(d)) return; /* outside the sphere map's disk */
+  int kx = 1, ky = 1;
+  if (footprint) footprint_points(s, to, f, i, j, cw, chh, &kx, &ky);
+  if (kx == 1 && ky == 1) {
+    float v[4];
+    sample_dir(s, &s->sampler, d, v);
+    for (int c = 0; c < nc; c++) out[c] = v[c];
+    return;
+  }
+  double acc[4] = {0, 0, 0, 0}, wsum = 0;
+  for (int b = 0; b < ky; b++)
+    for (int a = 0; a < kx; a++) {
+      double p[3];
+      tk_env_to_dir(to, f, (i + (a + 0.5) / kx) / cw, (j + (b + 0.5) / ky) / chh, p);
+      if (is_zero(p)) continue; /* a part outside the sphere map's disk */
+      const double w = density(to, p);
+      float v[4];
+      sample_dir(s, &s->sampler, p, v);
+      for (int c = 0; c < nc; c++) acc[c] += w * v[c];
+      wsum += w;
+    }
+  for (int c = 0; c < nc; c++) out[c] = (float)(acc[c] / wsum);
 }
 
 tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to, const tk_env_convert_opts *opts_in,
@@ -234,14 +327,15 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
     out->faces[k].alpha = src->faces[0].alpha;
   }
   const int nfaces = tk_env_faces(to);
-  /* the footprint needs filtering only when an output texel can span more
-   * than two source texels: bounds of both (a cube face's texels span at
-   * most 2 / m at its centre; a lat-long's pi / height; a sphere or
-   * octahedral map's, at most about 2 pi / side) */
+  /* the footprint needs integrating only when an output texel can span more
+   * than a source texel: bounds of both (a cube face's texels span at most
+   * 2 / m, at its centre; a lat-long's pi / height; a sphere or octahedral
+   * map's, at most about 2 pi / side; the source's at least a third of
+   * that at a cube face's corner, pi / (2 side) for the others) */
   const double out_max = is_cube(to) ? 2.0 / m : to == TK_ENV_LATLONG ? M_PI / m : 2 * M_PI / m;
-  const double src_min = is_cube(src->layout) ? 2.0 / n / 3 /* a face's corner */
+  const double src_min = is_cube(src->layout) ? 2.0 / n / 3
                          : src->layout == TK_ENV_LATLONG ? M_PI / n : M_PI / (2.0 * n);
-  const int filter_footprint = !o.nearest && out_max > 2 * src_min;
+  const int footprint = !o.nearest && out_max > src_min;
   for (int f = 0; f < nfaces && !st; f++) {
     tk_image *pic = &out->faces[to == TK_ENV_FACES ? f : 0];
     int32_t fx, fy, fw, fh;
@@ -251,24 +345,7 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
 #pragma omp parallel for schedule(dynamic, 8) num_threads(tk__env_threads(ctx, (int64_t)cw * chh))
     for (int32_t j = 0; j < chh; j++) {
       float *row = (float *)tk_image_row(pic, fy + j) + (size_t)fx * nc;
-      for (int32_t i = 0; i < cw; i++) {
-        const double s0 = (i + 0.5) / cw, t0 = (j + 0.5) / chh;
-        double d[3], dx[3], dy[3];
-        tk_env_to_dir(to, f, s0, t0, d);
-        if (d[0] == 0 && d[1] == 0 && d[2] == 0) continue; /* outside the sphere map's disk */
-        double span = 0; /* 0: bilinear, no footprint to filter */
-        if (filter_footprint) {
-          tk_env_to_dir(to, f, s0 + 1.0 / cw, t0, dx);
-          tk_env_to_dir(to, f, s0, t0 + 1.0 / chh, dy);
-          if (dx[0] == 0 && dx[1] == 0 && dx[2] == 0) tk_env_to_dir(to, f, s0 - 1.0 / cw, t0, dx);
-          if (dy[0] == 0 && dy[1] == 0 && dy[2] == 0) tk_env_to_dir(to, f, s0, t0 - 1.0 / chh, dy);
-          const double ax = angle3(d, dx), ay = angle3(d, dy);
-          span = ax > ay ? ax : ay;
-        }
-        float v[4];
-        sample_dir(&s, d, span, v);
-        for (int c = 0; c < nc; c++) row[(size_t)i * nc + c] = v[c];
-      }
+      for (int32_t i = 0; i < cw; i++) texel_value(&s, to, f, i, j, cw, chh, footprint, nc, row + (size_t)i * nc);
     }
   }
   source_free(ctx, &s);

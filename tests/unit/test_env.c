@@ -193,6 +193,14 @@ TEST(direction_coded_through_every_layout) {
           /* near the poles the lat-long's texels shrink to a point: skip the
            * two rows around each, where bilinear blends across it */
           if (fabs(d[1]) / sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > cos(2.5 * M_PI / h)) continue;
+          /* texels wider than two source texels (the sphere map's toward its
+           * rim) hold their footprint's mean, not their centre's direction */
+          double e[3], g[3];
+          tk_env_to_dir((tk_env_layout)l, f, (i + 1.5) / w, (j + 0.5) / hh, e);
+          tk_env_to_dir((tk_env_layout)l, f, (i + 0.5) / w, (j + 1.5) / hh, g);
+          if (e[0] == 0 && e[1] == 0 && e[2] == 0) continue; /* the sphere's rim */
+          if (g[0] == 0 && g[1] == 0 && g[2] == 0) continue;
+          if (angle(d, e) > 2 * M_PI / h || angle(d, g) > 2 * M_PI / h) continue;
           worst = fmax(worst, angle(d, got));
           count++;
         }
@@ -231,45 +239,183 @@ static void shared_path(char *buf, size_t n, const char *rel) {
   snprintf(buf, n, "%s/%s", d ? d : "../shared/data", rel);
 }
 
-/* The solid-angle-weighted mean of a layout's picture. */
+/* A file of ../shared/data (TK_SHARED_DATA), read; zeroed when it fails. */
+static tk_image read_shared(const char *rel) {
+  char path[1024];
+  shared_path(path, sizeof path, rel);
+  tk_image img;
+  memset(&img, 0, sizeof img);
+  CHECK_OK(tk_image_read(NULL, path, &img));
+  return img;
+}
+
+/* Where face f of an environment's layout lies: its picture, the top-left
+ * texel and size of its cell. */
+static const tk_image *cell_of(const tk_env *e, int f, int32_t *x, int32_t *y, int32_t *w, int32_t *h, int32_t *n) {
+  const tk_image *p0 = &e->faces[0];
+  const int cube = tk_env_faces(e->layout) == 6;
+  *n = e->layout == TK_ENV_LATLONG ? p0->height : cube ? 0 : p0->width;
+  if (cube) {
+    int32_t W, H;
+    for (int32_t k = 1; k <= p0->width; k++) { /* the face size whose picture this is */
+      tk_env_face_rect(e->layout, 0, k, x, y, &W, &H);
+      if (W == p0->width && H == p0->height) *n = k;
+    }
+  }
+  tk_env_face_rect(e->layout, f, *n, x, y, w, h);
+  if (cube) *w = *h = *n;
+  if (e->layout == TK_ENV_FACES) *x = *y = 0;
+  return &e->faces[e->layout == TK_ENV_FACES ? f : 0];
+}
+
+/* The solid-angle-weighted mean of a layout's picture, every texel weighted
+ * by its exact solid angle (tk_env_texel_solid_angle, checked against 4 pi
+ * and brute force in test_env_prefilter). */
 static void mean_radiance(const tk_env *e, double out[3]) {
   double sum[3] = {0, 0, 0}, wsum = 0;
-  const int nf = tk_env_faces(e->layout);
-  const int32_t n = e->layout == TK_ENV_LATLONG ? e->faces[0].height : e->faces[0].width;
-  for (int f = 0; f < nf; f++) {
-    const tk_image *pic = &e->faces[e->layout == TK_ENV_FACES ? f : 0];
-    int32_t x, y, w, h;
-    tk_env_face_rect(e->layout, f, n, &x, &y, &w, &h);
-    if (nf == 6) w = h = n;
-    if (e->layout == TK_ENV_FACES) x = y = 0;
+  for (int f = 0; f < tk_env_faces(e->layout); f++) {
+    int32_t x, y, w, h, n;
+    const tk_image *pic = cell_of(e, f, &x, &y, &w, &h, &n);
     for (int j = 0; j < h; j++)
       for (int i = 0; i < w; i++) {
-        double wgt;
-        if (e->layout == TK_ENV_LATLONG) {
-          wgt = cos(((j + 0.5) / h - 0.5) * M_PI);
-        } else { /* a cube texel: 1 / (1 + a^2 + b^2)^(3/2) */
-          const double a = 2 * (i + 0.5) / n - 1, b = 2 * (j + 0.5) / n - 1;
-          wgt = pow(1 + a * a + b * b, -1.5);
-        }
+        const double wgt = tk_env_texel_solid_angle(e->layout, f, n, i, j);
         const float *p = fpx(pic, x + i, y + j);
-        for (int c = 0; c < 3; c++) sum[c] += wgt * p[c];
+        for (int c = 0; c < 3; c++) sum[c] += wgt * p[pic->channels > 2 ? c : 0];
         wsum += wgt;
       }
   }
   for (int c = 0; c < 3; c++) out[c] = sum[c] / wsum;
 }
 
+/* A lat-long of height h that is hard to shrink: a dim sky brightening
+ * toward the zenith, a lamp of 50 within 6 degrees of +Y (thin texels a box
+ * mip would count as much as the equator's), a sun of 1000 a few texels
+ * wide on the horizon, and a checkerboard of texels. */
+static tk_env hard_panorama(int32_t h, double sun_longitude) {
+  tk_env e = {TK_ENV_LATLONG, {make_f32(2 * h, h, 3)}};
+  const double sun[3] = {sin(sun_longitude), 0.05, cos(sun_longitude)};
+  for (int j = 0; j < h; j++)
+    for (int i = 0; i < 2 * h; i++) {
+      double d[3];
+      tk_env_to_dir(TK_ENV_LATLONG, 0, (i + 0.5) / (2 * h), (j + 0.5) / h, d);
+      const double a = angle(d, sun), y = d[1];
+      double v = 0.2 + 0.3 * (y + 1) + ((i + j) % 2 ? 0.5 : 0);
+      if (y > cos(6 * M_PI / 180)) v += 50;
+      if (a < 2.0 * M_PI / h) v += 1000 * (1 - a / (2.0 * M_PI / h));
+      float *p = fpx(&e.faces[0], i, j);
+      p[0] = (float)v, p[1] = (float)(0.5 * v), p[2] = (float)(0.25 * v + 1);
+    }
+  return e;
+}
+
+/* Shrinking keeps the solid-angle-weighted mean (the energy) within 0.1%
+ * into every layout and at several ratios: each output texel is its
+ * footprint's solid-angle-weighted mean. The sun lies next to the lat-long's
+ * seam (longitude 3 rad; pi is the seam), except for the sphere map, whose
+ * whole rim is -Z: a sun 8 degrees from -Z lies in its last 0.3% of radius,
+ * in rim texels only partly inside the disk, and no sphere map keeps it
+ * (1-2% of the energy lost there); the sphere's sun is at 1 rad. Even so
+ * the sphere map is held to 1% only: its last ring of texels holds an
+ * eighth of the sphere at side 32, and a texel belongs to the disk when its
+ * centre does (tk_env_texel_solid_angle), measured 0.65% there (h 256). */
+TEST(minified_keeps_energy) {
+  const int32_t h = 256;
+  tk_env srcs[2] = {hard_panorama(h, 3.0), hard_panorama(h, 1.0)};
+  double m0s[2][3];
+  mean_radiance(&srcs[0], m0s[0]);
+  mean_radiance(&srcs[1], m0s[1]);
+  const int32_t sizes[3] = {8, 24, 60}; /* face size (cube layouts); twice that for the others */
+  /* one layout of each kind (the cube layouts share their faces' code) */
+  const tk_env_layout ls[5] = {TK_ENV_LATLONG, TK_ENV_FACES, TK_ENV_VCROSS, TK_ENV_SPHERE, TK_ENV_OCTAHEDRAL};
+  for (int li = 0; li < 5; li++)
+    for (int k = 0; k < 3; k++) {
+      const tk_env_layout l = ls[li];
+      const tk_env src = srcs[l == TK_ENV_SPHERE];
+      const double *m0 = m0s[l == TK_ENV_SPHERE];
+      tk_env_convert_opts o;
+      tk_env_convert_opts_init(&o);
+      o.face_size = tk_env_faces(l) == 6 ? sizes[k] : 2 * sizes[k];
+      tk_env out;
+      CHECK_OK(tk_env_convert(NULL, &src, l, &o, &out));
+      double m1[3], worst = 0;
+      mean_radiance(&out, m1);
+      for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(m1[c] / m0[c] - 1));
+      const double bound = l == TK_ENV_SPHERE ? 1e-2 : 1e-3;
+      if (worst > bound || k == 0)
+        fprintf(stderr, "  %s %d: mean %.5f -> %.5f (%.4f%%)\n", tk_env_layout_name(l),
+                (int)o.face_size, m0[0], m1[0], 100 * worst);
+      CHECK(worst < bound);
+      tk_env_free(NULL, &out);
+    }
+  tk_image_free(NULL, &srcs[0].faces[0]);
+  tk_image_free(NULL, &srcs[1].faces[0]);
+}
+
+/* A constant panorama shrunk into every layout stays constant. */
+TEST(minified_constant) {
+  tk_env src = {TK_ENV_LATLONG, {make_f32(512, 256, 3)}};
+  for (int j = 0; j < 256; j++)
+    for (int i = 0; i < 512; i++) fpx(&src.faces[0], i, j)[0] = 3, fpx(&src.faces[0], i, j)[1] = 0.5f,
+                                  fpx(&src.faces[0], i, j)[2] = 1e-3f;
+  for (int l = 0; l < TK_ENV_LAYOUT_COUNT; l++) {
+    tk_env_convert_opts o;
+    tk_env_convert_opts_init(&o);
+    o.face_size = tk_env_faces((tk_env_layout)l) == 6 ? 12 : 24;
+    tk_env out;
+    CHECK_OK(tk_env_convert(NULL, &src, (tk_env_layout)l, &o, &out));
+    double worst = 0;
+    for (int f = 0; f < (l == TK_ENV_FACES ? 6 : 1); f++)
+      for (int j = 0; j < out.faces[f].height; j++)
+        for (int i = 0; i < out.faces[f].width; i++) {
+          const float *p = fpx(&out.faces[f], i, j);
+          if (p[0] == 0 && p[1] == 0 && p[2] == 0) continue; /* outside the sphere's disk, the crosses' cells */
+          worst = fmax(worst, fmax(fabs(p[0] / 3 - 1), fmax(fabs(p[1] / 0.5 - 1), fabs(p[2] / 1e-3 - 1))));
+        }
+    if (worst >= 1e-6) fprintf(stderr, "  %s: off by %g\n", tk_env_layout_name((tk_env_layout)l), worst);
+    CHECK(worst < 1e-6);
+    tk_env_free(NULL, &out);
+  }
+  tk_image_free(NULL, &src.faces[0]);
+}
+
+/* interior.exr (a lamp overhead) shrunk to small cubes and lat-longs keeps
+ * its mean radiance within 0.1% (a box mip of the lat-long took it from
+ * 3.27 to 4.89). */
+TEST(interior_shrunk_keeps_energy) {
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
+  tk_image img = read_shared("env/interior.exr");
+  if (!img.data) return;
+  tk_env src = {TK_ENV_LATLONG, {img}};
+  double m0[3];
+  mean_radiance(&src, m0);
+  const struct { tk_env_layout l; int32_t n; } cases[] = {{TK_ENV_FACES, 32}, {TK_ENV_CUBE, 8}, {TK_ENV_LATLONG, 32}};
+  for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
+    tk_env_convert_opts o;
+    tk_env_convert_opts_init(&o);
+    o.face_size = cases[k].n;
+    tk_env out;
+    CHECK_OK(tk_env_convert(NULL, &src, cases[k].l, &o, &out));
+    double m1[3];
+    mean_radiance(&out, m1);
+    fprintf(stderr, "  %dx%d -> %s %d: mean %.4f -> %.4f\n", img.width, img.height, tk_env_layout_name(cases[k].l),
+            (int)cases[k].n, m0[0], m1[0]);
+    for (int c = 0; c < 3; c++) CHECK_NEAR(m1[c] / m0[c], 1, 1e-3);
+    tk_env_free(NULL, &out);
+  }
+  tk_image_free(NULL, &img);
+}
+
 /* forest.exr: lat-long -> cube -> lat-long at matching resolution, PSNR over
  * the peak; the energy (solid-angle mean) kept by each conversion. Bilinear
- * at texel centres gives 62.4 dB and keeps the energy within 0.14% / 0.32%:
- * the sun (about 1000, a few texels) is what both lose (issue 15 asks for
- * 85 dB and 0.1%; not met yet), so the bounds here guard what is reached. */
+ * at texel centres (the way back integrates the cube's corners, whose
+ * texels are smaller than the lat-long's) gives 61.8 dB and keeps the
+ * energy within 0.13% each way: the sun (about 1000, a few texels) is what
+ * both lose, each bilinear resampling blurring its peak (issue 15 asks for
+ * 85 dB; no bilinear round trip reaches it with such a sun), so the bounds
+ * here guard what is reached. */
 TEST(forest_round_trip_and_energy) {
-  char path[1024];
-  shared_path(path, sizeof path, "env/forest.exr");
   SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
-  tk_image img;
-  CHECK_OK(tk_image_read(NULL, path, &img));
+  tk_image img = read_shared("env/forest.exr");
   if (!img.data) return;
   tk_env src = {TK_ENV_LATLONG, {img}}, cube, back;
   CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_CUBE, NULL, &cube));
@@ -292,10 +438,10 @@ TEST(forest_round_trip_and_energy) {
   mean_radiance(&back, m2);
   fprintf(stderr, "  %dx%d: PSNR %.1f dB; mean radiance %.5f -> cube %.5f -> %.5f\n", a.width, a.height, psnr, m0[0],
           m1[0], m2[0]);
-  CHECK(psnr >= 60);
+  CHECK(psnr >= 61.5);
   for (int c = 0; c < 3; c++) {
     CHECK_NEAR(m1[c] / m0[c], 1, 2e-3);
-    CHECK_NEAR(m2[c] / m0[c], 1, 4e-3);
+    CHECK_NEAR(m2[c] / m0[c], 1, 2e-3);
   }
   tk_env_free(NULL, &cube);
   tk_env_free(NULL, &back);
