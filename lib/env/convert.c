@@ -236,56 +236,108 @@ static double src_step(const source *s, const double d[3], const double e[3]) {
 
 static int is_zero(const double d[3]) { return d[0] == 0 && d[1] == 0 && d[2] == 0; }
 
+/* The output's side of a conversion: its layout, the size of the face
+ * being made, the turn or flip of each face (opts.face_xform) and the
+ * orthogonal map m from the output's directions to the source's (the
+ * presets' lat-long orientations and the yaw). */
+typedef struct target {
+  tk_env_layout layout;
+  int32_t cw, chh;
+  uint8_t xform[6];
+  double m[9];
+} target;
+
+/* Point (s, t) of output face f: its direction in the output layout's own
+ * terms (p, for its solid angle) and in the source's (w). The face's image
+ * is turned (xform & 3) quarter turns clockwise, then mirrored left to
+ * right (xform & 4): the point shows what (s, t) moved back does. */
+static void out_point(const target *tg, int f, double s, double t, double p[3], double w[3]) {
+  const int x = tk_env_faces(tg->layout) == 6 ? tg->xform[f] : 0;
+  if (x & 4) s = 1 - s;
+  for (int k = 0; k < (x & 3); k++) {
+    const double s1 = t;
+    t = 1 - s, s = s1;
+  }
+  tk_env_to_dir(tg->layout, f, s, t, p);
+  for (int r = 0; r < 3; r++) w[r] = tg->m[3 * r] * p[0] + tg->m[3 * r + 1] * p[1] + tg->m[3 * r + 2] * p[2];
+}
+
 /* How many points along each axis of output texel (i, j) keep them half a
  * source texel apart: the length, in source texels, of its middle line
  * along that axis (from the midpoint of one side to the other's); 1 while
  * the texel spans at most a source texel (bilinear at its centre is then
  * the resampling), at most 1024. */
-static void footprint_points(const source *s, tk_env_layout to, int f, int32_t i, int32_t j, int32_t cw, int32_t chh,
-                             int *kx, int *ky) {
+static void footprint_points(const source *s, const target *tg, int f, int32_t i, int32_t j, int *kx, int *ky) {
   for (int axis = 0; axis < 2; axis++) {
-    double p[3], q[3], c[3];
-    tk_env_to_dir(to, f, (i + (axis ? 0.5 : 0)) / cw, (j + (axis ? 0 : 0.5)) / chh, p);
-    tk_env_to_dir(to, f, (i + (axis ? 0.5 : 1)) / cw, (j + (axis ? 1 : 0.5)) / chh, q);
-    tk_env_to_dir(to, f, (i + 0.5) / cw, (j + 0.5) / chh, c);
+    double p[3], q[3], c[3], w[3];
+    out_point(tg, f, (i + (axis ? 0.5 : 0)) / tg->cw, (j + (axis ? 0 : 0.5)) / tg->chh, w, p);
+    out_point(tg, f, (i + (axis ? 0.5 : 1)) / tg->cw, (j + (axis ? 1 : 0.5)) / tg->chh, w, q);
+    out_point(tg, f, (i + 0.5) / tg->cw, (j + 0.5) / tg->chh, w, c);
     /* a side beyond the sphere map's rim: twice the half from the centre */
     const double r = is_zero(p) ? 4 * src_step(s, c, q) : is_zero(q) ? 4 * src_step(s, p, c) : 2 * src_step(s, p, q);
     *(axis ? ky : kx) = r > 2 ? (int)ceil(r > 1024 ? 1024 : r) : 1;
   }
 }
 
-/* Output texel (i, j) of a cw x chh face f of layout `to`: the
- * solid-angle-weighted mean of the source over the texel's footprint, from
- * kx x ky points at the centres of as many equal parts of the texel (each
- * weighted by its density), with kx, ky the number of source texels the
- * texel spans along each axis (1: the bilinear value at its centre). */
-static void texel_value(const source *s, tk_env_layout to, int f, int32_t i, int32_t j, int32_t cw, int32_t chh,
-                        int footprint, int nc, float *out) {
-  const double s0 = (i + 0.5) / cw, t0 = (j + 0.5) / chh;
-  double d[3];
-  tk_env_to_dir(to, f, s0, t0, d);
-  if (is_zero(d)) return; /* outside the sphere map's disk */
+/* Output texel (i, j) of face f: the solid-angle-weighted mean of the
+ * source over the texel's footprint, from kx x ky points at the centres of
+ * as many equal parts of the texel (each weighted by its density), with
+ * kx, ky from footprint_points (1: the bilinear value at its centre). */
+static void texel_value(const source *s, const target *tg, int f, int32_t i, int32_t j, int footprint, int nc,
+                        float *out) {
+  double p[3], w[3];
+  out_point(tg, f, (i + 0.5) / tg->cw, (j + 0.5) / tg->chh, p, w);
+  if (is_zero(p)) return; /* outside the sphere map's disk */
   int kx = 1, ky = 1;
-  if (footprint) footprint_points(s, to, f, i, j, cw, chh, &kx, &ky);
+  if (footprint) footprint_points(s, tg, f, i, j, &kx, &ky);
   if (kx == 1 && ky == 1) {
     float v[4];
-    sample_dir(s, &s->sampler, d, v);
+    sample_dir(s, &s->sampler, w, v);
     for (int c = 0; c < nc; c++) out[c] = v[c];
     return;
   }
   double acc[4] = {0, 0, 0, 0}, wsum = 0;
   for (int b = 0; b < ky; b++)
     for (int a = 0; a < kx; a++) {
-      double p[3];
-      tk_env_to_dir(to, f, (i + (a + 0.5) / kx) / cw, (j + (b + 0.5) / ky) / chh, p);
+      out_point(tg, f, (i + (a + 0.5) / kx) / tg->cw, (j + (b + 0.5) / ky) / tg->chh, p, w);
       if (is_zero(p)) continue; /* a part outside the sphere map's disk */
-      const double w = density(to, p);
+      const double wt = density(tg->layout, p);
       float v[4];
-      sample_dir(s, &s->sampler, p, v);
-      for (int c = 0; c < nc; c++) acc[c] += w * v[c];
-      wsum += w;
+      sample_dir(s, &s->sampler, w, v);
+      for (int c = 0; c < nc; c++) acc[c] += wt * v[c];
+      wsum += wt;
     }
   for (int c = 0; c < nc; c++) out[c] = (float)(acc[c] / wsum);
+}
+
+/* ---- orientation presets ---- */
+
+static const char *const preset_names[TK_ENV_PRESET_COUNT] = {"openexr", "opengl", "filament", "cmft", "threejs"};
+
+const char *tk_env_preset_name(tk_env_preset p) { return (unsigned)p < TK_ENV_PRESET_COUNT ? preset_names[p] : "?"; }
+
+tk_status tk_env_preset_parse(const char *name, tk_env_preset *out) {
+  if (!name) return TK_ERR_UNSUPPORTED;
+  if (!strcmp(name, "cmgen")) return *out = TK_ENV_PRESET_FILAMENT, TK_OK;
+  if (!strcmp(name, "+x") || !strcmp(name, "gltf")) return *out = TK_ENV_PRESET_THREEJS, TK_OK;
+  for (int i = 0; i < TK_ENV_PRESET_COUNT; i++)
+    if (!strcmp(name, preset_names[i])) return *out = (tk_env_preset)i, TK_OK;
+  return TK_ERR_UNSUPPORTED;
+}
+
+/* The map from a preset's lat-long directions to OpenEXR's (env.h). */
+void tk_env_preset_matrix(tk_env_preset p, double m[9]) {
+  static const double id[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  static const double mirror_x[9] = {-1, 0, 0, 0, 1, 0, 0, 0, 1};
+  static const double x_centre[9] = {0, 0, -1, 0, 1, 0, 1, 0, 0}; /* its +X (centre) is OpenEXR's +Z */
+  memcpy(m, p == TK_ENV_PRESET_CMFT ? mirror_x : p == TK_ENV_PRESET_THREEJS ? x_centre : id, 9 * sizeof *m);
+}
+
+static void mat_mul(const double a[9], const double b[9], double out[9]) {
+  double r[9];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) r[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+  memcpy(out, r, sizeof r);
 }
 
 tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to, const tk_env_convert_opts *opts_in,
@@ -297,6 +349,14 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
   if (!src || (unsigned)src->layout >= TK_ENV_LAYOUT_COUNT || (unsigned)to >= TK_ENV_LAYOUT_COUNT)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: not a layout (from %d, to %d)", src ? (int)src->layout : -1, (int)to);
   if (o.face_size < 0) return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: opts.face_size %d is negative", (int)o.face_size);
+  if ((unsigned)o.from_preset >= TK_ENV_PRESET_COUNT || (unsigned)o.to_preset >= TK_ENV_PRESET_COUNT)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: opts.%s %d is not a preset",
+                    (unsigned)o.from_preset >= TK_ENV_PRESET_COUNT ? "from_preset" : "to_preset",
+                    (unsigned)o.from_preset >= TK_ENV_PRESET_COUNT ? (int)o.from_preset : (int)o.to_preset);
+  if (!isfinite(o.yaw)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: opts.yaw %g is not a number of degrees", o.yaw);
+  for (int f = 0; f < 6; f++)
+    if (o.face_xform[f] > 7)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: opts.face_xform[%d] %d is not in 0..7", f, (int)o.face_xform[f]);
   const int nsrc = src->layout == TK_ENV_FACES ? 6 : 1;
   for (int f = 0; f < nsrc; f++)
     if (tk_image_validate(&src->faces[f]) || src->faces[f].channels > 4)
@@ -336,16 +396,33 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
   const double src_min = is_cube(src->layout) ? 2.0 / n / 3
                          : src->layout == TK_ENV_LATLONG ? M_PI / n : M_PI / (2.0 * n);
   const int footprint = !o.nearest && out_max > src_min;
+  /* an output texel's direction as OpenEXR's layout functions give it ->
+   * the one its preset means (the transpose of the preset's matrix) ->
+   * turned back by the yaw -> the source's layout functions' (its preset's
+   * matrix), each preset only where its picture is a lat-long */
+  target tg;
+  memset(&tg, 0, sizeof tg);
+  tg.layout = to;
+  memcpy(tg.xform, o.face_xform, sizeof tg.xform);
+  double a[9], b[9], y[9];
+  tk_env_preset_matrix(to == TK_ENV_LATLONG ? o.to_preset : TK_ENV_PRESET_OPENEXR, a);
+  tk_env_preset_matrix(src->layout == TK_ENV_LATLONG ? o.from_preset : TK_ENV_PRESET_OPENEXR, b);
+  const double cy = cos(o.yaw * M_PI / 180), sy = sin(o.yaw * M_PI / 180);
+  const double back[9] = {cy, 0, -sy, 0, 1, 0, sy, 0, cy}; /* the inverse of +Z toward +X by the yaw */
+  const double at[9] = {a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]};
+  mat_mul(back, at, y);
+  mat_mul(b, y, tg.m);
   for (int f = 0; f < nfaces && !st; f++) {
     tk_image *pic = &out->faces[to == TK_ENV_FACES ? f : 0];
     int32_t fx, fy, fw, fh;
     tk_env_face_rect(to, f, m, &fx, &fy, &fw, &fh);
-    const int32_t side = nfaces == 6 ? m : 0, cw = side ? side : fw, chh = side ? side : fh;
+    const int32_t side = nfaces == 6 ? m : 0;
+    tg.cw = side ? side : fw, tg.chh = side ? side : fh;
     if (to == TK_ENV_FACES) fx = fy = 0;
-#pragma omp parallel for schedule(dynamic, 8) num_threads(tk__env_threads(ctx, (int64_t)cw * chh))
-    for (int32_t j = 0; j < chh; j++) {
+#pragma omp parallel for schedule(dynamic, 8) num_threads(tk__env_threads(ctx, (int64_t)tg.cw * tg.chh))
+    for (int32_t j = 0; j < tg.chh; j++) {
       float *row = (float *)tk_image_row(pic, fy + j) + (size_t)fx * nc;
-      for (int32_t i = 0; i < cw; i++) texel_value(&s, to, f, i, j, cw, chh, footprint, nc, row + (size_t)i * nc);
+      for (int32_t i = 0; i < tg.cw; i++) texel_value(&s, &tg, f, i, j, footprint, nc, row + (size_t)i * nc);
     }
   }
   source_free(ctx, &s);

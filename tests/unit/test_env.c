@@ -449,6 +449,161 @@ TEST(forest_round_trip_and_energy) {
   tk_image_free(NULL, &img);
 }
 
+/* Each preset's lat-long against the formula it claims: a direction-coded
+ * panorama (OpenEXR's) written as the preset's lat-long stores at every
+ * texel the direction the preset's own formula gives for (s, t); read back
+ * as that preset, it is the panorama again. */
+TEST(presets_match_their_formulas) {
+  const int32_t h = 64;
+  tk_env src = direction_coded(h);
+  for (int p = 0; p < TK_ENV_PRESET_COUNT; p++) {
+    tk_env_convert_opts o;
+    tk_env_convert_opts_init(&o);
+    o.to_preset = (tk_env_preset)p;
+    tk_env out, back;
+    CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_LATLONG, &o, &out));
+    double worst = 0;
+    for (int j = 0; j < h; j++)
+      for (int i = 0; i < 2 * h; i++) {
+        const float *q = fpx(&out.faces[0], i, j);
+        const double x = q[0], y = q[1], z = q[2], l = sqrt(x * x + y * y + z * z);
+        double u, v; /* (s, t), t down, by the preset's formula */
+        if (p == TK_ENV_PRESET_CMFT) { /* cmft's latLongFromVec */
+          u = (M_PI + atan2(x, z)) / (2 * M_PI), v = acos(y / l) / M_PI;
+        } else if (p == TK_ENV_PRESET_THREEJS) { /* three.js's equirectUv, v up */
+          u = atan2(z, x) / (2 * M_PI) + 0.5, v = 1 - (asin(y / l) / M_PI + 0.5);
+        } else { /* ImfEnvmap's latLong: longitude atan2(x, z) growing to the left */
+          u = 0.5 - atan2(x, z) / (2 * M_PI), v = 0.5 - asin(y / l) / M_PI;
+        }
+        const double du = u - (i + 0.5) / (2 * h);
+        worst = fmax(worst, fmax(fabs(du - floor(du + 0.5)), fabs(v - (j + 0.5) / h)));
+      }
+    fprintf(stderr, "  %s: worst %.2g of the picture\n", tk_env_preset_name((tk_env_preset)p), worst);
+    CHECK(worst < 1e-5);
+    o.to_preset = TK_ENV_PRESET_OPENEXR, o.from_preset = (tk_env_preset)p;
+    CHECK_OK(tk_env_convert(NULL, &out, TK_ENV_LATLONG, &o, &back));
+    double diff = 0;
+    for (int j = 0; j < h; j++)
+      for (int i = 0; i < 2 * h; i++)
+        for (int c = 0; c < 3; c++) diff = fmax(diff, fabs(fpx(&back.faces[0], i, j)[c] - fpx(&src.faces[0], i, j)[c]));
+    CHECK(diff < 1e-5);
+    tk_env_free(NULL, &out);
+    tk_env_free(NULL, &back);
+  }
+  tk_env_preset q;
+  CHECK_OK(tk_env_preset_parse("cmgen", &q));
+  CHECK_INT(q, TK_ENV_PRESET_FILAMENT);
+  CHECK_OK(tk_env_preset_parse("+x", &q));
+  CHECK_INT(q, TK_ENV_PRESET_THREEJS);
+  for (int p = 0; p < TK_ENV_PRESET_COUNT; p++) {
+    CHECK_OK(tk_env_preset_parse(tk_env_preset_name((tk_env_preset)p), &q));
+    CHECK_INT(q, p);
+  }
+  tk_image_free(NULL, &src.faces[0]);
+}
+
+/* The yaw turns the output about +Y: turned by 90 degrees, the texel that
+ * shows +X holds what the source shows at +Z; by 30 (between texels), every
+ * texel holds its direction turned back, within half a source texel. */
+TEST(yaw_turns_about_y) {
+  const int32_t h = 64;
+  tk_env src = direction_coded(h);
+  const double yaws[2] = {90, 30};
+  for (int k = 0; k < 2; k++) {
+    tk_env_convert_opts o;
+    tk_env_convert_opts_init(&o);
+    o.yaw = yaws[k];
+    for (int l = 0; l < 2; l++) {
+      const tk_env_layout to = l ? TK_ENV_FACES : TK_ENV_LATLONG;
+      tk_env out;
+      CHECK_OK(tk_env_convert(NULL, &src, to, &o, &out));
+      const double c = cos(yaws[k] * M_PI / 180), sn = sin(yaws[k] * M_PI / 180);
+      double worst = 0;
+      for (int f = 0; f < tk_env_faces(to); f++) {
+        const tk_image *pic = &out.faces[f];
+        for (int j = 0; j < pic->height; j++)
+          for (int i = 0; i < pic->width; i++) {
+            double d[3];
+            tk_env_to_dir(to, f, (i + 0.5) / pic->width, (j + 0.5) / pic->height, d);
+            if (fabs(d[1]) / sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) > cos(2.5 * M_PI / h)) continue; /* poles */
+            const double want[3] = {c * d[0] - sn * d[2], d[1], sn * d[0] + c * d[2]}; /* turned back */
+            const float *q = fpx(pic, i, j);
+            const double got[3] = {q[0], q[1], q[2]};
+            worst = fmax(worst, angle(want, got));
+          }
+      }
+      fprintf(stderr, "  yaw %g to %s: worst %.3f source texels\n", yaws[k], tk_env_layout_name(to), worst / (M_PI / h));
+      CHECK(worst < (k || l ? 0.5 : 1e-4) * M_PI / h);
+      tk_env_free(NULL, &out);
+    }
+  }
+  /* +X shows the source's +Z */
+  tk_env_convert_opts o;
+  tk_env_convert_opts_init(&o);
+  o.yaw = 90;
+  tk_env out;
+  CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_LATLONG, &o, &out));
+  const float *q = fpx(&out.faces[0], h / 2, h / 2); /* s = 0.25 + half a texel: +X */
+  CHECK(q[2] > 0.99);
+  tk_env_free(NULL, &out);
+  tk_image_free(NULL, &src.faces[0]);
+}
+
+/* opts.face_xform turns and mirrors each face's image: texel (i, j) of the
+ * output is texel T(i, j) of the plain face (mirror, then the turns undone). */
+TEST(face_xform_turns_and_flips) {
+  tk_env src = direction_coded(32);
+  tk_env_convert_opts o;
+  tk_env_convert_opts_init(&o);
+  tk_env plain, out;
+  CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_FACES, &o, &plain));
+  for (int f = 0; f < 6; f++) o.face_xform[f] = (uint8_t)(f + 2);
+  CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_FACES, &o, &out));
+  const int32_t n = plain.faces[0].width;
+  double worst = 0;
+  for (int f = 0; f < 6; f++)
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) {
+        int32_t a = i, b = j;
+        if (o.face_xform[f] & 4) a = n - 1 - a;
+        for (int k = 0; k < (o.face_xform[f] & 3); k++) { /* a quarter turn clockwise, undone */
+          const int32_t a1 = b;
+          b = n - 1 - a, a = a1;
+        }
+        for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(fpx(&out.faces[f], i, j)[c] - fpx(&plain.faces[f], a, b)[c]));
+      }
+  CHECK(worst < 1e-6);
+  /* a quarter turn clockwise: the face's top-left texel goes to the top right */
+  o.face_xform[0] = 1;
+  tk_env one;
+  CHECK_OK(tk_env_convert(NULL, &src, TK_ENV_FACES, &o, &one));
+  for (int c = 0; c < 3; c++) CHECK_NEAR(fpx(&one.faces[0], n - 1, 0)[c], fpx(&plain.faces[0], 0, 0)[c], 1e-6);
+  tk_env_free(NULL, &one);
+  tk_env_free(NULL, &plain);
+  tk_env_free(NULL, &out);
+  tk_image_free(NULL, &src.faces[0]);
+}
+
+TEST(orientation_options_checked) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env src = direction_coded(8), out;
+  tk_env_convert_opts o;
+  tk_env_convert_opts_init(&o);
+  o.to_preset = (tk_env_preset)9;
+  CHECK_STATUS(tk_env_convert(&ctx, &src, TK_ENV_LATLONG, &o, &out), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.to_preset 9 is not a preset") != NULL);
+  tk_env_convert_opts_init(&o);
+  o.face_xform[3] = 8;
+  CHECK_STATUS(tk_env_convert(&ctx, &src, TK_ENV_FACES, &o, &out), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.face_xform[3] 8") != NULL);
+  tk_env_convert_opts_init(&o);
+  o.yaw = NAN;
+  CHECK_STATUS(tk_env_convert(&ctx, &src, TK_ENV_FACES, &o, &out), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.yaw") != NULL);
+  tk_image_free(NULL, &src.faces[0]);
+}
+
 TEST(bad_shapes) {
   tk_test_log log = {{0}, 0, 0};
   tk_ctx ctx = tk_test_ctx(&log);

@@ -100,12 +100,51 @@ typedef struct tk_env {
   tk_image faces[6];
 } tk_env;
 
+/* ORIENTATION PRESETS
+ *   How engines lay out a lat-long (every one of them uses GL's cube faces,
+ *   as FACES does; a preset changes lat-long pictures alone):
+ *   OPENEXR   the default: +Z at the centre column, +X a quarter to the left
+ *             (ImfEnvmap; USD, OpenImageIO).
+ *   OPENGL    the same: GL has cube faces and sphere maps, no lat-long.
+ *   FILAMENT  ("cmgen") the same: what cmgen writes by default from a
+ *             lat-long read this way (cmgen reads lat-longs as CMFT does and
+ *             mirrors its cube back; cmgen --no-mirror writes CMFT's).
+ *   CMFT      +Z at the centre, +X a quarter to the RIGHT: cmft's
+ *             latLongFromVec, u = (pi + atan2(x, z)) / (2 pi), v = acos(y) / pi.
+ *   THREEJS   ("+x", "gltf") +X at the centre, +Z a quarter to the right:
+ *             three.js's equirectUv, u = atan2(z, x) / (2 pi) + 0.5, v =
+ *             asin(y) / pi + 0.5 (v up); a turn of OpenEXR's by 90 degrees. */
+typedef enum tk_env_preset {
+  TK_ENV_PRESET_OPENEXR = 0,
+  TK_ENV_PRESET_OPENGL = 1,
+  TK_ENV_PRESET_FILAMENT = 2,
+  TK_ENV_PRESET_CMFT = 3,
+  TK_ENV_PRESET_THREEJS = 4
+} tk_env_preset;
+#define TK_ENV_PRESET_COUNT 5
+
+/* "openexr", "opengl", "filament", "cmft", "threejs"; parse also takes
+ * "cmgen" (filament), "+x" and "gltf" (threejs). */
+TK_API const char *tk_env_preset_name(tk_env_preset p);
+TK_API tk_status tk_env_preset_parse(const char *name, tk_env_preset *out);
+/* The 3 x 3 matrix (rows) taking the direction a preset's lat-long shows
+ * at a texel to the one OpenEXR's shows there: mirror or turn. */
+TK_API void tk_env_preset_matrix(tk_env_preset p, double m[9]);
+
 typedef struct tk_env_convert_opts {
   uint32_t size;        /* sizeof, set by tk_env_convert_opts_init; 0 fine */
   int32_t face_size;    /* the output's face size (cube layouts) or height;
                            0: as much resolution as the source has (a W x H
                            lat-long gives W / 4 faces, and back) */
   int nearest;          /* 1: nearest texel, no filtering (for tests) */
+  tk_env_preset from_preset; /* a lat-long source's orientation; 0 OpenEXR's */
+  tk_env_preset to_preset;   /* a lat-long output's */
+  double yaw;           /* degrees: the output shows the source turned about
+                           +Y, +Z toward +X for yaw > 0 (what the source
+                           shows at +Z, the output shows at (sin, 0, cos)) */
+  uint8_t face_xform[6]; /* cube outputs, per face (the layout's order):
+                           (x & 3) quarter turns clockwise of the face's
+                           image, then x & 4: mirrored left to right; 0 */
 } tk_env_convert_opts;
 
 TK_API void tk_env_convert_opts_init(tk_env_convert_opts *opts);
