@@ -74,6 +74,12 @@ TK_INTERNAL tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const s
 TK_INTERNAL tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
                                      const struct tk_mip_write_opts *opts);
 
+/* Chains as the named channels of one tiled, mip-mapped EXR
+ * (exr_planes.c), checked by tk_mip_write_channels. */
+TK_INTERNAL tk_status tk__exr_write_channels(const tk_ctx *ctx, const char *path, int nchains,
+                                             const struct tk_mip_chain *chains, const char *const *names,
+                                             const struct tk_mip_write_opts *opts);
+
 /* An image as a plain (scanline) EXR through OpenEXRCore, ZIP or no
  * compression (exr_core.c): premultiplied half, or float for float. */
 TK_INTERNAL tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,

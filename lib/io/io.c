@@ -151,6 +151,46 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   return tk__mip_write_oiio(ctx, path, chain, &o); /* OpenImageIO, when it is there */
 }
 
+tk_status tk_mip_write_channels(const tk_ctx *ctx, const char *path, int nchains, const tk_mip_chain *chains,
+                                const char *const *names, const tk_mip_write_opts *opts) {
+  if (!path || nchains < 1 || !chains || !names)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: no chains or no channel names", path ? path : "mip");
+  tk_mip_write_opts o;
+  tk__opts_take(&o, sizeof o, opts, MIP_WRITE_OPTS_FIRST);
+  char ext[8];
+  tk__extension(path, ext, sizeof ext);
+  tk_status st = check_mip_write_opts(ctx, path, ext, &o);
+  if (st) return st;
+  if (strcmp(ext, "exr")) return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: named channels are written as .exr only", path);
+  const tk_image *first = &chains[0].levels[0];
+  int n = 0;
+  for (int i = 0; i < nchains; i++) {
+    if (chains[i].num_levels < 1 || chains[i].num_levels != chains[0].num_levels)
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: chain %d has %d levels, chain 0 %d", path, i,
+                      (int)chains[i].num_levels, (int)chains[0].num_levels);
+    for (int32_t k = 0; k < chains[i].num_levels; k++) {
+      const tk_image *l = &chains[i].levels[k], *l0 = &chains[0].levels[k];
+      if (tk_image_validate(l) || l->width != l0->width || l->height != l0->height || l->format != first->format ||
+          l->channels != chains[i].levels[0].channels || (l->format != TK_FORMAT_F32 && l->format != TK_FORMAT_F16))
+        return tk__fail(ctx, TK_ERR_INVALID_ARG,
+                        "%s: level %d of chain %d is not a half or float image of chain 0's size and format", path,
+                        (int)k, i);
+    }
+    n += chains[i].levels[0].channels;
+  }
+  for (int i = 0; i < n; i++) {
+    if (!names[i] || !*names[i]) return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: channel %d has no name", path, i);
+    for (int j = 0; j < i; j++)
+      if (!strcmp(names[i], names[j]))
+        return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: channel name '%s' given twice", path, names[i]);
+  }
+#if TK_HAVE_OPENEXR
+  return tk__exr_write_channels(ctx, path, nchains, chains, names, &o);
+#else
+  return tk__fail(ctx, TK_ERR_NO_BRIDGE, "%s: built without OpenEXR, which named channels need", path);
+#endif
+}
+
 /* ---- textures straight from files ----------------------------------------- */
 
 static int is_mip_file(const char *path) {

@@ -122,6 +122,17 @@ TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
 TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                               const tk_mip_write_opts *opts);
 
+/* Chains of the same level sizes written as the channels of one tiled,
+ * mip-mapped .exr, for maps of more than four channels (tk_bump_bumpslopes,
+ * as maketx --bumpslopes writes them): the channels of chains[0], then of
+ * chains[1] and so on, named names[0], names[1], ... in that order (EXR
+ * stores them sorted by name). Every level half or float, all of one
+ * format, stored as it is. opts as tk_mip_write takes them (wraps, zip or
+ * none, zip_level, tile_size, options in Software); no average colour or
+ * SHA-1 is recorded. Borrows chains and names. Through a temporary file. */
+TK_API tk_status tk_mip_write_channels(const tk_ctx *ctx, const char *path, int nchains, const tk_mip_chain *chains,
+                                       const char *const *names, const tk_mip_write_opts *opts);
+
 /* Reads every MIP level of a file (a .tx, a mip-mapped EXR, a DDS with
  * mips; a plain image gives one level). *out is allocated; free it with
  * tk_mip_chain_free. */

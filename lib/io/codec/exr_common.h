@@ -25,6 +25,16 @@ static inline void tk__exr_on_error(exr_const_context_t c, exr_result_t code, co
     tk_log(l->ctx, TK_LOG_ERROR, "%s: OpenEXR: %s (%s)", l->path, msg, exr_get_default_error_message(code));
 }
 
+/* exr_start_write on the file tmp, OpenEXR's messages logged through *log
+ * (which must outlive the context); zip_level > 0 sets zlib's level. */
+static inline exr_result_t tk__exr_start_write(exr_context_t *ex, const char *tmp, tk__exr_log *log, int zip_level) {
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.error_handler_fn = tk__exr_on_error;
+  init.user_data = log;
+  if (zip_level > 0) init.zip_level = zip_level;
+  return exr_start_write(ex, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+}
+
 typedef uint8_t tk_v16b __attribute__((vector_size(16), aligned(1)));
 
 #endif

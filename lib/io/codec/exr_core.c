@@ -134,11 +134,8 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   tk_status st = tk__tmp_create(ctx, path, &tmp);
   if (st) return st;
   tk__exr_log log = {ctx, path, 0};
-  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  init.error_handler_fn = tk__exr_on_error;
-  init.user_data = &log;
   exr_context_t ex = NULL;
-  exr_result_t r = exr_start_write(&ex, tmp, EXR_WRITE_FILE_DIRECTLY, &init);
+  exr_result_t r = tk__exr_start_write(&ex, tmp, &log, 0);
   int part = 0;
   if (!r) r = exr_add_part(ex, "", plain ? EXR_STORAGE_SCANLINE : EXR_STORAGE_TILED, &part);
   if (!r) r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
