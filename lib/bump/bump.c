@@ -5,6 +5,7 @@
 #include "bump_internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -30,7 +31,7 @@ void tk_bump_opts_init(tk_bump_opts *opts) {
 }
 
 tk_status tk__bump_opts(const tk_ctx *ctx, const char *what, const tk_bump_opts *in, tk_bump_opts *o) {
-  tk__opts_take(o, sizeof *o, in, sizeof *o);
+  tk__opts_take(o, sizeof *o, in, offsetof(tk_bump_opts, scale_count));
   if ((unsigned)o->filter >= TK_BUMP_FILTER_COUNT)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.filter %d is not a filter", what, (int)o->filter);
   if ((unsigned)o->wrap_s >= TK_WRAP_COUNT || (unsigned)o->wrap_t >= TK_WRAP_COUNT)
@@ -41,6 +42,13 @@ tk_status tk__bump_opts(const tk_ctx *ctx, const char *what, const tk_bump_opts 
   if (!(o->height_range >= 0) || !isfinite(o->height_range) || !(o->world_width >= 0) || !isfinite(o->world_width))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.height_range %g and world_width %g must be finite, >= 0", what,
                     (double)o->height_range, (double)o->world_width);
+  if (o->scale_count < 0 || o->scale_count > TK_BUMP_MAX_SCALES)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.scale_count %d is not 0 to %d", what, o->scale_count,
+                    TK_BUMP_MAX_SCALES);
+  for (int i = 0; i < o->scale_count; i++)
+    if (!(o->scales[i] >= 0 && o->scales[i] <= 4096) || !isfinite(o->weights[i]))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.scales[%d] %g must be 0 to 4096 texels and weights[%d] %g finite",
+                      what, i, (double)o->scales[i], i, (double)o->weights[i]);
   return TK_OK;
 }
 
@@ -51,27 +59,6 @@ double tk__bump_scale(const tk_bump_opts *o, int32_t width) {
 }
 
 /* ---- the height channel ---------------------------------------------- */
-
-static inline float value_at(const tk_image *img, const uint8_t *px, int c) {
-  switch (img->format) {
-  case TK_FORMAT_U8: return px[c] / 255.0f;
-  case TK_FORMAT_U16: {
-    uint16_t v;
-    memcpy(&v, px + 2 * c, 2);
-    return v / 65535.0f;
-  }
-  case TK_FORMAT_F16: {
-    uint16_t v;
-    memcpy(&v, px + 2 * c, 2);
-    return tk_half_to_float(v);
-  }
-  default: {
-    float v;
-    memcpy(&v, px + 4 * c, 4);
-    return v;
-  }
-  }
-}
 
 /* Where a texel's height is: channel ch, or the luminance (ch -1). */
 static tk_status height_channel(const tk_ctx *ctx, const tk_image *src, tk_bump_channel want, int *ch) {
@@ -106,8 +93,8 @@ static void height_row(const tk_image *src, int ch, int invert, int32_t y, float
   }
   for (int32_t x = 0; x < src->width; x++) {
     const uint8_t *px = row + (size_t)x * bpp;
-    float h = ch >= 0 ? value_at(src, px, ch)
-                      : 0.2126f * value_at(src, px, 0) + 0.7152f * value_at(src, px, 1) + 0.0722f * value_at(src, px, 2);
+    float h = ch >= 0 ? tk__value_at(src, px, ch)
+                      : 0.2126f * tk__value_at(src, px, 0) + 0.7152f * tk__value_at(src, px, 1) + 0.0722f * tk__value_at(src, px, 2);
     if (invert) h = 1.0f - h;
     nbad += !isfinite(h);
     dst[x] = h;
@@ -197,7 +184,7 @@ static void store_row(tk_format f, void *dst, const float *v, size_t n) {
 }
 
 /* What derive() makes of each texel. */
-enum { MAKE_NORMALS, MAKE_SLOPES };
+enum { MAKE_NORMALS, MAKE_SLOPES, MAKE_BUMPSLOPES };
 
 /* A thread's window of five height rows (y - 2 .. y + 2), each with two
  * texels of border on either side (the wrap applied once, when the row is
@@ -206,7 +193,7 @@ typedef struct window {
   float *rows[5];
   int64_t tag[5]; /* the row index (before wrapping) each slot holds */
   float *gx, *gy; /* the row's derivatives */
-  float *e;       /* the row's output values in float (3 a texel at most) */
+  float *e;       /* the row's output values in float (6 a texel at most) */
 } window;
 
 #define PAD 2
@@ -258,12 +245,14 @@ static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o,
   }
 }
 
-/* Normals (encoded as asked) or slopes of a height map, a band of rows per
- * thread, each row from the thread's own window. */
+/* Normals (encoded as asked), slopes or bump slopes of a height map, a band
+ * of rows per thread, each row from the thread's own window. out[0] (and
+ * out[1] for bump slopes: 6 values a texel in two images of 3). */
 static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts_in, int make,
                         tk_normal_encoding enc, tk_format format, tk_image *out) {
   if (!out) return TK_ERR_INVALID_ARG;
-  memset(out, 0, sizeof *out);
+  const int nout = make == MAKE_BUMPSLOPES ? 2 : 1;
+  memset(out, 0, nout * sizeof *out);
   tk_bump_opts o;
   int ch;
   tk_status s = tk__bump_opts(ctx, "bump", opts_in, &o);
@@ -274,11 +263,26 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
   if (format < TK_FORMAT_U8 || format > TK_FORMAT_F32 || (enc == TK_NORMAL_SIGNED && format < TK_FORMAT_F16))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: format %s cannot hold this encoding", tk_format_name(format));
   if ((s = height_channel(ctx, src, o.channel, &ch))) return s;
-  const int nc = make == MAKE_SLOPES ? 2 : enc == TK_NORMAL_XY ? 2 : 3;
-  if ((s = tk__image_alloc(ctx, src->width, src->height, nc, format, 0, out))) return s;
-  out->colorspace = TK_COLOR_DATA;
-  out->alpha = TK_ALPHA_NONE;
+  if (o.scale_count > 0) { /* DETAIL MIX: the plain path on the mixed height */
+    tk_image mixed;
+    if ((s = tk__bump_mix(ctx, src, &o, &mixed))) return s;
+    tk_bump_opts plain = o;
+    plain.channel = TK_BUMP_CHANNEL_AUTO, plain.invert = 0, plain.scale_count = 0;
+    s = derive(ctx, &mixed, &plain, make, enc, format, out);
+    tk_image_free(ctx, &mixed);
+    return s;
+  }
+  const int nc = make == MAKE_SLOPES ? 2 : make == MAKE_BUMPSLOPES ? 3 : enc == TK_NORMAL_XY ? 2 : 3;
+  for (int i = 0; i < nout; i++) {
+    if ((s = tk__image_alloc(ctx, src->width, src->height, nc, format, 0, &out[i]))) {
+      if (i) tk_image_free(ctx, &out[0]);
+      return s;
+    }
+    out[i].colorspace = TK_COLOR_DATA;
+    out[i].alpha = TK_ALPHA_NONE;
+  }
   const int32_t w = src->width, h = src->height;
+  const float range = o.height_range > 0 ? o.height_range : 1.0f;
   const float k = (float)tk__bump_scale(&o, w);
   const float kv = o.flip_y ? k : -k; /* v is up: dh/dv = -k dh/dy; flip_y: v down */
   const float a = enc == TK_NORMAL_SIGNED ? 1.0f : 0.5f, b = enc == TK_NORMAL_SIGNED ? 0.0f : 0.5f;
@@ -288,7 +292,7 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
   {
     window wd;
     const size_t row = (size_t)w + 2 * PAD;
-    float *mem = tk_alloc(ctx, (5 * row + 5 * (size_t)w) * sizeof(float));
+    float *mem = tk_alloc(ctx, (5 * row + 8 * (size_t)w) * sizeof(float));
     if (!mem) failed = 1;
     for (int i = 0; i < 5; i++) wd.rows[i] = mem ? mem + i * row : NULL, wd.tag[i] = INT64_MIN;
     wd.gx = mem ? mem + 5 * row : NULL;
@@ -304,6 +308,15 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
       const float *__restrict gx = wd.gx, *__restrict gy = wd.gy;
       if (make == MAKE_SLOPES) {
         for (int32_t x = 0; x < w; x++) e[2 * x] = k * gx[x], e[2 * x + 1] = kv * gy[x];
+      } else if (make == MAKE_BUMPSLOPES) { /* maketx's t runs down the rows */
+        const float *hr = wd.rows[((y % 5) + 5) % 5] + PAD;
+        float *e2 = e + 3 * (size_t)w;
+        for (int32_t x = 0; x < w; x++) {
+          const float ds = k * gx[x], dt = k * gy[x];
+          e[3 * x] = range * hr[x], e[3 * x + 1] = ds, e[3 * x + 2] = dt;
+          e2[3 * x] = ds * ds, e2[3 * x + 1] = dt * dt, e2[3 * x + 2] = ds * dt;
+        }
+        store_row(format, tk_image_row(&out[1], y), e2, (size_t)w * nc);
       } else if (nc == 3) {
         for (int32_t x = 0; x < w; x++) {
           const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
@@ -320,7 +333,7 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
     tk_free(ctx, mem);
   }
   if (failed || bad) {
-    tk_image_free(ctx, out);
+    for (int i = 0; i < nout; i++) tk_image_free(ctx, &out[i]);
     return failed ? TK_ERR_NO_MEMORY : tk__fail(ctx, TK_ERR_BAD_FILE, "bump: %lld NaN or infinite heights", (long long)bad);
   }
   return TK_OK;
@@ -337,6 +350,10 @@ tk_status tk_bump_normal_map(const tk_ctx *ctx, const tk_image *src, const tk_bu
 
 tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image *out) {
   return derive(ctx, src, opts, MAKE_SLOPES, TK_NORMAL_SIGNED, TK_FORMAT_F32, out);
+}
+
+tk_status tk_bump_bumpslopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image out[2]) {
+  return derive(ctx, src, opts, MAKE_BUMPSLOPES, TK_NORMAL_SIGNED, TK_FORMAT_F32, out);
 }
 
 /* ---- encodings ------------------------------------------------------------ */
@@ -378,7 +395,7 @@ int tk__normals_signed(const tk_image *src) {
     const uint8_t *row = tk_image_row(src, y);
     for (int32_t x = 0; x < src->width; x++)
       for (int c = 0; c < used; c++) {
-        const float v = value_at(src, row + (size_t)x * bpp, c);
+        const float v = tk__value_at(src, row + (size_t)x * bpp, c);
         if (v < 0) return 1;
         if (c < 2) sum += v, count++;
       }
@@ -417,7 +434,7 @@ void tk__normals_row(const tk_image *src, int is_signed, int32_t y, float *xyz) 
   for (int32_t x = 0; x < src->width; x++) {
     float v[3] = {0, 0, 0};
     for (int c = 0; c < (xy ? 2 : 3); c++) {
-      const float e = value_at(src, row + (size_t)x * bpp, c);
+      const float e = tk__value_at(src, row + (size_t)x * bpp, c);
       v[c] = is_signed ? e : 2.0f * e - 1.0f;
     }
     unit_normal(v, xy);

@@ -217,6 +217,42 @@ TEST(strength_in_world_units) {
   tk_image_free(NULL, &h);
 }
 
+/* maketx's six bump-slope channels on a quadratic field, where every filter
+ * is exact: the height in world units, the slopes along s (right) and t
+ * (down the rows, as maketx), and their products; with a height range of
+ * 2 over a world width of 16 (texels of 0.5: slopes x4). */
+TEST(bumpslopes_channels_and_units) {
+  const int n = 32;
+  tk_image h = make_f32(n, n, 1);
+  for (int y = 0; y < n; y++)
+    for (int x = 0; x < n; x++) *fpx(&h, x, y) = (float)(x * x + 3 * x * y - 2 * y * y) / 1024;
+  for (int f = 0; f < TK_BUMP_FILTER_COUNT; f++)
+    for (int units = 0; units < 2; units++) {
+      tk_bump_opts o;
+      tk_bump_opts_init(&o);
+      o.filter = (tk_bump_filter)f;
+      o.flip_y = units; /* not used: t runs down whatever it says */
+      if (units) o.height_range = 2, o.world_width = 16;
+      const double k = units ? 4 : 1, range = units ? 2 : 1;
+      tk_image b[2];
+      CHECK_OK(tk_bump_bumpslopes(NULL, &h, &o, b));
+      CHECK(b[0].channels == 3 && b[1].channels == 3 && b[0].format == TK_FORMAT_F32);
+      for (int y = 2; y < n - 2; y++)
+        for (int x = 2; x < n - 2; x++) {
+          const double ds = k * (2 * x + 3 * y) / 1024.0, dt = k * (3 * x - 4 * y) / 1024.0;
+          const float *p = fpx(&b[0], x, y), *q = fpx(&b[1], x, y);
+          CHECK_NEAR(p[0], range * *fpx(&h, x, y), 1e-6);
+          CHECK_NEAR(p[1], ds, 2e-6);
+          CHECK_NEAR(p[2], dt, 2e-6);
+          CHECK_NEAR(q[0], ds * ds, 1e-5);
+          CHECK_NEAR(q[1], dt * dt, 1e-5);
+          CHECK_NEAR(q[2], ds * dt, 1e-5);
+        }
+      tk_image_free(NULL, &b[0]), tk_image_free(NULL, &b[1]);
+    }
+  tk_image_free(NULL, &h);
+}
+
 /* 16-bit heights keep their precision: the normals' error from quantizing
  * to 16 bits is far under the 8-bit one. */
 TEST(sixteen_bit_keeps_precision) {
@@ -417,6 +453,149 @@ TEST(height_channels) {
   CHECK_STATUS(tk_bump_height(&ctx, &img, &o, &h), TK_ERR_INVALID_ARG);
   CHECK(strstr(log.text, "channel") != NULL);
   tk_image_free(NULL, &img);
+}
+
+/* DETAIL MIX: one scale of 0 with weight 1 is the plain path, byte for
+ * byte; a Gaussian scale of sigma damps a sine of frequency w by
+ * exp(-(sigma w)^2 / 2), on top of the filter's own gain; weights add. */
+TEST(detail_mix_scales) {
+  tk_image h = fbm(64, 1, 5);
+  tk_bump_opts o;
+  tk_bump_opts_init(&o);
+  o.wrap_s = o.wrap_t = TK_WRAP_REPEAT;
+  tk_image plain, one;
+  CHECK_OK(tk_bump_normal_map(NULL, &h, &o, TK_NORMAL_RGB, TK_FORMAT_U16, &plain));
+  o.scale_count = 1, o.scales[0] = 0, o.weights[0] = 1;
+  CHECK_OK(tk_bump_normal_map(NULL, &h, &o, TK_NORMAL_RGB, TK_FORMAT_U16, &one));
+  CHECK(!memcmp(plain.data, one.data, tk_image_row_bytes(&plain) * plain.height));
+  tk_image_free(NULL, &plain), tk_image_free(NULL, &one), tk_image_free(NULL, &h);
+  /* h = a sin(w x) across 128 texels (it tiles), blurred at 2 and 3.5
+   * texels, mixed 0.25 / 0.75 with the height itself in the second case */
+  const int n = 128;
+  const double w = 2 * M_PI / 32, a = 1 / w;
+  h = make_f32(n, 8, 1);
+  for (int y = 0; y < 8; y++)
+    for (int x = 0; x < n; x++) *fpx(&h, x, y) = (float)(a * sin(w * x));
+  const double gain = (8 * sin(w) - sin(2 * w)) / (6 * w); /* the fourth-order filter's */
+  const float sig[2] = {2, 3.5f};
+  for (int c = 0; c < 2; c++) {
+    tk_bump_opts_init(&o);
+    o.wrap_s = o.wrap_t = TK_WRAP_REPEAT;
+    o.scale_count = c + 1;
+    o.scales[0] = sig[c], o.weights[0] = c ? 0.25f : 1;
+    o.scales[1] = 0, o.weights[1] = 0.75f;
+    const double damp = exp(-0.5 * sig[c] * sig[c] * w * w), mix = c ? 0.25 * damp + 0.75 : damp;
+    tk_image sl;
+    CHECK_OK(tk_bump_slopes(NULL, &h, &o, &sl));
+    double worst = 0;
+    for (int y = 0; y < 8; y++)
+      for (int x = 0; x < n; x++) {
+        worst = fmax(worst, fabs(fpx(&sl, x, y)[0] - a * w * gain * mix * cos(w * x)));
+        worst = fmax(worst, fabs(fpx(&sl, x, y)[1]));
+      }
+    fprintf(stderr, "  sigma %.1f: damped by %.4f, worst slope error %.2e\n", sig[c], damp, worst);
+    CHECK(worst < 5e-5); /* the kernel ends at 4 sigma: a tail of 6e-5 left out */
+    tk_image_free(NULL, &sl);
+  }
+  tk_bump_opts_init(&o);
+  o.scale_count = 5;
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_image sl;
+  CHECK_STATUS(tk_bump_slopes(&ctx, &h, &o, &sl), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.scale_count 5") != NULL);
+  o.scale_count = 1, o.scales[0] = -1;
+  CHECK_STATUS(tk_bump_slopes(&ctx, &h, &o, &sl), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.scales[0] -1") != NULL);
+  tk_image_free(NULL, &h);
+}
+
+/* ROUGHNESS: the formula on mean normals of known lengths, each output,
+ * the options checked by name. */
+TEST(toksvig_formula_and_outputs) {
+  const double len[4] = {1, 0.99, 0.9, 0};
+  tk_image m = make_f32(4, 1, 3);
+  for (int i = 0; i < 4; i++) {
+    float *p = fpx(&m, i, 0); /* tilted, signed: only the length counts */
+    p[0] = (float)(0.6 * len[i]), p[1] = (float)(-0.3 * len[i]), p[2] = (float)(sqrt(0.55) * len[i]);
+  }
+  tk_toksvig_opts o;
+  tk_toksvig_opts_init(&o);
+  o.base_roughness = 0.2f;
+  for (int out = 0; out < 3; out++) {
+    o.output = (tk_roughness_output)out;
+    tk_image r;
+    CHECK_OK(tk_bump_toksvig(NULL, &m, &o, &r));
+    for (int i = 0; i < 4; i++) {
+      const double s2 = i == 3 ? INFINITY : (1 - len[i]) / len[i];
+      const double alpha = fmin(1, sqrt(0.04 + 2 * s2));
+      const double want = out == 0 ? alpha : out == 1 ? sqrt(alpha) : 1 - sqrt(alpha);
+      CHECK_NEAR(*fpx(&r, i, 0), want, 2e-6);
+    }
+    tk_image_free(NULL, &r);
+  }
+  CHECK(tk_toksvig_variance(0.5) == 1 && tk_toksvig_variance(1) == 0);
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_image r;
+  o.output = (tk_roughness_output)7;
+  CHECK_STATUS(tk_bump_toksvig(&ctx, &m, &o, &r), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.output 7") != NULL);
+  o.output = 0, o.base_roughness = 2;
+  CHECK_STATUS(tk_bump_toksvig(&ctx, &m, &o, &r), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.base_roughness 2") != NULL);
+  tk_image_free(NULL, &m);
+}
+
+/* The inverse of the normal distribution's CDF, by bisection on erfc. */
+static double inv_normal(double p) {
+  double lo = -10, hi = 10;
+  for (int i = 0; i < 200; i++) {
+    const double mid = 0.5 * (lo + hi);
+    if (0.5 * erfc(-mid / sqrt(2)) < p) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/* ROUGHNESS on a known distribution: normals whose slopes are Gaussian,
+ * per-axis standard deviation sd (a Beckmann surface of alpha = sqrt(2) sd),
+ * laid out as a stratified grid, box-filtered down a mip chain as a
+ * renderer's mips would be: the 1x1 level's Toksvig alpha is sqrt(2) times
+ * the grid's slope deviation (within 2 sd^2 of it, the model's small-angle
+ * error), level 0's is the base. */
+TEST(toksvig_of_gaussian_slopes_down_a_chain) {
+  const int n = 64;
+  const double sds[2] = {0.05, 0.1};
+  for (int k = 0; k < 2; k++) {
+    tk_image nm = make_f32(n, n, 3);
+    double q[64], var = 0; /* the grid's own variance: its tails are cut */
+    for (int i = 0; i < n; i++) q[i] = sds[k] * inv_normal((i + 0.5) / n), var += q[i] * q[i] / n;
+    for (int y = 0; y < n; y++)
+      for (int x = 0; x < n; x++) {
+        /* the rows shuffled so that every 2x2 block is not sorted */
+        const double p = q[x], t = q[(y * 37) % n], l = sqrt(1 + p * p + t * t);
+        float *v = fpx(&nm, x, y);
+        v[0] = (float)(-p / l), v[1] = (float)(-t / l), v[2] = (float)(1 / l);
+      }
+    tk_mip_opts mo;
+    tk_mip_opts_init(&mo);
+    mo.data = 1;
+    tk_mip_chain chain;
+    CHECK_OK(tk_mip_build(NULL, &nm, &mo, &chain));
+    tk_toksvig_opts o;
+    tk_toksvig_opts_init(&o);
+    tk_image top, base;
+    CHECK_OK(tk_bump_toksvig(NULL, &chain.levels[chain.num_levels - 1], &o, &top));
+    o.base_roughness = 0.3f;
+    CHECK_OK(tk_bump_toksvig(NULL, &chain.levels[0], &o, &base));
+    const double want = sqrt(2 * var), got = *fpx(&top, 0, 0);
+    fprintf(stderr, "  slopes sd %.2f: alpha %.5f, Toksvig's %.5f\n", sds[k], want, got);
+    CHECK(fabs(got - want) < want * 2 * sds[k] * sds[k] + 1e-4);
+    CHECK_NEAR(*fpx(&base, 17, 9), 0.3, 1e-3);
+    tk_image_free(NULL, &top), tk_image_free(NULL, &base), tk_image_free(NULL, &nm);
+    tk_mip_chain_free(NULL, &chain);
+  }
 }
 
 TEST(bad_input) {

@@ -31,6 +31,31 @@
  *   the edges follow opts.wrap_s / wrap_t (clamp, repeat for tiling maps,
  *   mirror).
  *
+ * DETAIL MIX (several scales)
+ *   opts.scale_count > 0 mixes the slopes of the height seen at several
+ *   scales: slopes = sum of opts.weights[i] * the slopes of the height
+ *   blurred by a Gaussian of standard deviation opts.scales[i] texels
+ *   (0: the height itself), each taken with opts.filter, then the normal
+ *   made from the sum. Slopes and blurs are linear, so this is the slopes
+ *   of the mixed height sum w_i G_i * h, which is how it is computed; the
+ *   blur follows the wraps (a kernel of radius ceil(4 sigma), normalized).
+ *   Weights summing to 1 keep a ramp's slope; fine detail is damped by
+ *   exp(-(sigma w)^2 / 2) at frequency w (radians a texel) in each term.
+ *   scale_count 0 (the default) is the plain path.
+ *
+ * ROUGHNESS (Toksvig)
+ *   The mean of unit normals over a footprint (a box-filtered mip level
+ *   that is not renormalized) is shorter than 1 where they spread.
+ *   Toksvig (2005) models the spread as a Gaussian of the angle, per axis
+ *   variance s2, for which the mean normal's length is |Na| = 1 / (1 + s2),
+ *   so s2 = (1 - |Na|) / |Na| (tk_toksvig_variance). A Beckmann or GGX
+ *   lobe of roughness alpha has slopes of per-axis variance alpha^2 / 2,
+ *   so the level's roughness is alpha' = sqrt(alpha0^2 + 2 s2), alpha0 the
+ *   surface's own (opts.base_roughness), clamped to 1. Written as alpha,
+ *   as perceptual roughness sqrt(alpha') (glTF, Disney: alpha = r^2), or
+ *   as gloss 1 - sqrt(alpha'). For Blinn-Phong of exponent s this is
+ *   Toksvig's factor: s' = s / (1 + s s2) with s = 2 / alpha^2.
+ *
  * INTEGRATION (normals to height)
  *   The height whose gradient, taken with opts.filter, is nearest in the
  *   least-squares sense to the normals' slopes (Frankot and Chellappa's
@@ -68,6 +93,8 @@ typedef enum tk_bump_channel {
   TK_BUMP_CHANNEL_LUMINANCE = 5
 } tk_bump_channel;
 
+#define TK_BUMP_MAX_SCALES 4
+
 typedef struct tk_bump_opts {
   uint32_t size;            /* sizeof, set by tk_bump_opts_init; 0 is fine */
   tk_bump_filter filter;    /* derivative filter */
@@ -77,6 +104,10 @@ typedef struct tk_bump_opts {
   int flip_y;               /* 1: -Y normals (DirectX) */
   float height_range;       /* world units of a height value of 1; 0: 1 */
   float world_width;        /* world units across the width; 0: width in texels */
+  /* added after the first layout (zero for callers that predate them) */
+  int scale_count;                     /* DETAIL MIX: 0 (plain) to TK_BUMP_MAX_SCALES */
+  float scales[TK_BUMP_MAX_SCALES];    /* Gaussian sigma of each, in texels; 0: the height itself */
+  float weights[TK_BUMP_MAX_SCALES];   /* the weight of each one's slopes */
 } tk_bump_opts;
 
 TK_API void tk_bump_opts_init(tk_bump_opts *opts);
@@ -113,6 +144,26 @@ TK_API tk_status tk_bump_normal_map(const tk_ctx *ctx, const tk_image *src, cons
 TK_API tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
                                 tk_image *out);
 
+/* The six channels maketx --bumpslopes writes (OpenImageIO's maketx, and
+ * the renderers that read its maps), from a height map: out[0] holds
+ * b0_h, b1_dhds, b2_dhdt and out[1] b3_dhds2, b4_dhdt2, b5_dh2dsdt, each
+ * float32, three channels:
+ *   h     the height in world units (value * height_range)
+ *   dh/ds the slope along s (u, to the right), world units per world unit
+ *   dh/dt the slope along t, which runs DOWN the rows (OpenImageIO's and
+ *         RenderMan's t: 0 at the top row), as maketx makes it; flip_y is
+ *         not used
+ *   (dh/ds)^2, (dh/dt)^2, dh/ds * dh/dt: the second moments, which a
+ *         mip-mapped file averages, so that a lookup gives the variance of
+ *         the slopes over its footprint (E[s^2] - E[s]^2)
+ * With the default units (HEIGHT) the slopes are per texel, as maketx's
+ * are; world_width 1 gives them per unit of u-v (maketx's
+ * --uvslopes_scale 1). maketx always takes Sobel's filter and clamps the
+ * borders: opts.filter SOBEL and the default wraps give its values.
+ * src borrowed; out[0] and out[1] allocated (both freed on failure). */
+TK_API tk_status tk_bump_bumpslopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts,
+                                    tk_image out[2]);
+
 /* float32 unit normals to a stored map in `format` (U8, U16, F16, F32),
  * tagged TK_COLOR_DATA. SIGNED needs F16 or F32. */
 TK_API tk_status tk_normals_encode(const tk_ctx *ctx, const tk_image *normals, tk_normal_encoding encoding,
@@ -121,6 +172,32 @@ TK_API tk_status tk_normals_encode(const tk_ctx *ctx, const tk_image *normals, t
  * or float: n = 2 c - 1; float maps with negative values are taken as
  * SIGNED). A zero vector decodes as (0, 0, 1). */
 TK_API tk_status tk_normals_decode(const tk_ctx *ctx, const tk_image *src, tk_image *out);
+
+/* ROUGHNESS: what tk_bump_toksvig writes. */
+typedef enum tk_roughness_output {
+  TK_ROUGHNESS_ALPHA = 0,      /* alpha' (Beckmann / GGX) */
+  TK_ROUGHNESS_PERCEPTUAL = 1, /* sqrt(alpha'): glTF's and Disney's roughness */
+  TK_ROUGHNESS_GLOSS = 2       /* 1 - sqrt(alpha') */
+} tk_roughness_output;
+
+typedef struct tk_toksvig_opts {
+  uint32_t size;              /* sizeof, set by tk_toksvig_opts_init; 0 is fine */
+  tk_roughness_output output; /* default ALPHA */
+  float base_roughness;       /* alpha0, the surface's own alpha in [0, 1]; default 0 */
+} tk_toksvig_opts;
+
+TK_API void tk_toksvig_opts_init(tk_toksvig_opts *opts);
+
+/* Toksvig's per-axis angle variance for a mean normal of this length:
+ * (1 - length) / length; 0 at length >= 1, infinite at 0. */
+TK_API double tk_toksvig_variance(double length);
+
+/* A roughness map (ROUGHNESS) of mean normals: a mip level of a normal map
+ * filtered without renormalizing (RGB or signed, as tk_normals_decode reads
+ * them; not XY, whose z is rebuilt at length 1). float32, one channel, data.
+ * normals borrowed; *out allocated. Call it on every level of a chain. */
+TK_API tk_status tk_bump_toksvig(const tk_ctx *ctx, const tk_image *normals, const tk_toksvig_opts *opts,
+                                 tk_image *out);
 
 /* Heights from normals (INTEGRATION): normals as tk_normals_decode reads
  * them, slopes in the units of opts (and its flip_y, filter and wraps);
