@@ -3,6 +3,7 @@
  * a row at a time, rows split across threads (each row on its own, so the
  * bytes do not depend on the thread count). */
 #include "bump_internal.h"
+#include "simd.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -78,17 +79,32 @@ static tk_status height_channel(const tk_ctx *ctx, const tk_image *src, tk_bump_
   return TK_OK;
 }
 
+/* n 16-bit heights, every nc-th value from p (2-byte aligned or not), as
+ * c / 65535. */
+TK_INLINE void heights16_body(const uint8_t *__restrict p, int nc, float *__restrict dst, int32_t n) {
+  if (nc == 1) {
+    for (int32_t x = 0; x < n; x++) {
+      uint16_t v;
+      memcpy(&v, p + 2 * (size_t)x, 2);
+      dst[x] = v / 65535.0f;
+    }
+    return;
+  }
+  for (int32_t x = 0; x < n; x++) {
+    uint16_t v;
+    memcpy(&v, p + (size_t)x * 2 * nc, 2);
+    dst[x] = v / 65535.0f;
+  }
+}
+TK_SIMD_VOID(heights16, (const uint8_t *p, int nc, float *dst, int32_t n), (p, nc, dst, n))
+
 /* Row y's heights into dst[0 .. width), counting the non-finite ones. */
 static void height_row(const tk_image *src, int ch, int invert, int32_t y, float *dst, int64_t *bad) {
   const uint8_t *row = tk_image_row(src, y);
   const size_t bpp = (size_t)src->channels * tk_format_size(src->format);
   int64_t nbad = 0;
   if (ch >= 0 && src->format == TK_FORMAT_U16 && !invert) { /* the common 16-bit height map */
-    for (int32_t x = 0; x < src->width; x++) {
-      uint16_t v;
-      memcpy(&v, row + (size_t)x * bpp + 2 * (size_t)ch, 2);
-      dst[x] = v / 65535.0f;
-    }
+    heights16(row + 2 * (size_t)ch, src->channels, dst, src->width);
     return;
   }
   for (int32_t x = 0; x < src->width; x++) {
@@ -158,7 +174,7 @@ static inline void store(tk_format f, void *p, size_t i, float v) {
 /* n float values, each finite and within [-1, 2] (encoded normals), into
  * storage f as store() does each: rounded, then clamped as integers (a
  * float comparison would keep the compiler from vectorizing the loop). */
-static void store_row(tk_format f, void *dst, const float *v, size_t n) {
+TK_INLINE void store_row_body(tk_format f, void *dst, const float *__restrict v, size_t n) {
   switch (f) {
   case TK_FORMAT_U8: {
     uint8_t *q = dst;
@@ -182,6 +198,7 @@ static void store_row(tk_format f, void *dst, const float *v, size_t n) {
   default: memcpy(dst, v, n * sizeof *v); break;
   }
 }
+TK_SIMD_VOID(store_row, (tk_format f, void *dst, const float *v, size_t n), (f, dst, v, n))
 
 /* What derive() makes of each texel. */
 enum { MAKE_NORMALS, MAKE_SLOPES, MAKE_BUMPSLOPES };
@@ -214,23 +231,18 @@ static const float *window_row(window *wd, const tk_image *src, const tk_bump_op
   return r + PAD;
 }
 
-/* The derivatives of row y per texel: gx along the row, gy down the rows. */
-static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o, int ch, int32_t y, int64_t *bad) {
-  const float *r0 = window_row(wd, src, o, ch, (int64_t)y - 2), *r1 = window_row(wd, src, o, ch, (int64_t)y - 1);
-  const float *r2 = window_row(wd, src, o, ch, y), *r3 = window_row(wd, src, o, ch, (int64_t)y + 1);
-  const float *r4 = window_row(wd, src, o, ch, (int64_t)y + 2);
-  float *__restrict gx = wd->gx, *__restrict gy = wd->gy;
-  const int32_t w = src->width;
-  int64_t nbad = 0;
-  for (int32_t x = 0; x < w; x++) nbad += !isfinite(r2[x]);
-  *bad += nbad;
-  switch (o->filter) {
+/* The derivatives of a row from its window: gx along the row, gy down
+ * the rows. Compiled for each instruction set (simd.h). */
+TK_INLINE void gradient_body(const float *__restrict r0, const float *__restrict r1, const float *__restrict r2,
+                             const float *__restrict r3, const float *__restrict r4, float *__restrict gx,
+                             float *__restrict gy, int32_t w, int filter) {
+  switch (filter) {
   case TK_BUMP_CENTRAL:
     for (int32_t x = 0; x < w; x++) gx[x] = (r2[x + 1] - r2[x - 1]) * 0.5f, gy[x] = (r3[x] - r1[x]) * 0.5f;
     break;
   case TK_BUMP_SOBEL:
   case TK_BUMP_SCHARR: { /* the central difference, smoothed across */
-    const float side = o->filter == TK_BUMP_SOBEL ? 0.25f : 3.0f / 16.0f, mid = 1.0f - 2.0f * side;
+    const float side = filter == TK_BUMP_SOBEL ? 0.25f : 3.0f / 16.0f, mid = 1.0f - 2.0f * side;
     for (int32_t x = 0; x < w; x++) {
       gx[x] = 0.5f * (side * (r1[x + 1] - r1[x - 1]) + mid * (r2[x + 1] - r2[x - 1]) + side * (r3[x + 1] - r3[x - 1]));
       gy[x] = 0.5f * (side * (r3[x - 1] - r1[x - 1]) + mid * (r3[x] - r1[x]) + side * (r3[x + 1] - r1[x + 1]));
@@ -244,6 +256,107 @@ static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o,
     }
   }
 }
+TK_SIMD_VOID(gradient,
+             (const float *r0, const float *r1, const float *r2, const float *r3, const float *r4, float *gx,
+              float *gy, int32_t w, int filter),
+             (r0, r1, r2, r3, r4, gx, gy, w, filter))
+
+/* The derivatives of row y per texel, its window's rows read as needed;
+ * the non-finite heights of row y counted. */
+static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o, int ch, int32_t y, int64_t *bad) {
+  const float *r0 = window_row(wd, src, o, ch, (int64_t)y - 2), *r1 = window_row(wd, src, o, ch, (int64_t)y - 1);
+  const float *r2 = window_row(wd, src, o, ch, y), *r3 = window_row(wd, src, o, ch, (int64_t)y + 1);
+  const float *r4 = window_row(wd, src, o, ch, (int64_t)y + 2);
+  const int32_t w = src->width;
+  if (src->format == TK_FORMAT_F16 || src->format == TK_FORMAT_F32) { /* integers are always finite */
+    int64_t nbad = 0;
+    for (int32_t x = 0; x < w; x++) nbad += !isfinite(r2[x]);
+    *bad += nbad;
+  }
+  gradient(r0, r1, r2, r3, r4, wd->gx, wd->gy, w, (int)o->filter);
+}
+
+/* A row of normals, as float values of the encoding (n * a + b): three
+ * channels, or two (XY). */
+TK_INLINE void normals_row_body(const float *__restrict gx, const float *__restrict gy, float *__restrict e, int32_t w,
+                            float k, float kv, float a, float b, int nc) {
+  if (nc == 3) {
+    for (int32_t x = 0; x < w; x++) {
+      const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
+      e[3 * x] = -du * inv * a + b, e[3 * x + 1] = -dv * inv * a + b, e[3 * x + 2] = inv * a + b;
+    }
+  } else {
+    for (int32_t x = 0; x < w; x++) {
+      const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
+      e[2 * x] = -du * inv * a + b, e[2 * x + 1] = -dv * inv * a + b;
+    }
+  }
+}
+/* The same stored as 8- or 16-bit codes (n * 0.5 + 0.5, then rounded and
+ * clamped as store_row does): one pass, no float row in between. Blocks of
+ * 16 texels: the codes made a channel at a time (loops the compiler
+ * vectorizes), then interleaved by shuffles (a stride-3 store loop it
+ * would write a value at a time). */
+typedef uint16_t v16u16 __attribute__((vector_size(32), aligned(2)));
+typedef uint16_t v32u16 __attribute__((vector_size(64), aligned(2)));
+typedef uint8_t v16u8 __attribute__((vector_size(16), aligned(1)));
+typedef uint8_t v32u8 __attribute__((vector_size(32), aligned(1)));
+
+/* The codes of one texel's channel value v (already n * 0.5 + 0.5). */
+static inline int32_t code_of(float v, float top) {
+  const int32_t c = (int32_t)(v * top + 0.5f);
+  return c < 0 ? 0 : c > (int32_t)top ? (int32_t)top : c;
+}
+
+/* ab holds channels 0 and 1 of 16 texels, c2 channel 2: the 48 values in
+ * texel order. */
+#define INTERLEAVE3(ab, c2, out, V)                                                                              \
+  do {                                                                                                           \
+    const V o0 = __builtin_shufflevector(ab, c2, 0, 16, 32, 1, 17, 33, 2, 18, 34, 3, 19, 35, 4, 20, 36, 5);      \
+    const V o1 = __builtin_shufflevector(ab, c2, 21, 37, 6, 22, 38, 7, 23, 39, 8, 24, 40, 9, 25, 41, 10, 26);    \
+    const V o2 = __builtin_shufflevector(ab, c2, 42, 11, 27, 43, 12, 28, 44, 13, 29, 45, 14, 30, 46, 15, 31, 47); \
+    memcpy((out), &o0, sizeof o0), memcpy((out) + 16, &o1, sizeof o1), memcpy((out) + 32, &o2, sizeof o2);      \
+  } while (0)
+
+#define NORMALS_INT(T, V, V2, top)                                                                               \
+  int32_t x = 0;                                                                                                 \
+  if (nc == 3)                                                                                                   \
+    for (; x + 16 <= w; x += 16) {                                                                               \
+      T ch[3][16], pad[16] = {0};                                                                                \
+      for (int i = 0; i < 16; i++) {                                                                             \
+        const float du = k * gx[x + i], dv = kv * gy[x + i], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);       \
+        ch[0][i] = (T)code_of(-du * inv * 0.5f + 0.5f, top);                                                     \
+        ch[1][i] = (T)code_of(-dv * inv * 0.5f + 0.5f, top);                                                     \
+        ch[2][i] = (T)code_of(inv * 0.5f + 0.5f, top);                                                           \
+      }                                                                                                          \
+      V2 ab, c2;                                                                                                 \
+      memcpy(&ab, ch[0], 32 * sizeof(T));                                                                        \
+      memcpy(&c2, ch[2], 16 * sizeof(T));                                                                        \
+      memcpy((T *)&c2 + 16, pad, 16 * sizeof(T));                                                                \
+      INTERLEAVE3(ab, c2, (T *)q + 3 * (size_t)x, V);                                                            \
+    }                                                                                                            \
+  for (; x < w; x++) {                                                                                           \
+    const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);                   \
+    ((T *)q)[nc * x] = (T)code_of(-du * inv * 0.5f + 0.5f, top);                                                 \
+    ((T *)q)[nc * x + 1] = (T)code_of(-dv * inv * 0.5f + 0.5f, top);                                             \
+    if (nc == 3) ((T *)q)[3 * x + 2] = (T)code_of(inv * 0.5f + 0.5f, top);                                        \
+  }
+
+TK_INLINE void normals_int_body(const float *__restrict gx, const float *__restrict gy, void *__restrict q,
+                                int32_t w, float k, float kv, int nc, int sixteen) {
+  if (sixteen) {
+    NORMALS_INT(uint16_t, v16u16, v32u16, 65535.0f)
+  } else {
+    NORMALS_INT(uint8_t, v16u8, v32u8, 255.0f)
+  }
+}
+TK_SIMD_VOID(normals_int,
+             (const float *gx, const float *gy, void *q, int32_t w, float k, float kv, int nc, int sixteen),
+             (gx, gy, q, w, k, kv, nc, sixteen))
+
+TK_SIMD_VOID(normals_row,
+             (const float *gx, const float *gy, float *e, int32_t w, float k, float kv, float a, float b, int nc),
+             (gx, gy, e, w, k, kv, a, b, nc))
 
 /* Normals (encoded as asked), slopes or bump slopes of a height map, a band
  * of rows per thread, each row from the thread's own window. out[0] (and
@@ -317,16 +430,11 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
           e2[3 * x] = ds * ds, e2[3 * x + 1] = dt * dt, e2[3 * x + 2] = ds * dt;
         }
         store_row(format, tk_image_row(&out[1], y), e2, (size_t)w * nc);
-      } else if (nc == 3) {
-        for (int32_t x = 0; x < w; x++) {
-          const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
-          e[3 * x] = -du * inv * a + b, e[3 * x + 1] = -dv * inv * a + b, e[3 * x + 2] = inv * a + b;
-        }
+      } else if (enc != TK_NORMAL_SIGNED && (format == TK_FORMAT_U8 || format == TK_FORMAT_U16)) {
+        normals_int(gx, gy, tk_image_row(out, y), w, k, kv, nc, format == TK_FORMAT_U16);
+        continue;
       } else {
-        for (int32_t x = 0; x < w; x++) {
-          const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
-          e[2 * x] = -du * inv * a + b, e[2 * x + 1] = -dv * inv * a + b;
-        }
+        normals_row(gx, gy, e, w, k, kv, a, b, nc);
       }
       store_row(format, tk_image_row(out, y), e, (size_t)w * nc);
     }

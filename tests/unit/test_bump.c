@@ -5,6 +5,7 @@
 #include "tk_test.h"
 
 #include "texkit/texkit.h"
+#include "internal.h" /* tk__simd_set */
 
 #include <stdint.h>
 
@@ -645,6 +646,41 @@ TEST(same_bytes_any_thread_count) {
   CHECK(!memcmp(ia.data, ib.data, tk_image_row_bytes(&ia) * ia.height));
   tk_image_free(NULL, &h), tk_image_free(NULL, &a), tk_image_free(NULL, &b);
   tk_image_free(NULL, &ia), tk_image_free(NULL, &ib);
+}
+
+/* The derivative, normal and storage loops are compiled for each
+ * instruction set (simd.h): every level gives the baseline's bytes, for
+ * every filter, encoding and format, on an odd width (the loops' tails). */
+TEST(same_bytes_at_every_simd_level) {
+  tk_image h = fbm(203, 0, 3);
+  const int was = tk__simd_set(2), top = tk__simd_level();
+  const tk_format formats[4] = {TK_FORMAT_U8, TK_FORMAT_U16, TK_FORMAT_F16, TK_FORMAT_F32};
+  int compared = 0;
+  for (int f = 0; f < TK_BUMP_FILTER_COUNT; f++)
+    for (int e = 0; e < 3; e++)
+      for (int fi = e == TK_NORMAL_SIGNED ? 2 : 0; fi < 4; fi++) {
+        tk_bump_opts o;
+        tk_bump_opts_init(&o);
+        o.filter = (tk_bump_filter)f;
+        o.height_range = 30;
+        tk_image base, other;
+        tk__simd_set(0);
+        CHECK_OK(tk_bump_normal_map(NULL, &h, &o, (tk_normal_encoding)e, formats[fi], &base));
+        for (int level = 1; level <= top; level++) {
+          tk__simd_set(level);
+          CHECK_OK(tk_bump_normal_map(NULL, &h, &o, (tk_normal_encoding)e, formats[fi], &other));
+          const int same = !memcmp(base.data, other.data, tk_image_row_bytes(&base) * base.height);
+          if (!same) fprintf(stderr, "  %s, encoding %d, %s: level %d differs\n", tk_bump_filter_name(o.filter), e,
+                             tk_format_name(formats[fi]), level);
+          CHECK(same);
+          compared++;
+          tk_image_free(NULL, &other);
+        }
+        tk_image_free(NULL, &base);
+      }
+  tk__simd_set(was);
+  fprintf(stderr, "  %d maps compared against the baseline (top level %d)\n", compared, top);
+  tk_image_free(NULL, &h);
 }
 
 TEST_MAIN()
