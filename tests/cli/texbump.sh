@@ -56,6 +56,16 @@ expect 0 -- "$tool" --to height --wrap repeat --strength 8 "$tmp/h_n.exr" -o "$t
 sd=$(oiiotool "$data/height.png" -d float "$tmp/h_back.exr" --sub --printstats 2>/dev/null | awk '/Stats StdDev/ {print $3}')
 [ "$(lt "$sd" 0.001)" = 1 ] && ok || fail "height -> normal -> height: the difference varies by $sd"
 
+# --preview is lit from the upper left: a raised square's top and left edges
+# come out brighter than its bottom and right ones
+band() { oiiotool "$1" --crop "$2" --printstats 2>/dev/null | awk '/Stats Avg/ {print $3}'; }
+oiiotool --pattern constant:color=0 64x64 1 --box:color=1:fill=1 16,16,47,47 --blur 7x7 -d uint16 -o "$tmp/square.png"
+expect 0 -- "$tool" --strength 8 "$tmp/square.png" -o "$tmp/square_n.png" --preview "$tmp/square_lit.png"
+top=$(band "$tmp/square_lit.png" 32x12+16+10) bottom=$(band "$tmp/square_lit.png" 32x12+16+42)
+left=$(band "$tmp/square_lit.png" 12x32+10+16) right=$(band "$tmp/square_lit.png" 12x32+42+16)
+[ "$(lt "$bottom" "$top")" = 1 ] && [ "$(lt "$right" "$left")" = 1 ] && ok ||
+  fail "preview light: top $top bottom $bottom left $left right $right"
+
 # bad input: NaN heights refused with the file named, nothing written
 oiiotool --pattern constant:color=nan 8x8 1 -d float -o "$tmp/nan.exr"
 expect 1 -- "$tool" "$tmp/nan.exr" -o "$tmp/nan_n.png"
