@@ -7,6 +7,15 @@
 #include "bench_util.h"
 #include "texkit/texkit.h"
 
+
+/* Process CPU seconds: beside the wall time, the figure a loaded machine
+ * disturbs least (one thread's work is counted whether or not it waited). */
+static double cpu_now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
 static tk_status normals_encoded(const tk_ctx *ctx, const tk_image *h, const tk_bump_opts *o, tk_format f,
                                  tk_image *out) {
   return tk_bump_normal_map(ctx, h, o, TK_NORMAL_RGB, f, out);
@@ -22,9 +31,25 @@ int main(int argc, char **argv) {
   const tk_format of = h.format == TK_FORMAT_U8 ? TK_FORMAT_U8 : TK_FORMAT_U16;
   const size_t in_bytes = tk_image_row_bytes(&h) * h.height, out_bytes = (size_t)h.width * h.height * 3 * tk_format_size(of);
   const double floor = bench_memcpy_floor(in_bytes + out_bytes);
+  double cpu_floor = 1e30; /* the memcpy's CPU time, best of 5 */
+  {
+    char *a = malloc(in_bytes + out_bytes), *b = malloc(in_bytes + out_bytes);
+    if (!a || !b) return 1;
+    memset(a, 1, in_bytes + out_bytes), memset(b, 2, in_bytes + out_bytes);
+    for (int r = 0; r < 5; r++) {
+      const double t0 = cpu_now();
+      memcpy(b, a, in_bytes + out_bytes);
+      const double t = cpu_now() - t0;
+      cpu_floor = t < cpu_floor ? t : cpu_floor;
+    }
+    free(a), free(b);
+  }
   printf("%s: %dx%d x%d %s -> RGB %s normals; memcpy of %.1f MB in + out: %.1f ms\n", argv[1], h.width, h.height,
          h.channels, tk_format_name(h.format), tk_format_name(of), (in_bytes + out_bytes) / 1e6, floor * 1e3);
-  printf("%-14s %8s %10s %10s %10s\n", "filter", "threads", "ms", "MP/s", "x floor");
+  printf("(memcpy CPU time %.1f ms; cpu ms: process CPU time, best of 3, against it in x cpu floor)\n",
+         cpu_floor * 1e3);
+  printf("%-14s %8s %10s %10s %10s %10s %12s\n", "filter", "threads", "ms", "MP/s", "x floor", "cpu ms",
+         "x cpu floor");
   for (int f = 0; f < TK_BUMP_FILTER_COUNT; f++)
     for (int threads = 1; threads <= 2; threads++) {
       if (f && threads == 1) continue;
@@ -33,9 +58,16 @@ int main(int argc, char **argv) {
       o.filter = (tk_bump_filter)f;
       ctx.threads = threads;
       tk_image out = {0};
-      double t;
-      BENCH_BEST(3, t, { tk_image_free(&ctx, &out); normals_encoded(&ctx, &h, &o, of, &out); });
-      printf("%-14s %8d %10.1f %10.1f %10.1f\n", tk_bump_filter_name(o.filter), threads, t * 1e3, mp / t, t / floor);
+      double t, c = 1e30;
+      BENCH_BEST(3, t, {
+        tk_image_free(&ctx, &out);
+        const double c0 = cpu_now();
+        normals_encoded(&ctx, &h, &o, of, &out);
+        const double dc = cpu_now() - c0;
+        c = dc < c ? dc : c;
+      });
+      printf("%-14s %8d %10.1f %10.1f %10.1f %10.1f %12.1f\n", tk_bump_filter_name(o.filter), threads, t * 1e3,
+             mp / t, t / floor, c * 1e3, c / cpu_floor);
       tk_image_free(&ctx, &out);
     }
   ctx.threads = 2;

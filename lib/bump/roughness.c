@@ -39,9 +39,12 @@ tk_status tk_bump_toksvig(const tk_ctx *ctx, const tk_image *normals, const tk_t
   if (!(o.base_roughness >= 0 && o.base_roughness <= 1))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "toksvig: opts.base_roughness %g is not within [0, 1]",
                     (double)o.base_roughness);
+  if ((unsigned)o.input > 2)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "toksvig: opts.input %d is not 0 (auto), 1 (signed) or 2 (encoded)",
+                    o.input);
   if (!normals || tk_image_validate(normals) || normals->channels < 3)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "toksvig: a normal map of 3 or 4 channels expected (not XY)");
-  const int is_signed = tk__normals_signed(normals);
+  const int is_signed = o.input ? o.input == 1 : tk__normals_signed(normals);
   tk_status s = tk__image_alloc(ctx, normals->width, normals->height, 1, TK_FORMAT_F32, 0, out);
   if (s) return s;
   out->colorspace = TK_COLOR_DATA;

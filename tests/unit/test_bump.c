@@ -545,6 +545,23 @@ TEST(toksvig_formula_and_outputs) {
   o.output = 0, o.base_roughness = 2;
   CHECK_STATUS(tk_bump_toksvig(&ctx, &m, &o, &r), TK_ERR_INVALID_ARG);
   CHECK(strstr(log.text, "opts.base_roughness 2") != NULL);
+  /* a map of only positive x and y, centred above 0.25, reads as encoded
+   * unless it is said to be signed */
+  for (int i = 0; i < 4; i++) {
+    float *p = fpx(&m, i, 0);
+    p[0] = p[1] = 0.3f, p[2] = (float)sqrt(1 - 0.18);
+  }
+  o.base_roughness = 0;
+  for (int input = 0; input < 3; input++) {
+    o.input = input;
+    CHECK_OK(tk_bump_toksvig(&ctx, &m, &o, &r));
+    const double z = 2 * sqrt(1 - 0.18) - 1, len = input == 1 ? 1 : sqrt(0.32 + z * z); /* 2 c - 1 */
+    CHECK_NEAR(*fpx(&r, 0, 0), fmin(1, sqrt(2 * (1 - len) / len)), 2e-4);
+    tk_image_free(NULL, &r);
+  }
+  o.input = 3;
+  CHECK_STATUS(tk_bump_toksvig(&ctx, &m, &o, &r), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.input 3") != NULL);
   tk_image_free(NULL, &m);
 }
 

@@ -184,6 +184,8 @@ typedef struct tk_toksvig_opts {
   uint32_t size;              /* sizeof, set by tk_toksvig_opts_init; 0 is fine */
   tk_roughness_output output; /* default ALPHA */
   float base_roughness;       /* alpha0, the surface's own alpha in [0, 1]; default 0 */
+  int input;                  /* 0: signed or n * 0.5 + 0.5 as tk_normals_decode tells them
+                                 apart; 1: signed n; 2: n * 0.5 + 0.5 */
 } tk_toksvig_opts;
 
 TK_API void tk_toksvig_opts_init(tk_toksvig_opts *opts);
@@ -193,8 +195,8 @@ TK_API void tk_toksvig_opts_init(tk_toksvig_opts *opts);
 TK_API double tk_toksvig_variance(double length);
 
 /* A roughness map (ROUGHNESS) of mean normals: a mip level of a normal map
- * filtered without renormalizing (RGB or signed, as tk_normals_decode reads
- * them; not XY, whose z is rebuilt at length 1). float32, one channel, data.
+ * filtered without renormalizing (RGB or signed, read as opts.input says;
+ * not XY, whose z is rebuilt at length 1). float32, one channel, data.
  * normals borrowed; *out allocated. Call it on every level of a chain. */
 TK_API tk_status tk_bump_toksvig(const tk_ctx *ctx, const tk_image *normals, const tk_toksvig_opts *opts,
                                  tk_image *out);
