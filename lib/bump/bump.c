@@ -3,8 +3,10 @@
  * a row at a time, rows split across threads (each row on its own, so the
  * bytes do not depend on the thread count). */
 #include "bump_internal.h"
+#include "simd.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -30,7 +32,7 @@ void tk_bump_opts_init(tk_bump_opts *opts) {
 }
 
 tk_status tk__bump_opts(const tk_ctx *ctx, const char *what, const tk_bump_opts *in, tk_bump_opts *o) {
-  tk__opts_take(o, sizeof *o, in, sizeof *o);
+  tk__opts_take(o, sizeof *o, in, offsetof(tk_bump_opts, scale_count));
   if ((unsigned)o->filter >= TK_BUMP_FILTER_COUNT)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.filter %d is not a filter", what, (int)o->filter);
   if ((unsigned)o->wrap_s >= TK_WRAP_COUNT || (unsigned)o->wrap_t >= TK_WRAP_COUNT)
@@ -41,6 +43,13 @@ tk_status tk__bump_opts(const tk_ctx *ctx, const char *what, const tk_bump_opts 
   if (!(o->height_range >= 0) || !isfinite(o->height_range) || !(o->world_width >= 0) || !isfinite(o->world_width))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.height_range %g and world_width %g must be finite, >= 0", what,
                     (double)o->height_range, (double)o->world_width);
+  if (o->scale_count < 0 || o->scale_count > TK_BUMP_MAX_SCALES)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.scale_count %d is not 0 to %d", what, o->scale_count,
+                    TK_BUMP_MAX_SCALES);
+  for (int i = 0; i < o->scale_count; i++)
+    if (!(o->scales[i] >= 0 && o->scales[i] <= 4096) || !isfinite(o->weights[i]))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.scales[%d] %g must be 0 to 4096 texels and weights[%d] %g finite",
+                      what, i, (double)o->scales[i], i, (double)o->weights[i]);
   return TK_OK;
 }
 
@@ -51,27 +60,6 @@ double tk__bump_scale(const tk_bump_opts *o, int32_t width) {
 }
 
 /* ---- the height channel ---------------------------------------------- */
-
-static inline float value_at(const tk_image *img, const uint8_t *px, int c) {
-  switch (img->format) {
-  case TK_FORMAT_U8: return px[c] / 255.0f;
-  case TK_FORMAT_U16: {
-    uint16_t v;
-    memcpy(&v, px + 2 * c, 2);
-    return v / 65535.0f;
-  }
-  case TK_FORMAT_F16: {
-    uint16_t v;
-    memcpy(&v, px + 2 * c, 2);
-    return tk_half_to_float(v);
-  }
-  default: {
-    float v;
-    memcpy(&v, px + 4 * c, 4);
-    return v;
-  }
-  }
-}
 
 /* Where a texel's height is: channel ch, or the luminance (ch -1). */
 static tk_status height_channel(const tk_ctx *ctx, const tk_image *src, tk_bump_channel want, int *ch) {
@@ -91,23 +79,38 @@ static tk_status height_channel(const tk_ctx *ctx, const tk_image *src, tk_bump_
   return TK_OK;
 }
 
+/* n 16-bit heights, every nc-th value from p (2-byte aligned or not), as
+ * c / 65535. */
+TK_INLINE void heights16_body(const uint8_t *__restrict p, int nc, float *__restrict dst, int32_t n) {
+  if (nc == 1) {
+    for (int32_t x = 0; x < n; x++) {
+      uint16_t v;
+      memcpy(&v, p + 2 * (size_t)x, 2);
+      dst[x] = v / 65535.0f;
+    }
+    return;
+  }
+  for (int32_t x = 0; x < n; x++) {
+    uint16_t v;
+    memcpy(&v, p + (size_t)x * 2 * nc, 2);
+    dst[x] = v / 65535.0f;
+  }
+}
+TK_SIMD_VOID(heights16, (const uint8_t *p, int nc, float *dst, int32_t n), (p, nc, dst, n))
+
 /* Row y's heights into dst[0 .. width), counting the non-finite ones. */
 static void height_row(const tk_image *src, int ch, int invert, int32_t y, float *dst, int64_t *bad) {
   const uint8_t *row = tk_image_row(src, y);
   const size_t bpp = (size_t)src->channels * tk_format_size(src->format);
   int64_t nbad = 0;
   if (ch >= 0 && src->format == TK_FORMAT_U16 && !invert) { /* the common 16-bit height map */
-    for (int32_t x = 0; x < src->width; x++) {
-      uint16_t v;
-      memcpy(&v, row + (size_t)x * bpp + 2 * (size_t)ch, 2);
-      dst[x] = v / 65535.0f;
-    }
+    heights16(row + 2 * (size_t)ch, src->channels, dst, src->width);
     return;
   }
   for (int32_t x = 0; x < src->width; x++) {
     const uint8_t *px = row + (size_t)x * bpp;
-    float h = ch >= 0 ? value_at(src, px, ch)
-                      : 0.2126f * value_at(src, px, 0) + 0.7152f * value_at(src, px, 1) + 0.0722f * value_at(src, px, 2);
+    float h = ch >= 0 ? tk__value_at(src, px, ch)
+                      : 0.2126f * tk__value_at(src, px, 0) + 0.7152f * tk__value_at(src, px, 1) + 0.0722f * tk__value_at(src, px, 2);
     if (invert) h = 1.0f - h;
     nbad += !isfinite(h);
     dst[x] = h;
@@ -171,7 +174,7 @@ static inline void store(tk_format f, void *p, size_t i, float v) {
 /* n float values, each finite and within [-1, 2] (encoded normals), into
  * storage f as store() does each: rounded, then clamped as integers (a
  * float comparison would keep the compiler from vectorizing the loop). */
-static void store_row(tk_format f, void *dst, const float *v, size_t n) {
+TK_INLINE void store_row_body(tk_format f, void *dst, const float *__restrict v, size_t n) {
   switch (f) {
   case TK_FORMAT_U8: {
     uint8_t *q = dst;
@@ -195,9 +198,10 @@ static void store_row(tk_format f, void *dst, const float *v, size_t n) {
   default: memcpy(dst, v, n * sizeof *v); break;
   }
 }
+TK_SIMD_VOID(store_row, (tk_format f, void *dst, const float *v, size_t n), (f, dst, v, n))
 
 /* What derive() makes of each texel. */
-enum { MAKE_NORMALS, MAKE_SLOPES };
+enum { MAKE_NORMALS, MAKE_SLOPES, MAKE_BUMPSLOPES };
 
 /* A thread's window of five height rows (y - 2 .. y + 2), each with two
  * texels of border on either side (the wrap applied once, when the row is
@@ -206,7 +210,7 @@ typedef struct window {
   float *rows[5];
   int64_t tag[5]; /* the row index (before wrapping) each slot holds */
   float *gx, *gy; /* the row's derivatives */
-  float *e;       /* the row's output values in float (3 a texel at most) */
+  float *e;       /* the row's output values in float (6 a texel at most) */
 } window;
 
 #define PAD 2
@@ -227,23 +231,18 @@ static const float *window_row(window *wd, const tk_image *src, const tk_bump_op
   return r + PAD;
 }
 
-/* The derivatives of row y per texel: gx along the row, gy down the rows. */
-static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o, int ch, int32_t y, int64_t *bad) {
-  const float *r0 = window_row(wd, src, o, ch, (int64_t)y - 2), *r1 = window_row(wd, src, o, ch, (int64_t)y - 1);
-  const float *r2 = window_row(wd, src, o, ch, y), *r3 = window_row(wd, src, o, ch, (int64_t)y + 1);
-  const float *r4 = window_row(wd, src, o, ch, (int64_t)y + 2);
-  float *__restrict gx = wd->gx, *__restrict gy = wd->gy;
-  const int32_t w = src->width;
-  int64_t nbad = 0;
-  for (int32_t x = 0; x < w; x++) nbad += !isfinite(r2[x]);
-  *bad += nbad;
-  switch (o->filter) {
+/* The derivatives of a row from its window: gx along the row, gy down
+ * the rows. Compiled for each instruction set (simd.h). */
+TK_INLINE void gradient_body(const float *__restrict r0, const float *__restrict r1, const float *__restrict r2,
+                             const float *__restrict r3, const float *__restrict r4, float *__restrict gx,
+                             float *__restrict gy, int32_t w, int filter) {
+  switch (filter) {
   case TK_BUMP_CENTRAL:
     for (int32_t x = 0; x < w; x++) gx[x] = (r2[x + 1] - r2[x - 1]) * 0.5f, gy[x] = (r3[x] - r1[x]) * 0.5f;
     break;
   case TK_BUMP_SOBEL:
   case TK_BUMP_SCHARR: { /* the central difference, smoothed across */
-    const float side = o->filter == TK_BUMP_SOBEL ? 0.25f : 3.0f / 16.0f, mid = 1.0f - 2.0f * side;
+    const float side = filter == TK_BUMP_SOBEL ? 0.25f : 3.0f / 16.0f, mid = 1.0f - 2.0f * side;
     for (int32_t x = 0; x < w; x++) {
       gx[x] = 0.5f * (side * (r1[x + 1] - r1[x - 1]) + mid * (r2[x + 1] - r2[x - 1]) + side * (r3[x + 1] - r3[x - 1]));
       gy[x] = 0.5f * (side * (r3[x - 1] - r1[x - 1]) + mid * (r3[x] - r1[x]) + side * (r3[x + 1] - r1[x + 1]));
@@ -257,13 +256,116 @@ static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o,
     }
   }
 }
+TK_SIMD_VOID(gradient,
+             (const float *r0, const float *r1, const float *r2, const float *r3, const float *r4, float *gx,
+              float *gy, int32_t w, int filter),
+             (r0, r1, r2, r3, r4, gx, gy, w, filter))
 
-/* Normals (encoded as asked) or slopes of a height map, a band of rows per
- * thread, each row from the thread's own window. */
+/* The derivatives of row y per texel, its window's rows read as needed;
+ * the non-finite heights of row y counted. */
+static void row_gradient(window *wd, const tk_image *src, const tk_bump_opts *o, int ch, int32_t y, int64_t *bad) {
+  const float *r0 = window_row(wd, src, o, ch, (int64_t)y - 2), *r1 = window_row(wd, src, o, ch, (int64_t)y - 1);
+  const float *r2 = window_row(wd, src, o, ch, y), *r3 = window_row(wd, src, o, ch, (int64_t)y + 1);
+  const float *r4 = window_row(wd, src, o, ch, (int64_t)y + 2);
+  const int32_t w = src->width;
+  if (src->format == TK_FORMAT_F16 || src->format == TK_FORMAT_F32) { /* integers are always finite */
+    int64_t nbad = 0;
+    for (int32_t x = 0; x < w; x++) nbad += !isfinite(r2[x]);
+    *bad += nbad;
+  }
+  gradient(r0, r1, r2, r3, r4, wd->gx, wd->gy, w, (int)o->filter);
+}
+
+/* A row of normals, as float values of the encoding (n * a + b): three
+ * channels, or two (XY). */
+TK_INLINE void normals_row_body(const float *__restrict gx, const float *__restrict gy, float *__restrict e, int32_t w,
+                            float k, float kv, float a, float b, int nc) {
+  if (nc == 3) {
+    for (int32_t x = 0; x < w; x++) {
+      const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
+      e[3 * x] = -du * inv * a + b, e[3 * x + 1] = -dv * inv * a + b, e[3 * x + 2] = inv * a + b;
+    }
+  } else {
+    for (int32_t x = 0; x < w; x++) {
+      const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
+      e[2 * x] = -du * inv * a + b, e[2 * x + 1] = -dv * inv * a + b;
+    }
+  }
+}
+/* The same stored as 8- or 16-bit codes (n * 0.5 + 0.5, then rounded and
+ * clamped as store_row does): one pass, no float row in between. Blocks of
+ * 16 texels: the codes made a channel at a time (loops the compiler
+ * vectorizes), then interleaved by shuffles (a stride-3 store loop it
+ * would write a value at a time). */
+typedef uint16_t v16u16 __attribute__((vector_size(32), aligned(2)));
+typedef uint16_t v32u16 __attribute__((vector_size(64), aligned(2)));
+typedef uint8_t v16u8 __attribute__((vector_size(16), aligned(1)));
+typedef uint8_t v32u8 __attribute__((vector_size(32), aligned(1)));
+
+/* The codes of one texel's channel value v (already n * 0.5 + 0.5). */
+static inline int32_t code_of(float v, float top) {
+  const int32_t c = (int32_t)(v * top + 0.5f);
+  return c < 0 ? 0 : c > (int32_t)top ? (int32_t)top : c;
+}
+
+/* ab holds channels 0 and 1 of 16 texels, c2 channel 2: the 48 values in
+ * texel order. */
+#define INTERLEAVE3(ab, c2, out, V)                                                                              \
+  do {                                                                                                           \
+    const V o0 = __builtin_shufflevector(ab, c2, 0, 16, 32, 1, 17, 33, 2, 18, 34, 3, 19, 35, 4, 20, 36, 5);      \
+    const V o1 = __builtin_shufflevector(ab, c2, 21, 37, 6, 22, 38, 7, 23, 39, 8, 24, 40, 9, 25, 41, 10, 26);    \
+    const V o2 = __builtin_shufflevector(ab, c2, 42, 11, 27, 43, 12, 28, 44, 13, 29, 45, 14, 30, 46, 15, 31, 47); \
+    memcpy((out), &o0, sizeof o0), memcpy((out) + 16, &o1, sizeof o1), memcpy((out) + 32, &o2, sizeof o2);      \
+  } while (0)
+
+#define NORMALS_INT(T, V, V2, top)                                                                               \
+  int32_t x = 0;                                                                                                 \
+  if (nc == 3)                                                                                                   \
+    for (; x + 16 <= w; x += 16) {                                                                               \
+      T ch[3][16], pad[16] = {0};                                                                                \
+      for (int i = 0; i < 16; i++) {                                                                             \
+        const float du = k * gx[x + i], dv = kv * gy[x + i], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);       \
+        ch[0][i] = (T)code_of(-du * inv * 0.5f + 0.5f, top);                                                     \
+        ch[1][i] = (T)code_of(-dv * inv * 0.5f + 0.5f, top);                                                     \
+        ch[2][i] = (T)code_of(inv * 0.5f + 0.5f, top);                                                           \
+      }                                                                                                          \
+      V2 ab, c2;                                                                                                 \
+      memcpy(&ab, ch[0], 32 * sizeof(T));                                                                        \
+      memcpy(&c2, ch[2], 16 * sizeof(T));                                                                        \
+      memcpy((T *)&c2 + 16, pad, 16 * sizeof(T));                                                                \
+      INTERLEAVE3(ab, c2, (T *)q + 3 * (size_t)x, V);                                                            \
+    }                                                                                                            \
+  for (; x < w; x++) {                                                                                           \
+    const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);                   \
+    ((T *)q)[nc * x] = (T)code_of(-du * inv * 0.5f + 0.5f, top);                                                 \
+    ((T *)q)[nc * x + 1] = (T)code_of(-dv * inv * 0.5f + 0.5f, top);                                             \
+    if (nc == 3) ((T *)q)[3 * x + 2] = (T)code_of(inv * 0.5f + 0.5f, top);                                        \
+  }
+
+TK_INLINE void normals_int_body(const float *__restrict gx, const float *__restrict gy, void *__restrict q,
+                                int32_t w, float k, float kv, int nc, int sixteen) {
+  if (sixteen) {
+    NORMALS_INT(uint16_t, v16u16, v32u16, 65535.0f)
+  } else {
+    NORMALS_INT(uint8_t, v16u8, v32u8, 255.0f)
+  }
+}
+TK_SIMD_VOID(normals_int,
+             (const float *gx, const float *gy, void *q, int32_t w, float k, float kv, int nc, int sixteen),
+             (gx, gy, q, w, k, kv, nc, sixteen))
+
+TK_SIMD_VOID(normals_row,
+             (const float *gx, const float *gy, float *e, int32_t w, float k, float kv, float a, float b, int nc),
+             (gx, gy, e, w, k, kv, a, b, nc))
+
+/* Normals (encoded as asked), slopes or bump slopes of a height map, a band
+ * of rows per thread, each row from the thread's own window. out[0] (and
+ * out[1] for bump slopes: 6 values a texel in two images of 3). */
 static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts_in, int make,
                         tk_normal_encoding enc, tk_format format, tk_image *out) {
   if (!out) return TK_ERR_INVALID_ARG;
-  memset(out, 0, sizeof *out);
+  const int nout = make == MAKE_BUMPSLOPES ? 2 : 1;
+  memset(out, 0, nout * sizeof *out);
   tk_bump_opts o;
   int ch;
   tk_status s = tk__bump_opts(ctx, "bump", opts_in, &o);
@@ -274,11 +376,26 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
   if (format < TK_FORMAT_U8 || format > TK_FORMAT_F32 || (enc == TK_NORMAL_SIGNED && format < TK_FORMAT_F16))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "bump: format %s cannot hold this encoding", tk_format_name(format));
   if ((s = height_channel(ctx, src, o.channel, &ch))) return s;
-  const int nc = make == MAKE_SLOPES ? 2 : enc == TK_NORMAL_XY ? 2 : 3;
-  if ((s = tk__image_alloc(ctx, src->width, src->height, nc, format, 0, out))) return s;
-  out->colorspace = TK_COLOR_DATA;
-  out->alpha = TK_ALPHA_NONE;
+  if (o.scale_count > 0) { /* DETAIL MIX: the plain path on the mixed height */
+    tk_image mixed;
+    if ((s = tk__bump_mix(ctx, src, &o, &mixed))) return s;
+    tk_bump_opts plain = o;
+    plain.channel = TK_BUMP_CHANNEL_AUTO, plain.invert = 0, plain.scale_count = 0;
+    s = derive(ctx, &mixed, &plain, make, enc, format, out);
+    tk_image_free(ctx, &mixed);
+    return s;
+  }
+  const int nc = make == MAKE_SLOPES ? 2 : make == MAKE_BUMPSLOPES ? 3 : enc == TK_NORMAL_XY ? 2 : 3;
+  for (int i = 0; i < nout; i++) {
+    if ((s = tk__image_alloc(ctx, src->width, src->height, nc, format, 0, &out[i]))) {
+      if (i) tk_image_free(ctx, &out[0]);
+      return s;
+    }
+    out[i].colorspace = TK_COLOR_DATA;
+    out[i].alpha = TK_ALPHA_NONE;
+  }
   const int32_t w = src->width, h = src->height;
+  const float range = o.height_range > 0 ? o.height_range : 1.0f;
   const float k = (float)tk__bump_scale(&o, w);
   const float kv = o.flip_y ? k : -k; /* v is up: dh/dv = -k dh/dy; flip_y: v down */
   const float a = enc == TK_NORMAL_SIGNED ? 1.0f : 0.5f, b = enc == TK_NORMAL_SIGNED ? 0.0f : 0.5f;
@@ -288,7 +405,7 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
   {
     window wd;
     const size_t row = (size_t)w + 2 * PAD;
-    float *mem = tk_alloc(ctx, (5 * row + 5 * (size_t)w) * sizeof(float));
+    float *mem = tk_alloc(ctx, (5 * row + 8 * (size_t)w) * sizeof(float));
     if (!mem) failed = 1;
     for (int i = 0; i < 5; i++) wd.rows[i] = mem ? mem + i * row : NULL, wd.tag[i] = INT64_MIN;
     wd.gx = mem ? mem + 5 * row : NULL;
@@ -304,23 +421,27 @@ static tk_status derive(const tk_ctx *ctx, const tk_image *src, const tk_bump_op
       const float *__restrict gx = wd.gx, *__restrict gy = wd.gy;
       if (make == MAKE_SLOPES) {
         for (int32_t x = 0; x < w; x++) e[2 * x] = k * gx[x], e[2 * x + 1] = kv * gy[x];
-      } else if (nc == 3) {
+      } else if (make == MAKE_BUMPSLOPES) { /* maketx's t runs down the rows */
+        const float *hr = wd.rows[((y % 5) + 5) % 5] + PAD;
+        float *e2 = e + 3 * (size_t)w;
         for (int32_t x = 0; x < w; x++) {
-          const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
-          e[3 * x] = -du * inv * a + b, e[3 * x + 1] = -dv * inv * a + b, e[3 * x + 2] = inv * a + b;
+          const float ds = k * gx[x], dt = k * gy[x];
+          e[3 * x] = range * hr[x], e[3 * x + 1] = ds, e[3 * x + 2] = dt;
+          e2[3 * x] = ds * ds, e2[3 * x + 1] = dt * dt, e2[3 * x + 2] = ds * dt;
         }
+        store_row(format, tk_image_row(&out[1], y), e2, (size_t)w * nc);
+      } else if (enc != TK_NORMAL_SIGNED && (format == TK_FORMAT_U8 || format == TK_FORMAT_U16)) {
+        normals_int(gx, gy, tk_image_row(out, y), w, k, kv, nc, format == TK_FORMAT_U16);
+        continue;
       } else {
-        for (int32_t x = 0; x < w; x++) {
-          const float du = k * gx[x], dv = kv * gy[x], inv = 1.0f / sqrtf(du * du + dv * dv + 1.0f);
-          e[2 * x] = -du * inv * a + b, e[2 * x + 1] = -dv * inv * a + b;
-        }
+        normals_row(gx, gy, e, w, k, kv, a, b, nc);
       }
       store_row(format, tk_image_row(out, y), e, (size_t)w * nc);
     }
     tk_free(ctx, mem);
   }
   if (failed || bad) {
-    tk_image_free(ctx, out);
+    for (int i = 0; i < nout; i++) tk_image_free(ctx, &out[i]);
     return failed ? TK_ERR_NO_MEMORY : tk__fail(ctx, TK_ERR_BAD_FILE, "bump: %lld NaN or infinite heights", (long long)bad);
   }
   return TK_OK;
@@ -337,6 +458,10 @@ tk_status tk_bump_normal_map(const tk_ctx *ctx, const tk_image *src, const tk_bu
 
 tk_status tk_bump_slopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image *out) {
   return derive(ctx, src, opts, MAKE_SLOPES, TK_NORMAL_SIGNED, TK_FORMAT_F32, out);
+}
+
+tk_status tk_bump_bumpslopes(const tk_ctx *ctx, const tk_image *src, const tk_bump_opts *opts, tk_image out[2]) {
+  return derive(ctx, src, opts, MAKE_BUMPSLOPES, TK_NORMAL_SIGNED, TK_FORMAT_F32, out);
 }
 
 /* ---- encodings ------------------------------------------------------------ */
@@ -378,7 +503,7 @@ int tk__normals_signed(const tk_image *src) {
     const uint8_t *row = tk_image_row(src, y);
     for (int32_t x = 0; x < src->width; x++)
       for (int c = 0; c < used; c++) {
-        const float v = value_at(src, row + (size_t)x * bpp, c);
+        const float v = tk__value_at(src, row + (size_t)x * bpp, c);
         if (v < 0) return 1;
         if (c < 2) sum += v, count++;
       }
@@ -417,7 +542,7 @@ void tk__normals_row(const tk_image *src, int is_signed, int32_t y, float *xyz) 
   for (int32_t x = 0; x < src->width; x++) {
     float v[3] = {0, 0, 0};
     for (int c = 0; c < (xy ? 2 : 3); c++) {
-      const float e = value_at(src, row + (size_t)x * bpp, c);
+      const float e = tk__value_at(src, row + (size_t)x * bpp, c);
       v[c] = is_signed ? e : 2.0f * e - 1.0f;
     }
     unit_normal(v, xy);
