@@ -178,7 +178,7 @@ tk_status tk_mip_write_channels(const tk_ctx *ctx, const char *path, int nchains
   tk__opts_take(&o, sizeof o, opts, MIP_WRITE_OPTS_FIRST);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
-  tk_status st = check_mip_write_opts(ctx, path, ext, &o);
+  tk_status st = check_mip_write_opts(ctx, path, ext, 0, &o); /* names: the argument */
   if (st) return st;
   if (strcmp(ext, "exr")) return tk__fail(ctx, TK_ERR_UNSUPPORTED, "%s: named channels are written as .exr only", path);
   const tk_image *first = &chains[0].levels[0];
