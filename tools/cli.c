@@ -1,6 +1,7 @@
 /* Shared code of the texkit tools. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "uptodate.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -489,6 +490,18 @@ void cli_batch_free(cli_batch *b) {
   memset(b, 0, sizeof *b);
 }
 
+void cli_say_up_to_date(cli *c, const char *in, const char *out, int json) {
+  cli_out_begin(c);
+  if (json) {
+    cli_json_field("{", "input", in);
+    cli_json_field(",", "output", out);
+    printf(",\"skipped\":\"up to date\"}\n");
+  } else if (!c->quiet) {
+    printf("%s: up to date (%s)\n", in, out);
+  }
+  cli_out_end(c);
+}
+
 int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
   cli_batch b = {0};
   char **out = calloc((size_t)n, sizeof *out);
@@ -503,6 +516,11 @@ int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
   if (!refused) refused = cli_batch_check(c, &b);
   for (int i = 0; i < n && !refused; i++) {
     if (!out[i]) continue;
+    const char *in = inputs[i];
+    if (job->update && job->signature && uptodate_check(&c->ctx, &in, 1, out[i], job->signature)) {
+      cli_say_up_to_date(c, in, out[i], job->json);
+      continue;
+    }
     cli_task(c, inputs[i], i + 1, n);
     cli_files(c, inputs[i], out[i]);
     failed += job->run(c, inputs[i], out[i], job->user) != 0;

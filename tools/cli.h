@@ -146,7 +146,13 @@ typedef struct cli_job {
   int (*sides)(cli *c, cli_batch *b, const char *in, const char *out, void *user);
   int (*run)(cli *c, const char *in, const char *out, void *user);
   void *user;
+  /* -u: an output up to date for its input and these options (uptodate.h;
+   * the tool records them in what it writes) is skipped and said so */
+  int update, json;
+  const char *signature;
 } cli_job;
+/* "IN: up to date (OUT)", or its JSON line: what -u says of a skipped output. */
+void cli_say_up_to_date(cli *c, const char *in, const char *out, int json);
 int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job);
 
 #endif

@@ -233,15 +233,7 @@ static int gather_attrs(cli *c, const opts *o, const char *in, tk_attr *all, cha
 
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   if (o->update && !has_pattern(out) && uptodate_check(&c->ctx, &in, 1, out, o->signature)) {
-    cli_out_begin(c);
-    if (o->json) {
-      cli_json_field("{", "input", in);
-      cli_json_field(",", "output", out);
-      printf(",\"skipped\":\"up to date\"}\n");
-    } else if (!c->quiet) {
-      printf("%s: up to date (%s)\n", in, out);
-    }
-    cli_out_end(c);
+    cli_say_up_to_date(c, in, out, o->json);
     return 0;
   }
   tk_image img;
