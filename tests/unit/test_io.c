@@ -8,7 +8,10 @@
 #include <dirent.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 static const char *tmp_dir(void) {
@@ -328,6 +331,44 @@ TEST(write_opts_checked_and_copied) {
   CHECK_OK(tk_image_read_attribute(NULL, in_dir(d, "a.exr"), "Software", sw, sizeof sw));
   CHECK(strstr(sw, "texkit") != NULL);
   tk_image_free(NULL, &a);
+}
+
+/* A full disk while OpenEXR writes the header: an error, not a deadlock
+ * (its error handler once took the lock the writer held). Run in a child
+ * with a file-size limit of 0 bytes and an alarm. */
+TEST(exr_write_full_disk_fails) {
+  SKIP_UNLESS(tk_io_has_openexr(), "built without OpenEXR");
+  const char *d = case_dir("fulldisk");
+  const char *names[2] = {"full.exr", "full_mip.exr"};
+  for (int mip = 0; mip < 2; mip++) {
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+      signal(SIGXFSZ, SIG_IGN);
+      alarm(20);
+      struct rlimit lim = {0, 0};
+      setrlimit(RLIMIT_FSIZE, &lim);
+      tk_image a;
+      if (tk_image_alloc(NULL, 64, 64, 3, TK_FORMAT_F32, &a)) _exit(3);
+      tk_ctx ctx;
+      tk_ctx_init(&ctx);
+      ctx.log = tk_log_discard;
+      tk_status s;
+      if (mip) {
+        tk_mip_chain c;
+        if (tk_mip_build(&ctx, &a, NULL, &c)) _exit(3);
+        s = tk_mip_write(&ctx, in_dir(d, names[mip]), &c, NULL);
+      } else {
+        s = tk_image_write(&ctx, in_dir(d, names[mip]), &a, NULL);
+      }
+      _exit(s == TK_ERR_IO ? 0 : 4);
+    }
+    int status = 0;
+    CHECK(pid > 0 && waitpid(pid, &status, 0) == pid);
+    if (!WIFEXITED(status)) fprintf(stderr, "  %s: the writer %s\n", names[mip], WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM ? "hung" : "died");
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  CHECK_INT(count_files(d, NULL), 0); /* no output, no temporary file */
 }
 
 TEST(sha1_of_pixels) {

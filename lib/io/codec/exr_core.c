@@ -309,7 +309,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
   }
   tk_free(ctx, zips);
   tk_image_free(ctx, &first);
-  exr_result_t fr = ex ? exr_finish(&ex) : EXR_ERR_SUCCESS;
+  exr_result_t fr = tk__exr_end_write(&ex);
   if (r || fr || st) {
     tk__tmp_discard(ctx, tmp);
     if (st) return st;

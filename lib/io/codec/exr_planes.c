@@ -138,7 +138,7 @@ tk_status tk__exr_write_channels(const tk_ctx *ctx, const char *path, int nchain
     tk_free(ctx, row);
     if (!r && !st) st = tk__progress(ctx, (double)(k + 1) / chains[0].num_levels);
   }
-  const exr_result_t fr = ex ? exr_finish(&ex) : EXR_ERR_SUCCESS;
+  const exr_result_t fr = tk__exr_end_write(&ex);
   if (r || fr || st) {
     tk__tmp_discard(ctx, tmp);
     return st ? st
