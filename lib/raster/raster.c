@@ -64,12 +64,12 @@ tk_raster_material tk_raster_material_from_mtl(const tk_material *m) {
 
 /* ---- matrices: 4x4, rows first, acting on column vectors ----------------- */
 
-static void mat_identity(double m[16]) {
+void tk__raster_mat_identity(double m[16]) {
   memset(m, 0, 16 * sizeof *m);
   m[0] = m[5] = m[10] = m[15] = 1;
 }
 
-static void mat_mul(const double a[16], const double b[16], double out[16]) {
+void tk__raster_mat_mul(const double a[16], const double b[16], double out[16]) {
   double r[16];
   for (int i = 0; i < 4; i++)
     for (int j = 0; j < 4; j++) {
@@ -103,7 +103,7 @@ static int is_zero(const double *v, int n) {
 
 static const double *model_of(const tk_raster_object *o, double id[16]) {
   if (is_zero(o->model, 16)) {
-    mat_identity(id);
+    tk__raster_mat_identity(id);
     return id;
   }
   return o->model;
@@ -130,7 +130,7 @@ static int look_at(const tk_raster_camera *c, double m[16]) {
   normalize_d(s);
   cross_d(s, f, u);
   const double rows[3][3] = {{s[0], s[1], s[2]}, {u[0], u[1], u[2]}, {-f[0], -f[1], -f[2]}};
-  mat_identity(m);
+  tk__raster_mat_identity(m);
   for (int r = 0; r < 3; r++) {
     for (int k = 0; k < 3; k++) m[4 * r + k] = rows[r][k];
     m[4 * r + 3] = -(rows[r][0] * c->eye[0] + rows[r][1] * c->eye[1] + rows[r][2] * c->eye[2]);
@@ -443,8 +443,8 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
                              const double proj[16], int32_t first_draw) {
   const tk_mesh *m = ob->mesh;
   double id[16], mv[16], nm[9], mvp[16];
-  mat_mul(view, model_of(ob, id), mv);
-  mat_mul(proj, mv, mvp);
+  tk__raster_mat_mul(view, model_of(ob, id), mv);
+  tk__raster_mat_mul(proj, mv, mvp);
   if (!mat_normal(mv, nm)) memset(nm, 0, sizeof nm); /* a flattening model: no normals */
   const int lit_vertices = f->o.shading == TK_SHADING_GOURAUD || f->o.shading == TK_SHADING_UNLIT;
   for (int32_t face = 0; face < m->num_faces; face++) {

@@ -73,6 +73,11 @@ typedef struct tk__frame {
   uint8_t background[4];
 } tk__frame;
 
+/* 4x4 matrices, rows first, acting on column vectors: out = a b (out may
+ * be a or b), and the identity. */
+TK_INTERNAL void tk__raster_mat_mul(const double a[16], const double b[16], double out[16]);
+TK_INTERNAL void tk__raster_mat_identity(double m[16]);
+
 /* Lights a point (eye space, unit normal): the primary colour and alpha in
  * prim, the specular colour in spec; in GL mode both summed, clamped, in
  * prim (spec 0). */

@@ -71,22 +71,6 @@ static char *path_of(parser *p, const char *w) {
   return s;
 }
 
-static void mat_right(double m[16], const double r[16]) { /* m = m r */
-  double o[16];
-  for (int i = 0; i < 4; i++)
-    for (int j = 0; j < 4; j++) {
-      double s = 0;
-      for (int k = 0; k < 4; k++) s += m[4 * i + k] * r[4 * k + j];
-      o[4 * i + j] = s;
-    }
-  memcpy(m, o, sizeof o);
-}
-
-static void identity(double m[16]) {
-  memset(m, 0, 16 * sizeof *m);
-  m[0] = m[5] = m[10] = m[15] = 1;
-}
-
 static tk_status light_line(parser *p) {
   tk_raster_opts *o = &p->scene->opts;
   if (o->num_lights == TK_RASTER_MAX_LIGHTS) return bad(p, "more lights than 8", NULL);
@@ -145,7 +129,7 @@ static tk_status camera_line(parser *p) {
 /* a transform line of the current object: m = m T */
 static tk_status transform_line(parser *p, const char *kw, tk_raster_object *ob) {
   double t[16], v[4];
-  identity(t);
+  tk__raster_mat_identity(t);
   tk_status st = dnumbers(p, kw, v, !strcmp(kw, "rotate") ? 4 : 3);
   if (st) return st;
   if (!strcmp(kw, "translate")) t[3] = v[0], t[7] = v[1], t[11] = v[2];
@@ -159,7 +143,7 @@ static tk_status transform_line(parser *p, const char *kw, tk_raster_object *ob)
     for (int i = 0; i < 3; i++)
       for (int j = 0; j < 3; j++) t[4 * i + j] = r[3 * i + j];
   }
-  mat_right(ob->model, t);
+  tk__raster_mat_mul(ob->model, t, ob->model);
   return TK_OK;
 }
 
@@ -177,7 +161,7 @@ static tk_status object_start(parser *p) {
   so->mesh_path = path_of(p, w);
   if (!so->mesh_path) return TK_ERR_NO_MEMORY;
   tk_raster_object *ob = &so->object;
-  identity(ob->model);
+  tk__raster_mat_identity(ob->model);
   tk_raster_material *m = &ob->material; /* GL's material defaults, a lighter diffuse */
   for (int k = 0; k < 3; k++) m->ambient[k] = 0.2f, m->diffuse[k] = 0.8f, m->specular[k] = 0.5f;
   m->alpha = 1, m->shininess = 32;
