@@ -4,6 +4,7 @@
 #include "uptodate.h"
 
 #include <errno.h>
+#include <math.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -217,6 +218,15 @@ long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi) {
   if (errno || end == arg || *end || v < lo || v > hi)
     cli_usage_error(c, "%s wants a whole number from %ld to %ld, not '%s'", opt, lo, hi, arg);
   return v;
+}
+
+void cli_numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n) {
+  for (int i = 0; i < n; i++) {
+    const char *a = i == 0 ? optarg : optind < argc ? argv[optind++] : NULL;
+    char *end;
+    out[i] = a ? strtod(a, &end) : 0;
+    if (!a || *end || end == a || !isfinite(out[i])) cli_usage_error(c, "%s wants %d numbers", opt, n);
+  }
 }
 
 int cli_common(cli *c, int opt, const char *arg) {

@@ -88,6 +88,9 @@ char *cli_out_path(const char *dir, const char *input, const char *suffix);
 int cli_make_dir(cli *c, const char *dir);
 /* Parses an integer option value in [lo, hi] or exits with a usage error. */
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi);
+/* Reads n finite numbers for option `opt` (during getopt_long): its argument
+ * and the n - 1 words after it, or exits with a usage error. */
+void cli_numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n);
 
 /* Prints to stdout between these two (the summary, the JSON lines) with the
  * progress line cleared first and no other thread printing meanwhile. */

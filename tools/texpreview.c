@@ -59,16 +59,6 @@ typedef struct opts {
   tk_texgen_mode texgen;    /* --texgen, both coordinates */
 } opts;
 
-/* Reads n numbers for option `opt`: its argument and the n - 1 after it. */
-static void numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n) {
-  for (int i = 0; i < n; i++) {
-    const char *a = i == 0 ? optarg : optind < argc ? argv[optind++] : NULL;
-    char *end;
-    out[i] = a ? strtod(a, &end) : 0;
-    if (!a || *end || end == a || !isfinite(out[i])) cli_usage_error(c, "%s wants %d numbers", opt, n);
-  }
-}
-
 typedef struct loaded {
   tk_mesh mesh;
   tk_texture *maps;        /* one per material, or the object's one */
@@ -298,13 +288,13 @@ int main(int argc, char **argv) {
       break;
     }
     case O_CAMERA:
-      numbers(&c, "--camera", argc, argv, v, 6);
+      cli_numbers(&c, "--camera", argc, argv, v, 6);
       if (v[0] == v[3] && v[1] == v[4] && v[2] == v[5]) cli_usage_error(&c, "--camera: the eye is its own target");
       memcpy(o.r.camera.eye, v, 3 * sizeof *v);
       memcpy(o.r.camera.target, v + 3, 3 * sizeof *v);
       break;
     case O_FOV:
-      numbers(&c, "--fov", argc, argv, v, 1);
+      cli_numbers(&c, "--fov", argc, argv, v, 1);
       if (!(v[0] > 0 && v[0] < 180)) cli_usage_error(&c, "--fov wants degrees in (0, 180)");
       o.r.camera.fovy = v[0];
       break;
@@ -320,27 +310,27 @@ int main(int argc, char **argv) {
       break;
     case O_LIGHT: {
       if (o.r.num_lights == TK_RASTER_MAX_LIGHTS) cli_usage_error(&c, "at most %d --light", TK_RASTER_MAX_LIGHTS);
-      numbers(&c, "--light", argc, argv, v, 4);
+      cli_numbers(&c, "--light", argc, argv, v, 4);
       tk_raster_light *l = &o.r.lights[o.r.num_lights++];
       for (int k = 0; k < 4; k++) l->position[k] = (float)v[k];
       for (int k = 0; k < 3; k++) l->diffuse[k] = l->specular[k] = 1;
       break;
     }
     case O_ATT:
-      numbers(&c, "--attenuation", argc, argv, v, 3);
+      cli_numbers(&c, "--attenuation", argc, argv, v, 3);
       if (v[0] < 0 || v[1] < 0 || v[2] < 0 || v[0] + v[1] + v[2] == 0)
         cli_usage_error(&c, "--attenuation wants three numbers >= 0, not all 0");
       for (int i = 0; i < o.r.num_lights; i++)
         for (int k = 0; k < 3; k++) o.r.lights[i].attenuation[k] = (float)v[k];
       break;
     case O_AMBIENT:
-      numbers(&c, "--ambient", argc, argv, v, 3);
+      cli_numbers(&c, "--ambient", argc, argv, v, 3);
       for (int k = 0; k < 3; k++) o.r.global_ambient[k] = (float)v[k];
       o.r.no_global_ambient = v[0] == 0 && v[1] == 0 && v[2] == 0;
       break;
     case O_INF: o.r.infinite_viewer = 1, o.viewer_set = 1; break;
     case O_COLOR:
-      numbers(&c, "--color", argc, argv, v, 3);
+      cli_numbers(&c, "--color", argc, argv, v, 3);
       for (int k = 0; k < 3; k++) o.material.diffuse[k] = (float)v[k];
       o.use_material = 1;
       break;
@@ -355,12 +345,12 @@ int main(int argc, char **argv) {
       if (tk_tex_env_parse(optarg, &o.env)) cli_usage_error(&c, "--tex-env wants modulate, replace or decal, not '%s'", optarg);
       break;
     case O_CREASE:
-      numbers(&c, "--crease", argc, argv, v, 1);
+      cli_numbers(&c, "--crease", argc, argv, v, 1);
       if (!(v[0] > 0 && v[0] <= 180)) cli_usage_error(&c, "--crease wants degrees in (0, 180]");
       o.crease = v[0];
       break;
     case O_BG: {
-      numbers(&c, "--background", argc, argv, v, 4);
+      cli_numbers(&c, "--background", argc, argv, v, 4);
       for (int k = 0; k < 4; k++) o.r.background[k] = (float)v[k];
       break;
     }

@@ -34,16 +34,6 @@ typedef struct opts {
   int json;
 } opts;
 
-/* Reads n numbers for option `opt`: its argument and the n - 1 after it. */
-static void numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n) {
-  for (int i = 0; i < n; i++) {
-    const char *a = i == 0 ? optarg : optind < argc ? argv[optind++] : NULL;
-    char *end;
-    out[i] = a ? strtod(a, &end) : 0;
-    if (!a || *end || end == a || !isfinite(out[i])) cli_usage_error(c, "%s wants %d numbers", opt, n);
-  }
-}
-
 /* GL's gluLookAt: eye space of a camera at e looking at t, +Y up. */
 static void look_at(const double e[3], const double t[3], double m[16]) {
   double f[3] = {t[0] - e[0], t[1] - e[1], t[2] - e[2]}, up[3] = {0, 1, 0}, s[3], u[3];
@@ -136,11 +126,11 @@ int main(int argc, char **argv) {
         cli_usage_error(&c, "--project wants object-linear, eye-linear, box, cylinder or sphere, not '%s'", optarg);
       o.projected = 1;
       break;
-    case O_S: numbers(&c, "--s-plane", argc, argv, o.uv.s_plane, 4); break;
-    case O_T: numbers(&c, "--t-plane", argc, argv, o.uv.t_plane, 4); break;
+    case O_S: cli_numbers(&c, "--s-plane", argc, argv, o.uv.s_plane, 4); break;
+    case O_T: cli_numbers(&c, "--t-plane", argc, argv, o.uv.t_plane, 4); break;
     case O_VIEW: {
       double v[6];
-      numbers(&c, "--view", argc, argv, v, 6);
+      cli_numbers(&c, "--view", argc, argv, v, 6);
       if (v[0] == v[3] && v[1] == v[4] && v[2] == v[5]) cli_usage_error(&c, "--view: the eye is its own target");
       look_at(v, v + 3, o.uv.eye_from_object);
       break;
@@ -151,8 +141,8 @@ int main(int argc, char **argv) {
       else if (!strcmp(optarg, "z")) o.uv.axis = TK_UV_AXIS_Z;
       else cli_usage_error(&c, "--axis wants x, y or z, not '%s'", optarg);
       break;
-    case O_SCALE: numbers(&c, "--scale", argc, argv, o.uv.scale, 2); break;
-    case O_OFFSET: numbers(&c, "--offset", argc, argv, o.uv.offset, 2); break;
+    case O_SCALE: cli_numbers(&c, "--scale", argc, argv, o.uv.scale, 2); break;
+    case O_OFFSET: cli_numbers(&c, "--offset", argc, argv, o.uv.offset, 2); break;
     case O_JSON: o.json = 1; break;
     }
   }
