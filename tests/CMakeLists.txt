@@ -138,9 +138,12 @@ if(OSMESA_FOUND)
   add_executable(gl_conformance gl/conformance.c)
   target_link_libraries(gl_conformance PRIVATE texkit_io_static PkgConfig::OSMESA m)
   set_target_properties(gl_conformance PROPERTIES BUILD_RPATH "${PROJECT_BINARY_DIR}/lib")
+  # the sanitizers' settings without fast_unwind_on_malloc=0, under which
+  # llvmpipe's JIT-compiled threads hang (Mesa's own leaks: lsan.supp)
   foreach(driver llvmpipe softpipe)
     add_test(NAME gl.conformance.${driver} COMMAND gl_conformance)
-    set_tests_properties(gl.conformance.${driver} PROPERTIES ENVIRONMENT "GALLIUM_DRIVER=${driver};${TK_SANITIZER_ENV}")
+    set_tests_properties(gl.conformance.${driver} PROPERTIES ENVIRONMENT
+      "GALLIUM_DRIVER=${driver};UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1;ASAN_OPTIONS=detect_leaks=1:intercept_tls_get_addr=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   endforeach()
 else()
   if("$ENV{TK_REQUIRE_OSMESA}")

@@ -4,6 +4,7 @@
 #include "raster_internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -603,9 +604,32 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
   const float *bg = f.o.background;
   for (int k = 0; k < 3; k++) f.background[k] = tk__raster_encode(f.o.gl, bg[k]);
   f.background[3] = (uint8_t)((bg[3] > 0 ? (bg[3] < 1 ? bg[3] : 1) : 0) * 255.0f + 0.5f);
-  /* the tiles: each pixel sees its triangles in submission order */
+  /* the tiles, each with the list of triangles whose bounds meet it, in
+   * submission order: so each pixel sees its triangles in that order */
   const int32_t tiles_x = (f.width + TILE - 1) / TILE, tiles_y = (f.height + TILE - 1) / TILE;
   const int64_t tiles = (int64_t)tiles_x * tiles_y;
+  int64_t *start = tk_calloc(ctx, (size_t)tiles + 1, sizeof *start), entries = 0;
+  for (int64_t k = 0; start && k < f.num_tris; k++) {
+    const tk__rtri *t = &f.tris[k];
+    for (int32_t ty = t->y0 / TILE; ty <= t->y1 / TILE; ty++)
+      for (int32_t tx = t->x0 / TILE; tx <= t->x1 / TILE; tx++) start[(int64_t)ty * tiles_x + tx + 1]++;
+  }
+  for (int64_t ti = 0; start && ti < tiles; ti++) start[ti + 1] += start[ti];
+  if (start) entries = start[tiles];
+  int32_t *list = start ? tk_alloc(ctx, (size_t)(entries ? entries : 1) * sizeof *list) : NULL;
+  int64_t *fill = list ? tk_alloc(ctx, (size_t)tiles * sizeof *fill) : NULL;
+  if (!fill || f.num_tris > INT32_MAX) {
+    tk_free(ctx, start), tk_free(ctx, list), tk_free(ctx, fill);
+    frame_free(ctx, &f);
+    tk_image_free(ctx, out);
+    return f.num_tris > INT32_MAX ? tk__fail(ctx, TK_ERR_TOO_LARGE, "raster: more than 2^31 triangles") : TK_ERR_NO_MEMORY;
+  }
+  memcpy(fill, start, (size_t)tiles * sizeof *fill);
+  for (int64_t k = 0; k < f.num_tris; k++) {
+    const tk__rtri *t = &f.tris[k];
+    for (int32_t ty = t->y0 / TILE; ty <= t->y1 / TILE; ty++)
+      for (int32_t tx = t->x0 / TILE; tx <= t->x1 / TILE; tx++) list[fill[(int64_t)ty * tiles_x + tx]++] = (int32_t)k;
+  }
   const int threads = frame_threads(ctx, (int64_t)f.width * f.height);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int64_t ti = 0; ti < tiles; ti++) {
@@ -616,12 +640,9 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
         f.depth[(size_t)y * f.width + x] = 1.0f;
         memcpy(f.rgba + 4 * ((size_t)y * f.width + x), f.background, 4);
       }
-    for (int64_t k = 0; k < f.num_tris; k++) {
-      const tk__rtri *t = &f.tris[k];
-      if (t->x1 < tx0 || t->x0 >= tx1 || t->y1 < ty0 || t->y0 >= ty1) continue;
-      tk__raster_tri(&f, t, tx0, ty0, tx1, ty1);
-    }
+    for (int64_t k = start[ti]; k < start[ti + 1]; k++) tk__raster_tri(&f, &f.tris[list[k]], tx0, ty0, tx1, ty1);
   }
+  tk_free(ctx, start), tk_free(ctx, list), tk_free(ctx, fill);
   frame_free(ctx, &f);
   return TK_OK;
 }

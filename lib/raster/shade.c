@@ -71,11 +71,12 @@ void tk__raster_light(const tk__frame *f, const tk_raster_material *m, const flo
 
 void tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUNT], const float grad[4],
                       uint8_t out[4]) {
-  float c[4] = {a[A_COLOR], a[A_COLOR + 1], a[A_COLOR + 2], a[A_COLOR + 3]};
-  float spec[3] = {a[A_SPEC], a[A_SPEC + 1], a[A_SPEC + 2]};
-  if (f->phong_pixels) {
-    float n[3] = {a[A_NORMAL], a[A_NORMAL + 1], a[A_NORMAL + 2]};
-    tk__raster_light(f, &d->mat, a + A_EYE, n, c, spec);
+  float c[4], spec[3];
+  if (f->phong_pixels) { /* (tri.c interpolates only what each mode reads) */
+    tk__raster_light(f, &d->mat, a + A_EYE, a + A_NORMAL, c, spec);
+  } else {
+    for (int k = 0; k < 4; k++) c[k] = a[A_COLOR + k];
+    for (int k = 0; k < 3; k++) spec[k] = a[A_SPEC + k];
   }
   if (f->o.gl)
     for (int k = 0; k < 4; k++) c[k] = clamp01(c[k]);

@@ -12,6 +12,9 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
   if (x0 > x1 || y0 > y1) return;
   const tk__draw *d = &f->draws[t->draw];
   const int textured = d->tex != NULL;
+  /* the attributes the fragment needs: position, normal and u-v to light
+   * it (Phong), or u-v and the colours lit at the vertices */
+  const int lo = f->phong_pixels ? A_EYE : A_UV, hi = f->phong_pixels ? A_UV + 2 : A_COUNT;
   /* the planes of 1/w and of u/w, v/w over the window, per pixel: the
    * barycentric weight of vertex i is E_i / area, E_i the edge opposite it */
   float qx = 0, qy = 0, ux = 0, uy = 0, vx = 0, vy = 0;
@@ -38,7 +41,8 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
           depth[x] = z;
           const float q = b[0] * t->q[0] + b[1] * t->q[1] + b[2] * t->q[2];
           float a[A_COUNT];
-          for (int k = 0; k < A_COUNT; k++) a[k] = (b[0] * t->aq[0][k] + b[1] * t->aq[1][k] + b[2] * t->aq[2][k]) / q;
+          const float iq = 1.0f / q;
+          for (int k = lo; k < hi; k++) a[k] = (b[0] * t->aq[0][k] + b[1] * t->aq[1][k] + b[2] * t->aq[2][k]) * iq;
           float grad[4] = {0, 0, 0, 0};
           if (textured) { /* d(u/w / (1/w)) = (d(u/w) - u d(1/w)) / (1/w), at the pixel's centre or
                            * (GL mode) at the centre of its 2x2 quad, as GL implementations take them */
