@@ -44,7 +44,7 @@ static const char usage[] =
     "      --scene            the inputs are scene files (lib/include/texkit/raster.h\n"
     "                         documents them); the options above are their defaults\n"
     "      --texgen G         u-v from positions: object-linear (u = x, v = y), sphere-map\n"
-    "      --json             one JSON object a line per input\n" CLI_COMMON_HELP;
+    "      --json             one JSON object a line per input\n";
 
 typedef struct opts {
   const char *output, *out_dir, *texture;
