@@ -4,6 +4,7 @@
 #include "raster_internal.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 #ifdef _OPENMP
 #include <omp.h>
@@ -64,12 +65,12 @@ tk_raster_material tk_raster_material_from_mtl(const tk_material *m) {
 
 /* ---- matrices: 4x4, rows first, acting on column vectors ----------------- */
 
-static void mat_identity(double m[16]) {
+void tk__raster_mat_identity(double m[16]) {
   memset(m, 0, 16 * sizeof *m);
   m[0] = m[5] = m[10] = m[15] = 1;
 }
 
-static void mat_mul(const double a[16], const double b[16], double out[16]) {
+void tk__raster_mat_mul(const double a[16], const double b[16], double out[16]) {
   double r[16];
   for (int i = 0; i < 4; i++)
     for (int j = 0; j < 4; j++) {
@@ -103,7 +104,7 @@ static int is_zero(const double *v, int n) {
 
 static const double *model_of(const tk_raster_object *o, double id[16]) {
   if (is_zero(o->model, 16)) {
-    mat_identity(id);
+    tk__raster_mat_identity(id);
     return id;
   }
   return o->model;
@@ -130,7 +131,7 @@ static int look_at(const tk_raster_camera *c, double m[16]) {
   normalize_d(s);
   cross_d(s, f, u);
   const double rows[3][3] = {{s[0], s[1], s[2]}, {u[0], u[1], u[2]}, {-f[0], -f[1], -f[2]}};
-  mat_identity(m);
+  tk__raster_mat_identity(m);
   for (int r = 0; r < 3; r++) {
     for (int k = 0; k < 3; k++) m[4 * r + k] = rows[r][k];
     m[4 * r + 3] = -(rows[r][0] * c->eye[0] + rows[r][1] * c->eye[1] + rows[r][2] * c->eye[2]);
@@ -443,8 +444,8 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
                              const double proj[16], int32_t first_draw) {
   const tk_mesh *m = ob->mesh;
   double id[16], mv[16], nm[9], mvp[16];
-  mat_mul(view, model_of(ob, id), mv);
-  mat_mul(proj, mv, mvp);
+  tk__raster_mat_mul(view, model_of(ob, id), mv);
+  tk__raster_mat_mul(proj, mv, mvp);
   if (!mat_normal(mv, nm)) memset(nm, 0, sizeof nm); /* a flattening model: no normals */
   const int lit_vertices = f->o.shading == TK_SHADING_GOURAUD || f->o.shading == TK_SHADING_UNLIT;
   for (int32_t face = 0; face < m->num_faces; face++) {
@@ -603,9 +604,32 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
   const float *bg = f.o.background;
   for (int k = 0; k < 3; k++) f.background[k] = tk__raster_encode(f.o.gl, bg[k]);
   f.background[3] = (uint8_t)((bg[3] > 0 ? (bg[3] < 1 ? bg[3] : 1) : 0) * 255.0f + 0.5f);
-  /* the tiles: each pixel sees its triangles in submission order */
+  /* the tiles, each with the list of triangles whose bounds meet it, in
+   * submission order: so each pixel sees its triangles in that order */
   const int32_t tiles_x = (f.width + TILE - 1) / TILE, tiles_y = (f.height + TILE - 1) / TILE;
   const int64_t tiles = (int64_t)tiles_x * tiles_y;
+  int64_t *start = tk_calloc(ctx, (size_t)tiles + 1, sizeof *start), entries = 0;
+  for (int64_t k = 0; start && k < f.num_tris; k++) {
+    const tk__rtri *t = &f.tris[k];
+    for (int32_t ty = t->y0 / TILE; ty <= t->y1 / TILE; ty++)
+      for (int32_t tx = t->x0 / TILE; tx <= t->x1 / TILE; tx++) start[(int64_t)ty * tiles_x + tx + 1]++;
+  }
+  for (int64_t ti = 0; start && ti < tiles; ti++) start[ti + 1] += start[ti];
+  if (start) entries = start[tiles];
+  int32_t *list = start ? tk_alloc(ctx, (size_t)(entries ? entries : 1) * sizeof *list) : NULL;
+  int64_t *fill = list ? tk_alloc(ctx, (size_t)tiles * sizeof *fill) : NULL;
+  if (!fill || f.num_tris > INT32_MAX) {
+    tk_free(ctx, start), tk_free(ctx, list), tk_free(ctx, fill);
+    frame_free(ctx, &f);
+    tk_image_free(ctx, out);
+    return f.num_tris > INT32_MAX ? tk__fail(ctx, TK_ERR_TOO_LARGE, "raster: more than 2^31 triangles") : TK_ERR_NO_MEMORY;
+  }
+  memcpy(fill, start, (size_t)tiles * sizeof *fill);
+  for (int64_t k = 0; k < f.num_tris; k++) {
+    const tk__rtri *t = &f.tris[k];
+    for (int32_t ty = t->y0 / TILE; ty <= t->y1 / TILE; ty++)
+      for (int32_t tx = t->x0 / TILE; tx <= t->x1 / TILE; tx++) list[fill[(int64_t)ty * tiles_x + tx]++] = (int32_t)k;
+  }
   const int threads = frame_threads(ctx, (int64_t)f.width * f.height);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int64_t ti = 0; ti < tiles; ti++) {
@@ -616,12 +640,9 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
         f.depth[(size_t)y * f.width + x] = 1.0f;
         memcpy(f.rgba + 4 * ((size_t)y * f.width + x), f.background, 4);
       }
-    for (int64_t k = 0; k < f.num_tris; k++) {
-      const tk__rtri *t = &f.tris[k];
-      if (t->x1 < tx0 || t->x0 >= tx1 || t->y1 < ty0 || t->y0 >= ty1) continue;
-      tk__raster_tri(&f, t, tx0, ty0, tx1, ty1);
-    }
+    for (int64_t k = start[ti]; k < start[ti + 1]; k++) tk__raster_tri(&f, &f.tris[list[k]], tx0, ty0, tx1, ty1);
   }
+  tk_free(ctx, start), tk_free(ctx, list), tk_free(ctx, fill);
   frame_free(ctx, &f);
   return TK_OK;
 }
