@@ -151,7 +151,6 @@ fi
 if [ "$what" = all ] || [ "$what" = uv ]; then
   echo
   echo "== u-v projections, every mesh of ../shared/data/mesh (read, project, write the OBJ; best of 3, s)"
-  echo "   (atlases, and xatlas beside them, come with issue 20's atlas)"
   printf "%-14s %8s %9s %9s\n" mesh faces box sphere
   for m in "$shared"/mesh/*.off; do
     faces=$(awk 'NR == 2 || (NR == 1 && NF > 1) {print $2; exit}' "$m")
@@ -159,7 +158,31 @@ if [ "$what" = all ] || [ "$what" = uv ]; then
     t_sph=$(wall build/tools/texuv -q --project sphere "$m" -o /tmp/b_uv.obj)
     printf "%-14s %8s %9.3f %9.3f\n" "$(basename "$m" .off)" "$faces" "$t_box" "$t_sph"
   done
-  rm -f /tmp/b_uv.obj
+  echo
+  echo "== u-v atlases, padding 2, measured alike (texuv --measure: utilization at 2048^2, Sander L2, flips, overlaps)"
+  echo "   texuv: the atlas alone (s); xatlas (XATLAS_BIN=driver IN.obj OUT.obj PADDING, built outside the"
+  echo "   project from its source; run once, it takes minutes on bunny00): its Generate alone (s)"
+  printf "%-10s %-7s %7s %7s %7s %8s %6s %9s %8s\n" mesh tool faces charts util% L2 flips overlaps seconds
+  for m in "$shared"/mesh/*.off; do
+    b=$(basename "$m" .off)
+    line=$(build/tools/texuv --json "$m" -o /tmp/b_atlas.obj)
+    field() { sed "s/.*\"$1\":\([-0-9.]*\).*/\1/" <<<"$2"; }
+    printf "%-10s %-7s %7s %7s %7.1f %8s %6s %9s %8s\n" "$b" texuv "$(field faces "$line")" "$(field charts "$line")" \
+      "$(awk -v u="$(field utilization "$line")" 'BEGIN { print 100 * u }')" "$(field l2_stretch "$line")" \
+      "$(field flips "$line")" "$(field overlaps "$line")" "$(field seconds "$line")"
+    if [ -n "${XATLAS_BIN:-}" ]; then
+      build/tools/texuv -q --project box "$m" -o /tmp/b_in.obj
+      xs=$("$XATLAS_BIN" /tmp/b_in.obj /tmp/b_xatlas.obj 2 | sed 's/.*, \([0-9.]*\) s$/\1/')
+      line=$(build/tools/texuv --measure --json /tmp/b_xatlas.obj)
+      printf "%-10s %-7s %7s %7s %7.1f %8s %6s %9s %8s\n" "$b" xatlas "$(field faces "$line")" "$(field charts "$line")" \
+        "$(awk -v u="$(field utilization "$line")" 'BEGIN { print 100 * u }')" "$(field l2_stretch "$line")" \
+        "$(field flips "$line")" "$(field overlaps "$line")" "$xs"
+    fi
+  done
+  echo
+  echo "== atlas time against faces: fandisk cut 1-to-4 at edge midpoints (bench_uv; the charts stay the same)"
+  build/bench/bench_uv "$shared/mesh/fandisk.off" 3
+  rm -f /tmp/b_uv.obj /tmp/b_atlas.obj /tmp/b_in.obj /tmp/b_xatlas.obj /tmp/b_atlas.mtl /tmp/b_uv.mtl /tmp/b_in.mtl
 fi
 
 if [ "$what" = all ] || [ "$what" = raster ]; then

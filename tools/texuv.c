@@ -1,6 +1,6 @@
-/* texuv: u-v coordinates for meshes (lib/uv): OpenGL's texgen planes and
- * the box, cylinder and sphere projections. Atlases (charts cut, flattened
- * and packed) are issue 20's next step and not built yet. */
+/* texuv: u-v coordinates for meshes (lib/uv): atlases (charts cut,
+ * flattened and packed; the default), OpenGL's texgen planes and the box,
+ * cylinder and sphere projections; the metrics of any mesh's u-v. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
 
@@ -10,14 +10,27 @@
 #include <string.h>
 
 static const char usage[] =
-    "usage: texuv [options] --project P MESH... (-o OUTPUT.obj | --out-dir DIR)\n"
-    "Gives every corner of a mesh (OBJ, OFF, PLY, STL) u-v coordinates computed from\n"
-    "its positions and writes an OBJ (materials and normals kept).\n"
+    "usage: texuv [options] MESH... (-o OUTPUT.obj | --out-dir DIR)\n"
+    "       texuv --measure MESH...\n"
+    "Gives every corner of a mesh (OBJ, OFF, PLY, STL) u-v coordinates and writes an\n"
+    "OBJ (materials and normals kept): an atlas by default (charts cut at sharp edges,\n"
+    "flattened by least-squares conformal maps, packed), or a projection. Prints the\n"
+    "atlas's metrics: charts, utilization (texels covered at 2048x2048), Sander's L2 and\n"
+    "max stretch, flipped triangles, overlapping texels, seconds.\n"
     "\n"
     "  -o, --output FILE      the output OBJ, for one input\n"
     "      --out-dir DIR      write DIR/NAME_uv.obj for every input\n"
-    "      --project P        object-linear (planar), eye-linear, box, cylinder, sphere\n"
-    "                         (atlases, the issue's default, are not built yet)\n"
+    "      --resolution N     atlas texels a side (default 1024)\n"
+    "      --padding N        texels between charts (default 2)\n"
+    "      --texel-density D  texels per unit of length (the atlas as large as needed)\n"
+    "      --feature-angle A  edges sharper than A degrees cut charts (default 60)\n"
+    "      --cone-angle A     a chart's normals at most A degrees from its mean (default 60)\n"
+    "      --keep-seams       the mesh's own u-v seams cut charts too\n"
+    "      --layout FILE      a picture of the layout (PNG), for one input\n"
+    "      --layout-stretch   the picture's triangles coloured by stretch\n"
+    "      --measure          print the metrics of the meshes' own u-v; write nothing\n"
+    "      --project P        instead of an atlas: object-linear (planar), eye-linear,\n"
+    "                         box, cylinder, sphere\n"
     "      --s-plane A B C D  u = A x + B y + C z + D (object- and eye-linear; GL's\n"
     "      --t-plane A B C D  texgen planes; defaults: u = x, v = y)\n"
     "      --view EX EY EZ TX TY TZ   eye-linear: eye space of a camera at E looking at\n"
@@ -28,11 +41,20 @@ static const char usage[] =
     "      --json             one JSON object a line per input\n";
 
 typedef struct opts {
-  const char *output, *out_dir;
-  int projected;
+  const char *output, *out_dir, *layout;
+  int projected, measure, layout_stretch;
   tk_uv_project_opts uv;
+  tk_uv_atlas_opts atlas;
   int json;
 } opts;
+
+/* A number for option `opt` in [lo, hi]. */
+static double number(cli *c, const char *opt, const char *arg, double lo, double hi) {
+  char *end;
+  const double v = strtod(arg, &end);
+  if (end == arg || *end || !(v >= lo && v <= hi)) cli_usage_error(c, "%s wants a number from %g to %g, not '%s'", opt, lo, hi, arg);
+  return v;
+}
 
 /* Reads n numbers for option `opt`: its argument and the n - 1 after it. */
 static void numbers(cli *c, const char *opt, int argc, char **argv, double *out, int n) {
@@ -70,43 +92,103 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
 }
 
-/* The MTL written beside each OBJ, checked after every OBJ. */
+/* The MTL written beside each OBJ, checked after every OBJ, and the layout
+ * picture. */
 static int plan_mtl(cli *c, cli_batch *b, const char *in, const char *out, void *user) {
-  (void)c, (void)user;
+  (void)c;
   char mtl[4096];
   const char *dot = strrchr(out, '.');
   snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out) : (int)strlen(out), out);
-  return cli_batch_output(b, mtl, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+  const opts *o = user;
+  return cli_batch_output(b, mtl, in) || cli_batch_output(b, o->layout, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+}
+
+/* The metrics line (or JSON object) of a mesh's u-v. */
+static void report(cli *c, const opts *o, const char *in, const char *out, const tk_mesh *m, const tk_uv_metrics *me,
+                   double seconds) {
+  cli_out_begin(c);
+  if (o->json) {
+    printf("{\"input\":");
+    cli_json_str(in);
+    if (out) printf(",\"output\":"), cli_json_str(out);
+    printf(",\"method\":\"%s\",\"faces\":%d,\"charts\":%d,\"utilization\":%.4f,\"l2_stretch\":%.4f,"
+           "\"max_stretch\":%.4f,\"flips\":%d,\"overlaps\":%lld,\"outside\":%d,\"seconds\":%.3f}\n",
+           o->measure ? "measure" : "atlas", m->num_faces, me->charts, me->utilization, me->l2_stretch, me->max_stretch,
+           me->flips, (long long)me->overlaps, me->outside, seconds);
+  } else {
+    printf("%s: %d faces, %d charts, utilization %.1f%%, L2 stretch %.4f, max %.3f, %d flips, %lld overlaps",
+           in, m->num_faces, me->charts, 100 * me->utilization, me->l2_stretch, me->max_stretch, me->flips,
+           (long long)me->overlaps);
+    if (me->outside) printf(", %d corners outside [0,1]", me->outside);
+    if (out) printf(", %.2f s -> %s", seconds, out);
+    printf("\n");
+  }
+  cli_out_end(c);
+}
+
+/* The projection's line: the u and v ranges. */
+static void report_projection(cli *c, const opts *o, const char *in, const char *out, const tk_mesh *m,
+                              double seconds) {
+  cli_out_begin(c);
+  float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (int32_t k = 0; k < m->num_corners; k++)
+    for (int j = 0; j < 2; j++) lo[j] = fminf(lo[j], m->corner_uv[2 * k + j]), hi[j] = fmaxf(hi[j], m->corner_uv[2 * k + j]);
+  if (o->json) {
+    printf("{\"input\":");
+    cli_json_str(in);
+    printf(",\"output\":");
+    cli_json_str(out);
+    printf(",\"projection\":\"%s\",\"faces\":%d,\"u\":[%g,%g],\"v\":[%g,%g],\"seconds\":%.3f}\n",
+           tk_uv_projection_name(o->uv.projection), m->num_faces, lo[0], hi[0], lo[1], hi[1], seconds);
+  } else {
+    printf("%s: %d faces, %s projection, u %g..%g, v %g..%g -> %s\n", in, m->num_faces,
+           tk_uv_projection_name(o->uv.projection), lo[0], hi[0], lo[1], hi[1], out);
+  }
+  cli_out_end(c);
 }
 
 static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
-  const double t0 = cli_now();
   tk_mesh m;
   if (tk_mesh_read(&c->ctx, in, NULL, &m)) return 1;
-  int rc = tk_uv_project(&c->ctx, &m, &o->uv) != TK_OK;
+  const double t0 = cli_now();
+  int rc = (o->projected ? tk_uv_project(&c->ctx, &m, &o->uv) : tk_uv_atlas(&c->ctx, &m, &o->atlas, NULL)) != TK_OK;
+  const double seconds = cli_now() - t0;
   if (rc) cli_error(c, in, "no u-v coordinates made");
+  tk_uv_metrics me;
+  if (!rc && !o->projected && tk_uv_measure(&c->ctx, &m, 2048, &me)) rc = 1, cli_error(c, in, "not measured");
   if (!rc && tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
+  if (!rc && o->layout) {
+    tk_image im;
+    rc = tk_uv_layout(&c->ctx, &m, o->atlas.resolution ? o->atlas.resolution : 1024, o->layout_stretch, &im) ||
+         tk_image_write(&c->ctx, o->layout, &im, NULL);
+    tk_image_free(&c->ctx, &im);
+    if (rc) cli_error(c, o->layout, "the layout picture was not written");
+  }
   if (!rc && !c->quiet) {
-    cli_out_begin(c);
-    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-    for (int32_t k = 0; k < m.num_corners; k++)
-      for (int j = 0; j < 2; j++) lo[j] = fminf(lo[j], m.corner_uv[2 * k + j]), hi[j] = fmaxf(hi[j], m.corner_uv[2 * k + j]);
-    if (o->json) {
-      printf("{\"input\":");
-      cli_json_str(in);
-      printf(",\"output\":");
-      cli_json_str(out);
-      printf(",\"projection\":\"%s\",\"faces\":%d,\"u\":[%g,%g],\"v\":[%g,%g],\"seconds\":%.3f}\n",
-             tk_uv_projection_name(o->uv.projection), m.num_faces, lo[0], hi[0], lo[1], hi[1], cli_now() - t0);
-    } else {
-      printf("%s: %d faces, %s projection, u %g..%g, v %g..%g -> %s\n", in, m.num_faces,
-             tk_uv_projection_name(o->uv.projection), lo[0], hi[0], lo[1], hi[1], out);
-    }
-    cli_out_end(c);
+    if (o->projected) report_projection(c, o, in, out, &m, seconds);
+    else report(c, o, in, out, &m, &me, seconds);
   }
   tk_mesh_free(&c->ctx, &m);
   return rc;
+}
+
+/* --measure: every input's own u-v, nothing written. */
+static int measure(cli *c, const opts *o, char *const *inputs, int n) {
+  int failed = 0;
+  for (int i = 0; i < n; i++) {
+    tk_mesh m;
+    tk_uv_metrics me;
+    if (cli_check_input(c, inputs[i]) || tk_mesh_read(&c->ctx, inputs[i], NULL, &m)) {
+      failed++;
+      continue;
+    }
+    if (tk_uv_measure(&c->ctx, &m, 2048, &me)) failed++, cli_error(c, inputs[i], "not measured");
+    else if (!c->quiet) report(c, o, inputs[i], NULL, &m, &me, 0);
+    tk_mesh_free(&c->ctx, &m);
+  }
+  if (failed && n > 1) cli_error(c, NULL, "%d of %d inputs failed", failed, n);
+  return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }
 
 int main(int argc, char **argv) {
@@ -116,7 +198,9 @@ int main(int argc, char **argv) {
   argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {0};
   tk_uv_project_opts_init(&o.uv);
-  enum { O_OUT_DIR = 256, O_PROJECT, O_S, O_T, O_VIEW, O_AXIS, O_SCALE, O_OFFSET, O_JSON };
+  tk_uv_atlas_opts_init(&o.atlas);
+  enum { O_OUT_DIR = 256, O_PROJECT, O_S, O_T, O_VIEW, O_AXIS, O_SCALE, O_OFFSET, O_JSON, O_RES, O_PAD, O_DENSITY,
+         O_FEATURE, O_CONE, O_SEAMS, O_LAYOUT, O_LAYOUT_STRETCH, O_MEASURE };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'},   {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -124,6 +208,11 @@ int main(int argc, char **argv) {
       {"t-plane", required_argument, 0, O_T}, {"view", required_argument, 0, O_VIEW},
       {"axis", required_argument, 0, O_AXIS}, {"scale", required_argument, 0, O_SCALE},
       {"offset", required_argument, 0, O_OFFSET}, {"json", no_argument, 0, O_JSON},
+      {"resolution", required_argument, 0, O_RES}, {"padding", required_argument, 0, O_PAD},
+      {"texel-density", required_argument, 0, O_DENSITY}, {"feature-angle", required_argument, 0, O_FEATURE},
+      {"cone-angle", required_argument, 0, O_CONE}, {"keep-seams", no_argument, 0, O_SEAMS},
+      {"layout", required_argument, 0, O_LAYOUT}, {"layout-stretch", no_argument, 0, O_LAYOUT_STRETCH},
+      {"measure", no_argument, 0, O_MEASURE},
       {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
@@ -154,15 +243,31 @@ int main(int argc, char **argv) {
     case O_SCALE: numbers(&c, "--scale", argc, argv, o.uv.scale, 2); break;
     case O_OFFSET: numbers(&c, "--offset", argc, argv, o.uv.offset, 2); break;
     case O_JSON: o.json = 1; break;
+    case O_RES: o.atlas.resolution = (int32_t)number(&c, "--resolution", optarg, 1, 65536); break;
+    case O_PAD: { /* the library's 0 is its default: none is negative */
+      const int p = (int)number(&c, "--padding", optarg, 0, 1024);
+      o.atlas.padding = p ? p : -1;
+      break;
+    }
+    case O_DENSITY: o.atlas.texel_density = number(&c, "--texel-density", optarg, 1e-9, 1e12); break;
+    case O_FEATURE: o.atlas.feature_angle = number(&c, "--feature-angle", optarg, 1e-9, 180); break;
+    case O_CONE: o.atlas.cone_angle = number(&c, "--cone-angle", optarg, 1e-9, 90); break;
+    case O_SEAMS: o.atlas.keep_seams = 1; break;
+    case O_LAYOUT: o.layout = optarg; break;
+    case O_LAYOUT_STRETCH: o.layout_stretch = 1; break;
+    case O_MEASURE: o.measure = 1; break;
     }
   }
   cli_ready(&c);
   const int n = argc - optind;
   if (n < 1) cli_usage_error(&c, "no input");
-  if (!o.projected)
-    cli_usage_error(&c, "give --project: atlases (charts cut, flattened and packed: the default to come) are not "
-                        "built yet");
+  if (o.measure) {
+    if (o.output || o.out_dir || o.layout || o.projected) cli_usage_error(&c, "--measure writes nothing: no -o, --out-dir, --layout or --project");
+    return measure(&c, &o, argv + optind, n);
+  }
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.obj or --out-dir DIR");
+  if (o.layout && n > 1) cli_usage_error(&c, "--layout takes one input; %d given", n);
+  if (o.layout_stretch && !o.layout) cli_usage_error(&c, "--layout-stretch colours the --layout picture: give --layout FILE");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   /* every input and output checked before anything is written */

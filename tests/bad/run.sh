@@ -29,7 +29,7 @@ texconv    png     no   done     -        image  -              tif      png jpg
 texmip     tx      yes  done     -        image  -              tx       tx exr dds
 texbump    png     no   refused  _normal  image  -              -        png exr
 envbake    exr     no   refused  _env     pano   -              -        -
-texuv      obj     no   refused  _uv      mesh   --project,box  -        -
+texuv      obj     no   refused  _uv      mesh   -              -        -
 texpreview png     no   refused  -        mesh   --size,32x32   -        -
 "
 
