@@ -496,4 +496,25 @@ TEST(atlas_odd_obj_files) {
   }
 }
 
+/* texel_density: the scale is the one asked for (a cube side of 1 is 20
+ * texels) and the atlas as large as it needs, square, the invariants kept. */
+TEST(atlas_texel_density) {
+  tk_mesh m = cube();
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.texel_density = 20, o.padding = 3;
+  tk_uv_atlas_info info;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  CHECK_NEAR(info.texel_density, 20, 0);
+  CHECK_INT(info.width, info.height);
+  CHECK(info.width >= 6 * 20 * 20 / info.width); /* six 20 x 20 squares fit */
+  CHECK_INT(check_atlas(&m, info.width, 3), 6);
+  for (int32_t f = 0; f < m.num_faces; f++) { /* a leg of every triangle: 20 texels */
+    const float *t = m.corner_uv + 6 * f;
+    const double a = fabs((t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1])) / 2;
+    CHECK_NEAR(a * info.width * info.width, 0.5 * 20 * 20, 1e-3);
+  }
+  tk_mesh_free(NULL, &m);
+}
+
 TEST_MAIN()
