@@ -98,6 +98,59 @@ static tk_status grow(const tk_ctx *ctx, const tk_mesh *m, const tk_adjacency *a
   return TK_OK;
 }
 
+/* Smooths the charts' borders: a face with two or three of its edges on
+ * one other chart (edges it may cross) joins that chart when its normal is
+ * within the cone of that chart's mean; `passes` rounds. Then every chart
+ * is cut into its connected parts (a face that moved may have been a
+ * bridge), numbered in face order: *count. */
+static tk_status smooth(const tk_ctx *ctx, const tk_mesh *m, const tk_adjacency *adj, const uint8_t *seam,
+                        const double *fn, const double *fa, double cos_cone, int passes, int32_t *chart,
+                        int32_t *count) {
+  const int32_t nf = m->num_faces;
+  double *N = tk_calloc(ctx, 3 * ((size_t)*count + 1), sizeof *N);
+  int32_t *label = tk_alloc(ctx, ((size_t)nf + 1) * sizeof *label), *queue = tk_alloc(ctx, ((size_t)nf + 1) * sizeof *queue);
+  if (!N || !label || !queue) return tk_free(ctx, N), tk_free(ctx, label), tk_free(ctx, queue), TK_ERR_NO_MEMORY;
+  for (int32_t f = 0; f < nf; f++)
+    for (int j = 0; j < 3; j++) N[3 * (size_t)chart[f] + j] += fa[f] * fn[3 * (size_t)f + j];
+  for (int pass = 0; pass < passes; pass++)
+    for (int32_t f = 0; f < nf; f++) {
+      int32_t other[3], n = 0;
+      for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++)
+        if (crossable(adj, seam, c) && chart[adj->edge_face[c]] != chart[f]) other[n++] = chart[adj->edge_face[c]];
+      int32_t to = -1;
+      for (int i = 0; i < n && to < 0; i++)
+        for (int j = i + 1; j < n; j++)
+          if (other[i] == other[j]) to = other[i];
+      if (to < 0) continue;
+      const double *nx = N + 3 * (size_t)to, *nf3 = fn + 3 * (size_t)f;
+      const double l = sqrt(nx[0] * nx[0] + nx[1] * nx[1] + nx[2] * nx[2]);
+      if (l > 0 && nx[0] * nf3[0] + nx[1] * nf3[1] + nx[2] * nf3[2] < cos_cone * l) continue;
+      for (int j = 0; j < 3; j++) N[3 * (size_t)chart[f] + j] -= fa[f] * nf3[j], N[3 * (size_t)to + j] += fa[f] * nf3[j];
+      chart[f] = to;
+    }
+  /* connected parts */
+  for (int32_t f = 0; f < nf; f++) label[f] = -1;
+  int32_t k = 0;
+  for (int32_t s = 0; s < nf; s++) {
+    if (label[s] >= 0) continue;
+    int32_t head = 0, tail = 0;
+    label[s] = k, queue[tail++] = s;
+    while (head < tail) {
+      const int32_t f = queue[head++];
+      for (int32_t c = m->face_start[f]; c < m->face_start[f + 1]; c++) {
+        if (!crossable(adj, seam, c)) continue;
+        const int32_t g = adj->edge_face[c];
+        if (label[g] < 0 && chart[g] == chart[f]) label[g] = k, queue[tail++] = g;
+      }
+    }
+    k++;
+  }
+  memcpy(chart, label, (size_t)nf * sizeof *chart);
+  *count = k;
+  tk_free(ctx, N), tk_free(ctx, label), tk_free(ctx, queue);
+  return TK_OK;
+}
+
 /* ---- splitting a chart that did not flatten well ---- */
 typedef struct keyed {
   double key;
@@ -300,6 +353,7 @@ tk_status tk_uv_atlas(const tk_ctx *ctx, tk_mesh *m, const tk_uv_atlas_opts *opt
     fa[f] = none ? 0 : 0.5 * l;
   }
   if (!st) st = grow(ctx, m, &adj, seam, fn, fa, cos(o.cone_angle * M_PI / 180), chart, &cur.count);
+  if (!st) st = smooth(ctx, m, &adj, seam, fn, fa, cos(o.cone_angle * M_PI / 180), 3, chart, &cur.count);
   if (!st) { /* faces by chart: a counting sort */
     memset(cur.start, 0, ((size_t)cur.count + 2) * sizeof *cur.start);
     for (int32_t f = 0; f < nf; f++) cur.start[chart[f] + 2]++;

@@ -517,4 +517,29 @@ TEST(atlas_texel_density) {
   tk_mesh_free(NULL, &m);
 }
 
+/* Chart borders smoothed: after the atlas, hardly a face of a curved surface
+ * has two of its edges on one other chart (a notch of the border). */
+TEST(atlas_borders_smoothed) {
+  tk_mesh m = torus(96, 48);
+  CHECK_OK(tk_uv_atlas(NULL, &m, NULL, NULL));
+  int32_t *chart = malloc(sizeof(int32_t) * (size_t)m.num_faces);
+  charts_of(&m, chart);
+  tk_adjacency adj;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 180, &adj));
+  int notches = 0;
+  for (int32_t f = 0; f < m.num_faces; f++) {
+    int32_t other[3], n = 0, notch = 0;
+    for (int32_t c = 3 * f; c < 3 * f + 3; c++)
+      if (adj.edge_face[c] >= 0 && chart[adj.edge_face[c]] != chart[f]) other[n++] = chart[adj.edge_face[c]];
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) notch |= other[i] == other[j];
+    notches += notch;
+  }
+  fprintf(stderr, "  %d notches in %d faces\n", notches, m.num_faces);
+  CHECK(notches * 200 < m.num_faces);
+  tk_adjacency_free(NULL, &adj);
+  free(chart);
+  tk_mesh_free(NULL, &m);
+}
+
 TEST_MAIN()

@@ -84,7 +84,10 @@ TK_API tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_pro
  *            growth stops at feature edges (boundaries, non-manifold edges,
  *            dihedral angle over feature_angle), at existing u-v seams when
  *            keep_seams is set, and at faces whose normal is over
- *            cone_angle from the chart's mean normal.
+ *            cone_angle from the chart's mean normal. Then three rounds
+ *            smooth the borders: a face with two edges on one other chart
+ *            joins it (when within its cone); charts are cut into their
+ *            connected parts.
  *   FLATTEN  least-squares conformal maps (Levy et al. 2002) with two
  *            pinned vertices, solved per chart by Jacobi-preconditioned
  *            conjugate gradients started from the projection onto the
