@@ -73,9 +73,8 @@ tk_status tk__uv_cover(const tk_mesh *m, int32_t res, const int32_t *chart, int3
 
 tk_status tk__uv_check_measurable(const tk_ctx *ctx, const tk_mesh *m, int32_t res) {
   if (!m) return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: no mesh");
-  if (res <= 0 || res > tk__max_dimension(ctx) || (uint64_t)res * res > tk__max_pixels(ctx))
-    return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: resolution %d is out of range", (int)res);
-  tk_status st = tk_mesh_validate(ctx, m);
+  tk_status st = tk__image_check_size_of(ctx, "uv: measuring", res, res, 2, TK_FORMAT_F32, NULL); /* face_at + clash */
+  if (!st) st = tk_mesh_validate(ctx, m);
   if (!st) st = tk__uv_check_positions(ctx, m);
   if (!st && !m->corner_uv) st = tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: the mesh has no u-v coordinates");
   return st;

@@ -369,6 +369,8 @@ static int place_raster(packer *p, box *b, int32_t n, double scale, uint8_t *occ
  * as they were when it fits none. */
 static tk_status raster_improve(const tk_ctx *ctx, packer *p, box *b, int32_t n, double *scale) {
   const int32_t W = p->width;
+  tk_status st = tk__image_check_size_of(ctx, "uv: the atlas", W, W, 2, TK_FORMAT_F32, NULL); /* occ + run */
+  if (st) return st;
   const size_t wide = ((size_t)W + 2 * (size_t)p->pad) * ((size_t)W + 2 * (size_t)p->pad);
   uint8_t *occ = tk_alloc(ctx, (size_t)W * W);
   int32_t *run = tk_alloc(ctx, (size_t)W * W * sizeof *run), *maxrun = tk_alloc(ctx, (size_t)W * sizeof *maxrun);
@@ -377,7 +379,7 @@ static tk_status raster_improve(const tk_ctx *ctx, packer *p, box *b, int32_t n,
     sp[i] = (spans){0, 0, 0, 0, tk_alloc(ctx, 2 * wide * sizeof(int32_t)), tk_alloc(ctx, 2 * wide * sizeof(int32_t)),
                     tk_alloc(ctx, 2 * wide * sizeof(int32_t)), tk_alloc(ctx, wide), tk_alloc(ctx, wide)};
   box *keep = tk_alloc(ctx, ((size_t)n + 1) * sizeof *keep);
-  tk_status st = occ && run && maxrun && keep ? TK_OK : TK_ERR_NO_MEMORY;
+  st = occ && run && maxrun && keep ? TK_OK : TK_ERR_NO_MEMORY;
   for (int i = 0; i < 2; i++)
     if (!sp[i].row || !sp[i].a || !sp[i].b || !sp[i].bits || !sp[i].wide) st = TK_ERR_NO_MEMORY;
   if (!st) {

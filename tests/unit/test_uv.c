@@ -542,4 +542,25 @@ TEST(atlas_borders_smoothed) {
   tk_mesh_free(NULL, &m);
 }
 
+/* Sizes are checked before allocating: an atlas or a measuring grid over
+ * the ctx's pixel limit is refused with a message. */
+TEST(atlas_size_limits) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  ctx.max_pixels = 1000;
+  tk_mesh m = cube();
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 64; /* 4096 texels */
+  CHECK_STATUS(tk_uv_atlas(&ctx, &m, &o, NULL), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "uv: the atlas") != NULL);
+  o.resolution = 16;
+  CHECK_OK(tk_uv_atlas(&ctx, &m, &o, NULL));
+  tk_uv_metrics me;
+  CHECK_STATUS(tk_uv_measure(&ctx, &m, 64, &me), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "uv: measuring") != NULL);
+  CHECK_OK(tk_uv_measure(&ctx, &m, 16, &me));
+  tk_mesh_free(NULL, &m);
+}
+
 TEST_MAIN()
