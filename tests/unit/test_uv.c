@@ -496,4 +496,71 @@ TEST(atlas_odd_obj_files) {
   }
 }
 
+/* texel_density: the scale is the one asked for (a cube side of 1 is 20
+ * texels) and the atlas as large as it needs, square, the invariants kept. */
+TEST(atlas_texel_density) {
+  tk_mesh m = cube();
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.texel_density = 20, o.padding = 3;
+  tk_uv_atlas_info info;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  CHECK_NEAR(info.texel_density, 20, 0);
+  CHECK_INT(info.width, info.height);
+  CHECK(info.width >= 6 * 20 * 20 / info.width); /* six 20 x 20 squares fit */
+  CHECK_INT(check_atlas(&m, info.width, 3), 6);
+  for (int32_t f = 0; f < m.num_faces; f++) { /* a leg of every triangle: 20 texels */
+    const float *t = m.corner_uv + 6 * f;
+    const double a = fabs((t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1])) / 2;
+    CHECK_NEAR(a * info.width * info.width, 0.5 * 20 * 20, 1e-3);
+  }
+  tk_mesh_free(NULL, &m);
+}
+
+/* Chart borders smoothed: after the atlas, hardly a face of a curved surface
+ * has two of its edges on one other chart (a notch of the border). */
+TEST(atlas_borders_smoothed) {
+  tk_mesh m = torus(96, 48);
+  CHECK_OK(tk_uv_atlas(NULL, &m, NULL, NULL));
+  int32_t *chart = malloc(sizeof(int32_t) * (size_t)m.num_faces);
+  charts_of(&m, chart);
+  tk_adjacency adj;
+  CHECK_OK(tk_mesh_adjacency(NULL, &m, 180, &adj));
+  int notches = 0;
+  for (int32_t f = 0; f < m.num_faces; f++) {
+    int32_t other[3], n = 0, notch = 0;
+    for (int32_t c = 3 * f; c < 3 * f + 3; c++)
+      if (adj.edge_face[c] >= 0 && chart[adj.edge_face[c]] != chart[f]) other[n++] = chart[adj.edge_face[c]];
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) notch |= other[i] == other[j];
+    notches += notch;
+  }
+  fprintf(stderr, "  %d notches in %d faces\n", notches, m.num_faces);
+  CHECK(notches * 200 < m.num_faces);
+  tk_adjacency_free(NULL, &adj);
+  free(chart);
+  tk_mesh_free(NULL, &m);
+}
+
+/* Sizes are checked before allocating: an atlas or a measuring grid over
+ * the ctx's pixel limit is refused with a message. */
+TEST(atlas_size_limits) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  ctx.max_pixels = 1000;
+  tk_mesh m = cube();
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 64; /* 4096 texels */
+  CHECK_STATUS(tk_uv_atlas(&ctx, &m, &o, NULL), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "uv: the atlas") != NULL);
+  o.resolution = 16;
+  CHECK_OK(tk_uv_atlas(&ctx, &m, &o, NULL));
+  tk_uv_metrics me;
+  CHECK_STATUS(tk_uv_measure(&ctx, &m, 64, &me), TK_ERR_TOO_LARGE);
+  CHECK(strstr(log.text, "uv: measuring") != NULL);
+  CHECK_OK(tk_uv_measure(&ctx, &m, 16, &me));
+  tk_mesh_free(NULL, &m);
+}
+
 TEST_MAIN()
