@@ -11,15 +11,21 @@
 
 static const char usage[] =
     "usage: texbump [options] INPUT... (-o OUTPUT | --out-dir DIR)\n"
-    "Makes tangent-space normal maps (default) or slope maps from height maps, or\n"
-    "height maps from normal maps (--to height), as 8/16-bit PNG or float EXR.\n"
+    "Makes tangent-space normal maps (default), slope maps or maketx's bump slopes\n"
+    "from height maps, or height maps from normal maps (--to height), as 8/16-bit\n"
+    "PNG or float EXR.\n"
     "\n"
     "  -o, --output FILE     the output, for one input; its extension picks the format\n"
-    "      --out-dir DIR     write DIR/NAME_normal.png (NAME_slopes.exr, NAME_height.exr)\n"
+    "      --out-dir DIR     write DIR/NAME_normal.png (NAME_slopes.exr, NAME_height.exr,\n"
+    "                        NAME_bumpslopes.exr)\n"
     "  -t, --type EXT        output type with --out-dir: png, exr, tif (default: png for\n"
     "                        normals, exr for slopes and heights)\n"
     "      --to WHAT         normal (default), slopes (dh/du, dh/dv: signed, EXR),\n"
-    "                        height (from a normal map: least-squares integration)\n"
+    "                        bumpslopes (the 6 channels of maketx --bumpslopes: b0_h,\n"
+    "                        b1_dhds, b2_dhdt (t down), b3_dhds2, b4_dhdt2, b5_dh2dsdt;\n"
+    "                        mip-mapped EXR, float or --format f16; maketx's values\n"
+    "                        with --filter sobel), height (from a normal map:\n"
+    "                        least-squares integration)\n"
     "      --filter F        derivative: fourth-order (default, 5 taps), central, sobel, scharr\n"
     "      --wrap W          borders: clamp (default), repeat (tiling maps), mirror;\n"
     "                        --wrap-s / --wrap-t per axis\n"
@@ -30,26 +36,36 @@ static const char usage[] =
     "      --channel C       where the height is: r, g, b, a, luminance (default: the grey\n"
     "                        channel, or the luminance of RGB)\n"
     "      --invert          height = 1 - value\n"
+    "      --detail S:W,...  mix the slopes of the height blurred at Gaussian scales S\n"
+    "                        (texels; 0: unblurred) with weights W (up to 4 pairs),\n"
+    "                        e.g. 0:0.5,4:0.3,16:0.2\n"
     "      --flip-y          -Y (DirectX) normals instead of +Y (OpenGL)\n"
     "      --encoding E      normals: rgb (n * 0.5 + 0.5; default for PNG), xy (two\n"
     "                        channels, z rebuilt), signed (float; default for EXR)\n"
     "      --format F        storage: u8, u16, f16, f32 (default: u16 for 16-bit or float\n"
     "                        input, else u8; f32 for EXR)\n"
     "      --preview FILE    a PNG of the result lit from a grazing light\n"
+    "      --roughness FILE  also a mip-mapped roughness map (.exr, .tx, .tif) of the\n"
+    "                        normals' spread at every level (Toksvig): alpha' =\n"
+    "                        sqrt(base^2 + 2 (1 - |Na|) / |Na|), |Na| the mean normal's length\n"
+    "      --roughness-base A  the surface's own alpha (default 0)\n"
+    "      --roughness-as R  alpha (default), perceptual (sqrt alpha), gloss (1 - sqrt alpha)\n"
     "      --json            one JSON object a line per input\n";
 
-typedef enum { TO_NORMAL, TO_SLOPES, TO_HEIGHT } target;
+typedef enum { TO_NORMAL, TO_SLOPES, TO_HEIGHT, TO_BUMPSLOPES } target;
 
 typedef struct opts {
-  const char *output, *out_dir, *type, *preview;
+  const char *output, *out_dir, *type, *preview, *roughness;
   target to;
   tk_bump_opts bump;
+  tk_toksvig_opts toksvig;
   int encoding; /* -1: by the output's type */
   tk_format format;
   int json;
 } opts;
 
-static const char *const to_names[] = {"normal", "slopes", "height"};
+static const char *const to_names[] = {"normal", "slopes", "height", "bumpslopes"};
+#define TO_COUNT 4
 
 static int ext_is(const char *path, const char *ext) {
   const char *dot = strrchr(path, '.');
@@ -96,6 +112,51 @@ static void normalize(tk_image *h, float *lo_out, float *hi_out) {
 }
 
 
+/* The two 3-channel images of tk_bump_bumpslopes as maketx's 6-channel
+ * mip-mapped EXR: each mip-mapped (box, as data, the map's wraps), then
+ * written as named channels. */
+static tk_status write_bumpslopes(const tk_ctx *ctx, const opts *o, const tk_image b[2], const char *path) {
+  static const char *const names[6] = {"b0_h", "b1_dhds", "b2_dhdt", "b3_dhds2", "b4_dhdt2", "b5_dh2dsdt"};
+  tk_mip_opts mo;
+  tk_mip_opts_init(&mo);
+  mo.data = 1, mo.wrap_s = o->bump.wrap_s, mo.wrap_t = o->bump.wrap_t;
+  mo.format = o->format == TK_FORMAT_F16 ? TK_FORMAT_F16 : TK_FORMAT_F32;
+  tk_mip_chain ch[2];
+  memset(ch, 0, sizeof ch);
+  tk_status s = tk_mip_build(ctx, &b[0], &mo, &ch[0]);
+  if (!s) s = tk_mip_build(ctx, &b[1], &mo, &ch[1]);
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.wrap_s = o->bump.wrap_s, wo.wrap_t = o->bump.wrap_t;
+  if (!s) s = tk_mip_write_channels(ctx, path, 2, ch, names, &wo);
+  tk_mip_chain_free(ctx, &ch[0]);
+  tk_mip_chain_free(ctx, &ch[1]);
+  return s;
+}
+
+/* A roughness chain from unit normals (float, signed): their mip chain
+ * (box, as data, not renormalized), each level's mean normals through
+ * Toksvig's factor, written as a mip-mapped file. */
+static tk_status write_roughness(const tk_ctx *ctx, const opts *o, const tk_image *normals, const char *path) {
+  tk_mip_opts mo;
+  tk_mip_opts_init(&mo);
+  mo.data = 1, mo.wrap_s = o->bump.wrap_s, mo.wrap_t = o->bump.wrap_t;
+  tk_mip_chain n, r;
+  memset(&r, 0, sizeof r);
+  tk_status s = tk_mip_build(ctx, normals, &mo, &n);
+  tk_toksvig_opts to = o->toksvig;
+  to.input = 1; /* signed: tk_bump_normals' */
+  for (int32_t k = 0; !s && k < n.num_levels; k++, r.num_levels = k)
+    s = tk_bump_toksvig(ctx, &n.levels[k], &to, &r.levels[k]);
+  tk_mip_write_opts wo;
+  tk_mip_write_opts_init(&wo);
+  wo.wrap_s = o->bump.wrap_s, wo.wrap_t = o->bump.wrap_t;
+  if (!s) s = tk_mip_write(ctx, path, &r, &wo);
+  if (!s || n.num_levels) tk_mip_chain_free(ctx, &n);
+  tk_mip_chain_free(ctx, &r);
+  return s;
+}
+
 /* The library's messages about one input, each starting with its name. */
 typedef struct file_log {
   cli *c;
@@ -121,7 +182,10 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   char suffix[32];
   snprintf(suffix, sizeof suffix, "_%s.%s", to_names[o->to], o->type);
   *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, suffix);
-  return !*out || cli_batch_output(b, *out, in) || cli_batch_output(b, o->preview, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+  return !*out || cli_batch_output(b, *out, in) || cli_batch_output(b, o->preview, in) ||
+                 cli_batch_output(b, o->roughness, in)
+             ? CLI_PLAN_REFUSE
+             : CLI_PLAN_OK;
 }
 
 static int run(cli *c, const char *in, const char *out, void *user) {
@@ -147,6 +211,13 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     rc = 1;
   } else if (o->to == TO_NORMAL) {
     s = tk_bump_normal_map(&ctx, &src, &o->bump, e, f, &stored);
+  } else if (o->to == TO_BUMPSLOPES) {
+    tk_image b[2];
+    cli_phase(c, "filtering");
+    s = tk_bump_bumpslopes(&ctx, &src, &o->bump, b);
+    cli_phase(c, "writing");
+    if (!s) s = write_bumpslopes(&ctx, o, b, out);
+    if (!s) tk_image_free(&c->ctx, &b[0]), tk_image_free(&c->ctx, &b[1]);
   } else {
     s = o->to == TO_SLOPES ? tk_bump_slopes(&ctx, &src, &o->bump, &result)
                            : tk_bump_integrate(&ctx, &src, &o->bump, &result);
@@ -157,14 +228,14 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     if (tk_image_convert_new(&c->ctx, &result, o->format ? o->format : TK_FORMAT_U16, 1, TK_COLOR_DATA,
                              TK_ALPHA_NONE, &stored))
       rc = 1;
-  } else if (!rc && o->format && o->format != TK_FORMAT_F32) {
+  } else if (!rc && (o->to == TO_SLOPES || o->to == TO_HEIGHT) && o->format && o->format != TK_FORMAT_F32) {
     if (tk_image_convert_new(&c->ctx, &result, o->format, result.channels, TK_COLOR_DATA, TK_ALPHA_NONE, &stored))
       rc = 1;
   }
   const tk_image *w = stored.data ? &stored : &result;
   cli_phase(c, "writing");
-  if (!rc && tk_image_write(&c->ctx, out, w, NULL)) rc = 1;
-  if (!rc && o->preview) {
+  if (!rc && o->to != TO_BUMPSLOPES && tk_image_write(&c->ctx, out, w, NULL)) rc = 1;
+  if (!rc && (o->preview || o->roughness)) {
     /* normals to look at: the result's, or made from the slopes / height */
     tk_bump_opts po = o->bump;
     if (o->to == TO_NORMAL) {
@@ -176,7 +247,9 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     } else {
       rc = tk_bump_normals(&c->ctx, &src, &po, &shown) != TK_OK;
     }
-    if (!rc) rc = write_preview(c, &shown, o->preview);
+    if (!rc && o->preview) rc = write_preview(c, &shown, o->preview);
+    cli_phase(c, "roughness");
+    if (!rc && o->roughness) rc = write_roughness(&ctx, o, &shown, o->roughness) != TK_OK;
   }
   if (!rc && !c->quiet) {
     cli_out_begin(c);
@@ -219,6 +292,30 @@ static float parse_length(cli *c, const char *opt, const char *arg) {
   return (float)v;
 }
 
+/* --detail S:W,S:W...: the scales (texels) and weights of the detail mix. */
+static void parse_detail(cli *c, const char *arg, tk_bump_opts *b) {
+  const char *p = arg;
+  b->scale_count = 0;
+  while (*p) {
+    char *end;
+    const double sc = strtod(p, &end);
+    double wt = 0;
+    int good = end != p && *end == ':' && sc >= 0 && sc <= 4096;
+    if (good) {
+      p = end + 1;
+      wt = strtod(p, &end);
+      good = end != p && (*end == ',' || !*end) && isfinite(wt);
+    }
+    if (!good || b->scale_count == TK_BUMP_MAX_SCALES)
+      cli_usage_error(c, "--detail wants up to %d SCALE:WEIGHT pairs (scales 0 to 4096 texels), not '%s'",
+                      TK_BUMP_MAX_SCALES, arg);
+    b->scales[b->scale_count] = (float)sc, b->weights[b->scale_count] = (float)wt;
+    b->scale_count++;
+    p = *end ? end + 1 : end;
+  }
+  if (!b->scale_count) cli_usage_error(c, "--detail wants SCALE:WEIGHT pairs, not '%s'", arg);
+}
+
 int main(int argc, char **argv) {
   cli c;
   cli_passive_threads(argv);
@@ -226,8 +323,9 @@ int main(int argc, char **argv) {
   argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {.encoding = -1};
   tk_bump_opts_init(&o.bump);
+  tk_toksvig_opts_init(&o.toksvig);
   enum { O_OUT_DIR = 256, O_TO, O_FILTER, O_WRAP, O_WRAP_S, O_WRAP_T, O_RANGE, O_WIDTH, O_CHANNEL, O_INVERT,
-         O_FLIP, O_ENC, O_FORMAT, O_PREVIEW, O_JSON };
+         O_FLIP, O_ENC, O_FORMAT, O_PREVIEW, O_JSON, O_DETAIL, O_ROUGH, O_ROUGH_BASE, O_ROUGH_AS };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'},       {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -239,6 +337,8 @@ int main(int argc, char **argv) {
       {"invert", no_argument, 0, O_INVERT},        {"flip-y", no_argument, 0, O_FLIP},
       {"encoding", required_argument, 0, O_ENC},   {"format", required_argument, 0, O_FORMAT},
       {"preview", required_argument, 0, O_PREVIEW}, {"json", no_argument, 0, O_JSON},
+      {"detail", required_argument, 0, O_DETAIL},  {"roughness", required_argument, 0, O_ROUGH},
+      {"roughness-base", required_argument, 0, O_ROUGH_BASE}, {"roughness-as", required_argument, 0, O_ROUGH_AS},
       {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
@@ -249,9 +349,9 @@ int main(int argc, char **argv) {
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
     case O_TO: {
       int k = 0;
-      while (k < 3 && strcmp(optarg, to_names[k])) k++;
-      if (k == 3 && !strcmp(optarg, "normals")) k = 0;
-      if (k == 3) cli_usage_error(&c, "--to wants normal, slopes or height, not '%s'", optarg);
+      while (k < TO_COUNT && strcmp(optarg, to_names[k])) k++;
+      if (k == TO_COUNT && !strcmp(optarg, "normals")) k = 0;
+      if (k == TO_COUNT) cli_usage_error(&c, "--to wants normal, slopes, bumpslopes or height, not '%s'", optarg);
       o.to = (target)k;
       break;
     }
@@ -281,6 +381,21 @@ int main(int argc, char **argv) {
       break;
     case O_FORMAT: o.format = cli_format(&c, "--format", optarg); break;
     case O_PREVIEW: o.preview = optarg; break;
+    case O_DETAIL: parse_detail(&c, optarg, &o.bump); break;
+    case O_ROUGH: o.roughness = optarg; break;
+    case O_ROUGH_BASE: {
+      char *end;
+      const double a = strtod(optarg, &end);
+      if (*end || end == optarg || !(a >= 0 && a <= 1))
+        cli_usage_error(&c, "--roughness-base wants an alpha from 0 to 1, not '%s'", optarg);
+      o.toksvig.base_roughness = (float)a;
+      break;
+    }
+    case O_ROUGH_AS:
+      o.toksvig.output = !strcmp(optarg, "alpha") ? TK_ROUGHNESS_ALPHA : !strcmp(optarg, "perceptual") ? TK_ROUGHNESS_PERCEPTUAL
+                         : !strcmp(optarg, "gloss") ? TK_ROUGHNESS_GLOSS : (tk_roughness_output)-1;
+      if ((int)o.toksvig.output < 0) cli_usage_error(&c, "--roughness-as wants alpha, perceptual or gloss, not '%s'", optarg);
+      break;
     case O_JSON: o.json = 1; break;
     }
   }
@@ -290,11 +405,17 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.preview && n > 1) cli_usage_error(&c, "--preview takes one input");
+  if (o.roughness && n > 1) cli_usage_error(&c, "--roughness takes one input");
+  if (o.roughness && o.to != TO_NORMAL) cli_usage_error(&c, "--roughness goes with --to normal");
   if (!o.type) o.type = o.to == TO_NORMAL ? "png" : "exr";
   const char *dot = o.output ? strrchr(o.output, '.') : NULL;
   const char *out_ext = o.output ? (dot ? dot + 1 : "") : o.type;
   if (o.to == TO_SLOPES && strcasecmp(out_ext, "exr") && strcasecmp(out_ext, "tif") && strcasecmp(out_ext, "tiff"))
     cli_usage_error(&c, "slopes are signed: write them as .exr or .tif, not .%s", out_ext);
+  if (o.to == TO_BUMPSLOPES && strcasecmp(out_ext, "exr"))
+    cli_usage_error(&c, "bump slopes have 6 channels: write them as .exr, not .%s", out_ext);
+  if (o.to == TO_BUMPSLOPES && o.format && o.format != TK_FORMAT_F16 && o.format != TK_FORMAT_F32)
+    cli_usage_error(&c, "bump slopes are stored as f32 (default) or f16");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   /* every input and output checked before anything is written */
   const cli_job job = {.plan = plan, .run = run, .user = &o};

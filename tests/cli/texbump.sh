@@ -66,6 +66,50 @@ left=$(band "$tmp/square_lit.png" 12x32+10+16) right=$(band "$tmp/square_lit.png
 [ "$(lt "$bottom" "$top")" = 1 ] && [ "$(lt "$right" "$left")" = 1 ] && ok ||
   fail "preview light: top $top bottom $bottom left $left right $right"
 
+# --to bumpslopes: maketx's six channels, mip-mapped; with maketx's Sobel
+# filter (and its clamped borders, our default) the values are maketx's, at
+# every level whose size halves evenly (maketx filters odd sizes otherwise)
+oiiotool --pattern noise:type=gaussian:mean=0.5:stddev=0.1:seed=3 96x80 1 --blur 5x5 -d uint16 -o "$tmp/noise.png"
+expect 0 -- "$tool" --to bumpslopes --filter sobel "$tmp/noise.png" -o "$tmp/noise_bs.exr"
+has "$(iinfo -v "$tmp/noise_bs.exr")" "channel list: b0_h, b1_dhds, b2_dhdt, b3_dhds2, b4_dhdt2, b5_dh2dsdt"
+has "$(iinfo -v "$tmp/noise_bs.exr")" "MIP-map levels: 96x80 48x40 24x20 12x10 6x5 3x2 1x1"
+maketx -d float --bumpslopes "$tmp/noise.png" -o "$tmp/noise_mk.exr" >/dev/null 2>&1
+for level in 0 1 2 3 4; do
+  d=$(oiiotool "$tmp/noise_bs.exr" --selectmip $level "$tmp/noise_mk.exr" --selectmip $level --diff --fail 1e-6 2>&1)
+  has "$d" "PASS"
+done
+expect 0 -- "$tool" --to bumpslopes --format f16 "$tmp/noise.png" -o "$tmp/noise_bs16.exr"
+has "$(iinfo "$tmp/noise_bs16.exr")" "6 channel, half openexr"
+expect 2 -- "$tool" --to bumpslopes "$tmp/noise.png" -o "$tmp/noise_bs.tif"; has "$err" "6 channels"
+
+# --detail: one unblurred scale of weight 1 is the plain map; a blur smooths it
+expect 0 -- "$tool" "$tmp/noise.png" -o "$tmp/noise_n.png"
+expect 0 -- "$tool" --detail 0:1 "$tmp/noise.png" -o "$tmp/noise_d1.png"
+cmp -s "$tmp/noise_n.png" "$tmp/noise_d1.png" && ok || fail "--detail 0:1 differs from the plain map"
+expect 0 -- "$tool" --detail 0:0.25,3:0.75 "$tmp/noise.png" -o "$tmp/noise_d2.png"
+sd() { oiiotool "$1" --printstats 2>/dev/null | awk '/Stats StdDev/ {print $3}'; }
+[ "$(lt "$(sd "$tmp/noise_d2.png")" "$(sd "$tmp/noise_n.png")")" = 1 ] && ok || fail "--detail with a blur is not smoother"
+expect 2 -- "$tool" --detail 2 "$tmp/noise.png" -o "$tmp/x.png"; has "$err" "--detail wants"
+expect 2 -- "$tool" --detail 1:1,2:1,3:1,4:1,5:1 "$tmp/noise.png" -o "$tmp/x.png"; has "$err" "up to 4"
+
+# --roughness: a mip-mapped Toksvig roughness; level 0's normals are unit
+# (the base alpha), the 1x1 level's mean normal of a bumpy map is short
+expect 0 -- "$tool" --strength 40 --roughness "$tmp/rough.exr" "$tmp/noise.png" -o "$tmp/noise_n40.png"
+has "$(iinfo -v "$tmp/rough.exr")" "MIP-map levels: 96x80 48x40"
+r0=$(oiiotool "$tmp/rough.exr" --selectmip 0 --printstats 2>/dev/null | awk '/Stats Max/ {print $3}')
+r6=$(oiiotool "$tmp/rough.exr" --selectmip 6 --printstats 2>/dev/null | awk '/Stats Avg/ {print $3}')
+[ "$(lt "$r0" 0.002)" = 1 ] && [ "$(lt 0.05 "$r6")" = 1 ] && ok || fail "roughness: level 0 up to $r0, 1x1 $r6"
+expect 0 -- "$tool" --strength 40 --roughness "$tmp/rough5.exr" --roughness-base 0.5 --roughness-as perceptual \
+  "$tmp/noise.png" -o "$tmp/noise_n40.png"
+r0=$(oiiotool "$tmp/rough5.exr" --selectmip 0 --printstats 2>/dev/null | awk '/Stats Avg/ {print $3}')
+[ "$(lt 0.7070 "$r0")" = 1 ] && [ "$(lt "$r0" 0.7073)" = 1 ] && ok || fail "roughness base 0.5 as perceptual: $r0"
+expect 2 -- "$tool" --roughness-as shiny "$tmp/noise.png" -o "$tmp/x.png"; has "$err" "--roughness-as wants"
+expect 2 -- "$tool" --to slopes --roughness "$tmp/r.exr" "$tmp/noise.png" -o "$tmp/x.exr"; has "$err" "--to normal"
+
+# --format u8 on 16-bit heights: an 8-bit map
+expect 0 -- "$tool" --format u8 "$tmp/noise.png" -o "$tmp/noise_n8.png"
+has "$(iinfo "$tmp/noise_n8.png")" "3 channel, uint8 png"
+
 # bad input: NaN heights refused with the file named, nothing written
 oiiotool --pattern constant:color=nan 8x8 1 -d float -o "$tmp/nan.exr"
 expect 1 -- "$tool" "$tmp/nan.exr" -o "$tmp/nan_n.png"
