@@ -1,8 +1,8 @@
 /* The bump stage in memory: a height map to encoded normals (what texbump
  * writes), each filter, 1 and 2 threads, beside a memcpy of the input's and
  * the output's bytes (the bandwidth floor); integration back to height; and
- * texkit's own I/O of the same files (read the height map, write an RGB8
- * PNG of its size), the floor of texbump end to end.
+ * texkit's own I/O of the same files (read the height map, write its RGB8
+ * normal map as PNG), the floor of texbump end to end.
  * usage: bench_bump HEIGHT_MAP */
 #include "bench_util.h"
 #include "texkit/texkit.h"
@@ -82,15 +82,16 @@ int main(int argc, char **argv) {
     printf("integrate (%s), 2 threads: %.2f s\n", tiling ? "tiling: periodic" : "not tiling: mirrored", t);
   }
   tk_image_free(&ctx, &back);
-  /* the I/O floor: the height map read, an RGB8 PNG of its size written */
+  /* the I/O floor: the height map read, and the RGB8 PNG texbump writes
+   * (the normal map itself: a blank image of the size compresses 5x faster
+   * and made the floor too low) */
   tk_image rgb8, again = {0};
-  tk_image_alloc(&ctx, h.width, h.height, 3, TK_FORMAT_U8, &rgb8);
-  rgb8.colorspace = TK_COLOR_DATA;
+  normals_encoded(&ctx, &h, &o, TK_FORMAT_U8, &rgb8);
   double tr, tw;
   BENCH_BEST(3, tr, { tk_image_free(&ctx, &again); tk_image_read(&ctx, argv[1], &again); });
   tk_image_free(&ctx, &again);
   BENCH_BEST(3, tw, tk_image_write(&ctx, "/tmp/bench_bump_io.png", &rgb8, NULL));
-  printf("I/O floor: read %.2f s + write RGB8 PNG %.2f s = %.2f s\n", tr, tw, tr + tw);
+  printf("I/O floor: read %.2f s + write the RGB8 PNG %.2f s = %.2f s\n", tr, tw, tr + tw);
   remove("/tmp/bench_bump_io.png");
   tk_image_free(&ctx, &rgb8);
   tk_image_free(&ctx, &n);

@@ -123,14 +123,16 @@ if [ "$what" = all ] || [ "$what" = bump ]; then
   floor_out=$(build/bench/bench_bump "$data/height4k_16.png")
   echo "$floor_out"
   t_io=$(echo "$floor_out" | awk '/^I\/O floor/ {print $(NF-1)}')
-  echo "-- end to end (best of 3, s): texbump against its I/O floor (the line above: read the height, write an RGB8"
-  echo "   PNG of its size), and the peers on the same input, each ratio over texbump's"
+  echo "-- end to end (best of 3, s): texbump against its I/O floor (the line above: read the height, write its RGB8"
+  echo "   normal map as PNG), and the peers on the same input (one run each), each ratio over texbump's"
   t_tk=$(wall build/tools/texbump -q --format u8 "$data/height4k_16.png" -o /tmp/b_tk_n.png)
-  t_nv=$(wall nvcompress -tonormal -rgb -nocuda "$data/height4k_16.png" /tmp/b_nv_n.dds)
+  # the peers take 10-25 s a run: one run each (their noise is small beside that)
+  once() { local t0; t0=$(date +%s.%N); "$@" >/dev/null 2>&1; echo "$(date +%s.%N) - $t0" | bc -l; }
+  t_nv=$(once nvcompress -tonormal -rgb -nocuda "$data/height4k_16.png" /tmp/b_nv_n.dds)
   printf "normals:    texbump %.2f s (x%.2f its I/O floor)   nvcompress -tonormal %.2f s (x%.2f)\n" "$t_tk" \
     "$(echo "$t_tk / $t_io" | bc -l)" "$t_nv" "$(echo "$t_nv / $t_tk" | bc -l)"
   t_tb=$(wall build/tools/texbump -q --to bumpslopes "$data/height4k_16.png" -o /tmp/b_tk_bs.exr)
-  t_mk=$(wall maketx --bumpslopes "$data/height4k_16.png" -o /tmp/b_mk_bs.exr)
+  t_mk=$(once maketx --bumpslopes "$data/height4k_16.png" -o /tmp/b_mk_bs.exr)
   printf "bumpslopes: texbump --to bumpslopes %.2f s   maketx --bumpslopes %.2f s (x%.2f)\n" "$t_tb" "$t_mk" \
     "$(echo "$t_mk / $t_tb" | bc -l)"
   rm -f /tmp/b_tk_n.png /tmp/b_nv_n.dds /tmp/b_mk_bs.exr /tmp/b_tk_bs.exr

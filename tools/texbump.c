@@ -23,8 +23,9 @@ static const char usage[] =
     "      --to WHAT         normal (default), slopes (dh/du, dh/dv: signed, EXR),\n"
     "                        bumpslopes (the 6 channels of maketx --bumpslopes: b0_h,\n"
     "                        b1_dhds, b2_dhdt (t down), b3_dhds2, b4_dhdt2, b5_dh2dsdt;\n"
-    "                        mip-mapped EXR, float or --format f16; maketx's values\n"
-    "                        with --filter sobel), height (from a normal map:\n"
+    "                        mip-mapped EXR, half for 8/16-bit heights as maketx, else\n"
+    "                        float; --format f32 keeps gentle slopes' squares; maketx's\n"
+    "                        values with --filter sobel), height (from a normal map:\n"
     "                        least-squares integration)\n"
     "      --filter F        derivative: fourth-order (default, 5 taps), central, sobel, scharr\n"
     "      --wrap W          borders: clamp (default), repeat (tiling maps), mirror;\n"
@@ -115,12 +116,15 @@ static void normalize(tk_image *h, float *lo_out, float *hi_out) {
 /* The two 3-channel images of tk_bump_bumpslopes as maketx's 6-channel
  * mip-mapped EXR: each mip-mapped (box, as data, the map's wraps), then
  * written as named channels. */
-static tk_status write_bumpslopes(const tk_ctx *ctx, const opts *o, const tk_image b[2], const char *path) {
+static tk_status write_bumpslopes(const tk_ctx *ctx, const opts *o, tk_format src_format, const tk_image b[2],
+                                  const char *path) {
   static const char *const names[6] = {"b0_h", "b1_dhds", "b2_dhdt", "b3_dhds2", "b4_dhdt2", "b5_dh2dsdt"};
   tk_mip_opts mo;
   tk_mip_opts_init(&mo);
   mo.data = 1, mo.wrap_s = o->bump.wrap_s, mo.wrap_t = o->bump.wrap_t;
-  mo.format = o->format == TK_FORMAT_F16 ? TK_FORMAT_F16 : TK_FORMAT_F32;
+  /* as maketx (and tk_mip_write's EXR): half for 8/16-bit heights, float for float */
+  const int float_in = src_format == TK_FORMAT_F16 || src_format == TK_FORMAT_F32;
+  mo.format = o->format ? o->format : float_in ? TK_FORMAT_F32 : TK_FORMAT_F16;
   tk_mip_chain ch[2];
   memset(ch, 0, sizeof ch);
   tk_status s = tk_mip_build(ctx, &b[0], &mo, &ch[0]);
@@ -216,7 +220,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     cli_phase(c, "filtering");
     s = tk_bump_bumpslopes(&ctx, &src, &o->bump, b);
     cli_phase(c, "writing");
-    if (!s) s = write_bumpslopes(&ctx, o, b, out);
+    if (!s) s = write_bumpslopes(&ctx, o, in_format, b, out);
     if (!s) tk_image_free(&c->ctx, &b[0]), tk_image_free(&c->ctx, &b[1]);
   } else {
     s = o->to == TO_SLOPES ? tk_bump_slopes(&ctx, &src, &o->bump, &result)

@@ -68,18 +68,22 @@ left=$(band "$tmp/square_lit.png" 12x32+10+16) right=$(band "$tmp/square_lit.png
 
 # --to bumpslopes: maketx's six channels, mip-mapped; with maketx's Sobel
 # filter (and its clamped borders, our default) the values are maketx's, at
-# every level whose size halves evenly (maketx filters odd sizes otherwise)
+# every level whose size halves evenly (maketx filters odd sizes otherwise),
+# in float (-d float, --format f32) and in the half both store 16-bit input as
 oiiotool --pattern noise:type=gaussian:mean=0.5:stddev=0.1:seed=3 96x80 1 --blur 5x5 -d uint16 -o "$tmp/noise.png"
-expect 0 -- "$tool" --to bumpslopes --filter sobel "$tmp/noise.png" -o "$tmp/noise_bs.exr"
+expect 0 -- "$tool" --to bumpslopes --filter sobel --format f32 "$tmp/noise.png" -o "$tmp/noise_bs.exr"
 has "$(iinfo -v "$tmp/noise_bs.exr")" "channel list: b0_h, b1_dhds, b2_dhdt, b3_dhds2, b4_dhdt2, b5_dh2dsdt"
 has "$(iinfo -v "$tmp/noise_bs.exr")" "MIP-map levels: 96x80 48x40 24x20 12x10 6x5 3x2 1x1"
 maketx -d float --bumpslopes "$tmp/noise.png" -o "$tmp/noise_mk.exr" >/dev/null 2>&1
+expect 0 -- "$tool" --to bumpslopes --filter sobel "$tmp/noise.png" -o "$tmp/noise_bs16.exr"
+has "$(iinfo "$tmp/noise_bs16.exr")" "6 channel, half openexr"
+maketx --bumpslopes "$tmp/noise.png" -o "$tmp/noise_mk16.exr" >/dev/null 2>&1
 for level in 0 1 2 3 4; do
   d=$(oiiotool "$tmp/noise_bs.exr" --selectmip $level "$tmp/noise_mk.exr" --selectmip $level --diff --fail 1e-6 2>&1)
   has "$d" "PASS"
+  d=$(oiiotool "$tmp/noise_bs16.exr" --selectmip $level "$tmp/noise_mk16.exr" --selectmip $level --diff --fail 1e-6 2>&1)
+  has "$d" "PASS"
 done
-expect 0 -- "$tool" --to bumpslopes --format f16 "$tmp/noise.png" -o "$tmp/noise_bs16.exr"
-has "$(iinfo "$tmp/noise_bs16.exr")" "6 channel, half openexr"
 expect 2 -- "$tool" --to bumpslopes "$tmp/noise.png" -o "$tmp/noise_bs.tif"; has "$err" "6 channels"
 
 # --detail: one unblurred scale of weight 1 is the plain map; a blur smooths it

@@ -151,8 +151,11 @@ TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_
  * chains[1] and so on, named names[0], names[1], ... in that order (EXR
  * stores them sorted by name). Every level half or float, all of one
  * format, stored as it is. opts as tk_mip_write takes them (wraps, zip or
- * none, zip_level, tile_size, options in Software); no average colour or
- * SHA-1 is recorded. Borrows chains and names. Through a temporary file. */
+ * none, tile_size, options in Software), but ZIP is OpenEXRCore's zlib at
+ * opts.zip_level (at most 9) or, by default, 1: float derivatives hardly
+ * compress (the bumpslopes of a 2048^2 height: 132.5 MB at 1, 132.6 MB at
+ * 4, for 5.0 s of CPU at 4 and 3.9 s at 1). No average colour or SHA-1 is
+ * recorded. Borrows chains and names. Through a temporary file. */
 TK_API tk_status tk_mip_write_channels(const tk_ctx *ctx, const char *path, int nchains, const tk_mip_chain *chains,
                                        const char *const *names, const tk_mip_write_opts *opts);
 

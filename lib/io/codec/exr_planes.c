@@ -96,7 +96,7 @@ tk_status tk__exr_write_channels(const tk_ctx *ctx, const char *path, int nchain
   tk__exr_log log = {ctx, path, 0};
   exr_context_t ex = NULL;
   int part = 0;
-  exr_result_t r = tk__exr_start_write(&ex, tmp, &log, tk__zip_level(opts) > 9 ? 9 : tk__zip_level(opts));
+  exr_result_t r = tk__exr_start_write(&ex, tmp, &log, opts->zip_level > 0 ? (opts->zip_level < 9 ? opts->zip_level : 9) : 1);
   if (!r) r = exr_add_part(ex, "", EXR_STORAGE_TILED, &part);
   if (!r)
     r = exr_initialize_required_attr_simple(ex, part, l0->width, l0->height,
