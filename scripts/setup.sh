@@ -8,7 +8,7 @@ shift || true
 
 packages=(build-essential cmake pkg-config
           libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libtiff-dev libkissfft-dev
-          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr  # the last four: readers the tests check our files with
+          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr python3-pil  # readers the tests check our files with (Pillow: DX10 DDS)
           libosmesa6-dev)  # Mesa's llvmpipe and softpipe: the rasterizer's conformance tests and bench (never linked into the library)
 missing=()
 for p in "${packages[@]}"; do

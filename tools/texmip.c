@@ -61,6 +61,8 @@ static const char usage[] =
     "      --envlatl            a lat-long environment (textureformat \"LatLong Environment\",\n"
     "                           wrap periodic in s, clamp in t)\n"
     "      --no-compute-average no oiio:AverageColor in the file\n"
+    "      --dds-dx10           .dds: the DX10 header, R8G8B8A8_UNORM_SRGB for sRGB (few\n"
+    "                           readers read it: README; default A8R8G8B8, read by all)\n"
     "      --chnames A,B,...    .exr: the channels' names (one a channel; TIFF has none)\n"
     "      --attrib NAME VALUE  a header attribute (an int or float when VALUE reads as\n"
     "                           one, else a string); --sattrib NAME VALUE: a string.\n"
@@ -86,6 +88,7 @@ typedef struct opts {
   char chbuf[256];          /* --chnames A,B,...: the names, split in place */
   const char *chnames[4];   /* EXR's channel names, into chbuf */
   int num_chnames;
+  int dds_dx10;             /* --dds-dx10: .dds with the DX10 header (sRGB recorded) */
   char signature[2560]; /* the options that change the output, for -u */
 } opts;
 
@@ -308,6 +311,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
     char values[NCOPIED][256];
     wo.num_attrs = gather_attrs(c, o, in, attrs, values);
     wo.attrs = attrs;
+    wo.dds_dx10 = o->dds_dx10;
     const char *ext_out = strrchr(out, '.');
     if (o->num_chnames && ch.levels[0].channels != o->num_chnames) {
       cli_error(c, in, "--chnames gives %d names for %d channels", o->num_chnames, ch.levels[0].channels);
@@ -419,7 +423,7 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB, O_CHNAMES, O_UNPREMULT };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB, O_CHNAMES, O_UNPREMULT, O_DX10 };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -440,7 +444,7 @@ int main(int argc, char **argv) {
       {"no-compute-average", no_argument, 0, O_NOAVG}, {"fixnan", required_argument, 0, O_FIXNAN},
       {"resize", no_argument, 0, O_RESIZE}, {"attrib", required_argument, 0, O_ATTRIB},
       {"sattrib", required_argument, 0, O_SATTRIB}, {"chnames", required_argument, 0, O_CHNAMES},
-      {"unpremult", no_argument, 0, O_UNPREMULT}, {0, 0, 0, 0}};
+      {"unpremult", no_argument, 0, O_UNPREMULT}, {"dds-dx10", no_argument, 0, O_DX10}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -492,6 +496,7 @@ int main(int argc, char **argv) {
     case O_STATS: c.verbose = 1; break;
     case O_OIIO: break; /* maketx's OpenImageIO preset is texmip's defaults */
     case O_UNPREMULT: break; /* colour is converted straight and filtered weighted by alpha always */
+    case O_DX10: o.dds_dx10 = 1; break;
     case O_TILE: {
       const long w = cli_int(&c, "--tile", optarg, 16, 4096);
       if (optind >= argc) cli_usage_error(&c, "--tile wants a width and a height");
@@ -564,13 +569,13 @@ int main(int argc, char **argv) {
    * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d fixnan=%d%d resize=%d",
+           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d fixnan=%d%d resize=%d dx10=%d",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
            o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average, o.mip.keep_nonfinite, o.mip.nonfinite_box3,
-           o.mip.resize_pow2);
+           o.mip.resize_pow2, o.dds_dx10);
   for (int k = 0; k < o.num_chnames; k++) { /* the channel names */
     const size_t len = strlen(o.signature);
     snprintf(o.signature + len, sizeof o.signature - len, "%s%s", k ? "," : " chnames=", o.chnames[k]);

@@ -68,7 +68,11 @@ TK_INTERNAL tk_status tk__oiio_pixels_sha1(const tk_ctx *ctx, const tk_image *im
 /* The mip-file writers (codec/), which tk_mip_write picks by extension:
  * DDS (dds.c), OpenEXR (exr_core.c), tiled TIFF with deflate or nothing
  * (tiff_write.c). */
-TK_INTERNAL tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain);
+TK_INTERNAL tk_status tk__dds_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain, int dx10);
+/* A DDS of dds.c's DX10 layout (R8G8B8A8_UNORM[_SRGB], one 2D texture):
+ * 1, with *st the status of reading its levels into *out (dds_read.c); 0
+ * for any other file, which OpenImageIO reads. */
+TK_INTERNAL int tk__dds_read_dx10(const tk_ctx *ctx, const char *path, struct tk_mip_chain *out, tk_status *st);
 TK_INTERNAL tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,
                                     const struct tk_mip_write_opts *opts);
 TK_INTERNAL tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const struct tk_mip_chain *chain,

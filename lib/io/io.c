@@ -122,6 +122,8 @@ static tk_status check_mip_write_opts(const tk_ctx *ctx, const char *path, const
       strcmp(ext, "tiff"))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.compression '%s': .%s files are written with zip or none",
                     path, o->compression, ext);
+  if (o->dds_dx10 != 0 && o->dds_dx10 != 1)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.dds_dx10 %d is not 0 or 1", path, o->dds_dx10);
   if (o->num_attrs < 0 || (o->num_attrs > 0 && !o->attrs))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: opts.num_attrs %d without opts.attrs", path, o->num_attrs);
   for (int i = 0; i < o->num_attrs; i++) {
@@ -159,7 +161,7 @@ tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *
   tk__extension(path, ext, sizeof ext);
   tk_status st = check_mip_write_opts(ctx, path, ext, chain->levels[0].channels, &o);
   if (st) return st;
-  if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain);
+  if (!strcmp(ext, "dds")) return tk__dds_write(ctx, path, chain, o.dds_dx10);
 #if TK_HAVE_OPENEXR
   if (!strcmp(ext, "exr")) return tk__exr_write(ctx, path, chain, &o);
 #endif

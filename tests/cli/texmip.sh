@@ -115,6 +115,20 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
   expect 0 -- "$tool" --unpremult "$data/cutout.png" -o "$tmp/unp.tx"
   expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/unp0.tx"
   cmp -s "$tmp/unp.tx" "$tmp/unp0.tx" && ok || fail "--unpremult is texmip's way: the same file"
+  # --dds-dx10: the one Debian reader of DX10 RGBA8 (Pillow 9.4; OpenImageIO 2.4
+  # and ImageMagick 6 refuse it, nvdecompress decodes black) gives the input's
+  # texels and sees sRGB (gamma 1/2.2)
+  pil=; for p in /usr/bin/python3 python3; do "$p" -c "import PIL" 2>/dev/null && { pil=$p; break; }; done
+  if [ -n "$pil" ]; then
+    expect 0 -- "$tool" --dds-dx10 "$data/cutout.png" -o "$tmp/dx10.dds"
+    "$pil" -c "
+from PIL import Image
+im = Image.open('$tmp/dx10.dds'); ref = Image.open('$data/cutout.png').convert('RGBA')
+assert im.mode == 'RGBA' and im.size == ref.size and list(im.getdata()) == list(ref.getdata()), 'texels'
+assert abs(im.info.get('gamma', 0) - 1 / 2.2) < 1e-6, im.info" && ok || fail "--dds-dx10 through Pillow"
+  else
+    echo "cli.texmip: no Pillow (python3-pil): --dds-dx10 not checked by a reader of ours"
+  fi
   expect 2 -- "$tool" --attrib Artist; has "$err" "--attrib wants a name and a value"
   # --chnames: EXR's channels named as asked, each holding its own values
   expect 0 -- "$tool" --chnames diffuse.R,diffuse.G,diffuse.B,diffuse.A "$data/cutout.png" -o "$tmp/chn.exr"

@@ -483,6 +483,63 @@ TEST(dds_layout) {
   }
 }
 
+TEST(dds_dx10_layout) {
+  /* opts.dds_dx10: the DX10 header after the legacy one (fourCC "DX10"),
+   * DXGI 29 = R8G8B8A8_UNORM_SRGB for an sRGB chain and 28 = _UNORM for one
+   * tagged otherwise, a 2D texture, straight alpha (1) or opaque (3); every
+   * level as R, G, B, A; tk_mip_read (our reader: OpenImageIO 2.4 refuses the
+   * header) gives every level back, tagged sRGB for 29 */
+  for (int t = 0; t < 2; t++) {
+    tk_mip_chain c;
+    chain_of(20, 12, t ? 3 : 4, t ? TK_ALPHA_NONE : TK_ALPHA_STRAIGHT, &c);
+    if (t)
+      for (int k = 0; k < c.num_levels; k++) c.levels[k].colorspace = TK_COLOR_LINEAR;
+    const char *p = tmp_file("x.dds");
+    tk_mip_write_opts wo;
+    tk_mip_write_opts_init(&wo);
+    wo.dds_dx10 = 1;
+    CHECK_OK(tk_mip_write(NULL, p, &c, &wo));
+    FILE *f = fopen(p, "rb");
+    uint8_t h[148];
+    CHECK(f && fread(h, 1, 148, f) == 148);
+    if (f) fclose(f);
+    uint32_t v[5];
+    memcpy(v, h + 128, sizeof v);
+    CHECK(!memcmp(h + 84, "DX10", 4));
+    CHECK_INT(v[0], t ? 28 : 29);
+    CHECK_INT(v[1], 3);
+    CHECK_INT(v[3], 1);
+    CHECK_INT(v[4], t ? 3 : 1);
+    tk_mip_chain r;
+    CHECK_OK(tk_mip_read(NULL, p, &r));
+    CHECK_INT(r.num_levels, c.num_levels);
+    CHECK_INT(r.levels[0].colorspace, t ? TK_COLOR_UNKNOWN : TK_COLOR_SRGB);
+    for (int k = 0; k < r.num_levels && k < c.num_levels; k++) {
+      int same = r.levels[k].channels == 4 && r.levels[k].width == c.levels[k].width &&
+                 r.levels[k].height == c.levels[k].height;
+      for (int32_t y = 0; same && y < c.levels[k].height; y++)
+        for (int32_t x = 0; same && x < c.levels[k].width; x++) {
+          const uint8_t *a = (const uint8_t *)tk_image_row(&c.levels[k], y) + c.levels[k].channels * x;
+          const uint8_t *b = (const uint8_t *)tk_image_row(&r.levels[k], y) + 4 * x;
+          same = a[0] == b[0] && a[1] == b[1] && a[2] == b[2] && b[3] == (t ? 255 : a[3]);
+        }
+      if (!same) fprintf(stderr, "  dx10 %d: level %d differs\n", t, k);
+      CHECK(same);
+    }
+    tk_mip_chain_free(NULL, &r);
+    /* a truncated file is an error, as for every DDS */
+    FILE *g = fopen(p, "r+b");
+    CHECK(g && ftruncate(fileno(g), 148 + 20 * 12 * 4 - 1) == 0);
+    if (g) fclose(g);
+    tk_test_log log = {0};
+    tk_ctx ctx = tk_test_ctx(&log);
+    CHECK(tk_mip_read(&ctx, p, &r) != TK_OK);
+    CHECK(strstr(log.text, "truncated") != NULL);
+    unlink(p);
+    tk_mip_chain_free(NULL, &c);
+  }
+}
+
 TEST(bad_mip_outputs) {
   tk_mip_chain c;
   chain_of(8, 8, 3, TK_ALPHA_NONE, &c);
@@ -557,8 +614,9 @@ TEST(mip_write_opts_checked) {
     } bad[] = {{0, 7, "opts.wrap_s 7 is not a wrap mode"}, {1, -1, "opts.wrap_t -1 is not a wrap mode"},
                {2, 9, "opts.format 9 is not"}, {3, 13, "opts.zip_level 13"}, {4, -64, "opts.tile_size -64"},
                {5, 2, "opts.texture_format 2 is not"}, {6, 1, "opts.num_attrs 1 without opts.attrs"},
-               {7, 0, "opts.attrs[0] has no name or no value"}, {8, 3, "opts.attrs[0].type 3 is not a type"}};
-    for (int i = 0; i < 9; i++) {
+               {7, 0, "opts.attrs[0] has no name or no value"}, {8, 3, "opts.attrs[0].type 3 is not a type"},
+               {9, 2, "opts.dds_dx10 2 is not 0 or 1"}};
+    for (int i = 0; i < 10; i++) {
       tk_mip_write_opts wo;
       tk_mip_write_opts_init(&wo);
       if (bad[i].field == 0) wo.wrap_s = (tk_wrap)bad[i].value;
@@ -569,7 +627,8 @@ TEST(mip_write_opts_checked) {
       if (bad[i].field == 5) wo.texture_format = (tk_texture_format)bad[i].value;
       tk_attr attr = {"Artist", bad[i].field == 7 ? NULL : "A", TK_ATTR_STRING, 0};
       if (bad[i].field == 8) attr.type = (tk_attr_type)bad[i].value;
-      if (bad[i].field >= 6) wo.num_attrs = 1, wo.attrs = bad[i].field == 6 ? NULL : &attr;
+      if (bad[i].field == 9) wo.dds_dx10 = bad[i].value;
+      if (bad[i].field >= 6 && bad[i].field <= 8) wo.num_attrs = 1, wo.attrs = bad[i].field == 6 ? NULL : &attr;
       log.text[0] = 0;
       CHECK_STATUS(tk_mip_write(&ctx, path, &c, &wo), TK_ERR_INVALID_ARG);
       if (!strstr(log.text, bad[i].says) || strncmp(log.text, path, strlen(path)))

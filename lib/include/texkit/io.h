@@ -123,6 +123,9 @@ typedef struct tk_mip_write_opts {
   int num_attrs;
   const char *const *channel_names; /* EXR: a name a channel, distinct (maketx --chnames);
                               NULL: R G B A, Y A, R G. TIFF has no channel names */
+  int dds_dx10;            /* 1: .dds with the DX10 header, R8G8B8A8_UNORM_SRGB for sRGB
+                              (else _UNORM): it records sRGB, but of the Debian
+                              readers only Pillow 9.4 (and tk_mip_read) read it */
 } tk_mip_write_opts;
 
 TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
@@ -139,8 +142,8 @@ TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
  * the file stores it (8-bit sRGB: codes / 255, not linear light; straight
  * colour times alpha), which is what a renderer's lookups return; .dds is
  * uncompressed 8-bit A8R8G8B8 with a mip count, the layout every reader
- * reads (grey as R = G = B; other formats are converted; no sRGB flag: the
- * DX10 header that has one is read by none of them). Through a temporary
+ * reads (grey as R = G = B; other formats are converted; no sRGB flag:
+ * opts.dds_dx10 writes the DX10 header that has one, which few read). Through a temporary
  * file renamed on success. Borrows chain. */
 TK_API tk_status tk_mip_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                               const tk_mip_write_opts *opts);

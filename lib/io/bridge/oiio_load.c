@@ -115,6 +115,9 @@ tk_status tk__mip_write_oiio(const tk_ctx *ctx, const char *path, const tk_mip_c
 tk_status tk_mip_read(const tk_ctx *ctx, const char *path, tk_mip_chain *out) {
   if (!path || !out) return TK_ERR_INVALID_ARG;
   memset(out, 0, sizeof *out);
+  tk_status st = TK_OK;
+  const int dx10 = tk__dds_read_dx10(ctx, path, out, &st); /* which OpenImageIO 2.4 refuses */
+  if (dx10) return st;
   const tk__oiio_api *a = bridge();
   return a ? a->mip_read(ctx, path, out) : no_bridge(ctx, path);
 }

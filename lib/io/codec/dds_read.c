@@ -3,6 +3,7 @@
  * truncated DDS as black blocks without a word; this makes it an error. */
 #define _POSIX_C_SOURCE 200809L
 #include "internal_io.h"
+#include "texkit/mip.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -95,4 +96,43 @@ tk_status tk__dds_check_header(const tk_ctx *ctx, const char *path, const uint8_
     return tk__corrupt(ctx, "%s: truncated: %llu bytes, where its header (%ux%u, %u levels) needs %llu", path,
                        (unsigned long long)file_size, width, height, levels, (unsigned long long)need);
   return TK_OK;
+}
+
+int tk__dds_read_dx10(const tk_ctx *ctx, const char *path, tk_mip_chain *out, tk_status *st) {
+  uint8_t h[148];
+  int fd = open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0; /* the usual path says why */
+  const ssize_t got = read(fd, h, sizeof h);
+  close(fd);
+  if (got < 148 || memcmp(h, "DDS ", 4) || le32(h + 4) != 124 || !(le32(h + 80) & 0x4) || memcmp(h + 84, "DX10", 4))
+    return 0;
+  const uint32_t fmt = le32(h + 128), dim = le32(h + 132), misc = le32(h + 136), array = le32(h + 140);
+  if ((fmt != 28 && fmt != 29) || dim != 3 || (misc & 0x4) || array > 1) return 0;
+  if ((*st = tk__dds_check(ctx, path))) return 1; /* the sizes against the file's */
+  const uint32_t height = le32(h + 12), width = le32(h + 16), flags = le32(h + 8);
+  const uint32_t mips = (flags & 0x20000) && le32(h + 28) ? le32(h + 28) : 1;
+  const uint32_t alpha_mode = le32(h + 144) & 7; /* 1 straight, 2 premultiplied, 3 opaque */
+  char *data = NULL;
+  size_t size = 0;
+  if ((*st = tk__read_file(ctx, path, &data, &size))) return 1;
+  size_t at = 148;
+  int32_t w = (int32_t)width, hh = (int32_t)height;
+  const int32_t n = (int32_t)(mips < TK_MAX_LEVELS ? mips : TK_MAX_LEVELS);
+  for (int32_t k = 0; k < n && !*st; k++) {
+    tk_image *l = &out->levels[k];
+    if ((*st = tk_image_alloc(ctx, w, hh, 4, TK_FORMAT_U8, l))) break;
+    out->num_levels = k + 1;
+    l->colorspace = fmt == 29 ? TK_COLOR_SRGB : TK_COLOR_UNKNOWN;
+    l->alpha = alpha_mode == 2 ? TK_ALPHA_PREMULTIPLIED : TK_ALPHA_STRAIGHT;
+    const size_t row = (size_t)w * 4;
+    if (size - at < row * (size_t)hh) { /* short (a --lenient read): what is missing stays 0 */
+      *st = tk__corrupt(ctx, "%s: truncated DDS level %d", path, k);
+      if (*st) break;
+    }
+    for (int32_t y = 0; y < hh && size - at >= row; y++, at += row) memcpy(tk_image_row(l, y), data + at, row);
+    w = w > 1 ? w / 2 : 1, hh = hh > 1 ? hh / 2 : 1;
+  }
+  tk_free(ctx, data);
+  if (*st) tk_mip_chain_free(ctx, out);
+  return 1;
 }
