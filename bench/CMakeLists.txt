@@ -7,8 +7,10 @@ add_executable(bench_bump bench_bump.c)
 target_link_libraries(bench_bump PRIVATE texkit::texkit)
 add_executable(bench_env bench_env.c)
 target_link_libraries(bench_env PRIVATE texkit::texkit)
-add_executable(bench_mip bench_mip.c)
-target_link_libraries(bench_mip PRIVATE texkit_io_static) # internals: the SIMD level
+add_executable(bench_mip bench_mip.c bench_lut.c)
+target_link_libraries(bench_mip PRIVATE texkit_io_static m) # internals: the SIMD level
+# the reference loop as issue 13 measured it: plain C, -O3 -march=native
+set_source_files_properties(bench_lut.c PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
 if(EXISTS /usr/include/stb/stb_image_resize.h)
   add_executable(bench_stb bench_stb.c)
   target_link_libraries(bench_stb PRIVATE texkit::texkit m)

@@ -1,7 +1,8 @@
 /* The in-memory mip chain: megapixels of level 0 per second, one core and
  * all cores, beside a memcpy of the chain's bytes (the bandwidth floor).
  * usage: bench_mip IMAGE [filter...] */
-#include "bench_util.h"
+#include "bench_util.h" /* first: it sets _POSIX_C_SOURCE */
+#include "bench_lut.h"
 #include "texkit/texkit.h"
 
 int tk__simd_level(void); /* internal: 0 baseline, 1 AVX2, 2 AVX-512 */
@@ -44,6 +45,24 @@ int main(int argc, char **argv) {
              mp / t / threads, t / floor);
       tk_mip_chain_free(&ctx, &c);
     }
+  }
+  /* the reference (issue 13): the scalar lookup-table loop, one thread,
+   * for 8-bit RGBA sRGB inputs of even sides */
+  if (img.format == TK_FORMAT_U8 && img.channels == 4 && !(img.width & 1) && !(img.height & 1)) {
+    bench_lut t;
+    bench_lut_init(&t);
+    uint8_t *lv[32] = {0};
+    int n = 0, ok = 1;
+    for (int32_t w = img.width / 2, h = img.height / 2; w >= 1 && h >= 1 && n < 32; w /= 2, h /= 2, n++)
+      ok &= (lv[n] = malloc((size_t)w * h * 4)) != NULL;
+    const int reps = getenv("TK_BENCH_REPS") ? atoi(getenv("TK_BENCH_REPS")) : 5;
+    double t_lut = 0;
+    if (ok) {
+      BENCH_BEST(reps, t_lut, bench_lut_chain(&t, img.data, img.width, img.height, lv));
+      printf("%-10s %8d %10.1f %10.1f %10.1f %10.1f   (scalar LUT reference, -O3 -march=native)\n", "lut-box", 1,
+             t_lut * 1e3, mp / t_lut, mp / t_lut, t_lut / floor);
+    }
+    for (int k = 0; k < n; k++) free(lv[k]);
   }
   tk_image_free(&ctx, &img);
   return 0;

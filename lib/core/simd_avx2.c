@@ -16,14 +16,13 @@ int tk__have_avx2_kernels(void) { return 1; }
 /* RGBA u8 -> premultiplied float: colour clut[c] * alut[a], alpha alut[a]. */
 void tk__avx2_u8_premul_rgba(const uint8_t *in, float *out, size_t n, const float *clut,
                              const float *alut) {
-  float table[512]; /* colour codes, then alpha codes */
-  for (int i = 0; i < 256; i++) table[i] = clut[i], table[256 + i] = alut[i];
-  const __m256i alpha_off = _mm256_setr_epi32(0, 0, 0, 256, 0, 0, 0, 256);
   const __m256 one = _mm256_set1_ps(1.0f);
   size_t x = 0;
-  for (; x + 2 <= n; x += 2) { /* two texels per vector */
-    __m256i codes = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(in + x * 4)));
-    __m256 v = _mm256_i32gather_ps(table, _mm256_add_epi32(codes, alpha_off), 4);
+  for (; x + 2 <= n; x += 2) { /* two texels a vector, by scalar table loads: on this AMD EPYC they made the
+                                  AVX2 box chain 1.4-1.8x as fast as one 8-lane gather (bench_mip, A/B) */
+    const uint8_t *b = in + x * 4;
+    __m256 v = _mm256_setr_ps(clut[b[0]], clut[b[1]], clut[b[2]], alut[b[3]], clut[b[4]], clut[b[5]], clut[b[6]],
+                              alut[b[7]]);
     __m256 a = _mm256_permute_ps(v, 0xff);  /* each texel's alpha in its four lanes */
     a = _mm256_blend_ps(a, one, 0x88);      /* alpha itself times 1 */
     _mm256_storeu_ps(out + x * 4, _mm256_mul_ps(v, a));
