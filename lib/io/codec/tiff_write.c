@@ -289,7 +289,9 @@ tk_status tk__tiff_write(const tk_ctx *ctx, const char *path, const tk_mip_chain
       bad |= TIFFCreateEXIFDirectory(t) != 0;
       if (!bad && srgb) TIFFSetField(t, EXIFTAG_COLORSPACE, 1);
       if (!bad && n_exif) tiff_attrs_set(t, &attrs, 1);
-      bad = bad || !TIFFWriteCustomDirectory(t, &exif_at) || TIFFCreateDirectory(t) != 0;
+      bad = bad || !TIFFWriteCustomDirectory(t, &exif_at);
+      TIFFFreeDirectory(t); /* the EXIF fields' values (TIFFCreateDirectory would leak them) */
+      bad = bad || TIFFCreateDirectory(t) != 0;
     }
     set_level_tags(t, l, k, bps, is_float, compress, tile);
     if (k == 0) tiff_attrs_set(t, &attrs, 0);
