@@ -8,7 +8,7 @@ shift || true
 
 packages=(build-essential cmake pkg-config
           libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libtiff-dev libkissfft-dev
-          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr  # the last four: readers the tests check our files with
+          openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr libfilament-tools  # the last five: readers and peers the tests check our files with (cmgen: envbake's presets)
           libosmesa6-dev)  # Mesa's llvmpipe and softpipe: the rasterizer's conformance tests and bench (never linked into the library)
 missing=()
 for p in "${packages[@]}"; do

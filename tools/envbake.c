@@ -33,7 +33,18 @@ static const char usage[] =
     "      --specular LOBE glossy prefiltered levels, ggx or phong, one file per level:\n"
     "                      OUTPUT holds %d (sky_ggx_%d.exr), level 0 the mirror\n"
     "      --levels K      with --specular: K levels (default: down to 1 x 1)\n"
-    "      --json          one JSON object a line per input\n";
+    "      --preset NAME   the lat-long's orientation, input and output: openexr\n"
+    "                      (default: +Z at the centre, +X a quarter to the left),\n"
+    "                      opengl and filament (cmgen's faces) the same, cmft (+X a\n"
+    "                      quarter to the right), threejs (+X at the centre; also +x)\n"
+    "      --yaw DEG       turn the output about +Y (+Z toward +X)\n"
+    "      --face-xform A,B,C,D,E,F  per output face (+X -X +Y -Y +Z -Z): quarter\n"
+    "                      turns clockwise 0-3, plus 4 to mirror left to right\n"
+    "      --preview FILE  a PNG to look at: the cross and the sphere map (and the\n"
+    "                      prefiltered levels), tone-mapped x / (1 + x), sRGB\n"
+    "      --json          one JSON object a line per input\n"
+    "Outputs: .exr (float or half as the input; the envmap attribute for latlong\n"
+    "and cube), .hdr (Radiance), .png (8-bit sRGB, clamped to [0, 1]: LDR maps).\n";
 
 static const char *const face_names[6] = {"px", "nx", "py", "ny", "pz", "nz"};
 
@@ -52,6 +63,8 @@ typedef struct opts {
   int32_t size, levels;
   int specular; /* -1: none, else a tk_env_lobe */
   int json;
+  const char *preview;
+  tk_env_convert_opts orient; /* from_preset, to_preset, yaw, face_xform */
 } opts;
 
 /* pattern with %d replaced by k (malloc'd) */
@@ -63,23 +76,88 @@ static char *with_level(const char *pattern, int k) {
   return p;
 }
 
-/* Writes env (converted to `to` unless it is already) to path (%s: faces). */
-static int write_env(cli *c, const tk_env *env, tk_env_layout to, const char *path, tk_format fmt) {
+static int has_ext(const char *path, const char *ext) {
+  const char *dot = strrchr(path, '.');
+  return dot && !strcasecmp(dot + 1, ext);
+}
+
+/* One picture to path: a PNG as 8-bit sRGB (clamped to [0, 1]), an EXR
+ * with the envmap attribute of its layout (latlong, cube), else as is. */
+static int write_picture(cli *c, const tk_image *img, tk_env_layout layout, const char *path, tk_format fmt) {
+  tk_write_opts wo;
+  tk_write_opts_init(&wo);
+  wo.format = fmt;
+  wo.envmap = layout == TK_ENV_LATLONG ? 1 : layout == TK_ENV_CUBE ? 2 : 0;
+  if (!has_ext(path, "png")) return tk_image_write(&c->ctx, path, img, &wo) != TK_OK;
+  tk_image u8;
+  tk_image lin = *img;
+  if (lin.colorspace == TK_COLOR_UNKNOWN || lin.colorspace == TK_COLOR_DATA) lin.colorspace = TK_COLOR_LINEAR;
+  if (tk_image_convert_new(&c->ctx, &lin, TK_FORMAT_U8, lin.channels, TK_COLOR_SRGB, lin.alpha, &u8)) return 1;
+  const int rc = tk_image_write(&c->ctx, path, &u8, NULL) != TK_OK;
+  tk_image_free(&c->ctx, &u8);
+  return rc;
+}
+
+/* Writes env to path (%s: faces): converted to `to` and oriented as *co
+ * (its presets, yaw and face turns), or as it is when co is NULL and it is
+ * in `to` already. */
+static int write_env(cli *c, const tk_env *env, tk_env_layout to, const tk_env_convert_opts *co, const char *path,
+                     tk_format fmt) {
   tk_env conv = {0}, *w = (tk_env *)env;
   int rc = 0;
-  if (env->layout != to) {
-    if (tk_env_convert(&c->ctx, env, to, NULL, &conv)) return 1;
+  if (co || env->layout != to) {
+    if (tk_env_convert(&c->ctx, env, to, co, &conv)) return 1;
     w = &conv;
   }
   for (int f = 0; f < (to == TK_ENV_FACES ? 6 : 1) && !rc; f++) {
     char *p = to == TK_ENV_FACES ? with_face(path, face_names[f]) : strdup(path);
-    tk_write_opts wo;
-    tk_write_opts_init(&wo);
-    wo.format = fmt;
-    if (!p || tk_image_write(&c->ctx, p, &w->faces[f], &wo)) rc = 1;
+    if (!p || write_picture(c, &w->faces[f], to, p, fmt)) rc = 1;
     free(p);
   }
   tk_env_free(&c->ctx, &conv);
+  return rc;
+}
+
+/* The cross (faces of 64^2) and the sphere map (192^2) of env side by side
+ * and, below them, the crosses of up to four prefiltered levels (32^2
+ * faces), tone-mapped x / (1 + x), as an sRGB PNG. */
+static int write_preview(cli *c, const tk_env *env, const tk_env_convert_opts *orient, const tk_mip_chain *levels,
+                         const char *path) {
+  const int32_t n = 64, ln = 32, nl = levels && levels[0].num_levels ? (levels[0].num_levels < 4 ? levels[0].num_levels : 4) : 0;
+  const int32_t w = 4 * n + 3 * n, h = 3 * n + (nl ? 3 * ln : 0);
+  tk_image sheet;
+  if (tk_image_alloc(&c->ctx, w > nl * 4 * ln ? w : nl * 4 * ln, h, 3, TK_FORMAT_F32, &sheet)) return 1;
+  sheet.colorspace = TK_COLOR_LINEAR, sheet.alpha = TK_ALPHA_NONE;
+  int rc = 0;
+  for (int k = -2; k < nl && !rc; k++) { /* -2 the cross, -1 the sphere, then the levels */
+    tk_env_convert_opts co = *orient; /* turned as the output, faces not */
+    memset(co.face_xform, 0, sizeof co.face_xform);
+    co.face_size = k == -2 ? n : k == -1 ? 3 * n : ln;
+    tk_env lv = {TK_ENV_FACES, {{0}}}, pic;
+    const tk_env *from = env;
+    if (k >= 0) {
+      for (int f = 0; f < 6; f++) lv.faces[f] = levels[f].levels[k];
+      from = &lv;
+    }
+    if (tk_env_convert(&c->ctx, from, k == -1 ? TK_ENV_SPHERE : TK_ENV_HCROSS, &co, &pic)) {
+      rc = 1;
+      break;
+    }
+    const int32_t x0 = k == -2 ? 0 : k == -1 ? 4 * n : k * 4 * ln, y0 = k < 0 ? 0 : 3 * n;
+    const tk_image *p = &pic.faces[0];
+    for (int32_t j = 0; j < p->height; j++)
+      for (int32_t i = 0; i < p->width; i++) {
+        const float *s = (const float *)tk_image_row(p, j) + (size_t)i * p->channels;
+        float *d = (float *)tk_image_row(&sheet, y0 + j) + (size_t)(x0 + i) * 3;
+        for (int ch = 0; ch < 3; ch++) {
+          const float v = s[p->channels < 3 ? 0 : ch];
+          d[ch] = v > 0 ? v / (1 + v) : 0; /* NaN and negatives: black */
+        }
+      }
+    tk_env_free(&c->ctx, &pic);
+  }
+  if (!rc) rc = write_picture(c, &sheet, TK_ENV_LATLONG, path, TK_FORMAT_NONE);
+  tk_image_free(&c->ctx, &sheet);
   return rc;
 }
 
@@ -136,7 +214,10 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
     free(lv);
     if (refused) return CLI_PLAN_REFUSE;
   }
-  return cli_batch_output(b, o->sh, in) || cli_batch_output(b, o->irradiance, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+  return cli_batch_output(b, o->sh, in) || cli_batch_output(b, o->irradiance, in) ||
+                 cli_batch_output(b, o->preview, in)
+             ? CLI_PLAN_REFUSE
+             : CLI_PLAN_OK;
 }
 
 static int run(cli *c, const char *in, const char *out, void *user) {
@@ -165,34 +246,37 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     cli_error(c, out, "six face files need a name with %%s (sky_%%s.exr)");
     rc = 1;
   }
-  tk_env_convert_opts co;
-  tk_env_convert_opts_init(&co);
+  tk_env_convert_opts co = o->orient;
   co.face_size = o->size;
   cli_phase(c, "converting");
   if (!rc && tk_env_convert(&c->ctx, &src, to, &co, &dst)) rc = 1;
   cli_phase(c, "writing");
   const tk_format in_fmt = src.faces[0].format;
   const tk_format fmt = in_fmt == TK_FORMAT_F32 || in_fmt == TK_FORMAT_F16 ? in_fmt : TK_FORMAT_NONE;
-  if (!rc && o->specular < 0 && write_env(c, &dst, to, out, fmt)) rc = 1;
+  tk_mip_chain ch[6]; /* --specular's levels */
+  memset(ch, 0, sizeof ch);
+  if (!rc && o->specular < 0 && write_env(c, &dst, to, NULL, out, fmt)) rc = 1; /* oriented already */
   if (!rc && o->specular >= 0) { /* the prefiltered levels, a file each */
     tk_env_prefilter_opts po;
     tk_env_prefilter_opts_init(&po);
     po.lobe = (tk_env_lobe)o->specular;
     po.levels = o->levels;
     po.face_size = o->size;
-    tk_mip_chain ch[6];
-    memset(ch, 0, sizeof ch);
     cli_phase(c, "prefiltering");
     if (tk_env_prefilter(&c->ctx, &src, &po, ch)) rc = 1;
     for (int k = 0; !rc && k < ch[0].num_levels; k++) {
       tk_env level = {TK_ENV_FACES, {ch[0].levels[k], ch[1].levels[k], ch[2].levels[k], ch[3].levels[k],
                                      ch[4].levels[k], ch[5].levels[k]}};
       char *p = with_level(out, k);
-      if (!p || write_env(c, &level, to, p, TK_FORMAT_NONE)) rc = 1;
+      if (!p || write_env(c, &level, to, &o->orient, p, TK_FORMAT_NONE)) rc = 1;
       free(p);
     }
-    for (int f = 0; f < 6; f++) tk_mip_chain_free(&c->ctx, &ch[f]);
   }
+  if (!rc && o->preview) {
+    cli_phase(c, "preview");
+    rc = write_preview(c, &src, &o->orient, o->specular >= 0 ? ch : NULL, o->preview);
+  }
+  for (int f = 0; f < 6; f++) tk_mip_chain_free(&c->ctx, &ch[f]);
   if (!rc && (o->sh || o->irradiance)) {
     tk_env_sh sh;
     if (tk_env_sh_project(&c->ctx, &src, &sh)) rc = 1;
@@ -208,7 +292,9 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     }
     if (!rc && o->irradiance) {
       tk_env irr;
-      if (tk_env_irradiance(&c->ctx, &src, NULL, &irr) || write_env(c, &irr, to, o->irradiance, TK_FORMAT_NONE)) rc = 1;
+      if (tk_env_irradiance(&c->ctx, &src, NULL, &irr) ||
+          write_env(c, &irr, to, &o->orient, o->irradiance, TK_FORMAT_NONE))
+        rc = 1;
       tk_env_free(&c->ctx, &irr);
     }
   }
@@ -239,7 +325,9 @@ int main(int argc, char **argv) {
   cli_init(&c, "envbake", usage);
   argv[0] = (char *)c.prog; /* getopt's messages name the tool, not its path */
   opts o = {.to = -1, .from = -1, .specular = -1};
-  enum { O_OUT_DIR = 256, O_TO, O_FROM, O_SIZE, O_JSON, O_SH, O_IRR, O_SPEC, O_LEVELS };
+  tk_env_convert_opts_init(&o.orient);
+  enum { O_OUT_DIR = 256, O_TO, O_FROM, O_SIZE, O_JSON, O_SH, O_IRR, O_SPEC, O_LEVELS, O_PRESET, O_YAW, O_XFORM,
+         O_PREVIEW };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -247,7 +335,9 @@ int main(int argc, char **argv) {
       {"from", required_argument, 0, O_FROM}, {"size", required_argument, 0, O_SIZE},
       {"json", no_argument, 0, O_JSON},      {"sh", required_argument, 0, O_SH},
       {"irradiance", required_argument, 0, O_IRR}, {"specular", required_argument, 0, O_SPEC},
-      {"levels", required_argument, 0, O_LEVELS}, {0, 0, 0, 0}};
+      {"levels", required_argument, 0, O_LEVELS}, {"preset", required_argument, 0, O_PRESET},
+      {"yaw", required_argument, 0, O_YAW},       {"face-xform", required_argument, 0, O_XFORM},
+      {"preview", required_argument, 0, O_PREVIEW}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -268,6 +358,29 @@ int main(int argc, char **argv) {
       break;
     }
     case O_LEVELS: o.levels = (int32_t)cli_int(&c, "--levels", optarg, 1, 16); break;
+    case O_PRESET: {
+      tk_env_preset p;
+      if (tk_env_preset_parse(optarg, &p))
+        cli_usage_error(&c, "--preset wants openexr, opengl, filament, cmft or threejs, not '%s'", optarg);
+      o.orient.from_preset = o.orient.to_preset = p;
+      break;
+    }
+    case O_YAW: {
+      char *end;
+      o.orient.yaw = strtod(optarg, &end);
+      if (end == optarg || *end || !isfinite(o.orient.yaw)) cli_usage_error(&c, "--yaw wants degrees, not '%s'", optarg);
+      break;
+    }
+    case O_XFORM: {
+      for (int f = 0; f < 6; f++) {
+        const char *q = optarg + 2 * f;
+        if (q[0] < '0' || q[0] > '7' || q[1] != (f < 5 ? ',' : 0))
+          cli_usage_error(&c, "--face-xform wants six numbers 0-7 separated by commas, not '%s'", optarg);
+        o.orient.face_xform[f] = (uint8_t)(q[0] - '0');
+      }
+      break;
+    }
+    case O_PREVIEW: o.preview = optarg; break;
     }
   }
   cli_ready(&c);
@@ -278,7 +391,7 @@ int main(int argc, char **argv) {
   if (o.from == TK_ENV_FACES) cli_usage_error(&c, "six face files are one input with %%s in its name (sky_%%s.exr)");
   if (o.specular >= 0 && !(o.output && strstr(o.output, "%d")))
     cli_usage_error(&c, "--specular writes a file a level: give -o with %%d in its name (sky_ggx_%%d.exr)");
-  if ((o.sh || o.irradiance) && n > 1) cli_usage_error(&c, "--sh and --irradiance take one input");
+  if ((o.sh || o.irradiance || o.preview) && n > 1) cli_usage_error(&c, "--sh, --irradiance and --preview take one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   const cli_job job = {.plan = plan, .run = run, .user = &o};
   return cli_run_batch(&c, argv + optind, n, &job);

@@ -55,6 +55,8 @@ typedef struct tk_write_opts {
                               : ") where the format keeps it (EXR, TIFF and the
                               other formats OpenImageIO writes with metadata;
                               not PNG yet), for up-to-date checks; NULL: none */
+  int envmap;        /* EXR (zip or none): OpenEXR's envmap attribute, 1 latlong,
+                        2 cube (ImfEnvmap's layouts, env.h); 0: none */
 } tk_write_opts;
 
 TK_API void tk_write_opts_init(tk_write_opts *opts);

@@ -94,6 +94,8 @@ tk_status tk_image_write(const tk_ctx *ctx, const char *path, const tk_image *im
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: write opts.format %d is not a format", path, (int)o.format);
   if (o.quality < 0 || o.quality > 100)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: write opts.quality %d is not within 1..100 (0: 95)", path, o.quality);
+  if (o.envmap < 0 || o.envmap > 2)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: write opts.envmap %d is not 0, 1 (latlong) or 2 (cube)", path, o.envmap);
   char ext[8];
   tk__extension(path, ext, sizeof ext);
   if (!strcmp(ext, "png")) return tk__png_write(ctx, path, image);

@@ -140,7 +140,7 @@ static exr_result_t exr_set_attrs(exr_context_t ex, int part, const tk_mip_write
 /* The chain's levels as one tiled part; plain: one image as a scanline
  * part (no texture metadata), as tk_image_write writes an EXR. */
 static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
-                           const tk_mip_write_opts *opts, int plain) {
+                           const tk_mip_write_opts *opts, int plain, int envmap) {
   const tk_image *l0 = &chain->levels[0];
   const int nc = l0->channels, has_alpha = l0->alpha != TK_ALPHA_NONE;
   tk_format fmt = opts->format ? opts->format : l0->format == TK_FORMAT_F32 ? TK_FORMAT_F32 : TK_FORMAT_F16;
@@ -191,6 +191,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
     if (!r) r = exr_attr_set_string(ex, part, "comments", meta.description);
   }
   if (!r && !st) r = exr_attr_set_string(ex, part, "Software", meta.software);
+  if (!r && !st && envmap) r = exr_attr_set_envmap(ex, part, "envmap", envmap == 1 ? EXR_ENVMAP_LATLONG : EXR_ENVMAP_CUBE);
   if (!r && !st && meta.colorspace) r = exr_attr_set_string(ex, part, "oiio:ColorSpace", meta.colorspace);
   if (!r && !st && (l0->colorspace == TK_COLOR_LINEAR || l0->colorspace == TK_COLOR_SRGB ||
                     l0->colorspace == TK_COLOR_ACESCG)) {
@@ -321,7 +322,7 @@ static tk_status write_exr(const tk_ctx *ctx, const char *path, const tk_mip_cha
 
 tk_status tk__exr_write(const tk_ctx *ctx, const char *path, const tk_mip_chain *chain,
                         const tk_mip_write_opts *opts) {
-  return write_exr(ctx, path, chain, opts, 0);
+  return write_exr(ctx, path, chain, opts, 0, 0);
 }
 
 tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_image *image,
@@ -335,5 +336,5 @@ tk_status tk__exr_write_image(const tk_ctx *ctx, const char *path, const tk_imag
   o.format = wopts ? wopts->format : TK_FORMAT_NONE;
   o.compression = wopts ? wopts->compression : NULL;
   o.options = wopts ? wopts->options : NULL;
-  return write_exr(ctx, path, &one, &o, 1);
+  return write_exr(ctx, path, &one, &o, 1, wopts ? wopts->envmap : 0);
 }
