@@ -38,5 +38,11 @@ mkdir -p "$out/env"
 "$bin/envbake" data/sky.exr --to faces -o "$out/env/sky_%s.exr" | tee -a "$out/report.txt"
 "$bin/envbake" "$out/env/sky_%s.exr" --to sphere -o "$out/env/sky_sphere.exr" | tee -a "$out/report.txt"
 
+# 5. a u-v atlas of the bundled cube, its layout picture, and a render of the textured cube
+mkdir -p "$out/uv" "$out/preview"
+"$bin/texuv" data/cube.obj -o "$out/uv/cube_atlas.obj" --layout "$out/uv/cube_layout.png" | tee -a "$out/report.txt"
+"$bin/texpreview" data/cube.obj -o "$out/preview/cube.png" --size 512x512 | tee -a "$out/report.txt"
+"$bin/texpreview" data/cube.obj -o "$out/preview/cube_gouraud.png" --size 512x512 --shading gouraud | tee -a "$out/report.txt"
+
 echo
 echo "demo: wrote $(find "$out" -type f | wc -l) files to $out (report: $out/report.txt)"

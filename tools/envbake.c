@@ -214,8 +214,13 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
     free(lv);
     if (refused) return CLI_PLAN_REFUSE;
   }
-  return cli_batch_output(b, o->sh, in) || cli_batch_output(b, o->irradiance, in) ||
-                 cli_batch_output(b, o->preview, in)
+  for (int f = 0; o->irradiance && f < (strstr(o->irradiance, "%s") ? 6 : 1); f++) { /* six faces with %s */
+    char *p = strstr(o->irradiance, "%s") ? with_face(o->irradiance, face_names[f]) : NULL;
+    const int refused = cli_batch_output(b, p ? p : o->irradiance, in);
+    free(p);
+    if (refused) return CLI_PLAN_REFUSE;
+  }
+  return cli_batch_output(b, o->sh, in) || cli_batch_output(b, o->preview, in)
              ? CLI_PLAN_REFUSE
              : CLI_PLAN_OK;
 }
@@ -391,6 +396,9 @@ int main(int argc, char **argv) {
   if (o.from == TK_ENV_FACES) cli_usage_error(&c, "six face files are one input with %%s in its name (sky_%%s.exr)");
   if (o.specular >= 0 && !(o.output && strstr(o.output, "%d")))
     cli_usage_error(&c, "--specular writes a file a level: give -o with %%d in its name (sky_ggx_%%d.exr)");
+  if (o.irradiance && !strstr(o.irradiance, "%s") != (o.to != TK_ENV_FACES))
+    cli_usage_error(&c, o.to == TK_ENV_FACES ? "--irradiance with --to faces writes six files: give %%s in its name"
+                                             : "--irradiance: %%s in its name is for --to faces");
   if ((o.sh || o.irradiance || o.preview) && n > 1) cli_usage_error(&c, "--sh, --irradiance and --preview take one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   const cli_job job = {.plan = plan, .run = run, .user = &o};

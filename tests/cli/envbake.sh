@@ -38,6 +38,13 @@ expect 2 -- "$tool" --specular ggx "$in" -o "$tmp/ggx.exr";          has "$err" 
 expect 2 -- "$tool" --specular blinn "$in" -o "$tmp/ggx_%d.exr";     has "$err" "--specular wants"
 expect 0 -- "$tool" --specular ggx --levels 4 --size 32 --sh "$tmp/sh.json" --irradiance "$tmp/irr.exr" "$in" -o "$tmp/ggx_%d.exr"
 for k in 0 1 2 3; do [ -s "$tmp/ggx_$k.exr" ] && ok || fail "level $k not written"; done
+# --irradiance beside six faces is six faces (%s), each checked against the
+# inputs (it once crashed without %s, and overwrote input faces with it)
+expect 2 -- "$tool" --to faces "$in" -o "$tmp/fi_%s.exr" --irradiance "$tmp/irr1.exr"; has "$err" "give %s in its name"
+expect 2 -- "$tool" "$in" -o "$tmp/c1.exr" --irradiance "$tmp/irr_%s.exr";                has "$err" "is for --to faces"
+before=$(cksum < "$tmp/f_px.exr")
+expect 1 -- "$tool" --to faces --size 16 "$tmp/f_%s.exr" -o "$tmp/g_%s.exr" --irradiance "$tmp/f_%s.exr"; has "$err" "would overwrite the input"
+[ "$(cksum < "$tmp/f_px.exr")" = "$before" ] && ok || fail "--irradiance overwrote an input face"
 [ ! -e "$tmp/ggx_4.exr" ] && ok || fail "more levels than asked"
 has "$(iinfo "$tmp/ggx_3.exr")" "4 x   24"
 has "$(cat "$tmp/sh.json")" '"coefficients"'
