@@ -242,6 +242,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   if (!rc && (o->preview || o->roughness)) {
     /* normals to look at: the result's, or made from the slopes / height */
     tk_bump_opts po = o->bump;
+    po.flip_y = 0; /* the relief as it is: -Y is how a map stores it, not how it looks */
     if (o->to == TO_NORMAL) {
       rc = tk_bump_normals(&c->ctx, &src, &po, &shown) != TK_OK;
     } else if (o->to == TO_HEIGHT) {

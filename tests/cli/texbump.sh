@@ -65,6 +65,11 @@ top=$(band "$tmp/square_lit.png" 32x12+16+10) bottom=$(band "$tmp/square_lit.png
 left=$(band "$tmp/square_lit.png" 12x32+10+16) right=$(band "$tmp/square_lit.png" 12x32+42+16)
 [ "$(lt "$bottom" "$top")" = 1 ] && [ "$(lt "$right" "$left")" = 1 ] && ok ||
   fail "preview light: top $top bottom $bottom left $left right $right"
+# the same relief with --flip-y: the map stores -Y, the preview still shows a
+# raised square (it once lit a DirectX map as a crater)
+expect 0 -- "$tool" --strength 8 --flip-y "$tmp/square.png" -o "$tmp/square_dx.png" --preview "$tmp/square_dx_lit.png"
+top=$(band "$tmp/square_dx_lit.png" 32x12+16+10) bottom=$(band "$tmp/square_dx_lit.png" 32x12+16+42)
+[ "$(lt "$bottom" "$top")" = 1 ] && ok || fail "--flip-y preview light: top $top bottom $bottom"
 
 # --to bumpslopes: maketx's six channels, mip-mapped; with maketx's Sobel
 # filter (and its clamped borders, our default) the values are maketx's, at
