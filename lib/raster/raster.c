@@ -163,7 +163,10 @@ tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *objects, in
   if (!(c.fovy > 0 && c.fovy < 180)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: camera.fovy %g is not in (0, 180)", c.fovy);
   if (!(aspect > 0) || !isfinite(aspect)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: aspect %g", aspect);
   const int automatic = c.eye[0] == c.target[0] && c.eye[1] == c.target[1] && c.eye[2] == c.target[2];
-  if (automatic) {
+  /* the bounding sphere of the objects: the automatic view, and near and far
+   * when they are 0 0 */
+  double r = 0, centre[3];
+  {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, id[16];
     for (int32_t i = 0; i < num_objects; i++) {
       const tk_mesh *m = objects[i].mesh;
@@ -176,10 +179,12 @@ tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *objects, in
       }
     }
     if (!(lo[0] <= hi[0])) lo[0] = lo[1] = lo[2] = hi[0] = hi[1] = hi[2] = 0;
-    double r = 0, centre[3], dir[3] = {c.direction[0], c.direction[1], c.direction[2]};
     for (int k = 0; k < 3; k++) centre[k] = (lo[k] + hi[k]) / 2, r += (hi[k] - lo[k]) * (hi[k] - lo[k]);
     r = sqrt(r) / 2;
     if (!(r > 0) || !isfinite(r)) r = 1;
+  }
+  if (automatic) {
+    double dir[3] = {c.direction[0], c.direction[1], c.direction[2]};
     if (is_zero(dir, 3)) dir[0] = 0.4, dir[1] = 0.3, dir[2] = 1;
     normalize_d(dir);
     double half = c.fovy * M_PI / 360;
@@ -190,11 +195,13 @@ tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *objects, in
       c.up[0] = c.up[2] = 0, c.up[1] = 1;
       if (fabs(dir[1]) > 0.999) c.up[1] = 0, c.up[2] = -1;
     }
-    if (c.near_plane == 0 && c.far_plane == 0) {
-      c.near_plane = fmax(dist - 1.01 * r, dist * 1e-3);
-      c.far_plane = dist + 1.01 * r;
-    }
     if (c.orthographic && c.ortho_height == 0) c.ortho_height = 1.02 * r / (aspect < 1 ? aspect : 1);
+  }
+  if (c.near_plane == 0 && c.far_plane == 0) { /* the sphere seen from the eye, wherever it is */
+    const double d = sqrt((c.eye[0] - centre[0]) * (c.eye[0] - centre[0]) + (c.eye[1] - centre[1]) * (c.eye[1] - centre[1]) +
+                          (c.eye[2] - centre[2]) * (c.eye[2] - centre[2]));
+    c.near_plane = fmax(d - 1.01 * r, (d + 1.01 * r) * 1e-3);
+    c.far_plane = d + 1.01 * r;
   }
   if (!(c.near_plane > 0 && c.far_plane > c.near_plane) || !isfinite(c.far_plane))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: camera near %g and far %g: want 0 < near < far",

@@ -21,6 +21,10 @@ has "$out" "12 triangles"
 has "$(iinfo "$tmp/cube.png")" "200 x  120, 4 channel"
 [ "$(pixel "$tmp/cube.png" 100 60 3)" = 1.000000 ] && ok || fail "the cube is not at the centre"
 [ "$(pixel "$tmp/cube.png" 2 2 3)" = 0.000000 ] && ok || fail "the corner is not background"
+# a camera of one's own (eye, target), near and far found from the bounds
+# (it once refused every --camera without them)
+expect 0 -- "$tool" --size 64x64 --camera 0 1.5 4 0 0 0 "$data/cube.obj" -o "$tmp/cube_cam.png"
+[ "$(pixel "$tmp/cube_cam.png" 32 32 3)" = 1.000000 ] && ok || fail "--camera: the cube is not at the centre"
 # --json, and a mesh OpenMesh reads with a colour given (unlit: that colour exactly)
 if [ -e "$shared/mesh/bunny00.off" ]; then
   expect 0 -- "$tool" --json --shading unlit --gl --color 1 0.5 0 --size 64x64 "$shared/mesh/bunny00.off" -o "$tmp/bunny.png"

@@ -134,7 +134,7 @@ typedef struct tk_raster_camera {
   double direction[3];   /* automatic: from the target toward the eye; zero:
                             (0.4, 0.3, 1) */
   double fovy;           /* degrees, perspective; 0: 40 */
-  double near_plane, far_plane;    /* > 0; 0 0 for automatic: from the bounds */
+  double near_plane, far_plane;    /* > 0; 0 0: around the bounding sphere as seen from the eye */
   int orthographic;      /* 1: glOrtho with half-height ortho_height */
   double ortho_height;
 } tk_raster_camera;
