@@ -288,12 +288,12 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     if (!rc && o->sh) {
       char text[4096];
       size_t len;
-      FILE *fj = NULL;
-      if (tk_env_sh_json(&sh, text, sizeof text, &len) || !(fj = fopen(o->sh, "w")) || fwrite(text, 1, len, fj) != len) {
-        cli_error(c, o->sh, "cannot write the coefficients");
+      if (tk_env_sh_json(&sh, text, sizeof text, &len)) {
+        cli_error(c, o->sh, "the coefficients do not fit in %zu bytes", sizeof text);
+        rc = 1;
+      } else if (tk_file_write(&c->ctx, o->sh, text, len)) {
         rc = 1;
       }
-      if (fj && fclose(fj)) rc = 1;
     }
     if (!rc && o->irradiance) {
       tk_env irr;

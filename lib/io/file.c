@@ -1,6 +1,7 @@
 /* Files: whole-file reads, temporary outputs renamed into place. */
 #define _XOPEN_SOURCE 700
 #include "internal_io.h"
+#include "texkit/io.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -176,4 +177,16 @@ tk_status tk__write_whole(const tk_ctx *ctx, const char *dest, const char *tmp, 
   if (close(fd) != 0 && !err) err = errno;
   if (done < size || err) return tk__fail(ctx, TK_ERR_IO, "%s: write failed: %s", dest, strerror(err ? err : EIO));
   return TK_OK;
+}
+
+tk_status tk_file_write(const tk_ctx *ctx, const char *path, const void *data, size_t size) {
+  if (!path || (!data && size)) return TK_ERR_INVALID_ARG;
+  char *tmp = NULL;
+  tk_status st = tk__tmp_create(ctx, path, &tmp);
+  if (!st) st = tk__write_whole(ctx, path, tmp, data, size);
+  if (st) {
+    tk__tmp_discard(ctx, tmp);
+    return st;
+  }
+  return tk__tmp_commit(ctx, tmp, path);
 }

@@ -371,6 +371,30 @@ TEST(exr_write_full_disk_fails) {
   CHECK_INT(count_files(d, NULL), 0); /* no output, no temporary file */
 }
 
+/* tk_file_write: temp file and rename, so a symlinked output is replaced,
+ * not written through, and a failure names the path. */
+TEST(file_write_through_temp_and_rename) {
+  const char *d = case_dir("fwrite");
+  const char *p = in_dir(d, "a.json"), *victim = in_dir(d, "victim.txt"), *link = in_dir(d, "link.json");
+  CHECK_OK(tk_file_write(NULL, p, "{\"a\":1}\n", 8));
+  char *data = NULL;
+  size_t n = 0;
+  CHECK_OK(tk__read_file(NULL, p, &data, &n));
+  CHECK(n == 8 && data && !memcmp(data, "{\"a\":1}\n", 8));
+  tk_free(NULL, data);
+  tk_test_write(victim, "keep", 4);
+  CHECK(symlink("victim.txt", link) == 0);
+  CHECK_OK(tk_file_write(NULL, link, "new", 3));
+  struct stat st;
+  CHECK(lstat(link, &st) == 0 && S_ISREG(st.st_mode));
+  CHECK(stat(victim, &st) == 0 && st.st_size == 4);
+  tk_test_log log = {0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  CHECK(tk_file_write(&ctx, in_dir(d, "no/such/x.json"), "x", 1) != TK_OK);
+  CHECK(strstr(log.text, "no/such/x.json") != NULL);
+  CHECK_INT(count_files(d, ".texkit.tmp"), 0);
+}
+
 TEST(sha1_of_pixels) {
   /* FIPS 180's examples in plain C and with the SHA instructions (when the
    * processor has them), the two on a long buffer, then images against

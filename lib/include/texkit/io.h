@@ -216,6 +216,11 @@ TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);
 TK_API tk_status tk_mesh_read(const tk_ctx *ctx, const char *path,
                               const tk_mesh_read_opts *opts, tk_mesh *out);
 
+/* Writes size bytes to path through a temporary file renamed on success,
+ * as every texkit writer does (a side file: JSON, a report): a failure
+ * leaves what was at path untouched and is said naming it. */
+TK_API tk_status tk_file_write(const tk_ctx *ctx, const char *path, const void *data, size_t size);
+
 /* Writes OBJ with `vt` and `vn` per corner (equal values shared) and
  * `usemtl` for material changes. A mesh with materials also gets NAME.mtl
  * beside NAME.obj (named by `mtllib`), its texture paths made relative to
