@@ -126,7 +126,7 @@ endif()
 if(TARGET texpreview)
   add_test(NAME cli.texpreview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texpreview.sh
            $<TARGET_FILE:texpreview> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-  set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+  set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>;${TK_SANITIZER_ENV}")
 endif()
 
 # conformance with Mesa's software OpenGL through OSMesa (tests/gl): every

@@ -26,7 +26,10 @@ has "$(iinfo "$tmp/cube.png")" "200 x  120, 4 channel"
 expect 0 -- "$tool" --size 64x64 --camera 0 1.5 4 0 0 0 "$data/cube.obj" -o "$tmp/cube_cam.png"
 [ "$(pixel "$tmp/cube_cam.png" 32 32 3)" = 1.000000 ] && ok || fail "--camera: the cube is not at the centre"
 # --json, and a mesh OpenMesh reads with a colour given (unlit: that colour exactly)
-if [ -e "$shared/mesh/bunny00.off" ]; then
+# (a build without OpenMesh says so, naming the file)
+if [ -e "$shared/mesh/bunny00.off" ] && [ "${TK_BUILT_OPENMESH:-1}" = 0 ]; then
+  expect 1 -- "$tool" --size 64x64 "$shared/mesh/bunny00.off" -o "$tmp/bunny.png"; has "$err" "bunny00.off: texkit was built without OpenMesh"
+elif [ -e "$shared/mesh/bunny00.off" ]; then
   expect 0 -- "$tool" --json --shading unlit --gl --color 1 0.5 0 --size 64x64 "$shared/mesh/bunny00.off" -o "$tmp/bunny.png"
   has "$out" '"shading":"unlit"'; has "$out" '"width":64'
   [ "$(pixel "$tmp/bunny.png" 32 32 1)" = 0.501961 ] && ok || fail "unlit --gl colour: $(pixel "$tmp/bunny.png" 32 32 1), wanted 128/255"
