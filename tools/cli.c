@@ -412,6 +412,9 @@ int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *c
     if (k[n].kind == 0 && !k[n].regular) {
       cli_error(c, outputs[j], "not a regular file"); /* a FIFO would block, a device never end */
       bad = 1;
+    } else if (k[n].kind == 2) { /* refused now, not after the outputs before it were written */
+      cli_error(c, outputs[j], "its folder does not exist");
+      bad = 1;
     }
     n++;
   }

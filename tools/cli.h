@@ -108,7 +108,8 @@ int cli_check_input(cli *c, const char *path);
 /* Refuses, before anything is written: an output that is the same file as
  * an input (by device and inode: symlinks, hard links, ./ and case variants
  * included), an existing output that is not a regular file (a FIFO would
- * block), and two outputs that are the same file; owners[j] (or NULL) is
+ * block), an output whose folder does not exist, and two outputs that are
+ * the same file; owners[j] (or NULL) is
  * the input outputs[j] is made from, for the message. NULL entries are
  * skipped. 1 when refused (said, naming the output). */
 int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *const *outputs,

@@ -56,6 +56,13 @@ expect 0 -- "$tool" --to height --wrap repeat --strength 8 "$tmp/h_n.exr" -o "$t
 sd=$(oiiotool "$data/height.png" -d float "$tmp/h_back.exr" --sub --printstats 2>/dev/null | awk '/Stats StdDev/ {print $3}')
 [ "$(lt "$sd" 0.001)" = 1 ] && ok || fail "height -> normal -> height: the difference varies by $sd"
 
+# a side output that cannot be written is refused before the main one is
+# touched (the normal map was replaced, then the preview failed)
+echo OLD > "$tmp/keep_n.png"
+expect 1 -- "$tool" --strength 8 "$data/height.png" -o "$tmp/keep_n.png" --preview "$tmp/nodir/p.png"
+has "$err" "nodir/p.png: its folder does not exist"
+[ "$(cat "$tmp/keep_n.png")" = OLD ] && ok || fail "the main output was replaced although the preview could not be written"
+
 # --preview is lit from the upper left: a raised square's top and left edges
 # come out brighter than its bottom and right ones
 band() { oiiotool "$1" --crop "$2" --printstats 2>/dev/null | awk '/Stats Avg/ {print $3}'; }
