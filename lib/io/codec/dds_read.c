@@ -133,6 +133,9 @@ int tk__dds_read_dx10(const tk_ctx *ctx, const char *path, tk_mip_chain *out, tk
     w = w > 1 ? w / 2 : 1, hh = hh > 1 ? hh / 2 : 1;
   }
   tk_free(ctx, data);
-  if (*st) tk_mip_chain_free(ctx, out);
+  if (*st) { /* every level is this reader's own (not tk_mip_chain_free: the DDS fuzz target has no lib/mip) */
+    for (int32_t k = 0; k < out->num_levels; k++) tk_image_free(ctx, &out->levels[k]);
+    memset(out, 0, sizeof *out);
+  }
   return 1;
 }
