@@ -101,8 +101,12 @@ endif()
 # the shared libraries export the API alone
 get_target_property(io_type texkit_io TYPE)
 if(io_type STREQUAL "SHARED_LIBRARY")
-  add_test(NAME abi.api_only COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/abi.sh $<TARGET_FILE:texkit_core>
+  add_test(NAME abi.api_only COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/abi.sh ${PROJECT_SOURCE_DIR}/lib/include
+           ${CMAKE_C_COMPILER} ${CMAKE_CURRENT_BINARY_DIR}/tmp $<TARGET_FILE:texkit_core>
            $<TARGET_FILE:texkit_io> $<$<TARGET_EXISTS:texkit_oiio>:$<TARGET_FILE:texkit_oiio>>)
+  if(TEXKIT_SANITIZE)
+    set_tests_properties(abi.api_only PROPERTIES ENVIRONMENT "TK_ABI_CFLAGS=-fsanitize=address,undefined;${TK_SANITIZER_ENV}")
+  endif()
 endif()
 
 if(TARGET texbump AND TEXKIT_WITH_OIIO)

@@ -25,12 +25,6 @@ tk_status tk_bump_filter_parse(const char *name, tk_bump_filter *out) {
   return TK_ERR_UNSUPPORTED;
 }
 
-void tk_bump_opts_init(tk_bump_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 tk_status tk__bump_opts(const tk_ctx *ctx, const char *what, const tk_bump_opts *in, tk_bump_opts *o) {
   tk__opts_take(o, sizeof *o, in, offsetof(tk_bump_opts, scale_count));
   if ((unsigned)o->filter >= TK_BUMP_FILTER_COUNT)

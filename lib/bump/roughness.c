@@ -5,12 +5,6 @@
 #include <math.h>
 #include <string.h>
 
-void tk_toksvig_opts_init(tk_toksvig_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 double tk_toksvig_variance(double length) {
   if (!(length > 0)) return INFINITY; /* no mean direction at all (NaN too) */
   return length >= 1 ? 0 : (1 - length) / length;

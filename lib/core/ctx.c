@@ -21,20 +21,6 @@ static void default_log(void *user, tk_log_level level, const char *message) {
           message);
 }
 
-static const tk_ctx default_ctx = {
-    .size = sizeof(tk_ctx),
-    .log = default_log,
-    .log_level = TK_LOG_WARNING,
-    .max_dimension = TK_DEFAULT_MAX_DIMENSION,
-    .max_bytes = TK_DEFAULT_MAX_BYTES,
-    .max_pixels = TK_DEFAULT_MAX_PIXELS,
-};
-
-void tk_ctx_init(tk_ctx *ctx) {
-  if (ctx) *ctx = default_ctx;
-}
-
-
 void tk_log_discard(void *user, tk_log_level level, const char *message) { (void)user, (void)level, (void)message; }
 
 void tk__vlog(const tk_ctx *ctx, tk_log_level level, const char *fmt,

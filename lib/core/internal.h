@@ -39,8 +39,6 @@ static inline const tk_ctx *tk__ctx(const tk_ctx *ctx) {
 
 /* A context's fields with 0 read as their defaults (base.h): call these
  * rather than reading the fields. */
-#define TK_DEFAULT_MAX_DIMENSION 65536
-#define TK_DEFAULT_MAX_BYTES (UINT64_C(4) << 30)
 static inline int32_t tk__max_dimension(const tk_ctx *ctx) {
   ctx = tk__ctx(ctx);
   return ctx->max_dimension > 0 ? ctx->max_dimension : TK_DEFAULT_MAX_DIMENSION;
@@ -49,7 +47,6 @@ static inline uint64_t tk__max_bytes(const tk_ctx *ctx) {
   ctx = tk__ctx(ctx);
   return ctx->max_bytes ? ctx->max_bytes : TK_DEFAULT_MAX_BYTES;
 }
-#define TK_DEFAULT_MAX_PIXELS (UINT64_C(1) << 28)
 static inline uint64_t tk__max_pixels(const tk_ctx *ctx) {
   ctx = tk__ctx(ctx);
   return ctx->max_pixels ? ctx->max_pixels : TK_DEFAULT_MAX_PIXELS;

@@ -20,12 +20,6 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-void tk_env_convert_opts_init(tk_env_convert_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 void tk_env_free(const tk_ctx *ctx, tk_env *env) {
   if (!env) return;
   for (int f = 0; f < 6; f++) tk_image_free(ctx, &env->faces[f]);

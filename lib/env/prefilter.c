@@ -9,12 +9,6 @@
 #include <math.h>
 #include <string.h>
 
-void tk_env_prefilter_opts_init(tk_env_prefilter_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 static const char *const lobe_names[TK_ENV_LOBE_COUNT] = {"ggx", "phong"};
 
 const char *tk_env_lobe_name(tk_env_lobe l) { return (unsigned)l < TK_ENV_LOBE_COUNT ? lobe_names[l] : "?"; }

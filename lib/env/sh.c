@@ -246,12 +246,6 @@ tk_status tk_env_sh_json(const tk_env_sh *sh, char *buf, size_t size, size_t *le
 
 /* ---- the irradiance cube ---- */
 
-void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 /* The brute-force irradiance of six faces: every source texel's L omega
  * summed into the texel of a cube of face size s its direction falls in
  * (so that no energy is lost or moved more than a bin), then every output

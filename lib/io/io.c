@@ -16,12 +16,6 @@
 
 /* ---- images ------------------------------------------------------------ */
 
-void tk_write_opts_init(tk_write_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 int tk__is_exr(const void *head, size_t n) {
   static const uint8_t magic[4] = {0x76, 0x2f, 0x31, 0x01};
   return n >= 4 && !memcmp(head, magic, 4);
@@ -79,12 +73,6 @@ tk_status tk_image_read_info(const tk_ctx *ctx, const char *path, tk_image *info
 }
 
 /* ---- mip-mapped files ---------------------------------------------------- */
-
-void tk_mip_write_opts_init(tk_mip_write_opts *o) {
-  if (!o) return;
-  memset(o, 0, sizeof *o);
-  o->size = sizeof *o;
-}
 
 /* The first published layout of tk_mip_write_opts (with its size field),
  * which a zero-initialised struct (size 0) is read as. */
@@ -254,12 +242,6 @@ tk_status tk_texture_read(const tk_ctx *ctx, const char *path, const tk_texture_
 }
 
 /* ---- meshes ---------------------------------------------------------------- */
-
-void tk_mesh_read_opts_init(tk_mesh_read_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
 
 tk_status tk_mesh_read(const tk_ctx *ctx, const char *path, const tk_mesh_read_opts *opts,
                        tk_mesh *out) {

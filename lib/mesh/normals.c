@@ -6,12 +6,6 @@
 #include <math.h>
 #include <string.h>
 
-void tk_normals_opts_init(tk_normals_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 static tk_status take_opts(const tk_ctx *ctx, const tk_normals_opts *in, tk_normals_opts *o) {
   tk__opts_take(o, sizeof *o, in, sizeof *o);
   if (o->crease_angle == 0) o->crease_angle = 30;

@@ -6,13 +6,6 @@
 
 #include <stddef.h>
 
-void tk_mip_opts_init(tk_mip_opts *o) {
-  if (!o) return;
-  memset(o, 0, sizeof *o);
-  o->size = sizeof *o;
-  o->min_size = 1; /* the same as 0 */
-}
-
 /* The layout of tk_mip_opts first published with a size field: what a
  * caller's struct of size 0 holds. */
 #define MIP_OPTS_FIRST_SIZE (offsetof(tk_mip_opts, premultiplied) + sizeof(int))

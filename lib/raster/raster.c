@@ -45,12 +45,6 @@ tk_status tk_texgen_parse(const char *name, tk_texgen_mode *out) {
   return i < 0 ? TK_ERR_UNSUPPORTED : (*out = (tk_texgen_mode)i, TK_OK);
 }
 
-void tk_raster_opts_init(tk_raster_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 tk_raster_material tk_raster_material_from_mtl(const tk_material *m) {
   tk_raster_material r;
   memset(&r, 0, sizeof r);

@@ -44,12 +44,6 @@ tk_sampler tk_sampler_gl(void) {
   return s;
 }
 
-void tk_texture_opts_init(tk_texture_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 /* ---- making and freeing ---------------------------------------------- */
 
 void tk_texture_free(const tk_ctx *ctx, tk_texture *tex) {

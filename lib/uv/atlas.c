@@ -10,12 +10,6 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-void tk_uv_atlas_opts_init(tk_uv_atlas_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 /* ---- growing charts: a binary heap of (cost, face), lowest first ---- */
 typedef struct entry {
   double cost;

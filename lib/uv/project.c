@@ -22,12 +22,6 @@ tk_status tk_uv_projection_parse(const char *name, tk_uv_projection *out) {
   return TK_ERR_UNSUPPORTED;
 }
 
-void tk_uv_project_opts_init(tk_uv_project_opts *opts) {
-  if (!opts) return;
-  memset(opts, 0, sizeof *opts);
-  opts->size = sizeof *opts;
-}
-
 static int all_zero(const double *v, int n) {
   for (int i = 0; i < n; i++)
     if (v[i] != 0) return 0;

@@ -24,7 +24,7 @@ TEST(ctx_defaults) {
   memset(&c, 0x55, sizeof c);
   tk_ctx_init(&c);
   CHECK(c.alloc == NULL && c.free == NULL && c.progress == NULL && c.user == NULL);
-  CHECK(c.log != NULL);
+  CHECK(c.log == NULL && c.log_level == TK_LOG_WARNING); /* NULL: stderr */
   CHECK_INT(c.threads, 0);
   CHECK_INT(c.max_dimension, 65536);
   CHECK_INT(c.max_bytes, (int64_t)4 << 30);

@@ -24,8 +24,11 @@
  *   tk_mip_opts_init(&o), and size 0 reads as the struct's first published
  *   layout. The library reads only the first `size` bytes: fields are added
  *   at the end, so a program built against an older header keeps working.
+ *   The _init functions are inline in the headers (tk_opts_init): they zero
+ *   and size the struct as the caller's header declares it, so the library
+ *   never writes its own, possibly larger, sizeof into a caller's struct.
  *   Enums and values are checked when a call starts, and the message names
- *   the option ("mip: opts.filter 9 is not a filter").
+ *   the option ("mip: opts.filter 99 is not a filter").
  *
  * THREADS
  *   Calls on different outputs may run at once from any threads, with one
@@ -60,6 +63,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -156,8 +160,32 @@ typedef struct tk_ctx {
 /* A log function that drops every message, for a silent context. */
 TK_API void tk_log_discard(void *user, tk_log_level level, const char *message);
 
-/* Fills ctx with the defaults described above, written out (size set). */
-TK_API void tk_ctx_init(tk_ctx *ctx);
+/* The size limits a context's 0 stands for. */
+#define TK_DEFAULT_MAX_DIMENSION 65536
+#define TK_DEFAULT_MAX_BYTES (UINT64_C(4) << 30)
+#define TK_DEFAULT_MAX_PIXELS (UINT64_C(1) << 28)
+
+/* Zeroes the `size` bytes of an options struct (or tk_ctx) and sets its
+ * size field to `size`: every tk_*_opts_init is this with the caller's
+ * sizeof. Inline, so that it is compiled with the caller's header and never
+ * writes past a struct an older header declared. opts may be NULL. */
+static inline void tk_opts_init(void *opts, size_t size) {
+  if (!opts || size < sizeof(uint32_t)) return;
+  memset(opts, 0, size);
+  const uint32_t s = (uint32_t)size;
+  memcpy(opts, &s, sizeof s);
+}
+
+/* Fills ctx with the defaults described above, the limits written out
+ * (size set; log NULL means stderr). Inline, as the _init functions are. */
+static inline void tk_ctx_init(tk_ctx *ctx) {
+  if (!ctx) return;
+  tk_opts_init(ctx, sizeof *ctx);
+  ctx->log_level = TK_LOG_WARNING;
+  ctx->max_dimension = TK_DEFAULT_MAX_DIMENSION;
+  ctx->max_bytes = TK_DEFAULT_MAX_BYTES;
+  ctx->max_pixels = TK_DEFAULT_MAX_PIXELS;
+}
 
 /* Memory through the context's allocator, refused (NULL, with a log line)
  * above ctx->max_bytes. tk_free accepts NULL. */

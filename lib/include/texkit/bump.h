@@ -110,7 +110,7 @@ typedef struct tk_bump_opts {
   float weights[TK_BUMP_MAX_SCALES];   /* the weight of each one's slopes */
 } tk_bump_opts;
 
-TK_API void tk_bump_opts_init(tk_bump_opts *opts);
+static inline void tk_bump_opts_init(tk_bump_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* "fourth-order", "central", "sobel", "scharr"; and the inverse. */
 TK_API const char *tk_bump_filter_name(tk_bump_filter f);
@@ -188,7 +188,7 @@ typedef struct tk_toksvig_opts {
                                  apart; 1: signed n; 2: n * 0.5 + 0.5 */
 } tk_toksvig_opts;
 
-TK_API void tk_toksvig_opts_init(tk_toksvig_opts *opts);
+static inline void tk_toksvig_opts_init(tk_toksvig_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Toksvig's per-axis angle variance for a mean normal of this length:
  * (1 - length) / length; 0 at length >= 1, infinite at 0. */

@@ -147,7 +147,7 @@ typedef struct tk_env_convert_opts {
                            image, then x & 4: mirrored left to right; 0 */
 } tk_env_convert_opts;
 
-TK_API void tk_env_convert_opts_init(tk_env_convert_opts *opts);
+static inline void tk_env_convert_opts_init(tk_env_convert_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* The size a layout's picture gets for face size (or height) n: sphere and
  * octahedral maps are 2n x 2n... see tk_env_face_rect; n as face_size says.
@@ -234,7 +234,7 @@ typedef struct tk_env_irradiance_opts {
   int32_t source_size;             /* EXACT: the source's face size; 0: 32 */
 } tk_env_irradiance_opts;
 
-TK_API void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts);
+static inline void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* The diffuse irradiance of src (any layout; borrowed) as six GL faces
  * (out->layout FACES), float32 RGB, allocated: free with tk_env_free. */
@@ -287,7 +287,7 @@ typedef struct tk_env_prefilter_opts {
                              before its mip chain; 0: the source's */
 } tk_env_prefilter_opts;
 
-TK_API void tk_env_prefilter_opts_init(tk_env_prefilter_opts *opts);
+static inline void tk_env_prefilter_opts_init(tk_env_prefilter_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 /* "ggx", "phong", and back. */
 TK_API const char *tk_env_lobe_name(tk_env_lobe l);
 TK_API tk_status tk_env_lobe_parse(const char *name, tk_env_lobe *out);

@@ -59,7 +59,7 @@ typedef struct tk_write_opts {
                         2 cube (ImfEnvmap's layouts, env.h); 0: none */
 } tk_write_opts;
 
-TK_API void tk_write_opts_init(tk_write_opts *opts);
+static inline void tk_write_opts_init(tk_write_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Writes the image in the format of the path's extension (PNG, TIFF, EXR,
  * HDR, and the others OpenImageIO writes), through a temporary file renamed
@@ -130,7 +130,7 @@ typedef struct tk_mip_write_opts {
                               readers only Pillow 9.4 (and tk_mip_read) read it */
 } tk_mip_write_opts;
 
-TK_API void tk_mip_write_opts_init(tk_mip_write_opts *opts);
+static inline void tk_mip_write_opts_init(tk_mip_write_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Writes every level of the chain as one mip-mapped file, chosen by the
  * extension: .tx, .tif, .tiff (our tiled TIFF writer, deflate through
@@ -204,7 +204,7 @@ typedef struct tk_mesh_read_opts {
   int skip_materials;  /* 1: do not read the OBJ's MTL files; 0 (default): read them */
 } tk_mesh_read_opts;
 
-TK_API void tk_mesh_read_opts_init(tk_mesh_read_opts *opts);
+static inline void tk_mesh_read_opts_init(tk_mesh_read_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Reads OBJ (texkit's own reader: polygons, per-corner u-v and normals,
  * materials from MTL, negative indices, UTF-8/UTF-16 text) or OFF, PLY and

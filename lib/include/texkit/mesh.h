@@ -188,7 +188,7 @@ typedef struct tk_normals_opts {
                            * without one (0,0,0) get computed ones */
 } tk_normals_opts;
 
-TK_API void tk_normals_opts_init(tk_normals_opts *opts);
+static inline void tk_normals_opts_init(tk_normals_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Computes unit corner normals into mesh->corner_normal (allocated through
  * ctx when the mesh has none; replaced otherwise). opts may be NULL (the

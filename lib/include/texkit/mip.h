@@ -117,7 +117,7 @@ typedef struct tk_mip_opts {
                                kernel in input texels: triangle is bilinear) */
 } tk_mip_opts;
 
-TK_API void tk_mip_opts_init(tk_mip_opts *opts);
+static inline void tk_mip_opts_init(tk_mip_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* What tk_mip_build learnt about the image. */
 typedef struct tk_mip_info {

@@ -200,7 +200,7 @@ typedef struct tk_raster_opts {
   int gl;                      /* 1: fixed-function GL (above) */
 } tk_raster_opts;
 
-TK_API void tk_raster_opts_init(tk_raster_opts *opts);
+static inline void tk_raster_opts_init(tk_raster_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Renders the objects into *out (allocated: RGBA u8, width x height; freed
  * by the caller with tk_image_free). Borrows objects and everything they

@@ -118,7 +118,7 @@ typedef struct tk_texture_opts {
   int borrow;               /* 1: point at the chains' pixels, no copy */
 } tk_texture_opts;
 
-TK_API void tk_texture_opts_init(tk_texture_opts *opts);
+static inline void tk_texture_opts_init(tk_texture_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 typedef enum tk_texture_kind { TK_TEXTURE_2D = 0, TK_TEXTURE_CUBE = 1 } tk_texture_kind;
 

@@ -68,7 +68,7 @@ typedef struct tk_uv_project_opts {
   double scale[2], offset[2];    /* applied last; scale 0: 1 */
 } tk_uv_project_opts;
 
-TK_API void tk_uv_project_opts_init(tk_uv_project_opts *opts);
+static inline void tk_uv_project_opts_init(tk_uv_project_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 /* Replaces the mesh's corner_uv (allocated if there was none) with the
  * projection's; everything else is kept. Refuses NaN or infinite
@@ -122,7 +122,7 @@ typedef struct tk_uv_atlas_opts {
   double max_stretch;     /* a chart's L2 stretch over this is split; 0: 1.02 */
 } tk_uv_atlas_opts;
 
-TK_API void tk_uv_atlas_opts_init(tk_uv_atlas_opts *opts);
+static inline void tk_uv_atlas_opts_init(tk_uv_atlas_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
 typedef struct tk_uv_atlas_info {
   int32_t charts;         /* after splitting */
