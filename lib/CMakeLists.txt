@@ -24,7 +24,7 @@ add_library(texkit_core_obj OBJECT
   mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
   mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c mip/nonfinite.c mip/resize.c
   texture/texture.c
-  bump/bump.c bump/integrate.c bump/roughness.c bump/scales.c
+  bump/bump.c bump/integrate.c bump/dct.c bump/roughness.c bump/scales.c
   env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c uv/atlas.c uv/param.c uv/pack.c uv/metrics.c uv/layout.c
   raster/raster.c raster/shade.c raster/tri.c raster/scene.c)

@@ -49,4 +49,12 @@ TK_INTERNAL tk_status tk__normals_check(const tk_ctx *ctx, const tk_image *src);
 TK_INTERNAL int tk__normals_signed(const tk_image *src);
 TK_INTERNAL void tk__normals_row(const tk_image *src, int is_signed, int32_t y, float *xyz);
 
+/* MIRRORED INTEGRATION (dct.c): data (w x h floats, packed) transformed in
+ * place, along x by one kind and then along y by another: the cosine
+ * (DCT-II) or sine (DST-II) transform, unnormalized, or the cosine one's
+ * exact inverse. Rows and column blocks split over threads. */
+typedef enum tk__dct_kind { TK__DCT_COSINE, TK__DCT_SINE, TK__DCT_INVERSE } tk__dct_kind;
+TK_INTERNAL tk_status tk__dct2d(const tk_ctx *ctx, float *data, int32_t w, int32_t h, tk__dct_kind along_x,
+                                tk__dct_kind along_y, int threads);
+
 #endif

@@ -2,8 +2,11 @@
  * of a gradient field, solved in the Fourier domain (Frankot and
  * Chellappa), with the transfer function of the derivative filter the
  * normals are read with, so that a map made by tk_bump_normals comes back
- * as its height. KissFFT (BSD) does the transforms, a row or a column at a
- * time, rows and columns split across threads. */
+ * as its height. A tiling map is solved as it is (periodic); any other is
+ * solved as if mirrored to twice its size in each axis (a zero normal
+ * slope across the borders: Neumann), which is the same solve written with
+ * cosine and sine transforms of the map itself (dct.c). KissFFT (BSD)
+ * does the transforms, a row or a column at a time, split across threads. */
 #include "bump_internal.h"
 
 #include <kiss_fft.h>
@@ -90,73 +93,61 @@ static double transfer(tk_bump_filter f, const axis_trig *along, int32_t ka, con
   }
 }
 
-tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk_bump_opts *opts_in, tk_image *out) {
-  if (!out) return TK_ERR_INVALID_ARG;
-  memset(out, 0, sizeof *out);
-  tk_bump_opts o;
-  tk_status s = tk__bump_opts(ctx, "integrate", opts_in, &o);
-  if (s) return s;
-  if ((s = tk__normals_check(ctx, normals))) return s;
-  const int32_t w = normals->width, h = normals->height;
-  const int periodic = o.wrap_s == TK_WRAP_REPEAT && o.wrap_t == TK_WRAP_REPEAT;
-  const int32_t ew = periodic ? w : 2 * w, eh = periodic ? h : 2 * h; /* mirrored: Neumann */
-  int overflow = 0;
-  const uint64_t bytes = tk__mul_u64((uint64_t)ew * (uint64_t)eh, sizeof(kiss_fft_cpx), &overflow);
-  kiss_fft_cpx *d = overflow ? NULL : tk_alloc(ctx, (size_t)bytes);
-  if (!d)
-    return overflow ? tk__fail(ctx, TK_ERR_TOO_LARGE, "integrate: %dx%d is too large", (int)w, (int)h)
-                    : TK_ERR_NO_MEMORY;
-  const int threads = tk__bump_threads(ctx, normals), is_signed = tk__normals_signed(normals);
-  /* slopes per texel, x along the rows and y down them: c = gx + i gy; the
-   * mirrored copies (x >= w, y >= h) negate the slope across their mirror */
-  const double k = tk__bump_scale(&o, w), ysign = o.flip_y ? 1.0 : -1.0;
+/* The slopes of a normal map per texel, x along the rows and y down them,
+ * one row at a time into gx and gy (stride 1 or 2 floats: separate arrays
+ * or the real and imaginary parts of complex values). */
+typedef struct slopes {
+  const tk_image *normals;
+  int is_signed;
+  double k, ysign;
+} slopes;
+
+static void slopes_row(const slopes *sl, int32_t y, float *xyz, float *gx, float *gy, int stride) {
+  tk__normals_row(sl->normals, sl->is_signed, y, xyz);
+  for (int32_t x = 0; x < sl->normals->width; x++) {
+    const float *p = xyz + 3 * (size_t)x;
+    const double nz = p[2] > 0.01f ? p[2] : 0.01; /* at most slope 100 */
+    gx[(size_t)x * stride] = (float)(-p[0] / nz / sl->k);
+    gy[(size_t)x * stride] = (float)(sl->ysign * (-p[1] / nz) / sl->k);
+  }
+}
+
+/* Rows [0, h) of the slopes into gx and gy (stride as slopes_row, rows
+ * row_stride floats apart). */
+static tk_status slopes_fill(const tk_ctx *ctx, const slopes *sl, float *gx, float *gy, int stride, size_t row_stride,
+                             int threads) {
   int failed = 0;
+  const int32_t w = sl->normals->width, h = sl->normals->height;
 #pragma omp parallel num_threads(threads) reduction(| : failed)
   {
     float *xyz = tk_alloc(ctx, 3 * (size_t)w * sizeof(float));
     if (!xyz) failed = 1;
 #pragma omp for schedule(static)
-    for (int32_t y = 0; y < h; y++) {
-      if (!xyz) continue;
-      tk__normals_row(normals, is_signed, y, xyz);
-      kiss_fft_cpx *row = d + (size_t)y * ew, *mrow = periodic ? NULL : d + (size_t)(2 * h - 1 - y) * ew;
-      for (int32_t x = 0; x < w; x++) {
-        const float *p = xyz + 3 * (size_t)x;
-        const double nz = p[2] > 0.01f ? p[2] : 0.01; /* at most slope 100 */
-        const float gx = (float)(-p[0] / nz / k), gy = (float)(ysign * (-p[1] / nz) / k);
-        row[x].r = gx, row[x].i = gy;
-        if (!periodic) {
-          row[2 * w - 1 - x].r = -gx, row[2 * w - 1 - x].i = gy;
-          mrow[x].r = gx, mrow[x].i = -gy;
-          mrow[2 * w - 1 - x].r = -gx, mrow[2 * w - 1 - x].i = -gy;
-        }
-      }
-    }
+    for (int32_t y = 0; y < h; y++)
+      if (xyz) slopes_row(sl, y, xyz, gx + (size_t)y * row_stride, gy + (size_t)y * row_stride, stride);
     tk_free(ctx, xyz);
   }
-  if (failed) {
-    tk_free(ctx, d);
-    return TK_ERR_NO_MEMORY;
-  }
-  if ((s = fft2(ctx, d, ew, eh, 0, threads))) {
-    tk_free(ctx, d);
-    return s;
-  }
-  /* each frequency with its mirror -k: the spectra of gx and gy apart, then
-   * H = conj(Dx) Gx + conj(Dy) Gy over |Dx|^2 + |Dy|^2 */
-  const tk_bump_filter f = o.filter;
+  return failed ? TK_ERR_NO_MEMORY : TK_OK;
+}
+
+/* Periodic: c = gx + i gy transformed at once; each frequency with its
+ * mirror -k gives the spectra of gx and gy apart, then
+ * H = conj(Dx) Gx + conj(Dy) Gy over |Dx|^2 + |Dy|^2; the height is the
+ * real part of the inverse, into d's real parts. */
+static tk_status solve_periodic(const tk_ctx *ctx, const slopes *sl, tk_bump_filter f, int threads, kiss_fft_cpx *d) {
+  const int32_t w = sl->normals->width, h = sl->normals->height;
+  tk_status s;
+  if ((s = slopes_fill(ctx, sl, &d[0].r, &d[0].i, 2, 2 * (size_t)w, threads))) return s;
+  if ((s = fft2(ctx, d, w, h, 0, threads))) return s;
   axis_trig tx, ty;
-  if (trig_make(ctx, ew, &tx) || trig_make(ctx, eh, &ty)) {
-    tk_free(ctx, tx.s1);
-    tk_free(ctx, d);
-    return TK_ERR_NO_MEMORY;
-  }
+  if (trig_make(ctx, w, &tx)) return TK_ERR_NO_MEMORY;
+  if (trig_make(ctx, h, &ty)) return tk_free(ctx, tx.s1), TK_ERR_NO_MEMORY;
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int32_t ky = 0; ky < eh; ky++) {
-    const int32_t my = (eh - ky) % eh;
-    for (int32_t kx = 0; kx < ew; kx++) {
-      const int32_t mx = (ew - kx) % ew;
-      const size_t i = (size_t)ky * ew + kx, m = (size_t)my * ew + mx;
+  for (int32_t ky = 0; ky < h; ky++) {
+    const int32_t my = (h - ky) % h;
+    for (int32_t kx = 0; kx < w; kx++) {
+      const int32_t mx = (w - kx) % w;
+      const size_t i = (size_t)ky * w + kx, m = (size_t)my * w + mx;
       if (m < i) continue; /* done with its mirror */
       const double cr = d[i].r, ci = d[i].i, mr = d[m].r, mi = d[m].i;
       /* Gx(k) = (C(k) + conj C(-k)) / 2, Gy(k) = (C(k) - conj C(-k)) / 2i */
@@ -175,18 +166,75 @@ tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk
   }
   tk_free(ctx, tx.s1);
   tk_free(ctx, ty.s1);
-  if ((s = fft2(ctx, d, ew, eh, 1, threads)) || (s = tk__image_alloc(ctx, w, h, 1, TK_FORMAT_F32, 0, out))) {
+  return fft2(ctx, d, w, h, 1, threads);
+}
+
+/* Mirrored: the map mirrored to 2w x 2h has gx odd in x and even in y, gy
+ * the other way round, and an even height. Its FFT at (kx, ky) is then
+ * 4 E (-i) A for gx, 4 E (-i) B for gy and 4 E C for the height, with E a
+ * phase, A = sine in x and cosine in y of gx, B = cosine in x and sine in y
+ * of gy, C = cosine in both of the height (dct.c), so that the periodic
+ * solve above at the mirrored size becomes C = -(ax A + ay B) / den, for
+ * kx < w and ky < h at the mirrored size's frequencies pi k / w, pi k / h.
+ * gx and gy are w x h floats each; the height ends in gx. */
+static tk_status solve_mirrored(const tk_ctx *ctx, const slopes *sl, tk_bump_filter f, int threads, float *gx,
+                                float *gy) {
+  const int32_t w = sl->normals->width, h = sl->normals->height;
+  tk_status s;
+  if ((s = slopes_fill(ctx, sl, gx, gy, 1, (size_t)w, threads)) ||
+      (s = tk__dct2d(ctx, gx, w, h, TK__DCT_SINE, TK__DCT_COSINE, threads)) ||
+      (s = tk__dct2d(ctx, gy, w, h, TK__DCT_COSINE, TK__DCT_SINE, threads)))
+    return s;
+  axis_trig tx, ty;
+  if (trig_make(ctx, 2 * w, &tx)) return TK_ERR_NO_MEMORY;
+  if (trig_make(ctx, 2 * h, &ty)) return tk_free(ctx, tx.s1), TK_ERR_NO_MEMORY;
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int32_t ky = 0; ky < h; ky++)
+    for (int32_t kx = 0; kx < w; kx++) {
+      const size_t i = (size_t)ky * w + kx;
+      const double ax = transfer(f, &tx, kx, &ty, ky), ay = transfer(f, &ty, ky, &tx, kx), den = ax * ax + ay * ay;
+      gx[i] = den > 1e-12 ? (float)(-(ax * gx[i] + ay * gy[i]) / den) : 0.0f;
+    }
+  tk_free(ctx, tx.s1);
+  tk_free(ctx, ty.s1);
+  return tk__dct2d(ctx, gx, w, h, TK__DCT_INVERSE, TK__DCT_INVERSE, threads);
+}
+
+tk_status tk_bump_integrate(const tk_ctx *ctx, const tk_image *normals, const tk_bump_opts *opts_in, tk_image *out) {
+  if (!out) return TK_ERR_INVALID_ARG;
+  memset(out, 0, sizeof *out);
+  tk_bump_opts o;
+  tk_status s = tk__bump_opts(ctx, "integrate", opts_in, &o);
+  if (s) return s;
+  if ((s = tk__normals_check(ctx, normals))) return s;
+  const int32_t w = normals->width, h = normals->height;
+  const int periodic = o.wrap_s == TK_WRAP_REPEAT && o.wrap_t == TK_WRAP_REPEAT;
+  /* periodic: w x h complex values; mirrored: two planes of w x h floats */
+  int overflow = 0;
+  const uint64_t bytes = tk__mul_u64((uint64_t)w * (uint64_t)h, 2 * sizeof(float), &overflow);
+  float *d = overflow ? NULL : tk_alloc(ctx, (size_t)bytes);
+  if (!d)
+    return overflow ? tk__fail(ctx, TK_ERR_TOO_LARGE, "integrate: %dx%d is too large", (int)w, (int)h)
+                    : TK_ERR_NO_MEMORY;
+  const int threads = tk__bump_threads(ctx, normals);
+  const slopes sl = {normals, tk__normals_signed(normals), tk__bump_scale(&o, w), o.flip_y ? 1.0 : -1.0};
+  s = periodic ? solve_periodic(ctx, &sl, o.filter, threads, (kiss_fft_cpx *)d)
+               : solve_mirrored(ctx, &sl, o.filter, threads, d, d + (size_t)w * h);
+  if (s || (s = tk__image_alloc(ctx, w, h, 1, TK_FORMAT_F32, 0, out))) {
     tk_free(ctx, d);
     return s;
   }
   out->colorspace = TK_COLOR_DATA;
   out->alpha = TK_ALPHA_NONE;
-  const float scale = 1.0f / ((float)ew * (float)eh);
+  /* the height: the real parts of the periodic inverse (unnormalized), or
+   * the mirrored one's plane as it is; lowest at 0 */
+  const int step = periodic ? 2 : 1;
+  const float scale = periodic ? 1.0f / ((float)w * (float)h) : 1.0f;
   float lo = INFINITY;
   for (int32_t y = 0; y < h; y++) {
     float *row = tk_image_row(out, y);
     for (int32_t x = 0; x < w; x++) {
-      row[x] = d[(size_t)y * ew + x].r * scale;
+      row[x] = d[((size_t)y * w + x) * step] * scale;
       lo = row[x] < lo ? row[x] : lo;
     }
   }

@@ -357,6 +357,62 @@ TEST(height_normals_height_round_trip) {
   }
 }
 
+/* The mirrored (Neumann) solve works on the map itself by cosine and sine
+ * transforms; it must give what the periodic solve gives on the map
+ * mirrored by hand to twice its size (its x slopes negated in the copies
+ * mirrored in x, its y slopes in those mirrored in y): the solver it
+ * replaced. Random normals (not a gradient field: the least-squares part
+ * counts), odd and even, non-square sizes, every filter and flip_y; within
+ * 2e-5 of the height range at any texel. */
+TEST(mirrored_solve_equals_periodic_on_mirrored_map) {
+  const int sizes[3][2] = {{37, 52}, {64, 33}, {1, 9}};
+  uint32_t r = 12345u;
+  for (int z = 0; z < 3; z++) {
+    const int w = sizes[z][0], h = sizes[z][1];
+    tk_image n = make_f32(w, h, 3), big = make_f32(2 * w, 2 * h, 3);
+    for (int y = 0; y < h; y++)
+      for (int x = 0; x < w; x++) {
+        float *p = fpx(&n, x, y);
+        r = r * 1664525u + 1013904223u;
+        const double gx = ((r >> 8) / 16777216.0 - 0.5) * 2;
+        r = r * 1664525u + 1013904223u;
+        const double gy = ((r >> 8) / 16777216.0 - 0.5) * 2, l = sqrt(gx * gx + gy * gy + 1);
+        p[0] = (float)(gx / l), p[1] = (float)(gy / l), p[2] = (float)(1 / l);
+        for (int m = 0; m < 4; m++) {
+          float *q = fpx(&big, m & 1 ? 2 * w - 1 - x : x, m & 2 ? 2 * h - 1 - y : y);
+          q[0] = m & 1 ? -p[0] : p[0], q[1] = m & 2 ? -p[1] : p[1], q[2] = p[2];
+        }
+      }
+    for (int f = 0; f < TK_BUMP_FILTER_COUNT; f++)
+      for (int flip = 0; flip < 2; flip++) {
+        tk_bump_opts o;
+        tk_bump_opts_init(&o);
+        o.filter = (tk_bump_filter)f, o.flip_y = flip, o.height_range = 3, o.world_width = 20.0 * w / 37;
+        o.wrap_s = o.wrap_t = TK_WRAP_MIRROR;
+        tk_image a, b;
+        CHECK_OK(tk_bump_integrate(NULL, &n, &o, &a));
+        o.wrap_s = o.wrap_t = TK_WRAP_REPEAT;
+        o.world_width *= 2; /* the same texel size */
+        CHECK_OK(tk_bump_integrate(NULL, &big, &o, &b));
+        double ma = 0, mb = 0, lo = INFINITY, hi = -INFINITY, worst = 0;
+        for (int y = 0; y < h; y++)
+          for (int x = 0; x < w; x++) {
+            ma += *fpx(&a, x, y) / ((double)w * h), mb += *fpx(&b, x, y) / ((double)w * h);
+            lo = fmin(lo, *fpx(&b, x, y)), hi = fmax(hi, *fpx(&b, x, y));
+          }
+        for (int y = 0; y < h; y++)
+          for (int x = 0; x < w; x++) worst = fmax(worst, fabs((*fpx(&a, x, y) - ma) - (*fpx(&b, x, y) - mb)));
+        if (!(worst <= 2e-5 * (hi - lo)))
+          fprintf(stderr, "  %dx%d %s flip %d: worst %.3e of range %.3e\n", w, h,
+                  tk_bump_filter_name((tk_bump_filter)f), flip, worst, hi - lo);
+        CHECK(hi - lo > 0.1 || w == 1);
+        CHECK(worst <= 2e-5 * (hi - lo) + 1e-6);
+        tk_image_free(NULL, &a), tk_image_free(NULL, &b);
+      }
+    tk_image_free(NULL, &n), tk_image_free(NULL, &big);
+  }
+}
+
 /* Through 8-bit RGB files' encoding, the round trip still holds to 1%;
  * and a flipped (DirectX) map comes back with flip_y. */
 TEST(integrate_encoded_and_flipped) {

@@ -62,7 +62,8 @@
  *   projection, through a Fourier transform: KissFFT). With both wraps
  *   REPEAT the map is taken as periodic; otherwise it is mirrored into a
  *   periodic one of twice the size, which is the Neumann boundary condition
- *   (no slope across the edge). The slopes are read in the units above, so
+ *   (no slope across the edge), solved by cosine and sine transforms of
+ *   the map itself (the same answer at a quarter of the work). The slopes are read in the units above, so
  *   normals made with some options come back as the height made them, up to
  *   a constant: the result's lowest value is 0.
  */
