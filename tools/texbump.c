@@ -30,7 +30,9 @@ static const char usage[] =
     "      --filter F        derivative: fourth-order (default, 5 taps), central, sobel, scharr\n"
     "      --wrap W          borders: clamp (default), repeat (tiling maps), mirror;\n"
     "                        --wrap-s / --wrap-t per axis\n"
-    "      --height-range H  world units from height value 0 to 1 (default 1)\n"
+    "      --height-range H  world units from height value 0 to 1 (default: 16 for\n"
+    "                        normal maps and heights, about as steep as nvcompress\n"
+    "                        -tonormal on photos; 1 for slopes and bumpslopes, maketx's)\n"
     "      --world-width W   world units across the map (default: its width in texels,\n"
     "                        so a height of 1 is one texel tall)\n"
     "      --strength S      the same as --height-range S\n"
@@ -54,6 +56,10 @@ static const char usage[] =
     "      --json            one JSON object a line per input\n";
 
 typedef enum { TO_NORMAL, TO_SLOPES, TO_HEIGHT, TO_BUMPSLOPES } target;
+
+/* The default --height-range of normal maps and heights (texels of height
+ * for the whole value range). */
+#define DEFAULT_STRENGTH 16.0f
 
 typedef struct opts {
   const char *output, *out_dir, *type, *preview, *roughness;
@@ -264,8 +270,9 @@ static int run(cli *c, const char *in, const char *out, void *user) {
       cli_json_str(in);
       printf(",\"output\":");
       cli_json_str(out);
-      printf(",\"to\":\"%s\",\"width\":%d,\"height\":%d,\"filter\":\"%s\",\"seconds\":%.3f", to_names[o->to],
-             src.width, src.height, tk_bump_filter_name(o->bump.filter), secs);
+      printf(",\"to\":\"%s\",\"width\":%d,\"height\":%d,\"filter\":\"%s\",\"height_range\":%g,\"seconds\":%.3f",
+             to_names[o->to], src.width, src.height, tk_bump_filter_name(o->bump.filter),
+             o->bump.height_range > 0 ? o->bump.height_range : 1.0, secs);
       if (o->to == TO_HEIGHT && !flt) printf(",\"height_min\":%g,\"height_max\":%g", lo, hi);
       printf("}\n");
     } else {
@@ -412,6 +419,11 @@ int main(int argc, char **argv) {
   if (o.preview && n > 1) cli_usage_error(&c, "--preview takes one input");
   if (o.roughness && n > 1) cli_usage_error(&c, "--roughness takes one input");
   if (o.roughness && o.to != TO_NORMAL) cli_usage_error(&c, "--roughness goes with --to normal");
+  /* a photo's values change by a few hundredths a texel: one texel of height
+   * for the whole range gives a flat-looking map (0.5 degrees mean tilt on
+   * Wood.jpg, where nvcompress -tonormal gives 5.6 and 16 gives 5.1) */
+  if (!o.bump.height_range && !o.bump.world_width && (o.to == TO_NORMAL || o.to == TO_HEIGHT))
+    o.bump.height_range = DEFAULT_STRENGTH;
   if (!o.type) o.type = o.to == TO_NORMAL ? "png" : "exr";
   const char *dot = o.output ? strrchr(o.output, '.') : NULL;
   const char *out_ext = o.output ? (dot ? dot + 1 : "") : o.type;

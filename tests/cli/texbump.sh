@@ -29,6 +29,15 @@ expect 0 -- "$tool" "$tmp/ramp.png" -o "$tmp/ramp_n.png"; has "$out" "-> normal"
 has "$(iinfo "$tmp/ramp_n.png")" "3 channel, uint16 png"
 r=$(avg "$tmp/ramp_n.png" 0) g=$(avg "$tmp/ramp_n.png" 1)
 [ "$(lt "$r" 32700)" = 1 ] && [ "$g" = "32768.00" ] && ok || fail "ramp toward +x: red $r, green $g"
+# the default strength of a normal map: 16 texels of height for the value
+# range (a photo's map is not flat): the ramp's interior slope 16/64 a texel
+# gives red 0.5 - 0.5 * 0.25 / sqrt(1.0625) = 0.379 (24820 of 65535)
+oiiotool "$tmp/ramp_n.png" --cut 32x32+16+16 -o "$tmp/ramp_n_mid.png"
+r=$(avg "$tmp/ramp_n_mid.png" 0)
+[ "$(lt 24500 "$r")" = 1 ] && [ "$(lt "$r" 25100)" = 1 ] && ok || fail "default strength: ramp's red $r, not 24820"
+expect 0 -- "$tool" --json "$tmp/ramp.png" -o "$tmp/ramp_n2.png"; has "$out" '"height_range":16'
+expect 0 -- "$tool" --json --to height "$tmp/ramp_n.png" -o "$tmp/ramp_h.exr"; has "$out" '"height_range":16'
+expect 0 -- "$tool" --json --to slopes "$tmp/ramp.png" -o "$tmp/ramp_s1.exr"; has "$out" '"height_range":1,'
 expect 0 -- "$tool" "$tmp/vramp.png" -o "$tmp/vramp_n.png"
 expect 0 -- "$tool" --flip-y "$tmp/vramp.png" -o "$tmp/vramp_dx.png"
 g=$(avg "$tmp/vramp_n.png" 1) gdx=$(avg "$tmp/vramp_dx.png" 1)
