@@ -56,11 +56,14 @@ static double number(cli *c, const char *opt, const char *arg, double lo, double
   return v;
 }
 
-/* GL's gluLookAt: eye space of a camera at e looking at t, +Y up. */
+/* GL's gluLookAt: eye space of a camera at e looking at t, +Y up; looking
+ * straight down (or up) the Y axis, where +Y gives no direction across the
+ * view (gluLookAt's NaN), up is -Z (or +Z): a plan view with x to the right. */
 static void look_at(const double e[3], const double t[3], double m[16]) {
   double f[3] = {t[0] - e[0], t[1] - e[1], t[2] - e[2]}, up[3] = {0, 1, 0}, s[3], u[3];
   const double lf = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
   for (int k = 0; k < 3; k++) f[k] /= lf;
+  if (sqrt(f[0] * f[0] + f[2] * f[2]) < 1e-9) up[1] = 0, up[2] = f[1] < 0 ? -1 : 1;
   s[0] = f[1] * up[2] - f[2] * up[1], s[1] = f[2] * up[0] - f[0] * up[2], s[2] = f[0] * up[1] - f[1] * up[0];
   const double ls = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
   for (int k = 0; k < 3; k++) s[k] /= ls;

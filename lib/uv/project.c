@@ -54,6 +54,12 @@ tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *m, const tk_uv_project_opts 
   for (int i = 0; i < 4; i++)
     if (!isfinite(o.s_plane[i]) || !isfinite(o.t_plane[i]))
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.s_plane / t_plane must be finite");
+  for (int i = 0; i < 16; i++)
+    if (!isfinite(o.eye_from_object[i]))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.eye_from_object must be finite");
+  for (int i = 0; i < 2; i++)
+    if (!isfinite(o.scale[i]) || !isfinite(o.offset[i]))
+      return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.scale / offset must be finite");
   tk_status s = tk_mesh_validate(ctx, m);
   if (s) return s;
   if ((s = tk__uv_check_positions(ctx, m))) return s;

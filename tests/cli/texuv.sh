@@ -65,6 +65,15 @@ bad=$(grep '^vt' "$tmp/cube.obj" | awk '{ if (($2 != 0 && $2 != 1) || ($3 != 0 &
 [ "$bad" = 0 ] && ok || fail "$bad vt lines off the planes"
 grep -q '^f .*/.*/' "$tmp/cube.obj" && ok || fail "faces lost their normals"
 grep -q '^mtllib' "$tmp/cube.obj" && ok || fail "the material library was dropped"
+# eye-linear from a camera straight above (+Y up gives no direction across
+# that view: gluLookAt's NaN): a plan view, x to the right and -z up, so the
+# unit cube gets u = x, v = -z
+expect 0 -- "$tool" --project eye-linear --view 0 5 0 0 0 0 "$data/cube.obj" -o "$tmp/eye.obj"
+has "$out" "u 0..1, v -1..0"
+bad=$(grep '^vt' "$tmp/eye.obj" | awk '{ if (($2 != 0 && $2 != 1) || ($3 != 0 && $3 != -1)) n++ } END { print n + 0 }')
+[ "$bad" = 0 ] && ok || fail "$bad vt lines off the plan view (NaN?)"
+expect 0 -- "$tool" --project eye-linear --view 0 -5 0 0 0 0 "$data/cube.obj" -o "$tmp/eye_up.obj"
+has "$out" "u 0..1, v 0..1"
 # the real meshes: box and sphere, several inputs with --out-dir and --json
 # (OBJ files: the build without OpenMesh runs this too)
 expect 0 -- "$tool" --json --project sphere --out-dir "$tmp/outdir" "$data/cube.obj" "$shared/obj/spider.obj"

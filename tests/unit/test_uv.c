@@ -86,6 +86,14 @@ TEST(object_linear_is_the_plane_equation) {
     const float *p = m.positions + 3 * m.corner_vertex[c];
     CHECK_NEAR(m.corner_uv[2 * c], S[0] * (p[0] + 1) + S[1] * (p[1] + 2) + S[2] * (p[2] + 3) + S[3], 1e-5);
   }
+  /* a matrix with a NaN (a look-at without a direction across the view)
+   * is refused, naming the option, and the u-v are left as they were */
+  const float before = m.corner_uv[0];
+  o.eye_from_object[5] = NAN;
+  CHECK_STATUS(tk_uv_project(NULL, &m, &o), TK_ERR_INVALID_ARG);
+  CHECK(m.corner_uv[0] == before);
+  o.eye_from_object[5] = 1, o.offset[1] = INFINITY;
+  CHECK_STATUS(tk_uv_project(NULL, &m, &o), TK_ERR_INVALID_ARG);
   tk_mesh_free(NULL, &m);
 }
 
