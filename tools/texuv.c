@@ -23,10 +23,13 @@ static const char usage[] =
     "      --resolution N     atlas texels a side (default 1024)\n"
     "      --padding N        texels between charts (default 2)\n"
     "      --texel-density D  texels per unit of length (the atlas as large as needed)\n"
+    "      --max-atlases N    with --texel-density: atlases of --resolution a side, as\n"
+    "                         many as the charts need up to N, as UDIM tiles (atlas k\n"
+    "                         at u + k for k < 10: tiles 1001, 1002, ...)\n"
     "      --feature-angle A  edges sharper than A degrees cut charts (default 60)\n"
     "      --cone-angle A     a chart's normals at most A degrees from its mean (default 60)\n"
     "      --keep-seams       the mesh's own u-v seams cut charts too\n"
-    "      --layout FILE      a picture of the layout (PNG), for one input\n"
+    "      --layout FILE      a picture of the layout (PNG; the first atlas), for one input\n"
     "      --layout-stretch   the picture's triangles coloured by stretch\n"
     "      --measure          print the metrics of the meshes' own u-v; write nothing\n"
     "      --project P        instead of an atlas: object-linear (planar), eye-linear,\n"
@@ -98,21 +101,22 @@ static int plan_mtl(cli *c, cli_batch *b, const char *in, const char *out, void 
 
 /* The metrics line (or JSON object) of a mesh's u-v. */
 static void report(cli *c, const opts *o, const char *in, const char *out, const tk_mesh *m, const tk_uv_metrics *me,
-                   double seconds) {
+                   int32_t atlases, double seconds) {
   cli_out_begin(c);
   if (o->json) {
     printf("{\"input\":");
     cli_json_str(in);
     if (out) printf(",\"output\":"), cli_json_str(out);
     printf(",\"method\":\"%s\",\"faces\":%d,\"charts\":%d,\"utilization\":%.4f,\"l2_stretch\":%.4f,"
-           "\"max_stretch\":%.4f,\"flips\":%d,\"overlaps\":%lld,\"outside\":%d,\"seconds\":%.3f}\n",
+           "\"max_stretch\":%.4f,\"flips\":%d,\"overlaps\":%lld,\"outside\":%d,\"atlases\":%d,\"seconds\":%.3f}\n",
            o->measure ? "measure" : "atlas", m->num_faces, me->charts, me->utilization, me->l2_stretch, me->max_stretch,
-           me->flips, (long long)me->overlaps, me->outside, seconds);
+           me->flips, (long long)me->overlaps, me->outside, (int)atlases, seconds);
   } else {
     printf("%s: %d faces, %d charts, utilization %.1f%%, L2 stretch %.4f, max %.3f, %d flips, %lld overlaps",
            in, m->num_faces, me->charts, 100 * me->utilization, me->l2_stretch, me->max_stretch, me->flips,
            (long long)me->overlaps);
     if (me->outside) printf(", %d corners outside [0,1]", me->outside);
+    if (atlases > 1) printf(", %d atlases (UDIM 1001..%d; utilization their mean)", (int)atlases, 1000 + (int)atlases);
     if (out) printf(", %.2f s -> %s", seconds, out);
     printf("\n");
   }
@@ -140,16 +144,49 @@ static void report_projection(cli *c, const opts *o, const char *in, const char 
   cli_out_end(c);
 }
 
+/* The metrics of an atlas in several UDIM tiles: charts, flips and stretch
+ * of the whole mesh (a tile's offset moves whole charts), utilization (the
+ * mean) and overlaps (the sum) of each tile alone, the other tiles' faces
+ * collapsed to a point outside it. */
+static tk_status measure_tiles(const tk_ctx *ctx, const tk_mesh *m, int32_t tiles, tk_uv_metrics *me) {
+  tk_status st = tk_uv_measure(ctx, m, 2048, me);
+  tk_mesh one = *m;
+  one.corner_uv = st ? NULL : malloc(2 * sizeof(float) * (size_t)m->num_corners + 1);
+  if (!st && !one.corner_uv) st = TK_ERR_NO_MEMORY;
+  double used = 0;
+  me->overlaps = 0, me->outside = 0;
+  for (int32_t k = 0; !st && k < tiles; k++) {
+    for (int32_t f = 0; f < m->num_faces; f++) {
+      const int32_t a = m->face_start[f], b = m->face_start[f + 1];
+      double cu = 0, cv = 0;
+      for (int32_t i = a; i < b; i++) cu += m->corner_uv[2 * (size_t)i] / (b - a), cv += m->corner_uv[2 * (size_t)i + 1] / (b - a);
+      const int in = (int32_t)floor(cu) == k % 10 && (int32_t)floor(cv) == k / 10;
+      for (int32_t i = a; i < b; i++) {
+        one.corner_uv[2 * (size_t)i] = in ? m->corner_uv[2 * (size_t)i] - (float)(k % 10) : -1.0f;
+        one.corner_uv[2 * (size_t)i + 1] = in ? m->corner_uv[2 * (size_t)i + 1] - (float)(k / 10) : -1.0f;
+      }
+    }
+    tk_uv_metrics t;
+    if (!(st = tk_uv_measure(ctx, &one, 2048, &t))) used += t.utilization, me->overlaps += t.overlaps;
+  }
+  me->utilization = used / tiles;
+  free(one.corner_uv);
+  return st;
+}
+
 static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
   tk_mesh m;
   if (tk_mesh_read(&c->ctx, in, NULL, &m)) return 1;
   const double t0 = cli_now();
-  int rc = (o->projected ? tk_uv_project(&c->ctx, &m, &o->uv) : tk_uv_atlas(&c->ctx, &m, &o->atlas, NULL)) != TK_OK;
+  tk_uv_atlas_info info = {0};
+  int rc = (o->projected ? tk_uv_project(&c->ctx, &m, &o->uv) : tk_uv_atlas(&c->ctx, &m, &o->atlas, &info)) != TK_OK;
   const double seconds = cli_now() - t0;
   if (rc) cli_error(c, in, "no u-v coordinates made");
   tk_uv_metrics me;
-  if (!rc && !o->projected && tk_uv_measure(&c->ctx, &m, 2048, &me)) rc = 1, cli_error(c, in, "not measured");
+  if (!rc && !o->projected &&
+      (info.atlases > 1 ? measure_tiles(&c->ctx, &m, info.atlases, &me) : tk_uv_measure(&c->ctx, &m, 2048, &me)))
+    rc = 1, cli_error(c, in, "not measured");
   if (!rc && tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
   if (!rc && o->layout) {
     tk_image im;
@@ -160,7 +197,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   }
   if (!rc && !c->quiet) {
     if (o->projected) report_projection(c, o, in, out, &m, seconds);
-    else report(c, o, in, out, &m, &me, seconds);
+    else report(c, o, in, out, &m, &me, info.atlases > 1 ? info.atlases : 1, seconds);
   }
   tk_mesh_free(&c->ctx, &m);
   return rc;
@@ -177,7 +214,7 @@ static int measure(cli *c, const opts *o, char *const *inputs, int n) {
       continue;
     }
     if (tk_uv_measure(&c->ctx, &m, 2048, &me)) failed++, cli_error(c, inputs[i], "not measured");
-    else if (!c->quiet) report(c, o, inputs[i], NULL, &m, &me, 0);
+    else if (!c->quiet) report(c, o, inputs[i], NULL, &m, &me, 1, 0);
     tk_mesh_free(&c->ctx, &m);
   }
   if (failed && n > 1) cli_error(c, NULL, "%d of %d inputs failed", failed, n);
@@ -193,7 +230,7 @@ int main(int argc, char **argv) {
   tk_uv_project_opts_init(&o.uv);
   tk_uv_atlas_opts_init(&o.atlas);
   enum { O_OUT_DIR = 256, O_PROJECT, O_S, O_T, O_VIEW, O_AXIS, O_SCALE, O_OFFSET, O_JSON, O_RES, O_PAD, O_DENSITY,
-         O_FEATURE, O_CONE, O_SEAMS, O_LAYOUT, O_LAYOUT_STRETCH, O_MEASURE };
+         O_FEATURE, O_CONE, O_SEAMS, O_LAYOUT, O_LAYOUT_STRETCH, O_MEASURE, O_MAX_ATLASES };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'},   {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -205,7 +242,7 @@ int main(int argc, char **argv) {
       {"texel-density", required_argument, 0, O_DENSITY}, {"feature-angle", required_argument, 0, O_FEATURE},
       {"cone-angle", required_argument, 0, O_CONE}, {"keep-seams", no_argument, 0, O_SEAMS},
       {"layout", required_argument, 0, O_LAYOUT}, {"layout-stretch", no_argument, 0, O_LAYOUT_STRETCH},
-      {"measure", no_argument, 0, O_MEASURE},
+      {"measure", no_argument, 0, O_MEASURE}, {"max-atlases", required_argument, 0, O_MAX_ATLASES},
       {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
@@ -243,6 +280,7 @@ int main(int argc, char **argv) {
       break;
     }
     case O_DENSITY: o.atlas.texel_density = number(&c, "--texel-density", optarg, 1e-9, 1e12); break;
+    case O_MAX_ATLASES: o.atlas.max_atlases = (int32_t)number(&c, "--max-atlases", optarg, 1, 100); break;
     case O_FEATURE: o.atlas.feature_angle = number(&c, "--feature-angle", optarg, 1e-9, 180); break;
     case O_CONE: o.atlas.cone_angle = number(&c, "--cone-angle", optarg, 1e-9, 90); break;
     case O_SEAMS: o.atlas.keep_seams = 1; break;
@@ -262,6 +300,8 @@ int main(int argc, char **argv) {
   if (o.layout && n > 1) cli_usage_error(&c, "--layout takes one input; %d given", n);
   if (o.layout_stretch && !o.layout) cli_usage_error(&c, "--layout-stretch colours the --layout picture: give --layout FILE");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if (o.atlas.max_atlases && !o.atlas.texel_density)
+    cli_usage_error(&c, "--max-atlases goes with --texel-density (without it the charts are scaled to fit one atlas)");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   /* every input and output checked before anything is written */
   const cli_job job = {.plan = plan, .sides = plan_mtl, .run = run, .user = &o};

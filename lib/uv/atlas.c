@@ -306,6 +306,8 @@ tk_status tk_uv_atlas(const tk_ctx *ctx, tk_mesh *m, const tk_uv_atlas_opts *opt
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.texel_density %g is not a positive number", o.texel_density);
   if (!(o.max_stretch == 0 || o.max_stretch >= 1) || !isfinite(o.max_stretch))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.max_stretch %g is under 1", o.max_stretch);
+  if (o.max_atlases < 0 || o.max_atlases > 100)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "uv: opts.max_atlases %d is not 0..100", (int)o.max_atlases);
   if (o.feature_angle == 0) o.feature_angle = 60;
   if (o.cone_angle == 0) o.cone_angle = 60;
   if (o.resolution == 0) o.resolution = 1024;

@@ -17,6 +17,7 @@ typedef struct box {
   int32_t chart;
   int32_t px, py;  /* placement: texel of the low corner */
   int turned;      /* quarter turns counter-clockwise: 0..3 */
+  int32_t atlas;   /* which atlas (UDIM tile) */
 } box;
 
 typedef struct pt {
@@ -184,34 +185,65 @@ static tk_status packer_alloc(const tk_ctx *ctx, packer *p, int32_t width) {
   return p->sky && p->lo && p->hi && p->blo ? TK_OK : TK_ERR_NO_MEMORY;
 }
 
-/* Places every box at `scale`, each in the orientation whose top comes
- * lowest; returns the highest row used + 1, or INT64_MAX when one does not
- * fit. */
-static int64_t place(packer *p, box *b, int32_t n, double scale) {
+/* Drops box b at `scale` onto the skyline in the orientation that leaves
+ * the fewest texels empty under it (then whose top comes lowest) and raises
+ * the skyline; returns its top row, or INT64_MAX (nothing changed) when it
+ * fits in no orientation. */
+static int64_t place_one(packer *p, box *b, double scale) {
+  int64_t best = INT64_MAX, best_waste = INT64_MAX;
+  int bo = 0;
+  int32_t bx = 0, by = 0;
+  for (int o = 0; o < 4; o++) {
+    const int32_t nc = profile(p, b, o, scale, 0);
+    int32_t x, y;
+    int64_t waste = INT64_MAX;
+    const int64_t t = nc < 0 ? INT64_MAX : drop(p, nc, &x, &y, &waste);
+    if (t < INT64_MAX && (waste < best_waste || (waste == best_waste && t < best)))
+      best = t, best_waste = waste, bo = o, bx = x, by = y;
+  }
+  if (best == INT64_MAX) return INT64_MAX;
+  const int32_t nc = profile(p, b, bo, scale, 0);
+  for (int32_t c = 0; c < nc; c++)
+    if (by + p->hi[c] > p->sky[bx + c]) p->sky[bx + c] = by + p->hi[c];
+  b->px = bx, b->py = by, b->turned = bo;
+  return best;
+}
+
+static void sky_clear(packer *p) {
   for (int32_t x = 0; x < p->width; x++) p->sky[x] = INT32_MIN / 2;
+}
+
+/* Places every box at `scale` (place_one, in order); returns the highest
+ * row used + 1, or INT64_MAX when one does not fit. */
+static int64_t place(packer *p, box *b, int32_t n, double scale) {
+  sky_clear(p);
   int64_t top = 0;
   for (int32_t i = 0; i < n; i++) {
-    int64_t best = INT64_MAX, best_waste = INT64_MAX;
-    int bo = 0;
-    int32_t bx = 0, by = 0;
-    for (int o = 0; o < 4; o++) {
-      const int32_t nc = profile(p, &b[i], o, scale, 0);
-      int32_t x, y;
-      int64_t waste = INT64_MAX;
-      const int64_t t = nc < 0 ? INT64_MAX : drop(p, nc, &x, &y, &waste);
-      if (t < INT64_MAX && (waste < best_waste || (waste == best_waste && t < best)))
-        best = t, best_waste = waste, bo = o, bx = x, by = y;
-    }
-    if (best == INT64_MAX) return INT64_MAX;
-    const int32_t nc = profile(p, &b[i], bo, scale, 0);
-    for (int32_t c = 0; c < nc; c++)
-      if (by + p->hi[c] > p->sky[bx + c]) p->sky[bx + c] = by + p->hi[c];
-    b[i].px = bx, b[i].py = by, b[i].turned = bo;
-    top = best + 1 > top ? best + 1 : top;
+    const int64_t t = place_one(p, &b[i], scale);
+    if (t == INT64_MAX) return INT64_MAX;
+    top = t + 1 > top ? t + 1 : top;
   }
   return top;
 }
 
+/* Several atlases of the packer's width: atlas 0 takes every box (in order)
+ * that still fits it, atlas 1 every one left that fits it, and so on.
+ * Returns the atlases used, or -1 when a box fits no empty atlas, or
+ * max + 1 when max are not enough. */
+static int32_t place_atlases(packer *p, box *b, int32_t n, double scale, int32_t max) {
+  for (int32_t i = 0; i < n; i++) b[i].atlas = -1;
+  int32_t left = n, used = 0;
+  while (left > 0) {
+    if (used == max) return max + 1;
+    sky_clear(p);
+    int32_t here = 0;
+    for (int32_t i = 0; i < n; i++)
+      if (b[i].atlas < 0 && place_one(p, &b[i], scale) != INT64_MAX) b[i].atlas = used, here++;
+    if (!here) return -1;
+    left -= here, used++;
+  }
+  return used;
+}
 
 /* ---- the raster packer: charts by their rows' spans into the free texels
  * of the atlas, holes included, the lowest row first ---- */
@@ -425,7 +457,18 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
   }
   if (!st) qsort(b, (size_t)n, sizeof *b, cmp_box);
   double scale = o->texel_density;
-  if (!st && scale > 0) { /* the atlas as large as it needs: grow a square until it fits */
+  int32_t atlases = 1;
+  if (!st && scale > 0 && o->max_atlases > 0) { /* fixed atlases, as many as it needs */
+    if (!(st = packer_alloc(ctx, &pk, width))) {
+      atlases = place_atlases(&pk, b, n, scale, o->max_atlases);
+      if (atlases < 0)
+        st = tk__fail(ctx, TK_ERR_TOO_LARGE, "uv: at opts.texel_density %g a chart is larger than a %dx%d atlas "
+                      "(opts.resolution)", scale, (int)width, (int)width);
+      else if (atlases > o->max_atlases)
+        st = tk__fail(ctx, TK_ERR_TOO_LARGE, "uv: at opts.texel_density %g the charts need more than "
+                      "opts.max_atlases %d atlases of %dx%d", scale, (int)o->max_atlases, (int)width, (int)width);
+    }
+  } else if (!st && scale > 0) { /* the atlas as large as it needs: grow a square until it fits */
     double need = 0;
     for (int32_t i = 0; i < n; i++)
       need += (double)(texel(b[i].w, scale, 0) + 1 + o->padding) * (texel(b[i].h, scale, 0) + 1 + o->padding);
@@ -471,13 +514,16 @@ tk_status tk__uv_pack(const tk_ctx *ctx, tk_mesh *m, const tk__uv_charts *ch, co
         double X, Y;
         orient(x, x->turned, u0, v0, &X, &Y);
         float *out = m->corner_uv + 2 * (size_t)(m->face_start[face] + j);
-        out[0] = (float)((x->px + 0.5 + X * scale) / width);
-        out[1] = (float)((x->py + 0.5 + Y * scale) / width);
+        /* atlas k is UDIM tile 1001 + k: u + k % 10, v + k / 10 (0 with one atlas) */
+        const int32_t tu = atlases > 1 ? x->atlas % 10 : 0, tv = atlases > 1 ? x->atlas / 10 : 0;
+        out[0] = (float)(tu + (x->px + 0.5 + X * scale) / width);
+        out[1] = (float)(tv + (x->py + 0.5 + Y * scale) / width);
       }
     }
   }
   info->width = info->height = width;
   info->texel_density = scale;
+  info->atlases = atlases;
   tk_free(ctx, b), tk_free(ctx, p), tk_free(ctx, h), packer_free(ctx, &pk);
   return st;
 }

@@ -52,6 +52,19 @@ expect 0 -- "$tool" -j 1 "$tmp/torus.obj" -o "$tmp/torus1.obj"; has "$out" "0 fl
 expect 0 -- "$tool" -j 2 "$tmp/torus.obj" -o "$tmp/torus2.obj"
 expect 0 -- "$tool" -j 2 "$tmp/torus.obj" -o "$tmp/torus3.obj"
 cmp -s "$tmp/torus1.obj" "$tmp/torus2.obj" && cmp -s "$tmp/torus2.obj" "$tmp/torus3.obj" && ok || fail "the atlas differs between runs or thread counts"
+# several atlases: at 25 texels a unit the torus (55 square units) does not
+# fit one 128^2 atlas; with --max-atlases its charts go to UDIM tiles, each
+# measured alone (no overlaps), every vt u within the tiles used (small
+# charts: --cone-angle 20; at 60 a chart is larger than one atlas)
+expect 0 -- "$tool" --texel-density 25 --resolution 128 "$tmp/torus.obj" -o "$tmp/torus_big.obj"
+expect 0 -- "$tool" --json --cone-angle 20 --texel-density 25 --resolution 128 --max-atlases 12 "$tmp/torus.obj" -o "$tmp/torus_udim.obj"
+has "$out" '"overlaps":0,'; has "$out" '"flips":0,'
+na=$(printf '%s' "$out" | sed 's/.*"atlases":\([0-9]*\).*/\1/')
+hi=$(awk '/^vt/ { if ($2 > m) m = $2 } END { print m }' "$tmp/torus_udim.obj")
+awk -v n="$na" -v h="$hi" 'BEGIN { exit !(n >= 2 && h > n - 1 && h <= n) }' && ok || fail "$na atlases, highest u $hi"
+expect 1 -- "$tool" --cone-angle 20 --texel-density 25 --resolution 128 --max-atlases 1 "$tmp/torus.obj" -o "$tmp/torus_one.obj"
+has "$err" "max_atlases"; [ ! -e "$tmp/torus_one.obj" ] && ok || fail "an output was written for too few atlases"
+expect 2 -- "$tool" --max-atlases 4 "$tmp/torus.obj" -o "$tmp/x.obj"; has "$err" "--max-atlases goes with --texel-density"
 # keep-seams: a flat strip of two quads whose u-v are two islands is one
 # chart, two when its seams are kept
 printf 'v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\nvt 0 0\nvt .4 0\nvt .4 1\nvt 0 1\nvt .6 0\nvt 1 0\nvt 1 1\nvt .6 1\nf 1/1 2/2 5/3 4/4\nf 2/5 3/6 6/7 5/8\n' > "$tmp/strip.obj"

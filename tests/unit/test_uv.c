@@ -241,15 +241,18 @@ static int32_t charts_of(const tk_mesh *m, int32_t *chart) {
 /* The invariants of an atlas at res texels a side with pad texels of
  * padding: u-v in [0,1], no triangle turned clockwise, and every texel a
  * chart's triangle's bounding box touches at least pad + 1 texels (in x or
- * y) from any texel of another chart. Returns the charts. */
-static int32_t check_atlas(const tk_mesh *m, int32_t res, int pad) {
+ * y) from any texel of another chart. Returns the charts. With tile, only
+ * the faces f with tile[f] == k, their u moved back by k (UDIM tile k). */
+static int32_t check_atlas_part(const tk_mesh *m, const int32_t *tile, int32_t k_tile, int32_t res, int pad) {
   int32_t *chart = malloc(sizeof(int32_t) * (size_t)m->num_faces), *own = malloc(sizeof(int32_t) * (size_t)res * res);
   const int32_t n = charts_of(m, chart);
   for (size_t i = 0; i < (size_t)res * res; i++) own[i] = -1;
   int outside = 0, flips = 0, clash = 0;
   for (int32_t f = 0; f < m->num_faces; f++) {
     const int32_t c0 = m->face_start[f];
-    const float *t = m->corner_uv + 2 * c0;
+    if (tile && tile[f] != k_tile) continue;
+    double t[6];
+    for (int j = 0; j < 6; j++) t[j] = m->corner_uv[2 * c0 + j] - (j % 2 ? 0 : (double)k_tile);
     double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
     for (int k = 0; k < 3; k++)
       for (int j = 0; j < 2; j++) {
@@ -288,6 +291,8 @@ static int32_t check_atlas(const tk_mesh *m, int32_t res, int pad) {
   free(chart), free(own);
   return n;
 }
+
+static int32_t check_atlas(const tk_mesh *m, int32_t res, int pad) { return check_atlas_part(m, NULL, 0, res, pad); }
 
 /* The cube: six flat charts, none stretched (Sander's L2 and max both 1),
  * each a square of the same size (one texel density). */
@@ -522,6 +527,46 @@ TEST(atlas_texel_density) {
     const double a = fabs((t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1])) / 2;
     CHECK_NEAR(a * info.width * info.width, 0.5 * 20 * 20, 1e-3);
   }
+  tk_mesh_free(NULL, &m);
+}
+
+/* Several atlases: at a texel density whose charts do not fit one
+ * resolution^2 atlas, with max_atlases they go to further ones as UDIM
+ * tiles (atlas k at u + k): every face inside one tile, each tile an atlas
+ * with the invariants (no clash within the padding, no flips), the density
+ * the one asked for; too few atlases, or a chart larger than an atlas, is
+ * refused naming the option. */
+TEST(atlas_several_atlases) {
+  tk_mesh m = torus(48, 24);
+  tk_uv_atlas_opts o;
+  tk_uv_atlas_opts_init(&o);
+  o.resolution = 128, o.padding = 2, o.texel_density = 25, o.max_atlases = 12;
+  o.cone_angle = 20; /* small charts */
+  tk_uv_atlas_info info;
+  CHECK_OK(tk_uv_atlas(NULL, &m, &o, &info));
+  fprintf(stderr, "  %d charts in %d atlases\n", (int)info.charts, (int)info.atlases);
+  CHECK(info.atlases >= 3 && info.atlases <= 12);
+  CHECK_INT(info.width, 128);
+  int32_t *tile = malloc(sizeof(int32_t) * (size_t)m.num_faces), per[12] = {0};
+  for (int32_t f = 0; f < m.num_faces; f++) {
+    const float *t = m.corner_uv + 6 * f;
+    const double cu = (t[0] + t[2] + t[4]) / 3;
+    tile[f] = (int32_t)floor(cu);
+    CHECK(tile[f] >= 0 && tile[f] < info.atlases);
+    for (int k = 0; k < 3; k++) CHECK(t[2 * k] >= tile[f] && t[2 * k] <= tile[f] + 1 && t[2 * k + 1] >= 0 && t[2 * k + 1] <= 1);
+    if (tile[f] >= 0 && tile[f] < 12) per[tile[f]]++;
+  }
+  for (int32_t k = 0; k < info.atlases; k++) {
+    CHECK(per[k] > 0);
+    check_atlas_part(&m, tile, k, 128, 2);
+  }
+  free(tile);
+  o.max_atlases = info.atlases - 1; /* one too few */
+  CHECK_STATUS(tk_uv_atlas(NULL, &m, &o, &info), TK_ERR_TOO_LARGE);
+  o.max_atlases = 12, o.texel_density = 2000; /* a chart larger than an atlas */
+  CHECK_STATUS(tk_uv_atlas(NULL, &m, &o, &info), TK_ERR_TOO_LARGE);
+  o.max_atlases = 101;
+  CHECK_STATUS(tk_uv_atlas(NULL, &m, &o, &info), TK_ERR_INVALID_ARG);
   tk_mesh_free(NULL, &m);
 }
 

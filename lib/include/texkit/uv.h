@@ -78,7 +78,7 @@ TK_API tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_pro
 /* ---- atlases ------------------------------------------------------------
  *
  * tk_uv_atlas cuts the mesh into charts, flattens each and packs them into
- * one square texture:
+ * one square texture (or several, max_atlases):
  *   CHARTS   grown face by face from seeds (the lowest free face first),
  *            the face closest in normal to the chart's mean taken next;
  *            growth stops at feature edges (boundaries, non-manifold edges,
@@ -120,6 +120,10 @@ typedef struct tk_uv_atlas_opts {
   double texel_density;   /* texels per unit of length; 0: the largest that
                            * fits resolution (the atlas grows to fit otherwise) */
   double max_stretch;     /* a chart's L2 stretch over this is split; 0: 1.02 */
+  int32_t max_atlases;    /* with texel_density: 0, one atlas that grows to fit;
+                           * N (1..100), atlases of resolution a side, up to N,
+                           * filled in turn: atlas k is UDIM tile 1001 + k
+                           * (u-v in [k % 10, + 1] x [k / 10, + 1]) */
 } tk_uv_atlas_opts;
 
 static inline void tk_uv_atlas_opts_init(tk_uv_atlas_opts *opts) { tk_opts_init(opts, sizeof *opts); }
@@ -129,11 +133,12 @@ typedef struct tk_uv_atlas_info {
   int32_t width, height;  /* the atlas in texels (equal: square) */
   double texel_density;   /* texels per unit of length used */
   int32_t splits;         /* charts cut again after flattening */
+  int32_t atlases;        /* atlases (UDIM tiles) used: 1 unless max_atlases */
 } tk_uv_atlas_info;
 
 /* Triangulates the mesh (tk_mesh_triangulate) when it has polygons, then
  * replaces its corner_uv (allocated if there was none) with an atlas in
- * [0, 1]; positions, normals and materials are kept. info may be NULL.
+ * [0, 1] (several: each in its UDIM tile, max_atlases); positions, normals and materials are kept. info may be NULL.
  * Refuses NaN or infinite positions and bad options, naming them. */
 TK_API tk_status tk_uv_atlas(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_atlas_opts *opts,
                              tk_uv_atlas_info *info);
