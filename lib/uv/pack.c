@@ -416,7 +416,7 @@ static tk_status raster_improve(const tk_ctx *ctx, packer *p, box *b, int32_t n,
     if (!sp[i].row || !sp[i].a || !sp[i].b || !sp[i].bits || !sp[i].wide) st = TK_ERR_NO_MEMORY;
   if (!st) {
     double best = -1, step = 0.04;
-    for (double f = 1; f < 2 && step > 0.01;) { /* up by 4% while it fits, then by 2%, 1% */
+    for (double f = 1; f < 2 && step > 0.002;) { /* up by 4% while it fits, then by 2%, 1%, 0.5%, 0.25% */
       const double sc = *scale * f;
       if (place_raster(p, b, n, sc, occ, run, maxrun, &sp[0], &sp[1])) {
         if (best < 0) break;

@@ -101,7 +101,7 @@ TK_API tk_status tk_uv_project(const tk_ctx *ctx, tk_mesh *mesh, const tk_uv_pro
  *            above what is there; the scale is the largest that fits
  *            resolution x resolution (or texel_density, the atlas then as
  *            large as it needs). Then, at that scale and up by 4%, 2%,
- *            1% steps while it fits, a raster packer: each chart's texels
+ *            1%, 0.5%, 0.25% steps while it fits, a raster packer: each chart's texels
  *            (widened by the padding) at the lowest row, then column, where
  *            they meet only free texels, holes inside other charts
  *            included; the largest scale it fits wins.
