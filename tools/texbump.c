@@ -47,7 +47,9 @@ static const char usage[] =
     "                        channels, z rebuilt), signed (float; default for EXR)\n"
     "      --format F        storage: u8, u16, f16, f32 (default: u16 for 16-bit or float\n"
     "                        input, else u8; f32 for EXR)\n"
-    "      --preview FILE    a PNG of the result lit from a grazing light\n"
+    "      --preview FILE    a PNG of the result lit from a grazing light (side files\n"
+    "                        are written before the main output, which a failure\n"
+    "                        then leaves as it was)\n"
     "      --roughness FILE  also a mip-mapped roughness map (.exr, .tx, .tif) of the\n"
     "                        normals' spread at every level (Toksvig): alpha' =\n"
     "                        sqrt(base^2 + 2 (1 - |Na|) / |Na|), |Na| the mean normal's length\n"
@@ -205,7 +207,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   tk_ctx ctx = c->ctx; /* the stage's messages name the input */
   ctx.log = log_with_file;
   ctx.user = &fl;
-  tk_image src, result = {0}, stored = {0}, shown = {0};
+  tk_image src, result = {0}, stored = {0}, shown = {0}, bs[2] = {{0}, {0}};
   cli_phase(c, "reading");
   if (tk_image_read(&c->ctx, in, &src)) return 1;
   const tk_format in_format = src.format;
@@ -222,12 +224,8 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   } else if (o->to == TO_NORMAL) {
     s = tk_bump_normal_map(&ctx, &src, &o->bump, e, f, &stored);
   } else if (o->to == TO_BUMPSLOPES) {
-    tk_image b[2];
     cli_phase(c, "filtering");
-    s = tk_bump_bumpslopes(&ctx, &src, &o->bump, b);
-    cli_phase(c, "writing");
-    if (!s) s = write_bumpslopes(&ctx, o, in_format, b, out);
-    if (!s) tk_image_free(&c->ctx, &b[0]), tk_image_free(&c->ctx, &b[1]);
+    s = tk_bump_bumpslopes(&ctx, &src, &o->bump, bs);
   } else {
     s = o->to == TO_SLOPES ? tk_bump_slopes(&ctx, &src, &o->bump, &result)
                            : tk_bump_integrate(&ctx, &src, &o->bump, &result);
@@ -243,8 +241,8 @@ static int run(cli *c, const char *in, const char *out, void *user) {
       rc = 1;
   }
   const tk_image *w = stored.data ? &stored : &result;
-  cli_phase(c, "writing");
-  if (!rc && o->to != TO_BUMPSLOPES && tk_image_write(&c->ctx, out, w, NULL)) rc = 1;
+  /* the side outputs first, so that one that fails (a full disk) leaves the
+   * old main output in place rather than a new one without its side files */
   if (!rc && (o->preview || o->roughness)) {
     /* normals to look at: the result's, or made from the slopes / height */
     tk_bump_opts po = o->bump;
@@ -258,10 +256,14 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     } else {
       rc = tk_bump_normals(&c->ctx, &src, &po, &shown) != TK_OK;
     }
+    cli_phase(c, "writing");
     if (!rc && o->preview) rc = write_preview(c, &shown, o->preview);
     cli_phase(c, "roughness");
     if (!rc && o->roughness) rc = write_roughness(&ctx, o, &shown, o->roughness) != TK_OK;
   }
+  cli_phase(c, "writing");
+  if (!rc && (o->to == TO_BUMPSLOPES ? write_bumpslopes(&ctx, o, in_format, bs, out) : tk_image_write(&c->ctx, out, w, NULL)))
+    rc = 1;
   if (!rc && !c->quiet) {
     cli_out_begin(c);
     const double secs = cli_now() - t0;
@@ -287,6 +289,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   tk_image_free(&c->ctx, &result);
   tk_image_free(&c->ctx, &stored);
   tk_image_free(&c->ctx, &shown);
+  tk_image_free(&c->ctx, &bs[0]), tk_image_free(&c->ctx, &bs[1]);
   return rc;
 }
 

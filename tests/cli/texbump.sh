@@ -71,6 +71,18 @@ echo OLD > "$tmp/keep_n.png"
 expect 1 -- "$tool" --strength 8 "$data/height.png" -o "$tmp/keep_n.png" --preview "$tmp/nodir/p.png"
 has "$err" "nodir/p.png: its folder does not exist"
 [ "$(cat "$tmp/keep_n.png")" = OLD ] && ok || fail "the main output was replaced although the preview could not be written"
+# and a side output that fails while being written (a full disk: here a
+# 40 kB file size limit, SIGXFSZ ignored so that writes fail with EFBIG): the
+# sides are written before the main output, so the 70 kB roughness chain
+# fails first and the old 11 kB normal map stays
+echo OLD > "$tmp/keep2_n.png"
+(trap '' XFSZ; ulimit -f 40; exec "$tool" --format u8 "$data/height.png" -o "$tmp/keep2_n.png" \
+  --roughness "$tmp/keep2_r.exr") >/dev/null 2>"$tmp/xfsz.err"
+rc=$?
+[ "$rc" = 1 ] && [ "$(cat "$tmp/keep2_n.png")" = OLD ] && ok || fail "a failed side output after the main one: exit $rc, main $(head -c 4 "$tmp/keep2_n.png" | od -c | head -1)"
+has "$(cat "$tmp/xfsz.err")" "keep2_r.exr"
+expect 0 -- "$tool" --format u8 "$data/height.png" -o "$tmp/keep2_n.png" --roughness "$tmp/keep2_r.exr"
+[ "$(ls -A "$tmp" | grep -c '^\.')" = 0 ] && ok || fail "temporary files left: $(ls -A "$tmp" | grep '^\.')"
 
 # --preview is lit from the upper left: a raised square's top and left edges
 # come out brighter than its bottom and right ones
