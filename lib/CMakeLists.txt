@@ -23,6 +23,7 @@ add_library(texkit_core_obj OBJECT
   mesh/mesh.c mesh/halfedge.c mesh/normals.c
   mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
   mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c mip/nonfinite.c mip/resize.c
+  mip/prefilter.c mip/given.c
   texture/texture.c
   bump/bump.c bump/integrate.c bump/roughness.c bump/scales.c
   env/layout.c env/convert.c env/sh.c env/prefilter.c

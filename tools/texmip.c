@@ -48,13 +48,22 @@ static const char usage[] =
     "maketx's names (README has the table):\n"
     "  -d uint8|uint16|half|float  as --format; --nomipmap: --levels 1; --runstats, --stats: -v;\n"
     "                           --oiio: the defaults; --wrap periodic|clamp|mirror;\n"
-    "                           --unpremult: always so (colour converted straight)\n"
+    "                           --unpremult: always so (colour converted straight);\n"
+    "                           --noresize, --fullpixels, --sansattrib: always so\n"
     "      --tile W H           tile size (W = H, a multiple of 16; default 64)\n"
     "      --nchannels N        write N channels (drop the last ones, or add opaque alpha)\n"
     "      --checknan           a NaN or Inf in the input is a failure\n"
     "      --fixnan M           NaN and Inf: black (default: 0), box3 (the mean of the\n"
     "                           finite ones of the 3x3 around), none (kept)\n"
     "      --resize             resize up to powers of two (with --filter)\n"
+    "      --hicomp             highlight compression: colour range-compressed (OpenImageIO's\n"
+    "                           curve, the identity up to 0.18) before each level is\n"
+    "                           filtered and expanded after, so that a few very bright\n"
+    "                           texels do not flood the smaller levels\n"
+    "      --sharpen S          unsharp-mask each level by S (a 3x3 Gaussian, as maketx's)\n"
+    "                           before the next one is filtered from it\n"
+    "      --mipimage FILE      level 1 (then 2, ... when repeated) is FILE, of that level's\n"
+    "                           size; the levels below are made from the last one\n"
     "      --constant-color-detect  a constant image becomes one tile (at most 64x64)\n"
     "      --monochrome-detect  R = G = B everywhere: written as one channel (+ alpha)\n"
     "      --opaque-detect      alpha 1 everywhere: written without alpha\n"
@@ -89,6 +98,8 @@ typedef struct opts {
   const char *chnames[4];   /* EXR's channel names, into chbuf */
   int num_chnames;
   int dds_dx10;             /* --dds-dx10: .dds with the DX10 header (sRGB recorded) */
+  const char *mipimages[TK_MAX_LEVELS]; /* --mipimage FILE: levels 1, 2, ... */
+  int num_mipimages;
   char signature[2560]; /* the options that change the output, for -u */
 } opts;
 
@@ -149,12 +160,13 @@ static void describe(const opts *o, const tk_mip_chain *ch, const char *out, cha
   uptodate_stamp(o->signature, stamp, sizeof stamp);
   snprintf(buf, size,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s fixnan=%s size=%dx%d%s",
+           "compression=%s fixnan=%s hicomp=%d sharpen=%g mipimages=%d size=%dx%d%s",
            tk_mip_filter_name(o->mip.filter), tk_wrap_name(o->mip.wrap_s), tk_wrap_name(o->mip.wrap_t),
            tk_colorspace_name(l0->colorspace), o->mip.data, o->mip.normal_map, (double)o->mip.alpha_coverage,
            ch->num_levels, o->mip.min_size ? o->mip.min_size : 1, o->mip.from_level0,
            tk_format_name(dds ? TK_FORMAT_U8 : l0->format), comp,
-           o->mip.keep_nonfinite ? "none" : o->mip.nonfinite_box3 ? "box3" : "black", l0->width, l0->height, stamp);
+           o->mip.keep_nonfinite ? "none" : o->mip.nonfinite_box3 ? "box3" : "black", o->mip.hicomp,
+           (double)o->mip.sharpen, o->num_mipimages, l0->width, l0->height, stamp);
 }
 
 /* A copy of img with channels `map` (n of them, element bytes copied; the
@@ -234,8 +246,24 @@ static int gather_attrs(cli *c, const opts *o, const char *in, tk_attr *all, cha
   return n;
 }
 
+/* maketx's --nchannels on *img (owned, replaced; kept on failure). 1 on
+ * failure. */
+static int set_channels(cli *c, const opts *o, tk_image *img) {
+  if (!o->nchannels || o->nchannels == img->channels) return 0;
+  tk_image n;
+  const tk_alpha a = o->nchannels == 2 || o->nchannels == 4 ? (img->alpha ? img->alpha : TK_ALPHA_STRAIGHT)
+                                                            : TK_ALPHA_NONE;
+  if (tk_image_convert_new(&c->ctx, img, img->format, o->nchannels, img->colorspace, a, &n)) return 1;
+  tk_image_free(&c->ctx, img);
+  *img = n;
+  return 0;
+}
+
 static int run_one(cli *c, const opts *o, const char *in, const char *out) {
-  if (o->update && !has_pattern(out) && uptodate_check(&c->ctx, &in, 1, out, o->signature)) {
+  const char *ins[TK_MAX_LEVELS]; /* the input and its --mipimage levels */
+  ins[0] = in;
+  for (int k = 0; k < o->num_mipimages; k++) ins[k + 1] = o->mipimages[k];
+  if (o->update && !has_pattern(out) && uptodate_check(&c->ctx, ins, 1 + o->num_mipimages, out, o->signature)) {
     cli_say_up_to_date(c, in, out, o->json);
     return 0;
   }
@@ -256,16 +284,18 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
   cli_phase(c, "filtering");
   mo.borrow_level0 = 1; /* level 0 is img itself, freed after writing */
   int rc = 0;
-  if (o->nchannels && o->nchannels != img.channels) { /* maketx's --nchannels */
-    tk_image n;
-    const tk_alpha a = o->nchannels == 2 || o->nchannels == 4 ? (img.alpha ? img.alpha : TK_ALPHA_STRAIGHT)
-                                                              : TK_ALPHA_NONE;
-    rc = tk_image_convert_new(&c->ctx, &img, img.format, o->nchannels, img.colorspace, a, &n) != TK_OK;
+  if (set_channels(c, o, &img)) {
     tk_image_free(&c->ctx, &img);
-    if (rc) return 1;
-    img = n;
+    return 1;
   }
-  rc = tk_mip_build(&c->ctx, &img, &mo, &ch) != TK_OK;
+  tk_image given[TK_MAX_LEVELS];
+  int num_given = 0;
+  for (int k = 0; k < o->num_mipimages && !rc; k++) { /* read as the input is, --nchannels too */
+    rc = cli_check_input(c, o->mipimages[k]) || tk_image_read(&c->ctx, o->mipimages[k], &given[num_given]);
+    if (!rc) rc = set_channels(c, o, &given[num_given++]);
+  }
+  if (!rc) rc = tk_mip_build_given(&c->ctx, &img, given, num_given, &mo, &ch) != TK_OK;
+  for (int k = 0; k < num_given; k++) tk_image_free(&c->ctx, &given[k]);
   if (!rc && reshape(c, o, in, &img, &mo, &ch)) {
     tk_mip_chain_free(&c->ctx, &ch);
     rc = 1;
@@ -391,7 +421,12 @@ static int check_outputs(cli *c, const opts *o, const char *const *in, int n, co
   }
   if (!bad && o->sheet) bad = !(out[m++] = strdup(o->sheet));
   if (bad) cli_error(c, NULL, "out of memory");
-  else bad = cli_check_outputs(c, in, n, (const char *const *)out, owner, m);
+  else if (o->num_mipimages) { /* the levels given are inputs too */
+    const char *ins[TK_MAX_LEVELS];
+    ins[0] = in[0];
+    for (int k = 0; k < o->num_mipimages; k++) ins[k + 1] = o->mipimages[k];
+    bad = cli_check_outputs(c, ins, 1 + o->num_mipimages, (const char *const *)out, owner, m);
+  } else bad = cli_check_outputs(c, in, n, (const char *const *)out, owner, m);
   for (int j = 0; out && j < m; j++) free(out[j]);
   free(out);
   free(owner);
@@ -415,7 +450,8 @@ int main(int argc, char **argv) {
   tk_mip_opts_init(&o.mip);
   enum { O_OUT_DIR = 256, O_SEP, O_FILTER, O_WRAP, O_SWRAP, O_TWRAP, O_CS, O_DATA, O_NORMAL, O_COV,
          O_LEVELS, O_MIN, O_L0, O_FORMAT, O_SHEET, O_JSON, O_COMP, O_NOMIP, O_STATS, O_OIIO, O_TILE, O_NCH,
-         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB, O_CHNAMES, O_UNPREMULT, O_DX10 };
+         O_CHECKNAN, O_CONST, O_MONO, O_OPAQUE, O_ENVLATL, O_NOAVG, O_FIXNAN, O_RESIZE, O_ATTRIB, O_SATTRIB, O_CHNAMES, O_UNPREMULT, O_DX10,
+         O_HICOMP, O_SHARPEN, O_MIPIMAGE, O_ASIS };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'}, {"out-dir", required_argument, 0, O_OUT_DIR},
@@ -436,7 +472,10 @@ int main(int argc, char **argv) {
       {"no-compute-average", no_argument, 0, O_NOAVG}, {"fixnan", required_argument, 0, O_FIXNAN},
       {"resize", no_argument, 0, O_RESIZE}, {"attrib", required_argument, 0, O_ATTRIB},
       {"sattrib", required_argument, 0, O_SATTRIB}, {"chnames", required_argument, 0, O_CHNAMES},
-      {"unpremult", no_argument, 0, O_UNPREMULT}, {"dds-dx10", no_argument, 0, O_DX10}, {0, 0, 0, 0}};
+      {"unpremult", no_argument, 0, O_UNPREMULT}, {"dds-dx10", no_argument, 0, O_DX10},
+      {"hicomp", no_argument, 0, O_HICOMP}, {"sharpen", required_argument, 0, O_SHARPEN},
+      {"mipimage", required_argument, 0, O_MIPIMAGE}, {"noresize", no_argument, 0, O_ASIS},
+      {"fullpixels", no_argument, 0, O_ASIS}, {"sansattrib", no_argument, 0, O_ASIS}, {0, 0, 0, 0}};
   int opt;
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
@@ -488,6 +527,7 @@ int main(int argc, char **argv) {
     case O_STATS: c.verbose = 1; break;
     case O_OIIO: break; /* maketx's OpenImageIO preset is texmip's defaults */
     case O_UNPREMULT: break; /* colour is converted straight and filtered weighted by alpha always */
+    case O_ASIS: break; /* maketx's --noresize, --fullpixels, --sansattrib: what texmip always does */
     case O_DX10: o.dds_dx10 = 1; break;
     case O_TILE: {
       const long w = cli_int(&c, "--tile", optarg, 16, 4096);
@@ -506,6 +546,19 @@ int main(int argc, char **argv) {
       o.mip.nonfinite_box3 = !strcmp(optarg, "box3");
       break;
     case O_RESIZE: o.mip.resize_pow2 = 1; break;
+    case O_HICOMP: o.mip.hicomp = 1; break;
+    case O_SHARPEN: {
+      char *end;
+      const double v = strtod(optarg, &end);
+      if (*end || end == optarg || !(v >= 0 && v <= 1000))
+        cli_usage_error(&c, "--sharpen wants an amount from 0 to 1000, not '%s'", optarg);
+      o.mip.sharpen = (float)v;
+      break;
+    }
+    case O_MIPIMAGE:
+      if (o.num_mipimages == TK_MAX_LEVELS - 1) cli_usage_error(&c, "--mipimage: at most %d levels", TK_MAX_LEVELS - 1);
+      o.mipimages[o.num_mipimages++] = optarg;
+      break;
     case O_CHNAMES: { /* maketx's comma-separated names */
       snprintf(o.chbuf, sizeof o.chbuf, "%s", optarg);
       o.num_chnames = 0;
@@ -555,19 +608,22 @@ int main(int argc, char **argv) {
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.sheet && n > 1) cli_usage_error(&c, "--contact-sheet takes one input");
+  if (o.num_mipimages && (o.detect_constant || o.detect_mono || o.detect_opaque || o.mip.resize_pow2))
+    cli_usage_error(&c, "--mipimage: not with --resize or the --*-detect options (they change the levels' shape)");
+  if (o.num_mipimages && n > 1) cli_usage_error(&c, "--mipimage goes with one input");
   if (o.separate && !o.out_dir) cli_usage_error(&c, "--separate goes with --out-dir; with -o, put %%d in the name");
   const char *type = o.type ? o.type : "tx";
   /* the options as given, whose stamp -u compares (the output records the
    * values they took: describe) */
   snprintf(o.signature, sizeof o.signature,
            "texmip filter=%s wrap=%s,%s cs=%s data=%d normal=%d coverage=%g levels=%d min=%d l0=%d format=%s "
-           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d fixnan=%d%d resize=%d dx10=%d",
+           "compression=%s:%d tile=%d nchannels=%d detect=%d%d%d envlatl=%d average=%d fixnan=%d%d resize=%d dx10=%d hicomp=%d sharpen=%g",
            tk_mip_filter_name(o.mip.filter), tk_wrap_name(o.mip.wrap_s), tk_wrap_name(o.mip.wrap_t),
            tk_colorspace_name(o.mip.colorspace), o.mip.data, o.mip.normal_map, (double)o.mip.alpha_coverage,
            o.mip.max_levels, o.mip.min_size, o.mip.from_level0, tk_format_name(o.format),
            o.compression ? o.compression : "zip", o.zip_level, o.tile, o.nchannels, o.detect_constant,
            o.detect_mono, o.detect_opaque, o.envlatl, !o.no_average, o.mip.keep_nonfinite, o.mip.nonfinite_box3,
-           o.mip.resize_pow2, o.dds_dx10);
+           o.mip.resize_pow2, o.dds_dx10, o.mip.hicomp, (double)o.mip.sharpen);
   for (int k = 0; k < o.num_chnames; k++) { /* the channel names */
     const size_t len = strlen(o.signature);
     snprintf(o.signature + len, sizeof o.signature - len, "%s%s", k ? "," : " chnames=", o.chnames[k]);

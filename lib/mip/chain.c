@@ -17,6 +17,8 @@ typedef struct chain_plan {
   tk_image stored;   /* what the encoder reads */
   int as_input;      /* the levels are stored as the input is */
   int keep_cov;      /* alpha coverage kept level to level */
+  int pre;           /* hicomp or sharpen: every source level prepared
+                        whole (prefilter.c), the levels made one by one */
   int32_t levels;
 } chain_plan;
 
@@ -40,7 +42,7 @@ static tk_status plan_chain(const tk_ctx *ctx, const tk_image *src, const tk_mip
   w->data = cs == TK_COLOR_DATA;
   w->premul = w->has_alpha && !w->normal; /* colour weighted by alpha */
   /* kernels with negative lobes can overshoot; box, triangle, min, max cannot */
-  w->clamp = !w->data && tk__filters[o->filter].negative_lobes;
+  w->clamp = !w->data && (tk__filters[o->filter].negative_lobes || o->sharpen > 0);
   w->space = cs == TK_COLOR_SRGB ? TK_COLOR_LINEAR : cs;
   tk_image *like = &p->like; /* the output storage: the input's (or as asked), tagged */
   *like = *src;
@@ -64,6 +66,7 @@ static tk_status plan_chain(const tk_ctx *ctx, const tk_image *src, const tk_mip
   p->levels = tk_mip_level_count(src->width, src->height, o->min_size);
   if (o->max_levels > 0 && o->max_levels < p->levels) p->levels = o->max_levels;
   p->keep_cov = o->alpha_coverage > 0 && w->has_alpha;
+  p->pre = o->hicomp || o->sharpen > 0;
   return TK_OK;
 }
 
@@ -76,6 +79,7 @@ typedef struct chain_run {
   tk__level_job j0;      /* what every level made from the input shares */
   tk_image prev;         /* the working level the next one is made from */
   tk_image next, next2;  /* the working levels being made */
+  tk_image level0;       /* plan.pre: level 0 in the working form */
   int analysed;          /* every row of level 0 analysed */
 } chain_run;
 
@@ -83,6 +87,7 @@ static void run_free(const tk_ctx *ctx, chain_run *r) {
   tk_image_free(ctx, &r->prev);
   tk_image_free(ctx, &r->next);
   tk_image_free(ctx, &r->next2);
+  tk_image_free(ctx, &r->level0);
   tk_free(ctx, r->stats);
   tk_free(ctx, r->row0);
   tk__conv_free(ctx, r->decode);
@@ -132,6 +137,45 @@ static void finish_analysis(const tk_image *src, const chain_plan *p, chain_run 
   }
 }
 
+/* plan.pre: level 0 decoded whole into r->level0 (once), fixed, analysed
+ * and mapped as the engine's rows are. */
+static tk_status decode_level0(const tk_ctx *ctx, const tk_image *src, const chain_plan *p, chain_run *r) {
+  if (r->level0.data) return TK_OK;
+  tk_status st = tk__image_alloc(ctx, src->width, src->height, p->w.nc, TK_FORMAT_F32, 0, &r->level0);
+  if (st) return st;
+  r->level0.colorspace = p->working.colorspace, r->level0.alpha = p->working.alpha;
+  for (int32_t y = 0; y < src->height; y++) {
+    float *row = tk_image_row(&r->level0, y);
+    tk__conv_row(r->decode, tk_image_row(src, y), row, (size_t)src->width,
+                 r->row0 + (size_t)src->width * src->channels);
+    tk__after_decode(&r->j0, row, y, 1, 1);
+  }
+  return TK_OK;
+}
+
+/* plan.pre: *out (allocated) the level `from` as it is filtered: its colour
+ * range-compressed (hicomp), then unsharp-masked (sharpen), in maketx's
+ * order. */
+static tk_status prefilter(const tk_ctx *ctx, const chain_plan *p, const tk_image *from, tk_image *out) {
+  tk_image comp = {0};
+  if (p->o.hicomp) {
+    tk_status st = tk__image_alloc(ctx, from->width, from->height, from->channels, TK_FORMAT_F32, 0, &comp);
+    if (st) return st;
+    comp.colorspace = from->colorspace, comp.alpha = from->alpha;
+    for (int32_t y = 0; y < from->height; y++)
+      memcpy(tk_image_row(&comp, y), tk_image_row(from, y), tk_image_row_bytes(from));
+    tk__hicomp_level(&comp, &p->w, 0);
+    from = &comp;
+  }
+  if (!(p->o.sharpen > 0)) {
+    *out = comp;
+    return TK_OK;
+  }
+  const tk_status st = tk__sharpen(ctx, from, p->o.sharpen, p->o.wrap_s, p->o.wrap_t, out);
+  tk_image_free(ctx, &comp);
+  return st;
+}
+
 /* A working float level of w x h, or (with_data 0) only its size. */
 static tk_status working_level(const tk_ctx *ctx, const chain_plan *p, int32_t w, int32_t h, int with_data,
                                tk_image *img) {
@@ -165,7 +209,7 @@ static tk_status make_levels(const tk_ctx *ctx, const tk_image *src, const chain
   /* levels 1 and 2 together, level 1 never stored in float (a quarter of
    * level 0's texels, four times its bytes): the fused 2:1 box from the
    * bytes when the sides divide by 4, else the two streamed levels */
-  const int two = k == 1 && p->levels > 2 && !p->keep_cov && !o->from_level0;
+  const int two = k == 1 && p->levels > 2 && !p->keep_cov && !o->from_level0 && !p->pre;
   const int fuse = two && o->filter == TK_MIP_BOX && src->width % 4 == 0 && src->height % 4 == 0;
   *made = two ? 2 : 1;
   int32_t lw, lh, lw2, lh2;
@@ -177,14 +221,19 @@ static tk_status make_levels(const tk_ctx *ctx, const tk_image *src, const chain
       (two && (st = stored_level(ctx, src, p, k + 1, out))))
     return st;
   tk__level_job j = r->j0;
-  if (k > 1 && !o->from_level0) { /* from the working level above, in place */
+  tk_image prepared = {0};
+  if (p->pre) { /* from level 0 or the level above, prepared whole */
+    if ((k == 1 || o->from_level0) && (st = decode_level0(ctx, src, p, r))) return st;
+    if ((st = prefilter(ctx, p, k == 1 || o->from_level0 ? &r->level0 : &r->prev, &prepared))) return st;
+    j.src = &prepared, j.decode = NULL, j.normal_decode = 0, j.fix = 0, j.stats = NULL;
+  } else if (k > 1 && !o->from_level0) { /* from the working level above, in place */
     j.src = &r->prev, j.decode = NULL, j.normal_decode = 0, j.fix = 0, j.stats = NULL;
   } else if (k > 1) {
     j.stats = NULL;
   }
   j.dst = &r->next, j.out = &out->levels[k];
   if (fuse) j.dst2 = &r->next2, j.out2 = &out->levels[k + 1];
-  j.encode = p->keep_cov ? NULL : r->encode;
+  j.encode = p->keep_cov || p->pre ? NULL : r->encode;
   const int threads = tk__thread_count(ctx, (int64_t)j.src->width * j.src->height);
   tk__axes a = {0}, b = {0};
   if (!(st = tk__axes_make(ctx, &a, j.src, &r->next, o->filter, o->wrap_s, o->wrap_t))) {
@@ -200,10 +249,12 @@ static tk_status make_levels(const tk_ctx *ctx, const tk_image *src, const chain
   }
   tk__axes_free(ctx, &a);
   tk__axes_free(ctx, &b);
+  tk_image_free(ctx, &prepared);
   if (st) return st;
   if (k == 1) finish_analysis(src, p, r, out);
-  if (p->keep_cov) {
-    tk__keep_coverage(&r->next, &p->w, o->alpha_coverage, out->info.coverage);
+  if (o->hicomp) tk__hicomp_level(&r->next, &p->w, 1);
+  if (p->keep_cov) tk__keep_coverage(&r->next, &p->w, o->alpha_coverage, out->info.coverage);
+  if (p->keep_cov || p->pre) {
     j.encode = r->encode;
     if ((st = tk__encode_level(ctx, &j))) return st;
   }

@@ -34,7 +34,8 @@ static tk_status check_opts(const tk_ctx *ctx, const tk_mip_opts *o) {
                {"borrow_level0", offsetof(tk_mip_opts, borrow_level0)},
                {"premultiplied", offsetof(tk_mip_opts, premultiplied)},
                {"nonfinite_box3", offsetof(tk_mip_opts, nonfinite_box3)},
-               {"resize_pow2", offsetof(tk_mip_opts, resize_pow2)}};
+               {"resize_pow2", offsetof(tk_mip_opts, resize_pow2)},
+               {"hicomp", offsetof(tk_mip_opts, hicomp)}};
   tk_status st = check_filter_wraps(ctx, "opts.", o->filter, o->wrap_s, o->wrap_t);
   if (st) return st;
   if ((unsigned)o->colorspace > TK_COLOR_ACESCG)
@@ -52,6 +53,10 @@ static tk_status check_opts(const tk_ctx *ctx, const tk_mip_opts *o) {
     memcpy(&v, (const char *)o + flags[i].at, sizeof v);
     if (v != 0 && v != 1) return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.%s %d is not 0 or 1", flags[i].name, v);
   }
+  if (!(o->sharpen >= 0 && o->sharpen <= 1000))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.sharpen %g is not in [0, 1000]", (double)o->sharpen);
+  if (o->hicomp && o->normal_map)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.hicomp compresses colour, not normals: not with opts.normal_map");
   if (o->nonfinite_box3 && o->keep_nonfinite)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "mip: opts.nonfinite_box3 fixes what opts.keep_nonfinite keeps: not both");
   return TK_OK;

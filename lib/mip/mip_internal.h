@@ -15,7 +15,9 @@
  *   coverage.c   alpha coverage kept from level to level
  *   filter.c     the kernels' per-axis weights (filter.h)
  *   nonfinite.c  NaN and Inf counted, and fixed from their 3x3 neighbours
- *   resize.c     an image resampled to any size (opts.resize_pow2) */
+ *   resize.c     an image resampled to any size (opts.resize_pow2)
+ *   prefilter.c  maketx's highlight compression and sharpening of a level
+ *   given.c      tk_mip_build_given: levels the caller supplies */
 #ifndef TEXKIT_MIP_INTERNAL_H
 #define TEXKIT_MIP_INTERNAL_H
 
@@ -80,6 +82,20 @@ tk_status tk__box3_nonfinite(const tk_ctx *ctx, const tk_image *src, tk_image *o
  * enlarging). */
 tk_status tk__resample(const tk_ctx *ctx, const tk_image *src, tk_mip_filter filter, tk_wrap wrap_s, tk_wrap wrap_t,
                        tk_image *dst);
+
+/* ---- prefilter.c ---- */
+/* OpenImageIO's rangecompress / rangeexpand of one value (maketx --hicomp). */
+float tk__range_compress(float x);
+float tk__range_expand(float y);
+/* The colour channels of a working level compressed (expand 0) or expanded
+ * (1, then clamped as maketx does: colour >= 0, alpha to [0, 1], not for
+ * data maps), in place. */
+void tk__hicomp_level(const tk_image *img, const tk__mip_work *w, int expand);
+/* *out (allocated, working float): src + amount (src - G src), G the 3x3
+ * Gaussian of OpenImageIO's unsharp mask at maketx's width 3, every channel,
+ * neighbours through the wraps (maketx --sharpen). */
+tk_status tk__sharpen(const tk_ctx *ctx, const tk_image *src, float amount, tk_wrap wrap_s, tk_wrap wrap_t,
+                      tk_image *out);
 
 /* ---- mip.c ---- */
 /* The caller's options (NULL: the defaults) copied into *o by the options

@@ -93,6 +93,34 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
   has "$(iinfo --stats "$tmp/none.tx" | head -12)" "NanCount: 1 0 0"
   expect 0 -- "$tool" --resize --filter triangle "$data/cutout.png" -o "$tmp/resize.tx"
   info=$(iinfo -v "$tmp/resize.tx"); has "$info" "MIP-map levels: 128x128 64x64"; has "$info" "size=128x128"
+  # --hicomp and --sharpen against maketx's own (OpenImageIO 2.4's box path
+  # ignores both, so triangle; maketx keeps the sharpened negatives texmip
+  # clamps, so its level 1 is clamped to 0 for the comparison); --mipimage
+  if command -v maketx >/dev/null; then
+    for m in "--hicomp:1 2 3" "--sharpen 0.5:1"; do
+      flags=${m%%:*} lv=${m#*:}
+      maketx $flags --filter triangle -d float "$data/sky.exr" -o "$tmp/mk.exr" >/dev/null
+      expect 0 -- "$tool" $flags --filter triangle -d float "$data/sky.exr" -o "$tmp/tk.exr"
+      for l in $lv; do
+        d=$(oiiotool --fail 0.001 --warn 0.001 "$tmp/mk.exr" --selectmip $l --clamp:min=0 "$tmp/tk.exr" --selectmip $l --diff 2>&1)
+        has "$d" "PASS"
+      done
+    done
+    d=$(oiiotool --fail 0.001 --warn 0.001 "$tmp/mk.exr" --selectmip 1 --clamp:min=0 "$data/sky.exr" --resize 128x64 --diff 2>&1)
+    lacks "$d" "PASS" # the comparison can tell sharpened from plain
+  else
+    fail "no maketx (openimageio-tools): --hicomp and --sharpen not compared"
+  fi
+  oiiotool --pattern constant:color=1,0,0 64x64 3 -d uint8 -o "$tmp/red1.png"
+  expect 0 -- "$tool" --mipimage "$tmp/red1.png" "$data/checker.png" -o "$tmp/given.tx"
+  has "$(oiiotool "$tmp/given.tx" --selectmip 1 --printstats)" "Stats Avg: 1.000000 0.000000 0.000000"
+  has "$(oiiotool "$tmp/given.tx" --selectmip 5 --printstats)" "Stats Avg: 1.000000 0.000000 0.000000"
+  lacks "$(oiiotool "$tmp/given.tx" --printstats)" "Stats Avg: 255.00 0.00 0.00" # level 0 the input's
+  expect 1 -- "$tool" --mipimage "$data/checker.png" "$data/checker.png" -o "$tmp/given2.tx"
+  has "$err" "given level 1 is 128x128 with 3 channels; level 1 is 64x64"
+  [ -e "$tmp/given2.tx" ] && fail "a --mipimage of the wrong size wrote an output" || ok
+  expect 1 -- "$tool" --mipimage "$tmp/red1.png" "$data/checker.png" -o "$tmp/red1.png"; has "$err" "red1.png"
+  expect 2 -- "$tool" --sharpen -1 "$data/checker.png" -o "$tmp/s.tx"; has "$err" "--sharpen wants"
   # --attrib (typed as maketx guesses) and --sattrib (a string); the input's
   # metadata copied as maketx copies it: Wood.jpg's camera EXIF and dates
   wood=${TK_SHARED_DATA:-../shared/data}/photo/Wood.jpg
@@ -115,6 +143,8 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
   expect 0 -- "$tool" --unpremult "$data/cutout.png" -o "$tmp/unp.tx"
   expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/unp0.tx"
   cmp -s "$tmp/unp.tx" "$tmp/unp0.tx" && ok || fail "--unpremult is texmip's way: the same file"
+  expect 0 -- "$tool" --noresize --fullpixels --sansattrib "$data/cutout.png" -o "$tmp/asis.tx"
+  cmp -s "$tmp/asis.tx" "$tmp/unp0.tx" && ok || fail "--noresize, --fullpixels, --sansattrib are texmip's way: the same file"
   # --dds-dx10: the one Debian reader of DX10 RGBA8 (Pillow 9.4; OpenImageIO 2.4
   # and ImageMagick 6 refuse it, nvdecompress decodes black) gives the input's
   # texels and sees sRGB (gamma 1/2.2)

@@ -3,6 +3,7 @@
 #include "tk_test.h"
 #include "internal.h"
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -1308,6 +1309,95 @@ TEST(statistics_at_every_simd_level) {
       tk__simd_set(top);
       tk_image_free(NULL, &img);
     }
+}
+
+/* OpenImageIO's rangecompress, written out here in double (the identity up
+ * to 0.18, a + b ln(c x + 1) above), and its inverse. */
+static double hc_compress(double x) {
+  return x <= 0.18 ? x : -0.54576885700225830078 + 0.18351669609546661377 * log(284.3577880859375 * x + 1);
+}
+static double hc_expand(double y) {
+  return y <= 0.18 ? y : (exp((y - -0.54576885700225830078) / 0.18351669609546661377) - 1) / 284.3577880859375;
+}
+
+TEST(hicomp_compresses_colour_not_alpha) {
+  /* 2x2 straight RGBA float: level 1 is expand(mean(compress(premultiplied
+   * colour))) / mean alpha, alpha the plain mean (0.875) */
+  tk_image img = make(2, 2, 4, TK_FORMAT_F32, TK_COLOR_LINEAR, TK_ALPHA_STRAIGHT);
+  const float r[4] = {0.1f, 100, 0.1f, 0.1f}, a[4] = {1, 1, 1, 0.5f};
+  for (int i = 0; i < 4; i++) {
+    float *p = fpx(&img, i % 2, i / 2);
+    p[0] = r[i], p[1] = 0.5f, p[2] = 0.05f, p[3] = a[i];
+  }
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.hicomp = 1;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+  double m[3] = {0, 0, 0};
+  for (int i = 0; i < 4; i++) {
+    m[0] += hc_compress((double)r[i] * a[i]) / 4, m[1] += hc_compress(0.5 * a[i]) / 4;
+    m[2] += hc_compress(0.05 * a[i]) / 4;
+  }
+  const float *l1 = fpx(&c.levels[1], 0, 0);
+  CHECK_NEAR(l1[3], 0.875, 1e-6);
+  for (int k = 0; k < 3; k++) CHECK_NEAR(l1[k], hc_expand(m[k]) / 0.875, 1e-4 * hc_expand(m[k]));
+  CHECK(l1[0] < 5); /* the plain mean is 28.6 */
+  tk_mip_chain_free(NULL, &c);
+  o.normal_map = 1; /* refused, the option named */
+  CHECK_STATUS(tk_mip_build(NULL, &img, &o, &c), TK_ERR_INVALID_ARG);
+  o.normal_map = 0, o.hicomp = 0, o.sharpen = -1;
+  CHECK_STATUS(tk_mip_build(NULL, &img, &o, &c), TK_ERR_INVALID_ARG);
+  tk_image_free(NULL, &img);
+}
+
+TEST(sharpen_is_the_unsharp_mask_of_the_level_above) {
+  /* a 4x2 data row 0 0 1 0 (both rows): the 3x3 Gaussian's 1D taps are
+   * g = e^(-8/9) / (1 + 2 e^(-8/9)), 1 - 2 g; vertically a constant, so
+   * sharpened v' = v + s (v - blur_x(v)) with clamped edges; level 1 (box)
+   * averages pairs: (v'0 + v'1) / 2 and (v'2 + v'3) / 2 */
+  tk_image img = make(4, 2, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  const float v[4] = {0, 0, 1, 0};
+  for (int y = 0; y < 2; y++)
+    for (int x = 0; x < 4; x++) fpx(&img, x, y)[0] = v[x];
+  tk_mip_opts o;
+  tk_mip_opts_init(&o);
+  o.sharpen = 0.5f;
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build(NULL, &img, &o, &c));
+  const double e = exp(-8.0 / 9.0), g = e / (1 + 2 * e), m = 1 - 2 * g;
+  double sh[4];
+  for (int x = 0; x < 4; x++) {
+    const double l = v[x > 0 ? x - 1 : 0], r = v[x < 3 ? x + 1 : 3];
+    sh[x] = v[x] + 0.5 * (v[x] - (g * l + m * v[x] + g * r));
+  }
+  CHECK_NEAR(fpx(&c.levels[1], 0, 0)[0], (sh[0] + sh[1]) / 2, 1e-6);
+  CHECK_NEAR(fpx(&c.levels[1], 1, 0)[0], (sh[2] + sh[3]) / 2, 1e-6);
+  tk_mip_chain_free(NULL, &c);
+  tk_image_free(NULL, &img);
+}
+
+TEST(given_levels_replace_and_seed_the_chain) {
+  tk_image img = make(8, 8, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  tk_image g = make(4, 4, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE), bad;
+  for (int y = 0; y < 8; y++)
+    for (int x = 0; x < 8; x++) fpx(&img, x, y)[0] = 0.25f;
+  for (int y = 0; y < 4; y++)
+    for (int x = 0; x < 4; x++) fpx(&g, x, y)[0] = (float)x; /* columns 0 1 2 3 */
+  tk_mip_chain c;
+  CHECK_OK(tk_mip_build_given(NULL, &img, &g, 1, NULL, &c));
+  CHECK_INT(c.num_levels, 4);
+  CHECK_NEAR(fpx(&c.levels[0], 5, 5)[0], 0.25, 0);
+  CHECK_NEAR(fpx(&c.levels[1], 3, 0)[0], 3, 0);
+  CHECK_NEAR(fpx(&c.levels[2], 1, 1)[0], 2.5, 1e-6); /* from the given level */
+  CHECK_NEAR(fpx(&c.levels[3], 0, 0)[0], 1.5, 1e-6);
+  CHECK_NEAR(c.info.average[0], 0.25, 1e-6); /* level 0's */
+  tk_mip_chain_free(NULL, &c);
+  bad = make(3, 4, 1, TK_FORMAT_F32, TK_COLOR_DATA, TK_ALPHA_NONE);
+  CHECK_STATUS(tk_mip_build_given(NULL, &img, &bad, 1, NULL, &c), TK_ERR_INVALID_ARG);
+  tk_image_free(NULL, &bad);
+  tk_image_free(NULL, &g);
+  tk_image_free(NULL, &img);
 }
 
 TEST(names) {

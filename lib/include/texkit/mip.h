@@ -115,6 +115,21 @@ typedef struct tk_mip_opts {
                                one (maketx --resize), with the filter and
                                wraps, in the space it is filtered in (a
                                kernel in input texels: triangle is bilinear) */
+  int hicomp;               /* 1: highlight compression (maketx --hicomp):
+                               before each level is filtered, its colour
+                               (not alpha) goes through OpenImageIO's
+                               rangecompress (the identity up to 0.18, a
+                               logarithm above), the new level through its
+                               inverse, then colour clamped to >= 0; so a
+                               few very bright texels do not flood a level.
+                               Not with normal_map */
+  float sharpen;            /* > 0: before each level is filtered, the
+                               level above is unsharp-masked (maketx
+                               --sharpen): v + sharpen (v - G v), G the 3x3
+                               Gaussian (taps e^(-8/9), 1, e^(-8/9),
+                               normalized, as OpenImageIO's at width 3),
+                               neighbours through the wraps; negative lobes
+                               clamped as for the filters. 0: none */
 } tk_mip_opts;
 
 static inline void tk_mip_opts_init(tk_mip_opts *opts) { tk_opts_init(opts, sizeof *opts); }
@@ -155,6 +170,15 @@ TK_API void tk_mip_level_size(int32_t width, int32_t height, int32_t level, int3
  * and honours cancel through ctx. */
 TK_API tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_mip_opts *opts,
                               tk_mip_chain *out);
+
+/* tk_mip_build with levels 1 .. num_given supplied by the caller (maketx
+ * --mipimage): given[i] (borrowed; its channels and alpha the input's, its
+ * size level i + 1's, its colour space its tag or opts.colorspace) becomes
+ * level i + 1, stored as level 0 is, and the levels below the last one are
+ * made from it. The info is level 0's. Not with opts.resize_pow2.
+ * num_given 0: tk_mip_build. */
+TK_API tk_status tk_mip_build_given(const tk_ctx *ctx, const tk_image *src, const tk_image *given,
+                                    int32_t num_given, const tk_mip_opts *opts, tk_mip_chain *out);
 
 TK_API void tk_mip_chain_free(const tk_ctx *ctx, tk_mip_chain *chain);
 
