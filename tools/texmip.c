@@ -78,7 +78,7 @@ static const char usage[] =
     "                           EXR keeps any; TIFF those it has tags for (README)\n"
     "The input's DateTime, Artist, Copyright, ImageDescription, resolution, Make,\n"
     "Model and camera EXIF (exposure, f-number, ISO, focal length, dates) are copied\n"
-    "into .tx/.tif/.exr outputs, as maketx does (inputs OpenImageIO reads: JPEG, TIFF...).\n";
+    "into .tx/.tif/.exr outputs, as maketx does (JPEG, TIFF, PNG, EXR...).\n";
 
 typedef struct opts {
   const char *output, *out_dir, *type, *sheet;
@@ -227,15 +227,14 @@ static const char *const copied_names[] = {
     "Exif:FocalLength"};
 #define NCOPIED (sizeof copied_names / sizeof copied_names[0])
 
-/* The header attributes of out: the input's metadata (read through
- * OpenImageIO, for the formats it reads; PNG and EXR, which our readers
- * read, are not opened again) unless --attrib gives the name, then the
- * user's. values: NCOPIED buffers of 256 bytes. Returns the count. */
+/* The header attributes of out: the input's metadata (its header read
+ * again through OpenImageIO, which names PNG's tEXt/iTXt, tIME and pHYs and
+ * EXR's attributes as it names JPEG's and TIFF's) unless --attrib gives the
+ * name, then the user's. values: NCOPIED buffers of 256 bytes. Returns the
+ * count. */
 static int gather_attrs(cli *c, const opts *o, const char *in, tk_attr *all, char (*values)[256]) {
   int n = 0;
-  const char *ext = strrchr(in, '.');
-  const int ours = ext && (!strcasecmp(ext, ".png") || !strcasecmp(ext, ".exr"));
-  for (size_t i = 0; !ours && i < NCOPIED; i++) {
+  for (size_t i = 0; i < NCOPIED; i++) {
     int given = 0;
     for (int k = 0; k < o->num_attrs; k++) given |= !strcmp(o->attrs[k].name, copied_names[i]);
     if (given || tk_image_read_attribute(&c->ctx, in, copied_names[i], values[n], 256) || !*values[n]) continue;

@@ -140,6 +140,21 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
       lacks "$info" "DiMAGE Z5 v1.01" # the input's Software is not ours
     fi
   done
+  # PNG (tEXt, tIME, pHYs as OpenImageIO's PNG writer makes them) and EXR
+  # inputs: their metadata copied too, read back by iinfo
+  oiiotool --pattern constant:color=0.2,0.4,0.6 32x16 3 -d uint8 --attrib Artist "Ann Artist" \
+    --attrib Copyright "Jane Doe" --attrib ImageDescription "a test" --attrib DateTime "2026:01:02 03:04:05" \
+    --attrib XResolution 300.0 --attrib YResolution 300.0 --attrib ResolutionUnit in -o "$tmp/meta.png"
+  oiiotool "$tmp/meta.png" -d half --attrib Make Acme --attrib ExposureTime 0.01 -o "$tmp/meta.exr"
+  for i in png exr; do
+    for e in tx exr; do
+      expect 0 -- "$tool" "$tmp/meta.$i" -o "$tmp/meta_$i.$e"
+      info=$(iinfo -v "$tmp/meta_$i.$e")
+      has "$info" 'Artist: "Ann Artist"'; has "$info" 'Copyright: "Jane Doe"'; has "$info" 'ImageDescription: "a test'
+      has "$info" 'DateTime: "2026:01:02 03:04:05"'; has "$info" "XResolution: 299.99"
+      [ $i = exr ] && { has "$info" 'Make: "Acme"'; has "$info" "ExposureTime: 0.01"; }
+    done
+  done
   expect 0 -- "$tool" --unpremult "$data/cutout.png" -o "$tmp/unp.tx"
   expect 0 -- "$tool" "$data/cutout.png" -o "$tmp/unp0.tx"
   cmp -s "$tmp/unp.tx" "$tmp/unp0.tx" && ok || fail "--unpremult is texmip's way: the same file"
