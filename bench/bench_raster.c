@@ -4,7 +4,8 @@
  * glDrawArrays; the driver from GALLIUM_DRIVER, threads from
  * LP_NUM_THREADS). usage: bench_raster texkit THREADS | mesa
  * Prints one line: who, ms a frame (best of 7 after a first frame),
- * triangles and pixels a second. */
+ * triangles and pixels a second, and the process's CPU ms a frame (best of
+ * 7: on a loaded machine the fairer figure for one thread). */
 #include "bench_util.h"
 
 #include "texkit/texkit.h"
@@ -39,6 +40,23 @@ static void texel(int i, int j, uint8_t *p) {
   p[0] = (uint8_t)i, p[1] = (uint8_t)j, p[2] = ((i / 16 + j / 16) % 2) ? 220 : 30, p[3] = 255;
 }
 
+/* the process's CPU seconds (every thread's) */
+static double cpu_now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+#define CPU_BEST(reps, out, stmt)                                                                                    \
+  do {                                                                                                               \
+    (out) = 1e30;                                                                                                    \
+    for (int r_ = 0; r_ < (reps); r_++) {                                                                            \
+      const double c0_ = cpu_now();                                                                                  \
+      stmt;                                                                                                          \
+      const double c_ = cpu_now() - c0_;                                                                             \
+      if (c_ < (out)) (out) = c_;                                                                                    \
+    }                                                                                                                \
+  } while (0)
+
 static const double eye[3] = {0, -1.2, 2.6};
 
 int main(int argc, char **argv) {
@@ -53,7 +71,7 @@ int main(int argc, char **argv) {
   if (tk_image_alloc(NULL, TEX, TEX, 4, TK_FORMAT_U8, &tex)) return 1;
   for (int r = 0; r < TEX; r++)
     for (int i = 0; i < TEX; i++) texel(i, TEX - 1 - r, (uint8_t *)tex.data + 4 * ((size_t)r * TEX + i));
-  double best = 0;
+  double best = 0, cpu = 0;
   long covered = 0;
   if (!strcmp(argv[1], "texkit")) {
     tk_ctx ctx;
@@ -92,6 +110,7 @@ int main(int argc, char **argv) {
     for (long p = 0; p < (long)W * H; p++) covered += ((uint8_t *)im.data)[4 * p + 3] != 0;
     tk_image_free(&ctx, &im);
     BENCH_BEST(7, best, (tk_raster_render(&ctx, &ob, 1, &o, &im), tk_image_free(&ctx, &im)));
+    CPU_BEST(7, cpu, (tk_raster_render(&ctx, &ob, 1, &o, &im), tk_image_free(&ctx, &im)));
     printf("texkit %d thread%s", ctx.threads, ctx.threads > 1 ? "s" : " ");
   } else {
 #ifdef TK_BENCH_OSMESA
@@ -146,6 +165,7 @@ int main(int argc, char **argv) {
     FRAME();
     for (long p = 0; p < (long)W * H; p++) covered += buf[4 * p + 3] != 0;
     BENCH_BEST(7, best, FRAME());
+    CPU_BEST(7, cpu, FRAME());
     const char *d = getenv("GALLIUM_DRIVER"), *lt = getenv("LP_NUM_THREADS");
     printf("mesa %s%s%s", d ? d : "llvmpipe", lt && (!d || strcmp(d, "softpipe")) ? " LP_NUM_THREADS=" : "",
            lt && (!d || strcmp(d, "softpipe")) ? lt : "");
@@ -155,7 +175,7 @@ int main(int argc, char **argv) {
     return 1;
 #endif
   }
-  printf(": %.1f ms a frame, %.2f M triangles/s, %.1f M pixels/s (%ld covered)\n", best * 1e3, ntri / best * 1e-6,
-         covered / best * 1e-6, covered);
+  printf(": %.1f ms a frame, %.2f M triangles/s, %.1f M pixels/s (%ld covered), CPU %.1f ms a frame\n", best * 1e3,
+         ntri / best * 1e-6, covered / best * 1e-6, covered, cpu * 1e3);
   return 0;
 }

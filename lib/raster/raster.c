@@ -592,6 +592,11 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
       d->env = ob->tex_env;
     }
   }
+  /* room for a triangle a face (clipping may add some: push_tri grows it) */
+  int64_t faces = 0;
+  for (int32_t i = 0; i < num_objects; i++) faces += objects[i].mesh->num_faces;
+  if (faces > 0 && (size_t)faces <= SIZE_MAX / sizeof *f.tris && (f.tris = tk_alloc(ctx, (size_t)faces * sizeof *f.tris)))
+    f.cap_tris = faces;
   nd = 0;
   for (int32_t i = 0; i < num_objects && !st; i++) {
     st = draw_object(ctx, &f, &objects[i], view, proj, nd);

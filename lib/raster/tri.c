@@ -46,14 +46,14 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
           float grad[4] = {0, 0, 0, 0};
           if (textured) { /* d(u/w / (1/w)) = (d(u/w) - u d(1/w)) / (1/w), at the pixel's centre or
                            * (GL mode) at the centre of its 2x2 quad, as GL implementations take them */
-            float qc = q, u = a[A_UV], v = a[A_UV + 1];
+            float iqc = iq, u = a[A_UV], v = a[A_UV + 1];
             if (f->o.gl) {
               const float ox = (x & 1) ? -0.5f : 0.5f, oy = (y & 1) ? -0.5f : 0.5f;
-              qc = q + qx * ox + qy * oy;
-              u = (u * q + ux * ox + uy * oy) / qc, v = (v * q + vx * ox + vy * oy) / qc;
+              iqc = 1.0f / (q + qx * ox + qy * oy);
+              u = (u * q + ux * ox + uy * oy) * iqc, v = (v * q + vx * ox + vy * oy) * iqc;
             }
-            grad[0] = (ux - u * qx) / qc, grad[1] = (vx - v * qx) / qc;
-            grad[2] = (uy - u * qy) / qc, grad[3] = (vy - v * qy) / qc;
+            grad[0] = (ux - u * qx) * iqc, grad[1] = (vx - v * qx) * iqc;
+            grad[2] = (uy - u * qy) * iqc, grad[3] = (vy - v * qy) * iqc;
           }
           tk__raster_shade(f, d, a, grad, rgba + 4 * (size_t)x);
         }

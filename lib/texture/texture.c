@@ -247,6 +247,27 @@ void tk_texture_fetch(const tk_texture *tex, const tk_sampler *sampler, int32_t 
 
 /* ---- filtering ---------------------------------------------------------- */
 
+/* The common case's texel: 8-bit RGB or RGBA through the tables, the same
+ * arithmetic as texel() (whose sRGB-premultiplied case is left to it). */
+static inline int u8_fast(const tk_texture *t, const tk_image *l) {
+  return t->kind == TK_TEXTURE_2D && l->format == TK_FORMAT_U8 && (l->channels == 3 || l->channels == 4) &&
+         !(t->decode_colour && l->alpha == TK_ALPHA_PREMULTIPLIED);
+}
+
+/* floor(x) as an integer, without a call into libm (x well inside int64) */
+static inline int64_t floor_i64(double x) {
+  const int64_t i = (int64_t)x;
+  return i - ((double)i > x);
+}
+
+static inline void texel_u8(const tk_texture *t, const tk_image *l, int32_t x, int32_t j, float out[4]) {
+  const int nc = l->channels;
+  const uint8_t *p = (const uint8_t *)tk_image_row(l, l->height - 1 - j) + (size_t)x * (size_t)nc;
+  const float a = nc == 4 ? t->u8_alpha[p[3]] : 1.0f;
+  for (int c = 0; c < 3; c++) out[c] = t->premultiply ? t->u8_colour[p[c]] * a : t->u8_colour[p[c]];
+  out[3] = a;
+}
+
 /* One level sampled at (x, y) in texels of that level (x = u w, y = v h for
  * 2D; s n, t n for a cube face), nearest or bilinear. */
 static void sample_level(const tk_texture *t, const tk_sampler *sm, int32_t face, int32_t level, int linear,
@@ -254,6 +275,26 @@ static void sample_level(const tk_texture *t, const tk_sampler *sm, int32_t face
   const tk_image *l = level_of(t, face, level);
   const double x = (double)cu * l->width, y = (double)cv * l->height;
   const int cube = t->kind == TK_TEXTURE_CUBE;
+  if (u8_fast(t, l)) { /* the wrapped indices once, the texels straight from the rows */
+    const int32_t w = l->width, h = l->height;
+    if (!linear) {
+      texel_u8(t, l, tk_wrap_index(sm->wrap_s, floor_i64(x), w), tk_wrap_index(sm->wrap_t, floor_i64(y), h), out);
+      return;
+    }
+    const double xs = x - 0.5, ys = y - 0.5;
+    const int64_t i0 = floor_i64(xs), j0 = floor_i64(ys);
+    const float a = (float)(xs - (double)i0), b = (float)(ys - (double)j0);
+    const int32_t xa = tk_wrap_index(sm->wrap_s, i0, w), xb = tk_wrap_index(sm->wrap_s, i0 + 1, w);
+    const int32_t ya = tk_wrap_index(sm->wrap_t, j0, h), yb = tk_wrap_index(sm->wrap_t, j0 + 1, h);
+    float t00[4], t10[4], t01[4], t11[4];
+    texel_u8(t, l, xa, ya, t00);
+    texel_u8(t, l, xb, ya, t10);
+    texel_u8(t, l, xa, yb, t01);
+    texel_u8(t, l, xb, yb, t11);
+    for (int c = 0; c < 4; c++)
+      out[c] = (1 - a) * (1 - b) * t00[c] + a * (1 - b) * t10[c] + (1 - a) * b * t01[c] + a * b * t11[c];
+    return;
+  }
   if (!linear) {
     int64_t i = (int64_t)floor(x), j = (int64_t)floor(y);
     if (cube) { /* s = 1 is the face's last texel */
@@ -330,9 +371,10 @@ static void sample_picked(const tk_texture *t, const tk_sampler *s, int32_t face
 }
 
 static float lod_of(double w, double h, double dudx, double dvdx, double dudy, double dvdy) {
-  const double x = hypot(dudx * w, dvdx * h), y = hypot(dudy * w, dvdy * h);
-  const double rho = x > y ? x : y;
-  return rho > 0 ? (float)log2(rho) : -INFINITY;
+  /* log2 of the larger length, from the squares: one log, no roots */
+  const double x = dudx * w * dudx * w + dvdx * h * dvdx * h, y = dudy * w * dudy * w + dvdy * h * dvdy * h;
+  const double rho2 = x > y ? x : y;
+  return rho2 > 0 ? 0.5f * log2f((float)rho2) : -INFINITY;
 }
 
 float tk_texture_lod(const tk_texture *tex, float dudx, float dvdx, float dudy, float dvdy) {

@@ -196,6 +196,74 @@ TEST(eight_bit_storage_as_float) {
   tk_image_free(NULL, &img);
 }
 
+/* tk_wrap_index by its definitions, powers of two (a mask) and other sizes */
+TEST(wrap_index_by_definition) {
+  for (int32_t n = 1; n <= 9; n++)
+    for (int64_t i = -40; i <= 40; i++) {
+      const int64_t r = ((i % n) + n) % n, m = ((i % (2 * n)) + 2 * n) % (2 * n);
+      CHECK_INT(tk_wrap_index(TK_WRAP_REPEAT, i, n), (int32_t)r);
+      CHECK_INT(tk_wrap_index(TK_WRAP_MIRROR, i, n), (int32_t)(m < n ? m : 2 * n - 1 - m));
+      CHECK_INT(tk_wrap_index(TK_WRAP_CLAMP, i, n), (int32_t)(i < 0 ? 0 : i >= n ? n - 1 : i));
+    }
+}
+
+/* The 8-bit RGB(A) fast path gives the bits of the general path: the same
+ * bytes as floats (c / 255, what the table holds) sampled through every
+ * filter, wrap pair and level, power-of-two and other sizes, linear
+ * (sRGB-decoded, premultiplied) and stored values, coordinates far outside. */
+TEST(eight_bit_fast_path_bit_exact) {
+  const int sizes[2][2] = {{32, 16}, {24, 10}};
+  uint32_t seed = 12345;
+  for (int sz = 0; sz < 2; sz++)
+    for (int nc = 3; nc <= 4; nc++)
+      for (int values = 0; values < 2; values++) {
+        const int w = sizes[sz][0], h = sizes[sz][1];
+        tk_image img = make(w, h, nc, TK_FORMAT_U8, values ? TK_COLOR_DATA : TK_COLOR_SRGB,
+                            nc == 4 ? TK_ALPHA_STRAIGHT : TK_ALPHA_NONE);
+        for (int y = 0; y < h; y++)
+          for (int x = 0; x < w * nc; x++) ((uint8_t *)tk_image_row(&img, y))[x] = (uint8_t)((seed = seed * 1103515245u + 12345u) >> 24);
+        tk_mip_chain c, cf;
+        tk_mip_opts mo;
+        tk_mip_opts_init(&mo);
+        CHECK_OK(tk_mip_build(NULL, &img, &mo, &c));
+        memset(&cf, 0, sizeof cf);
+        cf.num_levels = c.num_levels;
+        for (int k = 0; k < c.num_levels; k++) { /* each level's bytes as floats, same tags */
+          const tk_image *l = &c.levels[k];
+          cf.levels[k] = make(l->width, l->height, nc, TK_FORMAT_F32, l->colorspace, l->alpha);
+          for (int y = 0; y < l->height; y++)
+            for (int x = 0; x < l->width * nc; x++)
+              ((float *)tk_image_row(&cf.levels[k], y))[x] = (float)((const uint8_t *)tk_image_row(l, y))[x] / 255.0f;
+        }
+        tk_texture_opts to;
+        tk_texture_opts_init(&to);
+        to.values = values ? TK_VALUES_STORED : TK_VALUES_LINEAR;
+        tk_texture t8, tf;
+        CHECK_OK(tk_texture_from_chain(NULL, &c, &to, &t8));
+        CHECK_OK(tk_texture_from_chain(NULL, &cf, &to, &tf));
+        int differ = 0;
+        for (int mf = 0; mf < TK_SAMPLE_FILTER_COUNT; mf++)
+          for (int ws = 0; ws < TK_WRAP_COUNT; ws++)
+            for (int wt = 0; wt < TK_WRAP_COUNT; wt++) {
+              const tk_sampler s = sampler((tk_sample_filter)mf, (tk_sample_filter)(mf & 1), (tk_wrap)ws, (tk_wrap)wt);
+              for (int k = 0; k < 300; k++) {
+                const float u = (float)(k * 0.0437 - 5.3), v = (float)(k * 0.0191 - 2.9);
+                const float lambda = (float)(k % 60) / 10 - 1;
+                float a[4], b[4];
+                tk_texture_sample(&t8, &s, u, v, lambda, a);
+                tk_texture_sample(&tf, &s, u, v, lambda, b);
+                differ += memcmp(a, b, sizeof a) != 0;
+              }
+            }
+        CHECK_INT(differ, 0);
+        tk_texture_free(NULL, &t8);
+        tk_texture_free(NULL, &tf);
+        tk_mip_chain_free(NULL, &c);
+        tk_mip_chain_free(NULL, &cf);
+        tk_image_free(NULL, &img);
+      }
+}
+
 /* TK_VALUES_STORED: what fixed-function GL samples: c / 255, no curve, no
  * premultiplying; 16-bit and half likewise. Two channels with alpha are grey
  * and alpha; without alpha R and G. */

@@ -66,6 +66,7 @@ typedef enum tk_wrap {
 static inline int32_t tk_wrap_index(tk_wrap wrap, int64_t i, int32_t n) {
   if (i >= 0 && i < n) return (int32_t)i;
   if (wrap == TK_WRAP_REPEAT) {
+    if ((n & (n - 1)) == 0) return (int32_t)(i & (n - 1)); /* a power of two: no division */
     int64_t m = i % n;
     return (int32_t)(m < 0 ? m + n : m);
   }
