@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 static const char usage[] =
     "usage: texpreview [options] MESH... (-o OUTPUT.png | --out-dir DIR)\n"
@@ -73,6 +74,17 @@ static void loaded_free(cli *c, loaded *l) {
   tk_mesh_free(&c->ctx, &l->mesh);
 }
 
+/* The library's first error, kept instead of printed (a missing map becomes
+ * one warning that says what happens next). */
+typedef struct first_error {
+  char msg[1024];
+} first_error;
+
+static void keep_first_error(void *user, tk_log_level level, const char *msg) {
+  first_error *e = user;
+  if (level <= TK_LOG_ERROR && !e->msg[0]) snprintf(e->msg, sizeof e->msg, "%s", msg);
+}
+
 /* An object's mesh, its normals and its diffuse maps (the object's texture,
  * or the MTL's); `in` is the input named in messages. */
 static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_object *so, int gl, loaded *l) {
@@ -92,10 +104,17 @@ static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_obj
   for (int32_t i = 0; i < l->num_maps; i++) {
     const char *path = so->texture_path ? so->texture_path : l->mesh.materials[i].map_diffuse;
     if (!path) continue;
-    if (tk_texture_read(&c->ctx, path, &to, &l->maps[i])) {
-      if (o->strict || so->texture_path) return cli_error(c, in, "cannot read the texture %s", path), 1;
-      if (!c->quiet)
-        tk_log(&c->ctx, TK_LOG_WARNING, "%s: texture %s not read: the material's colour is used", in, path);
+    first_error e = {""};
+    tk_ctx quiet = c->ctx;
+    quiet.log = keep_first_error, quiet.user = &e, quiet.log_level = TK_LOG_ERROR;
+    if (tk_texture_read(&quiet, path, &to, &l->maps[i])) {
+      char why[1200]; /* the library's message names the file; else name it here */
+      snprintf(why, sizeof why, "%s", e.msg[0] ? e.msg : path);
+      if (!e.msg[0]) snprintf(why, sizeof why, "%s: not read", path);
+      if (o->strict || so->texture_path) return cli_error(c, in, "cannot read the texture: %s", why), 1;
+      /* one warning (none under -q): the MTL, its map, what is rendered instead */
+      tk_log(&c->ctx, TK_LOG_WARNING, "%s: map_Kd %s: material %s rendered with its Kd colour",
+             l->mesh.mtllib ? l->mesh.mtllib : in, why, l->mesh.materials[i].name ? l->mesh.materials[i].name : "?");
       continue;
     }
     l->ptrs[i] = &l->maps[i];
@@ -194,6 +213,25 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
   return rc;
 }
 
+static int has_ext(const char *path, const char *ext) {
+  const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+  return dot && (!slash || dot > slash) && !strcasecmp(dot + 1, ext);
+}
+
+/* Writes a frame: 8-bit as rendered, or into a float format (.exr, .hdr)
+ * as linear light (the frame's sRGB decoded), which is what those hold. */
+static int write_frame(cli *c, const char *path, const tk_image *img) {
+  const int half = has_ext(path, "exr"), flt = has_ext(path, "hdr");
+  if ((!half && !flt) || img->format != TK_FORMAT_U8) return tk_image_write(&c->ctx, path, img, NULL) != TK_OK;
+  tk_image lin;
+  if (tk_image_convert_new(&c->ctx, img, half ? TK_FORMAT_F16 : TK_FORMAT_F32, img->channels,
+                           img->colorspace == TK_COLOR_SRGB ? TK_COLOR_LINEAR : img->colorspace, img->alpha, &lin))
+    return 1;
+  const int rc = tk_image_write(&c->ctx, path, &lin, NULL) != TK_OK;
+  tk_image_free(&c->ctx, &lin);
+  return rc;
+}
+
 static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
   const double t0 = cli_now();
@@ -212,7 +250,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     if (rc) cli_error(c, in, "not rendered");
   }
   const double t2 = cli_now();
-  if (!rc && tk_image_write(&c->ctx, out, &img, NULL)) rc = 1;
+  if (!rc && write_frame(c, out, &img)) rc = 1;
   if (!rc && !c->quiet) {
     cli_out_begin(c);
     if (o->json) {

@@ -36,9 +36,20 @@ elif [ -e "$shared/mesh/bunny00.off" ]; then
 fi
 # a missing texture: a warning naming the mesh and the map, the material's colour; --strict refuses
 sed 's/checker.png/missing.png/' "$data/cube.mtl" > "$tmp/cube.mtl"; cp "$data/cube.obj" "$tmp/cube.obj"
-expect 0 -- "$tool" "$tmp/cube.obj" -o "$tmp/nomap.png"; has "$err" "texpreview: warning: $tmp/cube.obj: texture $tmp/missing.png not read"
+# (one line: the MTL, the map and why, what is drawn instead; the library's own error is not printed too)
+expect 0 -- "$tool" "$tmp/cube.obj" -o "$tmp/nomap.png"
+has "$err" "texpreview: warning: $tmp/cube.mtl: map_Kd $tmp/missing.png: No such file or directory: material checker rendered with its Kd colour"
+[ "$(printf '%s\n' "$err" | grep -c .)" = 1 ] && ok || fail "a missing map said more than one line: $err"
+expect 0 -- "$tool" -q "$tmp/cube.obj" -o "$tmp/nomap.png"; [ -z "$err" ] && ok || fail "-q: a missing map printed: $err"
 expect 1 -- "$tool" --strict "$tmp/cube.obj" -o "$tmp/strict.png"; has "$err" "$tmp/cube.obj"
 [ ! -e "$tmp/strict.png" ] && ok || fail "--strict wrote an output"
+# an .exr holds linear light: the PNG's sRGB value decoded (unlit --gl: the colour's byte)
+expect 0 -- "$tool" --gl --shading unlit --color 0.5 0.25 1 --size 16x16 "$data/cube.obj" -o "$tmp/lin.exr"
+expect 0 -- "$tool" --gl --shading unlit --color 0.5 0.25 1 --size 16x16 "$data/cube.obj" -o "$tmp/lin.png"
+has "$(iinfo -v "$tmp/lin.exr")" 'oiio:ColorSpace: "Linear"'
+awk -v e="$(pixel "$tmp/lin.exr" 8 8 0)" -v p="$(pixel "$tmp/lin.png" 8 8 0)" 'BEGIN {
+  l = p <= 0.04045 ? p / 12.92 : ((p + 0.055) / 1.055) ^ 2.4; exit !(p > 0.4 && e > l - 0.001 && e < l + 0.001) }' \
+  && ok || fail "the .exr holds $(pixel "$tmp/lin.exr" 8 8 0) for the PNG's $(pixel "$tmp/lin.png" 8 8 0): not linear light"
 # the image may not overwrite a texture the MTL names
 cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
 expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"
