@@ -114,14 +114,24 @@ static void cross_d(const double a[3], const double b[3], double out[3]) {
   out[0] = a[1] * b[2] - a[2] * b[1], out[1] = a[2] * b[0] - a[0] * b[2], out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* gluLookAt */
+static double length_d(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+/* gluLookAt. An up along the view direction (or too near it to give a
+ * side vector: a view straight down with the default +Y) is replaced as the
+ * automatic camera does: -Z, or +Y when looking along Z. */
 static int look_at(const tk_raster_camera *c, double m[16]) {
   double f[3] = {c->target[0] - c->eye[0], c->target[1] - c->eye[1], c->target[2] - c->eye[2]};
   double up[3] = {c->up[0], c->up[1], c->up[2]}, s[3], u[3];
   if (is_zero(up, 3)) up[1] = 1;
   normalize_d(f);
+  normalize_d(up);
   cross_d(f, up, s);
-  if (s[0] == 0 && s[1] == 0 && s[2] == 0) return 0;
+  if (!(length_d(s) > 1e-9)) {
+    const int along_z = fabs(f[2]) > 0.5;
+    up[0] = 0, up[1] = along_z ? 1 : 0, up[2] = along_z ? 0 : -1;
+    cross_d(f, up, s);
+  }
+  if (!(length_d(s) > 1e-9)) return 0; /* no direction (NaN) */
   normalize_d(s);
   cross_d(s, f, u);
   const double rows[3][3] = {{s[0], s[1], s[2]}, {u[0], u[1], u[2]}, {-f[0], -f[1], -f[2]}};
@@ -203,7 +213,7 @@ tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *objects, in
   if (c.orthographic && !(c.ortho_height > 0))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: camera.ortho_height %g is not positive", c.ortho_height);
   double view[16];
-  if (!look_at(&c, view)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: camera: up is along the view direction");
+  if (!look_at(&c, view)) return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: camera: no view direction (eye, target or up not finite)");
   *out = c;
   return TK_OK;
 }

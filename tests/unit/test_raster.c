@@ -980,3 +980,35 @@ TEST(scene_file_parsed_and_bad_lines_named) {
     CHECK_INT(s.num_objects, 0);
   }
 }
+
+/* A view straight down with the default up (+Y, along the view), or an up
+ * too small to give a side vector, renders as with up -Z (what the automatic
+ * camera takes there): a triangle at +X, -Z lands upper right, every byte the
+ * same (such a camera was refused, or gave NaN through an underflowing up). */
+TEST(view_along_the_up_vector_takes_minus_z) {
+  scene_mesh *s = mesh_new();
+  add_tri(s, add_vertex(s, 0.1, 0, -0.1), add_vertex(s, 1, 0, -0.1), add_vertex(s, 0.1, 0, -1));
+  tk_raster_object ob = unlit(&s->m, 1, 1, 1);
+  tk_raster_opts o;
+  tk_raster_opts_init(&o);
+  o.width = o.height = 32, o.shading = TK_SHADING_UNLIT, o.gl = 1;
+  o.camera.eye[1] = 5, o.camera.near_plane = 1, o.camera.far_plane = 10;
+  const double ups[3][3] = {{0, 0, -1}, {0, 1, 0}, {1e-200, 1, 0}};
+  tk_image ref = {0};
+  for (int k = 0; k < 3; k++) {
+    memcpy(o.camera.up, ups[k], sizeof ups[k]);
+    tk_image im;
+    CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+    if (k == 0) {
+      CHECK_INT(px(&im, 20, 20)[3], 255); /* upper right: +X right, -Z up */
+      CHECK_INT(px(&im, 11, 11)[3], 0);
+      CHECK_INT(px(&im, 20, 11)[3], 0);
+      ref = im;
+    } else {
+      CHECK(!memcmp(im.data, ref.data, 32 * 32 * 4));
+      tk_image_free(NULL, &im);
+    }
+  }
+  tk_image_free(NULL, &ref);
+  free(s);
+}
