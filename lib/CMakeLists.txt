@@ -20,14 +20,15 @@ target_compile_definitions(texkit_cpu_obj PRIVATE TK_SIMD_KERNELS=$<BOOL:${simd_
 add_library(texkit_core_obj OBJECT
   core/status.c core/ctx.c core/image.c core/color.c core/convert.c
   core/simd_avx2.c core/simd_avx512.c
-  mesh/mesh.c mesh/halfedge.c mesh/normals.c
+  mesh/mesh.c mesh/halfedge.c mesh/normals.c mesh/tangent.c
   mip/mip.c mip/chain.c mip/engine.c mip/ring.c mip/passes.c mip/box2.c mip/post.c mip/stats.c
   mip/stats_avx2.c mip/stats_avx512.c mip/coverage.c mip/filter.c mip/nonfinite.c mip/resize.c
   texture/texture.c
   bump/bump.c bump/integrate.c bump/roughness.c bump/scales.c
   env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c uv/atlas.c uv/param.c uv/pack.c uv/metrics.c uv/layout.c
-  raster/raster.c raster/shade.c raster/tri.c raster/scene.c)
+  raster/raster.c raster/shade.c raster/tri.c raster/scene.c
+  raster/envmap.c raster/maps.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core mesh)
 # sqrtf and friends vectorize only without errno (no value changes: the

@@ -182,6 +182,7 @@ tk_unit_test(test_env texkit_io_static)
 tk_unit_test(test_env_prefilter texkit_io_static)
 tk_unit_test(test_uv texkit_io_static) # io: the shared meshes
 tk_unit_test(test_raster texkit_io_static)
+tk_unit_test(test_raster2 texkit_io_static)
 tk_unit_test(test_mipio texkit_io_static)
 
 # the environment layouts agree with OpenEXR's envmap functions (its C++ API)

@@ -4,6 +4,7 @@
 #include "raster_internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -238,6 +239,8 @@ static tk_status check_opts(const tk_ctx *ctx, tk_raster_opts *o) {
   }
   if (!finite_n(o->background, 4) || !finite_n(o->global_ambient, 3))
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: opts.background or opts.global_ambient is not finite");
+  if (!(o->alpha_test >= 0 && o->alpha_test <= 1))
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: opts.alpha_test %g is not in 0..1", o->alpha_test);
   return TK_OK;
 }
 
@@ -419,6 +422,23 @@ static void light_vertex(const tk__frame *f, const tk_raster_material *m, tk__rv
   tk__raster_light(f, m, v->a + A_EYE, v->a + A_NORMAL, v->a + A_COLOR, v->a + A_SPEC);
 }
 
+/* 1 / |dp/du| and 1 / |dp/dv| of a face in eye space, at its vertices
+ * (bump maps: slopes per unit of u-v to slopes along the surface) */
+static void face_scales(const tk_mesh *m, int32_t face, tk__rvert v[3]) {
+  const float *q0 = m->corner_uv + 2 * (size_t)m->face_start[face], *q1 = q0 + 2, *q2 = q0 + 4;
+  const double du1 = (double)q1[0] - q0[0], dv1 = (double)q1[1] - q0[1];
+  const double du2 = (double)q2[0] - q0[0], dv2 = (double)q2[1] - q0[1];
+  const double det = du1 * dv2 - du2 * dv1;
+  double pu = 0, pv = 0;
+  for (int k = 0; k < 3; k++) {
+    const double e1 = (double)v[1].a[A_EYE + k] - v[0].a[A_EYE + k], e2 = (double)v[2].a[A_EYE + k] - v[0].a[A_EYE + k];
+    const double a = (e1 * dv2 - e2 * dv1), b = (e2 * du1 - e1 * du2);
+    pu += a * a, pv += b * b;
+  }
+  const double su = det != 0 && pu > 0 ? fabs(det) / sqrt(pu) : 0, sv = det != 0 && pv > 0 ? fabs(det) / sqrt(pv) : 0;
+  for (int i = 0; i < 3; i++) v[i].a[A_SCALE] = (float)su, v[i].a[A_SCALE + 1] = (float)sv;
+}
+
 /* glTexGen at a vertex whose eye position and normal are set */
 static void texgen(const tk_texgen g[2], const double p[4], tk__rvert *v) {
   const float *e = v->a + A_EYE, *n = v->a + A_NORMAL;
@@ -449,6 +469,14 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
   tk__raster_mat_mul(proj, mv, mvp);
   if (!mat_normal(mv, nm)) memset(nm, 0, sizeof nm); /* a flattening model: no normals */
   const int lit_vertices = f->o.shading == TK_SHADING_GOURAUD || f->o.shading == TK_SHADING_UNLIT;
+  /* tangent frames when a draw of the object has a normal or bump map */
+  float *tangents = NULL;
+  for (int32_t k = 0; k <= m->num_materials && !tangents; k++)
+    if (f->draws[first_draw + k].tangents) {
+      if (!(tangents = tk_alloc(ctx, (size_t)m->num_corners * 4 * sizeof *tangents))) return TK_ERR_NO_MEMORY;
+      tk_status st = tk_mesh_tangents(ctx, m, tangents);
+      if (st) return tk_free(ctx, tangents), st;
+    }
   for (int32_t face = 0; face < m->num_faces; face++) {
     const int32_t mat = m->face_material && !ob->use_override ? m->face_material[face] : -1;
     const int32_t draw = first_draw + (mat >= 0 && mat < m->num_materials ? mat + 1 : 0);
@@ -472,7 +500,16 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
       if (m->corner_uv) v[i].a[A_UV] = m->corner_uv[2 * c], v[i].a[A_UV + 1] = m->corner_uv[2 * c + 1];
       if (ob->texgen[0].mode || ob->texgen[1].mode) texgen(ob->texgen, p, &v[i]);
       if (lit_vertices) light_vertex(f, &d->mat, &v[i]);
+      if (tangents && d->tangents) {
+        const float *t = tangents + 4 * (size_t)c;
+        double et[3];
+        for (int k = 0; k < 3; k++) et[k] = mv[4 * k] * t[0] + mv[4 * k + 1] * t[1] + mv[4 * k + 2] * t[2];
+        normalize_d(et);
+        for (int k = 0; k < 3; k++) v[i].a[A_TAN + k] = (float)et[k];
+        v[i].a[A_TAN + 3] = t[3];
+      }
     }
+    if (tangents && d->tangents) face_scales(m, face, v);
     if (f->o.shading == TK_SHADING_FLAT) { /* once per face, the result on every vertex */
       tk__rvert at = v[2];                 /* GL: the provoking (last) vertex */
       if (!f->o.gl) {                      /* the centroid, with the face's normal */
@@ -488,8 +525,9 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
       for (int i = 0; i < 3; i++) memcpy(v[i].a + A_COLOR, at.a + A_COLOR, 7 * sizeof(float));
     }
     tk_status st = draw_triangle(ctx, f, v, draw);
-    if (st) return st;
+    if (st) return tk_free(ctx, tangents), st;
   }
+  tk_free(ctx, tangents);
   return TK_OK;
 }
 
@@ -550,7 +588,7 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
   memset(out, 0, sizeof *out);
   tk__frame f;
   memset(&f, 0, sizeof f);
-  tk__opts_take(&f.o, sizeof f.o, opts_in, sizeof f.o);
+  tk__opts_take(&f.o, sizeof f.o, opts_in, offsetof(tk_raster_opts, environment)); /* part 1's layout first */
   tk_status st = check_opts(ctx, &f.o);
   if (st) return st;
   if (num_objects < 0 || (num_objects > 0 && !objects))
@@ -568,6 +606,10 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
   look_at(&cam, view);
   projection(&cam, (double)f.width / f.height, proj);
   eye_lights(&f, view);
+  for (int r = 0; r < 3; r++) /* world from eye: the view's rotation transposed */
+    for (int k = 0; k < 3; k++) f.eye_to_world[3 * r + k] = (float)view[4 * k + r];
+  f.orthographic = cam.orthographic;
+  f.ray_y = (float)tan(cam.fovy * M_PI / 360), f.ray_x = f.ray_y * (float)f.width / (float)f.height;
   f.phong_pixels = f.o.shading == TK_SHADING_PHONG;
   if ((st = tk__image_alloc(ctx, f.width, f.height, 4, TK_FORMAT_U8, 0, out))) return st;
   out->colorspace = TK_COLOR_SRGB;
@@ -590,6 +632,8 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
       if (d->tex && !ob->mesh->corner_uv && !ob->texgen[0].mode && !ob->texgen[1].mode) d->tex = NULL;
       d->sampler = &ob->sampler;
       d->env = ob->tex_env;
+      d->maps = ob->every_face_maps ? ob->every_face_maps : (k >= 0 && ob->maps) ? &ob->maps[k] : NULL;
+      d->tangents = d->maps && (d->maps->normal || d->maps->bump) && ob->mesh->corner_uv && ob->mesh->corner_normal;
     }
   }
   nd = 0;
@@ -639,7 +683,8 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
     for (int32_t y = ty0; y < ty1; y++)
       for (int32_t x = tx0; x < tx1; x++) {
         f.depth[(size_t)y * f.width + x] = 1.0f;
-        memcpy(f.rgba + 4 * ((size_t)y * f.width + x), f.background, 4);
+        if (f.o.environment && f.o.env_background && !f.o.gl) tk__raster_env_background(&f, x, y, f.rgba + 4 * ((size_t)y * f.width + x));
+        else memcpy(f.rgba + 4 * ((size_t)y * f.width + x), f.background, 4);
       }
     for (int64_t k = start[ti]; k < start[ti + 1]; k++) tk__raster_tri(&f, &f.tris[list[k]], tx0, ty0, tx1, ty1);
   }

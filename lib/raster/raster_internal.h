@@ -15,7 +15,9 @@ enum {
   A_UV = 6,    /* 2 */
   A_COLOR = 8, /* 4: primary colour, alpha */
   A_SPEC = 12, /* 3: the specular colour kept apart (default mode) */
-  A_COUNT = 15
+  A_TAN = 15,  /* 4: eye-space tangent and its w (normal and bump maps) */
+  A_SCALE = 19, /* 2: 1 / |dp/du|, 1 / |dp/dv| of the face, eye space (bump maps) */
+  A_COUNT = 21
 };
 
 typedef struct tk__rvert {
@@ -35,6 +37,8 @@ typedef struct tk__draw {
   const tk_texture *tex;
   const tk_sampler *sampler;
   tk_tex_env env;
+  const tk_raster_maps *maps; /* part 2's maps, or NULL */
+  int tangents;               /* 1: the maps need tangent frames (A_TAN, A_SCALE) */
 } tk__draw;
 
 /* A triangle set up for the pixels: fixed-point window vertices (image
@@ -71,6 +75,11 @@ typedef struct tk__frame {
   float *depth;
   uint8_t *rgba;      /* the output's pixels */
   uint8_t background[4];
+  /* part 2: world from eye for directions (the view's rotation transposed),
+   * and the camera's rays for an environment background */
+  float eye_to_world[9];
+  float ray_x, ray_y;   /* perspective: tan(fovy / 2) times the aspect ratio, and alone */
+  int orthographic;
 } tk__frame;
 
 /* 4x4 matrices, rows first, acting on column vectors: out = a b (out may
@@ -83,12 +92,26 @@ TK_INTERNAL void tk__raster_mat_identity(double m[16]);
  * prim (spec 0). */
 TK_INTERNAL void tk__raster_light(const tk__frame *f, const tk_raster_material *m, const float pos[3],
                                   const float normal[3], float prim[4], float spec[3]);
-/* The final colour of a fragment: texture environment, specular, encoding. */
-TK_INTERNAL void tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUNT],
+/* The final colour of a fragment: texture environment, specular, encoding;
+ * 0 when the fragment is discarded (alpha test: no colour, no depth). */
+TK_INTERNAL int tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUNT],
                                   const float grad_uv[4], uint8_t out[4]);
+/* envmap.c: the roughness a Phong exponent stands for (env.h's lobes);
+ * the background pixel (x, y) (image rows from the top) sees. */
+TK_INTERNAL float tk__raster_roughness_of(float shininess);
+TK_INTERNAL void tk__raster_env_background(const tk__frame *f, int32_t x, int32_t y, uint8_t out[4]);
+/* maps.c: the material and normal of a fragment after its maps; 0 when
+ * the alpha test discards it. n in and out, unit, eye space. */
+TK_INTERNAL int tk__raster_apply_maps(const tk__frame *f, const tk__draw *d, const float a[A_COUNT],
+                                      const float grad[4], tk_raster_material *m, float n[3]);
 /* Fills the pixels of triangle t inside the tile [tx0, tx1) x [ty0, ty1). */
 TK_INTERNAL void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t ty0, int32_t tx1,
                                 int32_t ty1);
+/* An eye-space direction to world space. */
+static inline void tk__raster_to_world(const tk__frame *f, const float v[3], float w[3]) {
+  for (int k = 0; k < 3; k++)
+    w[k] = f->eye_to_world[3 * k] * v[0] + f->eye_to_world[3 * k + 1] * v[1] + f->eye_to_world[3 * k + 2] * v[2];
+}
 /* A linear colour value to 8 bits: sRGB-encoded, or round(255 c) in GL mode. */
 static inline uint8_t tk__raster_encode(int gl, float c) {
   c = c > 0 ? (c < 1 ? c : 1) : 0;

@@ -4,6 +4,10 @@
 
 #include <math.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 static float dot3(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 static void normalize3(float v[3]) {
@@ -69,11 +73,46 @@ void tk__raster_light(const tk__frame *f, const tk_raster_material *m, const flo
   }
 }
 
-void tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUNT], const float grad[4],
-                      uint8_t out[4]) {
+/* Per pixel: the maps, the lights, then the environment (raster.h:
+ * ENVIRONMENTS): kd E(n) / pi into the primary colour, ks env(r) into the
+ * specular one. 0: discarded. */
+static int light_pixel(const tk__frame *f, const tk__draw *d, const float a[A_COUNT], const float grad[4],
+                       float c[4], float spec[3]) {
+  if (!d->maps && !f->o.environment) {
+    tk__raster_light(f, &d->mat, a + A_EYE, a + A_NORMAL, c, spec);
+    return 1;
+  }
+  tk_raster_material m = d->mat;
+  float n[3] = {a[A_NORMAL], a[A_NORMAL + 1], a[A_NORMAL + 2]};
+  normalize3(n);
+  if (d->maps && !tk__raster_apply_maps(f, d, a, grad, &m, n)) return 0;
+  tk__raster_light(f, &m, a + A_EYE, n, c, spec);
+  if (f->o.gl) return 1;
+  float nw[3];
+  tk__raster_to_world(f, n, nw);
+  if (f->o.environment && f->o.env_diffuse) {
+    float e[3];
+    tk_raster_env_irradiance(f->o.environment, nw, e);
+    for (int k = 0; k < 3; k++) c[k] += m.diffuse[k] * e[k] / (float)M_PI;
+  }
+  const tk_raster_env *refl = d->maps ? d->maps->reflection : NULL;
+  if (refl) {
+    float u[3] = {a[A_EYE], a[A_EYE + 1], a[A_EYE + 2]}, r[3], rw[3], e[4];
+    normalize3(u);
+    const float nu = dot3(n, u);
+    for (int k = 0; k < 3; k++) r[k] = u[k] - 2 * n[k] * nu;
+    tk__raster_to_world(f, r, rw);
+    tk_raster_env_sample(refl, rw, tk__raster_roughness_of(m.shininess), e);
+    for (int k = 0; k < 3; k++) spec[k] += m.specular[k] * e[k];
+  }
+  return 1;
+}
+
+int tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUNT], const float grad[4],
+                     uint8_t out[4]) {
   float c[4], spec[3];
   if (f->phong_pixels) { /* (tri.c interpolates only what each mode reads) */
-    tk__raster_light(f, &d->mat, a + A_EYE, a + A_NORMAL, c, spec);
+    if (!light_pixel(f, d, a, grad, c, spec)) return 0;
   } else {
     for (int k = 0; k < 4; k++) c[k] = a[A_COLOR + k];
     for (int k = 0; k < 3; k++) spec[k] = a[A_SPEC + k];
@@ -99,4 +138,5 @@ void tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COU
   }
   for (int k = 0; k < 3; k++) out[k] = tk__raster_encode(f->o.gl, c[k] + spec[k]);
   out[3] = (uint8_t)(clamp01(c[3]) * 255.0f + 0.5f);
+  return 1;
 }

@@ -11,10 +11,10 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
   const int32_t y0 = t->y0 > ty0 ? t->y0 : ty0, y1 = t->y1 < ty1 - 1 ? t->y1 : ty1 - 1;
   if (x0 > x1 || y0 > y1) return;
   const tk__draw *d = &f->draws[t->draw];
-  const int textured = d->tex != NULL;
+  const int textured = d->tex != NULL || d->maps != NULL;
   /* the attributes the fragment needs: position, normal and u-v to light
    * it (Phong), or u-v and the colours lit at the vertices */
-  const int lo = f->phong_pixels ? A_EYE : A_UV, hi = f->phong_pixels ? A_UV + 2 : A_COUNT;
+  const int lo = f->phong_pixels ? A_EYE : A_UV, hi = f->phong_pixels && !d->tangents ? A_UV + 2 : A_COUNT;
   /* the planes of 1/w and of u/w, v/w over the window, per pixel: the
    * barycentric weight of vertex i is E_i / area, E_i the edge opposite it */
   float qx = 0, qy = 0, ux = 0, uy = 0, vx = 0, vy = 0;
@@ -38,7 +38,6 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
                             (float)(t->w0[2] + t->wx[2] * ox + t->wy[2] * oy)};
         const float z = b[0] * t->z[0] + b[1] * t->z[1] + b[2] * t->z[2];
         if (z < depth[x]) {
-          depth[x] = z;
           const float q = b[0] * t->q[0] + b[1] * t->q[1] + b[2] * t->q[2];
           float a[A_COUNT];
           const float iq = 1.0f / q;
@@ -55,7 +54,7 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
             grad[0] = (ux - u * qx) / qc, grad[1] = (vx - v * qx) / qc;
             grad[2] = (uy - u * qy) / qc, grad[3] = (vy - v * qy) / qc;
           }
-          tk__raster_shade(f, d, a, grad, rgba + 4 * (size_t)x);
+          if (tk__raster_shade(f, d, a, grad, rgba + 4 * (size_t)x)) depth[x] = z; /* 0: discarded */
         }
       }
       for (int i = 0; i < 3; i++) e[i] += t->ex[i];

@@ -196,6 +196,18 @@ static inline void tk_normals_opts_init(tk_normals_opts *opts) { tk_opts_init(op
  * (TK_ERR_INVALID_ARG, with a message naming the option). Deterministic. */
 TK_API tk_status tk_mesh_normals(const tk_ctx *ctx, tk_mesh *mesh, const tk_normals_opts *opts);
 
+/* Tangent frames for tangent-space normal maps, 4 floats per corner into
+ * out (the caller's, 4 * num_corners): a unit tangent t perpendicular to
+ * the corner's normal n, along increasing u, and w = +1 or -1, the sign of
+ * the face's u-v orientation; the bitangent is w (n x t). Built as
+ * MikkTSpace builds them (so maps baked by other tools look right): each
+ * face's dp/du, made perpendicular to each corner normal and weighted by
+ * the corner's angle, summed over the corners that share a vertex, a
+ * normal, a u-v and an orientation (a mirrored u-v seam keeps two frames).
+ * MikkTSpace also splits a group whose tangents differ by more than a
+ * threshold; this does not. Needs u-v and corner normals. Deterministic. */
+TK_API tk_status tk_mesh_tangents(const tk_ctx *ctx, const tk_mesh *mesh, float *out);
+
 #ifdef __cplusplus
 }
 #endif

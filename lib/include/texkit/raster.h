@@ -69,6 +69,7 @@
 #ifndef TEXKIT_RASTER_H
 #define TEXKIT_RASTER_H
 
+#include "env.h"
 #include "mesh.h"
 #include "texture.h"
 
@@ -164,6 +165,64 @@ typedef struct tk_texgen {
   float plane[4];
 } tk_texgen;
 
+/* ---- part 2: environments and the other maps ---------------------------------
+ *
+ * ENVIRONMENTS
+ *   A tk_raster_env is an environment map in any of envbake's layouts
+ *   (env.h: one definition of each layout's directions, tk_env_from_dir;
+ *   cube layouts are read as GL faces texel for texel), optionally with
+ *   envbake's glossy levels (tk_env_prefilter: six GL face chains whose level
+ *   k has roughness k / (levels - 1)) and its irradiance (spherical
+ *   harmonics; projected from the map when not given). Directions are in
+ *   world space (+Y up, as env.h). A reflective material (tk_raster_maps.
+ *   reflection) adds ks times the environment in r = u - 2 n (n . u), u the
+ *   unit vector from the eye to the point and n the shading normal: a
+ *   mirror, or with glossy levels the level of the roughness the material's
+ *   Phong exponent Ns stands for (env.h: n = 1 / (2 alpha^2) - 1/2, alpha =
+ *   roughness^2). opts.environment with opts.env_diffuse adds kd E(n) / pi
+ *   (E the SH irradiance: a Lambertian surface in the environment's light);
+ *   with opts.env_background the pixels no triangle covers show the
+ *   environment seen through them. Lit per pixel (Phong shading); not in GL
+ *   mode.
+ *
+ * OTHER MAPS (per material, tk_raster_maps; sampled with the object's sampler at the u-v)
+ *   specular (map_Ks) multiplies ks, shininess (map_Ns) multiplies Ns by its
+ *   first channel, emission (map_Ke) multiplies ke; alpha (map_d) multiplies d
+ *   by its first channel (its alpha when it has one), and fragments whose alpha is below
+ *   opts.alpha_test (0: 0.5) are discarded (no colour, no depth).
+ *   normal (norm): a tangent-space normal map, encoded n 0.5 + 0.5, +Y (flip_y:
+ *   -Y, texbump's --flip-y), in the frame of per-corner tangents made from the
+ *   u-v (tk_mesh_tangents: MikkTSpace's construction); bump (map_bump / bump,
+ *   -bm bump_scale): Blinn's perturbed normal of the height h (its first
+ *   channel) times bump_scale: n' = n - (dh/du) T - (dh/dv) B with T, B the
+ *   surface's derivatives along u and v over |dp/du|, |dp/dv| (the tangent
+ *   frame, so a height in u-v units: texbump's world width 1), dh/du, dh/dv
+ *   taken by texbump's 5-tap fourth-order difference over the level-0 texels. */
+typedef struct tk_raster_env tk_raster_env;
+
+/* An environment from envbake's outputs: mirror (any layout; borrowed for
+ * the call, copied), glossy NULL or six GL face chains (copied), sh NULL
+ * (then projected from mirror) or the coefficients. Free with
+ * tk_raster_env_free (NULL fine). */
+TK_API tk_status tk_raster_env_new(const tk_ctx *ctx, const tk_env *mirror, const struct tk_mip_chain *glossy,
+                                   const tk_env_sh *sh, tk_raster_env **out);
+TK_API void tk_raster_env_free(const tk_ctx *ctx, tk_raster_env *env);
+/* The environment in direction dir (world space, any length): bilinear at
+ * level 0 (roughness 0 or no glossy levels), else the glossy level of that
+ * roughness; alpha 1. */
+TK_API void tk_raster_env_sample(const tk_raster_env *env, const float dir[3], float roughness, float out[4]);
+/* The SH irradiance E(dir), clamped at 0. */
+TK_API void tk_raster_env_irradiance(const tk_raster_env *env, const float dir[3], float out[3]);
+
+typedef struct tk_raster_maps {
+  const tk_texture *specular, *shininess, *alpha, *emission; /* NULL: none */
+  const tk_texture *normal;    /* tangent-space normal map (data values) */
+  int normal_flip_y;           /* 1: -Y (DirectX) */
+  const tk_texture *bump;      /* height map (data values) */
+  float bump_scale;            /* 0: 1 */
+  const tk_raster_env *reflection; /* reflected environment, or NULL */
+} tk_raster_maps;
+
 /* One object of a scene. A triangle mesh with corner normals (the lit
  * shading modes need them: tk_mesh_normals); u-v when textured. */
 typedef struct tk_raster_object {
@@ -180,6 +239,10 @@ typedef struct tk_raster_object {
   tk_sampler sampler;
   tk_tex_env tex_env;
   tk_texgen texgen[2];   /* s (u) and t (v); mode NONE: the mesh's u-v */
+  /* part 2: per material of the mesh (num_materials entries) or NULL; and
+   * when every_face_maps is not NULL, the maps of every face */
+  const tk_raster_maps *maps;
+  const tk_raster_maps *every_face_maps;
 } tk_raster_object;
 
 typedef struct tk_raster_opts {
@@ -198,6 +261,12 @@ typedef struct tk_raster_opts {
   int no_global_ambient;       /* 1: zero global ambient */
   int cull_back;               /* 1: back faces are not drawn */
   int gl;                      /* 1: fixed-function GL (above) */
+  /* part 2 (ENVIRONMENTS); fields from here on are read only from callers
+   * whose size covers them */
+  const tk_raster_env *environment; /* NULL: none */
+  int env_diffuse;             /* 1: kd E(n) / pi added */
+  int env_background;          /* 1: the background is the environment */
+  float alpha_test;            /* map_d's threshold; 0: 0.5 */
 } tk_raster_opts;
 
 static inline void tk_raster_opts_init(tk_raster_opts *opts) { tk_opts_init(opts, sizeof *opts); }

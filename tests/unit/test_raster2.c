@@ -1,0 +1,306 @@
+/* The rasterizer's part 2 (raster.h: ENVIRONMENTS, OTHER MAPS; mesh.h:
+ * tk_mesh_tangents): environment lookups against envbake's own texels, a
+ * mirror sphere against the reflected direction, bump mapping against the
+ * analytic perturbed normal, a texbump normal map against the bump-mapped
+ * height, tangent frames by hand, the alpha test and the other maps.
+ * Scenes are made here; expectations come from the rules. */
+#include "tk_test.h"
+
+#include "texkit/texkit.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+TEST_MAIN()
+
+/* ---- meshes ------------------------------------------------------------------ */
+
+typedef struct mesh {
+  tk_mesh m;
+  int32_t cap_v, cap_f;
+} mesh;
+
+static mesh *mesh_new(int32_t max_v, int32_t max_f) {
+  mesh *s = calloc(1, sizeof *s);
+  s->cap_v = max_v, s->cap_f = max_f;
+  s->m.positions = calloc((size_t)max_v * 3, sizeof(float));
+  s->m.face_start = calloc((size_t)max_f + 1, sizeof(int32_t));
+  s->m.corner_vertex = calloc((size_t)max_f * 3, sizeof(int32_t));
+  s->m.corner_uv = calloc((size_t)max_f * 6, sizeof(float));
+  s->m.corner_normal = calloc((size_t)max_f * 9, sizeof(float));
+  return s;
+}
+
+static void mesh_free(mesh *s) {
+  free(s->m.positions), free(s->m.face_start), free(s->m.corner_vertex), free(s->m.corner_uv);
+  free(s->m.corner_normal), free(s);
+}
+
+static int32_t vert(mesh *s, double x, double y, double z) {
+  const int32_t v = s->m.num_vertices++;
+  s->m.positions[3 * v] = (float)x, s->m.positions[3 * v + 1] = (float)y, s->m.positions[3 * v + 2] = (float)z;
+  return v;
+}
+
+/* a triangle with per-corner u-v (6 values) and one normal for its corners
+ * (NULL: the vertices' positions, a unit sphere's) */
+static void tri(mesh *s, int32_t a, int32_t b, int32_t c, const float uv[6], const float n[3]) {
+  const int32_t f = s->m.num_faces++, k = 3 * f;
+  const int32_t vs[3] = {a, b, c};
+  for (int i = 0; i < 3; i++) {
+    s->m.corner_vertex[k + i] = vs[i];
+    s->m.corner_uv[2 * (k + i)] = uv[2 * i], s->m.corner_uv[2 * (k + i) + 1] = uv[2 * i + 1];
+    for (int j = 0; j < 3; j++) s->m.corner_normal[3 * (k + i) + j] = n ? n[j] : s->m.positions[3 * vs[i] + j];
+  }
+  s->m.face_start[f + 1] = k + 3;
+  s->m.num_corners = k + 3;
+  s->m.num_polygons = f + 1;
+}
+
+/* A unit sphere of rings x segments quads, exact normals, latitude-longitude u-v. */
+static mesh *sphere(int rings, int segments) {
+  mesh *s = mesh_new((rings + 1) * (segments + 1), 2 * rings * segments);
+  for (int r = 0; r <= rings; r++)
+    for (int g = 0; g <= segments; g++) {
+      const double th = M_PI * r / rings, ph = 2 * M_PI * g / segments;
+      vert(s, sin(th) * sin(ph), cos(th), sin(th) * cos(ph));
+    }
+  for (int r = 0; r < rings; r++)
+    for (int g = 0; g < segments; g++) {
+      const int32_t a = r * (segments + 1) + g, b = a + 1, c = a + segments + 1, d = c + 1;
+      const float u0 = (float)g / segments, u1 = (float)(g + 1) / segments;
+      const float v0 = 1 - (float)r / rings, v1 = 1 - (float)(r + 1) / rings;
+      const float t1[6] = {u0, v0, u0, v1, u1, v1}, t2[6] = {u0, v0, u1, v1, u1, v0};
+      tri(s, a, c, d, t1, NULL);
+      tri(s, a, d, b, t2, NULL);
+    }
+  return s;
+}
+
+/* The square [x0, x0 + size]^2 at z = 0 as n x n quads, normal +Z, u-v
+ * (x - x0) / size * uv_span and likewise in y. */
+static mesh *plane(int n, double x0, double size, double uv_span) {
+  mesh *s = mesh_new((n + 1) * (n + 1), 2 * n * n);
+  const float nz[3] = {0, 0, 1};
+  for (int j = 0; j <= n; j++)
+    for (int i = 0; i <= n; i++) vert(s, x0 + size * i / n, x0 + size * j / n, 0);
+  for (int j = 0; j < n; j++)
+    for (int i = 0; i < n; i++) {
+      const int32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      const float u0 = (float)(uv_span * i / n), u1 = (float)(uv_span * (i + 1) / n);
+      const float v0 = (float)(uv_span * j / n), v1 = (float)(uv_span * (j + 1) / n);
+      const float t1[6] = {u0, v0, u1, v0, u1, v1}, t2[6] = {u0, v0, u1, v1, u0, v1};
+      tri(s, a, b, d, t1, nz);
+      tri(s, a, d, c, t2, nz);
+    }
+  return s;
+}
+
+/* ---- helpers -------------------------------------------------------------------- */
+
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void unit3(double v[3]) {
+  const double l = sqrt(dot3(v, v));
+  for (int k = 0; k < 3; k++) v[k] /= l;
+}
+
+/* pixel (i, j) of an RGBA8 render, j from the top (image rows) */
+static const uint8_t *pix(const tk_image *im, int32_t i, int32_t j) {
+  return (const uint8_t *)im->data + 4 * ((size_t)j * im->width + i);
+}
+
+static int enc(double c) { return (int)(tk_linear_to_srgb((float)(c < 0 ? 0 : c > 1 ? 1 : c)) * 255 + 0.5); }
+
+/* A float RGB lat-long (2h x h) whose texels hold f(direction of the texel). */
+static tk_image latlong_of(int32_t h, void (*fn)(const double d[3], float out[3])) {
+  tk_image im;
+  CHECK_OK(tk_image_alloc(NULL, 2 * h, h, 3, TK_FORMAT_F32, &im));
+  im.colorspace = TK_COLOR_DATA;
+  for (int32_t j = 0; j < h; j++)
+    for (int32_t i = 0; i < 2 * h; i++) {
+      double d[3];
+      tk_env_to_dir(TK_ENV_LATLONG, 0, (i + 0.5) / (2 * h), (j + 0.5) / h, d);
+      unit3(d);
+      fn(d, (float *)tk_image_row(&im, j) + 3 * (size_t)i);
+    }
+  return im;
+}
+
+static void raw_dir(const double d[3], float out[3]) {
+  for (int k = 0; k < 3; k++) out[k] = (float)d[k];
+}
+static void coded_dir(const double d[3], float out[3]) { /* 0.5 d + 0.5: a colour */
+  for (int k = 0; k < 3; k++) out[k] = (float)(0.5 * d[k] + 0.5);
+}
+
+/* The camera's ray through pixel centre (i, j) (row j from the top): gluLookAt's basis. */
+static void camera_ray(const tk_raster_opts *o, int32_t i, int32_t j, double d[3]) {
+  const tk_raster_camera *c = &o->camera;
+  double f[3] = {c->target[0] - c->eye[0], c->target[1] - c->eye[1], c->target[2] - c->eye[2]}, up[3] = {0, 1, 0};
+  unit3(f);
+  double s[3] = {f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]};
+  unit3(s);
+  const double u[3] = {s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]};
+  const double t = tan(c->fovy * M_PI / 360), a = (double)o->width / o->height;
+  const double x = ((i + 0.5) / o->width * 2 - 1) * t * a, y = (1 - (j + 0.5) / o->height * 2) * t;
+  for (int k = 0; k < 3; k++) d[k] = f[k] + x * s[k] + y * u[k];
+  unit3(d);
+}
+
+/* ---- environments ---------------------------------------------------------------- */
+
+/* Every layout envbake writes, looked up at its own texel centres' directions,
+ * gives back the texel envbake wrote there. */
+TEST(env_lookup_of_each_layout_returns_envbakes_texel) {
+  tk_image ll = latlong_of(32, raw_dir);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  for (int l = 0; l < TK_ENV_LAYOUT_COUNT; l++) {
+    tk_env conv;
+    CHECK_OK(tk_env_convert(NULL, &src, (tk_env_layout)l, NULL, &conv));
+    tk_raster_env *re = NULL;
+    CHECK_OK(tk_raster_env_new(NULL, &conv, NULL, NULL, &re));
+    const int faces = tk_env_faces((tk_env_layout)l);
+    const tk_image *p0 = &conv.faces[0];
+    /* a cube layout's face size, from its picture's shape (env.h) */
+    const int32_t n = l == TK_ENV_CUBE ? p0->width : l == TK_ENV_STRIP ? p0->height
+                      : l == TK_ENV_HCROSS ? p0->width / 4 : l == TK_ENV_VCROSS ? p0->width / 3 : p0->width;
+    int checked = 0, bad = 0;
+    double worst = 0;
+    for (int f = 0; f < faces; f++) {
+      int32_t x = 0, y = 0, w, h;
+      if (faces == 6 && l != TK_ENV_FACES) tk_env_face_rect((tk_env_layout)l, f, n, &x, &y, &w, &h);
+      const tk_image *pic = &conv.faces[l == TK_ENV_FACES ? f : 0];
+      const int32_t fw = faces == 6 ? n : pic->width, fh = faces == 6 ? n : pic->height;
+      for (int32_t j = 0; j < fh; j += 3)
+        for (int32_t i = 0; i < fw; i += 3) {
+          double d[3];
+          tk_env_to_dir((tk_env_layout)l, f, (i + 0.5) / fw, (j + 0.5) / fh, d);
+          if (dot3(d, d) == 0) continue; /* outside the sphere map's disk */
+          if (l == TK_ENV_SPHERE) { /* the rim, where a texel spans half the sphere, left out */
+            const double cx = (i + 0.5) / fw - 0.5, cy = (j + 0.5) / fh - 0.5;
+            if (sqrt(cx * cx + cy * cy) > 0.4) continue;
+          }
+          const float df[3] = {(float)d[0], (float)d[1], (float)d[2]};
+          float got[4];
+          tk_raster_env_sample(re, df, 0, got);
+          const float *want = (const float *)tk_image_row(pic, y + j) + 3 * (size_t)(x + i);
+          for (int k = 0; k < 3; k++) {
+            const double e = fabs(got[k] - want[k]);
+            worst = e > worst ? e : worst;
+            bad += e > 1e-4;
+          }
+          checked++;
+        }
+    }
+    if (bad || checked < 20)
+      fprintf(stderr, "layout %s: %d of %d texels differ (worst %g)\n", tk_env_layout_name((tk_env_layout)l), bad,
+              checked, worst);
+    CHECK(checked >= 20);
+    CHECK_INT(bad, 0);
+    tk_raster_env_free(NULL, re);
+    tk_env_free(NULL, &conv);
+  }
+  tk_image_free(NULL, &ll);
+}
+
+/* A mirror sphere (ks 1, nothing else) in a direction-coded environment
+ * shows, at each pixel, the code of r = u - 2 n (n . u) in world space; a
+ * camera off the axes, so eye and world space differ; the background shows
+ * the code of the ray itself. */
+TEST(mirror_sphere_returns_the_reflected_direction) {
+  tk_image ll = latlong_of(256, coded_dir);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  tk_raster_env *re = NULL;
+  CHECK_OK(tk_raster_env_new(NULL, &src, NULL, NULL, &re));
+  mesh *s = sphere(96, 192);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.reflection = re;
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &s->m, ob.every_face_maps = &maps;
+  ob.material.specular[0] = ob.material.specular[1] = ob.material.specular[2] = 1;
+  ob.material.alpha = 1;
+  tk_raster_opts o;
+  tk_raster_opts_init(&o);
+  o.width = o.height = 96;
+  o.camera.eye[0] = 2.5, o.camera.eye[1] = 1.5, o.camera.eye[2] = 2.0;
+  o.camera.fovy = 40, o.camera.near_plane = 0.5, o.camera.far_plane = 10;
+  o.no_default_light = 1, o.no_global_ambient = 1;
+  o.environment = re, o.env_background = 1;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  int hits = 0, misses = 0, bad = 0;
+  for (int32_t j = 0; j < o.height; j += 2)
+    for (int32_t i = 0; i < o.width; i += 2) {
+      double d[3], want[3];
+      camera_ray(&o, i, j, d);
+      const double *e = o.camera.eye;
+      const double b = dot3(e, d), c = dot3(e, e) - 1, disc = b * b - c;
+      int is_hit = 0;
+      if (disc > 0) {
+        const double t = -b - sqrt(disc);
+        double p[3];
+        for (int k = 0; k < 3; k++) p[k] = e[k] + t * d[k];
+        if (-dot3(p, d) < 0.35) continue; /* grazing: the facets show */
+        const double pn = dot3(p, d);
+        for (int k = 0; k < 3; k++) want[k] = d[k] - 2 * p[k] * pn;
+        is_hit = 1;
+      } else if (disc < -0.05) {
+        memcpy(want, d, sizeof want);
+      } else {
+        continue; /* the silhouette */
+      }
+      const uint8_t *q = pix(&im, i, j);
+      for (int k = 0; k < 3; k++) {
+        const int w = enc(0.5 * want[k] + 0.5);
+        if (abs(q[k] - w) > 3) {
+          if (bad < 5) fprintf(stderr, "pixel %d %d (%s) channel %d: %d vs %d\n", i, j, is_hit ? "sphere" : "background", k, q[k], w);
+          bad++;
+        }
+      }
+      hits += is_hit, misses += !is_hit;
+    }
+  CHECK(hits > 200 && misses > 200);
+  CHECK_INT(bad, 0);
+  tk_image_free(NULL, &im);
+  tk_raster_env_free(NULL, re);
+  tk_image_free(NULL, &ll);
+  mesh_free(s);
+}
+
+static void constant_half(const double d[3], float out[3]) {
+  (void)d;
+  out[0] = 0.5f, out[1] = 0.25f, out[2] = 0.125f;
+}
+
+/* A constant environment L lights a Lambertian surface with E = pi L: the
+ * pixel is kd L whatever the normal. */
+TEST(env_diffuse_of_a_constant_environment_is_kd_times_l) {
+  tk_image ll = latlong_of(32, constant_half);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  tk_raster_env *re = NULL;
+  CHECK_OK(tk_raster_env_new(NULL, &src, NULL, NULL, &re));
+  mesh *s = sphere(24, 48);
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &s->m;
+  ob.material.diffuse[0] = 0.8f, ob.material.diffuse[1] = 0.6f, ob.material.diffuse[2] = 1.0f;
+  ob.material.alpha = 1;
+  tk_raster_opts o;
+  tk_raster_opts_init(&o);
+  o.width = o.height = 48;
+  o.no_default_light = 1, o.no_global_ambient = 1;
+  o.environment = re, o.env_diffuse = 1;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  const uint8_t *c = pix(&im, 24, 24);
+  CHECK_INT(c[0], enc(0.8 * 0.5));
+  CHECK_INT(c[1], enc(0.6 * 0.25));
+  CHECK_INT(c[2], enc(1.0 * 0.125));
+  tk_image_free(NULL, &im);
+  tk_raster_env_free(NULL, re);
+  tk_image_free(NULL, &ll);
+  mesh_free(s);
+}
