@@ -304,3 +304,85 @@ TEST(env_diffuse_of_a_constant_environment_is_kd_times_l) {
   tk_image_free(NULL, &ll);
   mesh_free(s);
 }
+
+/* ---- tangent frames ------------------------------------------------------------- */
+
+/* By hand: a triangle whose dp/du is (2, 0, 0) has t = +X, w = +1; mirrored
+ * in u, t = -X and w = -1, so the bitangent w (n x t) is +Y both ways (v
+ * runs up +Y in both); a tilted normal gets t made perpendicular to it. */
+TEST(tangents_by_hand_and_mirrored) {
+  mesh *s = mesh_new(8, 4);
+  const int32_t a = vert(s, 0, 0, 0), b = vert(s, 2, 0, 0), c = vert(s, 0, 3, 0);
+  const float nz[3] = {0, 0, 1}, tilt[3] = {0.6f, 0, 0.8f};
+  const float uv[6] = {0, 0, 1, 0, 0, 1}, mirrored[6] = {1, 0, 0, 0, 1, 1};
+  tri(s, a, b, c, uv, nz);
+  tri(s, a, b, c, mirrored, nz);
+  tri(s, a, b, c, uv, tilt);
+  float t[4 * 9];
+  CHECK_OK(tk_mesh_tangents(NULL, &s->m, t));
+  for (int i = 0; i < 3; i++) {
+    CHECK_NEAR(t[4 * i], 1, 1e-6);
+    CHECK_NEAR(t[4 * i + 1], 0, 1e-6);
+    CHECK_NEAR(t[4 * i + 2], 0, 1e-6);
+    CHECK_NEAR(t[4 * i + 3], 1, 0);
+    const float *m = t + 4 * (3 + i);
+    CHECK_NEAR(m[0], -1, 1e-6);
+    CHECK_NEAR(m[1], 0, 1e-6);
+    CHECK_NEAR(m[3], -1, 0);
+    const float bt[3] = {m[3] * (nz[1] * m[2] - nz[2] * m[1]), m[3] * (nz[2] * m[0] - nz[0] * m[2]), 0};
+    CHECK_NEAR(bt[0], 0, 1e-6);
+    CHECK_NEAR(bt[1], 1, 1e-6);
+    const float *p = t + 4 * (6 + i); /* perpendicular to (0.6, 0, 0.8): (0.8, 0, -0.6) */
+    CHECK_NEAR(p[0], 0.8, 1e-6);
+    CHECK_NEAR(p[2], -0.6, 1e-6);
+    CHECK_NEAR(p[3], 1, 0);
+  }
+  mesh_free(s);
+}
+
+/* A cylinder (x, y) = (sin phi, cos phi) whose u mirrors at phi = 0 (u =
+ * |phi| / pi) and whose seam vertices are shared: every corner's bitangent
+ * is +Z on both sides (continuous), the tangents at the seam mirror each
+ * other (t_left = -t_right, both perpendicular to the shared normal), and
+ * away from the seam corners of one vertex share one frame (angle-weighted
+ * mean: exactly the circle's tangent). */
+TEST(tangents_continuous_across_a_mirrored_seam) {
+  enum { SEG = 16 };
+  mesh *s = mesh_new(2 * (SEG + 1), 2 * SEG);
+  for (int g = 0; g <= SEG; g++) { /* phi from -pi to pi */
+    const double ph = -M_PI + 2 * M_PI * g / SEG;
+    vert(s, sin(ph), cos(ph), 0), vert(s, sin(ph), cos(ph), 1);
+  }
+  for (int g = 0; g < SEG; g++) {
+    const int32_t a = 2 * g, b = a + 1, c = a + 2, d = a + 3;
+    const double p0 = -M_PI + 2 * M_PI * g / SEG, p1 = -M_PI + 2 * M_PI * (g + 1) / SEG;
+    const float u0 = (float)(fabs(p0) / M_PI), u1 = (float)(fabs(p1) / M_PI);
+    const float n0[3] = {(float)sin(p0), (float)cos(p0), 0}, n1[3] = {(float)sin(p1), (float)cos(p1), 0};
+    const float t1[6] = {u0, 0, u1, 1, u1, 0}, t2[6] = {u0, 0, u0, 1, u1, 1};
+    tri(s, a, d, c, t1, NULL), tri(s, a, b, d, t2, NULL); /* counter-clockwise seen from outside */
+    /* normals per corner: the vertices' own */
+    for (int k = 0; k < 6; k++) {
+      const int32_t cn = 3 * (2 * g) + k, v = s->m.corner_vertex[cn];
+      const float *n = v / 2 == g ? n0 : n1;
+      for (int j = 0; j < 3; j++) s->m.corner_normal[3 * cn + j] = n[j];
+    }
+  }
+  float *t = calloc((size_t)s->m.num_corners * 4, sizeof *t);
+  CHECK_OK(tk_mesh_tangents(NULL, &s->m, t));
+  int bad = 0;
+  for (int32_t c = 0; c < s->m.num_corners; c++) {
+    const float *n = s->m.corner_normal + 3 * c, *q = t + 4 * c;
+    const double bt[3] = {q[3] * (n[1] * q[2] - n[2] * q[1]), q[3] * (n[2] * q[0] - n[0] * q[2]),
+                          q[3] * (n[0] * q[1] - n[1] * q[0])};
+    bad += fabs(bt[2] - 1) > 1e-5; /* +Z everywhere */
+    /* u grows away from phi = 0: t = +-(cos phi, -sin phi, 0), the sign of phi's side */
+    const int32_t v = s->m.corner_vertex[c];
+    const double ph = -M_PI + 2 * M_PI * (v / 2) / SEG;
+    const int f = c / 3;
+    const double side = f < SEG ? -1 : 1; /* faces 0..SEG-1 have phi < 0 */
+    bad += fabs(q[0] - side * cos(ph)) > 1e-5 || fabs(q[1] + side * sin(ph)) > 1e-5;
+  }
+  CHECK_INT(bad, 0);
+  free(t);
+  mesh_free(s);
+}
