@@ -125,8 +125,7 @@ tk_status tk_mesh_tangents(const tk_ctx *ctx, const tk_mesh *m, float *out) {
     double sum[3] = {0, 0, 0}, nn[3];
     for (int32_t g = i; g < j; g++) /* in corner order: the same sum whatever qsort did */
       for (int q = 0; q < 3; q++) sum[q] += t[3 * (size_t)order[g].corner + q];
-    corner_normal(m, order[i].corner, nn);
-    perp(sum, nn);
+    corner_normal(m, order[i].corner, nn); /* the group's one normal: the sum is perpendicular to it */
     if (!unit(sum)) any_perp(nn, sum);
     for (int32_t g = i; g < j; g++) {
       float *o = out + 4 * (size_t)order[g].corner;

@@ -386,3 +386,196 @@ TEST(tangents_continuous_across_a_mirrored_seam) {
   free(t);
   mesh_free(s);
 }
+
+/* ---- bump and normal maps ------------------------------------------------------------ */
+
+enum { HN = 128 };
+static const double AMP = 0.16; /* world units: h = AMP (1 + sin 2 pi u sin 2 pi v) */
+
+/* the height map: value 0.5 + 0.5 sin sin, height_range 2 AMP */
+static tk_image height_map(void) {
+  tk_image h;
+  CHECK_OK(tk_image_alloc(NULL, HN, HN, 1, TK_FORMAT_F32, &h));
+  h.colorspace = TK_COLOR_DATA;
+  for (int32_t j = 0; j < HN; j++) /* row 0 at the top: v = 1 - (j + 0.5) / HN */
+    for (int32_t i = 0; i < HN; i++)
+      ((float *)tk_image_row(&h, j))[i] =
+          (float)(0.5 + 0.5 * sin(2 * M_PI * (i + 0.5) / HN) * sin(2 * M_PI * (1 - (j + 0.5) / HN)));
+  return h;
+}
+
+static void bump_opts(tk_bump_opts *b, float world_width) {
+  tk_bump_opts_init(b);
+  b->wrap_s = b->wrap_t = TK_WRAP_REPEAT;
+  b->height_range = (float)(2 * AMP), b->world_width = world_width;
+}
+
+/* a data texture of an image (values as stored), bilinear, repeating */
+static void data_texture(const tk_image *im, tk_texture *t) {
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.values = TK_VALUES_STORED;
+  CHECK_OK(tk_texture_from_image(NULL, im, &to, t));
+}
+
+static tk_sampler bilinear_repeat(void) {
+  tk_sampler s = tk_sampler_gl();
+  s.min_filter = s.mag_filter = TK_SAMPLE_LINEAR;
+  s.wrap_s = s.wrap_t = TK_WRAP_REPEAT;
+  return s;
+}
+
+/* A plane of side 2 (u-v 0..1 across it: |dp/du| = 2) seen from above,
+ * orthographic, lit by one white directional light, diffuse 1 alone. */
+static void plane_view(tk_raster_opts *o, int32_t size) {
+  tk_raster_opts_init(o);
+  o->width = o->height = size;
+  o->camera.eye[0] = o->camera.target[0] = 1, o->camera.eye[1] = o->camera.target[1] = 1;
+  o->camera.eye[2] = 2, o->camera.orthographic = 1, o->camera.ortho_height = 1;
+  o->camera.near_plane = 0.5, o->camera.far_plane = 4;
+  o->num_lights = 1, o->no_global_ambient = 1;
+  tk_raster_light *l = &o->lights[0];
+  l->position[0] = 0.3f, l->position[1] = 0.4f, l->position[2] = 1;
+  l->diffuse[0] = l->diffuse[1] = l->diffuse[2] = 1;
+}
+
+static tk_raster_object plane_object(const mesh *s, const tk_raster_maps *maps) {
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &s->m, ob.every_face_maps = maps;
+  ob.material.diffuse[0] = ob.material.diffuse[1] = ob.material.diffuse[2] = 1;
+  ob.material.alpha = 1;
+  ob.sampler = bilinear_repeat();
+  return ob;
+}
+
+/* The plane turned 40 degrees about Z, then 30 about X (model = Rx Rz,
+ * rows first), seen in perspective from off its normal, centred. */
+static void turned_view(tk_raster_opts *o, tk_raster_object *ob, double R[9]) {
+  const double c = cos(M_PI / 6), sn = sin(M_PI / 6), cz = cos(M_PI * 40 / 180), sz = sin(M_PI * 40 / 180);
+  const double r[9] = {cz, -sz, 0, c * sz, c * cz, -sn, sn * sz, sn * cz, c};
+  memcpy(R, r, sizeof r);
+  memset(ob->model, 0, sizeof ob->model);
+  for (int i = 0; i < 3; i++)
+    for (int k = 0; k < 3; k++) ob->model[4 * i + k] = r[3 * i + k];
+  ob->model[15] = 1;
+  o->camera.orthographic = 0, o->camera.fovy = 40;
+  for (int i = 0; i < 3; i++) { /* target R (1, 1, 0); eye 3 along R (0.2, -0.3, 1) from it */
+    o->camera.target[i] = r[3 * i] + r[3 * i + 1];
+    o->camera.eye[i] = o->camera.target[i] + 3 * (0.2 * r[3 * i] - 0.3 * r[3 * i + 1] + r[3 * i + 2]);
+  }
+  o->camera.near_plane = 0.5, o->camera.far_plane = 10;
+}
+
+/* Blinn's bump mapping of h on the turned plane against the analytic
+ * perturbed normal R normalize(-dh/dx, -dh/dy, 1) (x = 2u: the slopes per u
+ * halved), lit as L.n at every pixel where the camera's ray meets the
+ * plane: within 2 of 255 (sRGB). */
+TEST(bump_plane_against_the_analytic_normal) {
+  tk_image h = height_map(), sl;
+  tk_bump_opts b;
+  bump_opts(&b, 1); /* slopes per unit of u-v */
+  CHECK_OK(tk_bump_slopes(NULL, &h, &b, &sl));
+  tk_texture tx;
+  data_texture(&sl, &tx);
+  mesh *s = plane(8, 0, 2, 1);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.bump = &tx;
+  tk_raster_object ob = plane_object(s, &maps);
+  tk_raster_opts o;
+  plane_view(&o, 64);
+  double R[9];
+  turned_view(&o, &ob, R);
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  double L[3] = {0.3, 0.4, 1}; /* world space */
+  unit3(L);
+  const double nw[3] = {R[2], R[5], R[8]}, *e = o.camera.eye;
+  int bad = 0, n = 0;
+  for (int32_t j = 0; j < 64; j++)
+    for (int32_t i = 0; i < 64; i++) {
+      double d[3], p[3], q[3];
+      camera_ray(&o, i, j, d); /* meets the plane through the origin of normal nw at p */
+      const double t = -dot3(e, nw) / dot3(d, nw);
+      for (int k = 0; k < 3; k++) p[k] = e[k] + t * d[k];
+      for (int k = 0; k < 3; k++) q[k] = R[k] * p[0] + R[3 + k] * p[1] + R[6 + k] * p[2]; /* R^T p: the plane's own */
+      const double u = q[0] / 2, v = q[1] / 2;
+      if (u < 0.02 || u > 0.98 || v < 0.02 || v > 0.98) continue;
+      const double hu = AMP * 2 * M_PI * cos(2 * M_PI * u) * sin(2 * M_PI * v);
+      const double hv = AMP * 2 * M_PI * sin(2 * M_PI * u) * cos(2 * M_PI * v);
+      double nl[3] = {-hu / 2, -hv / 2, 1}, nn[3]; /* x = 2u: slopes per u halved */
+      unit3(nl);
+      for (int k = 0; k < 3; k++) nn[k] = R[3 * k] * nl[0] + R[3 * k + 1] * nl[1] + R[3 * k + 2] * nl[2];
+      const double dl = dot3(nn, L);
+      const int want = enc(dl > 0 ? dl : 0), got = pix(&im, i, j)[0];
+      if (abs(got - want) > 2) {
+        if (bad < 5) fprintf(stderr, "pixel %d %d: %d vs %d\n", i, j, got, want);
+        bad++;
+      }
+      n++;
+    }
+  CHECK_INT(bad, 0);
+  CHECK(n > 1500);
+  tk_image_free(NULL, &im);
+  tk_texture_free(NULL, &tx);
+  tk_image_free(NULL, &sl);
+  tk_image_free(NULL, &h);
+  mesh_free(s);
+}
+
+/* texbump's normal map of h (8-bit, the plane's world width 2; +Y, and -Y
+ * read with flip_y) renders like the bump-mapped h on a plane turned 30
+ * degrees about Z and 30 about X under a perspective camera: mean difference <= 0.5 of 255, none
+ * over 4 (the 8-bit map's quantization of the normal, 1/255 a component). */
+TEST(texbump_normal_map_renders_like_the_bump_map) {
+  tk_image h = height_map(), sl, nm[2];
+  tk_bump_opts b;
+  bump_opts(&b, 1);
+  CHECK_OK(tk_bump_slopes(NULL, &h, &b, &sl));
+  for (int flip = 0; flip < 2; flip++) {
+    bump_opts(&b, 2);
+    b.flip_y = flip;
+    CHECK_OK(tk_bump_normal_map(NULL, &h, &b, TK_NORMAL_RGB, TK_FORMAT_U8, &nm[flip]));
+  }
+  tk_texture ts, tn[2];
+  data_texture(&sl, &ts);
+  data_texture(&nm[0], &tn[0]), data_texture(&nm[1], &tn[1]);
+  mesh *s = plane(8, 0, 2, 1);
+  tk_raster_maps mb, mn[2];
+  memset(&mb, 0, sizeof mb);
+  mb.bump = &ts;
+  for (int k = 0; k < 2; k++) memset(&mn[k], 0, sizeof mn[k]), mn[k].normal = &tn[k], mn[k].normal_flip_y = k;
+  tk_raster_opts o;
+  plane_view(&o, 96);
+  tk_image ib, in[2];
+  tk_raster_object ob = plane_object(s, &mb);
+  double R[9];
+  turned_view(&o, &ob, R);
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &ib));
+  for (int k = 0; k < 2; k++) {
+    ob.every_face_maps = &mn[k];
+    CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &in[k]));
+    double sum = 0;
+    int worst = 0, covered = 0;
+    for (int32_t j = 0; j < 96; j++)
+      for (int32_t i = 0; i < 96; i++) {
+        const uint8_t *p = pix(&ib, i, j), *q = pix(&in[k], i, j);
+        if (p[3] != 255) continue;
+        covered++;
+        const int d = abs(p[0] - q[0]);
+        sum += d, worst = d > worst ? d : worst;
+      }
+    fprintf(stderr, "normal map (flip_y %d) vs bump: mean %.3f, max %d over %d pixels\n", k, sum / covered, worst, covered);
+    CHECK(covered > 3000);
+    CHECK(sum / covered <= 0.5);
+    CHECK(worst <= 4);
+    tk_image_free(NULL, &in[k]);
+  }
+  tk_image_free(NULL, &ib);
+  for (int k = 0; k < 2; k++) tk_texture_free(NULL, &tn[k]), tk_image_free(NULL, &nm[k]);
+  tk_texture_free(NULL, &ts);
+  tk_image_free(NULL, &sl);
+  tk_image_free(NULL, &h);
+  mesh_free(s);
+}
