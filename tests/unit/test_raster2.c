@@ -579,3 +579,97 @@ TEST(texbump_normal_map_renders_like_the_bump_map) {
   tk_image_free(NULL, &h);
   mesh_free(s);
 }
+
+/* ---- the other maps -------------------------------------------------------------- */
+
+/* A float texture of w x 1 texels, channels c, values v (w * c). */
+static void small_texture(int32_t w, int c, const float *v, tk_image *im, tk_texture *t) {
+  CHECK_OK(tk_image_alloc(NULL, w, 1, c, TK_FORMAT_F32, im));
+  im->colorspace = TK_COLOR_DATA;
+  memcpy(im->data, v, (size_t)w * c * sizeof *v);
+  data_texture(im, t);
+}
+
+static tk_sampler nearest_clamp(void) {
+  tk_sampler s = tk_sampler_gl();
+  s.min_filter = s.mag_filter = TK_SAMPLE_NEAREST;
+  s.wrap_s = s.wrap_t = TK_WRAP_CLAMP;
+  return s;
+}
+
+/* map_d: the front plane's left half has alpha 0 (discarded: neither colour
+ * nor depth, so the red plane behind it, drawn after it, shows), its right
+ * half alpha 1 (drawn: its map_Ke green, the emission times the map). */
+TEST(alpha_test_discards_colour_and_depth) {
+  tk_image ia, ie;
+  tk_texture ta, te;
+  const float alpha[2] = {0, 1}, green[6] = {0, 0.5f, 0, 0, 0.5f, 0};
+  small_texture(2, 1, alpha, &ia, &ta);
+  small_texture(2, 3, green, &ie, &te);
+  mesh *front = plane(2, 0, 2, 1), *back = plane(2, 0, 2, 1);
+  for (int32_t v = 0; v < back->m.num_vertices; v++) back->m.positions[3 * v + 2] = -0.5f;
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.alpha = &ta, maps.emission = &te;
+  tk_raster_object ob[2];
+  memset(ob, 0, sizeof ob);
+  ob[0].mesh = &front->m, ob[0].every_face_maps = &maps, ob[0].sampler = nearest_clamp();
+  ob[0].material.emission[0] = ob[0].material.emission[1] = ob[0].material.emission[2] = 1;
+  ob[0].material.alpha = 1;
+  ob[1].mesh = &back->m, ob[1].material.emission[0] = 1, ob[1].material.alpha = 1;
+  tk_raster_opts o;
+  plane_view(&o, 32);
+  o.num_lights = 0, o.no_default_light = 1;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, ob, 2, &o, &im));
+  int bad = 0;
+  for (int32_t j = 2; j < 30; j++)
+    for (int32_t i = 2; i < 30; i++) {
+      if (i == 15 || i == 16) continue; /* the texel edge */
+      const uint8_t *p = pix(&im, i, j);
+      const int want_r = i < 16 ? 255 : 0, want_g = i < 16 ? 0 : enc(0.5);
+      bad += p[0] != want_r || p[1] != want_g || p[3] != 255;
+    }
+  CHECK_INT(bad, 0);
+  tk_image_free(NULL, &im);
+  tk_texture_free(NULL, &ta), tk_texture_free(NULL, &te);
+  tk_image_free(NULL, &ia), tk_image_free(NULL, &ie);
+  mesh_free(front), mesh_free(back);
+}
+
+/* map_Ks and map_Ns scale ks and Ns in the Phong formula: infinite viewer
+ * V = +Z, a light 30 degrees off the normal, so R.V = cos 30 and the pixel
+ * is ks m_Ks (cos 30)^(Ns m_Ns); the left half's maps 1, the right half's
+ * 0.5 (ks) and 0.5 (Ns). */
+TEST(specular_and_shininess_maps_scale_the_material) {
+  tk_image is, in;
+  tk_texture ts, tn;
+  const float ks[6] = {1, 1, 1, 0.5f, 0.5f, 0.5f}, ns[2] = {1, 0.5f};
+  small_texture(2, 3, ks, &is, &ts);
+  small_texture(2, 1, ns, &in, &tn);
+  mesh *s = plane(2, 0, 2, 1);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.specular = &ts, maps.shininess = &tn;
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &s->m, ob.every_face_maps = &maps, ob.sampler = nearest_clamp();
+  ob.material.specular[0] = ob.material.specular[1] = ob.material.specular[2] = 0.8f;
+  ob.material.shininess = 10, ob.material.alpha = 1;
+  tk_raster_opts o;
+  plane_view(&o, 32);
+  o.infinite_viewer = 1;
+  tk_raster_light *l = &o.lights[0];
+  l->position[0] = 0.5f, l->position[1] = 0, l->position[2] = (float)cos(M_PI / 6);
+  l->specular[0] = l->specular[1] = l->specular[2] = 1;
+  l->diffuse[0] = l->diffuse[1] = l->diffuse[2] = 0;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  const double c = cos(M_PI / 6);
+  CHECK_INT(pix(&im, 8, 16)[1], enc(0.8 * pow(c, 10)));
+  CHECK_INT(pix(&im, 24, 16)[1], enc(0.8 * 0.5 * pow(c, 5)));
+  tk_image_free(NULL, &im);
+  tk_texture_free(NULL, &ts), tk_texture_free(NULL, &tn);
+  tk_image_free(NULL, &is), tk_image_free(NULL, &in);
+  mesh_free(s);
+}
