@@ -8,6 +8,8 @@
 
 #include "texkit/texkit.h"
 
+#include <unistd.h>
+
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
@@ -672,4 +674,44 @@ TEST(specular_and_shininess_maps_scale_the_material) {
   tk_texture_free(NULL, &ts), tk_texture_free(NULL, &tn);
   tk_image_free(NULL, &is), tk_image_free(NULL, &in);
   mesh_free(s);
+}
+
+/* ---- MTL ------------------------------------------------------------------------ */
+
+/* The maps this part renders, as an MTL names them: refl -type cube_X goes
+ * to that face (a sphere map stays map_reflection), the others by key. */
+TEST(mtl_reflection_cube_faces_and_maps) {
+  const char *t = getenv("TK_TEST_TMP");
+  char mtl[1024], obj[1024], text[2048];
+  snprintf(mtl, sizeof mtl, "%s/raster2-%d.mtl", t && *t ? t : "/tmp", (int)getpid());
+  snprintf(obj, sizeof obj, "%s/raster2-%d.obj", t && *t ? t : "/tmp", (int)getpid());
+  static const char m_text[] = "newmtl chrome\n"
+                               "refl -type cube_top top.png\nrefl -type cube_bottom bottom.png\n"
+                               "refl -type cube_front front.png\nrefl -type cube_back back.png\n"
+                               "refl -type cube_left left.png\nrefl -type cube_right right.png\n"
+                               "newmtl ball\nrefl -type sphere ball.hdr\nnorm n.png\nmap_Ks ks.png\nmap_Ns ns.png\n"
+                               "map_d -clamp on d.png\nmap_Ke ke.png\ndisp h.png\nbump -bm 0.5 b.png\n";
+  tk_test_write(mtl, m_text, strlen(m_text));
+  snprintf(text, sizeof text, "mtllib %s\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl chrome\nf 1 2 3\nusemtl ball\nf 1 2 3\n",
+           strrchr(mtl, '/') + 1);
+  tk_test_write(obj, text, strlen(text));
+  tk_mesh m;
+  CHECK_OK(tk_mesh_read(NULL, obj, NULL, &m));
+  CHECK_INT(m.num_materials, 2);
+  const tk_material *a = &m.materials[0], *b = &m.materials[1];
+  const char *faces[6] = {a->map_refl_cube_right, a->map_refl_cube_left, a->map_refl_cube_top,
+                          a->map_refl_cube_bottom, a->map_refl_cube_back, a->map_refl_cube_front};
+  const char *want[6] = {"/right.png", "/left.png", "/top.png", "/bottom.png", "/back.png", "/front.png"};
+  for (int k = 0; k < 6; k++) CHECK(faces[k] && strstr(faces[k], want[k]));
+  CHECK(a->map_reflection == NULL);
+  CHECK(b->map_reflection && strstr(b->map_reflection, "/ball.hdr") && b->map_refl_cube_top == NULL);
+  CHECK(b->map_normal && strstr(b->map_normal, "/n.png"));
+  CHECK(b->map_specular && strstr(b->map_specular, "/ks.png"));
+  CHECK(b->map_shininess && strstr(b->map_shininess, "/ns.png"));
+  CHECK(b->map_opacity && strstr(b->map_opacity, "/d.png"));
+  CHECK(b->map_emission && strstr(b->map_emission, "/ke.png"));
+  CHECK(b->map_displacement && strstr(b->map_displacement, "/h.png"));
+  CHECK(b->map_bump && b->bump_scale == 0.5f);
+  tk_mesh_free(NULL, &m);
+  unlink(mtl), unlink(obj);
 }

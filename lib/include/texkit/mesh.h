@@ -31,10 +31,19 @@ extern "C" {
   X(map_ambient, "map_Ka", "", "")                                              \
   X(map_shininess, "map_Ns", "", "")                                            \
   X(map_opacity, "map_d", "", "")                                               \
+  X(map_emission, "map_Ke", "", "")                                             \
   X(map_bump, "map_Bump", "map_bump", "bump")                                   \
   X(map_normal, "norm", "map_Kn", "")          /* a tangent-space normal map */ \
   X(map_displacement, "disp", "map_disp", "")                                   \
-  X(map_reflection, "refl", "map_refl", "")    /* sphere or cube environment */
+  X(map_reflection, "refl", "map_refl", "")    /* -type sphere (the default) */ \
+  /* refl -type cube_*: a cube's six faces, GL's +X -X +Y -Y; front is -Z \
+   * (what a viewer looking down -Z has in front), back +Z */                  \
+  X(map_refl_cube_right, "refl -type cube_right", "", "")                      \
+  X(map_refl_cube_left, "refl -type cube_left", "", "")                        \
+  X(map_refl_cube_top, "refl -type cube_top", "", "")                          \
+  X(map_refl_cube_bottom, "refl -type cube_bottom", "", "")                    \
+  X(map_refl_cube_back, "refl -type cube_back", "", "")                        \
+  X(map_refl_cube_front, "refl -type cube_front", "", "")
 
 typedef struct tk_material {
   char *name;            /* as after `newmtl` (may be empty, may hold spaces) */

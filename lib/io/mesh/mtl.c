@@ -2,6 +2,7 @@
 #include "mtl.h"
 
 #include <stddef.h>
+#include <stdio.h>
 #include <string.h>
 
 static void material_defaults(tk_material *m) {
@@ -53,7 +54,9 @@ static void unword(char *w, const char *after) {
 }
 
 /* A map line: options, then the file name (the rest; may hold spaces). */
-static tk_status read_map(const tk_ctx *ctx, const char *dir, char *p, char **dst, float *bm) {
+/* cube: for refl, where each face of `-type cube_X` goes (mesh.h's order), else NULL */
+static tk_status read_map(const tk_ctx *ctx, const char *dir, char *p, char **dst, float *bm, char **const cube[6]) {
+  char type[16] = "";
   static const struct {
     const char *opt;
     int max_args;
@@ -73,7 +76,7 @@ static tk_status read_map(const tk_ctx *ctx, const char *dir, char *p, char **ds
       p = save;
       break;
     }
-    int is_bm = !strcmp(w, "-bm");
+    int is_bm = !strcmp(w, "-bm"), is_type = !strcmp(w, "-type");
     for (int a = 0; a < args; a++) {
       char *q = p;
       char *arg = tk__word(&q);
@@ -86,12 +89,20 @@ static tk_status read_map(const tk_ctx *ctx, const char *dir, char *p, char **ds
         break;
       }
       if (is_bm && numeric && bm) *bm = f;
+      if (is_type && !numeric) snprintf(type, sizeof type, "%s", arg);
       p = q;
       if (!numeric) break;
     }
   }
   char *name = tk__rest(p);
   if (!*name) return TK_OK;
+  if (cube && !strncmp(type, "cube_", 5)) { /* refl -type cube_X: that face's field */
+    static const char *const faces[6] = {"right", "left", "top", "bottom", "back", "front"};
+    int k = 0;
+    while (k < 6 && strcmp(type + 5, faces[k])) k++;
+    if (k == 6) return TK_OK; /* an unknown face: ignored as unknown statements are */
+    dst = cube[k];
+  }
   tk_free(ctx, *dst);
   *dst = tk__join_path(ctx, dir, name);
   return *dst ? TK_OK : TK_ERR_NO_MEMORY;
@@ -152,7 +163,10 @@ tk_status tk__mtl_parse(const tk_ctx *ctx, const char *path, char *text, size_t 
       for (size_t k = 0; k < sizeof maps / sizeof maps[0]; k++)
         if (!strcmp(key, maps[k].key) || !strcmp(key, maps[k].alias1) || !strcmp(key, maps[k].alias2)) {
           char **dst = (char **)((char *)m + maps[k].offset);
-          st = read_map(ctx, dir, rest, dst, dst == &m->map_bump ? &m->bump_scale : NULL);
+          char **const cube[6] = {&m->map_refl_cube_right, &m->map_refl_cube_left, &m->map_refl_cube_top,
+                                  &m->map_refl_cube_bottom, &m->map_refl_cube_back, &m->map_refl_cube_front};
+          st = read_map(ctx, dir, rest, dst, dst == &m->map_bump ? &m->bump_scale : NULL,
+                        dst == &m->map_reflection ? cube : NULL);
           break;
         }
     }
