@@ -131,6 +131,9 @@ if(TARGET texpreview)
   add_test(NAME cli.texpreview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texpreview.sh
            $<TARGET_FILE:texpreview> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>;${TK_SANITIZER_ENV}")
+  add_test(NAME cli.preview2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/preview2.sh $<TARGET_FILE:texpreview>
+           $<TARGET_FILE:envbake> $<TARGET_FILE:texbump> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.preview2 PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
 # conformance with Mesa's software OpenGL through OSMesa (tests/gl): every

@@ -12,3 +12,4 @@ foreach(tool texconv texmip texbump envbake texuv texpreview)
   set_target_properties(${tool} PROPERTIES INSTALL_RPATH "$ORIGIN/${TEXKIT_BIN_TO_LIB}")
   install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+target_sources(texpreview PRIVATE preview_maps.c) # part 2: environments and the other maps

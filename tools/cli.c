@@ -547,3 +547,13 @@ int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
   if (failed && n > 1) cli_error(c, NULL, "%d of %d inputs failed", failed, n);
   return failed ? CLI_EXIT_FAIL : CLI_EXIT_OK;
 }
+
+int cli_env_layout_by_shape(const tk_image *p) {
+  const int64_t w = p->width, h = p->height;
+  if (w == 2 * h) return TK_ENV_LATLONG;
+  if (h == 6 * w) return TK_ENV_CUBE;
+  if (w == 6 * h) return TK_ENV_STRIP;
+  if (3 * w == 4 * h) return TK_ENV_HCROSS;
+  if (4 * w == 3 * h) return TK_ENV_VCROSS;
+  return -1;
+}

@@ -159,4 +159,9 @@ typedef struct cli_job {
 void cli_say_up_to_date(cli *c, const char *in, const char *out, int json);
 int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job);
 
+/* The environment layout (env.h) a picture's shape says (2:1 lat-long,
+ * 1:6 cube, 6:1 strip, 4:3 and 3:4 crosses), or -1 (a square one may be
+ * a sphere or an octahedral map). envbake and texpreview. */
+int cli_env_layout_by_shape(const tk_image *p);
+
 #endif

@@ -169,16 +169,6 @@ static int parse_layout(cli *c, const char *opt, const char *arg) {
   return (int)l;
 }
 
-/* The layout a picture's shape says, or -1. */
-static int layout_by_shape(const tk_image *p) {
-  const int64_t w = p->width, h = p->height;
-  if (w == 2 * h) return TK_ENV_LATLONG;
-  if (h == 6 * w) return TK_ENV_CUBE;
-  if (w == 6 * h) return TK_ENV_STRIP;
-  if (3 * w == 4 * h) return TK_ENV_HCROSS;
-  if (4 * w == 3 * h) return TK_ENV_VCROSS;
-  return -1;
-}
 
 
 
@@ -238,7 +228,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     free(path);
   }
   if (!rc) {
-    int from = six ? TK_ENV_FACES : o->from >= 0 ? o->from : layout_by_shape(&src.faces[0]);
+    int from = six ? TK_ENV_FACES : o->from >= 0 ? o->from : cli_env_layout_by_shape(&src.faces[0]);
     if (from < 0) {
       cli_error(c, in, "a %dx%d picture is no layout envbake knows by its shape: say --from (a square one is "
                        "sphere or octahedral)", (int)src.faces[0].width, (int)src.faces[0].height);

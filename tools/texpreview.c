@@ -2,6 +2,7 @@
  * reference rasterizer (lib/raster). */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "preview_maps.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -44,7 +45,19 @@ static const char usage[] =
     "      --scene            the inputs are scene files (lib/include/texkit/raster.h\n"
     "                         documents them); the options above are their defaults\n"
     "      --texgen G         u-v from positions: object-linear (u = x, v = y), sphere-map\n"
-    "      --json             one JSON object a line per input\n";
+    "      --json             one JSON object a line per input\n"
+    "Environments and the other maps (not with --gl; MTL: map_Ks map_Ns map_d map_Ke\n"
+    "norm bump/map_bump -bm, refl -type sphere|cube_*; illum 3 reflects --env):\n"
+    "      --env FILE         an environment (any envbake layout) lighting every\n"
+    "                         surface with its irradiance (no default light then)\n"
+    "                         and drawn as the background\n"
+    "      --env-layout L     its layout when its shape does not say (sphere, octahedral)\n"
+    "      --no-env-background  keep --background behind the objects\n"
+    "      --reflect          every face mirrors --env (times its specular colour)\n"
+    "      --normal-map FILE  tangent-space normal map of every face (+Y; --flip-y: -Y)\n"
+    "      --flip-y           normal maps are -Y (DirectX), as texbump --flip-y writes\n"
+    "      --bump FILE        height map of every face (Blinn's bump mapping)\n"
+    "      --bump-scale S     world height of a height value of 1, in u-v units (default 1)\n";
 
 typedef struct opts {
   const char *output, *out_dir, *texture;
@@ -57,6 +70,10 @@ typedef struct opts {
   double crease;
   int strict, json, specular_set, viewer_set;
   tk_texgen_mode texgen;    /* --texgen, both coordinates */
+  /* part 2 */
+  const char *env_path, *normal_map, *bump_map;
+  int env_layout, env_no_background, reflect, flip_y;
+  float bump_scale;
 } opts;
 
 typedef struct loaded {
@@ -64,18 +81,48 @@ typedef struct loaded {
   tk_texture *maps;        /* one per material, or the object's one */
   const tk_texture **ptrs;
   int32_t num_maps;
+  pv_maps pm;              /* the MTL's other maps */
+  tk_texture every_tex[2]; /* --normal-map, --bump */
+  tk_raster_maps every;
+  int has_every;
 } loaded;
 
 static void loaded_free(cli *c, loaded *l) {
   for (int32_t i = 0; l->maps && i < l->num_maps; i++) tk_texture_free(&c->ctx, &l->maps[i]);
   free(l->maps);
   free(l->ptrs);
+  pv_maps_free(c, &l->pm);
+  for (int k = 0; k < 2; k++) tk_texture_free(&c->ctx, &l->every_tex[k]);
   tk_mesh_free(&c->ctx, &l->mesh);
+}
+
+/* Part 2: the MTL's other maps, and the command line's maps of every face. */
+static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_env *env, loaded *l) {
+  if (pv_maps_load(c, in, &l->mesh, o->strict, env, o->flip_y, &l->pm)) return 1;
+  tk_raster_maps *e = &l->every;
+  memset(e, 0, sizeof *e);
+  if (o->normal_map) {
+    tk_texture_opts to;
+    tk_texture_opts_init(&to);
+    to.values = TK_VALUES_STORED;
+    if (tk_texture_read(&c->ctx, o->normal_map, &to, &l->every_tex[0]))
+      return cli_error(c, in, "cannot read the normal map %s", o->normal_map), 1;
+    e->normal = &l->every_tex[0];
+  }
+  if (o->bump_map) {
+    if (pv_bump_texture(c, o->bump_map, &l->every_tex[1])) return cli_error(c, in, "cannot read the bump map %s", o->bump_map), 1;
+    e->bump = &l->every_tex[1];
+  }
+  e->bump_scale = o->bump_scale, e->normal_flip_y = o->flip_y;
+  if (o->reflect) e->reflection = env;
+  l->has_every = e->normal || e->bump || e->reflection;
+  return 0;
 }
 
 /* An object's mesh, its normals and its diffuse maps (the object's texture,
  * or the MTL's); `in` is the input named in messages. */
-static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_object *so, int gl, loaded *l) {
+static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_object *so, int gl,
+                const tk_raster_env *env, loaded *l) {
   memset(l, 0, sizeof *l);
   if (tk_mesh_read(&c->ctx, so->mesh_path, NULL, &l->mesh)) return 1;
   tk_normals_opts no;
@@ -100,13 +147,16 @@ static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_obj
     }
     l->ptrs[i] = &l->maps[i];
   }
-  return 0;
+  return gl ? 0 : load_maps(c, o, in, env, l);
 }
 
 /* The image of each mesh or scene; --texture is an input of every run. */
 static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   const opts *o = user;
   if (cli_batch_input(c, b, in) || (o->texture && cli_batch_input(c, b, o->texture))) return CLI_PLAN_SKIP;
+  const char *more[3] = {o->env_path, o->normal_map, o->bump_map};
+  for (int k = 0; k < 3; k++)
+    if (more[k] && cli_batch_input(c, b, more[k])) return CLI_PLAN_SKIP;
   *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, ".png");
   return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
 }
@@ -172,23 +222,34 @@ static void scene_free(cli *c, const opts *o, tk_raster_scene *s) {
  * overwrite one (an MTL's map, a scene's mesh). */
 static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_raster_scene *s, loaded *l,
                     tk_raster_object *obs, int64_t *triangles) {
+  const tk_raster_env *env = s->opts.environment;
   int rc = 0;
   for (int32_t i = 0; i < s->num_objects && !rc; i++) {
     tk_raster_scene_object *so = &s->objects[i];
-    rc = load(c, o, in, so, s->opts.gl, &l[i]);
+    rc = load(c, o, in, so, s->opts.gl, env, &l[i]);
     if (rc) break;
     const int32_t nm = l[i].mesh.num_materials;
-    const char **files = calloc((size_t)nm + 2, sizeof *files);
+    enum { PER = 14 }; /* map_Kd and the maps of part 2 (mesh.h) */
+    const char **files = calloc((size_t)nm * PER + 2, sizeof *files);
     int k = 0;
     if (files) files[k++] = so->mesh_path;
-    for (int32_t m = 0; files && m < nm; m++)
-      if (l[i].mesh.materials[m].map_diffuse) files[k++] = l[i].mesh.materials[m].map_diffuse;
+    for (int32_t m = 0; files && m < nm; m++) {
+      const tk_material *mt = &l[i].mesh.materials[m];
+      const char *maps[PER] = {mt->map_diffuse, mt->map_specular, mt->map_shininess, mt->map_opacity, mt->map_emission,
+                               mt->map_normal, mt->map_bump, mt->map_reflection, mt->map_refl_cube_right,
+                               mt->map_refl_cube_left, mt->map_refl_cube_top, mt->map_refl_cube_bottom,
+                               mt->map_refl_cube_back, mt->map_refl_cube_front};
+      for (int q = 0; q < PER; q++)
+        if (maps[q]) files[k++] = maps[q];
+    }
     rc = !files || cli_check_outputs(c, files, k, &out, &in, 1);
     free(files);
     obs[i] = so->object;
     obs[i].mesh = &l[i].mesh;
     if (so->texture_path) obs[i].texture = l[i].ptrs[0];
     else obs[i].diffuse_maps = l[i].ptrs;
+    if (l[i].pm.any) obs[i].maps = l[i].pm.maps;
+    if (l[i].has_every) obs[i].every_face_maps = &l[i].every;
     *triangles += l[i].mesh.num_faces;
   }
   return rc;
@@ -203,6 +264,11 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   tk_raster_object *obs = rc ? NULL : calloc((size_t)s.num_objects + 1, sizeof *obs);
   if (!rc && (!l || !obs)) rc = 1, cli_error(c, in, "out of memory");
   int64_t triangles = 0;
+  tk_raster_env *env = NULL;
+  if (!rc && o->env_path && !s.opts.gl) {
+    rc = pv_env_read(c, in, o->env_path, o->env_layout, NULL, &env);
+    s.opts.environment = env, s.opts.env_diffuse = 1, s.opts.env_background = !o->env_no_background;
+  }
   if (!rc) rc = load_all(c, o, in, out, &s, l, obs, &triangles);
   tk_image img = {0};
   double t1 = t0;
@@ -233,6 +299,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   tk_image_free(&c->ctx, &img);
   for (int32_t i = 0; l && i < s.num_objects; i++) loaded_free(c, &l[i]);
   free(l), free(obs);
+  tk_raster_env_free(&c->ctx, env);
   scene_free(c, o, &s);
   return rc;
 }
@@ -253,9 +320,11 @@ int main(int argc, char **argv) {
   o.sampler = tk_sampler_gl();
   o.sampler.min_filter = TK_SAMPLE_LINEAR_MIPMAP_LINEAR;
   o.crease = 30;
+  o.env_layout = -1;
   enum {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
-    O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN
+    O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN,
+    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -271,6 +340,10 @@ int main(int argc, char **argv) {
       {"background", required_argument, 0, O_BG}, {"cull", no_argument, 0, O_CULL},
       {"gl", no_argument, 0, O_GL}, {"strict", no_argument, 0, O_STRICT}, {"json", no_argument, 0, O_JSON},
       {"scene", no_argument, 0, O_SCENE}, {"texgen", required_argument, 0, O_TEXGEN},
+      {"env", required_argument, 0, O_ENVMAP}, {"env-layout", required_argument, 0, O_ENV_LAYOUT},
+      {"no-env-background", no_argument, 0, O_NO_ENV_BG}, {"reflect", no_argument, 0, O_REFLECT},
+      {"normal-map", required_argument, 0, O_NORMAL_MAP}, {"flip-y", no_argument, 0, O_FLIP_Y},
+      {"bump", required_argument, 0, O_BUMP}, {"bump-scale", required_argument, 0, O_BUMP_SCALE},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -359,6 +432,25 @@ int main(int argc, char **argv) {
     case O_STRICT: o.strict = 1; break;
     case O_JSON: o.json = 1; break;
     case O_SCENE: o.scene = 1; break;
+    case O_ENVMAP: o.env_path = optarg; break;
+    case O_ENV_LAYOUT: {
+      tk_env_layout l;
+      if (tk_env_layout_parse(optarg, &l))
+        cli_usage_error(&c, "--env-layout wants latlong, cube, strip, hcross, vcross, sphere or octahedral, not '%s'", optarg);
+      if (l == TK_ENV_FACES) cli_usage_error(&c, "--env-layout faces: six files are an MTL's refl -type cube_*");
+      o.env_layout = (int)l;
+      break;
+    }
+    case O_NO_ENV_BG: o.env_no_background = 1; break;
+    case O_REFLECT: o.reflect = 1; break;
+    case O_NORMAL_MAP: o.normal_map = optarg; break;
+    case O_FLIP_Y: o.flip_y = 1; break;
+    case O_BUMP: o.bump_map = optarg; break;
+    case O_BUMP_SCALE:
+      cli_numbers(&c, "--bump-scale", argc, argv, v, 1);
+      if (!(v[0] > 0) || v[0] > 1e6) cli_usage_error(&c, "--bump-scale wants a height > 0");
+      o.bump_scale = (float)v[0];
+      break;
     case O_TEXGEN: {
       tk_texgen_mode m;
       if (tk_texgen_parse(optarg, &m) || m == TK_TEXGEN_EYE_LINEAR)
@@ -379,6 +471,9 @@ int main(int argc, char **argv) {
   }
   const int n = argc - optind;
   if (n < 1) cli_usage_error(&c, "no input");
+  if (o.reflect && !o.env_path) cli_usage_error(&c, "--reflect needs --env FILE");
+  if (o.env_path && o.r.num_lights == 0) /* the environment is the light (and the ambient) unless --light says more */
+    o.r.no_default_light = 1, o.r.no_global_ambient = 1;
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.png or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
