@@ -16,6 +16,9 @@ if(EXISTS /usr/include/stb/stb_image_resize.h)
   target_link_libraries(bench_stb PRIVATE texkit::texkit m)
   target_compile_options(bench_stb PRIVATE -w)
 endif()
+add_executable(bench_raster2 bench_raster2.c) # part 2's maps: their cost
+target_link_libraries(bench_raster2 PRIVATE texkit::texkit m)
+target_compile_options(bench_raster2 PRIVATE -Wno-unused-function) # bench_util.h
 add_executable(bench_raster bench_raster.c)
 target_link_libraries(bench_raster PRIVATE texkit::texkit m)
 pkg_check_modules(OSMESA_BENCH IMPORTED_TARGET osmesa)

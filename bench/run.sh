@@ -206,4 +206,6 @@ if [ "$what" = all ] || [ "$what" = raster ]; then
     build/tools/texpreview -j "$j" --json --size 1024x1024 "$big" -o /tmp/b_raster.png | sed 's/.*"triangles":\([0-9]*\).*"render_seconds":\([0-9.]*\).*/\1 triangles, \2 s/'
   done
   rm -f /tmp/b_raster.png
+  echo "-- part 2: the same mesh with each map added to a diffuse one, and a cube environment (bench_raster2)"
+  build/bench/bench_raster2 "$big" "$shared/env/forest.exr" 1024
 fi
