@@ -131,6 +131,9 @@ if(TARGET texpreview)
   add_test(NAME cli.texpreview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texpreview.sh
            $<TARGET_FILE:texpreview> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>;${TK_SANITIZER_ENV}")
+  add_test(NAME cli.preview2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/preview2.sh $<TARGET_FILE:texpreview>
+           $<TARGET_FILE:envbake> $<TARGET_FILE:texbump> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.preview2 PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
 # conformance with Mesa's software OpenGL through OSMesa (tests/gl): every
@@ -182,6 +185,7 @@ tk_unit_test(test_env texkit_io_static)
 tk_unit_test(test_env_prefilter texkit_io_static)
 tk_unit_test(test_uv texkit_io_static) # io: the shared meshes
 tk_unit_test(test_raster texkit_io_static)
+tk_unit_test(test_raster2 texkit_io_static)
 tk_unit_test(test_mipio texkit_io_static)
 
 # the environment layouts agree with OpenEXR's envmap functions (its C++ API)

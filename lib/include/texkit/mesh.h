@@ -31,10 +31,19 @@ extern "C" {
   X(map_ambient, "map_Ka", "", "")                                              \
   X(map_shininess, "map_Ns", "", "")                                            \
   X(map_opacity, "map_d", "", "")                                               \
+  X(map_emission, "map_Ke", "", "")                                             \
   X(map_bump, "map_Bump", "map_bump", "bump")                                   \
   X(map_normal, "norm", "map_Kn", "")          /* a tangent-space normal map */ \
   X(map_displacement, "disp", "map_disp", "")                                   \
-  X(map_reflection, "refl", "map_refl", "")    /* sphere or cube environment */
+  X(map_reflection, "refl", "map_refl", "")    /* -type sphere (the default) */ \
+  /* refl -type cube_*: a cube's six faces, GL's +X -X +Y -Y; front is -Z \
+   * (what a viewer looking down -Z has in front), back +Z */                  \
+  X(map_refl_cube_right, "refl -type cube_right", "", "")                      \
+  X(map_refl_cube_left, "refl -type cube_left", "", "")                        \
+  X(map_refl_cube_top, "refl -type cube_top", "", "")                          \
+  X(map_refl_cube_bottom, "refl -type cube_bottom", "", "")                    \
+  X(map_refl_cube_back, "refl -type cube_back", "", "")                        \
+  X(map_refl_cube_front, "refl -type cube_front", "", "")
 
 typedef struct tk_material {
   char *name;            /* as after `newmtl` (may be empty, may hold spaces) */
@@ -195,6 +204,18 @@ static inline void tk_normals_opts_init(tk_normals_opts *opts) { tk_opts_init(op
  * defaults). Refuses an invalid mesh, non-finite positions and bad options
  * (TK_ERR_INVALID_ARG, with a message naming the option). Deterministic. */
 TK_API tk_status tk_mesh_normals(const tk_ctx *ctx, tk_mesh *mesh, const tk_normals_opts *opts);
+
+/* Tangent frames for tangent-space normal maps, 4 floats per corner into
+ * out (the caller's, 4 * num_corners): a unit tangent t perpendicular to
+ * the corner's normal n, along increasing u, and w = +1 or -1, the sign of
+ * the face's u-v orientation; the bitangent is w (n x t). Built as
+ * MikkTSpace builds them (so maps baked by other tools look right): each
+ * face's dp/du, made perpendicular to each corner normal and weighted by
+ * the corner's angle, summed over the corners that share a vertex, a
+ * normal, a u-v and an orientation (a mirrored u-v seam keeps two frames).
+ * MikkTSpace also splits a group whose tangents differ by more than a
+ * threshold; this does not. Needs u-v and corner normals. Deterministic. */
+TK_API tk_status tk_mesh_tangents(const tk_ctx *ctx, const tk_mesh *mesh, float *out);
 
 #ifdef __cplusplus
 }
