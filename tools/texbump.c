@@ -340,14 +340,14 @@ int main(int argc, char **argv) {
   tk_bump_opts_init(&o.bump);
   tk_toksvig_opts_init(&o.toksvig);
   enum { O_OUT_DIR = 256, O_TO, O_FILTER, O_WRAP, O_WRAP_S, O_WRAP_T, O_RANGE, O_WIDTH, O_CHANNEL, O_INVERT,
-         O_FLIP, O_ENC, O_FORMAT, O_PREVIEW, O_JSON, O_DETAIL, O_ROUGH, O_ROUGH_BASE, O_ROUGH_AS };
+         O_FLIP, O_ENC, O_FORMAT, O_PREVIEW, O_JSON, O_DETAIL, O_ROUGH, O_ROUGH_BASE, O_ROUGH_AS, O_STRENGTH };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
       {"output", required_argument, 0, 'o'},       {"out-dir", required_argument, 0, O_OUT_DIR},
       {"type", required_argument, 0, 't'},         {"to", required_argument, 0, O_TO},
       {"filter", required_argument, 0, O_FILTER},  {"wrap", required_argument, 0, O_WRAP},
       {"wrap-s", required_argument, 0, O_WRAP_S},  {"wrap-t", required_argument, 0, O_WRAP_T},
-      {"height-range", required_argument, 0, O_RANGE}, {"strength", required_argument, 0, O_RANGE},
+      {"height-range", required_argument, 0, O_RANGE}, {"strength", required_argument, 0, O_STRENGTH},
       {"world-width", required_argument, 0, O_WIDTH}, {"channel", required_argument, 0, O_CHANNEL},
       {"invert", no_argument, 0, O_INVERT},        {"flip-y", no_argument, 0, O_FLIP},
       {"encoding", required_argument, 0, O_ENC},   {"format", required_argument, 0, O_FORMAT},
@@ -378,6 +378,7 @@ int main(int argc, char **argv) {
     case O_WRAP_S: o.bump.wrap_s = parse_wrap(&c, "--wrap-s", optarg); break;
     case O_WRAP_T: o.bump.wrap_t = parse_wrap(&c, "--wrap-t", optarg); break;
     case O_RANGE: o.bump.height_range = parse_length(&c, "--height-range", optarg); break;
+    case O_STRENGTH: o.bump.height_range = parse_length(&c, "--strength", optarg); break;
     case O_WIDTH: o.bump.world_width = parse_length(&c, "--world-width", optarg); break;
     case O_CHANNEL: {
       static const char *names[] = {"auto", "r", "g", "b", "a", "luminance"};

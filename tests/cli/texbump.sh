@@ -18,6 +18,8 @@ expect 2 -- "$tool" --filter prewitt a.png -o b.png;    has "$err" "--filter wan
 expect 2 -- "$tool" --to bumps a.png -o b.png;          has "$err" "--to wants"
 expect 2 -- "$tool" --to slopes a.png -o b.png;         has "$err" "slopes are signed"
 expect 2 -- "$tool" --strength -1 a.png -o b.png;       has "$err" "positive number"
+expect 2 -- "$tool" --strength abc a.png -o b.png;      has "$err" "--strength wants"
+expect 2 -- "$tool" --height-range abc a.png -o b.png;  has "$err" "--height-range wants"
 expect 1 -- "$tool" "$tmp/missing.png" -o "$tmp/b.png"; has "$err" "missing.png"
 [ ! -e "$tmp/b.png" ] && ok || fail "an output was written for a missing input"
 
