@@ -77,9 +77,15 @@ int main(int argc, char **argv) {
   normals_encoded(&ctx, &h, &o, of, &n);
   for (int tiling = 1; tiling >= 0; tiling--) {
     o.wrap_s = o.wrap_t = tiling ? TK_WRAP_REPEAT : TK_WRAP_CLAMP;
-    double t;
-    BENCH_BEST(2, t, { tk_image_free(&ctx, &back); tk_bump_integrate(&ctx, &n, &o, &back); });
-    printf("integrate (%s), 2 threads: %.2f s\n", tiling ? "tiling: periodic" : "not tiling: mirrored", t);
+    double t, c = 1e30;
+    BENCH_BEST(2, t, {
+      tk_image_free(&ctx, &back);
+      const double c0 = cpu_now();
+      tk_bump_integrate(&ctx, &n, &o, &back);
+      const double dc = cpu_now() - c0;
+      c = dc < c ? dc : c;
+    });
+    printf("integrate (%s), 2 threads: %.2f s (CPU %.2f s)\n", tiling ? "tiling: periodic" : "not tiling: mirrored", t, c);
   }
   tk_image_free(&ctx, &back);
   /* the I/O floor: the height map read, and the RGB8 PNG texbump writes
