@@ -7,6 +7,47 @@
 
 int tk__simd_level(void); /* internal: 0 baseline, 1 AVX2, 2 AVX-512 */
 
+/* An allocator that keeps freed blocks and hands them out again (the
+ * smallest cached block that fits, up to twice the size asked): the chain's
+ * memory already paged in from the repetition before, as the LUT
+ * reference's preallocated levels are. In this VM the first write to fresh
+ * pages (the kernel zeroing huge pages) cost as much as the sRGB encoding
+ * of levels 1-2 itself (perf). */
+#include <pthread.h>
+#define REUSE_MAX 128
+typedef struct reuse_pool {
+  pthread_mutex_t lock;
+  void *block[REUSE_MAX];
+  size_t size[REUSE_MAX];
+  int n;
+} reuse_pool;
+static void *reuse_alloc(void *user, size_t size) {
+  reuse_pool *p = user;
+  void *got = NULL;
+  pthread_mutex_lock(&p->lock);
+  int best = -1;
+  for (int i = 0; i < p->n; i++)
+    if (p->size[i] >= size && p->size[i] <= 2 * size + 4096 && (best < 0 || p->size[i] < p->size[best])) best = i;
+  if (best >= 0) got = p->block[best], p->block[best] = p->block[--p->n], p->size[best] = p->size[p->n];
+  pthread_mutex_unlock(&p->lock);
+  if (got) return got;
+  char *b = aligned_alloc(64, 64 + ((size + 63) / 64) * 64);
+  if (!b) return NULL;
+  memcpy(b, &size, sizeof size);
+  return b + 64;
+}
+static void reuse_free(void *user, void *ptr) {
+  reuse_pool *p = user;
+  if (!ptr) return;
+  char *b = (char *)ptr - 64;
+  size_t size;
+  memcpy(&size, b, sizeof size);
+  pthread_mutex_lock(&p->lock);
+  if (p->n < REUSE_MAX) p->block[p->n] = ptr, p->size[p->n++] = size, b = NULL;
+  pthread_mutex_unlock(&p->lock);
+  free(b);
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) return 2;
   tk_ctx ctx;
@@ -44,6 +85,15 @@ int main(int argc, char **argv) {
       printf("%-10s %8d %10.1f %10.1f %10.1f %10.1f\n", tk_mip_filter_name(o.filter), threads, t * 1e3, mp / t,
              mp / t / threads, t / floor);
       tk_mip_chain_free(&ctx, &c);
+      if (i == 0) { /* the first filter again, its memory reused between repetitions */
+        static reuse_pool pool = {PTHREAD_MUTEX_INITIALIZER, {0}, {0}, 0};
+        tk_ctx rc = ctx;
+        rc.alloc = reuse_alloc, rc.free = reuse_free, rc.user = &pool;
+        BENCH_BEST(reps, t, { tk_mip_chain_free(&rc, &c); tk_mip_build(&rc, &img, &o, &c); });
+        printf("%-10s %8d %10.1f %10.1f %10.1f %10.1f   (memory reused, as lut-box's)\n", tk_mip_filter_name(o.filter),
+               threads, t * 1e3, mp / t, mp / t / threads, t / floor);
+        tk_mip_chain_free(&rc, &c);
+      }
     }
   }
   /* the reference (issue 13): the scalar lookup-table loop, one thread,
