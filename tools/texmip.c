@@ -627,6 +627,12 @@ int main(int argc, char **argv) {
     const size_t len = strlen(o.signature);
     snprintf(o.signature + len, sizeof o.signature - len, "%s%s", k ? "," : " chnames=", o.chnames[k]);
   }
+  for (int k = 0; k < o.num_mipimages; k++) { /* the levels given, by their names' stamp */
+    char stamp[40];
+    uptodate_stamp(o.mipimages[k], stamp, sizeof stamp);
+    const size_t len = strlen(o.signature);
+    snprintf(o.signature + len, sizeof o.signature - len, " mip%d=%s", k + 1, stamp);
+  }
   for (int k = 0; k < o.num_attrs; k++) { /* the attributes, by their stamp */
     char both[8192], stamp[40];
     snprintf(both, sizeof both, "%d %s=%s", (int)o.attrs[k].type, o.attrs[k].name, o.attrs[k].value);

@@ -121,6 +121,12 @@ open('$tmp/nan27.pfm','wb').write(b'PF\n8 8\n-1.0\n'+b''.join(struct.pack('<3f',
   [ -e "$tmp/given2.tx" ] && fail "a --mipimage of the wrong size wrote an output" || ok
   expect 1 -- "$tool" --mipimage "$tmp/red1.png" "$data/checker.png" -o "$tmp/red1.png"; has "$err" "red1.png"
   expect 2 -- "$tool" --sharpen -1 "$data/checker.png" -o "$tmp/s.tx"; has "$err" "--sharpen wants"
+  # -u: a --mipimage is an input (newer: made again) and part of the options
+  cp "$tmp/red1.png" "$tmp/red2.png"; touch -d "-2 hours" "$tmp/red2.png" # older: only its name differs
+  expect 0 -- "$tool" -u --mipimage "$tmp/red1.png" "$data/checker.png" -o "$tmp/given.tx"; has "$out" "up to date"
+  expect 0 -- "$tool" -u --mipimage "$tmp/red2.png" "$data/checker.png" -o "$tmp/given.tx"; lacks "$out" "up to date"
+  touch -d "+1 hour" "$tmp/red2.png"
+  expect 0 -- "$tool" -u --mipimage "$tmp/red2.png" "$data/checker.png" -o "$tmp/given.tx"; lacks "$out" "up to date"
   # --attrib (typed as maketx guesses) and --sattrib (a string); the input's
   # metadata copied as maketx copies it: Wood.jpg's camera EXIF and dates
   wood=${TK_SHARED_DATA:-../shared/data}/photo/Wood.jpg

@@ -175,7 +175,8 @@ TK_API tk_status tk_mip_build(const tk_ctx *ctx, const tk_image *src, const tk_m
  * --mipimage): given[i] (borrowed; its channels and alpha the input's, its
  * size level i + 1's, its colour space its tag or opts.colorspace) becomes
  * level i + 1, stored as level 0 is, and the levels below the last one are
- * made from it. The info is level 0's. Not with opts.resize_pow2.
+ * made from it. The info is level 0's (opts.alpha_coverage keeps each given
+ * level's own coverage below it). Not with opts.resize_pow2.
  * num_given 0: tk_mip_build. */
 TK_API tk_status tk_mip_build_given(const tk_ctx *ctx, const tk_image *src, const tk_image *given,
                                     int32_t num_given, const tk_mip_opts *opts, tk_mip_chain *out);
