@@ -59,7 +59,7 @@ int pv_bump_texture(cli *c, const char *path, tk_texture *out) {
   return rc;
 }
 
-enum { KS, NS, D, KE, NORM, BUMP, PER };
+enum { KS, NS, D, KE, NORM, BUMP, DISP, PER };
 
 /* one map into t (colour: linear light; else as stored); 0 when read */
 static int read_map(cli *c, const char *path, int colour, tk_texture *t) {
@@ -83,8 +83,9 @@ int pv_maps_load(cli *c, const char *in, const tk_mesh *m, int strict, const tk_
     tk_raster_maps *mp = &p->maps[i];
     tk_texture *t = p->tex + (size_t)i * PER;
     const char *paths[PER] = {mt->map_specular, mt->map_shininess, mt->map_opacity, mt->map_emission, mt->map_normal,
-                              mt->map_bump};
-    const tk_texture **dst[PER] = {&mp->specular, &mp->shininess, &mp->alpha, &mp->emission, &mp->normal, &mp->bump};
+                              mt->map_bump, mt->map_displacement};
+    const tk_texture **dst[PER] = {&mp->specular, &mp->shininess, &mp->alpha, &mp->emission, &mp->normal, &mp->bump,
+                                   &mp->displacement};
     for (int k = 0; k < PER; k++) {
       if (!paths[k]) continue;
       const int failed = k == BUMP ? pv_bump_texture(c, paths[k], &t[k]) : read_map(c, paths[k], k == KS || k == KE, &t[k]);

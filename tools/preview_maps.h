@@ -15,14 +15,15 @@ int pv_env_read(cli *c, const char *in, const char *path, int layout, const char
 typedef struct pv_maps {
   int32_t count;
   tk_raster_maps *maps;
-  tk_texture *tex;        /* 5 per material: Ks Ns d Ke norm; and its bump slopes */
+  tk_texture *tex;        /* 7 per material: Ks Ns d Ke norm, bump slopes, disp */
   tk_raster_env **envs;   /* per material: its refl map, or NULL */
   int any;                /* 1: some material has a map of this part */
 } pv_maps;
 
 /* Reads every map of every material: colour maps (map_Ks, map_Ke) decoded
  * to linear light, data maps (map_Ns, map_d, norm) as stored, a bump map's
- * heights made texbump's slopes (per unit of u-v, times its -bm), refl a
+ * heights made texbump's slopes (per unit of u-v, times its -bm), disp a
+ * height in object units (scale 1), refl a
  * sphere map or six cube faces. Materials of illum 3 without a refl map
  * reflect `env` (NULL: none). A map that cannot be read warns (an error
  * with strict). */

@@ -58,7 +58,10 @@ static const char usage[] =
     "      --normal-map FILE  tangent-space normal map of every face (+Y; --flip-y: -Y)\n"
     "      --flip-y           normal maps are -Y (DirectX), as texbump --flip-y writes\n"
     "      --bump FILE        height map of every face (Blinn's bump mapping)\n"
-    "      --bump-scale S     world height of a height value of 1, in u-v units (default 1)\n";
+    "      --bump-scale S     world height of a height value of 1, in u-v units (default 1)\n"
+    "      --displace FILE    height map moving every face's surface along its normals\n"
+    "                         (cut to about a pixel on screen; MTL: disp)\n"
+    "      --displace-scale S object units of a height value of 1 (default 1)\n";
 
 typedef struct opts {
   const char *output, *out_dir, *texture;
@@ -72,7 +75,8 @@ typedef struct opts {
   int strict, json, specular_set, viewer_set;
   tk_texgen_mode texgen;    /* --texgen, both coordinates */
   /* part 2 */
-  const char *env_path, *normal_map, *bump_map;
+  const char *env_path, *normal_map, *bump_map, *displace_map;
+  float displace_scale;
   int env_layout, env_no_background, reflect, flip_y;
   float bump_scale;
 } opts;
@@ -83,7 +87,7 @@ typedef struct loaded {
   const tk_texture **ptrs;
   int32_t num_maps;
   pv_maps pm;              /* the MTL's other maps */
-  tk_texture every_tex[2]; /* --normal-map, --bump */
+  tk_texture every_tex[3]; /* --normal-map, --bump, --displace */
   tk_raster_maps every;
   int has_every;
 } loaded;
@@ -93,7 +97,7 @@ static void loaded_free(cli *c, loaded *l) {
   free(l->maps);
   free(l->ptrs);
   pv_maps_free(c, &l->pm);
-  for (int k = 0; k < 2; k++) tk_texture_free(&c->ctx, &l->every_tex[k]);
+  for (int k = 0; k < 3; k++) tk_texture_free(&c->ctx, &l->every_tex[k]);
   tk_mesh_free(&c->ctx, &l->mesh);
 }
 
@@ -125,9 +129,17 @@ static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_env 
     if (pv_bump_texture(c, o->bump_map, &l->every_tex[1])) return cli_error(c, in, "cannot read the bump map %s", o->bump_map), 1;
     e->bump = &l->every_tex[1];
   }
-  e->bump_scale = o->bump_scale, e->normal_flip_y = o->flip_y;
+  if (o->displace_map) {
+    tk_texture_opts to;
+    tk_texture_opts_init(&to);
+    to.values = TK_VALUES_STORED;
+    if (tk_texture_read(&c->ctx, o->displace_map, &to, &l->every_tex[2]))
+      return cli_error(c, in, "cannot read the displacement map %s", o->displace_map), 1;
+    e->displacement = &l->every_tex[2];
+  }
+  e->bump_scale = o->bump_scale, e->normal_flip_y = o->flip_y, e->displacement_scale = o->displace_scale;
   if (o->reflect) e->reflection = env;
-  l->has_every = e->normal || e->bump || e->reflection;
+  l->has_every = e->normal || e->bump || e->reflection || e->displacement;
   return 0;
 }
 
@@ -173,8 +185,8 @@ static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_obj
 static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   const opts *o = user;
   if (cli_batch_input(c, b, in) || (o->texture && cli_batch_input(c, b, o->texture))) return CLI_PLAN_SKIP;
-  const char *more[3] = {o->env_path, o->normal_map, o->bump_map};
-  for (int k = 0; k < 3; k++)
+  const char *more[4] = {o->env_path, o->normal_map, o->bump_map, o->displace_map};
+  for (int k = 0; k < 4; k++)
     if (more[k] && cli_batch_input(c, b, more[k])) return CLI_PLAN_SKIP;
   *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, ".png");
   return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
@@ -248,7 +260,7 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
     rc = load(c, o, in, so, s->opts.gl, env, &l[i]);
     if (rc) break;
     const int32_t nm = l[i].mesh.num_materials;
-    enum { PER = 14 }; /* map_Kd and the maps of part 2 (mesh.h) */
+    enum { PER = 15 }; /* map_Kd and the maps of part 2 (mesh.h) */
     const char **files = calloc((size_t)nm * PER + 2, sizeof *files);
     int k = 0;
     if (files) files[k++] = so->mesh_path;
@@ -257,7 +269,7 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
       const char *maps[PER] = {mt->map_diffuse, mt->map_specular, mt->map_shininess, mt->map_opacity, mt->map_emission,
                                mt->map_normal, mt->map_bump, mt->map_reflection, mt->map_refl_cube_right,
                                mt->map_refl_cube_left, mt->map_refl_cube_top, mt->map_refl_cube_bottom,
-                               mt->map_refl_cube_back, mt->map_refl_cube_front};
+                               mt->map_refl_cube_back, mt->map_refl_cube_front, mt->map_displacement};
       for (int q = 0; q < PER; q++)
         if (maps[q]) files[k++] = maps[q];
     }
@@ -362,7 +374,7 @@ int main(int argc, char **argv) {
   enum {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
     O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN,
-    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE
+    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE, O_DISP, O_DISP_SCALE
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -382,6 +394,7 @@ int main(int argc, char **argv) {
       {"no-env-background", no_argument, 0, O_NO_ENV_BG}, {"reflect", no_argument, 0, O_REFLECT},
       {"normal-map", required_argument, 0, O_NORMAL_MAP}, {"flip-y", no_argument, 0, O_FLIP_Y},
       {"bump", required_argument, 0, O_BUMP}, {"bump-scale", required_argument, 0, O_BUMP_SCALE},
+      {"displace", required_argument, 0, O_DISP}, {"displace-scale", required_argument, 0, O_DISP_SCALE},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -488,6 +501,12 @@ int main(int argc, char **argv) {
       cli_numbers(&c, "--bump-scale", argc, argv, v, 1);
       if (!(v[0] > 0) || v[0] > 1e6) cli_usage_error(&c, "--bump-scale wants a height > 0");
       o.bump_scale = (float)v[0];
+      break;
+    case O_DISP: o.displace_map = optarg; break;
+    case O_DISP_SCALE:
+      cli_numbers(&c, "--displace-scale", argc, argv, v, 1);
+      if (!(fabs(v[0]) > 0) || fabs(v[0]) > 1e6) cli_usage_error(&c, "--displace-scale wants a non-zero height");
+      o.displace_scale = (float)v[0];
       break;
     case O_TEXGEN: {
       tk_texgen_mode m;

@@ -434,8 +434,8 @@ static void light_vertex(const tk__frame *f, const tk_raster_material *m, tk__rv
 
 /* 1 / |dp/du| and 1 / |dp/dv| of a face in eye space, at its vertices
  * (bump maps: slopes per unit of u-v to slopes along the surface) */
-static void face_scales(const tk_mesh *m, int32_t face, tk__rvert v[3]) {
-  const float *q0 = m->corner_uv + 2 * (size_t)m->face_start[face], *q1 = q0 + 2, *q2 = q0 + 4;
+static void face_scales(tk__rvert v[3]) {
+  const float *q0 = v[0].a + A_UV, *q1 = v[1].a + A_UV, *q2 = v[2].a + A_UV;
   const double du1 = (double)q1[0] - q0[0], dv1 = (double)q1[1] - q0[1];
   const double du2 = (double)q2[0] - q0[0], dv2 = (double)q2[1] - q0[1];
   const double det = du1 * dv2 - du2 * dv1;
@@ -471,6 +471,101 @@ static void texgen(const tk_texgen g[2], const double p[4], tk__rvert *v) {
   }
 }
 
+/* A vertex of object position p (w 1), corner normal n, u-v and tangent
+ * (each may be NULL): eye and clip positions, eye normal, u-v or texgen,
+ * the lit colours (Gouraud, unlit), the eye-space tangent. */
+static void make_vertex(const tk__frame *f, const tk_raster_object *ob, const double mv[16], const double mvp[16],
+                        const double nm[9], const tk__draw *d, const double p[4], const float *n, const float *uv,
+                        const float *t, tk__rvert *v) {
+  double e[4];
+  mat_apply(mv, p, e);
+  mat_apply(mvp, p, v->clip);
+  memset(v->a, 0, sizeof v->a);
+  for (int k = 0; k < 3; k++) v->a[A_EYE + k] = (float)(e[k] / e[3]);
+  if (n) {
+    double en[3];
+    for (int k = 0; k < 3; k++) en[k] = nm[3 * k] * n[0] + nm[3 * k + 1] * n[1] + nm[3 * k + 2] * n[2];
+    normalize_d(en);
+    for (int k = 0; k < 3; k++) v->a[A_NORMAL + k] = (float)en[k];
+  }
+  if (uv) v->a[A_UV] = uv[0], v->a[A_UV + 1] = uv[1];
+  if (ob->texgen[0].mode || ob->texgen[1].mode) texgen(ob->texgen, p, v);
+  if (f->o.shading == TK_SHADING_GOURAUD || f->o.shading == TK_SHADING_UNLIT) light_vertex(f, &d->mat, v);
+  if (t) {
+    double et[3];
+    for (int k = 0; k < 3; k++) et[k] = mv[4 * k] * t[0] + mv[4 * k + 1] * t[1] + mv[4 * k + 2] * t[2];
+    normalize_d(et);
+    for (int k = 0; k < 3; k++) v->a[A_TAN + k] = (float)et[k];
+    v->a[A_TAN + 3] = t[3];
+  }
+}
+
+/* A face cut into level^2 triangles whose vertices are displaced along
+ * their normals (displace.c), each drawn as a face of its own. */
+static tk_status draw_displaced(const tk_ctx *ctx, tk__frame *f, const tk_raster_object *ob, const double mv[16],
+                                const double mvp[16], const double nm[9], const tk__draw *d, int32_t draw, int32_t face,
+                                const float *tangents, int level) {
+  const tk_mesh *m = ob->mesh;
+  tk__dvert corners[3], grid[TK__DISPLACE_MAX_GRID];
+  for (int i = 0; i < 3; i++) {
+    const int32_t c = m->face_start[face] + i, vi = m->corner_vertex[c];
+    for (int k = 0; k < 3; k++) corners[i].p[k] = m->positions[3 * vi + k], corners[i].n[k] = m->corner_normal[3 * c + k];
+    for (int k = 0; k < 2; k++) corners[i].uv[k] = m->corner_uv[2 * c + k];
+    for (int k = 0; k < 4; k++) corners[i].t[k] = tangents[4 * (size_t)c + k];
+  }
+  tk__raster_displace(d->maps, corners, level, grid);
+  for (int j = 0; j < level; j++)
+    for (int i = 0; i + j < level; i++)
+      for (int up = 0; up < 2; up++) { /* the triangle (i, j) (i+1, j) (i, j+1), and the one above it */
+        if (up && i + j + 1 >= level) continue;
+        const int idx[2][3] = {{tk__displace_index(level, i, j), tk__displace_index(level, i + 1, j), tk__displace_index(level, i, j + 1)},
+                               {tk__displace_index(level, i + 1, j), tk__displace_index(level, i + 1, j + 1), tk__displace_index(level, i, j + 1)}};
+        tk__rvert v[3];
+        for (int q = 0; q < 3; q++) {
+          const tk__dvert *g = &grid[idx[up][q]];
+          const double p[4] = {g->p[0], g->p[1], g->p[2], 1};
+          make_vertex(f, ob, mv, mvp, nm, d, p, g->n, g->uv, g->t, &v[q]);
+        }
+        face_scales(v);
+        if (f->o.shading == TK_SHADING_FLAT) { /* lit at the last vertex, with its normal */
+          light_vertex(f, &d->mat, &v[2]);
+          for (int q = 0; q < 2; q++) memcpy(v[q].a + A_COLOR, v[2].a + A_COLOR, 7 * sizeof(float));
+        }
+        tk_status st = draw_triangle(ctx, f, v, draw);
+        if (st) return st;
+      }
+  return TK_OK;
+}
+
+/* The tessellation level of an object's displaced faces: its longest edge
+ * on screen cut to about a pixel, the same for every face (so shared edges
+ * get the same points: no cracks), at most TK__DISPLACE_MAX_LEVEL, and at
+ * most about 2^22 triangles in all. */
+static int displace_level(const tk__frame *f, const tk_mesh *m, const double mvp[16]) {
+  double longest = 0;
+  for (int32_t face = 0; face < m->num_faces; face++) {
+    double w[3][2];
+    int ok = 1;
+    for (int i = 0; i < 3 && ok; i++) {
+      const int32_t vi = m->corner_vertex[m->face_start[face] + i];
+      const double p[4] = {m->positions[3 * vi], m->positions[3 * vi + 1], m->positions[3 * vi + 2], 1};
+      double c[4];
+      mat_apply(mvp, p, c);
+      if (!(c[3] > 0)) ok = 0;
+      else w[i][0] = c[0] / c[3] * f->width / 2, w[i][1] = c[1] / c[3] * f->height / 2;
+    }
+    for (int i = 0; ok && i < 3; i++) {
+      const double dx = w[i][0] - w[(i + 1) % 3][0], dy = w[i][1] - w[(i + 1) % 3][1], l = sqrt(dx * dx + dy * dy);
+      if (l > longest && l < 1e6) longest = l;
+    }
+  }
+  int level = (int)ceil(longest);
+  if (level < 1) level = 1;
+  if (level > TK__DISPLACE_MAX_LEVEL) level = TK__DISPLACE_MAX_LEVEL;
+  while (level > 1 && (double)m->num_faces * level * level > 4194304.0) level--;
+  return level;
+}
+
 static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_object *ob, const double view[16],
                              const double proj[16], int32_t first_draw) {
   const tk_mesh *m = ob->mesh;
@@ -478,7 +573,6 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
   tk__raster_mat_mul(view, model_of(ob, id), mv);
   tk__raster_mat_mul(proj, mv, mvp);
   if (!mat_normal(mv, nm)) memset(nm, 0, sizeof nm); /* a flattening model: no normals */
-  const int lit_vertices = f->o.shading == TK_SHADING_GOURAUD || f->o.shading == TK_SHADING_UNLIT;
   /* tangent frames when a draw of the object has a normal or bump map */
   float *tangents = NULL;
   for (int32_t k = 0; k <= m->num_materials && !tangents; k++)
@@ -487,39 +581,27 @@ static tk_status draw_object(const tk_ctx *ctx, tk__frame *f, const tk_raster_ob
       tk_status st = tk_mesh_tangents(ctx, m, tangents);
       if (st) return tk_free(ctx, tangents), st;
     }
+  int level = 1;
+  for (int32_t k = 0; k <= m->num_materials && level == 1; k++)
+    if (f->draws[first_draw + k].maps && f->draws[first_draw + k].maps->displacement) level = displace_level(f, m, mvp);
   for (int32_t face = 0; face < m->num_faces; face++) {
     const int32_t mat = m->face_material && !ob->use_override ? m->face_material[face] : -1;
     const int32_t draw = first_draw + (mat >= 0 && mat < m->num_materials ? mat + 1 : 0);
     const tk__draw *d = &f->draws[draw];
+    if (d->maps && d->maps->displacement && tangents) { /* tessellated and displaced (displace.c) */
+      tk_status st = draw_displaced(ctx, f, ob, mv, mvp, nm, d, draw, face, tangents, level);
+      if (st) return tk_free(ctx, tangents), st;
+      continue;
+    }
     tk__rvert v[3];
     for (int i = 0; i < 3; i++) {
       const int32_t c = m->face_start[face] + i, vi = m->corner_vertex[c];
       const double p[4] = {m->positions[3 * vi], m->positions[3 * vi + 1], m->positions[3 * vi + 2], 1};
-      double e[4];
-      mat_apply(mv, p, e);
-      mat_apply(mvp, p, v[i].clip);
-      memset(v[i].a, 0, sizeof v[i].a);
-      for (int k = 0; k < 3; k++) v[i].a[A_EYE + k] = (float)(e[k] / e[3]);
-      if (m->corner_normal) {
-        const float *n = m->corner_normal + 3 * c;
-        double en[3];
-        for (int k = 0; k < 3; k++) en[k] = nm[3 * k] * n[0] + nm[3 * k + 1] * n[1] + nm[3 * k + 2] * n[2];
-        normalize_d(en);
-        for (int k = 0; k < 3; k++) v[i].a[A_NORMAL + k] = (float)en[k];
-      }
-      if (m->corner_uv) v[i].a[A_UV] = m->corner_uv[2 * c], v[i].a[A_UV + 1] = m->corner_uv[2 * c + 1];
-      if (ob->texgen[0].mode || ob->texgen[1].mode) texgen(ob->texgen, p, &v[i]);
-      if (lit_vertices) light_vertex(f, &d->mat, &v[i]);
-      if (tangents && d->tangents) {
-        const float *t = tangents + 4 * (size_t)c;
-        double et[3];
-        for (int k = 0; k < 3; k++) et[k] = mv[4 * k] * t[0] + mv[4 * k + 1] * t[1] + mv[4 * k + 2] * t[2];
-        normalize_d(et);
-        for (int k = 0; k < 3; k++) v[i].a[A_TAN + k] = (float)et[k];
-        v[i].a[A_TAN + 3] = t[3];
-      }
+      make_vertex(f, ob, mv, mvp, nm, d, p, m->corner_normal ? m->corner_normal + 3 * c : NULL,
+                  m->corner_uv ? m->corner_uv + 2 * c : NULL, tangents && d->tangents ? tangents + 4 * (size_t)c : NULL,
+                  &v[i]);
     }
-    if (tangents && d->tangents) face_scales(m, face, v);
+    if (tangents && d->tangents) face_scales(v);
     if (f->o.shading == TK_SHADING_FLAT) { /* once per face, the result on every vertex */
       tk__rvert at = v[2];                 /* GL: the provoking (last) vertex */
       if (!f->o.gl) {                      /* the centroid, with the face's normal */
@@ -643,7 +725,8 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
       d->sampler = &ob->sampler;
       d->env = ob->tex_env;
       d->maps = ob->every_face_maps ? ob->every_face_maps : (k >= 0 && ob->maps) ? &ob->maps[k] : NULL;
-      d->tangents = d->maps && (d->maps->normal || d->maps->bump) && ob->mesh->corner_uv && ob->mesh->corner_normal;
+      d->tangents = d->maps && (d->maps->normal || d->maps->bump || d->maps->displacement) && ob->mesh->corner_uv &&
+                    ob->mesh->corner_normal;
     }
   }
   /* room for a triangle a face (clipping may add some: push_tri grows it) */

@@ -104,6 +104,19 @@ TK_INTERNAL void tk__raster_env_background(const tk__frame *f, int32_t x, int32_
  * the alpha test discards it. n in and out, unit, eye space. */
 TK_INTERNAL int tk__raster_apply_maps(const tk__frame *f, const tk__draw *d, const float a[A_COUNT],
                                       const float grad[4], tk_raster_material *m, float n[3]);
+/* displace.c: a face's corners and the points of its tessellation. */
+typedef struct tk__dvert {
+  double p[3];      /* object space */
+  float n[3], uv[2], t[4];
+} tk__dvert;
+enum { TK__DISPLACE_MAX_LEVEL = 64, TK__DISPLACE_MAX_GRID = (TK__DISPLACE_MAX_LEVEL + 1) * (TK__DISPLACE_MAX_LEVEL + 2) / 2 };
+/* Grid point (i, j) of a face cut `level` times (i + j <= level): weight
+ * i / level on corner 1, j / level on corner 2. */
+static inline int tk__displace_index(int level, int i, int j) { return j * (level + 1) - j * (j - 1) / 2 + i; }
+/* The grid points of corners c[3] cut `level` times, moved along their
+ * normals by the height the displacement map holds at their u-v, their
+ * normals those of the moved surface. */
+TK_INTERNAL void tk__raster_displace(const tk_raster_maps *maps, const tk__dvert c[3], int level, tk__dvert *grid);
 /* Fills the pixels of triangle t inside the tile [tx0, tx1) x [ty0, ty1). */
 TK_INTERNAL void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t ty0, int32_t tx1,
                                 int32_t ty1);

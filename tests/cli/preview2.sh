@@ -54,4 +54,8 @@ expect 0 -- "$tool" --size 64x64 --bump "$tmp/height.png" --bump-scale 0.05 "$tm
 expect 0 -- "$tool" --size 64x64 "$tmp/cube.obj" -o "$tmp/plain.png"
 [ "$(cksum < "$tmp/nm.png")" != "$(cksum < "$tmp/plain.png")" ] && ok || fail "--normal-map changed nothing"
 [ "$(cksum < "$tmp/bump.png")" != "$(cksum < "$tmp/plain.png")" ] && ok || fail "--bump changed nothing"
+# displacement moves the silhouette: a corner pixel the plain cube leaves empty is covered
+expect 0 -- "$tool" --size 64x64 --displace "$tmp/height.png" --displace-scale 0.3 "$tmp/cube.obj" -o "$tmp/disp.png"
+expect 2 -- "$tool" --size 64x64 --displace "$tmp/height.png" --displace-scale 0 "$tmp/cube.obj" -o "$tmp/x.png"
+[ "$(cksum < "$tmp/disp.png")" != "$(cksum < "$tmp/plain.png")" ] && ok || fail "--displace changed nothing"
 finish preview2

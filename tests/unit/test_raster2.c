@@ -715,3 +715,52 @@ TEST(mtl_reflection_cube_faces_and_maps) {
   tk_mesh_free(NULL, &m);
   unlink(mtl), unlink(obj);
 }
+
+/* ---- displacement ---------------------------------------------------------------- */
+
+/* A unit sphere displaced by a constant height h = 0.25 (a 1 x 1 map of 1,
+ * scale 0.25), unlit, orthographic: its silhouette is the circle of radius
+ * 1 + h to a pixel, and every pixel inside it is covered (no cracks
+ * between the cut faces: a watertightness count); the map's u-v seam and
+ * poles share corners' normals, so they close too. */
+TEST(displaced_sphere_has_the_silhouette_of_r_plus_h_and_no_cracks) {
+  tk_image one;
+  tk_texture t1;
+  const float v1 = 1;
+  small_texture(1, 1, &v1, &one, &t1);
+  mesh *s = sphere(12, 24);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.displacement = &t1, maps.displacement_scale = 0.25f;
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &s->m, ob.every_face_maps = &maps;
+  ob.material.diffuse[0] = ob.material.diffuse[1] = ob.material.diffuse[2] = 1, ob.material.alpha = 1;
+  tk_raster_opts o;
+  tk_raster_opts_init(&o);
+  o.width = o.height = 129;
+  o.shading = TK_SHADING_UNLIT;
+  o.cull_back = 1; /* a crack shows the background, not the back faces */
+  o.camera.eye[2] = 3, o.camera.orthographic = 1, o.camera.ortho_height = 1.6;
+  o.camera.near_plane = 0.5, o.camera.far_plane = 6;
+  o.camera.eye[0] = 0.3, o.camera.eye[1] = 0.4; /* off the poles' axis */
+  o.camera.target[0] = 0.3, o.camera.target[1] = 0.4;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  const double px = 1.6 / 64.5; /* world units a pixel */
+  int holes = 0, outside = 0, inside = 0;
+  for (int32_t j = 0; j < 129; j++)
+    for (int32_t i = 0; i < 129; i++) {
+      const double x = 0.3 + (i + 0.5 - 64.5) * px, y = 0.4 + (64.5 - j - 0.5) * px, r = sqrt(x * x + y * y);
+      const int covered = pix(&im, i, j)[3] == 255;
+      if (r < 1.25 - px) holes += !covered, inside++;
+      if (r > 1.25 + px) outside += covered;
+    }
+  fprintf(stderr, "displaced sphere: %d pixels inside r + h, %d not covered, %d covered outside\n", inside, holes, outside);
+  CHECK(inside > 5000);
+  CHECK_INT(holes, 0);
+  CHECK_INT(outside, 0);
+  tk_image_free(NULL, &im);
+  tk_texture_free(NULL, &t1), tk_image_free(NULL, &one);
+  mesh_free(s);
+}

@@ -192,12 +192,23 @@ typedef struct tk_texgen {
  *   opts.alpha_test (0: 0.5) are discarded (no colour, no depth).
  *   normal (norm): a tangent-space normal map, encoded n 0.5 + 0.5, +Y (flip_y:
  *   -Y, texbump's --flip-y), in the frame of per-corner tangents made from the
- *   u-v (tk_mesh_tangents: MikkTSpace's construction); bump (map_bump / bump,
- *   -bm bump_scale): Blinn's perturbed normal of the height h (its first
- *   channel) times bump_scale: n' = n - (dh/du) T - (dh/dv) B with T, B the
- *   surface's derivatives along u and v over |dp/du|, |dp/dv| (the tangent
- *   frame, so a height in u-v units: texbump's world width 1), dh/du, dh/dv
- *   taken by texbump's 5-tap fourth-order difference over the level-0 texels. */
+ *   u-v (tk_mesh_tangents: MikkTSpace's construction). bump (map_bump / bump,
+ *   -bm bump_scale): Blinn's perturbed normal n' = n - bump_scale (s_u T /
+ *   |dp/du| + s_v B / |dp/dv|), T and B the tangent frame, |dp/du| |dp/dv|
+ *   the face's lengths per unit of u and v, (s_u, s_v) the map's two
+ *   channels: texbump's slopes of the height (tk_bump_slopes with world_width
+ *   1: per unit of u-v, its derivative filters), so a height value of 1 is
+ *   bump_scale units of u-v tall.
+ *   displacement (disp): the surface moves. Each face of the object is cut
+ *   into L^2 triangles, L the object's longest edge on screen in pixels (so
+ *   about a pixel each; at most 64, and at most about 2^22 triangles), every
+ *   face alike, so that faces sharing an edge (and its corners' normals and
+ *   u-v) get the same points there: no cracks. Each point moves along its
+ *   interpolated unit normal by the map's first channel (bilinear at level 0,
+ *   repeating) times displacement_scale, and gets the normal of the moved
+ *   surface (Blinn's, the height's derivatives by texbump's 5-tap fourth-order
+ *   difference a texel apart).
+ *   The maps but displacement apply in Phong shading alone. */
 typedef struct tk_raster_env tk_raster_env;
 
 /* An environment from envbake's outputs: mirror (any layout; borrowed for
@@ -221,6 +232,8 @@ typedef struct tk_raster_maps {
   const tk_texture *bump;      /* height map (data values) */
   float bump_scale;            /* 0: 1 */
   const tk_raster_env *reflection; /* reflected environment, or NULL */
+  const tk_texture *displacement;  /* height map (data values), or NULL */
+  float displacement_scale;        /* object units of a height value of 1; 0: 1 */
 } tk_raster_maps;
 
 /* One object of a scene. A triangle mesh with corner normals (the lit
