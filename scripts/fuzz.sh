@@ -39,8 +39,8 @@ clang $flags -DTK_HAVE_OPENEXR=0 lib/core/*.c lib/io/file.c lib/io/codec/attr.c 
 mkdir -p "$out/corpus_attr"
 cp tests/fuzz/corpus/attr/* "$out/corpus_attr"/
 "$out/fuzz_attr" -max_total_time="$secs" -max_len=4096 "$out/corpus_attr"
-# the scene-file parser (lib/raster/scene.c: the core alone)
-clang $flags lib/core/*.c lib/mesh/*.c lib/texture/*.c lib/raster/*.c tests/fuzz/fuzz_scene.c -lm -o "$out/fuzz_scene"
+# the scene-file parser (lib/raster/scene.c: the core alone; lib/env and lib/mip for raster's environments)
+clang $flags lib/core/*.c lib/mesh/*.c lib/texture/*.c lib/raster/*.c lib/env/*.c lib/mip/*.c tests/fuzz/fuzz_scene.c -lm -o "$out/fuzz_scene"
 mkdir -p "$out/corpus_scene"
 cp tests/fuzz/corpus/scene/* "$out/corpus_scene"/
 "$out/fuzz_scene" -max_total_time="$secs" -max_len=8192 "$out/corpus_scene"
