@@ -112,33 +112,40 @@ static void keep_first_error(void *user, tk_log_level level, const char *msg) {
   if (level <= TK_LOG_ERROR && !e->msg[0]) snprintf(e->msg, sizeof e->msg, "%s", msg);
 }
 
-/* Part 2: the MTL's other maps, and the command line's maps of every face. */
-static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_env *env, loaded *l) {
+/* Part 2: the MTL's other maps, and the maps of every face the scene's
+ * object or the command line names. */
+static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_scene_object *so,
+                     const tk_raster_env *env, loaded *l) {
+  const char *normal_map = so->normal_path ? so->normal_path : o->normal_map;
+  const char *bump_map = so->bump_path ? so->bump_path : o->bump_map;
+  const char *displace_map = so->displace_path ? so->displace_path : o->displace_map;
   if (pv_maps_load(c, in, &l->mesh, o->strict, env, o->flip_y, &l->pm)) return 1;
   tk_raster_maps *e = &l->every;
   memset(e, 0, sizeof *e);
-  if (o->normal_map) {
+  if (normal_map) {
     tk_texture_opts to;
     tk_texture_opts_init(&to);
     to.values = TK_VALUES_STORED;
-    if (tk_texture_read(&c->ctx, o->normal_map, &to, &l->every_tex[0]))
-      return cli_error(c, in, "cannot read the normal map %s", o->normal_map), 1;
+    if (tk_texture_read(&c->ctx, normal_map, &to, &l->every_tex[0]))
+      return cli_error(c, in, "cannot read the normal map %s", normal_map), 1;
     e->normal = &l->every_tex[0];
   }
-  if (o->bump_map) {
-    if (pv_bump_texture(c, o->bump_map, &l->every_tex[1])) return cli_error(c, in, "cannot read the bump map %s", o->bump_map), 1;
+  if (bump_map) {
+    if (pv_bump_texture(c, bump_map, &l->every_tex[1])) return cli_error(c, in, "cannot read the bump map %s", bump_map), 1;
     e->bump = &l->every_tex[1];
   }
-  if (o->displace_map) {
+  if (displace_map) {
     tk_texture_opts to;
     tk_texture_opts_init(&to);
     to.values = TK_VALUES_STORED;
-    if (tk_texture_read(&c->ctx, o->displace_map, &to, &l->every_tex[2]))
-      return cli_error(c, in, "cannot read the displacement map %s", o->displace_map), 1;
+    if (tk_texture_read(&c->ctx, displace_map, &to, &l->every_tex[2]))
+      return cli_error(c, in, "cannot read the displacement map %s", displace_map), 1;
     e->displacement = &l->every_tex[2];
   }
-  e->bump_scale = o->bump_scale, e->normal_flip_y = o->flip_y, e->displacement_scale = o->displace_scale;
-  if (o->reflect) e->reflection = env;
+  e->bump_scale = so->bump_path ? so->bump_scale : o->bump_scale;
+  e->displacement_scale = so->displace_path ? so->displace_scale : o->displace_scale;
+  e->normal_flip_y = so->normal_path ? so->normal_flip_y : o->flip_y;
+  if (o->reflect || so->reflect) e->reflection = env;
   l->has_every = e->normal || e->bump || e->reflection || e->displacement;
   return 0;
 }
@@ -178,7 +185,7 @@ static int load(cli *c, const opts *o, const char *in, const tk_raster_scene_obj
     }
     l->ptrs[i] = &l->maps[i];
   }
-  return gl ? 0 : load_maps(c, o, in, env, l);
+  return gl ? 0 : load_maps(c, o, in, so, env, l);
 }
 
 /* The image of each mesh or scene; --texture is an input of every run. */
@@ -261,9 +268,12 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
     if (rc) break;
     const int32_t nm = l[i].mesh.num_materials;
     enum { PER = 15 }; /* map_Kd and the maps of part 2 (mesh.h) */
-    const char **files = calloc((size_t)nm * PER + 2, sizeof *files);
+    const char **files = calloc((size_t)nm * PER + 6, sizeof *files);
     int k = 0;
     if (files) files[k++] = so->mesh_path;
+    const char *scene_files[4] = {so->normal_path, so->bump_path, so->displace_path, i ? NULL : s->environment_path};
+    for (int q = 0; files && q < 4; q++)
+      if (scene_files[q]) files[k++] = scene_files[q];
     for (int32_t m = 0; files && m < nm; m++) {
       const tk_material *mt = &l[i].mesh.materials[m];
       const char *maps[PER] = {mt->map_diffuse, mt->map_specular, mt->map_shininess, mt->map_opacity, mt->map_emission,
@@ -315,9 +325,12 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   if (!rc && (!l || !obs)) rc = 1, cli_error(c, in, "out of memory");
   int64_t triangles = 0;
   tk_raster_env *env = NULL;
-  if (!rc && o->env_path && !s.opts.gl) {
-    rc = pv_env_read(c, in, o->env_path, o->env_layout, NULL, &env);
-    s.opts.environment = env, s.opts.env_diffuse = 1, s.opts.env_background = !o->env_no_background;
+  const char *env_path = o->env_path ? o->env_path : rc ? NULL : s.environment_path; /* --env, or the scene's */
+  if (!rc && env_path && !s.opts.gl) {
+    rc = pv_env_read(c, in, env_path, o->env_path ? o->env_layout : s.environment_layout, NULL, &env);
+    s.opts.environment = env, s.opts.env_diffuse = 1;
+    s.opts.env_background = o->env_path ? !o->env_no_background : s.environment_background;
+    if (!o->env_path && s.opts.num_lights == 0) s.opts.no_default_light = 1, s.opts.no_global_ambient = 1;
   }
   if (!rc) rc = load_all(c, o, in, out, &s, l, obs, &triangles);
   tk_image img = {0};

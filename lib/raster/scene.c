@@ -203,6 +203,24 @@ static tk_status object_line(parser *p, const char *kw, tk_raster_scene_object *
     const char *w = next(p);
     return w && !tk_tex_env_parse(w, &ob->tex_env) ? TK_OK : bad(p, "not a texture environment:", w);
   }
+  if (!strcmp(kw, "reflect")) return so->reflect = 1, TK_OK;
+  if (!strcmp(kw, "normalmap") || !strcmp(kw, "bumpmap") || !strcmp(kw, "displace")) { /* part 2's maps */
+    const char *w = next(p);
+    if (!w) return bad(p, kw, "wants a file");
+    const int n = !strcmp(kw, "normalmap"), b = !strcmp(kw, "bumpmap");
+    char **dst = n ? &so->normal_path : b ? &so->bump_path : &so->displace_path;
+    tk_free(p->ctx, *dst);
+    if (!(*dst = path_of(p, w))) return TK_ERR_NO_MEMORY;
+    if (n) return p->at < p->n && is(p, "flip-y") ? (so->normal_flip_y = 1, TK_OK) : TK_OK;
+    if (p->at < p->n) {
+      float v;
+      tk_status st = numbers(p, kw, &v, 1);
+      if (st) return st;
+      if (!(v != 0)) return bad(p, kw, "wants a non-zero scale");
+      *(b ? &so->bump_scale : &so->displace_scale) = v;
+    }
+    return TK_OK;
+  }
   if (!strcmp(kw, "texgen")) {
     const char *c = next(p), *m = next(p);
     const int k = c && !strcmp(c, "s") ? 0 : c && !strcmp(c, "t") ? 1 : -1;
@@ -260,6 +278,26 @@ static tk_status frame_line(parser *p, const char *kw) {
   if (!strcmp(kw, "cull")) return on_off(p, "cull wants on or off, not", &o->cull_back);
   if (!strcmp(kw, "gl")) return on_off(p, "gl wants on or off, not", &o->gl);
   if (!strcmp(kw, "light")) return light_line(p);
+  if (!strcmp(kw, "environment")) {
+    const char *w = next(p);
+    if (!w) return bad(p, "environment wants a file", NULL);
+    tk_raster_scene *sc = p->scene;
+    tk_free(p->ctx, sc->environment_path);
+    if (!(sc->environment_path = path_of(p, w))) return TK_ERR_NO_MEMORY;
+    while (p->at < p->n) {
+      if (is(p, "layout")) {
+        const char *l = next(p);
+        tk_env_layout lay;
+        if (!l || tk_env_layout_parse(l, &lay) || lay == TK_ENV_FACES) return bad(p, "not an environment layout:", l);
+        sc->environment_layout = (int)lay;
+      } else if (is(p, "background")) {
+        if ((st = on_off(p, "background wants on or off, not", &sc->environment_background))) return st;
+      } else {
+        return bad(p, "environment: unknown word", next(p));
+      }
+    }
+    return TK_OK;
+  }
   return NOT_FRAME;
 }
 
@@ -268,7 +306,10 @@ void tk_raster_scene_free(const tk_ctx *ctx, tk_raster_scene *s) {
   for (int32_t i = 0; i < s->num_objects; i++) {
     tk_free(ctx, s->objects[i].mesh_path);
     tk_free(ctx, s->objects[i].texture_path);
+    tk_free(ctx, s->objects[i].normal_path), tk_free(ctx, s->objects[i].bump_path);
+    tk_free(ctx, s->objects[i].displace_path);
   }
+  tk_free(ctx, s->environment_path);
   tk_free(ctx, s->objects);
   memset(s, 0, sizeof *s);
 }
@@ -281,6 +322,7 @@ tk_status tk_raster_scene_parse(const tk_ctx *ctx, const char *name, const char 
   parser p;
   memset(&p, 0, sizeof p);
   p.ctx = ctx, p.name = name ? name : "scene", p.scene = out;
+  out->environment_layout = -1, out->environment_background = 1;
   const char *slash = name ? strrchr(name, '/') : NULL;
   p.dir = name ? name : "", p.dir_len = slash ? (size_t)(slash - name) + 1 : 0;
   char *buf = tk_alloc(ctx, size + 1);

@@ -58,4 +58,15 @@ expect 0 -- "$tool" --size 64x64 "$tmp/cube.obj" -o "$tmp/plain.png"
 expect 0 -- "$tool" --size 64x64 --displace "$tmp/height.png" --displace-scale 0.3 "$tmp/cube.obj" -o "$tmp/disp.png"
 expect 2 -- "$tool" --size 64x64 --displace "$tmp/height.png" --displace-scale 0 "$tmp/cube.obj" -o "$tmp/x.png"
 [ "$(cksum < "$tmp/disp.png")" != "$(cksum < "$tmp/plain.png")" ] && ok || fail "--displace changed nothing"
+# a scene file stating the environment and an object's maps (relative paths)
+cat > "$tmp/ball.scene" <<'SCENE'
+size 64 64
+environment sky.exr
+object cube.obj
+reflect
+normalmap normal.png
+SCENE
+expect 0 -- "$tool" --scene "$tmp/ball.scene" -o "$tmp/scene.png"
+[ "$(pixel "$tmp/scene.png" 1 1 3)" = 1.000000 ] && ok || fail "the scene's environment is not the background"
+expect 1 -- "$tool" --scene "$tmp/ball.scene" -o "$tmp/normal.png"; has "$err" "would overwrite the input"
 finish preview2

@@ -764,3 +764,40 @@ TEST(displaced_sphere_has_the_silhouette_of_r_plus_h_and_no_cracks) {
   tk_texture_free(NULL, &t1), tk_image_free(NULL, &one);
   mesh_free(s);
 }
+
+/* ---- scene files ------------------------------------------------------------------ */
+
+/* Part 2's scene lines: the environment (its layout and background), and
+ * per object reflect, normalmap [flip-y], bumpmap and displace with their
+ * scales, paths relative to the scene's folder; bad ones named by line. */
+TEST(scene_lines_of_part_2) {
+  static const char text[] = "environment sky.exr layout sphere background off\n"
+                             "object a.obj\nreflect\nnormalmap n.png flip-y\nbumpmap h.png 0.5\ndisplace d.png 0.25\n"
+                             "object b.obj\n";
+  tk_raster_scene s;
+  CHECK_OK(tk_raster_scene_parse(NULL, "dir/x.scene", text, strlen(text), NULL, &s));
+  CHECK(s.environment_path && !strcmp(s.environment_path, "dir/sky.exr"));
+  CHECK_INT(s.environment_layout, TK_ENV_SPHERE);
+  CHECK_INT(s.environment_background, 0);
+  CHECK_INT(s.num_objects, 2);
+  const tk_raster_scene_object *a = &s.objects[0], *b = &s.objects[1];
+  CHECK(a->reflect && a->normal_flip_y && a->bump_scale == 0.5f && a->displace_scale == 0.25f);
+  CHECK(a->normal_path && !strcmp(a->normal_path, "dir/n.png"));
+  CHECK(a->bump_path && !strcmp(a->bump_path, "dir/h.png") && a->displace_path && !strcmp(a->displace_path, "dir/d.png"));
+  CHECK(!b->reflect && !b->normal_path && !b->bump_path && !b->displace_path);
+  tk_raster_scene_free(NULL, &s);
+  static const char plain[] = "environment sky.exr\n";
+  CHECK_OK(tk_raster_scene_parse(NULL, "x.scene", plain, strlen(plain), NULL, &s));
+  CHECK_INT(s.environment_layout, -1);
+  CHECK_INT(s.environment_background, 1);
+  tk_raster_scene_free(NULL, &s);
+  static const char *const bad[] = {"environment\n", "environment e.exr layout faces\n", "environment e.exr shiny\n",
+                                    "object a.obj\nbumpmap h.png 0\n", "object a.obj\nnormalmap\n",
+                                    "object a.obj\nnormalmap n.png upside\n"};
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    tk_test_log log = {0};
+    tk_ctx c = tk_test_ctx(&log);
+    CHECK_STATUS(tk_raster_scene_parse(&c, "b.scene", bad[k], strlen(bad[k]), NULL, &s), TK_ERR_BAD_FILE);
+    CHECK(strstr(log.text, "b.scene:") != NULL);
+  }
+}

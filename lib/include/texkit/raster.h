@@ -320,15 +320,29 @@ TK_API tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *obje
  *   texture FILE                  (every face's diffuse map; default: map_Kd)
  *   filter MIN [MAG]              (texture.h's names) wrap S [T]
  *   env modulate|replace|decal    texgen s|t MODE [A B C D]
+ * Part 2 (ENVIRONMENTS, OTHER MAPS): a frame line
+ *   environment FILE [layout L] [background on|off]   (any envbake layout,
+ *                                 by its shape unless L; it lights every
+ *                                 surface by its irradiance and, by default,
+ *                                 is the background)
+ * and object lines
+ *   reflect                       (mirrors the environment, times ks)
+ *   normalmap FILE [flip-y]       bumpmap FILE [SCALE]     displace FILE [SCALE]
  * Paths are relative to the scene file's folder. */
 typedef struct tk_raster_scene_object {
   char *mesh_path;          /* resolved; allocated */
   char *texture_path;       /* NULL: the MTL's maps */
+  char *normal_path, *bump_path, *displace_path; /* part 2; NULL: none */
+  float bump_scale, displace_scale;              /* 0: 1 */
+  int normal_flip_y, reflect;
   tk_raster_object object;  /* mesh and textures NULL: the caller loads them */
 } tk_raster_scene_object;
 
 typedef struct tk_raster_scene {
   tk_raster_opts opts;
+  char *environment_path;   /* part 2; NULL: none */
+  int environment_layout;   /* -1: by the picture's shape */
+  int environment_background; /* 1 unless "background off" */
   int32_t num_objects;
   tk_raster_scene_object *objects;
 } tk_raster_scene;
