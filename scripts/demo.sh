@@ -44,5 +44,9 @@ mkdir -p "$out/uv" "$out/preview"
 "$bin/texpreview" data/cube.obj -o "$out/preview/cube.png" --size 512x512 | tee -a "$out/report.txt"
 "$bin/texpreview" data/cube.obj -o "$out/preview/cube_gouraud.png" --size 512x512 --shading gouraud | tee -a "$out/report.txt"
 
+# 6. the cube rendered with all of it, side by side, and an index.html with a caption per picture
+scripts/demo_renders.sh "$bin" data "$out" | tee -a "$out/report.txt"
+
 echo
+echo "demo: open $out/render/index.html"
 echo "demo: wrote $(find "$out" -type f | wc -l) files to $out (report: $out/report.txt)"

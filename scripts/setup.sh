@@ -9,7 +9,8 @@ shift || true
 packages=(build-essential cmake pkg-config
           libopenimageio-dev libopencolorio-dev libopenexr-dev libopenmesh-dev libdeflate-dev libtiff-dev libkissfft-dev
           openimageio-tools imagemagick libnvtt-bin libtiff-tools openexr python3-pil libfilament-tools  # readers and peers the tests check our files with (Pillow: DX10 DDS; cmgen: envbake's presets)
-          libosmesa6-dev)  # Mesa's llvmpipe and softpipe: the rasterizer's conformance tests and bench (never linked into the library)
+          libosmesa6-dev  # Mesa's llvmpipe and softpipe: the rasterizer's conformance tests and bench (never linked into the library)
+          chromium)  # headless, opens the demo's index.html in cli.demo_html (a test tool, never linked)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

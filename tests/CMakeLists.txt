@@ -134,6 +134,10 @@ if(TARGET texpreview)
   add_test(NAME cli.preview2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/preview2.sh $<TARGET_FILE:texpreview>
            $<TARGET_FILE:envbake> $<TARGET_FILE:texbump> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   set_tests_properties(cli.preview2 PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+  # the README demo's renders and index.html, opened in headless Chromium
+  add_test(NAME cli.demo_html COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/demo_html.sh $<TARGET_FILE_DIR:texpreview>
+           ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.demo_html PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}" TIMEOUT 300)
 endif()
 
 # conformance with Mesa's software OpenGL through OSMesa (tests/gl): every
