@@ -29,7 +29,7 @@ add_library(texkit_core_obj OBJECT
   env/layout.c env/convert.c env/sh.c env/prefilter.c
   uv/project.c uv/atlas.c uv/param.c uv/pack.c uv/metrics.c uv/layout.c
   raster/raster.c raster/shade.c raster/tri.c raster/scene.c
-  raster/envmap.c raster/maps.c raster/displace.c)
+  raster/envmap.c raster/maps.c raster/displace.c raster/ball.c)
 target_include_directories(texkit_core_obj PUBLIC ${TK_INCLUDE})
 target_include_directories(texkit_core_obj PRIVATE core mesh)
 # sqrtf and friends vectorize only without errno (no value changes: the

@@ -801,3 +801,45 @@ TEST(scene_lines_of_part_2) {
     CHECK(strstr(log.text, "b.scene:") != NULL);
   }
 }
+
+/* ---- the material ball ------------------------------------------------------------ */
+
+/* The ball is in the middle, lit (brighter toward the key light at the
+ * upper left), the ground below it, the grey background above; a texbump
+ * normal map on it changes the ball's pixels and not the ground's; in an
+ * environment the background is the environment. */
+TEST(material_ball_with_and_without_maps) {
+  tk_image plain, bumped, in_env;
+  CHECK_OK(tk_raster_material_ball(NULL, NULL, NULL, NULL, 96, &plain));
+  const uint8_t *mid = pix(&plain, 48, 44), *ul = pix(&plain, 38, 34), *lr = pix(&plain, 58, 54);
+  CHECK(mid[3] == 255 && ul[0] > lr[0]);
+  CHECK(pix(&plain, 48, 94)[3] == 255 && pix(&plain, 48, 94)[0] > 0); /* the ground */
+  CHECK_INT(pix(&plain, 1, 1)[0], enc(0.18));
+  tk_image h = height_map(), nm;
+  tk_bump_opts b;
+  bump_opts(&b, 1);
+  CHECK_OK(tk_bump_normal_map(NULL, &h, &b, TK_NORMAL_RGB, TK_FORMAT_U8, &nm));
+  tk_texture tn;
+  data_texture(&nm, &tn);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.normal = &tn;
+  CHECK_OK(tk_raster_material_ball(NULL, &maps, NULL, NULL, 96, &bumped));
+  int ball_differs = 0, ground_differs = 0;
+  for (int32_t i = 0; i < 96; i++) {
+    ball_differs += memcmp(pix(&plain, i, 44), pix(&bumped, i, 44), 4) != 0;
+    ground_differs += memcmp(pix(&plain, i, 94), pix(&bumped, i, 94), 4) != 0;
+  }
+  CHECK(ball_differs > 10);
+  CHECK_INT(ground_differs, 0);
+  tk_image ll = latlong_of(32, coded_dir);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  tk_raster_env *re = NULL;
+  CHECK_OK(tk_raster_env_new(NULL, &src, NULL, NULL, &re));
+  CHECK_OK(tk_raster_material_ball(NULL, NULL, NULL, re, 96, &in_env));
+  CHECK(memcmp(pix(&in_env, 1, 1), pix(&plain, 1, 1), 3) != 0);
+  tk_raster_env_free(NULL, re);
+  tk_image_free(NULL, &ll);
+  tk_image_free(NULL, &plain), tk_image_free(NULL, &bumped), tk_image_free(NULL, &in_env);
+  tk_texture_free(NULL, &tn), tk_image_free(NULL, &nm), tk_image_free(NULL, &h);
+}

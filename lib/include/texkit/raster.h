@@ -236,6 +236,15 @@ typedef struct tk_raster_maps {
   float displacement_scale;        /* object units of a height value of 1; 0: 1 */
 } tk_raster_maps;
 
+/* The material ball, for the other tools' previews: a unit sphere (u-v by
+ * longitude, one turn, and latitude) wearing `maps` and `diffuse` (each may
+ * be NULL) on a grey ground plane, under a key light from the upper left
+ * and, when env is not NULL, in that environment (its irradiance, its
+ * background; maps->reflection is what the ball mirrors). size x size
+ * RGBA8, allocated: free with tk_image_free. Borrows everything. */
+TK_API tk_status tk_raster_material_ball(const tk_ctx *ctx, const tk_raster_maps *maps, const tk_texture *diffuse,
+                                         const tk_raster_env *env, int32_t size, tk_image *out);
+
 /* One object of a scene. A triangle mesh with corner normals (the lit
  * shading modes need them: tk_mesh_normals); u-v when textured. */
 typedef struct tk_raster_object {
