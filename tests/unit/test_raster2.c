@@ -843,3 +843,36 @@ TEST(material_ball_with_and_without_maps) {
   tk_image_free(NULL, &plain), tk_image_free(NULL, &bumped), tk_image_free(NULL, &in_env);
   tk_texture_free(NULL, &tn), tk_image_free(NULL, &nm), tk_image_free(NULL, &h);
 }
+
+/* envbake's glossy levels: a roughness picks level roughness (levels - 1)
+ * (level k of these chains holds the constant k: between two levels, their
+ * blend); roughness 0 is the map itself. */
+TEST(glossy_levels_picked_by_roughness) {
+  enum { LEVELS = 5 };
+  tk_mip_chain ch[6];
+  for (int f = 0; f < 6; f++) {
+    memset(&ch[f], 0, sizeof ch[f]);
+    ch[f].num_levels = LEVELS;
+    for (int k = 0; k < LEVELS; k++) {
+      const int32_t n = 16 >> k;
+      CHECK_OK(tk_image_alloc(NULL, n, n, 3, TK_FORMAT_F32, &ch[f].levels[k]));
+      ch[f].levels[k].colorspace = TK_COLOR_DATA;
+      for (int32_t i = 0; i < n * n * 3; i++) ((float *)ch[f].levels[k].data)[i] = (float)k;
+    }
+  }
+  tk_image ll = latlong_of(16, constant_half);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  tk_raster_env *re = NULL;
+  CHECK_OK(tk_raster_env_new(NULL, &src, ch, NULL, &re));
+  const float d[3] = {0.3f, 0.5f, -0.8f};
+  float out[4];
+  tk_raster_env_sample(re, d, 0.5f, out);
+  CHECK_NEAR(out[0], 2, 1e-5);
+  tk_raster_env_sample(re, d, 0.625f, out);
+  CHECK_NEAR(out[1], 2.5, 1e-5);
+  tk_raster_env_sample(re, d, 0, out); /* a mirror: level 0 of the map itself */
+  CHECK_NEAR(out[0], 0.5, 1e-6);
+  tk_raster_env_free(NULL, re);
+  for (int f = 0; f < 6; f++) tk_mip_chain_free(NULL, &ch[f]);
+  tk_image_free(NULL, &ll);
+}
