@@ -715,3 +715,164 @@ TEST(mtl_reflection_cube_faces_and_maps) {
   tk_mesh_free(NULL, &m);
   unlink(mtl), unlink(obj);
 }
+
+/* ---- displacement ---------------------------------------------------------------- */
+
+/* A unit sphere displaced by a constant height h = 0.25 (a 1 x 1 map of 1,
+ * scale 0.25), unlit, orthographic: its silhouette is the circle of radius
+ * 1 + h to a pixel, and every pixel inside it is covered (no cracks
+ * between the cut faces: a watertightness count); the map's u-v seam and
+ * poles share corners' normals, so they close too. */
+TEST(displaced_sphere_has_the_silhouette_of_r_plus_h_and_no_cracks) {
+  tk_image one;
+  tk_texture t1;
+  const float v1 = 1;
+  small_texture(1, 1, &v1, &one, &t1);
+  mesh *s = sphere(12, 24);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.displacement = &t1, maps.displacement_scale = 0.25f;
+  tk_raster_object ob;
+  memset(&ob, 0, sizeof ob);
+  ob.mesh = &s->m, ob.every_face_maps = &maps;
+  ob.material.diffuse[0] = ob.material.diffuse[1] = ob.material.diffuse[2] = 1, ob.material.alpha = 1;
+  tk_raster_opts o;
+  tk_raster_opts_init(&o);
+  o.width = o.height = 129;
+  o.shading = TK_SHADING_UNLIT;
+  o.cull_back = 1; /* a crack shows the background, not the back faces */
+  o.camera.eye[2] = 3, o.camera.orthographic = 1, o.camera.ortho_height = 1.6;
+  o.camera.near_plane = 0.5, o.camera.far_plane = 6;
+  o.camera.eye[0] = 0.3, o.camera.eye[1] = 0.4; /* off the poles' axis */
+  o.camera.target[0] = 0.3, o.camera.target[1] = 0.4;
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  const double px = 1.6 / 64.5; /* world units a pixel */
+  int holes = 0, outside = 0, inside = 0;
+  for (int32_t j = 0; j < 129; j++)
+    for (int32_t i = 0; i < 129; i++) {
+      const double x = 0.3 + (i + 0.5 - 64.5) * px, y = 0.4 + (64.5 - j - 0.5) * px, r = sqrt(x * x + y * y);
+      const int covered = pix(&im, i, j)[3] == 255;
+      if (r < 1.25 - px) holes += !covered, inside++;
+      if (r > 1.25 + px) outside += covered;
+    }
+  fprintf(stderr, "displaced sphere: %d pixels inside r + h, %d not covered, %d covered outside\n", inside, holes, outside);
+  CHECK(inside > 5000);
+  CHECK_INT(holes, 0);
+  CHECK_INT(outside, 0);
+  tk_image_free(NULL, &im);
+  tk_texture_free(NULL, &t1), tk_image_free(NULL, &one);
+  mesh_free(s);
+}
+
+/* ---- scene files ------------------------------------------------------------------ */
+
+/* Part 2's scene lines: the environment (its layout and background), and
+ * per object reflect, normalmap [flip-y], bumpmap and displace with their
+ * scales, paths relative to the scene's folder; bad ones named by line. */
+TEST(scene_lines_of_part_2) {
+  static const char text[] = "environment sky.exr layout sphere background off\n"
+                             "object a.obj\nreflect\nnormalmap n.png flip-y\nbumpmap h.png 0.5\ndisplace d.png 0.25\n"
+                             "object b.obj\n";
+  tk_raster_scene s;
+  CHECK_OK(tk_raster_scene_parse(NULL, "dir/x.scene", text, strlen(text), NULL, &s));
+  CHECK(s.environment_path && !strcmp(s.environment_path, "dir/sky.exr"));
+  CHECK_INT(s.environment_layout, TK_ENV_SPHERE);
+  CHECK_INT(s.environment_background, 0);
+  CHECK_INT(s.num_objects, 2);
+  const tk_raster_scene_object *a = &s.objects[0], *b = &s.objects[1];
+  CHECK(a->reflect && a->normal_flip_y && a->bump_scale == 0.5f && a->displace_scale == 0.25f);
+  CHECK(a->normal_path && !strcmp(a->normal_path, "dir/n.png"));
+  CHECK(a->bump_path && !strcmp(a->bump_path, "dir/h.png") && a->displace_path && !strcmp(a->displace_path, "dir/d.png"));
+  CHECK(!b->reflect && !b->normal_path && !b->bump_path && !b->displace_path);
+  tk_raster_scene_free(NULL, &s);
+  static const char plain[] = "environment sky.exr\n";
+  CHECK_OK(tk_raster_scene_parse(NULL, "x.scene", plain, strlen(plain), NULL, &s));
+  CHECK_INT(s.environment_layout, -1);
+  CHECK_INT(s.environment_background, 1);
+  tk_raster_scene_free(NULL, &s);
+  static const char *const bad[] = {"environment\n", "environment e.exr layout faces\n", "environment e.exr shiny\n",
+                                    "object a.obj\nbumpmap h.png 0\n", "object a.obj\nnormalmap\n",
+                                    "object a.obj\nnormalmap n.png upside\n"};
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    tk_test_log log = {0};
+    tk_ctx c = tk_test_ctx(&log);
+    CHECK_STATUS(tk_raster_scene_parse(&c, "b.scene", bad[k], strlen(bad[k]), NULL, &s), TK_ERR_BAD_FILE);
+    CHECK(strstr(log.text, "b.scene:") != NULL);
+  }
+}
+
+/* ---- the material ball ------------------------------------------------------------ */
+
+/* The ball is in the middle, lit (brighter toward the key light at the
+ * upper left), the ground below it, the grey background above; a texbump
+ * normal map on it changes the ball's pixels and not the ground's; in an
+ * environment the background is the environment. */
+TEST(material_ball_with_and_without_maps) {
+  tk_image plain, bumped, in_env;
+  CHECK_OK(tk_raster_material_ball(NULL, NULL, NULL, NULL, 96, &plain));
+  const uint8_t *mid = pix(&plain, 48, 44), *ul = pix(&plain, 38, 34), *lr = pix(&plain, 58, 54);
+  CHECK(mid[3] == 255 && ul[0] > lr[0]);
+  CHECK(pix(&plain, 48, 94)[3] == 255 && pix(&plain, 48, 94)[0] > 0); /* the ground */
+  CHECK_INT(pix(&plain, 1, 1)[0], enc(0.18));
+  tk_image h = height_map(), nm;
+  tk_bump_opts b;
+  bump_opts(&b, 1);
+  CHECK_OK(tk_bump_normal_map(NULL, &h, &b, TK_NORMAL_RGB, TK_FORMAT_U8, &nm));
+  tk_texture tn;
+  data_texture(&nm, &tn);
+  tk_raster_maps maps;
+  memset(&maps, 0, sizeof maps);
+  maps.normal = &tn;
+  CHECK_OK(tk_raster_material_ball(NULL, &maps, NULL, NULL, 96, &bumped));
+  int ball_differs = 0, ground_differs = 0;
+  for (int32_t i = 0; i < 96; i++) {
+    ball_differs += memcmp(pix(&plain, i, 44), pix(&bumped, i, 44), 4) != 0;
+    ground_differs += memcmp(pix(&plain, i, 94), pix(&bumped, i, 94), 4) != 0;
+  }
+  CHECK(ball_differs > 10);
+  CHECK_INT(ground_differs, 0);
+  tk_image ll = latlong_of(32, coded_dir);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  tk_raster_env *re = NULL;
+  CHECK_OK(tk_raster_env_new(NULL, &src, NULL, NULL, &re));
+  CHECK_OK(tk_raster_material_ball(NULL, NULL, NULL, re, 96, &in_env));
+  CHECK(memcmp(pix(&in_env, 1, 1), pix(&plain, 1, 1), 3) != 0);
+  tk_raster_env_free(NULL, re);
+  tk_image_free(NULL, &ll);
+  tk_image_free(NULL, &plain), tk_image_free(NULL, &bumped), tk_image_free(NULL, &in_env);
+  tk_texture_free(NULL, &tn), tk_image_free(NULL, &nm), tk_image_free(NULL, &h);
+}
+
+/* envbake's glossy levels: a roughness picks level roughness (levels - 1)
+ * (level k of these chains holds the constant k: between two levels, their
+ * blend); roughness 0 is the map itself. */
+TEST(glossy_levels_picked_by_roughness) {
+  enum { LEVELS = 5 };
+  tk_mip_chain ch[6];
+  for (int f = 0; f < 6; f++) {
+    memset(&ch[f], 0, sizeof ch[f]);
+    ch[f].num_levels = LEVELS;
+    for (int k = 0; k < LEVELS; k++) {
+      const int32_t n = 16 >> k;
+      CHECK_OK(tk_image_alloc(NULL, n, n, 3, TK_FORMAT_F32, &ch[f].levels[k]));
+      ch[f].levels[k].colorspace = TK_COLOR_DATA;
+      for (int32_t i = 0; i < n * n * 3; i++) ((float *)ch[f].levels[k].data)[i] = (float)k;
+    }
+  }
+  tk_image ll = latlong_of(16, constant_half);
+  tk_env src = {TK_ENV_LATLONG, {ll}};
+  tk_raster_env *re = NULL;
+  CHECK_OK(tk_raster_env_new(NULL, &src, ch, NULL, &re));
+  const float d[3] = {0.3f, 0.5f, -0.8f};
+  float out[4];
+  tk_raster_env_sample(re, d, 0.5f, out);
+  CHECK_NEAR(out[0], 2, 1e-5);
+  tk_raster_env_sample(re, d, 0.625f, out);
+  CHECK_NEAR(out[1], 2.5, 1e-5);
+  tk_raster_env_sample(re, d, 0, out); /* a mirror: level 0 of the map itself */
+  CHECK_NEAR(out[0], 0.5, 1e-6);
+  tk_raster_env_free(NULL, re);
+  for (int f = 0; f < 6; f++) tk_mip_chain_free(NULL, &ch[f]);
+  tk_image_free(NULL, &ll);
+}

@@ -192,12 +192,23 @@ typedef struct tk_texgen {
  *   opts.alpha_test (0: 0.5) are discarded (no colour, no depth).
  *   normal (norm): a tangent-space normal map, encoded n 0.5 + 0.5, +Y (flip_y:
  *   -Y, texbump's --flip-y), in the frame of per-corner tangents made from the
- *   u-v (tk_mesh_tangents: MikkTSpace's construction); bump (map_bump / bump,
- *   -bm bump_scale): Blinn's perturbed normal of the height h (its first
- *   channel) times bump_scale: n' = n - (dh/du) T - (dh/dv) B with T, B the
- *   surface's derivatives along u and v over |dp/du|, |dp/dv| (the tangent
- *   frame, so a height in u-v units: texbump's world width 1), dh/du, dh/dv
- *   taken by texbump's 5-tap fourth-order difference over the level-0 texels. */
+ *   u-v (tk_mesh_tangents: MikkTSpace's construction). bump (map_bump / bump,
+ *   -bm bump_scale): Blinn's perturbed normal n' = n - bump_scale (s_u T /
+ *   |dp/du| + s_v B / |dp/dv|), T and B the tangent frame, |dp/du| |dp/dv|
+ *   the face's lengths per unit of u and v, (s_u, s_v) the map's two
+ *   channels: texbump's slopes of the height (tk_bump_slopes with world_width
+ *   1: per unit of u-v, its derivative filters), so a height value of 1 is
+ *   bump_scale units of u-v tall.
+ *   displacement (disp): the surface moves. Each face of the object is cut
+ *   into L^2 triangles, L the object's longest edge on screen in pixels (so
+ *   about a pixel each; at most 64, and at most about 2^22 triangles), every
+ *   face alike, so that faces sharing an edge (and its corners' normals and
+ *   u-v) get the same points there: no cracks. Each point moves along its
+ *   interpolated unit normal by the map's first channel (bilinear at level 0,
+ *   repeating) times displacement_scale, and gets the normal of the moved
+ *   surface (Blinn's, the height's derivatives by texbump's 5-tap fourth-order
+ *   difference a texel apart).
+ *   The maps but displacement apply in Phong shading alone. */
 typedef struct tk_raster_env tk_raster_env;
 
 /* An environment from envbake's outputs: mirror (any layout; borrowed for
@@ -221,7 +232,18 @@ typedef struct tk_raster_maps {
   const tk_texture *bump;      /* height map (data values) */
   float bump_scale;            /* 0: 1 */
   const tk_raster_env *reflection; /* reflected environment, or NULL */
+  const tk_texture *displacement;  /* height map (data values), or NULL */
+  float displacement_scale;        /* object units of a height value of 1; 0: 1 */
 } tk_raster_maps;
+
+/* The material ball, for the other tools' previews: a unit sphere (u-v by
+ * longitude, one turn, and latitude) wearing `maps` and `diffuse` (each may
+ * be NULL) on a grey ground plane, under a key light from the upper left
+ * and, when env is not NULL, in that environment (its irradiance, its
+ * background; maps->reflection is what the ball mirrors). size x size
+ * RGBA8, allocated: free with tk_image_free. Borrows everything. */
+TK_API tk_status tk_raster_material_ball(const tk_ctx *ctx, const tk_raster_maps *maps, const tk_texture *diffuse,
+                                         const tk_raster_env *env, int32_t size, tk_image *out);
 
 /* One object of a scene. A triangle mesh with corner normals (the lit
  * shading modes need them: tk_mesh_normals); u-v when textured. */
@@ -307,15 +329,29 @@ TK_API tk_status tk_raster_frame(const tk_ctx *ctx, const tk_raster_object *obje
  *   texture FILE                  (every face's diffuse map; default: map_Kd)
  *   filter MIN [MAG]              (texture.h's names) wrap S [T]
  *   env modulate|replace|decal    texgen s|t MODE [A B C D]
+ * Part 2 (ENVIRONMENTS, OTHER MAPS): a frame line
+ *   environment FILE [layout L] [background on|off]   (any envbake layout,
+ *                                 by its shape unless L; it lights every
+ *                                 surface by its irradiance and, by default,
+ *                                 is the background)
+ * and object lines
+ *   reflect                       (mirrors the environment, times ks)
+ *   normalmap FILE [flip-y]       bumpmap FILE [SCALE]     displace FILE [SCALE]
  * Paths are relative to the scene file's folder. */
 typedef struct tk_raster_scene_object {
   char *mesh_path;          /* resolved; allocated */
   char *texture_path;       /* NULL: the MTL's maps */
+  char *normal_path, *bump_path, *displace_path; /* part 2; NULL: none */
+  float bump_scale, displace_scale;              /* 0: 1 */
+  int normal_flip_y, reflect;
   tk_raster_object object;  /* mesh and textures NULL: the caller loads them */
 } tk_raster_scene_object;
 
 typedef struct tk_raster_scene {
   tk_raster_opts opts;
+  char *environment_path;   /* part 2; NULL: none */
+  int environment_layout;   /* -1: by the picture's shape */
+  int environment_background; /* 1 unless "background off" */
   int32_t num_objects;
   tk_raster_scene_object *objects;
 } tk_raster_scene;
