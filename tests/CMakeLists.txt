@@ -169,6 +169,13 @@ if(TARGET texconv AND TARGET texmip AND TEXKIT_WITH_OIIO)
   set_tests_properties(bad.inputs PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}" TIMEOUT 900)
 endif()
 
+# output sets all or nothing, under faults at the k-th file (tests/cli/sets.sh)
+if(TARGET envbake AND TARGET texmip AND TARGET texbump AND TARGET texuv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENEXR)
+  add_test(NAME cli.sets COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sets.sh
+           $<TARGET_FILE_DIR:texmip> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.sets PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 

@@ -88,7 +88,7 @@ void cli_out_end(cli *c) {
  * ctx.tmp_file), removed when a signal ends the tool or it exits from
  * inside a library (libjpeg calls exit). A slot is 0 free, 1 being
  * filled, 2 live; the handler reads only live slots. */
-enum { TMP_SLOTS = 64 };
+enum { TMP_SLOTS = 256 }; /* held sets of levels and faces, on several workers */
 static struct {
   atomic_int state;
   char path[4096];
@@ -138,6 +138,108 @@ static void catch_signals(void) {
     if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler != SIG_IGN) sigaction(sigs[i], &sa, NULL);
   }
   atexit(remove_live_tmp);
+}
+
+/* ---- output sets ------------------------------------------------------------ */
+
+struct cli_held {
+  char *tmp, *dest;
+};
+
+/* The tests' fault hook: TK_TEST_FAULT=WHAT:K makes the K-th output the
+ * process holds fail ("hold"), raise SIGTERM as it is held ("signal": a
+ * signal at a known point), or the K-th rename into place fail ("rename"). */
+static int fault(const char *what) {
+  static atomic_int counts[3];
+  const char *e = getenv("TK_TEST_FAULT");
+  const size_t n = strlen(what);
+  if (!e || strncmp(e, what, n) || e[n] != ':') return 0;
+  atomic_int *count = &counts[what[0] == 'h' ? 0 : what[0] == 's' ? 1 : 2];
+  return atomic_fetch_add(count, 1) + 1 == atoi(e + n + 1);
+}
+
+static int hold_cb(void *user, const char *tmp, const char *dest) {
+  cli *c = user;
+  if (fault("signal")) raise(SIGTERM);
+  if (fault("hold")) return 1;
+  if (c->n_held == c->cap_held) {
+    const int cap = c->cap_held ? 2 * c->cap_held : 8;
+    struct cli_held *h = realloc(c->held, (size_t)cap * sizeof *h);
+    if (!h) return 1;
+    c->held = h, c->cap_held = cap;
+  }
+  struct cli_held *h = &c->held[c->n_held];
+  h->tmp = strdup(tmp), h->dest = strdup(dest);
+  if (!h->tmp || !h->dest) {
+    free(h->tmp), free(h->dest);
+    return 1;
+  }
+  c->n_held++;
+  return 0;
+}
+
+void cli_set_begin(cli *c) { c->ctx.commit = hold_cb; }
+
+/* Renames every held temporary into place, or none: each existing output is
+ * first hard-linked to a backup name beside it (which also proves its folder
+ * still writable), so renames already made can be undone. */
+static int put_in_place(cli *c) {
+  const int n = c->n_held;
+  char **backup = calloc((size_t)n + 1, sizeof *backup);
+  const char *file = NULL;
+  int err = backup ? 0 : ENOMEM, done = 0;
+  for (int i = 0; i < n && !err; i++) {
+    struct cli_held *h = &c->held[i];
+    struct stat st;
+    if (lstat(h->dest, &st) != 0) continue; /* a new output */
+    /* a replaced file keeps its mode (a symlink is replaced, its target untouched) */
+    if (S_ISREG(st.st_mode) && chmod(h->tmp, st.st_mode & 07777) != 0) err = errno, file = h->dest;
+    size_t len = strlen(h->tmp) + 5;
+    if (!err && !(backup[i] = malloc(len))) err = ENOMEM;
+    if (err) break;
+    snprintf(backup[i], len, "%s.old", h->tmp);
+    if (link(h->dest, backup[i]) != 0) {
+      err = errno, file = h->dest;
+      free(backup[i]), backup[i] = NULL;
+    }
+  }
+  for (; done < n && !err; done++)
+    if (fault("rename") ? (errno = EIO) : rename(c->held[done].tmp, c->held[done].dest) != 0) {
+      err = errno, file = c->held[done].dest;
+      break; /* held[done] not renamed */
+    }
+  if (err) /* undo: the old files back, the new ones gone */
+    for (int i = 0; i < n; i++) {
+      if (i >= done) unlink(c->held[i].tmp);
+      else if (!backup[i]) unlink(c->held[i].dest);
+      else if (rename(backup[i], c->held[i].dest) == 0 || (cli_error(c, backup[i], "the old %s", c->held[i].dest), 1))
+        free(backup[i]), backup[i] = NULL; /* renamed back, or left for the user */
+    }
+  for (int i = 0; backup && i < n; i++)
+    if (backup[i]) unlink(backup[i]), free(backup[i]);
+  free(backup);
+  if (err) cli_error(c, file, "outputs not put in place, the old ones kept: %s", strerror(err));
+  return err != 0;
+}
+
+int cli_set_end(cli *c, int failed) {
+  c->ctx.commit = NULL;
+  /* no signal between the first rename and the last */
+  sigset_t block, old;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT), sigaddset(&block, SIGTERM), sigaddset(&block, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
+  if (!failed) failed = put_in_place(c);
+  else
+    for (int i = 0; i < c->n_held; i++) unlink(c->held[i].tmp);
+  for (int i = 0; i < c->n_held; i++) {
+    tmp_told(NULL, c->held[i].tmp, 0);
+    free(c->held[i].tmp), free(c->held[i].dest);
+  }
+  free(c->held);
+  c->held = NULL, c->n_held = c->cap_held = 0;
+  pthread_sigmask(SIG_SETMASK, &old, NULL);
+  return failed != 0;
 }
 
 static int progress_cb(void *user, double fraction) {
@@ -273,6 +375,7 @@ void cli_worker_init(cli *w, const cli *c, int threads) {
   w->ctx.progress = NULL;
   w->ctx.user = w;
   w->ctx.threads = threads;
+  w->held = NULL, w->n_held = w->cap_held = 0; /* its own set */
 }
 
 void cli_count(cli *c, int done, int total) {
@@ -536,7 +639,8 @@ int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
     }
     cli_task(c, inputs[i], i + 1, n);
     cli_files(c, inputs[i], out[i]);
-    failed += job->run(c, inputs[i], out[i], job->user) != 0;
+    cli_set_begin(c);
+    failed += cli_set_end(c, job->run(c, inputs[i], out[i], job->user) != 0);
     cli_files(c, NULL, NULL);
     cli_done(c);
   }

@@ -47,6 +47,9 @@ typedef struct cli {
   const char *phase;    /* and what is happening to it ("reading"), or NULL */
   int task_index, task_count;
   double last_shown;    /* seconds, to redraw at most 10 times a second */
+  struct cli_held *held; /* between cli_set_begin and cli_set_end: the outputs
+                            written, held as temporaries */
+  int n_held, cap_held;
 } cli;
 
 /* First thing in main: makes OpenMP's idle threads sleep instead of spin
@@ -75,6 +78,15 @@ void cli_task(cli *c, const char *name, int index, int count);
 void cli_files(cli *c, const char *input, const char *output);
 /* Names the step of the current task ("reading", "filtering", "writing"). */
 void cli_phase(cli *c, const char *phase);
+/* An input's outputs are put in place all together or not at all: between
+ * these two every file the library writes stays a temporary beside its
+ * output (ctx.commit); cli_set_end(c, 0) then renames them all into place
+ * with signals held off, each replaced file keeping its mode, and undoes
+ * the renames already made when one fails; cli_set_end(c, failed != 0)
+ * removes them, leaving the old outputs whole. Returns 1 when the input
+ * failed or its outputs could not be put in place (said). */
+void cli_set_begin(cli *c);
+int cli_set_end(cli *c, int failed);
 /* Seconds on a monotonic clock (for the timings tools report). */
 double cli_now(void);
 /* Clears the progress line. */

@@ -279,7 +279,9 @@ int main(int argc, char **argv) {
       if (!c.quiet) printf("%s: up to date (%s)\n", in[i], out[i]);
       cli_out_end(&c);
     } else {
-      failed += is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i]) : convert_image(&c, &o, in[i], out[i]);
+      cli_set_begin(&c); /* an OBJ and its MTL together or not at all */
+      failed += cli_set_end(&c, is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i])
+                                               : convert_image(&c, &o, in[i], out[i]));
     }
     cli_files(&c, NULL, NULL);
     cli_done(&c);

@@ -650,7 +650,8 @@ int main(int argc, char **argv) {
                       start threads of its own instead of reusing its pool) */
     for (int i = 0; i < n; i++) {
       cli_task(&c, argv[optind + i], i + 1, n);
-      failed += run_input(&c, &o, argv[optind + i], type);
+      cli_set_begin(&c); /* the file, or its level files, all or nothing */
+      failed += cli_set_end(&c, run_input(&c, &o, argv[optind + i], type));
       cli_done(&c);
     }
   } else {
@@ -662,7 +663,8 @@ int main(int argc, char **argv) {
     for (int i = 0; i < n; i++) {
       cli w; /* one file's state */
       cli_worker_init(&w, &c, per);
-      failed += run_input(&w, &o, argv[optind + i], type);
+      cli_set_begin(&w);
+      failed += cli_set_end(&w, run_input(&w, &o, argv[optind + i], type));
 #ifdef _OPENMP
 #pragma omp critical(texmip_count)
 #endif

@@ -164,6 +164,21 @@ static inline uint64_t tk__mul_u64(uint64_t a, uint64_t b, int *overflow) {
   return r;
 }
 
+/* No codec texkit reads packs its pixels more than about 1032:1 (deflate's
+ * limit; RLE, LZW, PIZ and baseline JPEG pack less), so a header claiming
+ * more than this many times its file's size, plus a MiB, is forged or cut. */
+#define TK_MAX_PACKING 4096
+/* Refuses an image whose header claims `bytes` of pixels that a file of
+ * `file_size` bytes cannot hold: before anything is allocated for them (a
+ * 7 KB .hdr claiming 16000 x 16000 would take 3 GB). name may be NULL. */
+static inline tk_status tk__check_claim(const tk_ctx *ctx, const char *name, uint64_t bytes, uint64_t file_size) {
+  if (bytes / TK_MAX_PACKING <= file_size + ((uint64_t)1 << 20) / TK_MAX_PACKING) return TK_OK;
+  return tk__fail(tk__ctx(ctx), TK_ERR_BAD_FILE,
+                  "%s%sits header claims %llu bytes of pixels, more than a file of %llu bytes can hold "
+                  "(cut or forged)",
+                  name ? name : "", name ? ": " : "", (unsigned long long)bytes, (unsigned long long)file_size);
+}
+
 /* tk_image_check_size, its one-line message starting with "name: " (the
  * file a reader refuses before reading it); name may be NULL. Inline, so
  * that every library has it. */

@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <stdarg.h>
 #include <stdatomic.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -120,12 +121,22 @@ tk_status tk__tmp_create(const tk_ctx *ctx, const char *dest, char **tmp) {
 }
 
 tk_status tk__tmp_commit(const tk_ctx *ctx, char *tmp, const char *dest) {
+  ctx = tk__ctx(ctx);
+  /* a caller's older, shorter tk_ctx has no commit field */
+  const int has_commit = !ctx->size || ctx->size >= offsetof(tk_ctx, commit) + sizeof ctx->commit;
+  if (has_commit && ctx->commit) {
+    if (ctx->commit(ctx->user, tmp, dest) != 0) {
+      tk__tmp_discard(ctx, tmp);
+      return tk__fail(ctx, TK_ERR_IO, "%s: not put in place", dest);
+    }
+    tk_free(ctx, tmp); /* the file is the caller's now */
+    return TK_OK;
+  }
   if (rename(tmp, dest) != 0) {
     tk_status s = tk__fail(ctx, TK_ERR_IO, "%s: %s", dest, strerror(errno));
     tk__tmp_discard(ctx, tmp);
     return s;
   }
-  ctx = tk__ctx(ctx);
   if (ctx->tmp_file) ctx->tmp_file(ctx->user, tmp, 0);
   tk_free(ctx, tmp);
   return TK_OK;

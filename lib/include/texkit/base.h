@@ -138,6 +138,13 @@ typedef int (*tk_progress_fn)(void *user, double fraction);
  * keeps the live ones to remove them when a signal ends it. May be called
  * concurrently from workers. */
 typedef void (*tk_tmp_fn)(void *user, const char *path, int live);
+/* A complete temporary output `tmp` (in dest's folder) ready to become
+ * `dest`: instead of renaming it, a writer hands it over. Return 0 to take
+ * it: the caller then renames or removes tmp (still live for tk_tmp_fn),
+ * so that several outputs can be put in place together or not at all;
+ * non-zero: the write fails and tmp is removed. May be called concurrently
+ * from workers. */
+typedef int (*tk_commit_fn)(void *user, const char *tmp, const char *dest);
 
 typedef struct tk_ctx {
   uint32_t size;            /* sizeof (tk_ctx_init sets it); 0 is fine */
@@ -155,6 +162,8 @@ typedef struct tk_ctx {
   int lenient;              /* non-zero: a truncated or corrupt input is read with a
                                warning instead of refused; 0: refused */
   tk_tmp_fn tmp_file;       /* NULL: none; told of temporary outputs (tk_tmp_fn) */
+  tk_commit_fn commit;      /* NULL: a writer renames its output into place
+                               itself; else it hands it over (tk_commit_fn) */
 } tk_ctx;
 
 /* A log function that drops every message, for a silent context. */

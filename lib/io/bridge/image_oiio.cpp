@@ -8,7 +8,10 @@
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <new>
 #include <string>
@@ -127,6 +130,11 @@ tk_status read_level(const tk_ctx *ctx, const char *path, ImageInput *in, int le
     out->data = nullptr;
     return s;
   }
+  struct stat fs; // the claimed size against the file's, before allocating it
+  if (stat(path, &fs) != 0) return tk__fail(ctx, TK_ERR_IO, "%s: %s", path, strerror(errno));
+  s = tk__check_claim(ctx, path, (uint64_t)v.width * (uint64_t)v.height * (uint64_t)v.channels * tk_format_size(v.format),
+                      (uint64_t)fs.st_size);
+  if (s) return s;
   tk_image img;
   s = tk_image_alloc(ctx, v.width, v.height, v.channels, v.format, &img);
   if (s) return s;

@@ -11,6 +11,7 @@
 #include "internal_io.h"
 #include "texkit/io.h"
 
+#include <sys/stat.h>
 #include <libdeflate.h>
 #include <openexr.h>
 
@@ -243,6 +244,8 @@ tk_status tk__exr_read(const tk_ctx *ctx, const char *path, tk_image *out, int p
   const tk_format fmt = L.type == EXR_PIXEL_HALF ? TK_FORMAT_F16 : TK_FORMAT_F32;
   size_t bytes;
   st = tk__image_check_size_of(ctx, path, L.width, L.height, L.channels, fmt, &bytes);
+  struct stat fs;
+  if (!st && pixels) st = stat(path, &fs) ? TK_ERR_IO : tk__check_claim(ctx, path, bytes, (uint64_t)fs.st_size);
   if (st) {
     exr_finish(&ex);
     return st;

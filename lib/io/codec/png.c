@@ -624,6 +624,7 @@ tk_status tk__png_decode(const tk_ctx *ctx, const char *name, const void *data, 
   uint8_t *owned, *raw = NULL;
   tk_status s = walk(ctx, name, data, size, 0, 1, &h, &idat, &idat_len, &owned);
   if (!s) s = tk__image_check_size_of(ctx, name, h.width, h.height, h.channels, h.format, &bytes);
+  if (!s) s = tk__check_claim(ctx, name, bytes, size);
   if (!s) s = inflate_rows(ctx, name, &h, idat, idat_len, &raw);
   tk_free(ctx, owned);
   tk_image img = {0};
