@@ -176,6 +176,13 @@ if(TARGET envbake AND TARGET texmip AND TARGET texbump AND TARGET texuv AND TEXK
   set_tests_properties(cli.sets PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
 endif()
 
+# files named inside inputs (MTL, maps, scene lines) are inputs too (tests/cli/refs.sh)
+if(TARGET texuv AND TARGET texconv AND TARGET texpreview AND TEXKIT_WITH_OIIO)
+  add_test(NAME cli.refs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/refs.sh
+           $<TARGET_FILE_DIR:texuv> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.refs PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 

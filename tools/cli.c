@@ -313,6 +313,23 @@ void cli_error(cli *c, const char *file, const char *fmt, ...) {
   pthread_mutex_unlock(&term_lock);
 }
 
+const char *cli_given(char **argv, const char *name) {
+  static _Thread_local char buf[64];
+  /* "--opt value": the value is argv[optind - 1]; "--opt=value": the option is */
+  const char *a = optind >= 2 && optarg == argv[optind - 1] ? argv[optind - 2] : optind >= 1 ? argv[optind - 1] : NULL;
+  if (!a || strncmp(a, "--", 2)) return name;
+  const size_t n = strcspn(a, "=");
+  if (n >= sizeof buf) return name;
+  memcpy(buf, a, n);
+  buf[n] = 0;
+  return buf;
+}
+
+const char *cli_path(cli *c, const char *opt, const char *arg) {
+  if (!arg || !*arg) cli_usage_error(c, "%s wants a name, not ''", opt);
+  return arg;
+}
+
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi) {
   char *end;
   errno = 0;
@@ -461,7 +478,7 @@ typedef struct file_key {
   ino_t ino;
   const char *name; /* kind 1: the name in its folder; kind 2: the path */
   const char *path, *owner; /* owner: the input an output is made from, or NULL */
-  int output, regular;
+  int output, regular, readonly;
 } file_key;
 
 static file_key key_of(const char *path, int output) {
@@ -470,6 +487,8 @@ static file_key key_of(const char *path, int output) {
   if (stat(path, &st) == 0) {
     k.kind = 0, k.dev = st.st_dev, k.ino = st.st_ino, k.name = "";
     k.regular = S_ISREG(st.st_mode);
+    /* no write bit (root may write anyway): the user meant it kept */
+    k.readonly = !(st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) || access(path, W_OK) != 0;
     return k;
   }
   const char *slash = strrchr(path, '/');
@@ -515,6 +534,9 @@ int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *c
     if (k[n].kind == 0 && !k[n].regular) {
       cli_error(c, outputs[j], "not a regular file"); /* a FIFO would block, a device never end */
       bad = 1;
+    } else if (k[n].kind == 0 && k[n].readonly) { /* as cp without -f: not replaced */
+      cli_error(c, outputs[j], "is read-only: not replaced (make it writable or remove it)");
+      bad = 1;
     } else if (k[n].kind == 2) { /* refused now, not after the outputs before it were written */
       cli_error(c, outputs[j], "its folder does not exist");
       bad = 1;
@@ -532,6 +554,29 @@ int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *c
     bad = 1;
   }
   free(k);
+  return bad;
+}
+
+int cli_check_mesh_outputs(cli *c, const char *in, const tk_mesh *m, const char *const *outputs, int n_out) {
+  enum { MAPS = 0
+#define TK_COUNT_MAP_(field, key, alias1, alias2) +1
+                TK_MATERIAL_MAPS(TK_COUNT_MAP_)
+#undef TK_COUNT_MAP_
+  };
+  const char **files = calloc(2 + (size_t)m->num_materials * MAPS, sizeof *files);
+  if (!files) return cli_error(c, in, "out of memory"), 1;
+  int n = 0;
+  files[n++] = in;
+  files[n++] = m->mtllib;
+  for (int32_t i = 0; i < m->num_materials; i++) {
+#define TK_LIST_MAP_(field, key, alias1, alias2) files[n++] = m->materials[i].field;
+    TK_MATERIAL_MAPS(TK_LIST_MAP_)
+#undef TK_LIST_MAP_
+  }
+  const char **owners = calloc((size_t)n_out + 1, sizeof *owners);
+  for (int j = 0; owners && j < n_out; j++) owners[j] = in;
+  const int bad = cli_check_outputs(c, files, n, outputs, owners, n_out);
+  free(files), free(owners);
   return bad;
 }
 

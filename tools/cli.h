@@ -98,6 +98,13 @@ tk_format cli_format(cli *c, const char *opt, const char *arg);
 char *cli_out_path(const char *dir, const char *input, const char *suffix);
 /* Makes the output folder when it does not exist; 1 on failure (said). */
 int cli_make_dir(cli *c, const char *dir);
+/* The option as the user gave it, during getopt_long: "--strength" for
+ * --strength 2 or --strength=2, an alias included (for messages that must
+ * name the option typed); `name` when it cannot tell. */
+const char *cli_given(char **argv, const char *name);
+/* A file or folder name given to option opt (-o, --out-dir...), or a usage
+ * error (exit 2) when it is empty. */
+const char *cli_path(cli *c, const char *opt, const char *arg);
 /* Parses an integer option value in [lo, hi] or exits with a usage error. */
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi);
 /* Reads n finite numbers for option `opt` (during getopt_long): its argument
@@ -120,12 +127,17 @@ int cli_check_input(cli *c, const char *path);
 /* Refuses, before anything is written: an output that is the same file as
  * an input (by device and inode: symlinks, hard links, ./ and case variants
  * included), an existing output that is not a regular file (a FIFO would
- * block), an output whose folder does not exist, and two outputs that are
+ * block) or is read-only (no write bit, or not writable by the user), an
+ * output whose folder does not exist, and two outputs that are
  * the same file; owners[j] (or NULL) is
  * the input outputs[j] is made from, for the message. NULL entries are
  * skipped. 1 when refused (said, naming the output). */
 int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *const *outputs,
                       const char *const *owners, int n_out);
+
+/* cli_check_outputs with the files a mesh was read from as the inputs: the
+ * mesh `in`, its MTL (m->mtllib) and every map its materials name. */
+int cli_check_mesh_outputs(cli *c, const char *in, const tk_mesh *m, const char *const *outputs, int n_out);
 
 /* A batch's plan, checked before anything is written: every input
  * (cli_check_input) and every output each will make (the main one, side

@@ -337,8 +337,8 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
-    case O_OUT_DIR: o.out_dir = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
+    case O_OUT_DIR: o.out_dir = cli_path(&c, "--out-dir", optarg); break;
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
     case O_TO: o.to = parse_layout(&c, "--to", optarg); break;
     case O_FROM: o.from = parse_layout(&c, "--from", optarg); break;

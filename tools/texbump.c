@@ -359,8 +359,8 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
-    case O_OUT_DIR: o.out_dir = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
+    case O_OUT_DIR: o.out_dir = cli_path(&c, "--out-dir", optarg); break;
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
     case O_TO: {
       int k = 0;
@@ -377,7 +377,7 @@ int main(int argc, char **argv) {
     case O_WRAP: o.bump.wrap_s = o.bump.wrap_t = parse_wrap(&c, "--wrap", optarg); break;
     case O_WRAP_S: o.bump.wrap_s = parse_wrap(&c, "--wrap-s", optarg); break;
     case O_WRAP_T: o.bump.wrap_t = parse_wrap(&c, "--wrap-t", optarg); break;
-    case O_RANGE: o.bump.height_range = parse_length(&c, "--height-range", optarg); break;
+    case O_RANGE: o.bump.height_range = parse_length(&c, cli_given(argv, "--height-range"), optarg); break;
     case O_WIDTH: o.bump.world_width = parse_length(&c, "--world-width", optarg); break;
     case O_CHANNEL: {
       static const char *names[] = {"auto", "r", "g", "b", "a", "luminance"};

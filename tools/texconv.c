@@ -119,9 +119,9 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out, 
   tk_mesh_read_opts ro;
   tk_mesh_read_opts_init(&ro);
   if (tk_mesh_read(&c->ctx, in, &ro, &m)) return 1;
-  /* the MTL the input named is an input too */
-  const char *ins[2] = {in, m.mtllib}, *outs[2] = {out, m.num_materials ? mtl : NULL};
-  if (cli_check_outputs(c, ins, 2, outs, NULL, 2)) {
+  /* the MTL the input named, and its maps, are inputs too */
+  const char *outs[2] = {out, m.num_materials ? mtl : NULL};
+  if (cli_check_mesh_outputs(c, in, &m, outs, 2)) {
     tk_mesh_free(&c->ctx, &m);
     return 1;
   }
@@ -183,10 +183,9 @@ static char *plan_output(cli *c, const opts *o, const char *in) {
 
 /* NAME.mtl beside NAME.obj, where tk_mesh_write_obj puts the materials. */
 static char *side_mtl(const char *obj) {
-  const char *slash = strrchr(obj, '/'), *dot = strrchr(obj, '.');
-  size_t n = dot && (!slash || dot > slash) ? (size_t)(dot - obj) : strlen(obj);
-  char *p = malloc(n + 5);
-  if (p) snprintf(p, n + 5, "%.*s.mtl", (int)n, obj);
+  const size_t n = strlen(obj) + 5;
+  char *p = malloc(n);
+  if (p) (void)tk_mesh_mtl_path(obj, p, n);
   return p;
 }
 
@@ -213,8 +212,8 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:u", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
-    case OPT_OUT_DIR: o.out_dir = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
+    case OPT_OUT_DIR: o.out_dir = cli_path(&c, "--out-dir", optarg); break;
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
     case OPT_FORMAT: o.format = cli_format(&c, "--format", optarg); break;
     case OPT_CS: o.colorspace = optarg; break;

@@ -479,11 +479,11 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
     case O_OUT_DIR: { /* "tex/" names tex/x.tx, not tex//x.tx */
       size_t len = strlen(optarg);
       while (len > 1 && optarg[len - 1] == '/') optarg[--len] = 0;
-      o.out_dir = optarg;
+      o.out_dir = cli_path(&c, "--out-dir", optarg);
       break;
     }
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;

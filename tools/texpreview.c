@@ -247,22 +247,10 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
     tk_raster_scene_object *so = &s->objects[i];
     rc = load(c, o, in, so, s->opts.gl, env, &l[i]);
     if (rc) break;
-    const int32_t nm = l[i].mesh.num_materials;
-    enum { PER = 14 }; /* map_Kd and the maps of part 2 (mesh.h) */
-    const char **files = calloc((size_t)nm * PER + 2, sizeof *files);
-    int k = 0;
-    if (files) files[k++] = so->mesh_path;
-    for (int32_t m = 0; files && m < nm; m++) {
-      const tk_material *mt = &l[i].mesh.materials[m];
-      const char *maps[PER] = {mt->map_diffuse, mt->map_specular, mt->map_shininess, mt->map_opacity, mt->map_emission,
-                               mt->map_normal, mt->map_bump, mt->map_reflection, mt->map_refl_cube_right,
-                               mt->map_refl_cube_left, mt->map_refl_cube_top, mt->map_refl_cube_bottom,
-                               mt->map_refl_cube_back, mt->map_refl_cube_front};
-      for (int q = 0; q < PER; q++)
-        if (maps[q]) files[k++] = maps[q];
-    }
-    rc = !files || cli_check_outputs(c, files, k, &out, &in, 1);
-    free(files);
+    /* the mesh, its MTL and maps, and the scene's texture */
+    const char *texture = so->texture_path;
+    rc = cli_check_mesh_outputs(c, so->mesh_path, &l[i].mesh, &out, 1) ||
+         (texture && cli_check_outputs(c, &texture, 1, &out, &in, 1));
     obs[i] = so->object;
     obs[i].mesh = &l[i].mesh;
     if (so->texture_path) obs[i].texture = l[i].ptrs[0];
@@ -388,8 +376,8 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
-    case O_OUT_DIR: o.out_dir = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
+    case O_OUT_DIR: o.out_dir = cli_path(&c, "--out-dir", optarg); break;
     case O_SIZE: {
       long w, h;
       char tail;

@@ -92,11 +92,11 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
  * picture. */
 static int plan_mtl(cli *c, cli_batch *b, const char *in, const char *out, void *user) {
   (void)c;
-  char mtl[4096];
-  const char *dot = strrchr(out, '.');
-  snprintf(mtl, sizeof mtl, "%.*s.mtl", dot ? (int)(dot - out) : (int)strlen(out), out);
+  char mtl[4096]; /* where tk_mesh_write_obj puts it ("dir.v2/mesh" -> "dir.v2/mesh.mtl") */
   const opts *o = user;
-  return cli_batch_output(b, mtl, in) || cli_batch_output(b, o->layout, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+  return tk_mesh_mtl_path(out, mtl, sizeof mtl) || cli_batch_output(b, mtl, in) || cli_batch_output(b, o->layout, in)
+             ? CLI_PLAN_REFUSE
+             : CLI_PLAN_OK;
 }
 
 /* The metrics line (or JSON object) of a mesh's u-v. */
@@ -178,6 +178,9 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
   tk_mesh m;
   if (tk_mesh_read(&c->ctx, in, NULL, &m)) return 1;
+  char mtl[4096];
+  const char *outs[3] = {out, tk_mesh_mtl_path(out, mtl, sizeof mtl) ? NULL : mtl, o->layout};
+  if (cli_check_mesh_outputs(c, in, &m, outs, 3)) return tk_mesh_free(&c->ctx, &m), 1;
   const double t0 = cli_now();
   tk_uv_atlas_info info = {0};
   int rc = (o->projected ? tk_uv_project(&c->ctx, &m, &o->uv) : tk_uv_atlas(&c->ctx, &m, &o->atlas, &info)) != TK_OK;
@@ -248,8 +251,8 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
-    case O_OUT_DIR: o.out_dir = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
+    case O_OUT_DIR: o.out_dir = cli_path(&c, "--out-dir", optarg); break;
     case O_PROJECT:
       if (tk_uv_projection_parse(optarg, &o.uv.projection))
         cli_usage_error(&c, "--project wants object-linear, eye-linear, box, cylinder or sphere, not '%s'", optarg);

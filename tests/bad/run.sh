@@ -127,6 +127,18 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
     grep -q "over the limit of 1000 pixels" "$tmp/err" && ok || fail "$tool --max-pixels: $(cat "$tmp/err")"
   fi
   run 2 "" "$tool --max-pixels x" -- "$T" --max-pixels x "$good/good.png" -o "$tmp/w/$tool/mp.$ext"
+  # an empty output name is a usage error (exit 2), said as one
+  run 2 "" "$tool -o ''" -- "$T" "$good_in" -o ''
+  grep -q -- "-o wants a name" "$tmp/err" && ok || fail "$tool -o '': $(head -n 1 "$tmp/err")"
+  run 2 "" "$tool --out-dir ''" -- "$T" "$good_in" --out-dir ''
+  # a bad value names the option as typed (texbump's --strength is --height-range's alias)
+  if [ "$tool" = texbump ]; then
+    for o in --strength --strength=; do
+      if [ "$o" = --strength ]; then run 2 "" "$tool $o abc" -- "$T" "$good_in" -o "$tmp/x.png" --strength abc
+      else run 2 "" "$tool ${o}abc" -- "$T" "$good_in" -o "$tmp/x.png" --strength=abc; fi
+      grep -q -- "--strength" "$tmp/err" && ! grep -q -- "--height-range" "$tmp/err" && ok || fail "$tool $o abc: $(head -n 1 "$tmp/err")"
+    done
+  fi
   # getopt's messages name the tool, not its path
   run 2 "" "$tool --bogus" -- "$T" --bogus
   case "$(head -n 1 "$tmp/err")" in "$tool: "*) ok ;; *) fail "$tool --bogus: $(head -n 1 "$tmp/err")" ;; esac
@@ -171,6 +183,15 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
   run 1 "$w/fifo.$ext" "$tool -o FIFO" -- "$T" "$w/in.$ext" -o "$w/fifo.$ext"
   # (-u reads existing outputs through tools/uptodate.c, shared by the tools that take it)
   if [ "$has_u" = yes ]; then run 1 "$w/fifo.$ext" "$tool -u -o FIFO" -- "$T" -u "$w/in.$ext" -o "$w/fifo.$ext"; fi
+  # a read-only existing output: refused naming it, kept; a symlink output: the
+  # link replaced by the new file, its target untouched
+  echo keep > "$w/ro.$ext"; chmod 444 "$w/ro.$ext"
+  run 1 "$w/ro.$ext" "$tool -o READ-ONLY" -- "$T" "$src" -o "$w/ro.$ext"
+  grep -q "read-only" "$tmp/err" && [ "$(cat "$w/ro.$ext")" = keep ] && ok || fail "$tool read-only output: $(cat "$tmp/err")"
+  echo target > "$w/target.$ext"; ln -s "target.$ext" "$w/sym.$ext"
+  run 0 "" "$tool -o SYMLINK" -- "$T" -q "$src" -o "$w/sym.$ext"
+  [ "$(cat "$w/target.$ext")" = target ] && [ ! -L "$w/sym.$ext" ] && [ -s "$w/sym.$ext" ] && ok ||
+    fail "$tool -o SYMLINK: the target changed or the link kept"
   no_tmp "$w" "$tool overwrites"
 
   # ---- faults --------------------------------------------------------------------

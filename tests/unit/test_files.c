@@ -215,7 +215,8 @@ static int take(void *user, const char *tmp, const char *dest) {
 
 TEST(writers_hand_their_output_to_ctx_commit) {
   const char *d = case_dir("commit");
-  handed h = {{0}};
+  handed h;
+  memset(&h, 0, sizeof h);
   tk_ctx ctx;
   tk_ctx_init(&ctx);
   ctx.log = tk_log_discard;

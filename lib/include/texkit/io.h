@@ -229,6 +229,12 @@ TK_API tk_status tk_file_write(const tk_ctx *ctx, const char *path, const void *
 TK_API tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path,
                                    const tk_mesh *mesh);
 
+/* The MTL tk_mesh_write_obj writes beside obj_path: its extension (after
+ * the last '.' of the file's name, not of a folder's) replaced by ".mtl"
+ * ("a.v2/mesh" -> "a.v2/mesh.mtl"), into out of n bytes; TK_ERR_INVALID_ARG
+ * when it does not fit. */
+TK_API tk_status tk_mesh_mtl_path(const char *obj_path, char *out, size_t n);
+
 #ifdef __cplusplus
 }
 #endif

@@ -423,6 +423,16 @@ static tk_status write_mtl(const tk_ctx *ctx, const char *tmp, const char *dir, 
   return bad ? TK_ERR_IO : TK_OK;
 }
 
+tk_status tk_mesh_mtl_path(const char *obj_path, char *out, size_t n) {
+  if (!obj_path || !out) return TK_ERR_INVALID_ARG;
+  const char *slash = strrchr(obj_path, '/'), *dot = strrchr(obj_path, '.');
+  const size_t stem = dot && (!slash || dot > slash) ? (size_t)(dot - obj_path) : strlen(obj_path);
+  if (stem + 5 > n) return TK_ERR_INVALID_ARG;
+  memcpy(out, obj_path, stem);
+  memcpy(out + stem, ".mtl", 5);
+  return TK_OK;
+}
+
 tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path, const tk_mesh *m) {
   if (!path || !m) return TK_ERR_INVALID_ARG;
   tk_status st = tk_mesh_validate(ctx, m);
@@ -447,10 +457,7 @@ tk_status tk_mesh_write_obj(const tk_ctx *ctx, const char *path, const tk_mesh *
     goto done;
   }
   /* the materials go to NAME.mtl beside NAME.obj */
-  strcpy(mtl_path, path);
-  char *dot = strrchr(mtl_path, '.');
-  if (dot && !strchr(dot, '/')) *dot = 0;
-  strcat(mtl_path, ".mtl");
+  (void)tk_mesh_mtl_path(path, mtl_path, strlen(path) + 5); /* always fits */
   if (m->num_materials) {
     if ((st = tk__tmp_create(ctx, mtl_path, &mtl_tmp))) goto done;
     if (write_mtl(ctx, mtl_tmp, dir, m)) {
