@@ -192,6 +192,14 @@ static int put_in_place(cli *c) {
     struct cli_held *h = &c->held[i];
     struct stat st;
     if (lstat(h->dest, &st) != 0) continue; /* a new output */
+    /* no write bit (root may write anyway): the user meant it kept, as cp
+     * without -f would; checked here, after every check of the run (an
+     * input made read-only is said to be the input) */
+    if (S_ISREG(st.st_mode) && (!(st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) || access(h->dest, W_OK) != 0)) {
+      cli_error(c, h->dest, "is read-only: not replaced (make it writable or remove it)");
+      err = EACCES, file = NULL;
+      break;
+    }
     /* a replaced file keeps its mode (a symlink is replaced, its target untouched) */
     if (S_ISREG(st.st_mode) && chmod(h->tmp, st.st_mode & 07777) != 0) err = errno, file = h->dest;
     size_t len = strlen(h->tmp) + 5;
@@ -218,7 +226,7 @@ static int put_in_place(cli *c) {
   for (int i = 0; backup && i < n; i++)
     if (backup[i]) unlink(backup[i]), free(backup[i]);
   free(backup);
-  if (err) cli_error(c, file, "outputs not put in place, the old ones kept: %s", strerror(err));
+  if (err && (file || err != EACCES)) cli_error(c, file, "outputs not put in place, the old ones kept: %s", strerror(err));
   return err != 0;
 }
 
@@ -478,7 +486,7 @@ typedef struct file_key {
   ino_t ino;
   const char *name; /* kind 1: the name in its folder; kind 2: the path */
   const char *path, *owner; /* owner: the input an output is made from, or NULL */
-  int output, regular, readonly;
+  int output, regular;
 } file_key;
 
 static file_key key_of(const char *path, int output) {
@@ -487,8 +495,6 @@ static file_key key_of(const char *path, int output) {
   if (stat(path, &st) == 0) {
     k.kind = 0, k.dev = st.st_dev, k.ino = st.st_ino, k.name = "";
     k.regular = S_ISREG(st.st_mode);
-    /* no write bit (root may write anyway): the user meant it kept */
-    k.readonly = !(st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) || access(path, W_OK) != 0;
     return k;
   }
   const char *slash = strrchr(path, '/');
@@ -533,9 +539,6 @@ int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *c
     k[n].owner = owners ? owners[j] : NULL;
     if (k[n].kind == 0 && !k[n].regular) {
       cli_error(c, outputs[j], "not a regular file"); /* a FIFO would block, a device never end */
-      bad = 1;
-    } else if (k[n].kind == 0 && k[n].readonly) { /* as cp without -f: not replaced */
-      cli_error(c, outputs[j], "is read-only: not replaced (make it writable or remove it)");
       bad = 1;
     } else if (k[n].kind == 2) { /* refused now, not after the outputs before it were written */
       cli_error(c, outputs[j], "its folder does not exist");

@@ -81,7 +81,8 @@ void cli_phase(cli *c, const char *phase);
 /* An input's outputs are put in place all together or not at all: between
  * these two every file the library writes stays a temporary beside its
  * output (ctx.commit); cli_set_end(c, 0) then renames them all into place
- * with signals held off, each replaced file keeping its mode, and undoes
+ * with signals held off, each replaced file keeping its mode (a read-only
+ * one is refused, all kept), and undoes
  * the renames already made when one fails; cli_set_end(c, failed != 0)
  * removes them, leaving the old outputs whole. Returns 1 when the input
  * failed or its outputs could not be put in place (said). */
@@ -127,8 +128,7 @@ int cli_check_input(cli *c, const char *path);
 /* Refuses, before anything is written: an output that is the same file as
  * an input (by device and inode: symlinks, hard links, ./ and case variants
  * included), an existing output that is not a regular file (a FIFO would
- * block) or is read-only (no write bit, or not writable by the user), an
- * output whose folder does not exist, and two outputs that are
+ * block), an output whose folder does not exist, and two outputs that are
  * the same file; owners[j] (or NULL) is
  * the input outputs[j] is made from, for the message. NULL entries are
  * skipped. 1 when refused (said, naming the output). */
