@@ -158,8 +158,14 @@ static int fault(const char *what) {
   return atomic_fetch_add(count, 1) + 1 == atoi(e + n + 1);
 }
 
+/* The set being held on this thread: a tool may call the library with a
+ * copy of its context whose user is its own (texbump's log wrapper). */
+static _Thread_local cli *holder;
+
 static int hold_cb(void *user, const char *tmp, const char *dest) {
-  cli *c = user;
+  (void)user;
+  cli *c = holder;
+  if (!c) return 1;
   if (fault("signal")) raise(SIGTERM);
   if (fault("hold")) return 1;
   if (c->n_held == c->cap_held) {
@@ -178,7 +184,10 @@ static int hold_cb(void *user, const char *tmp, const char *dest) {
   return 0;
 }
 
-void cli_set_begin(cli *c) { c->ctx.commit = hold_cb; }
+void cli_set_begin(cli *c) {
+  holder = c;
+  c->ctx.commit = hold_cb;
+}
 
 /* Renames every held temporary into place, or none: each existing output is
  * first hard-linked to a backup name beside it (which also proves its folder
@@ -232,6 +241,7 @@ static int put_in_place(cli *c) {
 
 int cli_set_end(cli *c, int failed) {
   c->ctx.commit = NULL;
+  holder = NULL;
   /* no signal between the first rename and the last */
   sigset_t block, old;
   sigemptyset(&block);
