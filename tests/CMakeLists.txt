@@ -173,6 +173,20 @@ if(TARGET texconv AND TARGET texmip AND TEXKIT_WITH_OIIO)
   set_tests_properties(bad.inputs PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}" TIMEOUT 900)
 endif()
 
+# output sets all or nothing, under faults at the k-th file (tests/cli/sets.sh)
+if(TARGET envbake AND TARGET texmip AND TARGET texbump AND TARGET texuv AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENEXR)
+  add_test(NAME cli.sets COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sets.sh
+           $<TARGET_FILE_DIR:texmip> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.sets PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
+# files named inside inputs (MTL, maps, scene lines) are inputs too (tests/cli/refs.sh)
+if(TARGET texuv AND TARGET texconv AND TARGET texpreview AND TEXKIT_WITH_OIIO)
+  add_test(NAME cli.refs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/refs.sh
+           $<TARGET_FILE_DIR:texuv> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+  set_tests_properties(cli.refs PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")
+endif()
+
 # the core is pure C, whatever else is built
 add_test(NAME core.pure_c COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/pure_c.sh $<TARGET_FILE:texkit_core>)
 

@@ -47,6 +47,9 @@ typedef struct cli {
   const char *phase;    /* and what is happening to it ("reading"), or NULL */
   int task_index, task_count;
   double last_shown;    /* seconds, to redraw at most 10 times a second */
+  struct cli_held *held; /* between cli_set_begin and cli_set_end: the outputs
+                            written, held as temporaries */
+  int n_held, cap_held;
 } cli;
 
 /* First thing in main: makes OpenMP's idle threads sleep instead of spin
@@ -75,6 +78,16 @@ void cli_task(cli *c, const char *name, int index, int count);
 void cli_files(cli *c, const char *input, const char *output);
 /* Names the step of the current task ("reading", "filtering", "writing"). */
 void cli_phase(cli *c, const char *phase);
+/* An input's outputs are put in place all together or not at all: between
+ * these two every file the library writes stays a temporary beside its
+ * output (ctx.commit); cli_set_end(c, 0) then renames them all into place
+ * with signals held off, each replaced file keeping its mode (a read-only
+ * one is refused, all kept), and undoes
+ * the renames already made when one fails; cli_set_end(c, failed != 0)
+ * removes them, leaving the old outputs whole. Returns 1 when the input
+ * failed or its outputs could not be put in place (said). */
+void cli_set_begin(cli *c);
+int cli_set_end(cli *c, int failed);
 /* Seconds on a monotonic clock (for the timings tools report). */
 double cli_now(void);
 /* Clears the progress line. */
@@ -86,6 +99,13 @@ tk_format cli_format(cli *c, const char *opt, const char *arg);
 char *cli_out_path(const char *dir, const char *input, const char *suffix);
 /* Makes the output folder when it does not exist; 1 on failure (said). */
 int cli_make_dir(cli *c, const char *dir);
+/* The option as the user gave it, during getopt_long: "--strength" for
+ * --strength 2 or --strength=2, an alias included (for messages that must
+ * name the option typed); `name` when it cannot tell. */
+const char *cli_given(char **argv, const char *name);
+/* A file or folder name given to option opt (-o, --out-dir...), or a usage
+ * error (exit 2) when it is empty. */
+const char *cli_path(cli *c, const char *opt, const char *arg);
 /* Parses an integer option value in [lo, hi] or exits with a usage error. */
 long cli_int(cli *c, const char *opt, const char *arg, long lo, long hi);
 /* Reads n finite numbers for option `opt` (during getopt_long): its argument
@@ -114,6 +134,10 @@ int cli_check_input(cli *c, const char *path);
  * skipped. 1 when refused (said, naming the output). */
 int cli_check_outputs(cli *c, const char *const *inputs, int n_in, const char *const *outputs,
                       const char *const *owners, int n_out);
+
+/* cli_check_outputs with the files a mesh was read from as the inputs: the
+ * mesh `in`, its MTL (m->mtllib) and every map its materials name. */
+int cli_check_mesh_outputs(cli *c, const char *in, const tk_mesh *m, const char *const *outputs, int n_out);
 
 /* A batch's plan, checked before anything is written: every input
  * (cli_check_input) and every output each will make (the main one, side

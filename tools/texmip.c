@@ -479,11 +479,11 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:t:ud:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
     case O_OUT_DIR: { /* "tex/" names tex/x.tx, not tex//x.tx */
       size_t len = strlen(optarg);
       while (len > 1 && optarg[len - 1] == '/') optarg[--len] = 0;
-      o.out_dir = optarg;
+      o.out_dir = cli_path(&c, "--out-dir", optarg);
       break;
     }
     case 't': o.type = optarg[0] == '.' ? optarg + 1 : optarg; break;
@@ -656,7 +656,8 @@ int main(int argc, char **argv) {
                       start threads of its own instead of reusing its pool) */
     for (int i = 0; i < n; i++) {
       cli_task(&c, argv[optind + i], i + 1, n);
-      failed += run_input(&c, &o, argv[optind + i], type);
+      cli_set_begin(&c); /* the file, or its level files, all or nothing */
+      failed += cli_set_end(&c, run_input(&c, &o, argv[optind + i], type));
       cli_done(&c);
     }
   } else {
@@ -668,7 +669,8 @@ int main(int argc, char **argv) {
     for (int i = 0; i < n; i++) {
       cli w; /* one file's state */
       cli_worker_init(&w, &c, per);
-      failed += run_input(&w, &o, argv[optind + i], type);
+      cli_set_begin(&w);
+      failed += cli_set_end(&w, run_input(&w, &o, argv[optind + i], type));
 #ifdef _OPENMP
 #pragma omp critical(texmip_count)
 #endif

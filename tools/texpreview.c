@@ -266,25 +266,14 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
     tk_raster_scene_object *so = &s->objects[i];
     rc = load(c, o, in, so, s->opts.gl, env, &l[i]);
     if (rc) break;
-    const int32_t nm = l[i].mesh.num_materials;
-    enum { PER = 15 }; /* map_Kd and the maps of part 2 (mesh.h) */
-    const char **files = calloc((size_t)nm * PER + 6, sizeof *files);
+    /* the mesh, its MTL and maps, the scene's texture and maps, the environment */
+    const char *scene_files[5] = {so->texture_path, so->normal_path, so->bump_path, so->displace_path,
+                                  i ? NULL : s->environment_path};
     int k = 0;
-    if (files) files[k++] = so->mesh_path;
-    const char *scene_files[4] = {so->normal_path, so->bump_path, so->displace_path, i ? NULL : s->environment_path};
-    for (int q = 0; files && q < 4; q++)
-      if (scene_files[q]) files[k++] = scene_files[q];
-    for (int32_t m = 0; files && m < nm; m++) {
-      const tk_material *mt = &l[i].mesh.materials[m];
-      const char *maps[PER] = {mt->map_diffuse, mt->map_specular, mt->map_shininess, mt->map_opacity, mt->map_emission,
-                               mt->map_normal, mt->map_bump, mt->map_reflection, mt->map_refl_cube_right,
-                               mt->map_refl_cube_left, mt->map_refl_cube_top, mt->map_refl_cube_bottom,
-                               mt->map_refl_cube_back, mt->map_refl_cube_front, mt->map_displacement};
-      for (int q = 0; q < PER; q++)
-        if (maps[q]) files[k++] = maps[q];
-    }
-    rc = !files || cli_check_outputs(c, files, k, &out, &in, 1);
-    free(files);
+    for (int q = 0; q < 5; q++)
+      if (scene_files[q]) scene_files[k++] = scene_files[q];
+    rc = cli_check_mesh_outputs(c, so->mesh_path, &l[i].mesh, &out, 1) ||
+         (k && cli_check_outputs(c, scene_files, k, &out, &in, 1));
     obs[i] = so->object;
     obs[i].mesh = &l[i].mesh;
     if (so->texture_path) obs[i].texture = l[i].ptrs[0];
@@ -414,8 +403,8 @@ int main(int argc, char **argv) {
   while ((opt = getopt_long(argc, argv, CLI_SHORT_OPTS "o:", longopts, NULL)) != -1) {
     if (cli_common(&c, opt, optarg)) continue;
     switch (opt) {
-    case 'o': o.output = optarg; break;
-    case O_OUT_DIR: o.out_dir = optarg; break;
+    case 'o': o.output = cli_path(&c, "-o", optarg); break;
+    case O_OUT_DIR: o.out_dir = cli_path(&c, "--out-dir", optarg); break;
     case O_SIZE: {
       long w, h;
       char tail;
