@@ -58,10 +58,16 @@ typedef struct source {
   tk_mip_chain chains[6];
   int nchains;
   tk_sampler sampler; /* bilinear (or nearest with opts.nearest) */
-  tk_sampler texels;  /* nearest: a footprint sums the texels under it */
+  /* a lat-long source's rows averaged across columns: rows[k] has
+   * max(1, w >> k) columns, each the mean of its share of a row (every
+   * texel of a row has one solid angle: exact in energy); rows[0] is the
+   * level-0 picture, borrowed from chains[0] */
+  tk_image rows[16];
+  int nrows;
 } source;
 
 static void source_free(const tk_ctx *ctx, source *s) {
+  for (int k = 1; k < s->nrows; k++) tk_image_free(ctx, &s->rows[k]);
   tk_texture_free(ctx, &s->tex);
   for (int f = 0; f < s->nchains; f++) tk_mip_chain_free(ctx, &s->chains[f]);
   memset(s, 0, sizeof *s);
@@ -83,7 +89,6 @@ static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, in
   memset(s, 0, sizeof *s);
   s->layout = env->layout;
   s->sampler.min_filter = s->sampler.mag_filter = nearest ? TK_SAMPLE_NEAREST : TK_SAMPLE_LINEAR;
-  s->texels.min_filter = s->texels.mag_filter = TK_SAMPLE_NEAREST;
   tk_status st = TK_OK;
   tk_texture_opts to;
   tk_texture_opts_init(&to);
@@ -139,13 +144,68 @@ static tk_status source_make(const tk_ctx *ctx, const tk_env *env, int32_t n, in
     if (!(st = crop_float(ctx, p, 0, 0, p->width, p->height, &pic))) {
       s->sampler.wrap_s = env->layout == TK_ENV_LATLONG ? TK_WRAP_REPEAT : TK_WRAP_CLAMP;
       s->sampler.wrap_t = TK_WRAP_CLAMP;
-      s->texels.wrap_s = s->sampler.wrap_s, s->texels.wrap_t = TK_WRAP_CLAMP;
       chain_of(&pic, &s->chains[0]);
       s->nchains = 1, st = tk_texture_from_chain(ctx, &s->chains[0], &to, &s->tex);
     }
   }
   if (st) source_free(ctx, s);
   return st;
+}
+
+/* dst's row j: src's row j box-filtered to dst's width (any ratio >= 1),
+ * each source texel's share by its overlap. */
+static void box_row(const tk_image *src, const tk_image *dst, int32_t j) {
+  const int nc = src->channels;
+  const int32_t ws = src->width, wd = dst->width;
+  const float *a = (const float *)tk_image_row(src, j);
+  float *b = (float *)tk_image_row(dst, j);
+  const double r = (double)ws / wd;
+  for (int32_t i = 0; i < wd; i++) {
+    const double x0 = i * r, x1 = (i + 1) * r;
+    double acc[4] = {0, 0, 0, 0};
+    for (int32_t k = (int32_t)x0; k < ws && k < x1; k++) {
+      const double cover = fmin(x1, k + 1.0) - fmax(x0, (double)k);
+      for (int c = 0; c < nc; c++) acc[c] += cover * a[(size_t)k * nc + c];
+    }
+    for (int c = 0; c < nc; c++) b[(size_t)i * nc + c] = (float)(acc[c] / r);
+  }
+}
+
+/* A lat-long source's row levels (source.rows), each from the one before. */
+static tk_status rows_make(const tk_ctx *ctx, source *s) {
+  s->rows[0] = s->tex.levels[0];
+  s->nrows = 1;
+  const int nc = s->rows[0].channels;
+  while (s->nrows < 16 && s->rows[s->nrows - 1].width > 1) {
+    const tk_image *prev = &s->rows[s->nrows - 1];
+    tk_image *lv = &s->rows[s->nrows];
+    tk_status st = tk_image_alloc(ctx, prev->width / 2, prev->height, nc, TK_FORMAT_F32, lv);
+    if (st) return st;
+    s->nrows++;
+#pragma omp parallel for schedule(static) num_threads(tk__env_threads(ctx, (int64_t)prev->width * prev->height))
+    for (int32_t j = 0; j < prev->height; j++) box_row(prev, lv, j);
+  }
+  return TK_OK;
+}
+
+/* Bilinear at (u, t) (t down) of a lat-long picture: texel centres at
+ * (i + 0.5) / w, wrapping around in u, clamped in t (the sampler's REPEAT
+ * and CLAMP). */
+static void latlong_bilinear(const tk_image *p, double u, double t, int nc, float out[4]) {
+  const int32_t w = p->width, h = p->height;
+  const double x = u * w - 0.5, y = t * h - 0.5, fx = floor(x), fy = floor(y);
+  const double ax = x - fx, ay = y - fy;
+  int32_t x0 = (int32_t)fmod(fx, (double)w), y0 = (int32_t)fy;
+  if (x0 < 0) x0 += w;
+  const int32_t x1 = x0 + 1 == w ? 0 : x0 + 1;
+  const int32_t y1 = y0 + 1 >= h ? h - 1 : y0 + 1;
+  y0 = y0 < 0 ? 0 : y0 >= h ? h - 1 : y0;
+  const float *r0 = (const float *)tk_image_row(p, y0), *r1 = (const float *)tk_image_row(p, y1);
+  for (int c = 0; c < nc; c++) {
+    const double top = r0[(size_t)x0 * nc + c] + ax * (r0[(size_t)x1 * nc + c] - r0[(size_t)x0 * nc + c]);
+    const double bot = r1[(size_t)x0 * nc + c] + ax * (r1[(size_t)x1 * nc + c] - r1[(size_t)x0 * nc + c]);
+    out[c] = (float)(top + ay * (bot - top));
+  }
 }
 
 static double norm3(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
@@ -183,8 +243,9 @@ static double source_texel_angle(const source *s, const double d[3]) {
   return a < b ? a : b;
 }
 
-/* The source's value in direction d through a sampler of level 0. */
-static void sample_dir(const source *s, const tk_sampler *smp, const double d[3], float out[4]) {
+/* The source's value in direction d: bilinear (or as smp says) at level 0,
+ * a lat-long's from its row level k (source.rows) when it has them. */
+static void sample_dir(const source *s, const tk_sampler *smp, int k, const double d[3], float out[4]) {
   if (is_cube(s->layout)) {
     const double l = norm3(d);
     const float df[3] = {(float)(d[0] / l), (float)(d[1] / l), (float)(d[2] / l)};
@@ -194,6 +255,10 @@ static void sample_dir(const source *s, const tk_sampler *smp, const double d[3]
   int f;
   double u, t;
   tk_env_from_dir(s->layout, d, &f, &u, &t);
+  if (s->nrows) {
+    latlong_bilinear(&s->rows[k], u, t, s->rows[0].channels, out);
+    return;
+  }
   tk_texture_sample(&s->tex, smp, (float)u, (float)(1 - t), -INFINITY, out); /* the texture's v is up */
 }
 
@@ -211,21 +276,27 @@ static double density(tk_env_layout l, const double p[3]) {
   return 1 / (r * r * r);
 }
 
-/* The length, in source texels, of the step from direction d to a nearby
- * e: along the larger of the source's axes when both lie on one face of it
- * (so the lat-long's columns closing up toward the poles count), else its
- * angle over a source texel's. */
-static double src_step(const source *s, const double d[3], const double e[3]) {
+/* The extent e (a small vector of directions, at the unit direction c)
+ * measured in the source's texels: for a lat-long, across its columns
+ * (longitude, closing up toward the poles: at most the whole row) and
+ * along its rows (latitude); for the others its angle over a source
+ * texel's, both ways. */
+static void src_extent(const source *s, const double c[3], const double e[3], double *cols, double *rows) {
   const tk_image *l0 = &s->tex.levels[0];
-  int f, g;
-  double u0, v0, u1, v1;
-  tk_env_from_dir(s->layout, d, &f, &u0, &v0);
-  tk_env_from_dir(s->layout, e, &g, &u1, &v1);
-  if (f != g) return angle3(d, e) / source_texel_angle(s, d);
-  double du = u1 - u0;
-  if (s->layout == TK_ENV_LATLONG) du -= floor(du + 0.5); /* around the seam */
-  du = fabs(du) * l0->width, v1 = fabs(v1 - v0) * l0->height;
-  return du > v1 ? du : v1;
+  if (s->layout != TK_ENV_LATLONG) {
+    *cols = *rows = norm3(e) / source_texel_angle(s, c);
+    return;
+  }
+  const double rho = sqrt(c[0] * c[0] + c[2] * c[2]);
+  if (rho < 1e-12) {
+    *cols = l0->width, *rows = norm3(e) * l0->height / M_PI;
+    return;
+  }
+  const double along = fabs(e[0] * c[2] - e[2] * c[0]) / rho;               /* toward longitude */
+  const double up = fabs(-e[0] * c[0] * c[1] / rho + e[1] * rho - e[2] * c[2] * c[1] / rho); /* latitude */
+  const double k = along / rho * l0->width / (2 * M_PI);
+  *cols = k < l0->width ? k : l0->width;
+  *rows = up * l0->height / M_PI;
 }
 
 static int is_zero(const double d[3]) { return d[0] == 0 && d[1] == 0 && d[2] == 0; }
@@ -256,37 +327,75 @@ static void out_point(const target *tg, int f, double s, double t, double p[3], 
   for (int r = 0; r < 3; r++) w[r] = tg->m[3 * r] * p[0] + tg->m[3 * r + 1] * p[1] + tg->m[3 * r + 2] * p[2];
 }
 
-/* How many points along each axis of output texel (i, j) keep them half a
- * source texel apart: the length, in source texels, of its middle line
- * along that axis (from the midpoint of one side to the other's); 1 while
- * the texel spans at most a source texel (bilinear at its centre is then
- * the resampling), at most 1024. */
-static void footprint_points(const source *s, const target *tg, int f, int32_t i, int32_t j, int *kx, int *ky) {
+static void unit3(double v[3]) {
+  const double l = norm3(v);
+  v[0] /= l, v[1] /= l, v[2] /= l;
+}
+
+/* The footprint of output texel (i, j) of face f, whose centre is the
+ * unit source direction c: the source row level k it is read from (a
+ * lat-long's: the coarsest whose columns it spans at least
+ * ROW_LEVEL_TEXELS of, near the poles; else 0) and kx x ky points. Its
+ * extent along each of its axes is its middle line (from the middle of one
+ * side to the other's; beyond the sphere map's rim, twice the half
+ * inside), measured in texels of that level (for a lat-long also the
+ * latitude's bend near a pole): n texels give one bilinear tap while
+ * n <= 1, else two points per texel (at most 1024), whose tents cover the
+ * footprint evenly. Measured on the hard panorama of test_env: one tap up
+ * to n = 1.5 moves 0.3% of the energy of a sharp sun shrinking a cube, and
+ * row levels of 2 to 16 texels a footprint 0.1-1% of a lamp at the pole
+ * (their taps are too few across its edge); 32 keeps both within 0.1%. */
+#define ROW_LEVEL_TEXELS 32.0
+static int points(double n) { return n <= 1 ? 1 : (int)ceil(n > 512 ? 1024 : 2 * n); }
+static void footprint(const source *s, const target *tg, int f, int32_t i, int32_t j, const double c[3], int *k,
+                      int *kx, int *ky) {
+  double cols[2], rows[2];
   for (int axis = 0; axis < 2; axis++) {
-    double p[3], q[3], c[3], w[3];
-    out_point(tg, f, (i + (axis ? 0.5 : 0)) / tg->cw, (j + (axis ? 0 : 0.5)) / tg->chh, w, p);
-    out_point(tg, f, (i + (axis ? 0.5 : 1)) / tg->cw, (j + (axis ? 1 : 0.5)) / tg->chh, w, q);
-    out_point(tg, f, (i + 0.5) / tg->cw, (j + 0.5) / tg->chh, w, c);
-    /* a side beyond the sphere map's rim: twice the half from the centre */
-    const double r = is_zero(p) ? 4 * src_step(s, c, q) : is_zero(q) ? 4 * src_step(s, p, c) : 2 * src_step(s, p, q);
-    *(axis ? ky : kx) = r > 2 ? (int)ceil(r > 1024 ? 1024 : r) : 1;
+    double p[2][3], q[2][3];
+    for (int side = 0; side < 2; side++) {
+      out_point(tg, f, (i + (axis ? 0.5 : side)) / tg->cw, (j + (axis ? side : 0.5)) / tg->chh, p[side], q[side]);
+      if (!is_zero(p[side])) unit3(q[side]);
+    }
+    const int in0 = !is_zero(p[0]), in1 = !is_zero(p[1]);
+    const double *a = in0 ? q[0] : c, *b = in1 ? q[1] : c, g = in0 && in1 ? 1 : 2;
+    if (!in0 && !in1) {
+      cols[axis] = rows[axis] = 1; /* a rim texel with just its centre inside */
+      continue;
+    }
+    const double e[3] = {g * (b[0] - a[0]), g * (b[1] - a[1]), g * (b[2] - a[2])};
+    src_extent(s, c, e, &cols[axis], &rows[axis]);
+    if (s->layout == TK_ENV_LATLONG && c[0] * c[0] + c[2] * c[2] < 16 * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])) {
+      /* near a pole, the latitude's bend: a line tangent to a row crosses rows */
+      const double bend = g * (fabs(asin(a[1]) - asin(c[1])) + fabs(asin(b[1]) - asin(c[1])));
+      rows[axis] = fmax(rows[axis], bend * s->rows[0].height / M_PI);
+    }
   }
+  const double widest = fmax(cols[0], cols[1]);
+  *k = 0;
+  while (s->nrows && *k + 1 < s->nrows && widest > ROW_LEVEL_TEXELS * ((int64_t)1 << *k)) ++*k;
+  const double scale = s->nrows ? (double)s->rows[*k].width / s->rows[0].width : 1;
+  const double nx = fmax(cols[0] * scale, rows[0]), ny = fmax(cols[1] * scale, rows[1]);
+  *kx = points(nx), *ky = points(ny);
 }
 
 /* Output texel (i, j) of face f: the solid-angle-weighted mean of the
  * source over the texel's footprint, from kx x ky points at the centres of
- * as many equal parts of the texel (each weighted by its density), with
- * kx, ky from footprint_points (1: the bilinear value at its centre). */
-static void texel_value(const source *s, const target *tg, int f, int32_t i, int32_t j, int footprint, int nc,
+ * as many equal parts of the texel (each weighted by its density, each
+ * bilinear, half a texel apart), with k, kx, ky from footprint (1 x 1:
+ * the bilinear value at its centre). */
+static void texel_value(const source *s, const target *tg, int f, int32_t i, int32_t j, int integrate, int nc,
                         float *out) {
   double p[3], w[3];
   out_point(tg, f, (i + 0.5) / tg->cw, (j + 0.5) / tg->chh, p, w);
   if (is_zero(p)) return; /* outside the sphere map's disk */
-  int kx = 1, ky = 1;
-  if (footprint) footprint_points(s, tg, f, i, j, &kx, &ky);
+  int k = 0, kx = 1, ky = 1;
+  if (integrate) {
+    unit3(w);
+    footprint(s, tg, f, i, j, w, &k, &kx, &ky);
+  }
   if (kx == 1 && ky == 1) {
     float v[4];
-    sample_dir(s, &s->sampler, w, v);
+    sample_dir(s, &s->sampler, k, w, v);
     for (int c = 0; c < nc; c++) out[c] = v[c];
     return;
   }
@@ -297,7 +406,7 @@ static void texel_value(const source *s, const target *tg, int f, int32_t i, int
       if (is_zero(p)) continue; /* a part outside the sphere map's disk */
       const double wt = density(tg->layout, p);
       float v[4];
-      sample_dir(s, &s->sampler, w, v);
+      sample_dir(s, &s->sampler, k, w, v);
       for (int c = 0; c < nc; c++) acc[c] += wt * v[c];
       wsum += wt;
     }
@@ -367,6 +476,10 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
         src->faces[f].format != src->faces[0].format)
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "env: face %d is %dx%d, face 0 %dx%d: the faces differ", f,
                       (int)src->faces[f].width, (int)src->faces[f].height, (int)n, (int)n);
+  if (!o.nearest) {
+    const tk_status bad = tk__env_check_finite(ctx, "env", src, n);
+    if (bad) return bad;
+  }
   const int32_t m = o.face_size ? o.face_size : from_face(to, as_face(src->layout, n));
   source s;
   tk_status st = source_make(ctx, src, n, o.nearest, &s);
@@ -385,11 +498,13 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
    * than a source texel: bounds of both (a cube face's texels span at most
    * 2 / m, at its centre; a lat-long's pi / height; a sphere or octahedral
    * map's, at most about 2 pi / side; the source's at least a third of
-   * that at a cube face's corner, pi / (2 side) for the others) */
+   * that at a cube face's corner, pi / (2 side) for the others); a
+   * lat-long source is then read through its row levels */
   const double out_max = is_cube(to) ? 2.0 / m : to == TK_ENV_LATLONG ? M_PI / m : 2 * M_PI / m;
   const double src_min = is_cube(src->layout) ? 2.0 / n / 3
                          : src->layout == TK_ENV_LATLONG ? M_PI / n : M_PI / (2.0 * n);
-  const int footprint = !o.nearest && out_max > src_min;
+  const int integrate = !o.nearest && out_max > src_min;
+  if (!st && integrate && src->layout == TK_ENV_LATLONG) st = rows_make(ctx, &s);
   /* an output texel's direction as OpenEXR's layout functions give it ->
    * the one its preset means (the transpose of the preset's matrix) ->
    * turned back by the yaw -> the source's layout functions' (its preset's
@@ -416,7 +531,7 @@ tk_status tk_env_convert(const tk_ctx *ctx, const tk_env *src, tk_env_layout to,
 #pragma omp parallel for schedule(dynamic, 8) num_threads(tk__env_threads(ctx, (int64_t)tg.cw * tg.chh))
     for (int32_t j = 0; j < tg.chh; j++) {
       float *row = (float *)tk_image_row(pic, fy + j) + (size_t)fx * nc;
-      for (int32_t i = 0; i < tg.cw; i++) texel_value(&s, &tg, f, i, j, footprint, nc, row + (size_t)i * nc);
+      for (int32_t i = 0; i < tg.cw; i++) texel_value(&s, &tg, f, i, j, integrate, nc, row + (size_t)i * nc);
     }
   }
   source_free(ctx, &s);

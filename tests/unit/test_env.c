@@ -351,6 +351,37 @@ TEST(minified_keeps_energy) {
   tk_image_free(NULL, &srcs[1].faces[0]);
 }
 
+/* Columns of 0 and 2 a texel wide (mean 1) shrunk 8 to 20 times: every
+ * output texel is its footprint's mean, 1 within 2%, none aliased to 0 or
+ * 2 within 6% (8% for the octahedral map): at the equator as near the
+ * poles, where a lat-long's columns close up and are read from its row
+ * levels. Measured 4.5%, 3.9% and 7.0% (faces, lat-long, octahedral): the
+ * taps, half a texel apart in the output, fall unevenly on the columns;
+ * one tap a texel gives 92-100%, columns subsampled for the row levels
+ * 100%. */
+TEST(minified_stripes_are_their_mean) {
+  const int32_t h = 512;
+  tk_env src = {TK_ENV_LATLONG, {make_f32(2 * h, h, 1)}};
+  for (int j = 0; j < h; j++)
+    for (int i = 0; i < 2 * h; i++) fpx(&src.faces[0], i, j)[0] = i % 2 ? 2.0f : 0.0f;
+  const tk_env_layout ls[3] = {TK_ENV_FACES, TK_ENV_LATLONG, TK_ENV_OCTAHEDRAL};
+  for (int li = 0; li < 3; li++) {
+    tk_env_convert_opts o;
+    tk_env_convert_opts_init(&o);
+    o.face_size = ls[li] == TK_ENV_FACES ? 16 : 48;
+    tk_env out;
+    CHECK_OK(tk_env_convert(NULL, &src, ls[li], &o, &out));
+    double worst = 0;
+    for (int f = 0; f < (ls[li] == TK_ENV_FACES ? 6 : 1); f++)
+      for (int j = 0; j < out.faces[f].height; j++)
+        for (int i = 0; i < out.faces[f].width; i++) worst = fmax(worst, fabs(fpx(&out.faces[f], i, j)[0] - 1));
+    fprintf(stderr, "  %s %d: worst texel off its mean by %.4f\n", tk_env_layout_name(ls[li]), (int)o.face_size, worst);
+    CHECK(worst < (ls[li] == TK_ENV_OCTAHEDRAL ? 0.08 : 0.06));
+    tk_env_free(NULL, &out);
+  }
+  tk_image_free(NULL, &src.faces[0]);
+}
+
 /* A constant panorama shrunk into every layout stays constant. */
 TEST(minified_constant) {
   tk_env src = {TK_ENV_LATLONG, {make_f32(512, 256, 3)}};

@@ -44,12 +44,21 @@
  *   texels: a lat-long's columns close up toward the poles) holds instead
  *   the solid-angle-weighted mean of the source over its footprint: a grid
  *   of points two per source texel along each axis (at most 1024), each
- *   bilinear and weighted by the output layout's solid angle there, so a
- *   small output neither aliases nor moves energy (measured: the
+ *   bilinear and weighted by the output layout's solid angle there; near a
+ *   lat-long's poles, where a texel spans many of its columns, the points
+ *   read copies of its rows averaged across 2^k columns (each row's texels
+ *   share one solid angle: exact in energy), the coarsest in which the
+ *   footprint still spans 32 texels. So a small output neither aliases nor
+ *   moves energy (measured: the
  *   solid-angle mean kept within 0.1% shrinking a 512 x 256 panorama with a
  *   sun of 1000 and a lamp at the zenith, 0.7% into a sphere map, whose rim
  *   is its weak spot). Colour is converted as stored (environment maps are
  *   linear light).
+ *   NaN and infinite values (float and half sources) have no mean: every
+ *   call that filters or integrates (tk_env_convert unless opts.nearest,
+ *   tk_env_sh_project, tk_env_irradiance, tk_env_prefilter) refuses them,
+ *   TK_ERR_INVALID_ARG, its message giving their count and the first's
+ *   face and texel.
  */
 #ifndef TEXKIT_ENV_H
 #define TEXKIT_ENV_H
