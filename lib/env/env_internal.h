@@ -34,5 +34,8 @@ static inline int tk__env_threads(const tk_ctx *ctx, int64_t work) { return tk__
 /* Checks an environment as tk_env_convert does (layout, images, shape,
  * faces alike); its n in *n. `what` names the call in messages. */
 TK_INTERNAL tk_status tk__env_check(const tk_ctx *ctx, const char *what, const tk_env *env, int32_t *n);
+/* Refuses (with their count and the first's place) NaN and infinite values
+ * in an environment's faces of size n (float and half pictures). */
+TK_INTERNAL tk_status tk__env_check_finite(const tk_ctx *ctx, const char *what, const tk_env *env, int32_t n);
 
 #endif

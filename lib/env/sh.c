@@ -26,7 +26,50 @@ tk_status tk__env_check(const tk_ctx *ctx, const char *what, const tk_env *env, 
         env->faces[f].channels != env->faces[0].channels || env->faces[f].format != env->faces[0].format)
       return tk__fail(ctx, TK_ERR_INVALID_ARG, "%s: face %d is %dx%d, face 0 %dx%d: the faces differ", what, f,
                       (int)env->faces[f].width, (int)env->faces[f].height, (int)*n, (int)*n);
-  return TK_OK;
+  return tk__env_check_finite(ctx, what, env, *n);
+}
+
+/* Whether a stored value is NaN or infinite (a half's exponent all ones). */
+static int not_finite(const uint8_t *px, tk_format f) {
+  if (f == TK_FORMAT_F32) {
+    float v;
+    memcpy(&v, px, sizeof v);
+    return !isfinite(v);
+  }
+  if (f == TK_FORMAT_F16) {
+    uint16_t h;
+    memcpy(&h, px, sizeof h);
+    return (h & 0x7c00) == 0x7c00;
+  }
+  return 0;
+}
+
+tk_status tk__env_check_finite(const tk_ctx *ctx, const char *what, const tk_env *env, int32_t n) {
+  const tk_format fmt = env->faces[0].format;
+  if (fmt != TK_FORMAT_F32 && fmt != TK_FORMAT_F16) return TK_OK;
+  const size_t vs = tk_format_size(fmt);
+  int64_t count = 0;
+  int first_face = -1;
+  int32_t fx = 0, fy = 0;
+  for (int f = 0; f < tk_env_faces(env->layout); f++) {
+    const tk_image *p = &env->faces[env->layout == TK_ENV_FACES ? f : 0];
+    int32_t x0, y0, w, h;
+    tk_env_face_rect(env->layout, f, n, &x0, &y0, &w, &h);
+    if (env->layout == TK_ENV_FACES) x0 = y0 = 0;
+    if (tk_env_faces(env->layout) == 6) w = h = n;
+    for (int32_t j = 0; j < h; j++) {
+      const uint8_t *row = (const uint8_t *)tk_image_row(p, y0 + j) + (size_t)x0 * p->channels * vs;
+      for (int32_t i = 0; i < w; i++)
+        for (int c = 0; c < p->channels; c++)
+          if (not_finite(row + ((size_t)i * p->channels + c) * vs, fmt) && count++ == 0)
+            first_face = f, fx = x0 + i, fy = y0 + j;
+    }
+  }
+  if (!count) return TK_OK;
+  return tk__fail(ctx, TK_ERR_INVALID_ARG,
+                  "%s: %lld values are NaN or infinite (the first in face %d at x %d, y %d): an environment with "
+                  "them has no mean, no coefficients and no filtered value; replace them first",
+                  what, (long long)count, first_face, (int)fx, (int)fy);
 }
 
 /* ---- solid angles ---- */

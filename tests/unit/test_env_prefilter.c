@@ -576,6 +576,50 @@ TEST(prefilter_face_edges_continuous) {
   env_free(&e);
 }
 
+/* NaN and infinite values are refused, counted, by every call that
+ * integrates or filters (a NaN in the SH made invalid JSON): in a float
+ * lat-long and in half faces; finite values pass. */
+TEST(nan_and_inf_refused_with_their_count) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env ll = latlong_of(16, constant_fn), faces = faces_of(8, constant_fn), out;
+  fpx(&ll.faces[0], 3, 5)[1] = NAN;
+  fpx(&ll.faces[0], 30, 9)[0] = INFINITY;
+  fpx(&ll.faces[0], 31, 9)[2] = -INFINITY;
+  for (int f = 0; f < 6; f++) { /* as half */
+    tk_image half;
+    CHECK_OK(tk_image_convert_new(NULL, &faces.faces[f], TK_FORMAT_F16, 3, TK_COLOR_LINEAR, TK_ALPHA_NONE, &half));
+    tk_image_free(NULL, &faces.faces[f]);
+    faces.faces[f] = half;
+  }
+  ((uint16_t *)tk_image_row(&faces.faces[3], 6))[3 * 2] = 0x7e00; /* a half NaN */
+  tk_env_sh sh;
+  tk_mip_chain ch[6];
+  for (int k = 0; k < 2; k++) {
+    const tk_env *e = k ? &faces : &ll;
+    const char *want = k ? "1 values are NaN or infinite (the first in face 3 at x 2, y 6)"
+                         : "3 values are NaN or infinite (the first in face 0 at x 3, y 5)";
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_convert(&ctx, e, TK_ENV_CUBE, NULL, &out), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_sh_project(&ctx, e, &sh), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_irradiance(&ctx, e, NULL, &out), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_prefilter(&ctx, e, NULL, ch), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+  }
+  fpx(&ll.faces[0], 3, 5)[1] = fpx(&ll.faces[0], 30, 9)[0] = fpx(&ll.faces[0], 31, 9)[2] = 1e30f;
+  CHECK_OK(tk_env_sh_project(&ctx, &ll, &sh));
+  CHECK_OK(tk_env_convert(&ctx, &ll, TK_ENV_CUBE, NULL, &out));
+  tk_env_free(NULL, &out);
+  env_free(&ll);
+  env_free(&faces);
+}
+
 TEST(prefilter_options_checked) {
   tk_test_log log = {{0}, 0, 0};
   tk_ctx ctx = tk_test_ctx(&log);
