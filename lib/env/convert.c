@@ -276,17 +276,26 @@ static double density(tk_env_layout l, const double p[3]) {
   return 1 / (r * r * r);
 }
 
+/* The length, in source texels, of the step from direction d to a nearby
+ * e of a source other than a lat-long: along the larger of its axes when
+ * both lie on one face of it, else its angle over a source texel's. */
+static double src_step(const source *s, const double d[3], const double e[3]) {
+  const tk_image *l0 = &s->tex.levels[0];
+  int f, g;
+  double u0, v0, u1, v1;
+  tk_env_from_dir(s->layout, d, &f, &u0, &v0);
+  tk_env_from_dir(s->layout, e, &g, &u1, &v1);
+  if (f != g) return angle3(d, e) / source_texel_angle(s, d);
+  const double du = fabs(u1 - u0) * l0->width, dv = fabs(v1 - v0) * l0->height;
+  return du > dv ? du : dv;
+}
+
 /* The extent e (a small vector of directions, at the unit direction c)
- * measured in the source's texels: for a lat-long, across its columns
- * (longitude, closing up toward the poles: at most the whole row) and
- * along its rows (latitude); for the others its angle over a source
- * texel's, both ways. */
+ * measured in a lat-long source's texels: across its columns (longitude,
+ * closing up toward the poles: at most the whole row) and along its rows
+ * (latitude). */
 static void src_extent(const source *s, const double c[3], const double e[3], double *cols, double *rows) {
   const tk_image *l0 = &s->tex.levels[0];
-  if (s->layout != TK_ENV_LATLONG) {
-    *cols = *rows = norm3(e) / source_texel_angle(s, c);
-    return;
-  }
   const double rho = sqrt(c[0] * c[0] + c[2] * c[2]);
   if (rho < 1e-12) {
     *cols = l0->width, *rows = norm3(e) * l0->height / M_PI;
@@ -341,12 +350,13 @@ static void unit3(double v[3]) {
  * inside), measured in texels of that level (for a lat-long also the
  * latitude's bend near a pole): n texels give one bilinear tap while
  * n <= 1, else two points per texel (at most 1024), whose tents cover the
- * footprint evenly. Measured on the hard panorama of test_env: one tap up
+ * footprint evenly (n within rounding of 1: one tap, so that a cube
+ * resampled to its own size is itself). Measured on the hard panorama of test_env: one tap up
  * to n = 1.5 moves 0.3% of the energy of a sharp sun shrinking a cube, and
  * row levels of 2 to 16 texels a footprint 0.1-1% of a lamp at the pole
  * (their taps are too few across its edge); 32 keeps both within 0.1%. */
 #define ROW_LEVEL_TEXELS 32.0
-static int points(double n) { return n <= 1 ? 1 : (int)ceil(n > 512 ? 1024 : 2 * n); }
+static int points(double n) { return n <= 1 + 1e-9 ? 1 : (int)ceil(n > 512 ? 1024 : 2 * n); }
 static void footprint(const source *s, const target *tg, int f, int32_t i, int32_t j, const double c[3], int *k,
                       int *kx, int *ky) {
   double cols[2], rows[2];
@@ -363,7 +373,8 @@ static void footprint(const source *s, const target *tg, int f, int32_t i, int32
       continue;
     }
     const double e[3] = {g * (b[0] - a[0]), g * (b[1] - a[1]), g * (b[2] - a[2])};
-    src_extent(s, c, e, &cols[axis], &rows[axis]);
+    if (s->layout == TK_ENV_LATLONG) src_extent(s, c, e, &cols[axis], &rows[axis]);
+    else cols[axis] = rows[axis] = g * src_step(s, a, b);
     if (s->layout == TK_ENV_LATLONG && c[0] * c[0] + c[2] * c[2] < 16 * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2])) {
       /* near a pole, the latitude's bend: a line tangent to a row crosses rows */
       const double bend = g * (fabs(asin(a[1]) - asin(c[1])) + fabs(asin(b[1]) - asin(c[1])));
