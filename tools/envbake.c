@@ -16,7 +16,8 @@ static const char usage[] =
     "\n"
     "  -o, --output FILE   the output, for one input; for --to faces a name with %s,\n"
     "                      which becomes px nx py ny pz nz (sky_%s.exr)\n"
-    "      --out-dir DIR   write DIR/NAME_LAYOUT.EXT for every input\n"
+    "      --out-dir DIR   write DIR/NAME_LAYOUT.EXT for every input (the layout\n"
+    "                      --to gives or its default: NAME_cube.exr from a lat-long)\n"
     "  -t, --type EXT      output type with --out-dir: exr (default), hdr, png\n"
     "      --to LAYOUT     latlong, cube (OpenEXR's: six faces stacked), faces, strip,\n"
     "                      hcross (cross), vcross, sphere (GL sphere map), octahedral;\n"
@@ -28,8 +29,10 @@ static const char usage[] =
     "                      side (sphere, octahedral); default: the input's resolution\n"
     "                      (a W x H lat-long gives W/4 faces, and back)\n"
     "      --sh FILE       the irradiance's 9 spherical-harmonic coefficients as JSON\n"
-    "      --irradiance FILE  the diffuse irradiance (32^2 faces, from the SH) in the\n"
-    "                      output's layout\n"
+    "      --irradiance FILE  the diffuse irradiance over pi (32^2 faces, from the\n"
+    "                      SH) in the output's layout: E / pi, what a white diffuse\n"
+    "                      surface sends back (a constant sky L gives L), as\n"
+    "                      engines' irradiance maps hold it (cmgen, Unreal)\n"
     "      --specular LOBE glossy prefiltered levels, ggx or phong, one file per level:\n"
     "                      OUTPUT holds %d (sky_ggx_%d.exr), level 0 the mirror\n"
     "      --levels K      with --specular: K levels (default: down to 1 x 1)\n"
@@ -172,6 +175,24 @@ static int parse_layout(cli *c, const char *opt, const char *arg) {
 
 
 
+/* The output's layout: --to's, or by default a cube from a lat-long and a
+ * lat-long from the others (from: the input's layout, -1 unknown). */
+static tk_env_layout output_layout(const opts *o, int from) {
+  return (tk_env_layout)(o->to >= 0 ? o->to : from == TK_ENV_LATLONG ? TK_ENV_CUBE : TK_ENV_LATLONG);
+}
+
+/* The input's layout: faces with %s, --from's, else by its shape (read
+ * from img, or from the file's header when img is NULL); -1 when unknown. */
+static int input_layout(cli *c, const opts *o, const char *in, const tk_image *img) {
+  if (strstr(in, "%s")) return TK_ENV_FACES;
+  if (o->from >= 0) return o->from;
+  if (img) return cli_env_layout_by_shape(img);
+  tk_image info;
+  tk_ctx quiet = c->ctx;
+  quiet.log = tk_log_discard; /* a bad header is reported when the input is read */
+  return tk_image_read_info(&quiet, in, &info) ? -1 : cli_env_layout_by_shape(&info);
+}
+
 /* The plan of one input (six with %s): its outputs (six faces, the levels,
  * --sh, --irradiance) checked with the others'. */
 static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
@@ -186,8 +207,9 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
     *out = strdup(o->output);
   } else {
     char suffix[64];
-    snprintf(suffix, sizeof suffix, "_%s%s.%s", o->to >= 0 ? tk_env_layout_name((tk_env_layout)o->to) : "env",
-             o->to == TK_ENV_FACES ? "_%s" : "", o->type ? o->type : "exr");
+    const tk_env_layout to = output_layout(o, input_layout(c, o, in, NULL));
+    snprintf(suffix, sizeof suffix, "_%s%s.%s", tk_env_layout_name(to), to == TK_ENV_FACES ? "_%s" : "",
+             o->type ? o->type : "exr");
     char *base = strstr(in, "%s") ? with_face(in, "") : strdup(in); /* NAME without its face pattern */
     *out = base ? cli_out_path(o->out_dir, base, suffix) : NULL;
     free(base);
@@ -228,7 +250,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     free(path);
   }
   if (!rc) {
-    int from = six ? TK_ENV_FACES : o->from >= 0 ? o->from : cli_env_layout_by_shape(&src.faces[0]);
+    const int from = input_layout(c, o, in, &src.faces[0]);
     if (from < 0) {
       cli_error(c, in, "a %dx%d picture is no layout envbake knows by its shape: say --from (a square one is "
                        "sphere or octahedral)", (int)src.faces[0].width, (int)src.faces[0].height);
@@ -236,7 +258,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     }
     src.layout = (tk_env_layout)(from < 0 ? 0 : from);
   }
-  const tk_env_layout to = (tk_env_layout)(o->to >= 0 ? o->to : src.layout == TK_ENV_LATLONG ? TK_ENV_CUBE : TK_ENV_LATLONG);
+  const tk_env_layout to = output_layout(o, src.layout);
   if (!rc && to == TK_ENV_FACES && !strstr(out, "%s")) {
     cli_error(c, out, "six face files need a name with %%s (sky_%%s.exr)");
     rc = 1;
@@ -287,7 +309,10 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     }
     if (!rc && o->irradiance) {
       tk_env irr;
-      if (tk_env_irradiance(&c->ctx, &src, NULL, &irr) ||
+      tk_env_irradiance_opts io;
+      tk_env_irradiance_opts_init(&io);
+      io.radiance = 1; /* E / pi, as engines' irradiance maps (usage) */
+      if (tk_env_irradiance(&c->ctx, &src, &io, &irr) ||
           write_env(c, &irr, to, &o->orient, o->irradiance, TK_FORMAT_NONE))
         rc = 1;
       tk_env_free(&c->ctx, &irr);

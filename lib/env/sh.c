@@ -371,6 +371,8 @@ tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_i
   if (o.source_size < 0 || o.source_size > 256)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "env irradiance: opts.source_size %d is not in 0..256",
                     (int)o.source_size);
+  if (o.radiance != 0 && o.radiance != 1)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "env irradiance: opts.radiance %d is not 0 or 1", o.radiance);
   int32_t n;
   tk_status st = tk__env_check(ctx, "env irradiance", src, &n);
   if (st) return st;
@@ -398,6 +400,12 @@ tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_i
           }
         }
   }
+  if (!st && o.radiance)
+    for (int f = 0; f < 6; f++)
+      for (int32_t j = 0; j < m; j++) {
+        float *row = (float *)tk_image_row(&out->faces[f], j);
+        for (int32_t i = 0; i < 3 * m; i++) row[i] = (float)(row[i] / M_PI);
+      }
   if (st) tk_env_free(ctx, out);
   return st;
 }

@@ -32,12 +32,23 @@ has "$out" '"from":"faces","to":"hcross","width":256,"height":192'
 expect 0 -- "$tool" --to sphere "$in" -o "$tmp/sphere.exr"; has "$(iinfo "$tmp/sphere.exr")" "512 x  512"
 expect 0 -- "$tool" --from sphere "$tmp/sphere.exr" -o "$tmp/from_sphere.exr"; has "$out" "sphere -> latlong"
 expect 0 -- "$tool" --out-dir "$tmp/outdir" --to strip "$in"; [ -s "$tmp/outdir/forest_strip.exr" ] && ok || fail "--out-dir name"
+# without --to, the name is the default layout's, as the help says NAME_LAYOUT
+expect 0 -- "$tool" --out-dir "$tmp/outdir" "$in"; [ -s "$tmp/outdir/forest_cube.exr" ] && ok || fail "--out-dir default name: $(ls "$tmp/outdir")"
+expect 0 -- "$tool" --out-dir "$tmp/outdir" "$tmp/cube.exr"; [ -s "$tmp/outdir/cube_latlong.exr" ] && ok || fail "--out-dir default name from a cube"
 
 # prefiltered levels (a file each), the SH as JSON, the irradiance cube
 expect 2 -- "$tool" --specular ggx "$in" -o "$tmp/ggx.exr";          has "$err" "%d in its name"
 expect 2 -- "$tool" --specular blinn "$in" -o "$tmp/ggx_%d.exr";     has "$err" "--specular wants"
 expect 0 -- "$tool" --specular ggx --levels 4 --size 32 --sh "$tmp/sh.json" --irradiance "$tmp/irr.exr" "$in" -o "$tmp/ggx_%d.exr"
 for k in 0 1 2 3; do [ -s "$tmp/ggx_$k.exr" ] && ok || fail "level $k not written"; done
+# --irradiance holds E / pi, as engines' irradiance maps: a constant sky L gives L
+oiiotool --pattern constant:color=0.5,1,2 64x32 3 -d float -o "$tmp/const.exr"
+expect 0 -- "$tool" "$tmp/const.exr" -o "$tmp/const_cube.exr" --irradiance "$tmp/const_irr.exr"
+for stat in Min Max; do
+  v=$(oiiotool "$tmp/const_irr.exr" --printstats | awk -v s="$stat:" '$2 == s {print $3, $4, $5}')
+  awk -v v="$v" 'BEGIN {split(v, a, " "); exit !(a[1] > 0.4995 && a[1] < 0.5005 && a[2] > 0.999 && a[2] < 1.001 && a[3] > 1.998 && a[3] < 2.002)}' \
+    && ok || fail "--irradiance of a constant 0.5 1 2: $stat $v (pi times it is E itself)"
+done
 # --irradiance beside six faces is six faces (%s), each checked against the
 # inputs (it once crashed without %s, and overwrote input faces with it)
 expect 2 -- "$tool" --to faces "$in" -o "$tmp/fi_%s.exr" --irradiance "$tmp/irr1.exr"; has "$err" "give %s in its name"

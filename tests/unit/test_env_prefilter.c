@@ -270,21 +270,31 @@ TEST(irradiance_cube_sh_against_brute_force) {
 TEST(irradiance_cube_of_a_constant) {
   tk_env ll = latlong_of(32, constant_fn), fc = faces_of(32, constant_fn), a;
   const float L[3] = {0.25f, 2.0f, 7.0f};
-  for (int m = 0; m < 2; m++) {
+  for (int k = 0; k < 4; k++) { /* SH, brute force; E, then E / pi (opts.radiance: L itself) */
+    const int m = k & 1, radiance = k >> 1;
     tk_env_irradiance_opts o;
     tk_env_irradiance_opts_init(&o);
     o.method = (tk_env_irradiance_method)m;
+    o.radiance = radiance;
     CHECK_OK(tk_env_irradiance(NULL, m ? &fc : &ll, &o, &a));
     CHECK_INT(a.faces[0].width, 32);
     double worst = 0;
+    const double scale = radiance ? 1 : M_PI;
     for (int f = 0; f < 6; f++)
       for (int j = 0; j < 32; j++)
         for (int i = 0; i < 32; i++)
-          for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(fpx(&a.faces[f], i, j)[c] / (M_PI * L[c]) - 1));
-    fprintf(stderr, "  %s: off by %.2e relative\n", m ? "brute force" : "SH", worst);
+          for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(fpx(&a.faces[f], i, j)[c] / (scale * L[c]) - 1));
+    fprintf(stderr, "  %s%s: off by %.2e relative\n", m ? "brute force" : "SH", radiance ? ", E / pi" : "", worst);
     CHECK(worst < (m ? 1e-4 : 1e-6)); /* SH: float precision; brute force: the horizon's kink */
     tk_env_free(NULL, &a);
   }
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env_irradiance_opts bad;
+  tk_env_irradiance_opts_init(&bad);
+  bad.radiance = 2;
+  CHECK_STATUS(tk_env_irradiance(&ctx, &ll, &bad, &a), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.radiance 2") != NULL);
   env_free(&ll);
   env_free(&fc);
 }

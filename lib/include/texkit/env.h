@@ -241,11 +241,20 @@ typedef struct tk_env_irradiance_opts {
   int32_t face_size;               /* the output's face size; 0: 32 */
   tk_env_irradiance_method method; /* above */
   int32_t source_size;             /* EXACT: the source's face size; 0: 32 */
+  int radiance;                    /* 1: E / pi, the radiance a white
+                                      Lambertian surface sends back (a
+                                      constant L gives L): what engines'
+                                      irradiance maps hold (cmgen's
+                                      --ibl-irradiance, Unreal's, the
+                                      LearnOpenGL shaders multiply it by the
+                                      albedo alone); 0: E (pi L) */
 } tk_env_irradiance_opts;
 
 static inline void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
-/* The diffuse irradiance of src (any layout; borrowed) as six GL faces
+/* The diffuse irradiance E of src (any layout; borrowed), the cosine-
+ * weighted integral of its radiance over each direction's hemisphere (a
+ * constant L gives pi L), or E / pi with opts.radiance, as six GL faces
  * (out->layout FACES), float32 RGB, allocated: free with tk_env_free. */
 TK_API tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_irradiance_opts *opts,
                                    tk_env *out);
