@@ -150,28 +150,28 @@ if [ "$what" = all ] || [ "$what" = env ]; then
   line() { printf "  %-34s %6s s CPU %6s s wall" "$1" $2; [ -n "${3:-}" ] && printf "   x%.2f envbake's CPU" "$(echo "$(echo $2 | cut -d' ' -f1) / $3" | bc -l)"; echo; }
   e=/tmp/b_env && rm -rf $e && mkdir -p $e/cm $e/cmld $e/cmirr
   [ -z "${CMFT_BIN:-}" ] || [ -s "$data/pano4k.hdr" ] || oiiotool "$data/pano4k.exr" -o "$data/pano4k.hdr"
-  cmft() { "$CMFT_BIN" --silent --numCpuProcessingThreads 2 --useOpenCL false "$@"; }
+  cmft=("${CMFT_BIN:-cmft}" --silent --numCpuProcessingThreads 2 --useOpenCL false) # a command, not a function: /usr/bin/time runs it
   echo "-- lat-long -> six 1024^2 faces"
   t=$(cpu build/tools/envbake -q --to faces "$data/pano4k.exr" -o "$e/tk_%s.exr"); tk=${t% *}; line "envbake (EXR float)" "$t"
   line "cmgen --extract (EXR)" "$(cpu cmgen -q --format=exr --size=1024 --extract=$e/cm "$data/pano4k.exr")" "$tk"
-  [ -z "${CMFT_BIN:-}" ] || line "cmft (HDR)" "$(cpu cmft --input "$data/pano4k.hdr" --filter none --dstFaceSize 1024 --output0 $e/cmft_f --output0params hdr,rgbe,facelist)" "$tk"
+  [ -z "${CMFT_BIN:-}" ] || line "cmft (HDR)" "$(cpu "${cmft[@]}" --input "$data/pano4k.hdr" --filter none --dstFaceSize 1024 --output0 $e/cmft_f --output0params hdr,rgbe,facelist)" "$tk"
   echo "-- six 1024^2 faces -> 4096x2048 lat-long"
   t=$(cpu build/tools/envbake -q --to latlong "$e/tk_%s.exr" -o "$e/ll.exr"); tk=${t% *}; line "envbake" "$t"
-  [ -z "${CMFT_BIN:-}" ] || line "cmft (HDR faces)" "$(cpu cmft --inputFacePosX $e/cmft_f_posx.hdr --inputFaceNegX $e/cmft_f_negx.hdr \
+  [ -z "${CMFT_BIN:-}" ] || line "cmft (HDR faces)" "$(cpu "${cmft[@]}" --inputFacePosX $e/cmft_f_posx.hdr --inputFaceNegX $e/cmft_f_negx.hdr \
       --inputFacePosY $e/cmft_f_posy.hdr --inputFaceNegY $e/cmft_f_negy.hdr --inputFacePosZ $e/cmft_f_posz.hdr \
       --inputFaceNegZ $e/cmft_f_negz.hdr --filter none --output0 $e/cmft_ll --output0params hdr,rgbe,latlong)" "$tk"
   echo "-- glossy chain of a 256^2 cube, every mip (GGX for envbake from 256^2 faces and cmgen from the panorama, Phong for cmft)"
   build/tools/envbake -q --to faces --size 256 "$data/pano4k.exr" -o "$e/s_%s.exr"
   t=$(cpu build/tools/envbake -q --specular ggx "$e/s_%s.exr" -o "$e/g_%d.exr"); tk=${t% *}; line "envbake --specular ggx" "$t"
   line "cmgen --ibl-ld" "$(cpu cmgen -q --format=exr --size=256 --ibl-ld=$e/cmld "$data/pano4k.exr")" "$tk"
-  [ -z "${CMFT_BIN:-}" ] || line "cmft --filter radiance (phong)" "$(cpu cmft --input "$data/pano4k.hdr" --filter radiance --srcFaceSize 256 \
+  [ -z "${CMFT_BIN:-}" ] || line "cmft --filter radiance (phong)" "$(cpu "${cmft[@]}" --input "$data/pano4k.hdr" --filter radiance --srcFaceSize 256 \
       --dstFaceSize 256 --excludeBase false --mipCount 9 --glossScale 10 --glossBias 1 --lightingModel phongbrdf \
       --output0 $e/cmft_rad --output0params dds,rgba16f,cubemap)" "$tk"
   echo "-- SH (9 coefficients) and a 32^2 irradiance cube"
   t=$(cpu build/tools/envbake -q --size 16 --sh $e/sh.json --irradiance $e/irr.exr "$data/pano4k.exr" -o "$e/small.exr"); tk=${t% *}
   line "envbake --sh --irradiance" "$t"
   line "cmgen --sh=3 --ibl-irradiance" "$(cpu cmgen -q --format=exr --size=32 --sh=3 --sh-output=$e/cm_sh.txt --ibl-irradiance=$e/cmirr "$data/pano4k.exr")" "$tk"
-  [ -z "${CMFT_BIN:-}" ] || line "cmft --filter irradiance" "$(cpu cmft --input "$data/pano4k.hdr" --filter irradiance --dstFaceSize 32 --output0 $e/cmft_irr --output0params hdr,rgbe,facelist)" "$tk"
+  [ -z "${CMFT_BIN:-}" ] || line "cmft --filter irradiance" "$(cpu "${cmft[@]}" --input "$data/pano4k.hdr" --filter irradiance --dstFaceSize 32 --output0 $e/cmft_irr --output0params hdr,rgbe,facelist)" "$tk"
   echo "-- the floor: texkit's own I/O of the first job is bench_env's 'I/O floor' line above"
   rm -rf $e
 fi
