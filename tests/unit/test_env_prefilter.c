@@ -270,21 +270,31 @@ TEST(irradiance_cube_sh_against_brute_force) {
 TEST(irradiance_cube_of_a_constant) {
   tk_env ll = latlong_of(32, constant_fn), fc = faces_of(32, constant_fn), a;
   const float L[3] = {0.25f, 2.0f, 7.0f};
-  for (int m = 0; m < 2; m++) {
+  for (int k = 0; k < 4; k++) { /* SH, brute force; E, then E / pi (opts.radiance: L itself) */
+    const int m = k & 1, radiance = k >> 1;
     tk_env_irradiance_opts o;
     tk_env_irradiance_opts_init(&o);
     o.method = (tk_env_irradiance_method)m;
+    o.radiance = radiance;
     CHECK_OK(tk_env_irradiance(NULL, m ? &fc : &ll, &o, &a));
     CHECK_INT(a.faces[0].width, 32);
     double worst = 0;
+    const double scale = radiance ? 1 : M_PI;
     for (int f = 0; f < 6; f++)
       for (int j = 0; j < 32; j++)
         for (int i = 0; i < 32; i++)
-          for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(fpx(&a.faces[f], i, j)[c] / (M_PI * L[c]) - 1));
-    fprintf(stderr, "  %s: off by %.2e relative\n", m ? "brute force" : "SH", worst);
+          for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(fpx(&a.faces[f], i, j)[c] / (scale * L[c]) - 1));
+    fprintf(stderr, "  %s%s: off by %.2e relative\n", m ? "brute force" : "SH", radiance ? ", E / pi" : "", worst);
     CHECK(worst < (m ? 1e-4 : 1e-6)); /* SH: float precision; brute force: the horizon's kink */
     tk_env_free(NULL, &a);
   }
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env_irradiance_opts bad;
+  tk_env_irradiance_opts_init(&bad);
+  bad.radiance = 2;
+  CHECK_STATUS(tk_env_irradiance(&ctx, &ll, &bad, &a), TK_ERR_INVALID_ARG);
+  CHECK(strstr(log.text, "opts.radiance 2") != NULL);
   env_free(&ll);
   env_free(&fc);
 }
@@ -574,6 +584,50 @@ TEST(prefilter_face_edges_continuous) {
     chains_free(ch);
   }
   env_free(&e);
+}
+
+/* NaN and infinite values are refused, counted, by every call that
+ * integrates or filters (a NaN in the SH made invalid JSON): in a float
+ * lat-long and in half faces; finite values pass. */
+TEST(nan_and_inf_refused_with_their_count) {
+  tk_test_log log = {{0}, 0, 0};
+  tk_ctx ctx = tk_test_ctx(&log);
+  tk_env ll = latlong_of(16, constant_fn), faces = faces_of(8, constant_fn), out;
+  fpx(&ll.faces[0], 3, 5)[1] = NAN;
+  fpx(&ll.faces[0], 30, 9)[0] = INFINITY;
+  fpx(&ll.faces[0], 31, 9)[2] = -INFINITY;
+  for (int f = 0; f < 6; f++) { /* as half */
+    tk_image half;
+    CHECK_OK(tk_image_convert_new(NULL, &faces.faces[f], TK_FORMAT_F16, 3, TK_COLOR_LINEAR, TK_ALPHA_NONE, &half));
+    tk_image_free(NULL, &faces.faces[f]);
+    faces.faces[f] = half;
+  }
+  ((uint16_t *)tk_image_row(&faces.faces[3], 6))[3 * 2] = 0x7e00; /* a half NaN */
+  tk_env_sh sh;
+  tk_mip_chain ch[6];
+  for (int k = 0; k < 2; k++) {
+    const tk_env *e = k ? &faces : &ll;
+    const char *want = k ? "1 values are NaN or infinite (the first in face 3 at x 2, y 6)"
+                         : "3 values are NaN or infinite (the first in face 0 at x 3, y 5)";
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_convert(&ctx, e, TK_ENV_CUBE, NULL, &out), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_sh_project(&ctx, e, &sh), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_irradiance(&ctx, e, NULL, &out), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+    log.text[0] = 0;
+    CHECK_STATUS(tk_env_prefilter(&ctx, e, NULL, ch), TK_ERR_INVALID_ARG);
+    CHECK(strstr(log.text, want) != NULL);
+  }
+  fpx(&ll.faces[0], 3, 5)[1] = fpx(&ll.faces[0], 30, 9)[0] = fpx(&ll.faces[0], 31, 9)[2] = 1e30f;
+  CHECK_OK(tk_env_sh_project(&ctx, &ll, &sh));
+  CHECK_OK(tk_env_convert(&ctx, &ll, TK_ENV_CUBE, NULL, &out));
+  tk_env_free(NULL, &out);
+  env_free(&ll);
+  env_free(&faces);
 }
 
 TEST(prefilter_options_checked) {

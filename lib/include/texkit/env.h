@@ -44,12 +44,21 @@
  *   texels: a lat-long's columns close up toward the poles) holds instead
  *   the solid-angle-weighted mean of the source over its footprint: a grid
  *   of points two per source texel along each axis (at most 1024), each
- *   bilinear and weighted by the output layout's solid angle there, so a
- *   small output neither aliases nor moves energy (measured: the
+ *   bilinear and weighted by the output layout's solid angle there; near a
+ *   lat-long's poles, where a texel spans many of its columns, the points
+ *   read copies of its rows averaged across 2^k columns (each row's texels
+ *   share one solid angle: exact in energy), the coarsest in which the
+ *   footprint still spans 32 texels. So a small output neither aliases nor
+ *   moves energy (measured: the
  *   solid-angle mean kept within 0.1% shrinking a 512 x 256 panorama with a
  *   sun of 1000 and a lamp at the zenith, 0.7% into a sphere map, whose rim
  *   is its weak spot). Colour is converted as stored (environment maps are
  *   linear light).
+ *   NaN and infinite values (float and half sources) have no mean: every
+ *   call that filters or integrates (tk_env_convert unless opts.nearest,
+ *   tk_env_sh_project, tk_env_irradiance, tk_env_prefilter) refuses them,
+ *   TK_ERR_INVALID_ARG, its message giving their count and the first's
+ *   face and texel.
  */
 #ifndef TEXKIT_ENV_H
 #define TEXKIT_ENV_H
@@ -232,11 +241,20 @@ typedef struct tk_env_irradiance_opts {
   int32_t face_size;               /* the output's face size; 0: 32 */
   tk_env_irradiance_method method; /* above */
   int32_t source_size;             /* EXACT: the source's face size; 0: 32 */
+  int radiance;                    /* 1: E / pi, the radiance a white
+                                      Lambertian surface sends back (a
+                                      constant L gives L): what engines'
+                                      irradiance maps hold (cmgen's
+                                      --ibl-irradiance, Unreal's, the
+                                      LearnOpenGL shaders multiply it by the
+                                      albedo alone); 0: E (pi L) */
 } tk_env_irradiance_opts;
 
 static inline void tk_env_irradiance_opts_init(tk_env_irradiance_opts *opts) { tk_opts_init(opts, sizeof *opts); }
 
-/* The diffuse irradiance of src (any layout; borrowed) as six GL faces
+/* The diffuse irradiance E of src (any layout; borrowed), the cosine-
+ * weighted integral of its radiance over each direction's hemisphere (a
+ * constant L gives pi L), or E / pi with opts.radiance, as six GL faces
  * (out->layout FACES), float32 RGB, allocated: free with tk_env_free. */
 TK_API tk_status tk_env_irradiance(const tk_ctx *ctx, const tk_env *src, const tk_env_irradiance_opts *opts,
                                    tk_env *out);
