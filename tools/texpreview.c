@@ -47,6 +47,11 @@ static const char usage[] =
     "                         documents them); the options above are their defaults\n"
     "      --texgen G         u-v from positions: object-linear (u = x, v = y), sphere-map\n"
     "      --json             one JSON object a line per input\n"
+    "      --ssaa N           N x N samples a pixel, averaged in linear light (1..16)\n"
+    "      --depth FILE       also the depth: .exr the eye-space distance along the view\n"
+    "                         (0: nothing drawn); .png grey, nearest white, farthest dark\n"
+    "      --normals FILE     also the eye-space normals: .exr as they are, .png as\n"
+    "                         0.5 + 0.5 n (x right, y up, z toward the eye)\n"
     "Environments and the other maps (not with --gl; MTL: map_Ks map_Ns map_d map_Ke\n"
     "norm bump/map_bump -bm, refl -type sphere|cube_*; illum 3 reflects --env):\n"
     "      --env FILE         an environment (any envbake layout) lighting every\n"
@@ -62,6 +67,7 @@ static const char usage[] =
 
 typedef struct opts {
   const char *output, *out_dir, *texture;
+  const char *depth, *normals; /* the extra passes' files, or NULL */
   int scene;                /* the inputs are scene files */
   tk_raster_opts r;
   tk_raster_material material;
@@ -177,7 +183,10 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   for (int k = 0; k < 3; k++)
     if (more[k] && cli_batch_input(c, b, more[k])) return CLI_PLAN_SKIP;
   *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, ".png");
-  return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+  return !*out || cli_batch_output(b, *out, in) || cli_batch_output(b, o->depth, in) ||
+                 cli_batch_output(b, o->normals, in)
+             ? CLI_PLAN_REFUSE
+             : CLI_PLAN_OK;
 }
 
 /* The scene of a scene file (over the command line's options), or of one
@@ -293,6 +302,48 @@ static int write_frame(cli *c, const char *path, const tk_image *img) {
   return rc;
 }
 
+/* A depth or normals pass as a picture for a person: depth grey, the
+ * nearest drawn pixel white, the farthest 1, nothing drawn 0; normals
+ * 0.5 + 0.5 n, alpha where drawn. */
+static int pass_picture(cli *c, const tk_image *p, tk_image *out) {
+  const int depth = p->channels == 1;
+  if (tk_image_alloc(&c->ctx, p->width, p->height, depth ? 1 : 4, TK_FORMAT_U8, out)) return 1;
+  out->colorspace = TK_COLOR_DATA;
+  const float *v = p->data;
+  const size_t n = (size_t)p->width * p->height;
+  float lo = INFINITY, hi = -INFINITY;
+  for (size_t i = 0; depth && i < n; i++)
+    if (v[i] > 0) lo = fminf(lo, v[i]), hi = fmaxf(hi, v[i]);
+  uint8_t *o = out->data;
+  for (size_t i = 0; i < n; i++) {
+    if (depth) {
+      o[i] = v[i] > 0 ? (uint8_t)lrintf(255.0f - 254.0f * (hi > lo ? (v[i] - lo) / (hi - lo) : 0)) : 0;
+      continue;
+    }
+    for (int k = 0; k < 3; k++) o[4 * i + k] = (uint8_t)lrintf(fminf(fmaxf(0.5f + 0.5f * v[4 * i + k], 0), 1) * 255.0f);
+    o[4 * i + 3] = v[4 * i + 3] > 0 ? 255 : 0;
+  }
+  return 0;
+}
+
+/* Renders pass `pass` of the scene into path (.exr/.hdr: the values; else
+ * the picture). */
+static int write_pass(cli *c, const char *in, const char *path, const tk_raster_object *obs, const tk_raster_scene *s,
+                      tk_raster_pass pass) {
+  tk_raster_opts ro = s->opts;
+  ro.pass = pass;
+  tk_image p = {0}, pic = {0};
+  int rc = tk_raster_render(&c->ctx, obs, s->num_objects, &ro, &p) != TK_OK;
+  if (rc) cli_error(c, in, "the %s pass not rendered", pass == TK_RASTER_PASS_DEPTH ? "depth" : "normals");
+  if (!rc) {
+    if (has_ext(path, "exr") || has_ext(path, "hdr")) rc = tk_image_write(&c->ctx, path, &p, NULL) != TK_OK;
+    else rc = pass_picture(c, &p, &pic) || tk_image_write(&c->ctx, path, &pic, NULL) != TK_OK;
+  }
+  tk_image_free(&c->ctx, &p);
+  tk_image_free(&c->ctx, &pic);
+  return rc;
+}
+
 static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
   const double t0 = cli_now();
@@ -317,6 +368,8 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   }
   const double t2 = cli_now();
   if (!rc && write_frame(c, out, &img)) rc = 1;
+  if (!rc && o->depth) rc = write_pass(c, in, o->depth, obs, &s, TK_RASTER_PASS_DEPTH);
+  if (!rc && o->normals) rc = write_pass(c, in, o->normals, obs, &s, TK_RASTER_PASS_NORMALS);
   if (!rc && !c->quiet) {
     cli_out_begin(c);
     if (o->json) {
@@ -362,7 +415,8 @@ int main(int argc, char **argv) {
   enum {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
     O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN,
-    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE
+    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE,
+    O_SSAA, O_DEPTH, O_NORMALS
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -382,6 +436,8 @@ int main(int argc, char **argv) {
       {"no-env-background", no_argument, 0, O_NO_ENV_BG}, {"reflect", no_argument, 0, O_REFLECT},
       {"normal-map", required_argument, 0, O_NORMAL_MAP}, {"flip-y", no_argument, 0, O_FLIP_Y},
       {"bump", required_argument, 0, O_BUMP}, {"bump-scale", required_argument, 0, O_BUMP_SCALE},
+      {"ssaa", required_argument, 0, O_SSAA}, {"depth", required_argument, 0, O_DEPTH},
+      {"normals", required_argument, 0, O_NORMALS},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -489,6 +545,9 @@ int main(int argc, char **argv) {
       if (!(v[0] > 0) || v[0] > 1e6) cli_usage_error(&c, "--bump-scale wants a height > 0");
       o.bump_scale = (float)v[0];
       break;
+    case O_SSAA: o.r.ssaa = (int32_t)cli_int(&c, "--ssaa", optarg, 1, 16); break;
+    case O_DEPTH: o.depth = optarg; break;
+    case O_NORMALS: o.normals = optarg; break;
     case O_TEXGEN: {
       tk_texgen_mode m;
       if (tk_texgen_parse(optarg, &m) || m == TK_TEXGEN_EYE_LINEAR)
@@ -514,6 +573,7 @@ int main(int argc, char **argv) {
     o.r.no_default_light = 1, o.r.no_global_ambient = 1;
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.png or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if ((o.depth || o.normals) && !o.output) cli_usage_error(&c, "--depth and --normals go with -o and one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   const cli_job job = {.plan = plan, .run = run, .user = &o};
   return cli_run_batch(&c, argv + optind, n, &job);

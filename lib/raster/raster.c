@@ -230,6 +230,12 @@ static int finite_n(const float *v, int n) {
 static tk_status check_opts(const tk_ctx *ctx, tk_raster_opts *o) {
   if (o->width == 0) o->width = 512;
   if (o->height == 0) o->height = 512;
+  if (o->ssaa == 0) o->ssaa = 1;
+  if (o->ssaa < 1 || o->ssaa > 16)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: opts.ssaa %d is not in 1..16", (int)o->ssaa);
+  if ((unsigned)o->pass >= TK_RASTER_PASS_COUNT)
+    return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: opts.pass %d is not a pass", (int)o->pass);
+  if (o->pass != TK_RASTER_PASS_COLOR) o->ssaa = 1;
   if (o->width < 0 || o->height < 0)
     return tk__fail(ctx, TK_ERR_INVALID_ARG, "raster: opts.width x height %d x %d", (int)o->width, (int)o->height);
   if ((unsigned)o->shading >= TK_SHADING_COUNT)
@@ -586,7 +592,43 @@ static void eye_lights(tk__frame *f, const double view[16]) {
     f->global_ambient[k] = o->no_global_ambient ? 0 : zero ? 0.2f : o->global_ambient[k];
 }
 
+void tk__raster_geometry(const tk__frame *f, const float a[A_COUNT], size_t p) {
+  if (f->o.pass == TK_RASTER_PASS_DEPTH) {
+    f->pass[p] = -a[A_EYE + 2];
+    return;
+  }
+  float n[3] = {a[A_NORMAL], a[A_NORMAL + 1], a[A_NORMAL + 2]};
+  const float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (int k = 0; k < 3; k++) f->pass[4 * p + k] = l > 0 ? n[k] / l : 0;
+  f->pass[4 * p + 3] = 1;
+}
+
+/* The mean of each pixel's n x n samples into out (raster.h: OUTPUT):
+ * colour weighted by alpha, in linear light unless gl. */
+static void resolve(const tk__frame *f, int32_t n, tk_image *out) {
+  float decode[256];
+  for (int c = 0; c < 256; c++) decode[c] = f->o.gl ? (float)c / 255.0f : tk_srgb_to_linear((float)c / 255.0f);
+  const float inv = 1.0f / (float)(n * n);
+  for (int32_t y = 0; y < out->height; y++)
+    for (int32_t x = 0; x < out->width; x++) {
+      float sum[4] = {0, 0, 0, 0};
+      for (int32_t j = 0; j < n; j++) {
+        const uint8_t *s = f->rgba + 4 * ((size_t)(y * n + j) * f->width + (size_t)x * n);
+        for (int32_t i = 0; i < n; i++, s += 4) {
+          const float a = (float)s[3] / 255.0f;
+          for (int k = 0; k < 3; k++) sum[k] += decode[s[k]] * a;
+          sum[3] += a;
+        }
+      }
+      uint8_t *o = (uint8_t *)tk_image_row(out, y) + 4 * (size_t)x;
+      const float a = sum[3] * inv;
+      for (int k = 0; k < 3; k++) o[k] = tk__raster_encode(f->o.gl, sum[3] > 0 ? sum[k] / sum[3] : 0);
+      o[3] = (uint8_t)((a < 1 ? a : 1) * 255.0f + 0.5f);
+    }
+}
+
 static void frame_free(const tk_ctx *ctx, tk__frame *f) {
+  tk_free(ctx, f->samples);
   tk_free(ctx, f->draws);
   tk_free(ctx, f->tris);
   tk_free(ctx, f->depth);
@@ -621,12 +663,29 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
   f.orthographic = cam.orthographic;
   f.ray_y = (float)tan(cam.fovy * M_PI / 360), f.ray_x = f.ray_y * (float)f.width / (float)f.height;
   f.phong_pixels = f.o.shading == TK_SHADING_PHONG;
-  if ((st = tk__image_alloc(ctx, f.width, f.height, 4, TK_FORMAT_U8, 0, out))) return st;
-  out->colorspace = TK_COLOR_SRGB;
-  f.rgba = out->data;
+  const int color = f.o.pass == TK_RASTER_PASS_COLOR, n = f.o.ssaa;
+  if (color) st = tk__image_alloc(ctx, f.width, f.height, 4, TK_FORMAT_U8, 0, out);
+  else st = tk__image_alloc(ctx, f.width, f.height, f.o.pass == TK_RASTER_PASS_DEPTH ? 1 : 4, TK_FORMAT_F32, 1, out);
+  if (st) return st;
+  out->colorspace = color ? TK_COLOR_SRGB : TK_COLOR_DATA;
+  f.pass = color ? NULL : out->data;
+  /* the samples: the output itself, or n x n a pixel (and the colour the
+   * tiles clear for the other passes) */
+  size_t sample_bytes = 0;
+  if (n > 1 || !color) {
+    f.width *= n, f.height *= n;
+    if ((st = tk__image_check_size_of(ctx, "raster: the supersampled frame", f.width, f.height, 4, TK_FORMAT_U8,
+                                      &sample_bytes))) {
+      tk_image_free(ctx, out);
+      return st;
+    }
+    f.samples = f.rgba = tk_alloc(ctx, sample_bytes);
+  } else {
+    f.rgba = out->data;
+  }
   f.depth = tk_alloc(ctx, (size_t)f.width * f.height * sizeof *f.depth);
   f.draws = tk_alloc(ctx, (size_t)(draws ? draws : 1) * sizeof *f.draws);
-  if (!f.depth || !f.draws) {
+  if (!f.depth || !f.draws || !f.rgba) {
     frame_free(ctx, &f);
     tk_image_free(ctx, out);
     return TK_ERR_NO_MEMORY;
@@ -704,6 +763,7 @@ tk_status tk_raster_render(const tk_ctx *ctx, const tk_raster_object *objects, i
     for (int64_t k = start[ti]; k < start[ti + 1]; k++) tk__raster_tri(&f, &f.tris[list[k]], tx0, ty0, tx1, ty1);
   }
   tk_free(ctx, start), tk_free(ctx, list), tk_free(ctx, fill);
+  if (color && n > 1) resolve(&f, n, out);
   frame_free(ctx, &f);
   return TK_OK;
 }

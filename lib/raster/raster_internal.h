@@ -73,7 +73,9 @@ typedef struct tk__frame {
   tk__rtri *tris;
   int64_t num_tris, cap_tris;
   float *depth;
-  uint8_t *rgba;      /* the output's pixels */
+  uint8_t *rgba;      /* the colour pass's pixels (supersampled: the samples) */
+  float *pass;        /* the other passes' pixels (raster.h: OUTPUT) */
+  uint8_t *samples;   /* rgba when it is not the output's (allocated) */
   uint8_t background[4];
   /* part 2: world from eye for directions (the view's rotation transposed),
    * and the camera's rays for an environment background */
@@ -104,6 +106,9 @@ TK_INTERNAL void tk__raster_env_background(const tk__frame *f, int32_t x, int32_
  * the alpha test discards it. n in and out, unit, eye space. */
 TK_INTERNAL int tk__raster_apply_maps(const tk__frame *f, const tk__draw *d, const float a[A_COUNT],
                                       const float grad[4], tk_raster_material *m, float n[3]);
+/* A depth or normals pass's pixel p from a fragment's eye position and
+ * normal (raster.h: OUTPUT). */
+TK_INTERNAL void tk__raster_geometry(const tk__frame *f, const float a[A_COUNT], size_t p);
 /* Fills the pixels of triangle t inside the tile [tx0, tx1) x [ty0, ty1). */
 TK_INTERNAL void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t ty0, int32_t tx1,
                                 int32_t ty1);

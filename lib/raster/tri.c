@@ -14,7 +14,9 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
   const int textured = d->tex != NULL || d->maps != NULL;
   /* the attributes the fragment needs: position, normal and u-v to light
    * it (Phong), or u-v and the colours lit at the vertices */
-  const int lo = f->phong_pixels ? A_EYE : A_UV, hi = f->phong_pixels && !d->tangents ? A_UV + 2 : A_COUNT;
+  const int geometry = f->o.pass != TK_RASTER_PASS_COLOR; /* a depth or normals pass */
+  const int lo = f->phong_pixels || geometry ? A_EYE : A_UV;
+  const int hi = (f->phong_pixels || geometry) && !d->tangents ? A_UV + 2 : A_COUNT;
   /* the planes of 1/w and of u/w, v/w over the window, per pixel: the
    * barycentric weight of vertex i is E_i / area, E_i the edge opposite it */
   float qx = 0, qy = 0, ux = 0, uy = 0, vx = 0, vy = 0;
@@ -42,6 +44,11 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
           float a[A_COUNT];
           const float iq = 1.0f / q;
           for (int k = lo; k < hi; k++) a[k] = (b[0] * t->aq[0][k] + b[1] * t->aq[1][k] + b[2] * t->aq[2][k]) * iq;
+          if (geometry) { /* (maps' alpha test aside: every fragment counts) */
+            depth[x] = z;
+            tk__raster_geometry(f, a, (size_t)y * f->width + x);
+            goto next;
+          }
           float grad[4] = {0, 0, 0, 0};
           if (textured) { /* d(u/w / (1/w)) = (d(u/w) - u d(1/w)) / (1/w), at the pixel's centre or
                            * (GL mode) at the centre of its 2x2 quad, as GL implementations take them */
@@ -57,6 +64,7 @@ void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t 
           if (tk__raster_shade(f, d, a, grad, rgba + 4 * (size_t)x)) depth[x] = z; /* 0: discarded */
         }
       }
+    next:
       for (int i = 0; i < 3; i++) e[i] += t->ex[i];
     }
     for (int i = 0; i < 3; i++) row[i] += t->ey[i];

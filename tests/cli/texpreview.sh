@@ -50,6 +50,17 @@ has "$(iinfo -v "$tmp/lin.exr")" 'oiio:ColorSpace: "Linear"'
 awk -v e="$(pixel "$tmp/lin.exr" 8 8 0)" -v p="$(pixel "$tmp/lin.png" 8 8 0)" 'BEGIN {
   l = p <= 0.04045 ? p / 12.92 : ((p + 0.055) / 1.055) ^ 2.4; exit !(p > 0.4 && e > l - 0.001 && e < l + 0.001) }' \
   && ok || fail "the .exr holds $(pixel "$tmp/lin.exr" 8 8 0) for the PNG's $(pixel "$tmp/lin.png" 8 8 0): not linear light"
+# --depth and --normals beside the frame (the camera on +Z looking at the cube's front face:
+# normal (0, 0, 1) -> 0.5 0.5 1 in the picture, depth in the .exr between near and far), --ssaa
+expect 0 -- "$tool" --ssaa 3 --size 48x48 --camera 0.5 0.5 4 0.5 0.5 0 "$data/cube.obj" -o "$tmp/f.png" \
+  --depth "$tmp/f_depth.exr" --normals "$tmp/f_normals.png"
+has "$(iinfo "$tmp/f_depth.exr")" "48 x   48, 1 channel, float"
+awk -v z="$(pixel "$tmp/f_depth.exr" 24 24 0)" 'BEGIN { exit !(z > 2.99 && z < 3.01) }' && ok || fail "depth at the centre: $(pixel "$tmp/f_depth.exr" 24 24 0), wanted 3"
+[ "$(pixel "$tmp/f_depth.exr" 1 1 0)" = 0.000000 ] && ok || fail "depth where nothing is drawn is not 0"
+[ "$(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)" = "0.501961 1.000000" ] && ok \
+  || fail "normal at the centre: $(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)"
+expect 2 -- "$tool" "$data/cube.obj" --out-dir "$tmp/od" --depth "$tmp/dd.png"; has "$err" "--depth and --normals go with -o"
+expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --ssaa 17; has "$err" "--ssaa"
 # the image may not overwrite a texture the MTL names
 cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
 expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"

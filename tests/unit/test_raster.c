@@ -1012,3 +1012,81 @@ TEST(view_along_the_up_vector_takes_minus_z) {
   tk_image_free(NULL, &ref);
   free(s);
 }
+
+/* opts.ssaa: each pixel the mean of its n x n samples, in linear light. A
+ * grey (0.4) rectangle whose right edge is at x = 10.5 on opaque black: with
+ * 4 x 4 samples pixel 10 is half covered, so half the sample's linear value
+ * encoded again (not half its byte); GL mode averages the stored values
+ * (102 -> 51); a transparent background gives alpha 128 and the sample's
+ * own colour. Left and right of it, full and none. */
+TEST(supersampling_means_in_linear_light) {
+  scene_mesh *s = mesh_new();
+  const int32_t a = add_vertex(s, 0, 0, 0), b = add_vertex(s, 10.5, 0, 0), c = add_vertex(s, 10.5, 8, 0),
+                d = add_vertex(s, 0, 8, 0);
+  add_tri(s, a, b, c), add_tri(s, a, c, d);
+  tk_raster_object ob = unlit(&s->m, 0.4f, 0.4f, 0.4f);
+  const int lin = (int)(tk_linear_to_srgb(0.4f) * 255.0f + 0.5f);
+  const int half = (int)(tk_linear_to_srgb(0.5f * tk_srgb_to_linear((float)lin / 255.0f)) * 255.0f + 0.5f);
+  CHECK(half > lin / 2 + 20); /* the two averages differ */
+  for (int mode = 0; mode < 3; mode++) {
+    tk_raster_opts o;
+    window_camera(&o, 16, 8);
+    o.ssaa = 4;
+    o.gl = mode == 1;
+    if (mode < 2) o.background[3] = 1;
+    tk_image im;
+    CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+    CHECK_INT(im.width, 16); CHECK_INT(im.height, 8);
+    CHECK_INT(px(&im, 9, 4)[0], mode == 1 ? 102 : lin); CHECK_INT(px(&im, 9, 4)[3], 255);
+    CHECK_INT(px(&im, 11, 4)[0], 0);
+    CHECK_INT(px(&im, 10, 4)[0], mode == 0 ? half : mode == 1 ? 51 : lin);
+    CHECK_INT(px(&im, 10, 4)[3], mode == 2 ? 128 : 255);
+    tk_image_free(NULL, &im);
+  }
+  tk_raster_opts o;
+  window_camera(&o, 16, 8);
+  o.ssaa = 17;
+  tk_image im;
+  CHECK(tk_raster_render(NULL, &ob, 1, &o, &im) == TK_ERR_INVALID_ARG);
+  free(s);
+}
+
+/* The depth and normals passes: a square at z = -2 before an eye at z = 1
+ * (orthographic) is at depth 3, 0 elsewhere; its corner normals (0.6, 0,
+ * 0.8) come out as they are, with alpha 1, and 0 where nothing is drawn; a
+ * nearer triangle in front wins in both. */
+TEST(depth_and_normal_passes) {
+  scene_mesh *s = mesh_new();
+  const int32_t a = add_vertex(s, 2, 2, -2), b = add_vertex(s, 12, 2, -2), c = add_vertex(s, 12, 12, -2),
+                d = add_vertex(s, 2, 12, -2), e = add_vertex(s, 2, 2, -0.5), g = add_vertex(s, 6, 2, -0.5),
+                h = add_vertex(s, 2, 6, -0.5);
+  add_tri(s, a, b, c), add_tri(s, a, c, d), add_tri(s, e, g, h);
+  s->m.corner_normal = s->normal;
+  for (int k = 0; k < 9; k++) s->normal[3 * k] = k < 6 ? 0.6f : 0, s->normal[3 * k + 2] = k < 6 ? 0.8f : 1;
+  tk_raster_object ob = unlit(&s->m, 1, 1, 1);
+  tk_raster_opts o;
+  window_camera(&o, 16, 16);
+  o.pass = TK_RASTER_PASS_DEPTH;
+  o.ssaa = 4; /* ignored by these passes */
+  tk_image im;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  CHECK_INT(im.format, TK_FORMAT_F32); CHECK_INT(im.channels, 1); CHECK_INT(im.width, 16);
+  const float *z = im.data;
+  CHECK_NEAR(z[(16 - 1 - 8) * 16 + 8], 3.0, 1e-5);  /* (8, 8) from the bottom */
+  CHECK_NEAR(z[(16 - 1 - 3) * 16 + 3], 1.5, 1e-5);  /* the nearer triangle */
+  CHECK(z[(16 - 1 - 14) * 16 + 14] == 0.0f);       /* nothing drawn */
+  tk_image_free(NULL, &im);
+  o.pass = TK_RASTER_PASS_NORMALS;
+  CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+  CHECK_INT(im.channels, 4);
+  const float *n = (const float *)im.data + 4 * ((16 - 1 - 8) * 16 + 8);
+  CHECK_NEAR(n[0], 0.6, 1e-5); CHECK_NEAR(n[1], 0, 1e-6); CHECK_NEAR(n[2], 0.8, 1e-5); CHECK_NEAR(n[3], 1, 0);
+  n = (const float *)im.data + 4 * ((16 - 1 - 3) * 16 + 3);
+  CHECK_NEAR(n[0], 0, 1e-6); CHECK_NEAR(n[2], 1, 1e-6);
+  n = (const float *)im.data + 4 * ((16 - 1 - 14) * 16 + 14);
+  CHECK(n[0] == 0 && n[1] == 0 && n[2] == 0 && n[3] == 0);
+  tk_image_free(NULL, &im);
+  o.pass = (tk_raster_pass)3;
+  CHECK(tk_raster_render(NULL, &ob, 1, &o, &im) == TK_ERR_INVALID_ARG);
+  free(s);
+}

@@ -57,7 +57,15 @@
  *
  * OUTPUT
  *   An RGBA 8-bit image (sRGB-tagged), straight alpha: covered pixels have
- *   the fragment's alpha, others the background's.
+ *   the fragment's alpha, others the background's. With opts.ssaa N > 1 the
+ *   frame is rendered at N W x N H and each pixel is the mean of its N x N
+ *   samples: colour in linear light weighted by alpha (GL mode: the stored
+ *   values), then encoded again. Other passes (opts.pass), float images
+ *   with no supersampling: TK_RASTER_PASS_DEPTH one channel, the distance
+ *   in front of the eye along the view axis (-z in eye space) of the
+ *   nearest fragment, 0 where nothing is drawn; TK_RASTER_PASS_NORMALS RGBA,
+ *   the unit eye-space normal interpolated to the pixel (x right, y up, z
+ *   toward the eye) and alpha 1, all 0 where nothing is drawn.
  *
  * THREADS AND OWNERSHIP
  *   tk_raster_render borrows the scene (meshes, textures) for the call and
@@ -245,9 +253,18 @@ typedef struct tk_raster_object {
   const tk_raster_maps *every_face_maps;
 } tk_raster_object;
 
+typedef enum tk_raster_pass {
+  TK_RASTER_PASS_COLOR = 0,   /* the lit frame (default) */
+  TK_RASTER_PASS_DEPTH = 1,   /* eye-space depth, F32, 1 channel */
+  TK_RASTER_PASS_NORMALS = 2  /* eye-space normals, F32 RGBA */
+} tk_raster_pass;
+#define TK_RASTER_PASS_COUNT 3
+
 typedef struct tk_raster_opts {
   uint32_t size;               /* sizeof, set by tk_raster_opts_init; 0 ok */
   int32_t width, height;       /* pixels; 0: 512 */
+  int32_t ssaa;                /* supersampling, samples per axis 1..16; 0: 1 */
+  tk_raster_pass pass;         /* what the image holds (OUTPUT) */
   tk_raster_camera camera;     /* all zero: automatic */
   float background[4];         /* straight RGBA, linear (gl: as stored); zero: transparent */
   tk_shading shading;
