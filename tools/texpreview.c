@@ -52,6 +52,8 @@ static const char usage[] =
     "                         (0: nothing drawn); .png grey, nearest white, farthest dark\n"
     "      --normals FILE     also the eye-space normals: .exr as they are, .png as\n"
     "                         0.5 + 0.5 n (x right, y up, z toward the eye)\n"
+    "      --compare WHAT     three renders side by side, labelled: shading (constant |\n"
+    "                         gouraud | phong) or filter (nearest | bilinear | trilinear)\n"
     "Environments and the other maps (not with --gl; MTL: map_Ks map_Ns map_d map_Ke\n"
     "norm bump/map_bump -bm, refl -type sphere|cube_*; illum 3 reflects --env):\n"
     "      --env FILE         an environment (any envbake layout) lighting every\n"
@@ -68,6 +70,7 @@ static const char usage[] =
 typedef struct opts {
   const char *output, *out_dir, *texture;
   const char *depth, *normals; /* the extra passes' files, or NULL */
+  int compare;              /* --compare: 1 shading, 2 filter; 0 none */
   int scene;                /* the inputs are scene files */
   tk_raster_opts r;
   tk_raster_material material;
@@ -302,6 +305,79 @@ static int write_frame(cli *c, const char *path, const tk_image *img) {
   return rc;
 }
 
+/* ---- --compare: three renders side by side, each labelled ---------------- */
+
+/* A 5x7 font of the letters the labels use ('#' set), drawn twice its size. */
+static const char *const glyphs[][8] = {
+    {"a", ".....", ".....", ".###.", "....#", ".####", "#...#", ".####"},
+    {"b", "#....", "#....", "####.", "#...#", "#...#", "#...#", "####."},
+    {"c", ".....", ".....", ".###.", "#....", "#....", "#....", ".###."},
+    {"d", "....#", "....#", ".####", "#...#", "#...#", "#...#", ".####"},
+    {"e", ".....", ".....", ".###.", "#...#", "#####", "#....", ".###."},
+    {"g", ".....", ".####", "#...#", "#...#", ".####", "....#", ".###."},
+    {"h", "#....", "#....", "####.", "#...#", "#...#", "#...#", "#...#"},
+    {"i", "..#..", ".....", ".##..", "..#..", "..#..", "..#..", ".###."},
+    {"l", ".##..", "..#..", "..#..", "..#..", "..#..", "..#..", ".###."},
+    {"n", ".....", ".....", "####.", "#...#", "#...#", "#...#", "#...#"},
+    {"o", ".....", ".....", ".###.", "#...#", "#...#", "#...#", ".###."},
+    {"p", ".....", "####.", "#...#", "#...#", "####.", "#....", "#...."},
+    {"r", ".....", ".....", "#.##.", "##...", "#....", "#....", "#...."},
+    {"s", ".....", ".....", ".####", "#....", ".###.", "....#", "####."},
+    {"t", ".#...", ".#...", "####.", ".#...", ".#...", ".#..#", "..##."},
+    {"u", ".....", ".....", "#...#", "#...#", "#...#", "#...#", ".####"},
+};
+enum { LABEL_H = 22, GLYPH_W = 12 }; /* the strip under each panel; a letter's advance */
+
+/* Writes text in white at (x, y) of an RGBA8 image (cut at its edges). */
+static void draw_text(tk_image *im, int32_t x, int32_t y, const char *text) {
+  for (; *text; text++, x += GLYPH_W)
+    for (size_t g = 0; g < sizeof glyphs / sizeof glyphs[0]; g++) {
+      if (glyphs[g][0][0] != *text) continue;
+      for (int r = 0; r < 14; r++)
+        for (int q = 0; q < 10; q++) {
+          const int32_t px = x + q, py = y + r;
+          if (glyphs[g][1 + r / 2][q / 2] != '#' || px < 0 || py < 0 || px >= im->width || py >= im->height) continue;
+          memset((uint8_t *)tk_image_row(im, py) + 4 * (size_t)px, 255, 4);
+        }
+    }
+}
+
+/* The three renders --compare asks for, side by side over their labels:
+ * shading constant | gouraud | phong, or filter nearest | bilinear |
+ * trilinear (the minification and magnification filters both). */
+static int render_compare(cli *c, const opts *o, tk_raster_object *obs, const tk_raster_scene *s,
+                          tk_image *out) {
+  static const char *const names[2][3] = {{"constant", "gouraud", "phong"}, {"nearest", "bilinear", "trilinear"}};
+  static const tk_shading shadings[3] = {TK_SHADING_FLAT, TK_SHADING_GOURAUD, TK_SHADING_PHONG};
+  static const tk_sample_filter mins[3] = {TK_SAMPLE_NEAREST, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR_MIPMAP_LINEAR};
+  const int filter = o->compare == 2;
+  tk_image panel = {0};
+  int rc = 0;
+  for (int k = 0; k < 3 && !rc; k++) {
+    tk_raster_opts ro = s->opts;
+    if (!filter) ro.shading = shadings[k];
+    for (int32_t i = 0; filter && i < s->num_objects; i++)
+      obs[i].sampler.min_filter = mins[k], obs[i].sampler.mag_filter = k ? TK_SAMPLE_LINEAR : TK_SAMPLE_NEAREST;
+    rc = tk_raster_render(&c->ctx, obs, s->num_objects, &ro, &panel) != TK_OK;
+    if (!rc && k == 0) {
+      rc = tk_image_alloc(&c->ctx, 3 * panel.width, panel.height + LABEL_H, 4, TK_FORMAT_U8, out) != TK_OK;
+      if (!rc) out->colorspace = panel.colorspace;
+      for (int32_t y = 0; !rc && y < out->height; y++) /* the panels' own background; the strip dark grey */
+        for (int32_t x = 0; y >= panel.height && x < out->width; x++)
+          memcpy((uint8_t *)tk_image_row(out, y) + 4 * (size_t)x, (const uint8_t[4]){40, 40, 40, 255}, 4);
+    }
+    for (int32_t y = 0; !rc && y < panel.height; y++)
+      memcpy((uint8_t *)tk_image_row(out, y) + 4 * (size_t)(k * panel.width), tk_image_row(&panel, y),
+             4 * (size_t)panel.width);
+    if (!rc)
+      draw_text(out, k * panel.width + (panel.width - GLYPH_W * (int32_t)strlen(names[filter][k])) / 2,
+                panel.height + 4, names[filter][k]);
+    tk_image_free(&c->ctx, &panel);
+  }
+  if (rc) tk_image_free(&c->ctx, out);
+  return rc;
+}
+
 /* A depth or normals pass as a picture for a person: depth grey, the
  * nearest drawn pixel white, the farthest 1, nothing drawn 0; normals
  * 0.5 + 0.5 n, alpha where drawn. */
@@ -363,7 +439,8 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   double t1 = t0;
   if (!rc) {
     t1 = cli_now();
-    rc = tk_raster_render(&c->ctx, obs, s.num_objects, &s.opts, &img) != TK_OK;
+    if (o->compare) rc = render_compare(c, o, obs, &s, &img);
+    else rc = tk_raster_render(&c->ctx, obs, s.num_objects, &s.opts, &img) != TK_OK;
     if (rc) cli_error(c, in, "not rendered");
   }
   const double t2 = cli_now();
@@ -416,7 +493,7 @@ int main(int argc, char **argv) {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
     O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN,
     O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE,
-    O_SSAA, O_DEPTH, O_NORMALS
+    O_SSAA, O_DEPTH, O_NORMALS, O_COMPARE
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -437,7 +514,7 @@ int main(int argc, char **argv) {
       {"normal-map", required_argument, 0, O_NORMAL_MAP}, {"flip-y", no_argument, 0, O_FLIP_Y},
       {"bump", required_argument, 0, O_BUMP}, {"bump-scale", required_argument, 0, O_BUMP_SCALE},
       {"ssaa", required_argument, 0, O_SSAA}, {"depth", required_argument, 0, O_DEPTH},
-      {"normals", required_argument, 0, O_NORMALS},
+      {"normals", required_argument, 0, O_NORMALS}, {"compare", required_argument, 0, O_COMPARE},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -548,6 +625,10 @@ int main(int argc, char **argv) {
     case O_SSAA: o.r.ssaa = (int32_t)cli_int(&c, "--ssaa", optarg, 1, 16); break;
     case O_DEPTH: o.depth = optarg; break;
     case O_NORMALS: o.normals = optarg; break;
+    case O_COMPARE:
+      o.compare = !strcmp(optarg, "shading") ? 1 : !strcmp(optarg, "filter") ? 2 : 0;
+      if (!o.compare) cli_usage_error(&c, "--compare wants shading or filter, not '%s'", optarg);
+      break;
     case O_TEXGEN: {
       tk_texgen_mode m;
       if (tk_texgen_parse(optarg, &m) || m == TK_TEXGEN_EYE_LINEAR)

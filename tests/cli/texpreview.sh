@@ -61,6 +61,21 @@ awk -v z="$(pixel "$tmp/f_depth.exr" 24 24 0)" 'BEGIN { exit !(z > 2.99 && z < 3
   || fail "normal at the centre: $(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)"
 expect 2 -- "$tool" "$data/cube.obj" --out-dir "$tmp/od" --depth "$tmp/dd.png"; has "$err" "--depth and --normals go with -o"
 expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --ssaa 17; has "$err" "--ssaa"
+# --compare: three panels side by side over a label strip (a point light near the cube: the three
+# shadings differ); the middle one is the render with
+# that setting alone (pixel for pixel: oiiotool --diff of the crop); labels are drawn (white in the strip)
+expect 0 -- "$tool" --compare shading --light 0.5 0.6 1.3 1 --size 40x30 "$data/cube.obj" -o "$tmp/cmp.png"
+has "$(iinfo "$tmp/cmp.png")" "120 x   52, 4 channel"
+expect 0 -- "$tool" --shading gouraud --light 0.5 0.6 1.3 1 --size 40x30 "$data/cube.obj" -o "$tmp/gouraud.png"
+oiiotool "$tmp/cmp.png" --cut 40x30+40+0 -o "$tmp/cmp_mid.png"
+has "$(oiiotool "$tmp/cmp_mid.png" "$tmp/gouraud.png" --diff 2>&1)" "PASS"
+[ "$(oiiotool "$tmp/cmp.png" --cut 120x22+0+30 --printstats 2>/dev/null | awk '/Stats Max/ { print $3 }')" = 1.000000 ] \
+  && ok || fail "--compare: no label in the strip"
+expect 0 -- "$tool" --compare filter --filter nearest --size 40x30 "$data/cube.obj" -o "$tmp/cmpf.png"
+expect 0 -- "$tool" --filter trilinear --size 40x30 "$data/cube.obj" -o "$tmp/tri.png"
+oiiotool "$tmp/cmpf.png" --cut 40x30+80+0 -o "$tmp/cmpf_right.png"
+has "$(oiiotool "$tmp/cmpf_right.png" "$tmp/tri.png" --diff 2>&1)" "PASS"
+expect 2 -- "$tool" --compare lights "$data/cube.obj" -o "$tmp/x.png"; has "$err" "--compare wants"
 # the image may not overwrite a texture the MTL names
 cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
 expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"
