@@ -48,6 +48,7 @@ static const char usage[] =
     "      --texgen G         u-v from positions: object-linear (u = x, v = y), sphere-map\n"
     "      --json             one JSON object a line per input\n"
     "      --ssaa N           N x N samples a pixel, averaged in linear light (1..16)\n"
+    "      --dither           ordered dithering of the 8-bit output (no banding)\n"
     "      --depth FILE       also the depth: .exr the eye-space distance along the view\n"
     "                         (0: nothing drawn); .png grey, nearest white, farthest dark\n"
     "      --normals FILE     also the eye-space normals: .exr as they are, .png as\n"
@@ -493,7 +494,7 @@ int main(int argc, char **argv) {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
     O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN,
     O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE,
-    O_SSAA, O_DEPTH, O_NORMALS, O_COMPARE
+    O_SSAA, O_DEPTH, O_NORMALS, O_COMPARE, O_DITHER
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -515,6 +516,7 @@ int main(int argc, char **argv) {
       {"bump", required_argument, 0, O_BUMP}, {"bump-scale", required_argument, 0, O_BUMP_SCALE},
       {"ssaa", required_argument, 0, O_SSAA}, {"depth", required_argument, 0, O_DEPTH},
       {"normals", required_argument, 0, O_NORMALS}, {"compare", required_argument, 0, O_COMPARE},
+      {"dither", no_argument, 0, O_DITHER},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -624,6 +626,7 @@ int main(int argc, char **argv) {
       break;
     case O_SSAA: o.r.ssaa = (int32_t)cli_int(&c, "--ssaa", optarg, 1, 16); break;
     case O_DEPTH: o.depth = optarg; break;
+    case O_DITHER: o.r.dither = 1; break;
     case O_NORMALS: o.normals = optarg; break;
     case O_COMPARE:
       o.compare = !strcmp(optarg, "shading") ? 1 : !strcmp(optarg, "filter") ? 2 : 0;

@@ -622,7 +622,8 @@ static void resolve(const tk__frame *f, int32_t n, tk_image *out) {
       }
       uint8_t *o = (uint8_t *)tk_image_row(out, y) + 4 * (size_t)x;
       const float a = sum[3] * inv;
-      for (int k = 0; k < 3; k++) o[k] = tk__raster_encode(f->o.gl, sum[3] > 0 ? sum[k] / sum[3] : 0);
+      const float t = f->o.dither ? tk__raster_dither(x, y) : 0.0f;
+      for (int k = 0; k < 3; k++) o[k] = tk__raster_encode_at(f->o.gl, sum[3] > 0 ? sum[k] / sum[3] : 0, t);
       o[3] = (uint8_t)((a < 1 ? a : 1) * 255.0f + 0.5f);
     }
 }

@@ -117,11 +117,28 @@ static inline void tk__raster_to_world(const tk__frame *f, const float v[3], flo
   for (int k = 0; k < 3; k++)
     w[k] = f->eye_to_world[3 * k] * v[0] + f->eye_to_world[3 * k + 1] * v[1] + f->eye_to_world[3 * k + 2] * v[2];
 }
-/* A linear colour value to 8 bits: sRGB-encoded, or round(255 c) in GL mode. */
-static inline uint8_t tk__raster_encode(int gl, float c) {
+/* A linear colour value to 8 bits: sRGB-encoded, or round(255 c) in GL
+ * mode; t in (-0.5, 0.5) moves the rounding threshold (dithering; 0: none). */
+static inline uint8_t tk__raster_encode_at(int gl, float c, float t) {
   c = c > 0 ? (c < 1 ? c : 1) : 0;
   if (!gl) c = tk_linear_to_srgb(c);
-  return (uint8_t)(c * 255.0f + 0.5f);
+  return (uint8_t)(c * 255.0f + 0.5f + t);
+}
+static inline uint8_t tk__raster_encode(int gl, float c) { return tk__raster_encode_at(gl, c, 0.0f); }
+
+/* Ordered dithering's threshold at pixel (x, y): the 4 x 4 Bayer matrix,
+ * (k + 0.5) / 16 - 0.5, so that a value between two steps comes out as the
+ * right mix of both over each 4 x 4 block. */
+static inline float tk__raster_dither(int32_t x, int32_t y) {
+  static const uint8_t bayer[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+  return ((float)bayer[y & 3][x & 3] + 0.5f) / 16.0f - 0.5f;
+}
+/* The threshold for a fragment written at out, a pixel of the frame's
+ * colour (none when not asked, or when supersampling: the resolve dithers). */
+static inline float tk__raster_dither_at(const tk__frame *f, const uint8_t *out) {
+  if (!f->o.dither || f->samples) return 0.0f;
+  const size_t p = (size_t)(out - f->rgba) / 4;
+  return tk__raster_dither((int32_t)(p % (size_t)f->width), (int32_t)(p / (size_t)f->width));
 }
 
 #endif

@@ -136,7 +136,8 @@ int tk__raster_shade(const tk__frame *f, const tk__draw *d, const float a[A_COUN
       break;
     }
   }
-  for (int k = 0; k < 3; k++) out[k] = tk__raster_encode(f->o.gl, c[k] + spec[k]);
+  const float t = tk__raster_dither_at(f, out);
+  for (int k = 0; k < 3; k++) out[k] = tk__raster_encode_at(f->o.gl, c[k] + spec[k], t);
   out[3] = (uint8_t)(clamp01(c[3]) * 255.0f + 0.5f);
   return 1;
 }

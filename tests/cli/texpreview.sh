@@ -76,6 +76,11 @@ expect 0 -- "$tool" --filter trilinear --size 40x30 "$data/cube.obj" -o "$tmp/tr
 oiiotool "$tmp/cmpf.png" --cut 40x30+80+0 -o "$tmp/cmpf_right.png"
 has "$(oiiotool "$tmp/cmpf_right.png" "$tmp/tri.png" --diff 2>&1)" "PASS"
 expect 2 -- "$tool" --compare lights "$data/cube.obj" -o "$tmp/x.png"; has "$err" "--compare wants"
+# --dither: a flat colour between two bytes comes out as both (undithered: one value)
+expect 0 -- "$tool" --gl --shading unlit --color 0.3931 0.3931 0.3931 --size 8x8 --camera 0.5 0.5 1.2 0.5 0.5 0 "$data/cube.obj" -o "$tmp/d0.png"
+expect 0 -- "$tool" --dither --gl --shading unlit --color 0.3931 0.3931 0.3931 --size 8x8 --camera 0.5 0.5 1.2 0.5 0.5 0 "$data/cube.obj" -o "$tmp/d1.png"
+[ "$(oiiotool "$tmp/d0.png" --printstats 2>/dev/null | awk '/Stats Min/ { a = $3 } /Stats Max/ { b = $3 } END { print (a == b) }')" = 1 ] && ok || fail "undithered flat colour not flat"
+[ "$(oiiotool "$tmp/d1.png" --printstats 2>/dev/null | awk '/Stats Min/ { a = $3 } /Stats Max/ { b = $3 } END { print (b - a == 1) }')" = 1 ] && ok || fail "--dither: not two neighbouring values"
 # the image may not overwrite a texture the MTL names
 cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
 expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"

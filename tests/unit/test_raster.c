@@ -1090,3 +1090,40 @@ TEST(depth_and_normal_passes) {
   CHECK(tk_raster_render(NULL, &ob, 1, &o, &im) == TK_ERR_INVALID_ARG);
   free(s);
 }
+
+/* opts.dither: a colour a quarter of a step above byte 100 fills the frame;
+ * dithered, every 4 x 4 block has four 101s and twelve 100s (the mean
+ * 100.25), in GL mode and after the sRGB curve; undithered, every pixel is
+ * 100. */
+TEST(dithering_keeps_the_mean_of_each_block) {
+  scene_mesh *s = mesh_new();
+  const int32_t a = add_vertex(s, 0, 0, 0), b = add_vertex(s, 16, 0, 0), c = add_vertex(s, 16, 16, 0),
+                d = add_vertex(s, 0, 16, 0);
+  add_tri(s, a, b, c);
+  add_tri(s, a, c, d);
+  for (int mode = 0; mode < 3; mode++) {
+    const float v = 100.25f / 255.0f, lin = tk_srgb_to_linear(v);
+    tk_raster_object ob = mode == 0 ? unlit(&s->m, v, v, v) : unlit(&s->m, lin, lin, lin);
+    tk_raster_opts o;
+    window_camera(&o, 16, 16);
+    o.gl = mode == 0;
+    o.dither = mode < 2;
+    tk_image im;
+    CHECK_OK(tk_raster_render(NULL, &ob, 1, &o, &im));
+    for (int32_t by = 0; by < 16; by += 4)
+      for (int32_t bx = 0; bx < 16; bx += 4) {
+        int high = 0, other = 0;
+        for (int32_t j = by; j < by + 4; j++)
+          for (int32_t i = bx; i < bx + 4; i++) {
+            const uint8_t *p = px(&im, i, j);
+            high += p[0] == 101;
+            other += p[0] != 100 && p[0] != 101;
+            other += p[1] != p[0] || p[2] != p[0];
+          }
+        CHECK_INT(other, 0);
+        CHECK_INT(high, mode < 2 ? 4 : 0);
+      }
+    tk_image_free(NULL, &im);
+  }
+  free(s);
+}

@@ -60,7 +60,11 @@
  *   the fragment's alpha, others the background's. With opts.ssaa N > 1 the
  *   frame is rendered at N W x N H and each pixel is the mean of its N x N
  *   samples: colour in linear light weighted by alpha (GL mode: the stored
- *   values), then encoded again. Other passes (opts.pass), float images
+ *   values), then encoded again. opts.dither moves each pixel's rounding
+ *   threshold by the 4 x 4 Bayer matrix's (k + 0.5) / 16 - 1/2 of a step
+ *   (after the sRGB curve): smooth gradients without banding, each 4 x 4
+ *   block's mean the undithered value's. With ssaa the samples are not
+ *   dithered; their resolved mean is. Other passes (opts.pass), float images
  *   with no supersampling: TK_RASTER_PASS_DEPTH one channel, the distance
  *   in front of the eye along the view axis (-z in eye space) of the
  *   nearest fragment, 0 where nothing is drawn; TK_RASTER_PASS_NORMALS RGBA,
@@ -265,6 +269,7 @@ typedef struct tk_raster_opts {
   int32_t width, height;       /* pixels; 0: 512 */
   int32_t ssaa;                /* supersampling, samples per axis 1..16; 0: 1 */
   tk_raster_pass pass;         /* what the image holds (OUTPUT) */
+  int dither;                  /* 1: ordered dithering (4 x 4 Bayer) of the 8-bit colour */
   tk_raster_camera camera;     /* all zero: automatic */
   float background[4];         /* straight RGBA, linear (gl: as stored); zero: transparent */
   tk_shading shading;
