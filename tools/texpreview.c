@@ -47,6 +47,14 @@ static const char usage[] =
     "                         documents them); the options above are their defaults\n"
     "      --texgen G         u-v from positions: object-linear (u = x, v = y), sphere-map\n"
     "      --json             one JSON object a line per input\n"
+    "      --ssaa N           N x N samples a pixel, averaged in linear light (1..16)\n"
+    "      --dither           ordered dithering of the 8-bit output (no banding)\n"
+    "      --depth FILE       also the depth: .exr the eye-space distance along the view\n"
+    "                         (0: nothing drawn); .png grey, nearest white, farthest dark\n"
+    "      --normals FILE     also the eye-space normals: .exr as they are, .png as\n"
+    "                         0.5 + 0.5 n (x right, y up, z toward the eye)\n"
+    "      --compare WHAT     three renders side by side, labelled: shading (constant |\n"
+    "                         gouraud | phong) or filter (nearest | bilinear | trilinear)\n"
     "Environments and the other maps (not with --gl; MTL: map_Ks map_Ns map_d map_Ke\n"
     "norm bump/map_bump -bm, refl -type sphere|cube_*; illum 3 reflects --env):\n"
     "      --env FILE         an environment (any envbake layout) lighting every\n"
@@ -65,6 +73,8 @@ static const char usage[] =
 
 typedef struct opts {
   const char *output, *out_dir, *texture;
+  const char *depth, *normals; /* the extra passes' files, or NULL */
+  int compare;              /* --compare: 1 shading, 2 filter; 0 none */
   int scene;                /* the inputs are scene files */
   tk_raster_opts r;
   tk_raster_material material;
@@ -196,7 +206,10 @@ static int plan(cli *c, cli_batch *b, const char *in, char **out, void *user) {
   for (int k = 0; k < 4; k++)
     if (more[k] && cli_batch_input(c, b, more[k])) return CLI_PLAN_SKIP;
   *out = o->output ? strdup(o->output) : cli_out_path(o->out_dir, in, ".png");
-  return !*out || cli_batch_output(b, *out, in) ? CLI_PLAN_REFUSE : CLI_PLAN_OK;
+  return !*out || cli_batch_output(b, *out, in) || cli_batch_output(b, o->depth, in) ||
+                 cli_batch_output(b, o->normals, in)
+             ? CLI_PLAN_REFUSE
+             : CLI_PLAN_OK;
 }
 
 /* The scene of a scene file (over the command line's options), or of one
@@ -304,6 +317,121 @@ static int write_frame(cli *c, const char *path, const tk_image *img) {
   return rc;
 }
 
+/* ---- --compare: three renders side by side, each labelled ---------------- */
+
+/* A 5x7 font of the letters the labels use ('#' set), drawn twice its size. */
+static const char *const glyphs[][8] = {
+    {"a", ".....", ".....", ".###.", "....#", ".####", "#...#", ".####"},
+    {"b", "#....", "#....", "####.", "#...#", "#...#", "#...#", "####."},
+    {"c", ".....", ".....", ".###.", "#....", "#....", "#....", ".###."},
+    {"d", "....#", "....#", ".####", "#...#", "#...#", "#...#", ".####"},
+    {"e", ".....", ".....", ".###.", "#...#", "#####", "#....", ".###."},
+    {"g", ".....", ".####", "#...#", "#...#", ".####", "....#", ".###."},
+    {"h", "#....", "#....", "####.", "#...#", "#...#", "#...#", "#...#"},
+    {"i", "..#..", ".....", ".##..", "..#..", "..#..", "..#..", ".###."},
+    {"l", ".##..", "..#..", "..#..", "..#..", "..#..", "..#..", ".###."},
+    {"n", ".....", ".....", "####.", "#...#", "#...#", "#...#", "#...#"},
+    {"o", ".....", ".....", ".###.", "#...#", "#...#", "#...#", ".###."},
+    {"p", ".....", "####.", "#...#", "#...#", "####.", "#....", "#...."},
+    {"r", ".....", ".....", "#.##.", "##...", "#....", "#....", "#...."},
+    {"s", ".....", ".....", ".####", "#....", ".###.", "....#", "####."},
+    {"t", ".#...", ".#...", "####.", ".#...", ".#...", ".#..#", "..##."},
+    {"u", ".....", ".....", "#...#", "#...#", "#...#", "#...#", ".####"},
+};
+enum { LABEL_H = 22, GLYPH_W = 12 }; /* the strip under each panel; a letter's advance */
+
+/* Writes text in white at (x, y) of an RGBA8 image (cut at its edges). */
+static void draw_text(tk_image *im, int32_t x, int32_t y, const char *text) {
+  for (; *text; text++, x += GLYPH_W)
+    for (size_t g = 0; g < sizeof glyphs / sizeof glyphs[0]; g++) {
+      if (glyphs[g][0][0] != *text) continue;
+      for (int r = 0; r < 14; r++)
+        for (int q = 0; q < 10; q++) {
+          const int32_t px = x + q, py = y + r;
+          if (glyphs[g][1 + r / 2][q / 2] != '#' || px < 0 || py < 0 || px >= im->width || py >= im->height) continue;
+          memset((uint8_t *)tk_image_row(im, py) + 4 * (size_t)px, 255, 4);
+        }
+    }
+}
+
+/* The three renders --compare asks for, side by side over their labels:
+ * shading constant | gouraud | phong, or filter nearest | bilinear |
+ * trilinear (the minification and magnification filters both). */
+static int render_compare(cli *c, const opts *o, tk_raster_object *obs, const tk_raster_scene *s,
+                          tk_image *out) {
+  static const char *const names[2][3] = {{"constant", "gouraud", "phong"}, {"nearest", "bilinear", "trilinear"}};
+  static const tk_shading shadings[3] = {TK_SHADING_FLAT, TK_SHADING_GOURAUD, TK_SHADING_PHONG};
+  static const tk_sample_filter mins[3] = {TK_SAMPLE_NEAREST, TK_SAMPLE_LINEAR, TK_SAMPLE_LINEAR_MIPMAP_LINEAR};
+  const int filter = o->compare == 2;
+  tk_image panel = {0};
+  int rc = 0;
+  for (int k = 0; k < 3 && !rc; k++) {
+    tk_raster_opts ro = s->opts;
+    if (!filter) ro.shading = shadings[k];
+    for (int32_t i = 0; filter && i < s->num_objects; i++)
+      obs[i].sampler.min_filter = mins[k], obs[i].sampler.mag_filter = k ? TK_SAMPLE_LINEAR : TK_SAMPLE_NEAREST;
+    rc = tk_raster_render(&c->ctx, obs, s->num_objects, &ro, &panel) != TK_OK;
+    if (!rc && k == 0) {
+      rc = tk_image_alloc(&c->ctx, 3 * panel.width, panel.height + LABEL_H, 4, TK_FORMAT_U8, out) != TK_OK;
+      if (!rc) out->colorspace = panel.colorspace;
+      for (int32_t y = 0; !rc && y < out->height; y++) /* the panels' own background; the strip dark grey */
+        for (int32_t x = 0; y >= panel.height && x < out->width; x++)
+          memcpy((uint8_t *)tk_image_row(out, y) + 4 * (size_t)x, (const uint8_t[4]){40, 40, 40, 255}, 4);
+    }
+    for (int32_t y = 0; !rc && y < panel.height; y++)
+      memcpy((uint8_t *)tk_image_row(out, y) + 4 * (size_t)(k * panel.width), tk_image_row(&panel, y),
+             4 * (size_t)panel.width);
+    if (!rc)
+      draw_text(out, k * panel.width + (panel.width - GLYPH_W * (int32_t)strlen(names[filter][k])) / 2,
+                panel.height + 4, names[filter][k]);
+    tk_image_free(&c->ctx, &panel);
+  }
+  if (rc) tk_image_free(&c->ctx, out);
+  return rc;
+}
+
+/* A depth or normals pass as a picture for a person: depth grey, the
+ * nearest drawn pixel white, the farthest 1, nothing drawn 0; normals
+ * 0.5 + 0.5 n, alpha where drawn. */
+static int pass_picture(cli *c, const tk_image *p, tk_image *out) {
+  const int depth = p->channels == 1;
+  if (tk_image_alloc(&c->ctx, p->width, p->height, depth ? 1 : 4, TK_FORMAT_U8, out)) return 1;
+  out->colorspace = TK_COLOR_DATA;
+  const float *v = p->data;
+  const size_t n = (size_t)p->width * p->height;
+  float lo = INFINITY, hi = -INFINITY;
+  for (size_t i = 0; depth && i < n; i++)
+    if (v[i] > 0) lo = fminf(lo, v[i]), hi = fmaxf(hi, v[i]);
+  uint8_t *o = out->data;
+  for (size_t i = 0; i < n; i++) {
+    if (depth) {
+      o[i] = v[i] > 0 ? (uint8_t)lrintf(255.0f - 254.0f * (hi > lo ? (v[i] - lo) / (hi - lo) : 0)) : 0;
+      continue;
+    }
+    for (int k = 0; k < 3; k++) o[4 * i + k] = (uint8_t)lrintf(fminf(fmaxf(0.5f + 0.5f * v[4 * i + k], 0), 1) * 255.0f);
+    o[4 * i + 3] = v[4 * i + 3] > 0 ? 255 : 0;
+  }
+  return 0;
+}
+
+/* Renders pass `pass` of the scene into path (.exr/.hdr: the values; else
+ * the picture). */
+static int write_pass(cli *c, const char *in, const char *path, const tk_raster_object *obs, const tk_raster_scene *s,
+                      tk_raster_pass pass) {
+  tk_raster_opts ro = s->opts;
+  ro.pass = pass;
+  tk_image p = {0}, pic = {0};
+  int rc = tk_raster_render(&c->ctx, obs, s->num_objects, &ro, &p) != TK_OK;
+  if (rc) cli_error(c, in, "the %s pass not rendered", pass == TK_RASTER_PASS_DEPTH ? "depth" : "normals");
+  if (!rc) {
+    if (has_ext(path, "exr") || has_ext(path, "hdr")) rc = tk_image_write(&c->ctx, path, &p, NULL) != TK_OK;
+    else rc = pass_picture(c, &p, &pic) || tk_image_write(&c->ctx, path, &pic, NULL) != TK_OK;
+  }
+  tk_image_free(&c->ctx, &p);
+  tk_image_free(&c->ctx, &pic);
+  return rc;
+}
+
 static int run(cli *c, const char *in, const char *out, void *user) {
   const opts *o = user;
   const double t0 = cli_now();
@@ -326,11 +454,14 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   double t1 = t0;
   if (!rc) {
     t1 = cli_now();
-    rc = tk_raster_render(&c->ctx, obs, s.num_objects, &s.opts, &img) != TK_OK;
+    if (o->compare) rc = render_compare(c, o, obs, &s, &img);
+    else rc = tk_raster_render(&c->ctx, obs, s.num_objects, &s.opts, &img) != TK_OK;
     if (rc) cli_error(c, in, "not rendered");
   }
   const double t2 = cli_now();
   if (!rc && write_frame(c, out, &img)) rc = 1;
+  if (!rc && o->depth) rc = write_pass(c, in, o->depth, obs, &s, TK_RASTER_PASS_DEPTH);
+  if (!rc && o->normals) rc = write_pass(c, in, o->normals, obs, &s, TK_RASTER_PASS_NORMALS);
   if (!rc && !c->quiet) {
     cli_out_begin(c);
     if (o->json) {
@@ -376,7 +507,8 @@ int main(int argc, char **argv) {
   enum {
     O_OUT_DIR = 256, O_SIZE, O_CAMERA, O_FOV, O_SHADING, O_SPECULAR, O_LIGHT, O_ATT, O_AMBIENT, O_INF, O_COLOR,
     O_TEXTURE, O_FILTER, O_MAG, O_WRAP, O_ENV, O_CREASE, O_BG, O_CULL, O_GL, O_STRICT, O_JSON, O_SCENE, O_TEXGEN,
-    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE, O_DISP, O_DISP_SCALE
+    O_ENVMAP, O_ENV_LAYOUT, O_NO_ENV_BG, O_REFLECT, O_NORMAL_MAP, O_FLIP_Y, O_BUMP, O_BUMP_SCALE, O_DISP, O_DISP_SCALE,
+    O_SSAA, O_DEPTH, O_NORMALS, O_COMPARE, O_DITHER
   };
   static const struct option longopts[] = {
       CLI_LONG_OPTS,
@@ -397,6 +529,9 @@ int main(int argc, char **argv) {
       {"normal-map", required_argument, 0, O_NORMAL_MAP}, {"flip-y", no_argument, 0, O_FLIP_Y},
       {"bump", required_argument, 0, O_BUMP}, {"bump-scale", required_argument, 0, O_BUMP_SCALE},
       {"displace", required_argument, 0, O_DISP}, {"displace-scale", required_argument, 0, O_DISP_SCALE},
+      {"ssaa", required_argument, 0, O_SSAA}, {"depth", required_argument, 0, O_DEPTH},
+      {"normals", required_argument, 0, O_NORMALS}, {"compare", required_argument, 0, O_COMPARE},
+      {"dither", no_argument, 0, O_DITHER},
       {0, 0, 0, 0}};
   int opt;
   double v[6];
@@ -510,6 +645,14 @@ int main(int argc, char **argv) {
       if (!(fabs(v[0]) > 0) || fabs(v[0]) > 1e6) cli_usage_error(&c, "--displace-scale wants a non-zero height");
       o.displace_scale = (float)v[0];
       break;
+    case O_SSAA: o.r.ssaa = (int32_t)cli_int(&c, "--ssaa", optarg, 1, 16); break;
+    case O_DEPTH: o.depth = optarg; break;
+    case O_DITHER: o.r.dither = 1; break;
+    case O_NORMALS: o.normals = optarg; break;
+    case O_COMPARE:
+      o.compare = !strcmp(optarg, "shading") ? 1 : !strcmp(optarg, "filter") ? 2 : 0;
+      if (!o.compare) cli_usage_error(&c, "--compare wants shading or filter, not '%s'", optarg);
+      break;
     case O_TEXGEN: {
       tk_texgen_mode m;
       if (tk_texgen_parse(optarg, &m) || m == TK_TEXGEN_EYE_LINEAR)
@@ -535,6 +678,7 @@ int main(int argc, char **argv) {
     o.r.no_default_light = 1, o.r.no_global_ambient = 1;
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.png or --out-dir DIR");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
+  if ((o.depth || o.normals) && !o.output) cli_usage_error(&c, "--depth and --normals go with -o and one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   const cli_job job = {.plan = plan, .run = run, .user = &o};
   return cli_run_batch(&c, argv + optind, n, &job);

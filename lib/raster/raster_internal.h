@@ -73,7 +73,9 @@ typedef struct tk__frame {
   tk__rtri *tris;
   int64_t num_tris, cap_tris;
   float *depth;
-  uint8_t *rgba;      /* the output's pixels */
+  uint8_t *rgba;      /* the colour pass's pixels (supersampled: the samples) */
+  float *pass;        /* the other passes' pixels (raster.h: OUTPUT) */
+  uint8_t *samples;   /* rgba when it is not the output's (allocated) */
   uint8_t background[4];
   /* part 2: world from eye for directions (the view's rotation transposed),
    * and the camera's rays for an environment background */
@@ -117,6 +119,9 @@ static inline int tk__displace_index(int level, int i, int j) { return j * (leve
  * normals by the height the displacement map holds at their u-v, their
  * normals those of the moved surface. */
 TK_INTERNAL void tk__raster_displace(const tk_raster_maps *maps, const tk__dvert c[3], int level, tk__dvert *grid);
+/* A depth or normals pass's pixel p from a fragment's eye position and
+ * normal (raster.h: OUTPUT). */
+TK_INTERNAL void tk__raster_geometry(const tk__frame *f, const float a[A_COUNT], size_t p);
 /* Fills the pixels of triangle t inside the tile [tx0, tx1) x [ty0, ty1). */
 TK_INTERNAL void tk__raster_tri(const tk__frame *f, const tk__rtri *t, int32_t tx0, int32_t ty0, int32_t tx1,
                                 int32_t ty1);
@@ -125,11 +130,28 @@ static inline void tk__raster_to_world(const tk__frame *f, const float v[3], flo
   for (int k = 0; k < 3; k++)
     w[k] = f->eye_to_world[3 * k] * v[0] + f->eye_to_world[3 * k + 1] * v[1] + f->eye_to_world[3 * k + 2] * v[2];
 }
-/* A linear colour value to 8 bits: sRGB-encoded, or round(255 c) in GL mode. */
-static inline uint8_t tk__raster_encode(int gl, float c) {
+/* A linear colour value to 8 bits: sRGB-encoded, or round(255 c) in GL
+ * mode; t in (-0.5, 0.5) moves the rounding threshold (dithering; 0: none). */
+static inline uint8_t tk__raster_encode_at(int gl, float c, float t) {
   c = c > 0 ? (c < 1 ? c : 1) : 0;
   if (!gl) c = tk_linear_to_srgb(c);
-  return (uint8_t)(c * 255.0f + 0.5f);
+  return (uint8_t)(c * 255.0f + 0.5f + t);
+}
+static inline uint8_t tk__raster_encode(int gl, float c) { return tk__raster_encode_at(gl, c, 0.0f); }
+
+/* Ordered dithering's threshold at pixel (x, y): the 4 x 4 Bayer matrix,
+ * (k + 0.5) / 16 - 0.5, so that a value between two steps comes out as the
+ * right mix of both over each 4 x 4 block. */
+static inline float tk__raster_dither(int32_t x, int32_t y) {
+  static const uint8_t bayer[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+  return ((float)bayer[y & 3][x & 3] + 0.5f) / 16.0f - 0.5f;
+}
+/* The threshold for a fragment written at out, a pixel of the frame's
+ * colour (none when not asked, or when supersampling: the resolve dithers). */
+static inline float tk__raster_dither_at(const tk__frame *f, const uint8_t *out) {
+  if (!f->o.dither || f->samples) return 0.0f;
+  const size_t p = (size_t)(out - f->rgba) / 4;
+  return tk__raster_dither((int32_t)(p % (size_t)f->width), (int32_t)(p / (size_t)f->width));
 }
 
 #endif

@@ -50,6 +50,37 @@ has "$(iinfo -v "$tmp/lin.exr")" 'oiio:ColorSpace: "Linear"'
 awk -v e="$(pixel "$tmp/lin.exr" 8 8 0)" -v p="$(pixel "$tmp/lin.png" 8 8 0)" 'BEGIN {
   l = p <= 0.04045 ? p / 12.92 : ((p + 0.055) / 1.055) ^ 2.4; exit !(p > 0.4 && e > l - 0.001 && e < l + 0.001) }' \
   && ok || fail "the .exr holds $(pixel "$tmp/lin.exr" 8 8 0) for the PNG's $(pixel "$tmp/lin.png" 8 8 0): not linear light"
+# --depth and --normals beside the frame (the camera on +Z looking at the cube's front face:
+# normal (0, 0, 1) -> 0.5 0.5 1 in the picture, depth in the .exr between near and far), --ssaa
+expect 0 -- "$tool" --ssaa 3 --size 48x48 --camera 0.5 0.5 4 0.5 0.5 0 "$data/cube.obj" -o "$tmp/f.png" \
+  --depth "$tmp/f_depth.exr" --normals "$tmp/f_normals.png"
+has "$(iinfo "$tmp/f_depth.exr")" "48 x   48, 1 channel, float"
+awk -v z="$(pixel "$tmp/f_depth.exr" 24 24 0)" 'BEGIN { exit !(z > 2.99 && z < 3.01) }' && ok || fail "depth at the centre: $(pixel "$tmp/f_depth.exr" 24 24 0), wanted 3"
+[ "$(pixel "$tmp/f_depth.exr" 1 1 0)" = 0.000000 ] && ok || fail "depth where nothing is drawn is not 0"
+[ "$(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)" = "0.501961 1.000000" ] && ok \
+  || fail "normal at the centre: $(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)"
+expect 2 -- "$tool" "$data/cube.obj" --out-dir "$tmp/od" --depth "$tmp/dd.png"; has "$err" "--depth and --normals go with -o"
+expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --ssaa 17; has "$err" "--ssaa"
+# --compare: three panels side by side over a label strip (a point light near the cube: the three
+# shadings differ); the middle one is the render with
+# that setting alone (pixel for pixel: oiiotool --diff of the crop); labels are drawn (white in the strip)
+expect 0 -- "$tool" --compare shading --light 0.5 0.6 1.3 1 --size 40x30 "$data/cube.obj" -o "$tmp/cmp.png"
+has "$(iinfo "$tmp/cmp.png")" "120 x   52, 4 channel"
+expect 0 -- "$tool" --shading gouraud --light 0.5 0.6 1.3 1 --size 40x30 "$data/cube.obj" -o "$tmp/gouraud.png"
+oiiotool "$tmp/cmp.png" --cut 40x30+40+0 -o "$tmp/cmp_mid.png"
+has "$(oiiotool "$tmp/cmp_mid.png" "$tmp/gouraud.png" --diff 2>&1)" "PASS"
+[ "$(oiiotool "$tmp/cmp.png" --cut 120x22+0+30 --printstats 2>/dev/null | awk '/Stats Max/ { print $3 }')" = 1.000000 ] \
+  && ok || fail "--compare: no label in the strip"
+expect 0 -- "$tool" --compare filter --filter nearest --size 40x30 "$data/cube.obj" -o "$tmp/cmpf.png"
+expect 0 -- "$tool" --filter trilinear --size 40x30 "$data/cube.obj" -o "$tmp/tri.png"
+oiiotool "$tmp/cmpf.png" --cut 40x30+80+0 -o "$tmp/cmpf_right.png"
+has "$(oiiotool "$tmp/cmpf_right.png" "$tmp/tri.png" --diff 2>&1)" "PASS"
+expect 2 -- "$tool" --compare lights "$data/cube.obj" -o "$tmp/x.png"; has "$err" "--compare wants"
+# --dither: a flat colour between two bytes comes out as both (undithered: one value)
+expect 0 -- "$tool" --gl --shading unlit --color 0.3931 0.3931 0.3931 --size 8x8 --camera 0.5 0.5 1.2 0.5 0.5 0 "$data/cube.obj" -o "$tmp/d0.png"
+expect 0 -- "$tool" --dither --gl --shading unlit --color 0.3931 0.3931 0.3931 --size 8x8 --camera 0.5 0.5 1.2 0.5 0.5 0 "$data/cube.obj" -o "$tmp/d1.png"
+[ "$(oiiotool "$tmp/d0.png" --printstats 2>/dev/null | awk '/Stats Min/ { a = $3 } /Stats Max/ { b = $3 } END { print (a == b) }')" = 1 ] && ok || fail "undithered flat colour not flat"
+[ "$(oiiotool "$tmp/d1.png" --printstats 2>/dev/null | awk '/Stats Min/ { a = $3 } /Stats Max/ { b = $3 } END { print (b - a == 1) }')" = 1 ] && ok || fail "--dither: not two neighbouring values"
 # the image may not overwrite a texture the MTL names
 cp "$data/cube.obj" "$data/cube.mtl" "$data/checker.png" "$tmp/"; keep=$(cksum < "$tmp/checker.png")
 expect 1 -- "$tool" "$tmp/cube.obj" -o "$tmp/checker.png"; has "$err" "would overwrite the input"
