@@ -148,13 +148,15 @@ struct cli_held {
 
 /* The tests' fault hook: TK_TEST_FAULT=WHAT:K makes the K-th output the
  * process holds fail ("hold"), raise SIGTERM as it is held ("signal": a
- * signal at a known point), or the K-th rename into place fail ("rename"). */
+ * signal at a known point), stop the process as it is held ("stop": its
+ * temporary file written, for a test to signal it there), or the K-th rename
+ * into place fail ("rename"). */
 static int fault(const char *what) {
-  static atomic_int counts[3];
+  static atomic_int counts[4];
   const char *e = getenv("TK_TEST_FAULT");
   const size_t n = strlen(what);
   if (!e || strncmp(e, what, n) || e[n] != ':') return 0;
-  atomic_int *count = &counts[what[0] == 'h' ? 0 : what[0] == 's' ? 1 : 2];
+  atomic_int *count = &counts[what[0] == 'h' ? 0 : what[0] == 's' ? 1 : what[0] == 'r' ? 2 : 3];
   return atomic_fetch_add(count, 1) + 1 == atoi(e + n + 1);
 }
 
@@ -167,6 +169,7 @@ static int hold_cb(void *user, const char *tmp, const char *dest) {
   cli *c = holder;
   if (!c) return 1;
   if (fault("signal")) raise(SIGTERM);
+  if (fault("stop")) raise(SIGSTOP);
   if (fault("hold")) return 1;
   if (c->n_held == c->cap_held) {
     const int cap = c->cap_held ? 2 * c->cap_held : 8;

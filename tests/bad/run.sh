@@ -28,7 +28,7 @@ tools="
 texconv    png     no   done     -        image  -              tif      png jpg tif exr
 texmip     tx      yes  done     -        image  -              tx       tx exr dds
 texbump    png     no   refused  _normal  image  -              -        png exr
-envbake    exr     no   refused  _env     pano   -              -        -
+envbake    exr     no   refused  _latlong pano   -              -        -
 texuv      obj     no   refused  _uv      mesh   -              -        -
 texpreview png     no   refused  -        mesh   --size,32x32   -        -
 "
@@ -201,23 +201,24 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
   for sig in TERM HUP INT KILL; do
     [ "$slow" = - ] && break
     echo old > "$f/out.$slow"
-    # (bash starts background jobs with SIGINT ignored; env gives it back)
-    env --default-signal=INT "$T" -q "$tmp/noise.png" -o "$f/out.$slow" 2>"$tmp/err" &
+    # (bash starts background jobs with SIGINT ignored; env gives it back;
+    # TK_TEST_FAULT=stop:1 stops the tool once its first temporary file is
+    # written, so the signal lands there whatever the machine's speed)
+    TK_TEST_FAULT=stop:1 env --default-signal=INT "$T" -q "$tmp/noise.png" -o "$f/out.$slow" 2>"$tmp/err" &
     pid=$!
-    for _ in $(seq 1 2000); do
-      [ -n "$(find "$f" -name '.texkit.tmp-*' | head -1)" ] && break
-      kill -0 $pid 2>/dev/null || break
+    for _ in $(seq 1 6000); do
+      st=$(ps -o stat= -p $pid 2>/dev/null) || break
+      case $st in T*) break ;; esac
       sleep 0.01
     done
     if [ -z "$(find "$f" -name '.texkit.tmp-*' | head -1)" ]; then
-      fail "$tool SIG$sig: no temporary file seen (writing too fast to test?)"
-      wait $pid; continue
+      fail "$tool SIG$sig: no temporary file when it stopped (state '$st')"
+      kill -KILL $pid 2>/dev/null; wait $pid; continue
     fi
-    kill -$sig $pid 2>/dev/null; wait $pid; rc=$?
-    if [ $rc -eq 0 ]; then ok; continue; fi # it finished first, the output renamed into place whole
-    # the old output intact, or (the signal after the rename) the new one whole
-    if [ "$(cat "$f/out.$slow")" = old ] || iinfo "$f/out.$slow" >/dev/null 2>&1; then ok
-    else fail "$tool SIG$sig: the output is neither the old one nor a whole new one"; fi
+    kill -$sig $pid 2>/dev/null; [ $sig = KILL ] || kill -CONT $pid 2>/dev/null
+    wait $pid; rc=$?
+    # stopped before its output was put in place: the old one intact
+    [ "$(cat "$f/out.$slow")" = old ] && ok || fail "$tool SIG$sig: the old output was replaced"
     want=$((128 + $(kill -l $sig))); [ $rc -eq $want ] && ok || fail "$tool SIG$sig: exit $rc, wanted $want"
     if [ $sig != KILL ]; then no_tmp "$f" "$tool SIG$sig"; fi
     sanitizer_quiet "$tool SIG$sig"
