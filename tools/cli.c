@@ -54,10 +54,20 @@ static int names_a_file(const cli *c, const char *msg) {
   return n && memchr(msg, ' ', n) == NULL && (memchr(msg, '.', n) || memchr(msg, '/', n));
 }
 
+/* The first error of the input being made (for its --json line). */
+static _Thread_local char first_error[512];
+
+static void keep_error(const char *file, const char *msg) {
+  if (first_error[0]) return;
+  if (file) snprintf(first_error, sizeof first_error, "%s: %s", file, msg);
+  else snprintf(first_error, sizeof first_error, "%s", msg);
+}
+
 static void log_cb(void *user, tk_log_level level, const char *msg) {
   cli *c = user;
   /* every line names its file: the input's name when the library's does not */
   const char *file = c->input && !names_a_file(c, msg) ? c->input : NULL;
+  if (level <= TK_LOG_ERROR) keep_error(file, msg);
   pthread_mutex_lock(&term_lock);
   clear_line();
   fprintf(stderr, "%s: %s%s%s%s\n", c->prog, level == TK_LOG_WARNING ? "warning: " : "", file ? file : "",
@@ -187,7 +197,10 @@ static int hold_cb(void *user, const char *tmp, const char *dest) {
   return 0;
 }
 
+void cli_error_clear(void) { first_error[0] = 0; }
+
 void cli_set_begin(cli *c) {
+  first_error[0] = 0;
   holder = c;
   c->ctx.commit = hold_cb;
 }
@@ -324,13 +337,14 @@ void cli_error(cli *c, const char *file, const char *fmt, ...) {
   clear_line();
   va_list ap;
   va_start(ap, fmt);
-  if (file)
-    fprintf(stderr, "%s: %s: ", c->prog, file);
-  else
-    fprintf(stderr, "%s: ", c->prog);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
+  char msg[400];
+  vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
+  keep_error(file, msg);
+  if (file)
+    fprintf(stderr, "%s: %s: %s\n", c->prog, file, msg);
+  else
+    fprintf(stderr, "%s: %s\n", c->prog, msg);
   pthread_mutex_unlock(&term_lock);
 }
 
@@ -667,6 +681,15 @@ void cli_batch_free(cli_batch *b) {
   memset(b, 0, sizeof *b);
 }
 
+void cli_say_failed(cli *c, const char *in, const char *out) {
+  cli_out_begin(c);
+  cli_json_field("{", "input", in);
+  if (out) cli_json_field(",", "output", out);
+  cli_json_field(",", "error", first_error[0] ? first_error : "failed");
+  printf("}\n");
+  cli_out_end(c);
+}
+
 void cli_say_up_to_date(cli *c, const char *in, const char *out, int json) {
   cli_out_begin(c);
   if (json) {
@@ -684,8 +707,10 @@ int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
   char **out = calloc((size_t)n, sizeof *out);
   int failed = 0, refused = !out;
   for (int i = 0; i < n && !refused; i++) {
+    cli_error_clear();
     const int r = job->plan(c, &b, inputs[i], &out[i], job->user);
     failed += r == CLI_PLAN_SKIP;
+    if (r == CLI_PLAN_SKIP && job->json) cli_say_failed(c, inputs[i], NULL);
     refused = r == CLI_PLAN_REFUSE || (r == CLI_PLAN_OK && !out[i]);
   }
   for (int i = 0; i < n && !refused && job->sides; i++)
@@ -701,7 +726,9 @@ int cli_run_batch(cli *c, char *const *inputs, int n, const cli_job *job) {
     cli_task(c, inputs[i], i + 1, n);
     cli_files(c, inputs[i], out[i]);
     cli_set_begin(c);
-    failed += cli_set_end(c, job->run(c, inputs[i], out[i], job->user) != 0);
+    const int bad = cli_set_end(c, job->run(c, inputs[i], out[i], job->user) != 0);
+    if (bad && job->json) cli_say_failed(c, inputs[i], out[i]);
+    failed += bad;
     cli_files(c, NULL, NULL);
     cli_done(c);
   }

@@ -157,6 +157,12 @@ int cli_batch_output(cli_batch *b, const char *path, const char *owner);
 int cli_batch_check(cli *c, const cli_batch *b);
 void cli_batch_free(cli_batch *b);
 
+/* --json: the line of an input that failed ({"input", "output" when known,
+ * "error": the first error since its cli_set_begin}). */
+void cli_say_failed(cli *c, const char *in, const char *out);
+/* Forgets the first error (cli_set_begin does it too). */
+void cli_error_clear(void);
+
 /* One output (and side files) an input: the batch is planned and checked
  * before anything is written, then each input runs in turn between
  * cli_task and cli_done, its names in the messages.

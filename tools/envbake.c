@@ -318,7 +318,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
       tk_env_free(&c->ctx, &irr);
     }
   }
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     cli_out_begin(c);
     const tk_image *p = &dst.faces[0];
     if (o->json) {
@@ -416,6 +416,6 @@ int main(int argc, char **argv) {
                                              : "--irradiance: %%s in its name is for --to faces");
   if ((o.sh || o.irradiance || o.preview) && n > 1) cli_usage_error(&c, "--sh, --irradiance and --preview take one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  const cli_job job = {.plan = plan, .run = run, .user = &o};
+  const cli_job job = {.plan = plan, .run = run, .user = &o, .json = o.json};
   return cli_run_batch(&c, argv + optind, n, &job);
 }

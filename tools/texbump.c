@@ -264,7 +264,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   cli_phase(c, "writing");
   if (!rc && (o->to == TO_BUMPSLOPES ? write_bumpslopes(&ctx, o, in_format, bs, out) : tk_image_write(&c->ctx, out, w, NULL)))
     rc = 1;
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     cli_out_begin(c);
     const double secs = cli_now() - t0;
     if (o->json) {
@@ -439,6 +439,6 @@ int main(int argc, char **argv) {
     cli_usage_error(&c, "bump slopes are stored as f32 (default) or f16");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   /* every input and output checked before anything is written */
-  const cli_job job = {.plan = plan, .run = run, .user = &o};
+  const cli_job job = {.plan = plan, .run = run, .user = &o, .json = o.json};
   return cli_run_batch(&c, argv + optind, n, &job);
 }

@@ -87,7 +87,7 @@ static int convert_image(cli *c, const opts *o, const char *in, const char *out)
            o->stamp);
   wo.options = record;
   if (!rc && tk_image_write(&c->ctx, out, &work, &wo)) rc = 1;
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     static const char *layout[] = {"", "grey", "grey+alpha", "RGB", "RGBA"};
     const char *ch = img.alpha == TK_ALPHA_NONE && img.channels == 2 ? "2-channel"
                      : img.alpha == TK_ALPHA_NONE && img.channels == 4 ? "4-channel"
@@ -129,7 +129,7 @@ static int convert_mesh(cli *c, const opts *o, const char *in, const char *out, 
   tk_adjacency adj = {0};
   int have_adj = tk_mesh_adjacency(&c->ctx, &m, o->feature_angle, &adj) == TK_OK;
   if (tk_mesh_write_obj(&c->ctx, out, &m)) rc = 1;
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     float lo[3], hi[3];
     tk_mesh_bounds(&m, lo, hi);
     cli_out_begin(c);
@@ -257,7 +257,9 @@ int main(int argc, char **argv) {
   int failed = 0, refused = !in || !out || !mtl || !planned || !owner;
   for (int i = 0; i < n && !refused; i++) {
     in[i] = argv[optind + i];
+    cli_error_clear();
     if (cli_check_input(&c, in[i])) {
+      if (o.json) cli_say_failed(&c, in[i], NULL);
       failed++;
       in[i] = NULL;
       continue;
@@ -274,13 +276,13 @@ int main(int argc, char **argv) {
     cli_task(&c, in[i], i + 1, n);
     cli_files(&c, in[i], out[i]);
     if (o.update && !is_mesh(in[i]) && uptodate_check(&c.ctx, &in[i], 1, out[i], given)) {
-      cli_out_begin(&c);
-      if (!c.quiet) printf("%s: up to date (%s)\n", in[i], out[i]);
-      cli_out_end(&c);
+      cli_say_up_to_date(&c, in[i], out[i], o.json);
     } else {
       cli_set_begin(&c); /* an OBJ and its MTL together or not at all */
-      failed += cli_set_end(&c, is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i])
-                                               : convert_image(&c, &o, in[i], out[i]));
+      const int bad = cli_set_end(&c, is_mesh(in[i]) ? convert_mesh(&c, &o, in[i], out[i], mtl[i])
+                                                     : convert_image(&c, &o, in[i], out[i]));
+      if (bad && o.json) cli_say_failed(&c, in[i], out[i]);
+      failed += bad;
     }
     cli_files(&c, NULL, NULL);
     cli_done(&c);

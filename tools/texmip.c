@@ -351,7 +351,7 @@ static int run_one(cli *c, const opts *o, const char *in, const char *out) {
       printf("%s: level %d: %dx%d\n", in, k, ch.levels[k].width, ch.levels[k].height);
     printf("%s: read %.3f s, filter %.3f s, write %.3f s\n", in, t[1] - t[0], t[2] - t[1], t[3] - t[2]);
   }
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     const tk_image *l0 = &ch.levels[0];
     const tk_mip_info *i = &ch.info;
     cli_out_begin(c);
@@ -657,7 +657,9 @@ int main(int argc, char **argv) {
     for (int i = 0; i < n; i++) {
       cli_task(&c, argv[optind + i], i + 1, n);
       cli_set_begin(&c); /* the file, or its level files, all or nothing */
-      failed += cli_set_end(&c, run_input(&c, &o, argv[optind + i], type));
+      const int bad = cli_set_end(&c, run_input(&c, &o, argv[optind + i], type));
+      if (bad && o.json) cli_say_failed(&c, argv[optind + i], NULL);
+      failed += bad;
       cli_done(&c);
     }
   } else {
@@ -670,7 +672,9 @@ int main(int argc, char **argv) {
       cli w; /* one file's state */
       cli_worker_init(&w, &c, per);
       cli_set_begin(&w);
-      failed += cli_set_end(&w, run_input(&w, &o, argv[optind + i], type));
+      const int bad = cli_set_end(&w, run_input(&w, &o, argv[optind + i], type));
+      if (bad && o.json) cli_say_failed(&w, argv[optind + i], NULL);
+      failed += bad;
 #ifdef _OPENMP
 #pragma omp critical(texmip_count)
 #endif

@@ -462,7 +462,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
   if (!rc && write_frame(c, out, &img)) rc = 1;
   if (!rc && o->depth) rc = write_pass(c, in, o->depth, obs, &s, TK_RASTER_PASS_DEPTH);
   if (!rc && o->normals) rc = write_pass(c, in, o->normals, obs, &s, TK_RASTER_PASS_NORMALS);
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     cli_out_begin(c);
     if (o->json) {
       printf("{\"input\":");
@@ -680,6 +680,6 @@ int main(int argc, char **argv) {
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
   if ((o.depth || o.normals) && !o.output) cli_usage_error(&c, "--depth and --normals go with -o and one input");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
-  const cli_job job = {.plan = plan, .run = run, .user = &o};
+  const cli_job job = {.plan = plan, .run = run, .user = &o, .json = o.json};
   return cli_run_batch(&c, argv + optind, n, &job);
 }

@@ -198,7 +198,7 @@ static int run(cli *c, const char *in, const char *out, void *user) {
     tk_image_free(&c->ctx, &im);
     if (rc) cli_error(c, o->layout, "the layout picture was not written");
   }
-  if (!rc && !c->quiet) {
+  if (!rc && (o->json || !c->quiet)) {
     if (o->projected) report_projection(c, o, in, out, &m, seconds);
     else report(c, o, in, out, &m, &me, info.atlases > 1 ? info.atlases : 1, seconds);
   }
@@ -217,7 +217,7 @@ static int measure(cli *c, const opts *o, char *const *inputs, int n) {
       continue;
     }
     if (tk_uv_measure(&c->ctx, &m, 2048, &me)) failed++, cli_error(c, inputs[i], "not measured");
-    else if (!c->quiet) report(c, o, inputs[i], NULL, &m, &me, 1, 0);
+    else if (o->json || !c->quiet) report(c, o, inputs[i], NULL, &m, &me, 1, 0);
     tk_mesh_free(&c->ctx, &m);
   }
   if (failed && n > 1) cli_error(c, NULL, "%d of %d inputs failed", failed, n);
@@ -307,6 +307,6 @@ int main(int argc, char **argv) {
     cli_usage_error(&c, "--max-atlases goes with --texel-density (without it the charts are scaled to fit one atlas)");
   if (o.out_dir && cli_make_dir(&c, o.out_dir)) return CLI_EXIT_FAIL;
   /* every input and output checked before anything is written */
-  const cli_job job = {.plan = plan, .sides = plan_mtl, .run = run, .user = &o};
+  const cli_job job = {.plan = plan, .sides = plan_mtl, .run = run, .user = &o, .json = o.json};
   return cli_run_batch(&c, argv + optind, n, &job);
 }

@@ -178,6 +178,16 @@ while read -r tool ext has_u nan suffix kind args slow limited; do
   run 1 "$clash" "$tool batch collision" -- "$T" -j 2 --out-dir "$w/o" "$w/a/x.$iext" "$w/b/x.$iext"
   grep -q "both $w/a/x.$iext and $w/b/x.$iext would write it" "$tmp/err" && ok || fail "$tool collision: $(cat "$tmp/err")"
   [ -z "$(ls -A "$w/o")" ] && ok || fail "$tool collision: written: $(ls -A "$w/o")"
+  # --json under -q: one valid JSON line per input, the failed one with its error
+  run 1 "" "$tool -q --json GOOD MISSING" -- "$T" -q --json --out-dir "$w/j" "$w/a/x.$iext" "$w/nothere.$iext"
+  python3 - "$tmp/out" "$w/nothere.$iext" "$w/a/x.$iext" <<'PY' && ok || fail "$tool -q --json: $(head -c 300 "$tmp/out")"
+import json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+bad = [l for l in lines if l.get("input") == sys.argv[2]]
+good = [l for l in lines if l.get("input") == sys.argv[3]]
+assert len(lines) == 2 and len(bad) == 1 and len(good) == 1, lines
+assert sys.argv[2] in bad[0]["error"] and "error" not in good[0] and good[0].get("output"), lines
+PY
   # an existing output that is a FIFO (with -u too, which reads outputs): refused, no hang
   mkfifo "$w/fifo.$ext"
   run 1 "$w/fifo.$ext" "$tool -o FIFO" -- "$T" "$w/in.$ext" -o "$w/fifo.$ext"
