@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -195,6 +196,11 @@ static int hold_cb(void *user, const char *tmp, const char *dest) {
   }
   c->n_held++;
   return 0;
+}
+
+int cli_has_ext(const char *path, const char *ext) {
+  const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+  return dot && (!slash || dot > slash) && !strcasecmp(dot + 1, ext);
 }
 
 void cli_error_clear(void) { first_error[0] = 0; }

@@ -160,6 +160,8 @@ void cli_batch_free(cli_batch *b);
 /* --json: the line of an input that failed ({"input", "output" when known,
  * "error": the first error since its cli_set_begin}). */
 void cli_say_failed(cli *c, const char *in, const char *out);
+/* Whether a file name's extension is ext (no dot, any case). */
+int cli_has_ext(const char *path, const char *ext);
 /* Forgets the first error (cli_set_begin does it too). */
 void cli_error_clear(void);
 

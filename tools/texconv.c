@@ -255,6 +255,7 @@ int main(int argc, char **argv) {
   char **out = calloc((size_t)n, sizeof *out), **mtl = calloc((size_t)n, sizeof *mtl);
   const char **planned = calloc(2 * (size_t)n, sizeof *planned), **owner = calloc(2 * (size_t)n, sizeof *owner);
   int failed = 0, refused = !in || !out || !mtl || !planned || !owner;
+  if (refused) cli_error(&c, NULL, "out of memory");
   for (int i = 0; i < n && !refused; i++) {
     in[i] = argv[optind + i];
     cli_error_clear();
@@ -265,12 +266,17 @@ int main(int argc, char **argv) {
       continue;
     }
     refused = !(out[i] = plan_output(&c, &o, in[i])) || (is_mesh(in[i]) && !(mtl[i] = side_mtl(out[i])));
+    if (refused) {
+      cli_error(&c, NULL, "out of memory");
+    } else if (is_mesh(in[i]) && !cli_has_ext(out[i], "obj")) { /* not an OBJ under another name */
+      cli_error(&c, out[i], "texconv writes meshes as OBJ only (NAME.obj), for the mesh %s", in[i]);
+      refused = 1;
+    }
     planned[2 * i] = out[i];
     planned[2 * i + 1] = mtl[i];
     owner[2 * i] = owner[2 * i + 1] = in[i];
   }
-  if (refused) cli_error(&c, NULL, "out of memory");
-  else refused = cli_check_outputs(&c, in, n, planned, owner, 2 * n);
+  if (!refused) refused = cli_check_outputs(&c, in, n, planned, owner, 2 * n);
   for (int i = 0; i < n && !refused; i++) {
     if (!in[i]) continue;
     cli_task(&c, in[i], i + 1, n);

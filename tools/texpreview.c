@@ -298,15 +298,11 @@ static int load_all(cli *c, const opts *o, const char *in, const char *out, tk_r
   return rc;
 }
 
-static int has_ext(const char *path, const char *ext) {
-  const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-  return dot && (!slash || dot > slash) && !strcasecmp(dot + 1, ext);
-}
 
 /* Writes a frame: 8-bit as rendered, or into a float format (.exr, .hdr)
  * as linear light (the frame's sRGB decoded), which is what those hold. */
 static int write_frame(cli *c, const char *path, const tk_image *img) {
-  const int half = has_ext(path, "exr"), flt = has_ext(path, "hdr");
+  const int half = cli_has_ext(path, "exr"), flt = cli_has_ext(path, "hdr");
   if ((!half && !flt) || img->format != TK_FORMAT_U8) return tk_image_write(&c->ctx, path, img, NULL) != TK_OK;
   tk_image lin;
   if (tk_image_convert_new(&c->ctx, img, half ? TK_FORMAT_F16 : TK_FORMAT_F32, img->channels,
@@ -424,7 +420,7 @@ static int write_pass(cli *c, const char *in, const char *path, const tk_raster_
   int rc = tk_raster_render(&c->ctx, obs, s->num_objects, &ro, &p) != TK_OK;
   if (rc) cli_error(c, in, "the %s pass not rendered", pass == TK_RASTER_PASS_DEPTH ? "depth" : "normals");
   if (!rc) {
-    if (has_ext(path, "exr") || has_ext(path, "hdr")) rc = tk_image_write(&c->ctx, path, &p, NULL) != TK_OK;
+    if (cli_has_ext(path, "exr") || cli_has_ext(path, "hdr")) rc = tk_image_write(&c->ctx, path, &p, NULL) != TK_OK;
     else rc = pass_picture(c, &p, &pic) || tk_image_write(&c->ctx, path, &pic, NULL) != TK_OK;
   }
   tk_image_free(&c->ctx, &p);

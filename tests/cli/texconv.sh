@@ -30,6 +30,9 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["width"]==249 a
 # a mesh: counts and an OBJ copy
 expect 0 -- "$tool" "$data/mesh/rotor.off" -o "$tmp/rotor.obj"
 has "$out" "600 vertices, 1200 triangles"; grep -q '^f ' "$tmp/rotor.obj" && ok || fail "rotor.obj has no faces"
+# a mesh written as anything but OBJ: refused, naming the output, nothing written
+expect 1 -- "$tool" "$data/mesh/rotor.off" -o "$tmp/rotor.ply"; has "$err" "rotor.ply: texconv writes meshes as OBJ only"
+[ ! -e "$tmp/rotor.ply" ] && ok || fail "an OBJ was written as rotor.ply"
 # degenerate faces (a vertex named twice): a warning naming the file, the copy written
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\nf 1 2 2\nf 1 1 1\n' > "$tmp/degenerate.obj"
 expect 0 -- "$tool" "$tmp/degenerate.obj" -o "$tmp/degenerate_out.obj"

@@ -15,6 +15,8 @@ expect 2 -- "$tool" --resolution 0 "$data/cube.obj" -o "$tmp/x.obj"; has "$err" 
 expect 2 -- "$tool" --cone-angle 95 "$data/cube.obj" -o "$tmp/x.obj"; has "$err" "--cone-angle wants"
 expect 2 -- "$tool" --layout "$tmp/l.png" --out-dir "$tmp/two" "$data/cube.obj" "$data/cube.obj"; has "$err" "--layout takes one input"
 expect 2 -- "$tool" --measure "$data/cube.obj" -o "$tmp/x.obj"; has "$err" "--measure writes nothing"
+expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png"; has "$err" "texuv writes OBJ files"  # not an OBJ named .png
+[ ! -e "$tmp/x.png" ] && ok || fail "an OBJ was written as x.png"
 [ ! -e "$tmp/x.obj" ] && [ ! -e "$tmp/l.png" ] && ok || fail "an output was written on a usage error"
 
 # the default: an atlas. The cube: six charts, nothing flipped or overlapping,
