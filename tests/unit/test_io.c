@@ -333,6 +333,39 @@ TEST(write_opts_checked_and_copied) {
   tk_image_free(NULL, &a);
 }
 
+/* tk_image_read_attribute keeps the last header read (texmip asks for about
+ * twenty names of one input): a file replaced, or rewritten in place, is read
+ * again, never answered from the old header. */
+TEST(read_attribute_sees_a_changed_file) {
+  SKIP_UNLESS(tk_io_has_images() && tk_io_has_openexr(), "built without OpenImageIO or OpenEXR");
+  const char *d = case_dir("attrcache");
+  tk_image a;
+  CHECK_OK(tk_image_alloc(NULL, 16, 8, 3, TK_FORMAT_F32, &a));
+  tk_write_opts o;
+  tk_write_opts_init(&o);
+  char *p = in_dir(d, "a.exr"), *q = in_dir(d, "b.exr"), tf[256];
+  /* OpenImageIO names OpenEXR's envmap attribute "textureformat" */
+  o.envmap = 1;
+  CHECK_OK(tk_image_write(NULL, p, &a, &o));
+  CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", tf, sizeof tf));
+  CHECK(strstr(tf, "LatLong") != NULL);
+  o.envmap = 2;
+  CHECK_OK(tk_image_write(NULL, p, &a, &o)); /* a new file renamed over it */
+  CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", tf, sizeof tf));
+  CHECK(strstr(tf, "CubeFace") != NULL);
+  o.envmap = 1;
+  CHECK_OK(tk_image_write(NULL, q, &a, &o));
+  FILE *from = fopen(q, "rb"), *to = fopen(p, "wb"); /* the same inode, new bytes */
+  CHECK(from && to);
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, from)) > 0) CHECK(fwrite(buf, 1, n, to) == n);
+  fclose(from), fclose(to);
+  CHECK_OK(tk_image_read_attribute(NULL, p, "textureformat", tf, sizeof tf));
+  CHECK(strstr(tf, "LatLong") != NULL);
+  tk_image_free(NULL, &a);
+}
+
 /* A full disk while OpenEXR writes the header: an error, not a deadlock
  * (its error handler once took the lock the writer held). Run in a child
  * with a file-size limit of 0 bytes and an alarm. */

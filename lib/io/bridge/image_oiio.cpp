@@ -403,16 +403,41 @@ tk_status write_mip_impl(const tk_ctx *ctx, const char *path, const tk_mip_chain
   return finish(ctx, path, out.get(), ok, cancelled, tmp);
 }
 
+// The header last read for an attribute, per thread: a caller asking for
+// several attributes of one file (texmip copies about twenty) opens it once,
+// not once per name (a progressive JPEG is decoded at each open). Kept while
+// the file's identity, size and modification time stay the same.
+struct header_cache {
+  std::string path;
+  struct stat st = {};
+  ImageSpec spec;
+  bool valid = false;
+};
+
+static bool same_file(const struct stat &a, const struct stat &b) {
+  return a.st_dev == b.st_dev && a.st_ino == b.st_ino && a.st_size == b.st_size &&
+         a.st_mtim.tv_sec == b.st_mtim.tv_sec && a.st_mtim.tv_nsec == b.st_mtim.tv_nsec;
+}
+
 tk_status attribute_impl(const tk_ctx *ctx, const char *path, const char *name, char *buf, size_t size) {
-  tk_status s;
-  auto in = open_input(ctx, path, &s);
-  if (!in) return s;
-  const ParamValue *p = in->spec().find_attribute(name);
+  static thread_local header_cache cache;
+  struct stat st;
+  const bool known = stat(path, &st) == 0;
+  const bool cached = known && cache.valid && cache.path == path && same_file(cache.st, st);
+  if (!cached) {
+    cache.valid = false;
+    tk_status s;
+    auto in = open_input(ctx, path, &s);
+    if (!in) return s;
+    cache.spec = in->spec();
+    in->close();
+    cache.path = path, cache.st = st, cache.valid = known;
+  }
+  const ImageSpec &spec = cache.spec;
+  const ParamValue *p = spec.find_attribute(name);
   // strings as they are, other types as OpenImageIO prints them ("0.64, 0.33, ...")
   std::string v = !p ? std::string()
-                     : p->type() == TypeDesc::STRING ? std::string(in->spec().get_string_attribute(name))
-                                                     : p->get_string();
-  in->close();
+                     : p->type() == TypeDesc::STRING ? std::string(spec.get_string_attribute(name)) : p->get_string();
   if (!p) return TK_ERR_NOT_FOUND;
   if (size) {
     std::strncpy(buf, v.c_str(), size - 1);
