@@ -130,7 +130,11 @@ endif()
 if(TARGET texpreview)
   add_test(NAME cli.texpreview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/texpreview.sh
            $<TARGET_FILE:texpreview> ${PROJECT_SOURCE_DIR}/data ${TEXKIT_SHARED_DATA} ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-  set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT "TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>;${TK_SANITIZER_ENV}")
+  set_tests_properties(cli.texpreview PROPERTIES ENVIRONMENT
+    "TK_BUILT_OPENMESH=$<BOOL:${TEXKIT_WITH_OPENMESH}>;TK_BUILT_OPENEXR=$<BOOL:${TEXKIT_WITH_OPENEXR}>;${TK_SANITIZER_ENV}")
+endif()
+# environments (EXR) and texmip's mip chains: OpenImageIO and OpenEXR
+if(TARGET texpreview AND TARGET envbake AND TARGET texbump AND TEXKIT_WITH_OIIO AND TEXKIT_WITH_OPENEXR)
   add_test(NAME cli.preview2 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/preview2.sh $<TARGET_FILE:texpreview>
            $<TARGET_FILE:envbake> $<TARGET_FILE:texbump> ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   set_tests_properties(cli.preview2 PROPERTIES ENVIRONMENT "${TK_SANITIZER_ENV}")

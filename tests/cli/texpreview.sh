@@ -43,6 +43,7 @@ has "$err" "texpreview: warning: $tmp/cube.mtl: map_Kd $tmp/missing.png: No such
 expect 0 -- "$tool" -q "$tmp/cube.obj" -o "$tmp/nomap.png"; [ -z "$err" ] && ok || fail "-q: a missing map printed: $err"
 expect 1 -- "$tool" --strict "$tmp/cube.obj" -o "$tmp/strict.png"; has "$err" "$tmp/cube.obj"
 [ ! -e "$tmp/strict.png" ] && ok || fail "--strict wrote an output"
+if [ "${TK_BUILT_OPENEXR:-1}" = 1 ]; then # (the build without OpenEXR writes no .exr)
 # an .exr holds linear light: the PNG's sRGB value decoded (unlit --gl: the colour's byte)
 expect 0 -- "$tool" --gl --shading unlit --color 0.5 0.25 1 --size 16x16 "$data/cube.obj" -o "$tmp/lin.exr"
 expect 0 -- "$tool" --gl --shading unlit --color 0.5 0.25 1 --size 16x16 "$data/cube.obj" -o "$tmp/lin.png"
@@ -59,6 +60,7 @@ awk -v z="$(pixel "$tmp/f_depth.exr" 24 24 0)" 'BEGIN { exit !(z > 2.99 && z < 3
 [ "$(pixel "$tmp/f_depth.exr" 1 1 0)" = 0.000000 ] && ok || fail "depth where nothing is drawn is not 0"
 [ "$(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)" = "0.501961 1.000000" ] && ok \
   || fail "normal at the centre: $(pixel "$tmp/f_normals.png" 24 24 0) $(pixel "$tmp/f_normals.png" 24 24 2)"
+fi
 expect 2 -- "$tool" "$data/cube.obj" --out-dir "$tmp/od" --depth "$tmp/dd.png"; has "$err" "--depth and --normals go with -o"
 expect 2 -- "$tool" "$data/cube.obj" -o "$tmp/x.png" --ssaa 17; has "$err" "--ssaa"
 # --compare: three panels side by side over a label strip (a point light near the cube: the three
