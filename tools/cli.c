@@ -203,6 +203,11 @@ int cli_has_ext(const char *path, const char *ext) {
   return dot && (!slash || dot > slash) && !strcasecmp(dot + 1, ext);
 }
 
+int cli_other_ext(const char *path, const char *ext) {
+  const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+  return dot && (!slash || dot > slash) && !cli_has_ext(path, ext);
+}
+
 void cli_error_clear(void) { first_error[0] = 0; }
 
 void cli_set_begin(cli *c) {

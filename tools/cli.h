@@ -162,6 +162,8 @@ void cli_batch_free(cli_batch *b);
 void cli_say_failed(cli *c, const char *in, const char *out);
 /* Whether a file name's extension is ext (no dot, any case). */
 int cli_has_ext(const char *path, const char *ext);
+/* Whether a file name has an extension, and another than ext. */
+int cli_other_ext(const char *path, const char *ext);
 /* Forgets the first error (cli_set_begin does it too). */
 void cli_error_clear(void);
 

@@ -268,7 +268,7 @@ int main(int argc, char **argv) {
     refused = !(out[i] = plan_output(&c, &o, in[i])) || (is_mesh(in[i]) && !(mtl[i] = side_mtl(out[i])));
     if (refused) {
       cli_error(&c, NULL, "out of memory");
-    } else if (is_mesh(in[i]) && !cli_has_ext(out[i], "obj")) { /* not an OBJ under another name */
+    } else if (is_mesh(in[i]) && cli_other_ext(out[i], "obj")) { /* not an OBJ under another name */
       cli_error(&c, out[i], "texconv writes meshes as OBJ only (NAME.obj), for the mesh %s", in[i]);
       refused = 1;
     }

@@ -300,7 +300,7 @@ int main(int argc, char **argv) {
     return measure(&c, &o, argv + optind, n);
   }
   if (!o.output == !o.out_dir) cli_usage_error(&c, "give either -o OUTPUT.obj or --out-dir DIR");
-  if (o.output && !cli_has_ext(o.output, "obj")) cli_usage_error(&c, "-o %s: texuv writes OBJ files (NAME.obj)", o.output);
+  if (o.output && cli_other_ext(o.output, "obj")) cli_usage_error(&c, "-o %s: texuv writes OBJ files (NAME.obj)", o.output);
   if (o.layout && n > 1) cli_usage_error(&c, "--layout takes one input; %d given", n);
   if (o.layout_stretch && !o.layout) cli_usage_error(&c, "--layout-stretch colours the --layout picture: give --layout FILE");
   if (o.output && n > 1) cli_usage_error(&c, "-o takes one input; use --out-dir for %d", n);
