@@ -30,6 +30,10 @@ python3 -c 'import json,sys; d=json.loads(sys.argv[1]); assert d["width"]==249 a
 # a mesh: counts and an OBJ copy
 expect 0 -- "$tool" "$data/mesh/rotor.off" -o "$tmp/rotor.obj"
 has "$out" "600 vertices, 1200 triangles"; grep -q '^f ' "$tmp/rotor.obj" && ok || fail "rotor.obj has no faces"
+# an OBJ whose mtllib is a FIFO: a warning, no hang (a probe by open() blocked on it)
+mkdir -p "$tmp/mtlfifo"; mkfifo "$tmp/mtlfifo/cube.mtl"
+printf 'mtllib cube.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' > "$tmp/mtlfifo/cube.obj"
+expect 0 -- timeout 30 "$tool" "$tmp/mtlfifo/cube.obj" -o "$tmp/mtlfifo_out.obj"; has "$err" "cube.mtl cannot be read"
 # a mesh written as anything but OBJ: refused, naming the output, nothing written
 expect 1 -- "$tool" "$data/mesh/rotor.off" -o "$tmp/rotor.ply"; has "$err" "rotor.ply: texconv writes meshes as OBJ only"
 [ ! -e "$tmp/rotor.ply" ] && ok || fail "an OBJ was written as rotor.ply"

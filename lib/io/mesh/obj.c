@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef struct corner {
   int32_t v, vt, vn;
@@ -162,9 +163,8 @@ static tk_status read_mtllib(obj_state *s, const char *dir, char *names, int lin
   if (!whole) return TK_ERR_NO_MEMORY;
   char *list[64];
   int n = 0;
-  FILE *probe = fopen(whole, "rb");
-  if (probe) {
-    fclose(probe);
+  struct stat sb; /* (not an open: a FIFO would block it) */
+  if (stat(whole, &sb) == 0) {
     list[n++] = whole;
   } else {
     tk_free(s->ctx, whole);
