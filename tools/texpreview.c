@@ -122,6 +122,17 @@ static void keep_first_error(void *user, tk_log_level level, const char *msg) {
   if (level <= TK_LOG_ERROR && !e->msg[0]) snprintf(e->msg, sizeof e->msg, "%s", msg);
 }
 
+/* A map whose texels are values, not colours (normals, heights), read as
+ * stored; `what` names it in the message. 1 on failure. */
+static int read_stored(cli *c, const char *in, const char *path, const char *what, tk_texture *tex) {
+  tk_texture_opts to;
+  tk_texture_opts_init(&to);
+  to.values = TK_VALUES_STORED;
+  if (!tk_texture_read(&c->ctx, path, &to, tex)) return 0;
+  cli_error(c, in, "cannot read the %s %s", what, path);
+  return 1;
+}
+
 /* Part 2: the MTL's other maps, and the maps of every face the scene's
  * object or the command line names. */
 static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_scene_object *so,
@@ -133,11 +144,7 @@ static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_scen
   tk_raster_maps *e = &l->every;
   memset(e, 0, sizeof *e);
   if (normal_map) {
-    tk_texture_opts to;
-    tk_texture_opts_init(&to);
-    to.values = TK_VALUES_STORED;
-    if (tk_texture_read(&c->ctx, normal_map, &to, &l->every_tex[0]))
-      return cli_error(c, in, "cannot read the normal map %s", normal_map), 1;
+    if (read_stored(c, in, normal_map, "normal map", &l->every_tex[0])) return 1;
     e->normal = &l->every_tex[0];
   }
   if (bump_map) {
@@ -145,11 +152,7 @@ static int load_maps(cli *c, const opts *o, const char *in, const tk_raster_scen
     e->bump = &l->every_tex[1];
   }
   if (displace_map) {
-    tk_texture_opts to;
-    tk_texture_opts_init(&to);
-    to.values = TK_VALUES_STORED;
-    if (tk_texture_read(&c->ctx, displace_map, &to, &l->every_tex[2]))
-      return cli_error(c, in, "cannot read the displacement map %s", displace_map), 1;
+    if (read_stored(c, in, displace_map, "displacement map", &l->every_tex[2])) return 1;
     e->displacement = &l->every_tex[2];
   }
   e->bump_scale = so->bump_path ? so->bump_scale : o->bump_scale;
